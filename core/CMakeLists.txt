@@ -1,0 +1,34 @@
+# slicegrasp::core — the allocation-free planner. No heap, no exceptions, no RTTI.
+add_library(slicegrasp_core STATIC
+  src/types.cpp
+  src/gripper.cpp
+  src/octree.cpp
+  src/normals.cpp
+  src/pca.cpp
+  src/pool.cpp
+  src/slicing.cpp)
+add_library(slicegrasp::core ALIAS slicegrasp_core)
+target_include_directories(slicegrasp_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(slicegrasp_core PUBLIC Eigen3::Eigen)
+# Fixed-size Eigen types only; EIGEN_RUNTIME_NO_MALLOC lets the zero-heap test
+# make any Eigen heap use an assertion failure. Public so every TU agrees.
+target_compile_definitions(slicegrasp_core PUBLIC EIGEN_RUNTIME_NO_MALLOC
+                                                  EIGEN_DONT_PARALLELIZE)
+slicegrasp_strict(slicegrasp_core)
+slicegrasp_embedded(slicegrasp_core)
+set_target_properties(slicegrasp_core PROPERTIES OUTPUT_NAME slicegrasp_core
+                                                 POSITION_INDEPENDENT_CODE ON)
+
+# The build fails when core/ uses a heap or exception identifier.
+set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/banned_identifiers.ok)
+file(GLOB_RECURSE _core_sources CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/include/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_custom_command(OUTPUT ${_stamp}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR} -DSTAMP=${_stamp}
+          -P ${PROJECT_SOURCE_DIR}/cmake/CheckBanned.cmake
+  DEPENDS ${_core_sources} ${PROJECT_SOURCE_DIR}/cmake/CheckBanned.cmake
+  COMMENT "Checking core/ for heap and exception identifiers")
+add_custom_target(slicegrasp_core_banned_check DEPENDS ${_stamp})
+add_dependencies(slicegrasp_core slicegrasp_core_banned_check)

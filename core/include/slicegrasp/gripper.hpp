@@ -1,0 +1,110 @@
+// slicegrasp/gripper.hpp — the two-finger, tendon-driven underactuated gripper.
+//
+// Why it exists: the planner needs the gripper's geometry (for the slicing
+// contact search), its joint limits, and its tendon (for the closing order and,
+// later, the motor command). One plain struct holds all of it.
+//
+// Gripper frame G (right-handed, origin at the palm centre, on the palm face):
+//   z  approach direction, from the palm toward the object;
+//   x  across the fingers: finger 0's knuckle sits at x = -finger_spacing/2,
+//      finger 1's at x = +finger_spacing/2; each finger closes toward x = 0;
+//   y  = z × x, normal of the finger plane. Both fingers flex in the plane y = 0
+//      (the "finger plane"); every link spans |y| <= link_width/2.
+// Joint angles: theta1 (proximal, knuckle-proximal joint) and theta2 (distal,
+// proximal-distal joint, relative to the proximal link). theta = 0 is a straight
+// finger pointing along +z; positive angles close the finger toward x = 0.
+//
+// Units: metres, radians, newton-metres per radian, newtons.
+#pragma once
+
+#include "slicegrasp/types.hpp"
+
+namespace slicegrasp {
+
+/// Closed interval of a joint, radians. Precondition: lo <= hi.
+struct JointLimits {
+  Real lo = Real(0);
+  Real hi = Real(0);
+};
+
+/// One finger (both fingers are identical, mirrored about x = 0).
+struct FingerModel {
+  Real knuckle_height = Real(0);   ///< palm face to proximal joint along z, m
+  Real knuckle_width = Real(0);    ///< extent of the knuckle block along x, m
+  Real proximal_length = Real(0);  ///< proximal joint to distal joint, m
+  Real distal_length = Real(0);    ///< distal joint to fingertip, m
+  Real link_width = Real(0);       ///< extent of every link along y, m (slab width)
+  Real proximal_thickness = Real(0);  ///< extent across the link in the finger plane, m
+  Real distal_thickness = Real(0);    ///< (used by the mesh refinement, not the slice model)
+  JointLimits proximal_limits;     ///< theta1, rad
+  JointLimits distal_limits;       ///< theta2, rad
+  Real open_proximal = Real(0);    ///< theta1 of the open finger before closing, rad
+  Real open_distal = Real(0);      ///< theta2 of the open finger before closing, rad
+};
+
+/// The single tendon of one finger and the joint springs that open it.
+/// The closing order of the paper needs tau1 > tau2 for the tendon (r1 > r2)
+/// and k2/k1 > 1 for the springs; validate() checks both.
+struct TendonModel {
+  Real proximal_pulley_radius = Real(0);  ///< r1, m (tendon moment arm at joint 1)
+  Real distal_pulley_radius = Real(0);    ///< r2, m (moment arm at joint 2), r2 < r1
+  Real proximal_stiffness = Real(0);      ///< k1, N·m/rad
+  Real distal_stiffness = Real(0);        ///< k2, N·m/rad, k2 > k1
+  Real proximal_preload = Real(0);        ///< spring torque at theta1 = lo, N·m
+  Real distal_preload = Real(0);          ///< spring torque at theta2 = lo, N·m
+  Real spool_radius = Real(0);            ///< motor spool radius, m
+};
+
+/// The whole gripper.
+struct GripperModel {
+  Real palm_width = Real(0);       ///< extent of the palm along x, m
+  Real palm_depth = Real(0);       ///< extent of the palm along y, m
+  Real palm_thickness = Real(0);   ///< extent of the palm along -z behind the face, m
+  Real finger_spacing = Real(0);   ///< distance between the two knuckle axes along x, m
+  FingerModel finger;              ///< both fingers
+  TendonModel tendon;              ///< both tendons
+
+  /// kOk when every length is positive and finite, limits are ordered, the
+  /// open pose lies inside the limits, r1 > r2 > 0, k2 > k1 > 0, and the palm
+  /// is at least as wide as the knuckles. Otherwise kInvalidArgument and, if
+  /// `why` is not null, *why names the offending field.
+  Status validate(const char** why = nullptr) const noexcept;
+
+  /// Largest distance from the proximal joint that a finger can reach, m.
+  Real finger_reach() const noexcept { return finger.proximal_length + finger.distal_length; }
+};
+
+/// The built-in gripper, close to the paper's (Sainul et al., ref. [15]):
+/// a palm 100 mm wide and 24 mm deep; knuckles 20 mm high, 16 mm wide, 70 mm
+/// apart; proximal link 50 mm and distal link 40 mm long, 20 mm wide, 12 / 10 mm
+/// thick; joints 0..90 degrees (proximal) and 0..100 degrees (distal), open at 0;
+/// pulleys r1 = 8 mm > r2 = 5 mm (tau1 > tau2); springs k1 = 0.02, k2 = 0.05
+/// N·m/rad (k2/k1 = 2.5 > 1), preloads 0.005 / 0.01 N·m; spool radius 6 mm.
+/// Why these numbers: the paper's Table 1 objects (bottle, apple, mug, phone,
+/// toy car) are 40-90 mm across; a 70 mm knuckle spacing with 90 mm fingers
+/// wraps a 90 mm apple and pinches a 20 mm toy at the fingertips. The paper
+/// gives no dimensions, so these are the design values of a gripper of that size.
+GripperModel default_gripper() noexcept;
+
+/// Pose of the gripper: R's columns are the x, y, z axes of G in the object
+/// frame (orthonormal, det +1), t the palm centre in the object frame.
+struct Pose {
+  Mat3 R = Mat3::Identity();
+  Vec3 t = Vec3::Zero();
+
+  /// Object-frame point of a gripper-frame point.
+  Vec3 to_object(const Vec3& g) const noexcept { return R * g + t; }
+  /// Gripper-frame point of an object-frame point.
+  Vec3 to_gripper(const Vec3& p) const noexcept { return R.transpose() * (p - t); }
+};
+
+/// Planar forward kinematics of finger `f` (0 or 1) in the finger plane,
+/// gripper-frame (x, z) coordinates, metres.
+struct FingerPoints {
+  Vec2 proximal_joint;  ///< J1
+  Vec2 distal_joint;    ///< J2
+  Vec2 tip;             ///< fingertip
+};
+FingerPoints finger_points(const GripperModel& g, int f, Real theta1, Real theta2) noexcept;
+
+}  // namespace slicegrasp

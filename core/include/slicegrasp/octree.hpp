@@ -1,0 +1,149 @@
+// slicegrasp/octree.hpp — a static octree over caller-owned points.
+//
+// Why it exists: the slicing contact search asks, thousands of times per plan,
+// "which points lie in this slab near the finger?". The octree answers with the
+// leaves the slab crosses and then tests only their points.
+//
+// Storage: a fixed pool of nodes and one permutation of point indices, both
+// inside the Octree<kMaxPoints, kMaxNodes> object (put it in static storage or on
+// a big enough stack). The points themselves are never copied: nodes hold index
+// ranges [begin, begin+count) into the permutation, which is in Morton order, so
+// a node's points are contiguous (unibn/nanoflann style, without their heap).
+//
+// Build: Morton codes (10 bits per axis over the cloud's bounding cube), an LSD
+// radix sort, then a top-down split of the sorted codes. O(n) time plus O(nodes)
+// for the tight node boxes. A node becomes a leaf when it holds at most
+// `bucket_size` points, when its cell edge would fall below `min_extent`, or at
+// depth kOctreeMaxDepth; so all-identical points make one leaf, never a loop.
+//
+// Queries read the points through the PointSet given to build() and write into
+// caller buffers. When a buffer is too small they write what fits, set *count to
+// the number written and return kCapacityExceeded. Every query is re-entrant
+// (const, no hidden state); the traversal stack is bounded by
+// 8 * kOctreeMaxDepth entries on the call stack.
+#pragma once
+
+#include <array>
+
+#include "slicegrasp/config.hpp"
+#include "slicegrasp/types.hpp"
+
+namespace slicegrasp {
+
+/// One node: 64 bytes with double, 40 with float.
+struct OctreeNode {
+  Aabb box;                ///< tight bounds of the node's points, object frame
+  PointIndex begin = 0;    ///< first slot in the permutation
+  PointIndex count = 0;    ///< number of points below this node
+  NodeIndex first_child = 0;  ///< children are contiguous: [first_child, first_child+num_children)
+  std::uint8_t num_children = 0;  ///< 0 for a leaf
+  std::uint8_t depth = 0;
+};
+
+/// Build parameters.
+struct OctreeParams {
+  std::uint32_t bucket_size = 16;  ///< a node with <= this many points is a leaf; >= 1
+  Real min_extent = Real(0);       ///< m; no cell edge below this (0: only the depth limit)
+};
+
+/// Counters a caller can print; never reset by queries.
+struct OctreeStats {
+  std::size_t nodes = 0;
+  std::size_t leaves = 0;
+  int max_depth = 0;
+};
+
+/// The algorithms, over storage the derived class owns (ETL's ivector pattern):
+/// functions that take an octree take `const OctreeBase&` and are not templated
+/// on the capacities.
+class OctreeBase {
+ public:
+  OctreeBase(const OctreeBase&) = delete;
+  OctreeBase& operator=(const OctreeBase&) = delete;
+
+  /// Builds over `points` (which must outlive the octree and stay unchanged).
+  /// Errors: kInvalidArgument (bad view or params, non-finite coordinate),
+  /// kEmptyInput (no points), kCapacityExceeded (more points than kMaxPoints or
+  /// more nodes than kMaxNodes; the octree is then empty). O(n).
+  Status build(const PointSet& points, const OctreeParams& params = {}) noexcept;
+
+  /// True after a successful build().
+  bool built() const noexcept { return num_nodes_ > 0; }
+  const PointSet& points() const noexcept { return points_; }
+  const OctreeStats& stats() const noexcept { return stats_; }
+  std::size_t num_nodes() const noexcept { return num_nodes_; }
+  const OctreeNode& node(NodeIndex i) const noexcept { return nodes_[i]; }
+  /// The permutation: slot s holds a point index; a node owns slots
+  /// [begin, begin + count).
+  PointIndex slot(PointIndex s) const noexcept { return perm_[s]; }
+  std::size_t capacity_points() const noexcept { return max_points_; }
+  std::size_t capacity_nodes() const noexcept { return max_nodes_; }
+
+  /// (a) Leaves whose box intersects `slab` (and `clip`, when not null).
+  Status slab_leaves(const Slab& slab, const Aabb* clip, Span<NodeIndex> out,
+                     std::size_t* count) const noexcept;
+  /// (b) Points exactly inside `slab` (and inside `clip`, when not null).
+  Status slab_points(const Slab& slab, const Aabb* clip, Span<PointIndex> out,
+                     std::size_t* count) const noexcept;
+  /// (c) Points inside the closed box.
+  Status box_points(const Aabb& box, Span<PointIndex> out, std::size_t* count) const noexcept;
+  /// (d) The k nearest points to q, nearest first, with squared distances
+  /// (dist2 may be empty). k = min(out.size, number of points); k <= kMaxKnn
+  /// else kInvalidArgument. Ties are broken by smaller point index.
+  Status knn(const Vec3& q, Span<PointIndex> out, Span<Real> dist2,
+             std::size_t* count) const noexcept;
+
+ protected:
+  OctreeBase(OctreeNode* nodes, std::size_t max_nodes, PointIndex* perm,
+             std::uint32_t* scratch_a, std::uint32_t* scratch_b, std::size_t max_points) noexcept
+      : nodes_(nodes), max_nodes_(max_nodes), perm_(perm), scratch_a_(scratch_a),
+        scratch_b_(scratch_b), max_points_(max_points) {}
+  ~OctreeBase() = default;
+
+ private:
+  template <typename Visit>
+  Status collect(const Slab* slab, const Aabb* clip, Visit&& visit) const noexcept;
+
+  OctreeNode* nodes_;
+  std::size_t max_nodes_;
+  PointIndex* perm_;
+  std::uint32_t* scratch_a_;  // Morton codes during build
+  std::uint32_t* scratch_b_;  // radix-sort ping-pong buffers
+  std::size_t max_points_;
+  std::size_t num_nodes_ = 0;
+  PointSet points_{};
+  OctreeStats stats_{};
+};
+
+/// An octree with its storage. Memory: kBytesPerPoint * MaxPoints +
+/// sizeof(OctreeNode) * MaxNodes (static_asserted below). A surface cloud with
+/// bucket 16 needs about MaxPoints / 6 nodes; MaxNodes >= 1.
+template <std::size_t MaxPoints, std::size_t MaxNodes>
+class Octree final : public OctreeBase {
+  static_assert(MaxPoints >= 1 && MaxPoints <= 0xFFFFFFFFu, "MaxPoints: 1..2^32-1");
+  static_assert(MaxNodes >= 1 && MaxNodes <= 0xFFFFFFFFu, "MaxNodes: 1..2^32-1");
+
+ public:
+  /// Bytes of storage per point of capacity: 16 = the permutation (4), the
+  /// Morton codes (4) and the radix sort's ping-pong keys and values (4 + 4).
+  static constexpr std::size_t kBytesPerPoint = sizeof(PointIndex) * 2 + sizeof(std::uint32_t) * 2;
+  static_assert(kBytesPerPoint == 16, "documented: 16 bytes per point");
+  static constexpr std::size_t kBytes = kBytesPerPoint * MaxPoints + sizeof(OctreeNode) * MaxNodes;
+
+  Octree() noexcept
+      : OctreeBase(nodes_.data(), MaxNodes, perm_.data(), codes_.data(), tmp_.data(), MaxPoints) {}
+
+ private:
+  std::array<OctreeNode, MaxNodes> nodes_{};
+  std::array<PointIndex, MaxPoints> perm_{};
+  // Build scratch: codes_ holds Morton codes; tmp_ holds the ping-pong copy of
+  // codes and the ping-pong permutation interleaved (2 * MaxPoints words).
+  std::array<std::uint32_t, MaxPoints> codes_{};
+  std::array<std::uint32_t, 2 * MaxPoints> tmp_{};
+};
+
+static_assert(sizeof(OctreeNode) <= 64, "node budget: 64 bytes");
+static_assert(sizeof(Octree<1000, 100>) <= Octree<1000, 100>::kBytes + 128,
+              "Octree storage must match its documented budget");
+
+}  // namespace slicegrasp

@@ -1,0 +1,72 @@
+// slicegrasp/pca.hpp — principal frame and the paper's four object classes.
+//
+// Why it exists: section III-A aligns the gripper with the object by PCA of the
+// vertices, and the class decides how the grasp pool is sampled.
+//
+// Frame: the principal frame has its origin at the centroid of the points and
+// columns e1, e2, e3 of `axes` along the eigenvectors of the covariance with
+// eigenvalues l1 >= l2 >= l3 (m^2). Each axis' sign is fixed so that its
+// largest-magnitude component is positive (e1, e2) and e3 = e1 x e2, so the
+// frame is right-handed and deterministic.
+//
+// Classes (ratios of eigenvalues, i.e. of variances; the square roots are the
+// ratios of standard deviations):
+//   elongation = l1 / l2, flatness = l2 / l3 (infinite when l3 = 0).
+//   1-D   when elongation >= elongation_ratio and elongation >= flatness
+//         (bar, cylinder, bottle: l1 >> l2 >= l3);
+//   2-D   otherwise when flatness >= flatness_ratio (plate, phone, book);
+//   3-D   otherwise; 3-D small when the largest extent is below
+//         small_extent_ratio * proximal link length (too small to wrap: a
+//         fingertip grasp), else 3-D large (sphere, cuboid: wrapped).
+// Defaults: elongation_ratio = 3 (std-dev ratio 1.73; a 2:1:1 box is 1-D, a
+// 1.5:1:1 box is 3-D), flatness_ratio = 3, small_extent_ratio = 0.8 (40 mm
+// with the default gripper).
+#pragma once
+
+#include "slicegrasp/gripper.hpp"
+#include "slicegrasp/types.hpp"
+
+namespace slicegrasp {
+
+enum class ObjectClass : std::uint8_t {
+  k1D = 0,       ///< bar / cylinder
+  k2D = 1,       ///< plate
+  k3DLarge = 2,  ///< sphere / cuboid, wrapped
+  k3DSmall = 3,  ///< small object, fingertip grasp
+};
+
+/// "1-D", "2-D", "3-D large", "3-D small".
+const char* to_string(ObjectClass c) noexcept;
+
+struct ClassifierParams {
+  Real elongation_ratio = Real(3);
+  Real flatness_ratio = Real(3);
+  Real small_extent_ratio = Real(0.8);
+};
+
+/// Everything the planner knows of the object's shape.
+struct ObjectFrame {
+  Vec3 centroid = Vec3::Zero();      ///< mean of the points, object frame, m
+  Mat3 axes = Mat3::Identity();      ///< columns e1, e2, e3
+  Vec3 eigenvalues = Vec3::Zero();   ///< l1 >= l2 >= l3 >= 0, m^2
+  Vec3 extent_lo = Vec3::Zero();     ///< min of (p - centroid).e_i, m
+  Vec3 extent_hi = Vec3::Zero();     ///< max of (p - centroid).e_i, m
+  Real rho = Real(0);                ///< max |p - centroid|, m (bounding sphere)
+  Real radius_about_e1 = Real(0);    ///< max distance of a point to the e1 axis line, m
+  Real radius_about_e3 = Real(0);    ///< max distance of a point to the e3 axis line, m
+  ObjectClass cls = ObjectClass::k3DLarge;
+  std::size_t num_points = 0;
+
+  Vec3 extent() const noexcept { return extent_hi - extent_lo; }
+};
+
+/// Principal frame, extents and class of `points` (two passes, O(n)).
+/// The centre of gravity is taken as the centroid of the points (uniform
+/// density over the sampled surface); callers with a known CoG may overwrite
+/// `centroid` before generating the pool.
+/// Errors: kInvalidArgument (bad view, non-finite point or param, param <= 0),
+/// kEmptyInput (no points), kDegenerate (all points identical).
+Status analyse_object(const PointSet& points, const GripperModel& gripper,
+                      const ClassifierParams& params, ObjectFrame* out) noexcept;
+
+}  // namespace slicegrasp

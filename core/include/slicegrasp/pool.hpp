@@ -1,0 +1,74 @@
+// slicegrasp/pool.hpp — the grasp pool of section III-B.
+//
+// Why it exists: the gripper can approach an object in infinitely many ways;
+// the pool samples them at fixed rates chosen per object class, so the number
+// of candidates (and the planning time) is known in advance.
+//
+// Samplers (all in the principal frame of ObjectFrame, c = centroid):
+//  * sphere (3-D large): polar angles phi_i = i*pi/N, N = round(pi/step),
+//    i = 0..N; ring i holds M_i = max(1, round(2*pi*sin(phi_i)/step)) azimuths
+//    2*pi*j/M_i. Direction u = sin(phi)cos(a) e1 + sin(phi)sin(a) e2 + cos(phi) e3;
+//    approach z = -u. Each direction gets `sphere_rolls` rolls of the finger
+//    plane, k*pi/sphere_rolls (the fingers are identical, so rolls span [0, pi)).
+//    Roll 0 puts x (across the fingers) along the principal axis least aligned
+//    with z, made orthogonal to z.
+//  * cylinder (1-D): A = round(2*pi/cylinder_step) azimuths about e1 times S
+//    axial stations; stations are cylinder_axial_step apart, centred on the
+//    object, covering its length less link_width/2 at each end (S >= 1).
+//    Approach radial toward the e1 axis, finger plane normal y = e1 (the finger
+//    plane is perpendicular to the major axis).
+//  * circle (2-D): C = round(2*pi/circle_step) directions in the e1-e2 plane,
+//    approach radial toward c, fingers closing across the plate: x = e3.
+//  * 3-D small: the sphere and the cylinder samplers with every step multiplied
+//    by small_rate_factor (a lower rate), and the palm held at a fixed distance
+//    `standoff` from c instead of advancing (the fingertips pinch the object).
+// Pool size: sphere: sum_i M_i * rolls; 1-D: A * S; 2-D: C; 3-D small: sphere
+// plus cylinder at the reduced rates. Deterministic for given rates and object.
+//
+// Start pose: the palm is placed outside the bounding shape (sphere of radius
+// rho, cylinder of radius_about_e1, or circle of radius_about_e3) by
+// `clearance` plus the open fingers' height, so no gripper part starts inside
+// the object; the contact search then advances it along z.
+#pragma once
+
+#include "slicegrasp/gripper.hpp"
+#include "slicegrasp/pca.hpp"
+
+namespace slicegrasp {
+
+enum class Sampler : std::uint8_t { kSphere = 0, kCylinder = 1, kCircle = 2 };
+const char* to_string(Sampler s) noexcept;
+
+/// One grasp of the pool: where the gripper starts and how it moves.
+struct GraspCandidate {
+  Pose start;                 ///< gripper frame at the start, object frame
+  Real theta1_open = Real(0); ///< initial finger configuration, rad
+  Real theta2_open = Real(0);
+  Real max_advance = Real(0); ///< m; the palm never passes the centroid
+  bool fixed_standoff = false;  ///< 3-D small: do not advance (max_advance = 0)
+  Sampler sampler = Sampler::kSphere;
+  std::uint16_t index = 0;    ///< position in the pool
+};
+
+struct PoolParams {
+  Real sphere_step = Real(0.5235987755982988);     ///< rad (30 deg)
+  std::uint32_t sphere_rolls = 4;                   ///< >= 1
+  Real cylinder_step = Real(0.5235987755982988);   ///< rad (30 deg)
+  Real cylinder_axial_step = Real(0.02);           ///< m
+  Real circle_step = Real(0.17453292519943295);    ///< rad (10 deg)
+  Real small_rate_factor = Real(2);                 ///< >= 1
+  Real clearance = Real(0.01);                      ///< m, >= 0
+  Real standoff = Real(0);  ///< m, 3-D small palm-to-centroid distance; 0 = auto:
+                            ///< knuckle_height + proximal_length (the centroid at
+                            ///< the height of the straight finger's distal joint)
+};
+
+/// Fills `out` with the pool for `object`. Errors: kInvalidArgument (a step
+/// <= 0 or > pi, rolls = 0, factor < 1, bad gripper), kCapacityExceeded (the
+/// pool does not fit; *count then holds the size it needs and nothing is
+/// meaningful in out). O(pool size).
+Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
+                     const PoolParams& params, Span<GraspCandidate> out,
+                     std::size_t* count) noexcept;
+
+}  // namespace slicegrasp

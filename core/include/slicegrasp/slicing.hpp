@@ -1,0 +1,179 @@
+// slicegrasp/slicing.hpp — Algorithm 1: the object-slicing contact search.
+//
+// Why it exists: it turns one candidate of the pool into the contacts and joint
+// angles the real tendon finger would reach, without any mesh collision test.
+//
+// For a candidate (gripper frame G, see gripper.hpp):
+//  1. Slice: one octree query takes the points of the slab |y| <= w/2 around
+//     the finger plane (w = max(palm_depth, link_width)), clipped to the box
+//     the palm and the fingers can reach. Every later step works on their
+//     projections (x, z) on the finger plane; contacts keep the true 3-D points.
+//  2. Palm/knuckles: the gripper advances along +z until the front formed by the
+//     palm face (z = 0, |x| <= palm_width/2), the knuckle tops (z =
+//     knuckle_height) and the open fingers' links (zero-thickness segments
+//     translated along z) first touches a point: the advance is the smallest
+//     gap over the points under that front, capped by the candidate's
+//     max_advance. 3-D small candidates keep their fixed standoff instead.
+//  3. Each finger, proximal then distal, as the tendon closes it (tau1 > tau2,
+//     k2/k1 > 1): the proximal joint rotates (carrying the distal link rigidly)
+//     until the proximal or the distal link first touches a point or theta1
+//     reaches its limit; then the distal joint rotates until the distal link
+//     touches or theta2 reaches its limit. Links are segments of their real
+//     length and zero thickness. The first-touch angle is exact: per point a
+//     closed form (the point's polar angle about the joint; for the distal
+//     link during the proximal phase, the root of a quadratic), never stepping.
+//  4. Contacts: every point within `contact_tolerance` of a link in the final
+//     pose touches it. Per link the patch is represented by at most
+//     kMaxContactsPerLink points: the extremes along the link and across its
+//     width (duplicates removed), so a flat patch yields its corners and a
+//     curved surface its single touching point.
+// Normals: the PointSet's own when it has them; otherwise PCA of the
+// `normal_k` nearest neighbours, oriented against the link's motion (out of
+// the object, toward the link).
+//
+// A joint that cannot move at all because a point already rests on its link
+// on the closing side is "blocked"; one stopped by a point is "touched"; one
+// that ran to its upper limit "reached limit".
+#pragma once
+
+#include <array>
+
+#include "slicegrasp/config.hpp"
+#include "slicegrasp/octree.hpp"
+#include "slicegrasp/pool.hpp"
+
+namespace slicegrasp {
+
+enum class Link : std::uint8_t {
+  kPalm = 0,  ///< palm face and knuckle tops
+  kProximal0 = 1,
+  kDistal0 = 2,
+  kProximal1 = 3,
+  kDistal1 = 4,
+};
+const char* to_string(Link l) noexcept;
+
+enum class JointStop : std::uint8_t {
+  kTouched = 0,       ///< stopped by a contact on its link (or a link it carries)
+  kReachedLimit = 1,  ///< ran to its upper joint limit
+  kBlocked = 2,       ///< could not move: a point already rests on the closing side
+};
+const char* to_string(JointStop s) noexcept;
+
+enum class GraspType : std::uint8_t {
+  kNone = 0,        ///< a finger has no contact: not a grasp
+  kEnveloping = 1,  ///< contacts on the palm or a proximal link (wrapping)
+  kFingertip = 2,   ///< contacts only on the distal links
+};
+const char* to_string(GraspType t) noexcept;
+
+/// Why a candidate produced no usable grasp (kOk when contacts were found on
+/// both fingers).
+enum class Outcome : std::uint8_t {
+  kBothFingers = 0,     ///< both fingers touch the object
+  kOneFinger = 1,       ///< only one finger touches
+  kNoFingerContact = 2, ///< no finger touches (the object slipped between)
+  kEmptySlice = 3,      ///< the slab holds no point of the object
+  kStartCollision = 4,  ///< a point lies behind the gripper's front at the start
+};
+const char* to_string(Outcome o) noexcept;
+
+struct Contact {
+  Vec3 position = Vec3::Zero();  ///< the true 3-D point, object frame, m
+  Vec3 normal = Vec3::Zero();    ///< outward unit surface normal, object frame
+  PointIndex point = 0;          ///< index in the PointSet
+  Link link = Link::kPalm;
+  Real along = Real(0);          ///< m from the link's joint (palm: x in G)
+};
+
+struct SliceParams {
+  Real contact_tolerance = Real(0.5e-3);  ///< m, > 0: distance counted as touching
+  std::uint32_t normal_k = 12;            ///< neighbours for normals, 3..kMaxKnn
+};
+
+/// Result of one candidate. Joint arrays are [finger][0 = proximal, 1 = distal].
+struct GraspContacts {
+  Pose pose;                        ///< gripper frame after the advance
+  Real advance = Real(0);           ///< m moved along z from the start
+  Real theta[2][2] = {{0, 0}, {0, 0}};  ///< final joint angles, rad
+  JointStop stop[2][2] = {{JointStop::kReachedLimit, JointStop::kReachedLimit},
+                          {JointStop::kReachedLimit, JointStop::kReachedLimit}};
+  bool palm_contact = false;
+  Outcome outcome = Outcome::kEmptySlice;
+  GraspType type = GraspType::kNone;
+  std::uint8_t num_contacts = 0;
+  std::array<Contact, kMaxContactsPerGrasp> contacts{};
+  std::uint32_t slice_points = 0;  ///< points in the slab (for diagnostics)
+};
+
+/// Scratch of one search: the slab's point indices and their gripper-frame
+/// coordinates. Erased base + sized storage (SliceWorkspace<N>).
+class SliceScratch {
+ public:
+  SliceScratch(const SliceScratch&) = delete;
+  SliceScratch& operator=(const SliceScratch&) = delete;
+  std::size_t capacity() const noexcept { return cap_; }
+
+ protected:
+  SliceScratch(PointIndex* idx, Real* x, Real* y, Real* z, std::size_t cap) noexcept
+      : idx_(idx), x_(x), y_(y), z_(z), cap_(cap) {}
+  ~SliceScratch() = default;
+
+ private:
+  friend Status find_contacts(const OctreeBase&, const GripperModel&, const GraspCandidate&,
+                              const SliceParams&, SliceScratch&, GraspContacts*) noexcept;
+  PointIndex* idx_;
+  Real* x_;
+  Real* y_;
+  Real* z_;
+  std::size_t cap_;
+};
+
+/// Storage for slabs of up to MaxSlabPoints points: (4 + 3 * sizeof(Real))
+/// bytes per point (28 with double).
+template <std::size_t MaxSlabPoints>
+class SliceWorkspace final : public SliceScratch {
+ public:
+  static constexpr std::size_t kBytesPerPoint = sizeof(PointIndex) + 3 * sizeof(Real);
+  SliceWorkspace() noexcept
+      : SliceScratch(idx_.data(), x_.data(), y_.data(), z_.data(), MaxSlabPoints) {}
+
+ private:
+  std::array<PointIndex, MaxSlabPoints> idx_{};
+  std::array<Real, MaxSlabPoints> x_{};
+  std::array<Real, MaxSlabPoints> y_{};
+  std::array<Real, MaxSlabPoints> z_{};
+};
+
+/// Runs steps 1-4 for one candidate on the octree's points.
+/// Errors: kInvalidArgument (bad gripper or params, out null), kEmptyInput
+/// (octree not built), kCapacityExceeded (the slab holds more points than the
+/// scratch). Geometric failures are not errors: they are out->outcome.
+/// Cost: O(log n + s) for s points in the slab, plus a kNN query per contact
+/// when the cloud has no normals.
+Status find_contacts(const OctreeBase& tree, const GripperModel& gripper,
+                     const GraspCandidate& candidate, const SliceParams& params,
+                     SliceScratch& scratch, GraspContacts* out) noexcept;
+
+/// Counts over a pool.
+struct PoolSummary {
+  std::size_t candidates = 0;
+  std::size_t both_fingers = 0;
+  std::size_t one_finger = 0;
+  std::size_t no_finger_contact = 0;
+  std::size_t empty_slice = 0;
+  std::size_t start_collision = 0;
+  std::size_t enveloping = 0;
+  std::size_t fingertip = 0;
+  std::size_t max_slice_points = 0;
+};
+
+/// Runs find_contacts over `pool`, writing results[i] for pool[i] (results.size
+/// >= pool.size, else kCapacityExceeded before any work) and counting outcomes.
+/// Stops at the first error and returns it.
+Status find_contacts_for_pool(const OctreeBase& tree, const GripperModel& gripper,
+                              Span<const GraspCandidate> pool, const SliceParams& params,
+                              SliceScratch& scratch, Span<GraspContacts> results,
+                              PoolSummary* summary) noexcept;
+
+}  // namespace slicegrasp

@@ -1,0 +1,69 @@
+// normals.cpp — PCA normals of k-nearest-neighbour patches.
+#include "slicegrasp/normals.hpp"
+
+#include <Eigen/Eigenvalues>
+
+namespace slicegrasp {
+
+Status estimate_normal_at(const OctreeBase& tree, const Vec3& q, std::uint32_t k, Vec3* normal,
+                          Real* curvature) noexcept {
+  if (k < 3 || k > kMaxKnn || normal == nullptr) return Status::kInvalidArgument;
+  if (!tree.built()) return Status::kEmptyInput;
+  PointIndex idx[kMaxKnn];
+  std::size_t n = 0;
+  const Status s = tree.knn(q, Span<PointIndex>(idx, k), Span<Real>(), &n);
+  if (!ok(s)) return s;
+  if (n < 3) return Status::kDegenerate;
+  const PointSet& pts = tree.points();
+  Vec3 mean = Vec3::Zero();
+  for (std::size_t i = 0; i < n; ++i) mean += pts.point(idx[i]);
+  mean /= static_cast<Real>(n);
+  Mat3 cov = Mat3::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 d = pts.point(idx[i]) - mean;
+    cov.noalias() += d * d.transpose();
+  }
+  const Real trace = cov.trace();
+  if (!(trace > Real(0))) return Status::kDegenerate;
+  Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
+  if (es.info() != Eigen::Success) return Status::kDegenerate;
+  // Eigenvalues ascending: column 0 is the normal. Need a surface, not a line:
+  // the middle eigenvalue must be clearly positive.
+  if (!(es.eigenvalues()(1) > trace * Real(1e-12))) return Status::kDegenerate;
+  *normal = es.eigenvectors().col(0).normalized();
+  if (curvature != nullptr) *curvature = es.eigenvalues()(0) / trace;
+  return Status::kOk;
+}
+
+Status estimate_normals(const OctreeBase& tree, const NormalParams& params, Span<Real> out,
+                        std::size_t* degenerate) noexcept {
+  if (degenerate != nullptr) *degenerate = 0;
+  if (!tree.built()) return Status::kEmptyInput;
+  if (params.k < 3 || params.k > kMaxKnn || !params.reference.allFinite()) {
+    return Status::kInvalidArgument;
+  }
+  const PointSet& pts = tree.points();
+  if (out.size < 3 * pts.count) return Status::kCapacityExceeded;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < pts.count; ++i) {
+    const Vec3 p = pts.point(i);
+    const Vec3 dir = params.orientation == NormalOrientation::kAwayFromCentroid
+                         ? Vec3(p - params.reference)
+                         : Vec3(params.reference - p);
+    Vec3 n;
+    if (!ok(estimate_normal_at(tree, p, params.k, &n))) {
+      ++bad;
+      const Real len = dir.norm();
+      n = len > Real(0) ? Vec3(dir / len) : Vec3(Vec3::UnitZ());
+    } else if (n.dot(dir) < Real(0)) {
+      n = -n;
+    }
+    out[3 * i + 0] = n.x();
+    out[3 * i + 1] = n.y();
+    out[3 * i + 2] = n.z();
+  }
+  if (degenerate != nullptr) *degenerate = bad;
+  return Status::kOk;
+}
+
+}  // namespace slicegrasp

@@ -1,0 +1,378 @@
+// octree.cpp — build (Morton codes + radix sort + top-down split) and queries.
+#include "slicegrasp/octree.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace slicegrasp {
+namespace {
+
+constexpr int kBitsPerAxis = kOctreeMaxDepth;  // 10
+constexpr std::uint32_t kCells = 1u << kBitsPerAxis;
+constexpr std::size_t kStackSize = 8 * kOctreeMaxDepth + 1;
+
+// Spreads the low 10 bits of v so that bit i lands at bit 3i.
+std::uint32_t spread3(std::uint32_t v) noexcept {
+  v &= 0x3FFu;
+  v = (v | (v << 16)) & 0x030000FFu;
+  v = (v | (v << 8)) & 0x0300F00Fu;
+  v = (v | (v << 4)) & 0x030C30C3u;
+  v = (v | (v << 2)) & 0x09249249u;
+  return v;
+}
+
+std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
+  const Real q = (v - lo) * inv_edge * Real(kCells);
+  if (!(q > Real(0))) return 0;
+  if (q >= Real(kCells - 1)) return kCells - 1;
+  return static_cast<std::uint32_t>(q);
+}
+
+// Stable LSD radix sort of (key, value) pairs by 8-bit digits over the low 32
+// bits. A pass whose digit is the same for every key is skipped (all-identical
+// or planar clouds); the result is copied back when it ends in the scratch.
+void radix_sort(std::uint32_t* keys, std::uint32_t* vals, std::uint32_t* tkeys,
+                std::uint32_t* tvals, std::size_t n) noexcept {
+  std::uint32_t* src_k = keys;
+  std::uint32_t* src_v = vals;
+  std::uint32_t* dst_k = tkeys;
+  std::uint32_t* dst_v = tvals;
+  for (int pass = 0; pass < 4; ++pass) {
+    const int shift = pass * 8;
+    std::uint32_t hist[256] = {};
+    for (std::size_t i = 0; i < n; ++i) ++hist[(src_k[i] >> shift) & 0xFFu];
+    if (hist[(src_k[0] >> shift) & 0xFFu] == n) continue;  // stable no-op pass
+    std::uint32_t sum = 0;
+    for (std::uint32_t& h : hist) {
+      const std::uint32_t c = h;
+      h = sum;
+      sum += c;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t d = (src_k[i] >> shift) & 0xFFu;
+      const std::uint32_t o = hist[d]++;
+      dst_k[o] = src_k[i];
+      dst_v[o] = src_v[i];
+    }
+    std::swap(src_k, dst_k);
+    std::swap(src_v, dst_v);
+  }
+  if (src_k != keys) {
+    std::copy(src_k, src_k + n, keys);
+    std::copy(src_v, src_v + n, vals);
+  }
+}
+
+Real box_dist2(const Aabb& b, const Vec3& q) noexcept {
+  const Vec3 d = (b.lo - q).cwiseMax(q - b.hi).cwiseMax(Vec3::Zero());
+  return d.squaredNorm();
+}
+
+// -1: box outside slab; 0: crosses; 1: fully inside.
+int classify(const Slab& s, const Aabb& b) noexcept {
+  const Vec3 c = (b.lo + b.hi) * Real(0.5);
+  const Vec3 e = (b.hi - b.lo) * Real(0.5);
+  const Real d = std::abs(s.normal.dot(c) - s.offset);
+  const Real r = s.normal.cwiseAbs().dot(e);
+  if (d > s.half_thickness + r) return -1;
+  return d + r <= s.half_thickness ? 1 : 0;
+}
+
+bool box_inside(const Aabb& inner, const Aabb& outer) noexcept {
+  return (inner.lo.array() >= outer.lo.array()).all() && (inner.hi.array() <= outer.hi.array()).all();
+}
+
+struct Builder {
+  OctreeNode* nodes;
+  std::size_t max_nodes;
+  std::size_t used;
+  const std::uint32_t* codes;
+  const PointIndex* perm;
+  const PointSet* pts;
+  std::uint32_t bucket;
+  int depth_limit;
+  OctreeStats* stats;
+
+  // Fills nodes[ni] (range already set) and its subtree. false on pool exhaustion.
+  bool split(NodeIndex ni, int depth) noexcept {
+    OctreeNode& nd = nodes[ni];
+    nd.depth = static_cast<std::uint8_t>(depth);
+    if (depth > stats->max_depth) stats->max_depth = depth;
+    const PointIndex b = nd.begin;
+    const PointIndex e = nd.begin + nd.count;
+    const bool same_cell = codes[b] == codes[e - 1];
+    if (nd.count <= bucket || depth >= depth_limit || same_cell) {
+      Aabb box;
+      box.lo = box.hi = pts->point(perm[b]);
+      for (PointIndex s = b + 1; s < e; ++s) {
+        const auto p = pts->point(perm[s]);
+        box.lo = box.lo.cwiseMin(p);
+        box.hi = box.hi.cwiseMax(p);
+      }
+      nd.box = box;
+      nd.num_children = 0;
+      ++stats->leaves;
+      return true;
+    }
+    const int shift = 3 * (kOctreeMaxDepth - 1 - depth);
+    PointIndex child_begin[9];
+    int nc = 0;
+    PointIndex s = b;
+    while (s < e) {
+      // Codes are sorted and share the parent's prefix, so the child of slot s
+      // ends at the first code whose (prefix, digit) exceeds that of codes[s].
+      const std::uint32_t bound = (codes[s] >> shift) + 1u;
+      const std::uint32_t* it = std::lower_bound(
+          codes + s, codes + e, bound,
+          [shift](std::uint32_t c, std::uint32_t v) { return (c >> shift) < v; });
+      child_begin[nc++] = s;
+      s = static_cast<PointIndex>(it - codes);
+    }
+    child_begin[nc] = e;
+    if (used + static_cast<std::size_t>(nc) > max_nodes) return false;
+    const NodeIndex first = static_cast<NodeIndex>(used);
+    used += static_cast<std::size_t>(nc);
+    nodes[ni].first_child = first;
+    nodes[ni].num_children = static_cast<std::uint8_t>(nc);
+    for (int c = 0; c < nc; ++c) {
+      OctreeNode& ch = nodes[first + static_cast<NodeIndex>(c)];
+      ch = OctreeNode{};
+      ch.begin = child_begin[c];
+      ch.count = child_begin[c + 1] - child_begin[c];
+    }
+    Aabb box;
+    for (int c = 0; c < nc; ++c) {
+      const NodeIndex ci = first + static_cast<NodeIndex>(c);
+      if (!split(ci, depth + 1)) return false;
+      const Aabb& cb = nodes[ci].box;
+      if (c == 0) {
+        box = cb;
+      } else {
+        box.lo = box.lo.cwiseMin(cb.lo);
+        box.hi = box.hi.cwiseMax(cb.hi);
+      }
+    }
+    nodes[ni].box = box;
+    return true;
+  }
+};
+
+}  // namespace
+
+Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noexcept {
+  num_nodes_ = 0;
+  stats_ = OctreeStats{};
+  points_ = PointSet{};
+  const Status v = points.validate();
+  if (!ok(v)) return v;
+  if (params.bucket_size < 1 || !(params.min_extent >= Real(0)) ||
+      !std::isfinite(params.min_extent)) {
+    return Status::kInvalidArgument;
+  }
+  const std::size_t n = points.count;
+  if (n == 0) return Status::kEmptyInput;
+  if (n > max_points_) return Status::kCapacityExceeded;
+  if (max_nodes_ < 1) return Status::kCapacityExceeded;
+
+  Vec3 lo = points.point(0);
+  Vec3 hi = lo;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto p = points.point(i);
+    if (!p.allFinite()) return Status::kInvalidArgument;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Real edge = (hi - lo).maxCoeff();
+  const Real inv_edge = edge > Real(0) ? Real(1) / edge : Real(0);
+
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto p = points.point(i);
+    scratch_a_[i] = spread3(quantize(p.x(), lo.x(), inv_edge)) |
+                    (spread3(quantize(p.y(), lo.y(), inv_edge)) << 1) |
+                    (spread3(quantize(p.z(), lo.z(), inv_edge)) << 2);
+    perm_[i] = static_cast<PointIndex>(i);
+  }
+  radix_sort(scratch_a_, perm_, scratch_b_, scratch_b_ + max_points_, n);
+
+  // Depth limit from min_extent: the cell edge at depth d is edge / 2^d.
+  int depth_limit = kOctreeMaxDepth;
+  if (params.min_extent > Real(0) && edge > Real(0)) {
+    depth_limit = 0;
+    Real cell = edge;
+    while (depth_limit < kOctreeMaxDepth && cell * Real(0.5) >= params.min_extent) {
+      cell *= Real(0.5);
+      ++depth_limit;
+    }
+  }
+
+  points_ = points;
+  nodes_[0] = OctreeNode{};
+  nodes_[0].begin = 0;
+  nodes_[0].count = static_cast<PointIndex>(n);
+  Builder bld{nodes_, max_nodes_, 1, scratch_a_, perm_, &points_, params.bucket_size,
+              depth_limit, &stats_};
+  if (!bld.split(0, 0)) {
+    points_ = PointSet{};
+    stats_ = OctreeStats{};
+    return Status::kCapacityExceeded;
+  }
+  num_nodes_ = bld.used;
+  stats_.nodes = num_nodes_;
+  return Status::kOk;
+}
+
+template <typename Visit>
+Status OctreeBase::collect(const Slab* slab, const Aabb* clip, Visit&& visit) const noexcept {
+  if (!built()) return Status::kEmptyInput;
+  NodeIndex stack[kStackSize];
+  std::size_t top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const OctreeNode& nd = nodes_[stack[--top]];
+    bool inside = true;
+    if (clip != nullptr) {
+      if (!nd.box.intersects(*clip)) continue;
+      inside = box_inside(nd.box, *clip);
+    }
+    if (slab != nullptr) {
+      const int c = classify(*slab, nd.box);
+      if (c < 0) continue;
+      inside = inside && c > 0;
+    }
+    if (nd.num_children == 0) {
+      if (!visit(nd, inside)) return Status::kCapacityExceeded;
+      continue;
+    }
+    for (int c = nd.num_children - 1; c >= 0; --c) {
+      stack[top++] = nd.first_child + static_cast<NodeIndex>(c);
+    }
+  }
+  return Status::kOk;
+}
+
+Status OctreeBase::slab_leaves(const Slab& slab, const Aabb* clip, Span<NodeIndex> out,
+                               std::size_t* count) const noexcept {
+  std::size_t k = 0;
+  if (count != nullptr) *count = 0;
+  const Status s = collect(&slab, clip, [&](const OctreeNode& nd, bool) {
+    if (k >= out.size) return false;
+    out[k++] = static_cast<NodeIndex>(&nd - nodes_);
+    return true;
+  });
+  if (count != nullptr) *count = k;
+  return s;
+}
+
+Status OctreeBase::slab_points(const Slab& slab, const Aabb* clip, Span<PointIndex> out,
+                               std::size_t* count) const noexcept {
+  std::size_t k = 0;
+  if (count != nullptr) *count = 0;
+  const Status s = collect(&slab, clip, [&](const OctreeNode& nd, bool inside) {
+    const PointIndex e = nd.begin + nd.count;
+    for (PointIndex sl = nd.begin; sl < e; ++sl) {
+      const PointIndex i = perm_[sl];
+      if (!inside) {
+        const Vec3 p = points_.point(i);
+        if (!slab.contains(p) || (clip != nullptr && !clip->contains(p))) continue;
+      }
+      if (k >= out.size) return false;
+      out[k++] = i;
+    }
+    return true;
+  });
+  if (count != nullptr) *count = k;
+  return s;
+}
+
+Status OctreeBase::box_points(const Aabb& box, Span<PointIndex> out,
+                              std::size_t* count) const noexcept {
+  std::size_t k = 0;
+  if (count != nullptr) *count = 0;
+  const Status s = collect(nullptr, &box, [&](const OctreeNode& nd, bool inside) {
+    const PointIndex e = nd.begin + nd.count;
+    for (PointIndex sl = nd.begin; sl < e; ++sl) {
+      const PointIndex i = perm_[sl];
+      if (!inside && !box.contains(points_.point(i))) continue;
+      if (k >= out.size) return false;
+      out[k++] = i;
+    }
+    return true;
+  });
+  if (count != nullptr) *count = k;
+  return s;
+}
+
+Status OctreeBase::knn(const Vec3& q, Span<PointIndex> out, Span<Real> dist2,
+                       std::size_t* count) const noexcept {
+  if (count != nullptr) *count = 0;
+  if (!built()) return Status::kEmptyInput;
+  if (out.size > kMaxKnn || (!dist2.empty() && dist2.size < out.size)) {
+    return Status::kInvalidArgument;
+  }
+  if (!q.allFinite()) return Status::kInvalidArgument;
+  const std::size_t k = std::min(out.size, points_.count);
+  if (k == 0) return Status::kOk;
+
+  // Sorted ascending by (d2, index); `best_d2[k-1]` is the pruning radius.
+  Real best_d2[kMaxKnn];
+  PointIndex best_i[kMaxKnn];
+  std::size_t m = 0;
+  auto worse = [](Real da, PointIndex ia, Real db, PointIndex ib) {
+    return da > db || (da == db && ia > ib);
+  };
+
+  struct Entry {
+    NodeIndex node;
+    Real d2;
+  };
+  Entry stack[kStackSize];
+  std::size_t top = 0;
+  stack[top++] = Entry{0, box_dist2(nodes_[0].box, q)};
+  while (top > 0) {
+    const Entry en = stack[--top];
+    if (m == k && en.d2 > best_d2[k - 1]) continue;
+    const OctreeNode& nd = nodes_[en.node];
+    if (nd.num_children == 0) {
+      const PointIndex e = nd.begin + nd.count;
+      for (PointIndex sl = nd.begin; sl < e; ++sl) {
+        const PointIndex i = perm_[sl];
+        const Real d2 = (points_.point(i) - q).squaredNorm();
+        if (m == k && !worse(best_d2[k - 1], best_i[k - 1], d2, i)) continue;
+        std::size_t pos = (m < k) ? m++ : k - 1;
+        while (pos > 0 && worse(best_d2[pos - 1], best_i[pos - 1], d2, i)) {
+          best_d2[pos] = best_d2[pos - 1];
+          best_i[pos] = best_i[pos - 1];
+          --pos;
+        }
+        best_d2[pos] = d2;
+        best_i[pos] = i;
+      }
+      continue;
+    }
+    // Push children farthest first so the nearest is explored first.
+    Entry ch[8];
+    int nc = 0;
+    for (int c = 0; c < nd.num_children; ++c) {
+      const NodeIndex ci = nd.first_child + static_cast<NodeIndex>(c);
+      const Entry e{ci, box_dist2(nodes_[ci].box, q)};
+      int pos = nc++;
+      while (pos > 0 && ch[pos - 1].d2 < e.d2) {
+        ch[pos] = ch[pos - 1];
+        --pos;
+      }
+      ch[pos] = e;
+    }
+    for (int c = 0; c < nc; ++c) {
+      if (m == k && ch[c].d2 > best_d2[k - 1]) continue;
+      stack[top++] = ch[c];
+    }
+  }
+  for (std::size_t j = 0; j < m; ++j) {
+    out[j] = best_i[j];
+    if (!dist2.empty()) dist2[j] = best_d2[j];
+  }
+  if (count != nullptr) *count = m;
+  return Status::kOk;
+}
+
+}  // namespace slicegrasp

@@ -1,0 +1,183 @@
+// pool.cpp — sphere, cylinder and circle samplers.
+#include "slicegrasp/pool.hpp"
+
+#include <cmath>
+
+namespace slicegrasp {
+namespace {
+
+constexpr Real kPi = Real(3.14159265358979323846);
+
+std::size_t round_count(Real v) noexcept {
+  const Real r = std::round(v);
+  return r < Real(1) ? 1u : static_cast<std::size_t>(r);
+}
+
+struct Emitter {
+  Span<GraspCandidate> out;
+  std::size_t n = 0;
+  const GripperModel* g;
+  Real open_height;  // z extent of the open fingers ahead of the palm
+
+  void emit(const Mat3& R, const Vec3& t, Real max_advance, bool fixed, Sampler s) noexcept {
+    if (n < out.size) {
+      GraspCandidate& c = out[n];
+      c.start.R = R;
+      c.start.t = t;
+      c.theta1_open = g->finger.open_proximal;
+      c.theta2_open = g->finger.open_distal;
+      c.max_advance = fixed ? Real(0) : std::max(Real(0), max_advance);
+      c.fixed_standoff = fixed;
+      c.sampler = s;
+      c.index = static_cast<std::uint16_t>(n);
+    }
+    ++n;
+  }
+};
+
+// Rotation with z = approach, x = roll-0 direction rotated by `roll` about z.
+Mat3 frame_from(const Vec3& z, const Vec3& x0, Real roll) noexcept {
+  const Vec3 y0 = z.cross(x0);
+  const Vec3 x = std::cos(roll) * x0 + std::sin(roll) * y0;
+  Mat3 R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  return R;
+}
+
+Vec3 least_aligned_perp(const Mat3& axes, const Vec3& z) noexcept {
+  int best = 0;
+  Real best_dot = std::abs(axes.col(0).dot(z));
+  for (int i = 1; i < 3; ++i) {
+    const Real d = std::abs(axes.col(i).dot(z));
+    if (d < best_dot - Real(1e-9)) {
+      best = i;
+      best_dot = d;
+    }
+  }
+  const Vec3 a = axes.col(best);
+  return (a - a.dot(z) * z).normalized();
+}
+
+void sphere(Emitter& em, const ObjectFrame& o, Real step, std::uint32_t rolls, Real dist,
+            bool fixed, Real max_adv) noexcept {
+  const std::size_t N = round_count(kPi / step);
+  for (std::size_t i = 0; i <= N; ++i) {
+    const Real phi = kPi * static_cast<Real>(i) / static_cast<Real>(N);
+    const std::size_t M = round_count(Real(2) * kPi * std::sin(phi) / step);
+    for (std::size_t j = 0; j < M; ++j) {
+      const Real a = Real(2) * kPi * static_cast<Real>(j) / static_cast<Real>(M);
+      const Vec3 u = o.axes * Vec3(std::sin(phi) * std::cos(a), std::sin(phi) * std::sin(a),
+                                   std::cos(phi));
+      const Vec3 z = -u.normalized();
+      const Vec3 x0 = least_aligned_perp(o.axes, z);
+      for (std::uint32_t r = 0; r < rolls; ++r) {
+        const Real roll = kPi * static_cast<Real>(r) / static_cast<Real>(rolls);
+        em.emit(frame_from(z, x0, roll), o.centroid - z * dist, max_adv, fixed, Sampler::kSphere);
+      }
+    }
+  }
+}
+
+void cylinder(Emitter& em, const ObjectFrame& o, Real step, Real axial_step, Real dist,
+              bool fixed, Real max_adv) noexcept {
+  const std::size_t A = round_count(Real(2) * kPi / step);
+  const Real margin = em.g->finger.link_width * Real(0.5);
+  const Real usable = o.extent_hi.x() - o.extent_lo.x() - Real(2) * margin;
+  const std::size_t S = usable > Real(0) ? static_cast<std::size_t>(std::floor(usable / axial_step)) + 1 : 1;
+  const Real mid = Real(0.5) * (o.extent_hi.x() + o.extent_lo.x());
+  const Vec3 e1 = o.axes.col(0), e2 = o.axes.col(1), e3 = o.axes.col(2);
+  for (std::size_t k = 0; k < S; ++k) {
+    const Real s = mid + (static_cast<Real>(k) - Real(0.5) * static_cast<Real>(S - 1)) * axial_step;
+    const Vec3 axis_point = o.centroid + s * e1;
+    for (std::size_t j = 0; j < A; ++j) {
+      const Real a = Real(2) * kPi * static_cast<Real>(j) / static_cast<Real>(A);
+      const Vec3 u = std::cos(a) * e2 + std::sin(a) * e3;
+      const Vec3 z = -u;
+      Mat3 R;
+      R.col(1) = e1;
+      R.col(2) = z;
+      R.col(0) = e1.cross(z);
+      em.emit(R, axis_point - z * dist, max_adv, fixed, Sampler::kCylinder);
+    }
+  }
+}
+
+void circle(Emitter& em, const ObjectFrame& o, Real step, Real dist, Real max_adv) noexcept {
+  const std::size_t C = round_count(Real(2) * kPi / step);
+  const Vec3 e1 = o.axes.col(0), e2 = o.axes.col(1), e3 = o.axes.col(2);
+  for (std::size_t j = 0; j < C; ++j) {
+    const Real a = Real(2) * kPi * static_cast<Real>(j) / static_cast<Real>(C);
+    const Vec3 z = -(std::cos(a) * e1 + std::sin(a) * e2);
+    Mat3 R;
+    R.col(0) = e3;
+    R.col(2) = z;
+    R.col(1) = z.cross(e3);
+    em.emit(R, o.centroid - z * dist, max_adv, false, Sampler::kCircle);
+  }
+}
+
+bool valid_step(Real s) noexcept { return std::isfinite(s) && s > Real(0) && s <= kPi; }
+
+}  // namespace
+
+const char* to_string(Sampler s) noexcept {
+  switch (s) {
+    case Sampler::kSphere: return "sphere";
+    case Sampler::kCylinder: return "cylinder";
+    case Sampler::kCircle: return "circle";
+  }
+  return "unknown";
+}
+
+Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
+                     const PoolParams& p, Span<GraspCandidate> out, std::size_t* count) noexcept {
+  if (count != nullptr) *count = 0;
+  if (!ok(gripper.validate())) return Status::kInvalidArgument;
+  if (!valid_step(p.sphere_step) || !valid_step(p.cylinder_step) || !valid_step(p.circle_step) ||
+      p.sphere_rolls < 1 || !(p.small_rate_factor >= Real(1)) ||
+      !std::isfinite(p.small_rate_factor) || !(p.cylinder_axial_step > Real(0)) ||
+      !std::isfinite(p.cylinder_axial_step) || !(p.clearance >= Real(0)) ||
+      !std::isfinite(p.clearance) || !(p.standoff >= Real(0)) || !std::isfinite(p.standoff)) {
+    return Status::kInvalidArgument;
+  }
+  const FingerModel& f = gripper.finger;
+  // Height of the open fingers ahead of the palm face (the furthest z of J1, J2, tip).
+  const FingerPoints open = finger_points(gripper, 0, f.open_proximal, f.open_distal);
+  const Real open_height =
+      std::max(f.knuckle_height, std::max(open.distal_joint.y(), open.tip.y()));
+  Emitter em{out, 0, &gripper, open_height};
+  const Real back = p.clearance + open_height;
+
+  switch (object.cls) {
+    case ObjectClass::k3DLarge: {
+      const Real d = object.rho + back;
+      sphere(em, object, p.sphere_step, p.sphere_rolls, d, false, d);
+      break;
+    }
+    case ObjectClass::k1D: {
+      const Real d = object.radius_about_e1 + back;
+      cylinder(em, object, p.cylinder_step, p.cylinder_axial_step, d, false, d);
+      break;
+    }
+    case ObjectClass::k2D: {
+      const Real d = object.radius_about_e3 + back;
+      circle(em, object, p.circle_step, d, d);
+      break;
+    }
+    case ObjectClass::k3DSmall: {
+      const Real d = p.standoff > Real(0) ? p.standoff : f.knuckle_height + f.proximal_length;
+      const Real k = p.small_rate_factor;
+      sphere(em, object, std::min(kPi, p.sphere_step * k), p.sphere_rolls, d, true, 0);
+      cylinder(em, object, std::min(kPi, p.cylinder_step * k), p.cylinder_axial_step * k, d,
+               true, 0);
+      break;
+    }
+  }
+  if (count != nullptr) *count = em.n;
+  if (em.n > out.size || em.n > 0xFFFFu) return Status::kCapacityExceeded;
+  return Status::kOk;
+}
+
+}  // namespace slicegrasp

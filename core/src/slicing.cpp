@@ -1,0 +1,492 @@
+// slicing.cpp — the slicing contact search (Algorithm 1 of the paper).
+//
+// All finger geometry is computed for finger 0 in "canonical" finger-plane
+// coordinates (x, z of G); finger 1 is handled by mirroring x. A link at
+// absolute angle phi has direction d = (sin phi, cos phi) and closes along
+// m = (cos phi, -sin phi).
+#include "slicegrasp/slicing.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "slicegrasp/normals.hpp"
+
+namespace slicegrasp {
+namespace {
+
+constexpr Real kBig = std::numeric_limits<Real>::max();
+// Arc length (m) below which a first touch counts as "no motion": the joint is blocked.
+constexpr Real kBlockedArc = Real(1e-6);
+
+inline Real cross_phi(Real wx, Real wz, Real vx, Real vz) noexcept { return wz * vx - wx * vz; }
+
+// Monotone stand-in for the closing rotation from w to v (b >= 0 half-plane):
+// 0 at 0 rad, 1 at pi/2, 2 at pi.
+inline Real pseudo_angle(Real a, Real b) noexcept {
+  const Real s = std::abs(a) + b;
+  return s > Real(0) ? Real(1) - a / s : Real(0);
+}
+
+// Pseudo-angle limit of a rotation span in [0, pi]; spans >= pi accept every b >= 0.
+inline Real pseudo_limit(Real span) noexcept {
+  if (span >= Real(3.14159265358979323846)) return Real(2);
+  if (span <= Real(0)) return Real(0);
+  return pseudo_angle(std::cos(span), std::sin(span));
+}
+
+struct Touch {
+  Real pseudo = kBig;
+  Real a = 0, b = 0;
+  bool behind = false;  // within tolerance on the closing side already
+  std::size_t slot = 0;
+  bool found = false;
+
+  // Considers rotating w onto v (|w| == |v| == r). Returns nothing; keeps the first touch.
+  void consider(Real a_, Real b_, Real r, Real tol, Real plimit, std::size_t slot_) noexcept {
+    if (b_ < Real(0)) {
+      // Behind the closing side: touching now if within tol of the link, else unreachable.
+      if (a_ > Real(0) && -b_ <= tol * r) {
+        if (!found || !behind || pseudo > Real(0)) {
+          pseudo = Real(0);
+          a = a_;
+          b = Real(0);
+          behind = true;
+          slot = slot_;
+          found = true;
+        }
+      }
+      return;
+    }
+    const Real p = pseudo_angle(a_, b_);
+    if (p > plimit) return;
+    if (!found || p < pseudo) {
+      pseudo = p;
+      a = a_;
+      b = b_;
+      behind = false;
+      slot = slot_;
+      found = true;
+    }
+  }
+  Real angle() const noexcept { return behind ? Real(0) : std::atan2(b, a); }
+};
+
+struct FingerState {
+  Real theta1, theta2;
+  JointStop stop1, stop2;
+};
+
+struct Ctx {
+  const GripperModel& g;
+  const SliceParams& prm;
+  const Real* x;
+  const Real* y;
+  const Real* z;
+  std::size_t n;
+};
+
+// Proximal phase for finger with mirror sign `sg` (x_c = sg * x).
+void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
+  const FingerModel& f = c.g.finger;
+  const Real jx = -c.g.finger_spacing * Real(0.5), jz = f.knuckle_height;
+  const Real Lp = f.proximal_length, Ld = f.distal_length, reach = Lp + Ld;
+  const Real hw = f.link_width * Real(0.5), tol = c.prm.contact_tolerance;
+  const Real span = f.proximal_limits.hi - st.theta1;
+  const Real plim = pseudo_limit(span);
+  const Real s1 = std::sin(st.theta1), c1 = std::cos(st.theta1);
+  const Real s12 = std::sin(st.theta1 + st.theta2), c12 = std::cos(st.theta1 + st.theta2);
+  const Real s2 = std::sin(st.theta2), c2 = std::cos(st.theta2);
+  const Real J2x = Lp * s1, J2z = Lp * c1;  // relative to J1
+  Touch best;
+  for (std::size_t i = 0; i < c.n; ++i) {
+    if (std::abs(c.y[i]) > hw) continue;
+    const Real vx = sg * c.x[i] - jx, vz = c.z[i] - jz;
+    const Real r2 = vx * vx + vz * vz;
+    if (r2 > reach * reach || r2 <= Real(0)) continue;
+    const Real r = std::sqrt(r2);
+    if (r <= Lp) {
+      // proximal link point at distance r: w = r * d(theta1)
+      best.consider(r * (s1 * vx + c1 * vz), r * cross_phi(s1, c1, vx, vz), r, tol, plim, i);
+    }
+    // distal link, carried rigidly: s* with |J2 + s u| = r
+    const Real disc = r2 - Lp * Lp * s2 * s2;
+    if (disc < Real(0)) continue;
+    const Real s = -Lp * c2 + std::sqrt(disc);
+    if (s < Real(0) || s > Ld) continue;
+    const Real wx = J2x + s * s12, wz = J2z + s * c12;
+    best.consider(wx * vx + wz * vz, cross_phi(wx, wz, vx, vz), r, tol, plim, i);
+  }
+  if (!best.found) {
+    st.theta1 = f.proximal_limits.hi;
+    st.stop1 = JointStop::kReachedLimit;
+    return;
+  }
+  const Real delta = best.angle();
+  const Real vx = sg * c.x[best.slot] - jx, vz = c.z[best.slot] - jz;
+  const Real r = std::sqrt(vx * vx + vz * vz);
+  st.stop1 = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
+  st.theta1 = st.theta1 + delta;
+}
+
+void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
+  const FingerModel& f = c.g.finger;
+  const Real Lp = f.proximal_length, Ld = f.distal_length;
+  const Real j2x = -c.g.finger_spacing * Real(0.5) + Lp * std::sin(st.theta1);
+  const Real j2z = f.knuckle_height + Lp * std::cos(st.theta1);
+  const Real hw = f.link_width * Real(0.5), tol = c.prm.contact_tolerance;
+  const Real plim = pseudo_limit(f.distal_limits.hi - st.theta2);
+  const Real phi = st.theta1 + st.theta2;
+  const Real sp = std::sin(phi), cp = std::cos(phi);
+  Touch best;
+  for (std::size_t i = 0; i < c.n; ++i) {
+    if (std::abs(c.y[i]) > hw) continue;
+    const Real vx = sg * c.x[i] - j2x, vz = c.z[i] - j2z;
+    const Real r2 = vx * vx + vz * vz;
+    if (r2 > Ld * Ld || r2 <= Real(0)) continue;
+    const Real r = std::sqrt(r2);
+    best.consider(r * (sp * vx + cp * vz), r * cross_phi(sp, cp, vx, vz), r, tol, plim, i);
+  }
+  if (!best.found) {
+    st.theta2 = f.distal_limits.hi;
+    st.stop2 = JointStop::kReachedLimit;
+    return;
+  }
+  const Real delta = best.angle();
+  const Real vx = sg * c.x[best.slot] - j2x, vz = c.z[best.slot] - j2z;
+  const Real r = std::sqrt(vx * vx + vz * vz);
+  st.stop2 = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
+  st.theta2 = st.theta2 + delta;
+}
+
+// Distance from (px, pz) to segment A-B and the parameter (m from A) of the foot.
+inline Real seg_dist(Real ax, Real az, Real bx, Real bz, Real px, Real pz, Real* along) noexcept {
+  const Real dx = bx - ax, dz = bz - az;
+  const Real L2 = dx * dx + dz * dz;
+  Real t = L2 > Real(0) ? ((px - ax) * dx + (pz - az) * dz) / L2 : Real(0);
+  t = t < Real(0) ? Real(0) : (t > Real(1) ? Real(1) : t);
+  const Real qx = ax + t * dx - px, qz = az + t * dz - pz;
+  *along = t * std::sqrt(L2);
+  return std::sqrt(qx * qx + qz * qz);
+}
+
+// Extremes of one link's patch: slots of min/max along and min/max y.
+struct Patch {
+  std::size_t slot[4] = {0, 0, 0, 0};
+  Real key[4] = {kBig, -kBig, kBig, -kBig};
+  Real along[4] = {0, 0, 0, 0};
+  bool any = false;
+
+  void add(std::size_t s, Real al, Real y) noexcept {
+    any = true;
+    if (al < key[0]) { key[0] = al; slot[0] = s; along[0] = al; }
+    if (al > key[1]) { key[1] = al; slot[1] = s; along[1] = al; }
+    if (y < key[2]) { key[2] = y; slot[2] = s; along[2] = al; }
+    if (y > key[3]) { key[3] = y; slot[3] = s; along[3] = al; }
+  }
+};
+
+// The gripper front at canonical-free x (G frame) for the approach: the highest
+// z of the palm face, knuckle tops and open finger segments above x, for a
+// point at lateral offset y. Returns false when no part is above x.
+struct Front {
+  Real W2, pd2, lw2, s2, kw2, hk;
+  // open finger polyline of finger 0 (canonical): J1 -> J2 -> tip
+  Real px[3], pz[3];
+
+  bool at(Real x, Real y, Real* zf, bool* palm_part) const noexcept {
+    bool any = false;
+    Real best = -kBig;
+    bool palm = false;
+    const Real ay = std::abs(y);
+    if (ay <= pd2 && std::abs(x) <= W2) {
+      best = 0;
+      any = true;
+      palm = true;
+    }
+    if (ay > lw2) {
+      *zf = best;
+      *palm_part = palm;
+      return any;
+    }
+    for (int f = 0; f < 2; ++f) {
+      const Real xc = f == 0 ? x : -x;
+      if (std::abs(xc + s2) <= kw2 && hk > best) {
+        best = hk;
+        any = true;
+        palm = true;
+      }
+      for (int k = 0; k < 2; ++k) {
+        const Real ax = px[k], bx = px[k + 1];
+        const Real lo = ax < bx ? ax : bx, hi = ax < bx ? bx : ax;
+        if (xc < lo || xc > hi || hi - lo <= Real(0)) continue;
+        const Real zs = pz[k] + (xc - ax) / (bx - ax) * (pz[k + 1] - pz[k]);
+        if (zs > best) {
+          best = zs;
+          any = true;
+          palm = false;
+        }
+      }
+    }
+    *zf = best;
+    *palm_part = palm;
+    return any;
+  }
+};
+
+}  // namespace
+
+const char* to_string(Link l) noexcept {
+  switch (l) {
+    case Link::kPalm: return "palm";
+    case Link::kProximal0: return "proximal0";
+    case Link::kDistal0: return "distal0";
+    case Link::kProximal1: return "proximal1";
+    case Link::kDistal1: return "distal1";
+  }
+  return "unknown";
+}
+
+const char* to_string(JointStop s) noexcept {
+  switch (s) {
+    case JointStop::kTouched: return "touched";
+    case JointStop::kReachedLimit: return "reached limit";
+    case JointStop::kBlocked: return "blocked";
+  }
+  return "unknown";
+}
+
+const char* to_string(GraspType t) noexcept {
+  switch (t) {
+    case GraspType::kNone: return "none";
+    case GraspType::kEnveloping: return "enveloping";
+    case GraspType::kFingertip: return "fingertip";
+  }
+  return "unknown";
+}
+
+const char* to_string(Outcome o) noexcept {
+  switch (o) {
+    case Outcome::kBothFingers: return "both fingers";
+    case Outcome::kOneFinger: return "one finger";
+    case Outcome::kNoFingerContact: return "no finger contact";
+    case Outcome::kEmptySlice: return "empty slice";
+    case Outcome::kStartCollision: return "start collision";
+  }
+  return "unknown";
+}
+
+Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspCandidate& cand,
+                     const SliceParams& prm, SliceScratch& ws, GraspContacts* out) noexcept {
+  if (out == nullptr) return Status::kInvalidArgument;
+  if (!tree.built()) return Status::kEmptyInput;
+  if (!ok(g.validate()) || !(prm.contact_tolerance > Real(0)) ||
+      !std::isfinite(prm.contact_tolerance) || prm.normal_k < 3 || prm.normal_k > kMaxKnn ||
+      !cand.start.R.allFinite() || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0))) {
+    return Status::kInvalidArgument;
+  }
+  GraspContacts& res = *out;
+  res = GraspContacts{};
+  res.pose = cand.start;
+  for (int f = 0; f < 2; ++f) {
+    res.theta[f][0] = cand.theta1_open;
+    res.theta[f][1] = cand.theta2_open;
+  }
+  const FingerModel& fm = g.finger;
+  const Real tol = prm.contact_tolerance;
+  const Mat3& R = cand.start.R;
+  const Vec3 ex = R.col(0), ey = R.col(1), ez = R.col(2);
+  const Vec3 t0 = cand.start.t;
+
+  // 1. Slice.
+  const Real half_w = std::max(g.palm_depth, fm.link_width) * Real(0.5);
+  const Real reach = fm.proximal_length + fm.distal_length;
+  const Real X = std::max(g.palm_width * Real(0.5),
+                          g.finger_spacing * Real(0.5) + std::max(fm.knuckle_width * Real(0.5), reach));
+  const Real Zmax = cand.max_advance + fm.knuckle_height + reach;
+  Aabb clip;
+  clip.lo = Vec3::Constant(kBig);
+  clip.hi = Vec3::Constant(-kBig);
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 gp((k & 1) ? X : -X, (k & 2) ? half_w : -half_w, (k & 4) ? Zmax : -tol);
+    const Vec3 p = cand.start.to_object(gp);
+    clip.lo = clip.lo.cwiseMin(p);
+    clip.hi = clip.hi.cwiseMax(p);
+  }
+  Slab slab;
+  slab.normal = ey;
+  slab.offset = ey.dot(t0);
+  slab.half_thickness = half_w;
+  std::size_t n = 0;
+  const Status qs = tree.slab_points(slab, &clip, Span<PointIndex>(ws.idx_, ws.cap_), &n);
+  if (!ok(qs)) return qs;
+  res.slice_points = static_cast<std::uint32_t>(n);
+  if (n == 0) {
+    res.outcome = Outcome::kEmptySlice;
+    return Status::kOk;
+  }
+  const PointSet& pts = tree.points();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 d = pts.point(ws.idx_[i]) - t0;
+    ws.x_[i] = d.dot(ex);
+    ws.y_[i] = d.dot(ey);
+    ws.z_[i] = d.dot(ez);
+  }
+
+  // 2. Palm / knuckles: advance until the front touches.
+  Front front;
+  front.W2 = g.palm_width * Real(0.5);
+  front.pd2 = g.palm_depth * Real(0.5);
+  front.lw2 = fm.link_width * Real(0.5);
+  front.s2 = g.finger_spacing * Real(0.5);
+  front.kw2 = fm.knuckle_width * Real(0.5);
+  front.hk = fm.knuckle_height;
+  {
+    const FingerPoints op = finger_points(g, 0, cand.theta1_open, cand.theta2_open);
+    front.px[0] = op.proximal_joint.x(); front.pz[0] = op.proximal_joint.y();
+    front.px[1] = op.distal_joint.x();   front.pz[1] = op.distal_joint.y();
+    front.px[2] = op.tip.x();            front.pz[2] = op.tip.y();
+  }
+  Real gap_min = kBig;
+  for (std::size_t i = 0; i < n; ++i) {
+    Real zf;
+    bool palm;
+    if (!front.at(ws.x_[i], ws.y_[i], &zf, &palm)) continue;
+    if (ws.z_[i] < Real(0) && zf <= Real(0)) continue;  // behind the palm face
+    gap_min = std::min(gap_min, ws.z_[i] - zf);
+  }
+  if (gap_min < -tol) {
+    res.outcome = Outcome::kStartCollision;
+    return Status::kOk;
+  }
+  Real advance = 0;
+  if (!cand.fixed_standoff) {
+    advance = gap_min > cand.max_advance ? cand.max_advance : std::max(Real(0), gap_min);
+  }
+  res.advance = advance;
+  res.pose.t = t0 + ez * advance;
+  for (std::size_t i = 0; i < n; ++i) ws.z_[i] -= advance;
+
+  // 3. Fingers: proximal, then distal.
+  const Ctx ctx{g, prm, ws.x_, ws.y_, ws.z_, n};
+  FingerState st[2];
+  for (int f = 0; f < 2; ++f) {
+    st[f] = FingerState{cand.theta1_open, cand.theta2_open, JointStop::kReachedLimit,
+                        JointStop::kReachedLimit};
+    const Real sg = f == 0 ? Real(1) : Real(-1);
+    close_proximal(ctx, sg, st[f]);
+    close_distal(ctx, sg, st[f]);
+    res.theta[f][0] = st[f].theta1;
+    res.theta[f][1] = st[f].theta2;
+    res.stop[f][0] = st[f].stop1;
+    res.stop[f][1] = st[f].stop2;
+  }
+
+  // 4. Contacts in the final pose.
+  Patch patch[kNumLinks];
+  FingerPoints fp[2];
+  for (int f = 0; f < 2; ++f) fp[f] = finger_points(g, 0, st[f].theta1, st[f].theta2);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Real xi = ws.x_[i], yi = ws.y_[i], zi = ws.z_[i];
+    Real zf;
+    bool palm;
+    if (front.at(xi, yi, &zf, &palm) && palm && zi - zf <= tol && zi - zf >= -tol) {
+      patch[0].add(i, xi, yi);
+    }
+    if (std::abs(yi) > front.lw2) continue;
+    for (int f = 0; f < 2; ++f) {
+      const Real xc = f == 0 ? xi : -xi;
+      const FingerPoints& q = fp[f];
+      Real al;
+      if (seg_dist(q.proximal_joint.x(), q.proximal_joint.y(), q.distal_joint.x(),
+                   q.distal_joint.y(), xc, zi, &al) <= tol) {
+        patch[1 + 2 * f].add(i, al, yi);
+      }
+      if (seg_dist(q.distal_joint.x(), q.distal_joint.y(), q.tip.x(), q.tip.y(), xc, zi, &al) <=
+          tol) {
+        patch[2 + 2 * f].add(i, al, yi);
+      }
+    }
+  }
+
+  std::size_t nc = 0;
+  bool finger_touch[2] = {false, false};
+  bool envelop = false;
+  for (std::size_t l = 0; l < kNumLinks; ++l) {
+    if (!patch[l].any) continue;
+    const Link link = static_cast<Link>(l);
+    if (l == 0) {
+      res.palm_contact = true;
+      envelop = true;
+    } else {
+      finger_touch[(l - 1) / 2] = true;
+      if (l == 1 || l == 3) envelop = true;
+    }
+    // Closing-side direction of the link in G (object outward normals oppose it).
+    Vec3 motion_g = Vec3::UnitZ();
+    if (l != 0) {
+      const int f = static_cast<int>((l - 1) / 2);
+      const Real phi = (l % 2 == 1) ? st[f].theta1 : st[f].theta1 + st[f].theta2;
+      const Real sg = f == 0 ? Real(1) : Real(-1);
+      motion_g = Vec3(sg * std::cos(phi), 0, -std::sin(phi));
+    }
+    const Vec3 motion = R * motion_g;
+    std::size_t kept = 0;
+    for (std::size_t e = 0; e < 4 && kept < kMaxContactsPerLink; ++e) {
+      const std::size_t s = patch[l].slot[e];
+      bool dup = false;
+      for (std::size_t prev = 0; prev < e; ++prev) dup = dup || patch[l].slot[prev] == s;
+      if (dup) continue;
+      Contact& ct = res.contacts[nc];
+      ct.point = ws.idx_[s];
+      ct.position = pts.point(ct.point);
+      ct.link = link;
+      ct.along = patch[l].along[e];
+      if (pts.has_normals()) {
+        ct.normal = pts.normal(ct.point);
+      } else {
+        Vec3 nrm;
+        if (!ok(estimate_normal_at(tree, ct.position, prm.normal_k, &nrm))) nrm = -motion;
+        ct.normal = nrm.dot(motion) > Real(0) ? Vec3(-nrm) : nrm;
+      }
+      ++nc;
+      ++kept;
+    }
+  }
+  res.num_contacts = static_cast<std::uint8_t>(nc);
+  const int fingers = (finger_touch[0] ? 1 : 0) + (finger_touch[1] ? 1 : 0);
+  res.outcome = fingers == 2 ? Outcome::kBothFingers
+                             : (fingers == 1 ? Outcome::kOneFinger : Outcome::kNoFingerContact);
+  if (fingers == 2) res.type = envelop ? GraspType::kEnveloping : GraspType::kFingertip;
+  return Status::kOk;
+}
+
+Status find_contacts_for_pool(const OctreeBase& tree, const GripperModel& gripper,
+                              Span<const GraspCandidate> pool, const SliceParams& params,
+                              SliceScratch& scratch, Span<GraspContacts> results,
+                              PoolSummary* summary) noexcept {
+  PoolSummary sum;
+  if (results.size < pool.size) return Status::kCapacityExceeded;
+  for (std::size_t i = 0; i < pool.size; ++i) {
+    const Status s = find_contacts(tree, gripper, pool[i], params, scratch, &results[i]);
+    if (!ok(s)) {
+      if (summary != nullptr) *summary = sum;
+      return s;
+    }
+    const GraspContacts& r = results[i];
+    ++sum.candidates;
+    sum.max_slice_points = std::max<std::size_t>(sum.max_slice_points, r.slice_points);
+    switch (r.outcome) {
+      case Outcome::kBothFingers: ++sum.both_fingers; break;
+      case Outcome::kOneFinger: ++sum.one_finger; break;
+      case Outcome::kNoFingerContact: ++sum.no_finger_contact; break;
+      case Outcome::kEmptySlice: ++sum.empty_slice; break;
+      case Outcome::kStartCollision: ++sum.start_collision; break;
+    }
+    if (r.type == GraspType::kEnveloping) ++sum.enveloping;
+    if (r.type == GraspType::kFingertip) ++sum.fingertip;
+  }
+  if (summary != nullptr) *summary = sum;
+  return Status::kOk;
+}
+
+}  // namespace slicegrasp

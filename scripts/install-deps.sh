@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs slicegrasp's build and test dependencies from Debian's archive.
+# Idempotent: packages already present are skipped, so a warm machine pays nothing.
+# Runs apt-get as root, or through sudo when not root.
+set -euo pipefail
+
+PKGS=(
+  build-essential cmake pkg-config   # compiler and build system (CMake >= 3.25 on Debian 12)
+  libeigen3-dev                      # fixed-size linear algebra in core/
+  doctest-dev                        # unit tests
+  libassimp-dev assimp-testmodels    # mesh loading in host_tools/, real test objects
+  nlohmann-json3-dev                 # JSON output of host tools
+  libcli11-dev                       # command-line parsing of host tools
+)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "install-deps: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+  SUDO=sudo
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
