@@ -169,19 +169,25 @@ inline Real seg_dist(Real ax, Real az, Real bx, Real bz, Real px, Real pz, Real*
   return std::sqrt(qx * qx + qz * qz);
 }
 
-// Extremes of one link's patch: slots of min/max along and min/max y.
+// Corners of one link's patch: the points extreme along the four diagonals
+// (+-along +-y), so a rectangular patch yields its four corners, a line across
+// the link its two ends, and a single touching point itself.
 struct Patch {
   std::size_t slot[4] = {0, 0, 0, 0};
-  Real key[4] = {kBig, -kBig, kBig, -kBig};
+  Real key[4] = {-kBig, -kBig, -kBig, -kBig};
   Real along[4] = {0, 0, 0, 0};
   bool any = false;
 
   void add(std::size_t s, Real al, Real y) noexcept {
     any = true;
-    if (al < key[0]) { key[0] = al; slot[0] = s; along[0] = al; }
-    if (al > key[1]) { key[1] = al; slot[1] = s; along[1] = al; }
-    if (y < key[2]) { key[2] = y; slot[2] = s; along[2] = al; }
-    if (y > key[3]) { key[3] = y; slot[3] = s; along[3] = al; }
+    const Real k[4] = {al + y, al - y, -al + y, -al - y};
+    for (int i = 0; i < 4; ++i) {
+      if (k[i] > key[i]) {
+        key[i] = k[i];
+        slot[i] = s;
+        along[i] = al;
+      }
+    }
   }
 };
 
@@ -307,7 +313,8 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   clip.lo = Vec3::Constant(kBig);
   clip.hi = Vec3::Constant(-kBig);
   for (int k = 0; k < 8; ++k) {
-    const Vec3 gp((k & 1) ? X : -X, (k & 2) ? half_w : -half_w, (k & 4) ? Zmax : -tol);
+    const Vec3 gp((k & 1) ? X : -X, (k & 2) ? half_w : -half_w,
+                  (k & 4) ? Zmax : -(g.palm_thickness + tol));
     const Vec3 p = cand.start.to_object(gp);
     clip.lo = clip.lo.cwiseMin(p);
     clip.hi = clip.hi.cwiseMax(p);
@@ -320,7 +327,11 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   const Status qs = tree.slab_points(slab, &clip, Span<PointIndex>(ws.idx_, ws.cap_), &n);
   if (!ok(qs)) return qs;
   res.slice_points = static_cast<std::uint32_t>(n);
-  if (n == 0) {
+  if (n == 0) {  // nothing to touch: the fingers close to their limits
+    for (int f = 0; f < 2; ++f) {
+      res.theta[f][0] = fm.proximal_limits.hi;
+      res.theta[f][1] = fm.distal_limits.hi;
+    }
     res.outcome = Outcome::kEmptySlice;
     return Status::kOk;
   }
@@ -351,7 +362,11 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     Real zf;
     bool palm;
     if (!front.at(ws.x_[i], ws.y_[i], &zf, &palm)) continue;
-    if (ws.z_[i] < Real(0) && zf <= Real(0)) continue;  // behind the palm face
+    if (ws.z_[i] < -tol && zf <= Real(0) && ws.z_[i] >= -g.palm_thickness) {
+      gap_min = ws.z_[i];  // inside the palm's body: the palm starts inside the object
+      break;
+    }
+    if (ws.z_[i] < Real(0) && zf <= Real(0)) continue;  // behind the palm
     gap_min = std::min(gap_min, ws.z_[i] - zf);
   }
   if (gap_min < -tol) {

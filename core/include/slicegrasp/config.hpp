@@ -24,8 +24,8 @@ using NodeIndex = std::uint32_t;
 #define SLICEGRASP_MAX_CONTACTS_PER_LINK 4
 #endif
 
-/// Representative contacts kept per link and patch (extremes along the link and
-/// across its width). Five links (palm, 2 proximal, 2 distal) share a grasp.
+/// Representative contacts kept per link: the corners of its contact patch
+/// (see slicing.hpp). Five links (palm, 2 proximal, 2 distal) share a grasp.
 constexpr std::size_t kMaxContactsPerLink = SLICEGRASP_MAX_CONTACTS_PER_LINK;
 constexpr std::size_t kNumLinks = 5;
 /// Contacts one grasp can hold: every link at its cap.

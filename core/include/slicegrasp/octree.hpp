@@ -115,13 +115,28 @@ class OctreeBase {
   OctreeStats stats_{};
 };
 
+namespace detail {
+/// The arrays of an Octree; a base class so they exist before OctreeBase is
+/// constructed with pointers to them. Index arrays are left uninitialised
+/// (build() writes them before any read), so a static octree costs no
+/// start-up time beyond constructing its nodes.
+template <std::size_t MaxPoints, std::size_t MaxNodes>
+struct OctreeStorage {
+  std::array<OctreeNode, MaxNodes> nodes;
+  std::array<PointIndex, MaxPoints> perm;
+  std::array<std::uint32_t, MaxPoints> codes;     // Morton codes during build
+  std::array<std::uint32_t, 2 * MaxPoints> tmp;   // radix ping-pong: keys, then values
+};
+}  // namespace detail
+
 /// An octree with its storage. Memory: kBytesPerPoint * MaxPoints +
 /// sizeof(OctreeNode) * MaxNodes (static_asserted below). A surface cloud with
 /// bucket 16 needs about MaxPoints / 6 nodes; MaxNodes >= 1.
 template <std::size_t MaxPoints, std::size_t MaxNodes>
-class Octree final : public OctreeBase {
+class Octree final : private detail::OctreeStorage<MaxPoints, MaxNodes>, public OctreeBase {
   static_assert(MaxPoints >= 1 && MaxPoints <= 0xFFFFFFFFu, "MaxPoints: 1..2^32-1");
   static_assert(MaxNodes >= 1 && MaxNodes <= 0xFFFFFFFFu, "MaxNodes: 1..2^32-1");
+  using Storage = detail::OctreeStorage<MaxPoints, MaxNodes>;
 
  public:
   /// Bytes of storage per point of capacity: 16 = the permutation (4), the
@@ -131,15 +146,8 @@ class Octree final : public OctreeBase {
   static constexpr std::size_t kBytes = kBytesPerPoint * MaxPoints + sizeof(OctreeNode) * MaxNodes;
 
   Octree() noexcept
-      : OctreeBase(nodes_.data(), MaxNodes, perm_.data(), codes_.data(), tmp_.data(), MaxPoints) {}
-
- private:
-  std::array<OctreeNode, MaxNodes> nodes_{};
-  std::array<PointIndex, MaxPoints> perm_{};
-  // Build scratch: codes_ holds Morton codes; tmp_ holds the ping-pong copy of
-  // codes and the ping-pong permutation interleaved (2 * MaxPoints words).
-  std::array<std::uint32_t, MaxPoints> codes_{};
-  std::array<std::uint32_t, 2 * MaxPoints> tmp_{};
+      : OctreeBase(Storage::nodes.data(), MaxNodes, Storage::perm.data(), Storage::codes.data(),
+                   Storage::tmp.data(), MaxPoints) {}
 };
 
 static_assert(sizeof(OctreeNode) <= 64, "node budget: 64 bytes");

@@ -24,8 +24,9 @@
 //     link during the proximal phase, the root of a quadratic), never stepping.
 //  4. Contacts: every point within `contact_tolerance` of a link in the final
 //     pose touches it. Per link the patch is represented by at most
-//     kMaxContactsPerLink points: the extremes along the link and across its
-//     width (duplicates removed), so a flat patch yields its corners and a
+//     kMaxContactsPerLink points: the extremes along the four diagonals of
+//     (along the link, across its width), duplicates removed, so a flat patch
+//     yields its four corners, a line across the link its two ends, and a
 //     curved surface its single touching point.
 // Normals: the PointSet's own when it has them; otherwise PCA of the
 // `normal_k` nearest neighbours, oriented against the link's motion (out of
@@ -129,21 +130,28 @@ class SliceScratch {
   std::size_t cap_;
 };
 
+namespace detail {
+template <std::size_t N>
+struct SliceStorage {
+  std::array<PointIndex, N> idx;
+  std::array<Real, N> x, y, z;
+};
+}  // namespace detail
+
 /// Storage for slabs of up to MaxSlabPoints points: (4 + 3 * sizeof(Real))
-/// bytes per point (28 with double).
+/// bytes per point (28 with double). Uninitialised until a search writes it.
 template <std::size_t MaxSlabPoints>
-class SliceWorkspace final : public SliceScratch {
+class SliceWorkspace final : private detail::SliceStorage<MaxSlabPoints>, public SliceScratch {
+  using Storage = detail::SliceStorage<MaxSlabPoints>;
+
  public:
   static constexpr std::size_t kBytesPerPoint = sizeof(PointIndex) + 3 * sizeof(Real);
   SliceWorkspace() noexcept
-      : SliceScratch(idx_.data(), x_.data(), y_.data(), z_.data(), MaxSlabPoints) {}
-
- private:
-  std::array<PointIndex, MaxSlabPoints> idx_{};
-  std::array<Real, MaxSlabPoints> x_{};
-  std::array<Real, MaxSlabPoints> y_{};
-  std::array<Real, MaxSlabPoints> z_{};
+      : SliceScratch(Storage::idx.data(), Storage::x.data(), Storage::y.data(),
+                                Storage::z.data(), MaxSlabPoints) {}
 };
+static_assert(sizeof(SliceWorkspace<1000>) <= SliceWorkspace<1000>::kBytesPerPoint * 1000 + 64,
+              "SliceWorkspace storage must match its documented budget");
 
 /// Runs steps 1-4 for one candidate on the octree's points.
 /// Errors: kInvalidArgument (bad gripper or params, out null), kEmptyInput

@@ -16,6 +16,8 @@
 #include <cstdint>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products of the public Vec3
+#include <Eigen/LU>        // determinants of the public Mat3
 
 namespace slicegrasp {
 

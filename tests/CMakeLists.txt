@@ -1,0 +1,45 @@
+# Tests: doctest suites, one executable per public area, each one CTest entry.
+find_package(doctest REQUIRED)
+
+add_library(slicegrasp_test_main OBJECT test_main.cpp)
+target_link_libraries(slicegrasp_test_main PUBLIC doctest::doctest slicegrasp::core)
+target_include_directories(slicegrasp_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# slicegrasp_test(NAME SOURCES...): builds test_NAME and registers it as CTest "NAME".
+function(slicegrasp_test name)
+  add_executable(test_${name} ${ARGN})
+  target_link_libraries(test_${name} PRIVATE slicegrasp_test_main)
+  slicegrasp_strict(test_${name})
+  add_test(NAME ${name} COMMAND test_${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endfunction()
+
+slicegrasp_test(core.octree test_octree.cpp)
+slicegrasp_test(core.normals test_normals.cpp)
+slicegrasp_test(core.pca test_pca.cpp)
+slicegrasp_test(core.pool test_pool.cpp)
+slicegrasp_test(core.slicing test_slicing.cpp)
+slicegrasp_test(core.zero_heap test_zero_heap.cpp)
+# The counting allocator replaces malloc: keep the optimiser from eliding the probe.
+target_compile_options(test_core.zero_heap PRIVATE -fno-builtin-malloc -fno-builtin-free)
+
+# Each public header compiles on its own (one translation unit per header).
+file(GLOB _core_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/include/slicegrasp/*.hpp)
+set(_tus "")
+foreach(h IN LISTS _core_headers)
+  get_filename_component(stem ${h} NAME_WE)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_alone/${stem}.cpp)
+  file(WRITE ${tu}.in "#include \"slicegrasp/${stem}.hpp\"\n")
+  configure_file(${tu}.in ${tu} COPYONLY)
+  list(APPEND _tus ${tu})
+endforeach()
+add_library(slicegrasp_header_alone OBJECT ${_tus})
+target_link_libraries(slicegrasp_header_alone PRIVATE slicegrasp::core)
+target_compile_options(slicegrasp_header_alone PRIVATE -fno-exceptions -fno-rtti)
+slicegrasp_strict(slicegrasp_header_alone)
+add_test(NAME core.headers_compile_alone
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target slicegrasp_header_alone)
+
+# The banned-identifier check also runs as a test, so a CTest run reports it.
+add_test(NAME core.no_heap_identifiers
+         COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/core -P ${PROJECT_SOURCE_DIR}/cmake/CheckBanned.cmake)

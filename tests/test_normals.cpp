@@ -1,0 +1,60 @@
+// test_normals.cpp — PCA normals against the analytic normals of a sphere.
+#include <doctest/doctest.h>
+
+#include <memory>
+
+#include "slicegrasp/normals.hpp"
+#include "support/shapes.hpp"
+
+using namespace slicegrasp;
+
+TEST_CASE("normals: sampled sphere within 2 degrees of the true normals, oriented outward") {
+  const Vec3 c(0.01, -0.02, 0.3);
+  const sgtest::Cloud s = sgtest::fibonacci_sphere(5000, Real(0.04), c);
+  auto tree = std::make_unique<Octree<5000, 5000>>();
+  REQUIRE(tree->build(s.view()) == Status::kOk);
+  std::vector<Real> out(3 * s.size());
+  NormalParams p;
+  p.k = 12;
+  p.reference = c;
+  std::size_t degenerate = 99;
+  REQUIRE(estimate_normals(*tree, p, Span<Real>(out.data(), out.size()), &degenerate) == Status::kOk);
+  CHECK(degenerate == 0);
+  Real worst = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const Vec3 truth = (s.point(i) - c).normalized();
+    const Vec3 n(out[3 * i], out[3 * i + 1], out[3 * i + 2]);
+    CHECK(std::abs(n.norm() - 1) < 1e-9);
+    worst = std::max(worst, std::acos(std::min(Real(1), n.dot(truth))));
+  }
+  MESSAGE("worst normal error " << worst * 180 / sgtest::kPi << " deg");
+  CHECK(worst * 180 / sgtest::kPi < 2.0);
+
+  SUBCASE("toward a viewpoint flips the far side") {
+    p.orientation = NormalOrientation::kTowardViewpoint;
+    p.reference = c + Vec3(0, 0, 1);  // camera 1 m above
+    REQUIRE(estimate_normals(*tree, p, Span<Real>(out.data(), out.size())) == Status::kOk);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const Vec3 n(out[3 * i], out[3 * i + 1], out[3 * i + 2]);
+      CHECK(n.dot(p.reference - s.point(i)) >= 0);
+    }
+  }
+}
+
+TEST_CASE("normals: errors and degenerate neighbourhoods") {
+  sgtest::Cloud line;
+  for (int i = 0; i < 50; ++i) line.add(Vec3(Real(i) * 1e-3, 0, 0));
+  auto tree = std::make_unique<Octree<100, 100>>();
+  REQUIRE(tree->build(line.view()) == Status::kOk);
+  Vec3 n;
+  CHECK(estimate_normal_at(*tree, Vec3::Zero(), 12, &n) == Status::kDegenerate);  // a line has no normal
+  CHECK(estimate_normal_at(*tree, Vec3::Zero(), 2, &n) == Status::kInvalidArgument);
+  CHECK(estimate_normal_at(*tree, Vec3::Zero(), kMaxKnn + 1, &n) == Status::kInvalidArgument);
+  std::vector<Real> out(3 * line.size());
+  std::size_t degenerate = 0;
+  CHECK(estimate_normals(*tree, NormalParams{}, Span<Real>(out.data(), out.size() - 1)) == Status::kCapacityExceeded);
+  REQUIRE(estimate_normals(*tree, NormalParams{}, Span<Real>(out.data(), out.size()), &degenerate) == Status::kOk);
+  CHECK(degenerate == line.size());
+  auto empty = std::make_unique<Octree<10, 10>>();
+  CHECK(estimate_normal_at(*empty, Vec3::Zero(), 12, &n) == Status::kEmptyInput);
+}

@@ -1,0 +1,212 @@
+// test_octree.cpp — every octree query against brute force on seeded clouds.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <memory>
+
+#include "slicegrasp/octree.hpp"
+#include "support/seed.hpp"
+#include "support/shapes.hpp"
+
+using namespace slicegrasp;
+using sgtest::Cloud;
+using sgtest::Rng;
+
+namespace {
+
+using Tree = Octree<40000, 20000>;
+
+std::vector<Cloud> clouds(Rng& rng) {
+  std::vector<Cloud> v;
+  for (std::size_t n : {1u, 7u, 100u, 3000u, 30000u}) v.push_back(sgtest::uniform_cube(rng, n, Real(0.1)));
+  v.push_back(sgtest::fibonacci_sphere(20000, Real(0.05)));
+  v.push_back(sgtest::box_surface(rng, 10000, Vec3(0.08, 0.02, 0.01)));
+  Cloud same;  // all identical
+  for (int i = 0; i < 500; ++i) same.add(Vec3(0.01, -0.02, 0.03));
+  v.push_back(same);
+  Cloud plane;  // all on z = 0.005
+  for (int i = 0; i < 5000; ++i) plane.add(Vec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.005));
+  v.push_back(plane);
+  Cloud line;  // all on a line, with duplicates
+  for (int i = 0; i < 2000; ++i) line.add(Vec3(Real(i % 700) * 1e-4, 0, 0));
+  v.push_back(line);
+  return v;
+}
+
+std::vector<PointIndex> sorted(std::vector<PointIndex> v) {
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+Slab random_slab(Rng& rng, const Cloud& c) {
+  Slab s;
+  s.normal = rng.unit();
+  const Vec3 p = c.point(static_cast<std::size_t>(rng.uniform(0, Real(c.size()) - Real(1e-9))));
+  s.offset = s.normal.dot(p) + rng.uniform(-0.01, 0.01);
+  s.half_thickness = rng.uniform(0, 0.02);
+  return s;
+}
+
+Aabb random_box(Rng& rng) {
+  Aabb b;
+  const Vec3 c(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+  const Vec3 h(rng.uniform(0, 0.08), rng.uniform(0, 0.08), rng.uniform(0, 0.08));
+  b.lo = c - h;
+  b.hi = c + h;
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("octree: structure invariants on every distribution") {
+  Rng rng(sgtest::g_seed);
+  auto tree = std::make_unique<Tree>();
+  for (const Cloud& c : clouds(rng)) {
+    CAPTURE(c.size());
+    REQUIRE(tree->build(c.view()) == Status::kOk);
+    std::vector<int> seen(c.size(), 0);
+    std::size_t leaves = 0;
+    for (NodeIndex i = 0; i < tree->num_nodes(); ++i) {
+      const OctreeNode& nd = tree->node(i);
+      for (PointIndex s = nd.begin; s < nd.begin + nd.count; ++s) {
+        REQUIRE(nd.box.contains(c.point(tree->slot(s))));
+      }
+      if (nd.num_children == 0) {
+        ++leaves;
+        for (PointIndex s = nd.begin; s < nd.begin + nd.count; ++s) ++seen[tree->slot(s)];
+      } else {
+        PointIndex sum = 0, at = nd.begin;
+        for (int k = 0; k < nd.num_children; ++k) {
+          const OctreeNode& ch = tree->node(nd.first_child + static_cast<NodeIndex>(k));
+          CHECK(ch.begin == at);
+          CHECK(ch.depth == nd.depth + 1);
+          at += ch.count;
+          sum += ch.count;
+        }
+        CHECK(sum == nd.count);
+      }
+    }
+    CHECK(leaves == tree->stats().leaves);
+    CHECK(std::all_of(seen.begin(), seen.end(), [](int k) { return k == 1; }));
+    CHECK(tree->stats().max_depth <= kOctreeMaxDepth);
+  }
+}
+
+TEST_CASE("octree: slab, box and leaf queries equal brute force") {
+  Rng rng(sgtest::g_seed + 1);
+  auto tree = std::make_unique<Tree>();
+  std::vector<PointIndex> out(40000);
+  std::vector<NodeIndex> leaves(40000);
+  for (const Cloud& c : clouds(rng)) {
+    CAPTURE(c.size());
+    REQUIRE(tree->build(c.view(), OctreeParams{8, 0}) == Status::kOk);
+    for (int q = 0; q < 40; ++q) {
+      const Slab s = random_slab(rng, c);
+      const Aabb box = random_box(rng);
+      const bool clipped = q % 2 == 1;
+      std::vector<PointIndex> want, want_box;
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        const Vec3 p = c.point(i);
+        const Real d = s.normal.dot(p) - s.offset;
+        if (std::abs(d) <= s.half_thickness && (!clipped || box.contains(p))) want.push_back(static_cast<PointIndex>(i));
+        if (box.contains(p)) want_box.push_back(static_cast<PointIndex>(i));
+      }
+      std::size_t n = 0;
+      REQUIRE(tree->slab_points(s, clipped ? &box : nullptr, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
+      CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want);
+
+      REQUIRE(tree->box_points(box, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
+      CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want_box);
+
+      // (a) leaves: each returned leaf's box meets the slab; every slab point is in one.
+      std::size_t nl = 0;
+      REQUIRE(tree->slab_leaves(s, clipped ? &box : nullptr, Span<NodeIndex>(leaves.data(), leaves.size()), &nl) == Status::kOk);
+      std::vector<int> covered(c.size(), 0);
+      for (std::size_t k = 0; k < nl; ++k) {
+        const OctreeNode& nd = tree->node(leaves[k]);
+        REQUIRE(nd.num_children == 0);
+        const Vec3 ctr = (nd.box.lo + nd.box.hi) / 2, ext = (nd.box.hi - nd.box.lo) / 2;
+        CHECK(std::abs(s.normal.dot(ctr) - s.offset) <= s.half_thickness + s.normal.cwiseAbs().dot(ext) + 1e-12);
+        for (PointIndex sl = nd.begin; sl < nd.begin + nd.count; ++sl) covered[tree->slot(sl)] = 1;
+      }
+      for (PointIndex i : want) CHECK(covered[i] == 1);
+    }
+  }
+}
+
+TEST_CASE("octree: k nearest neighbours equal brute force (ties by index)") {
+  Rng rng(sgtest::g_seed + 2);
+  auto tree = std::make_unique<Tree>();
+  for (const Cloud& c : clouds(rng)) {
+    CAPTURE(c.size());
+    REQUIRE(tree->build(c.view()) == Status::kOk);
+    for (int q = 0; q < 30; ++q) {
+      const Vec3 x = q % 3 == 0 ? c.point(static_cast<std::size_t>(q) % c.size())
+                                : Vec3(rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12));
+      const std::size_t k = 1 + static_cast<std::size_t>(q) % kMaxKnn;
+      std::vector<std::pair<Real, PointIndex>> all;
+      for (std::size_t i = 0; i < c.size(); ++i) all.emplace_back((c.point(i) - x).squaredNorm(), static_cast<PointIndex>(i));
+      std::sort(all.begin(), all.end());
+      PointIndex idx[kMaxKnn];
+      Real d2[kMaxKnn];
+      std::size_t n = 0;
+      REQUIRE(tree->knn(x, Span<PointIndex>(idx, k), Span<Real>(d2, k), &n) == Status::kOk);
+      REQUIRE(n == std::min(k, c.size()));
+      for (std::size_t j = 0; j < n; ++j) {
+        CHECK(idx[j] == all[j].second);
+        CHECK(d2[j] == all[j].first);
+      }
+    }
+  }
+}
+
+TEST_CASE("octree: capacity limits are errors, never overflows") {
+  Rng rng(sgtest::g_seed + 3);
+  const Cloud c = sgtest::uniform_cube(rng, 1000, Real(0.1));
+  SUBCASE("more points than the pool") {
+    auto small = std::make_unique<Octree<999, 1000>>();
+    CHECK(small->build(c.view()) == Status::kCapacityExceeded);
+    CHECK_FALSE(small->built());
+    std::size_t n = 7;
+    PointIndex out[4];
+    CHECK(small->box_points(Aabb{Vec3::Constant(-1), Vec3::Constant(1)}, Span<PointIndex>(out, 4), &n) == Status::kEmptyInput);
+  }
+  SUBCASE("more nodes than the pool") {
+    auto small = std::make_unique<Octree<1000, 5>>();
+    CHECK(small->build(c.view(), OctreeParams{1, 0}) == Status::kCapacityExceeded);
+    CHECK_FALSE(small->built());
+  }
+  SUBCASE("result buffer too small: writes what fits, reports the error") {
+    auto tree = std::make_unique<Octree<1000, 1000>>();
+    REQUIRE(tree->build(c.view()) == Status::kOk);
+    std::vector<PointIndex> out(10, 0xFFFFFFFFu);
+    std::size_t n = 0;
+    const Aabb all{Vec3::Constant(-1), Vec3::Constant(1)};
+    CHECK(tree->box_points(all, Span<PointIndex>(out.data(), 9), &n) == Status::kCapacityExceeded);
+    CHECK(n == 9);
+    CHECK(out[9] == 0xFFFFFFFFu);  // untouched past the span
+    for (std::size_t i = 0; i < 9; ++i) CHECK(out[i] < 1000);
+    PointIndex k[kMaxKnn + 1];
+    CHECK(tree->knn(Vec3::Zero(), Span<PointIndex>(k, kMaxKnn + 1), Span<Real>(), &n) == Status::kInvalidArgument);
+  }
+  SUBCASE("bad input") {
+    auto tree = std::make_unique<Octree<1000, 1000>>();
+    CHECK(tree->build(PointSet{}) == Status::kEmptyInput);
+    Cloud bad = c;
+    bad.xyz[5] = std::numeric_limits<Real>::quiet_NaN();
+    CHECK(tree->build(bad.view()) == Status::kInvalidArgument);
+    CHECK(tree->build(c.view(), OctreeParams{0, 0}) == Status::kInvalidArgument);
+    PointSet ps = c.view();
+    ps.stride = 2;
+    CHECK(tree->build(ps) == Status::kInvalidArgument);
+  }
+}
+
+TEST_CASE("octree: min_extent bounds the depth") {
+  Rng rng(sgtest::g_seed + 4);
+  const Cloud c = sgtest::uniform_cube(rng, 20000, Real(0.1));  // 0.2 m cube
+  auto tree = std::make_unique<Tree>();
+  REQUIRE(tree->build(c.view(), OctreeParams{1, Real(0.02)}) == Status::kOk);
+  // 0.2 / 2^3 = 0.025 >= 0.02 > 0.2 / 2^4: depth 3 at most.
+  CHECK(tree->stats().max_depth == 3);
+}

@@ -1,0 +1,155 @@
+// test_pool.cpp — pool sizes per class (counted by hand) and the geometry of each candidate.
+#include <doctest/doctest.h>
+
+#include "slicegrasp/pool.hpp"
+#include "support/seed.hpp"
+#include "support/shapes.hpp"
+
+using namespace slicegrasp;
+
+namespace {
+
+struct Built {
+  sgtest::Cloud cloud;
+  ObjectFrame frame;
+  std::vector<GraspCandidate> pool;
+};
+
+Built make(sgtest::Cloud c, const PoolParams& p = {}) {
+  Built b{std::move(c), {}, {}};
+  const GripperModel g = default_gripper();
+  REQUIRE(analyse_object(b.cloud.view(), g, ClassifierParams{}, &b.frame) == Status::kOk);
+  b.pool.resize(4096);
+  std::size_t n = 0;
+  REQUIRE(generate_pool(b.frame, g, p, Span<GraspCandidate>(b.pool.data(), b.pool.size()), &n) == Status::kOk);
+  b.pool.resize(n);
+  return b;
+}
+
+void check_common(const Built& b) {
+  const GripperModel g = default_gripper();
+  for (const GraspCandidate& c : b.pool) {
+    CHECK((c.start.R.transpose() * c.start.R - Mat3::Identity()).norm() < 1e-12);
+    CHECK(c.start.R.determinant() == doctest::Approx(1).epsilon(1e-12));
+    CHECK(c.theta1_open == g.finger.open_proximal);
+    CHECK(c.theta2_open == g.finger.open_distal);
+  }
+}
+
+// Every object point lies ahead (gripper z) of every part of the open gripper.
+void check_starts_outside(const Built& b, Real open_height) {
+  for (const GraspCandidate& c : b.pool) {
+    Real zmin = 1e9;
+    for (std::size_t i = 0; i < b.cloud.size(); ++i) zmin = std::min(zmin, c.start.to_gripper(b.cloud.point(i)).z());
+    CHECK(zmin >= open_height + PoolParams{}.clearance - 1e-9);
+  }
+}
+
+Real open_height() {
+  const GripperModel g = default_gripper();
+  const FingerPoints p = finger_points(g, 0, g.finger.open_proximal, g.finger.open_distal);
+  return std::max({g.finger.knuckle_height, p.distal_joint.y(), p.tip.y()});
+}
+
+}  // namespace
+
+TEST_CASE("pool: 3-D large, sphere sampling") {
+  // step 30 deg: rings at 0..180 deg hold max(1, round(12 sin phi)) = 1, 6, 10, 12, 10, 6, 1
+  // directions = 46; 4 rolls -> 184 candidates.
+  const Built b = make(sgtest::fibonacci_sphere(3000, Real(0.045)));
+  REQUIRE(b.frame.cls == ObjectClass::k3DLarge);
+  CHECK(b.pool.size() == 184);
+  check_common(b);
+  check_starts_outside(b, open_height());
+  for (const GraspCandidate& c : b.pool) {
+    CHECK(c.sampler == Sampler::kSphere);
+    const Vec3 to_c = b.frame.centroid - c.start.t;
+    CHECK((to_c.normalized() - c.start.R.col(2)).norm() < 1e-9);  // radial approach
+    CHECK(c.max_advance == doctest::Approx(to_c.norm()));
+    CHECK_FALSE(c.fixed_standoff);
+  }
+  SUBCASE("a coarser rate: 45 deg, 2 rolls -> (1+6+8+6+1) * 2 = 44") {
+    PoolParams p;
+    p.sphere_step = sgtest::kPi / 4;
+    p.sphere_rolls = 2;
+    // rings 0,45,90,135,180: round(8 sin) = 0->1, 5.66->6, 8, 6, 0->1 = 22 directions
+    CHECK(make(sgtest::fibonacci_sphere(3000, Real(0.045)), p).pool.size() == 44);
+  }
+}
+
+TEST_CASE("pool: 1-D, cylinder sampling around the major axis") {
+  sgtest::Rng rng(sgtest::g_seed);
+  // length 250 mm: usable 250 - 20 = 230 mm, floor(230/20) + 1 = 12 stations x 12 azimuths.
+  const Built b = make(sgtest::cylinder_surface(rng, 8000, Real(0.02), Real(0.25), Vec3(1, 1, 0).normalized()));
+  REQUIRE(b.frame.cls == ObjectClass::k1D);
+  CHECK(b.pool.size() == 144);
+  check_common(b);
+  check_starts_outside(b, open_height());
+  const Vec3 e1 = b.frame.axes.col(0);
+  for (const GraspCandidate& c : b.pool) {
+    CHECK(c.sampler == Sampler::kCylinder);
+    CHECK(std::abs(c.start.R.col(1).dot(e1)) == doctest::Approx(1));  // finger plane normal = major axis
+    CHECK(std::abs(c.start.R.col(2).dot(e1)) < 1e-12);                // radial approach
+    // approach line passes through the axis
+    const Vec3 d = c.start.t - b.frame.centroid;
+    const Vec3 radial = d - d.dot(e1) * e1;
+    CHECK((radial.normalized() + c.start.R.col(2)).norm() < 1e-9);
+  }
+}
+
+TEST_CASE("pool: 2-D, enclosing circle approached from the edges") {
+  sgtest::Rng rng(sgtest::g_seed + 1);
+  const Built b = make(sgtest::box_surface(rng, 8000, Vec3(0.07, 0.035, 0.004)));
+  REQUIRE(b.frame.cls == ObjectClass::k2D);
+  CHECK(b.pool.size() == 36);  // 360 / 10 deg
+  check_common(b);
+  check_starts_outside(b, open_height());
+  for (const GraspCandidate& c : b.pool) {
+    CHECK(c.sampler == Sampler::kCircle);
+    CHECK(std::abs(c.start.R.col(0).dot(b.frame.axes.col(2))) == doctest::Approx(1));  // close across the plate
+    CHECK(std::abs(c.start.R.col(2).dot(b.frame.axes.col(2))) < 1e-12);
+  }
+}
+
+TEST_CASE("pool: 3-D small, sphere and cylinder at half the rate, fixed standoff") {
+  sgtest::Rng rng(sgtest::g_seed + 2);
+  // sphere at 60 deg: 1 + 5 + 5 + 1 = 12 directions x 4 rolls = 48; cylinder at 60 deg:
+  // 6 azimuths x 1 station (20 mm cube, usable length 0) = 6. Total 54.
+  const Built b = make(sgtest::box_surface(rng, 3000, Vec3::Constant(0.01)));
+  REQUIRE(b.frame.cls == ObjectClass::k3DSmall);
+  CHECK(b.pool.size() == 54);
+  check_common(b);
+  const GripperModel g = default_gripper();
+  std::size_t spheres = 0;
+  for (const GraspCandidate& c : b.pool) {
+    CHECK(c.fixed_standoff);
+    CHECK(c.max_advance == 0);
+    CHECK((c.start.t - b.frame.centroid).norm() ==
+          doctest::Approx(g.finger.knuckle_height + g.finger.proximal_length));
+    spheres += c.sampler == Sampler::kSphere;
+  }
+  CHECK(spheres == 48);
+}
+
+TEST_CASE("pool: capacity and argument errors") {
+  const sgtest::Cloud s = sgtest::fibonacci_sphere(2000, Real(0.045));
+  ObjectFrame f;
+  const GripperModel g = default_gripper();
+  REQUIRE(analyse_object(s.view(), g, ClassifierParams{}, &f) == Status::kOk);
+  std::vector<GraspCandidate> out(100);
+  std::size_t n = 0;
+  CHECK(generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(out.data(), out.size()), &n) == Status::kCapacityExceeded);
+  CHECK(n == 184);  // tells the caller what it needs
+  PoolParams bad;
+  bad.sphere_step = 0;
+  CHECK(generate_pool(f, g, bad, Span<GraspCandidate>(out.data(), out.size()), &n) == Status::kInvalidArgument);
+  bad = PoolParams{};
+  bad.sphere_rolls = 0;
+  CHECK(generate_pool(f, g, bad, Span<GraspCandidate>(out.data(), out.size()), &n) == Status::kInvalidArgument);
+  GripperModel gb = g;
+  gb.tendon.distal_stiffness = gb.tendon.proximal_stiffness;  // k2/k1 = 1 breaks the closing order
+  const char* why = nullptr;
+  CHECK(gb.validate(&why) == Status::kInvalidArgument);
+  CHECK(std::string(why).find("k2/k1") != std::string::npos);
+  CHECK(generate_pool(f, gb, PoolParams{}, Span<GraspCandidate>(out.data(), out.size()), &n) == Status::kInvalidArgument);
+}

@@ -1,0 +1,316 @@
+// test_slicing.cpp — the slicing contact search against closed forms and brute force.
+#include <doctest/doctest.h>
+
+#include <memory>
+
+#include "slicegrasp/slicing.hpp"
+#include "support/seed.hpp"
+#include "support/shapes.hpp"
+
+using namespace slicegrasp;
+using sgtest::Cloud;
+using sgtest::kPi;
+
+namespace {
+
+using Tree = Octree<60000, 30000>;
+
+struct Run {
+  std::unique_ptr<Tree> tree = std::make_unique<Tree>();
+  std::unique_ptr<SliceWorkspace<60000>> ws = std::make_unique<SliceWorkspace<60000>>();
+  GraspContacts res;
+};
+
+// Runs one candidate whose start pose is `pose`, on `c` given in the gripper's start frame
+// (the cloud is moved to the object frame by `pose`).
+void run(Run& r, Cloud c, const Pose& pose, bool fixed, Real max_adv, bool normals = true,
+         const SliceParams& prm = {}) {
+  c.transform(pose.R, pose.t);
+  static Cloud keep;  // the tree views the points: keep them alive
+  keep = std::move(c);
+  REQUIRE(r.tree->build(keep.view(normals)) == Status::kOk);
+  const GripperModel g = default_gripper();
+  GraspCandidate cand;
+  cand.start = pose;
+  cand.theta1_open = g.finger.open_proximal;
+  cand.theta2_open = g.finger.open_distal;
+  cand.fixed_standoff = fixed;
+  cand.max_advance = max_adv;
+  REQUIRE(find_contacts(*r.tree, g, cand, prm, *r.ws, &r.res) == Status::kOk);
+}
+
+Real deg(Real d) { return d * kPi / 180; }
+
+// Rings of a cylinder whose axis is the gripper's y axis, centred at (x, z) = (0, zc).
+Cloud circle_rings(Real radius, Real zc, Real spacing) {
+  Cloud c;
+  const int n = static_cast<int>(2 * kPi * radius / spacing);
+  for (Real y = -0.012; y <= 0.0120001; y += 0.002) {
+    for (int i = 0; i < n; ++i) {
+      const Real a = 2 * kPi * i / n;
+      c.add(Vec3(radius * std::sin(a), y, zc + radius * std::cos(a)), Vec3(std::sin(a), 0, std::cos(a)));
+    }
+  }
+  return c;
+}
+
+// Angle (our convention: from +z toward +x) of the tangent from p to the circle (c, R)
+// on the closing side, and the tangent length.
+Real tangent_angle(const Vec2& p, const Vec2& c, Real R, Real* length) {
+  const Vec2 d = c - p;
+  *length = std::sqrt(d.squaredNorm() - R * R);
+  return std::atan2(d.x(), d.y()) - std::asin(R / d.norm());
+}
+
+}  // namespace
+
+TEST_CASE("slicing: closing on a cylinder equals the closed-form tangent angles") {
+  const GripperModel g = default_gripper();
+  const Real R = 0.025, zc = 0.060;
+  sgtest::Rng rng(sgtest::g_seed);
+  for (int trial = 0; trial < 3; ++trial) {
+    Pose pose;  // identity first, then random poses: the answer must not depend on the frame
+    if (trial > 0) {
+      pose.R = sgtest::random_rotation(rng);
+      pose.t = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    }
+    Run r;
+    run(r, circle_rings(R, zc, 0.0001), pose, true, 0);
+    const GraspContacts& res = r.res;
+    REQUIRE(res.outcome == Outcome::kBothFingers);
+    const FingerPoints open = finger_points(g, 0, 0, 0);
+    Real len1 = 0, len2 = 0;
+    const Real t1 = tangent_angle(open.proximal_joint, Vec2(0, zc), R, &len1);
+    REQUIRE(len1 <= g.finger.proximal_length);  // the proximal link touches
+    const FingerPoints after = finger_points(g, 0, t1, 0);
+    const Real t2 = tangent_angle(after.distal_joint, Vec2(0, zc), R, &len2) - t1;
+    REQUIRE(len2 <= g.finger.distal_length);
+    REQUIRE(t2 <= g.finger.distal_limits.hi);
+    MESSAGE("closed form: theta1 = " << t1 * 180 / kPi << " deg, theta2 = " << t2 * 180 / kPi << " deg");
+    for (int f = 0; f < 2; ++f) {
+      CHECK(std::abs(res.theta[f][0] - t1) < 1e-4);
+      CHECK(std::abs(res.theta[f][1] - t2) < 1e-4);
+      CHECK(res.stop[f][0] == JointStop::kTouched);
+      CHECK(res.stop[f][1] == JointStop::kTouched);
+    }
+    CHECK(res.advance == 0);
+    CHECK_FALSE(res.palm_contact);
+    CHECK(res.type == GraspType::kEnveloping);
+    // Every contact is a true surface point near a link, with the given outward normal.
+    for (std::size_t k = 0; k < res.num_contacts; ++k) {
+      const Contact& ct = res.contacts[k];
+      const Vec3 q = pose.to_gripper(ct.position);
+      CHECK(std::abs(std::hypot(q.x(), q.z() - zc) - R) < 1e-9);
+      CHECK((pose.R.transpose() * ct.normal - Vec3(q.x(), 0, q.z() - zc) / R).norm() < 1e-9);
+      CHECK(ct.link != Link::kPalm);
+    }
+  }
+}
+
+TEST_CASE("slicing: a box is approached until the palm touches, then the fingers close") {
+  const GripperModel g = default_gripper();
+  // Box x in [-25, 25] mm, y in [-15, 15] (wider than the palm), z in [z0, z0 + 40], as a 0.5 mm grid of its faces.
+  const Real z0 = 0.100;
+  const Cloud box = sgtest::box_grid(Vec3(0.025, 0.015, 0.020), 0.0005, Vec3(0, 0, z0 + 0.020));
+  Run r;
+  run(r, box, Pose{}, false, 0.5);
+  const GraspContacts& res = r.res;
+  // The palm face (not the knuckles at |x| >= 27 mm, nor the open fingers) meets the bottom face.
+  CHECK(res.advance == doctest::Approx(z0).epsilon(1e-12));
+  CHECK(res.palm_contact);
+  // Proximal joint at (-35, 20) mm first meets the top corner (-25, 40): atan2(10, 20).
+  const Real t1 = std::atan2(0.010, 0.020);
+  for (int f = 0; f < 2; ++f) {
+    CHECK(std::abs(res.theta[f][0] - t1) < 1e-9);
+    CHECK(res.stop[f][0] == JointStop::kTouched);
+    // The distal tip would need 101.6 deg to reach the top face: the joint runs to 100 deg.
+    CHECK(res.theta[f][1] == doctest::Approx(g.finger.distal_limits.hi));
+    CHECK(res.stop[f][1] == JointStop::kReachedLimit);
+  }
+  CHECK(res.type == GraspType::kEnveloping);
+  std::size_t palm = 0, prox = 0, dist = 0;
+  for (std::size_t k = 0; k < res.num_contacts; ++k) {
+    const Contact& ct = res.contacts[k];
+    const Vec3 q = ct.position - Vec3(0, 0, res.advance);
+    if (ct.link == Link::kPalm) {
+      ++palm;
+      CHECK(std::abs(q.z()) < 1e-12);
+    } else if (ct.link == Link::kProximal0 || ct.link == Link::kProximal1) {
+      ++prox;
+      CHECK(std::abs(std::abs(q.x()) - 0.025) < 0.001);
+      CHECK(std::abs(q.z() - 0.040) < 0.001);
+      CHECK(std::abs(q.y()) <= g.finger.link_width / 2);
+    } else {
+      ++dist;
+    }
+  }
+  // The bottom patch under the palm is represented by its four corners: x = +-25 mm, y = +-12 mm.
+  CHECK(palm == 4);
+  Real xmin = 1, xmax = -1, ymin = 1, ymax = -1;
+  for (std::size_t k = 0; k < res.num_contacts; ++k) {
+    if (res.contacts[k].link != Link::kPalm) continue;
+    xmin = std::min(xmin, res.contacts[k].position.x());
+    xmax = std::max(xmax, res.contacts[k].position.x());
+    ymin = std::min(ymin, res.contacts[k].position.y());
+    ymax = std::max(ymax, res.contacts[k].position.y());
+  }
+  CHECK(xmin == doctest::Approx(-0.025));
+  CHECK(xmax == doctest::Approx(0.025));
+  CHECK(ymin >= -g.palm_depth / 2 - 1e-12);
+  CHECK(ymin < -g.palm_depth / 2 + 0.0006);
+  CHECK(ymax > g.palm_depth / 2 - 0.0006);
+  CHECK(prox >= 2);
+  CHECK(dist == 0);
+  CHECK(res.num_contacts <= kMaxContactsPerGrasp);
+}
+
+TEST_CASE("slicing: first-touch angles equal brute-force stepping on random points") {
+  const GripperModel g = default_gripper();
+  sgtest::Rng rng(sgtest::g_seed + 7);
+  // Step (rad) and hit distance (m): the tip moves 90 mm * dth = 0.45 um < eps per step, so no
+  // point is stepped over; a hit is seen up to eps / r early (r >= 10 mm here: points lie at
+  // z >= 30 mm, joint at 20 mm).
+  const Real dth = 5e-6, eps = 1e-6;
+  const Real tol1 = 2 * dth + eps / 0.010;
+  auto seg_d = [](const Vec2& a, const Vec2& b, const Vec2& p) {
+    const Vec2 d = b - a;
+    const Real t = std::clamp((p - a).dot(d) / d.squaredNorm(), Real(0), Real(1));
+    return (a + t * d - p).norm();
+  };
+  int compared = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    Cloud c;
+    for (int i = 0; i < 12; ++i) c.add(Vec3(rng.uniform(-0.03, 0.05), rng.uniform(-0.005, 0.005), rng.uniform(0.03, 0.12)));
+    Run r;
+    run(r, c, Pose{}, true, 0, false);
+    if (r.res.outcome == Outcome::kStartCollision) continue;
+    // Finger 0 in (x, z): step theta1, then theta2.
+    Real th1 = g.finger.open_proximal, th2 = g.finger.open_distal;
+    auto hit = [&](Real a1, Real a2, bool distal_only) {
+      const FingerPoints p = finger_points(g, 0, a1, a2);
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        const Vec2 q(c.point(i).x(), c.point(i).z());
+        if (!distal_only && seg_d(p.proximal_joint, p.distal_joint, q) < eps) return true;
+        if (seg_d(p.distal_joint, p.tip, q) < eps) return true;
+      }
+      return false;
+    };
+    while (th1 < g.finger.proximal_limits.hi && !hit(th1, th2, false)) th1 += dth;
+    th1 = std::min(th1, g.finger.proximal_limits.hi);
+    while (th2 < g.finger.distal_limits.hi && !hit(th1, th2, true)) th2 += dth;
+    th2 = std::min(th2, g.finger.distal_limits.hi);
+    CAPTURE(trial);
+    CHECK(std::abs(r.res.theta[0][0] - th1) < tol1);
+    CHECK(std::abs(r.res.theta[0][1] - th2) < 4 * tol1);  // carries theta1's error on a lever
+    ++compared;
+  }
+  CHECK(compared >= 8);
+}
+
+TEST_CASE("slicing: outcomes, stop reasons and errors") {
+  const GripperModel g = default_gripper();
+  SUBCASE("nothing in the slab") {
+    Cloud c;
+    for (int i = 0; i < 100; ++i) c.add(Vec3(0, 0.5 + 0.001 * i, 0.05));  // far off the finger plane
+    Run r;
+    run(r, c, Pose{}, false, 0.2);
+    CHECK(r.res.outcome == Outcome::kEmptySlice);
+  }
+  SUBCASE("a small object out of every link's reach: both joints run to their limits") {
+    // Around (0, 106) mm: 92 mm from the proximal joint (reach 90), 87 mm from the distal
+    // joint of a fully closed proximal link (reach 40); inside the slice's clip box.
+    Cloud c;
+    for (int i = 0; i < 50; ++i) c.add(Vec3(0.0005 * (i % 5), 0.0005 * (i / 5) - 0.002, 0.105 + 0.0002 * (i % 7)));
+    Run r;
+    run(r, c, Pose{}, true, 0);
+    CHECK(r.res.slice_points == 50);
+    CHECK(r.res.outcome == Outcome::kNoFingerContact);
+    for (int f = 0; f < 2; ++f) {
+      CHECK(r.res.stop[f][0] == JointStop::kReachedLimit);
+      CHECK(r.res.stop[f][1] == JointStop::kReachedLimit);
+      CHECK(r.res.theta[f][0] == doctest::Approx(g.finger.proximal_limits.hi));
+    }
+  }
+  SUBCASE("an object through the palm at the start is a start collision") {
+    const Cloud c = sgtest::box_grid(Vec3(0.02, 0.02, 0.02), 0.002, Vec3(0, 0, 0.01));
+    Run r;
+    run(r, c, Pose{}, true, 0);
+    CHECK(r.res.outcome == Outcome::kStartCollision);
+  }
+  SUBCASE("a point resting on the open finger blocks the proximal joint") {
+    // A point on the open proximal link of finger 0 (theta1 = -20 deg), 30 mm from the joint.
+    const FingerPoints p = finger_points(g, 0, g.finger.open_proximal, 0);
+    const Vec2 q = p.proximal_joint + 0.6 * (p.distal_joint - p.proximal_joint);
+    Cloud c;
+    c.add(Vec3(q.x(), 0, q.y()));
+    c.add(Vec3(0.2, 0, 0.3));  // far away, keeps the cloud non-degenerate
+    Run r;
+    run(r, c, Pose{}, true, 0);
+    CHECK(r.res.stop[0][0] == JointStop::kBlocked);
+    CHECK(r.res.theta[0][0] == doctest::Approx(g.finger.open_proximal));
+    bool on_proximal0 = false;
+    for (std::size_t k = 0; k < r.res.num_contacts; ++k) on_proximal0 |= r.res.contacts[k].link == Link::kProximal0;
+    CHECK(on_proximal0);
+  }
+  SUBCASE("a slab larger than the scratch is a capacity error") {
+    const Cloud c = circle_rings(0.025, 0.06, 0.0005);
+    auto tree = std::make_unique<Tree>();
+    REQUIRE(tree->build(c.view()) == Status::kOk);
+    SliceWorkspace<64> small;
+    GraspCandidate cand;
+    cand.theta1_open = g.finger.open_proximal;
+    cand.fixed_standoff = true;
+    GraspContacts out;
+    CHECK(find_contacts(*tree, g, cand, SliceParams{}, small, &out) == Status::kCapacityExceeded);
+    SliceParams bad;
+    bad.contact_tolerance = 0;
+    auto big = std::make_unique<SliceWorkspace<60000>>();
+    CHECK(find_contacts(*tree, g, cand, bad, *big, &out) == Status::kInvalidArgument);
+  }
+}
+
+TEST_CASE("slicing: without normals, contact normals are estimated and face the link") {
+  const Real R = 0.025, zc = 0.060;
+  Run r;
+  run(r, circle_rings(R, zc, 0.0005), Pose{}, true, 0, false);
+  REQUIRE(r.res.outcome == Outcome::kBothFingers);
+  REQUIRE(r.res.num_contacts > 0);
+  for (std::size_t k = 0; k < r.res.num_contacts; ++k) {
+    const Contact& ct = r.res.contacts[k];
+    const Vec3 truth = Vec3(ct.position.x(), 0, ct.position.z() - zc) / R;
+    CHECK(ct.normal.dot(truth) > std::cos(deg(3)));
+  }
+}
+
+TEST_CASE("slicing: a whole pool on a cylinder; symmetric candidates close both fingers alike") {
+  sgtest::Rng rng(sgtest::g_seed + 9);
+  const Cloud c = sgtest::cylinder_surface(rng, 10000, Real(0.03), Real(0.2));
+  auto tree = std::make_unique<Tree>();
+  REQUIRE(tree->build(c.view(true)) == Status::kOk);
+  const GripperModel g = default_gripper();
+  ObjectFrame f;
+  REQUIRE(analyse_object(c.view(), g, ClassifierParams{}, &f) == Status::kOk);
+  std::vector<GraspCandidate> pool(1000);
+  std::size_t n = 0;
+  REQUIRE(generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(pool.data(), pool.size()), &n) == Status::kOk);
+  std::vector<GraspContacts> res(n);
+  auto ws = std::make_unique<SliceWorkspace<60000>>();
+  PoolSummary sum;
+  REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{}, *ws,
+                                 Span<GraspContacts>(res.data(), res.size()), &sum) == Status::kOk);
+  CHECK(sum.candidates == n);
+  CHECK(sum.both_fingers + sum.one_finger + sum.no_finger_contact + sum.empty_slice + sum.start_collision == n);
+  // A 60 mm cylinder across the finger plane is wrapped: palm on the side, both fingers around.
+  // Cross-section is a circle: the closed forms of the first test apply to each candidate.
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (res[i].outcome != Outcome::kBothFingers) continue;
+    // Random surface samples are ~2 mm apart: tangent contacts differ by up to ~2 mm / 50 mm.
+    CHECK(std::abs(res[i].theta[0][0] - res[i].theta[1][0]) < 0.1);
+    ++checked;
+  }
+  CHECK(checked >= n / 2);
+  std::vector<GraspContacts> too_few(n - 1);
+  CHECK(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{}, *ws,
+                               Span<GraspContacts>(too_few.data(), too_few.size()), &sum) == Status::kCapacityExceeded);
+}

@@ -1,0 +1,156 @@
+// test_zero_heap.cpp — the core never allocates.
+//
+// Global operator new/delete (every form) and, outside sanitizer builds, glibc's
+// malloc/calloc/realloc/free/aligned_alloc are replaced by counting versions.
+// Eigen's EIGEN_RUNTIME_NO_MALLOC check is switched on around the measured
+// region, so any Eigen heap use also fails. The counters are proven live first.
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "slicegrasp/normals.hpp"
+#include "slicegrasp/slicing.hpp"
+#include "support/shapes.hpp"
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SG_COUNT_MALLOC 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SG_COUNT_MALLOC 0
+#endif
+#endif
+#ifndef SG_COUNT_MALLOC
+#define SG_COUNT_MALLOC 1
+#endif
+
+namespace {
+std::atomic<long> g_allocs{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocs;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  ++g_allocs;
+  return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return operator new(n, std::nothrow); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  ++g_allocs;
+  if (void* p = std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) / static_cast<std::size_t>(a) * static_cast<std::size_t>(a))) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+#if SG_COUNT_MALLOC
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+void* malloc(std::size_t n) {
+  ++g_allocs;
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t a, std::size_t b) {
+  ++g_allocs;
+  return __libc_calloc(a, b);
+}
+void* realloc(void* p, std::size_t n) {
+  ++g_allocs;
+  return __libc_realloc(p, n);
+}
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  ++g_allocs;
+  return __libc_memalign(a, n);
+}
+void free(void* p) { __libc_free(p); }
+}
+#endif
+
+using namespace slicegrasp;
+
+namespace {
+
+// Everything the planner touches lives in static storage, as on a microcontroller.
+Octree<20000, 10000> g_tree;
+SliceWorkspace<20000> g_ws;
+GraspCandidate g_pool[2000];
+GraspContacts g_results[2000];
+Real g_normals[3 * 20000];
+
+struct Region {
+  long before;
+  Region() : before(g_allocs.load()) { Eigen::internal::set_is_malloc_allowed(false); }
+  ~Region() { Eigen::internal::set_is_malloc_allowed(true); }
+  long count() const { return g_allocs.load() - before; }
+};
+
+void plan_without_heap(const sgtest::Cloud& c, bool with_normals, PoolSummary* sum, long* allocs) {
+  const GripperModel g = default_gripper();
+  Region r;
+  const PointSet ps = c.view(with_normals);
+  Status s = g_tree.build(ps);
+  ObjectFrame f;
+  if (ok(s)) s = analyse_object(ps, g, ClassifierParams{}, &f);
+  std::size_t n = 0;
+  if (ok(s)) s = generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(g_pool), &n);
+  if (ok(s)) {
+    s = find_contacts_for_pool(g_tree, g, Span<const GraspCandidate>(g_pool, n), SliceParams{}, g_ws,
+                               Span<GraspContacts>(g_results), sum);
+  }
+  NormalParams np;
+  np.reference = f.centroid;
+  if (ok(s)) s = estimate_normals(g_tree, np, Span<Real>(g_normals, 3 * c.size()));
+  *allocs = r.count();
+  REQUIRE(s == Status::kOk);
+}
+
+}  // namespace
+
+TEST_CASE("zero heap: the counters see allocations (the test can fail)") {
+  const long before = g_allocs.load();
+  auto p = std::make_unique<int>(3);
+  CHECK(g_allocs.load() - before >= 1);
+#if SG_COUNT_MALLOC
+  void* volatile m = std::malloc(16);
+  CHECK(g_allocs.load() - before >= 2);
+  std::free(m);
+#endif
+}
+
+TEST_CASE("zero heap: octree, classification, pool, contact search and normals allocate nothing") {
+  sgtest::Rng rng(11);
+  const sgtest::Cloud objects[] = {
+      sgtest::fibonacci_sphere(10000, Real(0.045)),                     // 3-D large
+      sgtest::cylinder_surface(rng, 10000, Real(0.03), Real(0.2)),      // 1-D
+      sgtest::box_surface(rng, 10000, Vec3(0.07, 0.035, 0.004)),        // 2-D
+      sgtest::box_surface(rng, 5000, Vec3::Constant(0.01)),             // 3-D small
+  };
+  for (const auto& c : objects) {
+    for (bool normals : {true, false}) {
+      PoolSummary sum;
+      long allocs = -1;
+      plan_without_heap(c, normals, &sum, &allocs);
+      CAPTURE(normals);
+      CHECK(allocs == 0);
+      CHECK(sum.candidates > 0);
+      CHECK(sum.both_fingers > 0);  // the search did real work
+    }
+  }
+}
