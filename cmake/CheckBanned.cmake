@@ -6,7 +6,7 @@ set(banned "new" "delete" "malloc" "calloc" "realloc" "free" "std::vector" "std:
            "std::shared_ptr" "std::unique_ptr" "make_shared" "make_unique" "throw" "try" "catch")
 set(found "")
 foreach(src IN LISTS sources)
-  file(STRINGS "${src}" lines)
+  file(STRINGS "${src}" lines ENCODING UTF-8)
   set(lineno 0)
   foreach(line IN LISTS lines)
     math(EXPR lineno "${lineno} + 1")

@@ -11,6 +11,7 @@ PKGS=(
   libassimp-dev assimp-testmodels    # mesh loading in host_tools/, real test objects
   nlohmann-json3-dev                 # JSON output of host tools
   libcli11-dev                       # command-line parsing of host tools
+  libqhull-dev                       # reference convex hulls, tests and benchmarks only
 )
 
 missing=()

@@ -43,3 +43,8 @@ add_test(NAME core.headers_compile_alone
 # The banned-identifier check also runs as a test, so a CTest run reports it.
 add_test(NAME core.no_heap_identifiers
          COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/core -P ${PROJECT_SOURCE_DIR}/cmake/CheckBanned.cmake)
+
+# The 6-D hull against qhull (reference only; the core never links qhull).
+find_library(QHULL_R_LIB qhull_r REQUIRED)
+slicegrasp_test(core.hull test_hull.cpp)
+target_link_libraries(test_core.hull PRIVATE ${QHULL_R_LIB})

@@ -1,0 +1,154 @@
+// slicegrasp/hull6.hpp — an exact, allocation-free 6-D convex hull (quickhull).
+//
+// Why it exists: the grasp wrench space is the convex hull of the contact
+// wrenches (paper eq. 3); force closure, epsilon (Ferrari-Canny) and the hull
+// volume v all come from it. qhull allocates, is not re-entrant without care,
+// and costs milliseconds per grasp; this one works in pools fixed at compile
+// time and keeps no global state.
+//
+// Algorithm: quickhull (Barber, Dobkin, Huhdanpaa 1996) with simplicial facets.
+// An initial 6-simplex is grown greedily (each new vertex the point farthest
+// from the affine span of the previous ones); every other point joins the
+// outside set of a facet it lies above; then, while an outside set is
+// non-empty, its farthest point is added: the facets it sees are removed and
+// the horizon ridges are coned to it. Facet hyperplanes are computed by
+// modified Gram-Schmidt (robust for thin facets) and oriented by an interior
+// point (the initial simplex's centroid), so orientation never depends on
+// vertex order.
+//
+// Tolerance: a point counts as above a facet when its distance exceeds
+// tol = distance_tolerance * S, S = the largest absolute coordinate of the
+// input; points within tol of the hull are treated as inside. The answers are
+// exact up to that tolerance (default 1e-12 relative).
+//
+// Answers, for n points w_i in R^6 (n <= MaxPoints <= 65535):
+//  * rank: the dimension of their affine hull (0..6). rank < 6 is a defined,
+//    lower-dimensional answer: no force closure, epsilon = 0, volume = 0.
+//  * force_closure: the origin is strictly inside: min over facets of the
+//    origin's distance exceeds closure_tolerance (default 1e-9, absolute, in
+//    wrench units).
+//  * epsilon: that minimum distance (Ferrari-Canny) when force_closure, else 0.
+//  * volume: the 6-D volume, as the sum of the simplices (facet, interior point).
+//  * weakest: the unit outward normal of the nearest facet (the wrench
+//    direction the grasp resists least), when force_closure.
+// Errors: kInvalidArgument (a non-finite coordinate, or tolerances <= 0),
+// kCapacityExceeded (more points than MaxPoints, or the facet pool ran out:
+// the answer is then undefined and must not be used).
+// Cost: O(n f) with f hull facets; memory: see Hull6::kBytes.
+#pragma once
+
+#include <array>
+
+#include "slicegrasp/wrench.hpp"
+
+namespace slicegrasp {
+
+struct HullParams {
+  Real distance_tolerance = Real(1e-12);  ///< relative to the largest |coordinate|
+  Real closure_tolerance = Real(1e-9);    ///< absolute, wrench units
+};
+
+struct HullResult {
+  int rank = 0;
+  bool force_closure = false;
+  Real epsilon = Real(0);
+  Real volume = Real(0);
+  Wrench weakest = Wrench::Zero();
+  std::uint32_t facets = 0;    ///< live facets of the final hull
+  std::uint32_t vertices = 0;  ///< input points that are hull vertices
+};
+
+/// One simplicial facet: outward unit normal n, offset b (n.x <= b inside).
+struct HullFacet {
+  Real n[6];
+  Real b;
+  std::uint32_t neighbor[6];  ///< neighbor[k] shares every vertex but vertex[k]
+  std::uint16_t vertex[6];
+  std::int32_t outside;       ///< head of this facet's outside list, -1 if none
+  std::uint32_t mark;         ///< visit stamp of the current iteration
+  bool alive;
+  bool queued;                ///< on the pending stack
+};
+
+/// Ridge record used to link new facets (sorted, not hashed: no table sizing).
+struct HullRidge {
+  std::uint64_t key;
+  std::uint32_t facet;
+  std::uint32_t slot;
+};
+
+class HullBase {
+ public:
+  HullBase(const HullBase&) = delete;
+  HullBase& operator=(const HullBase&) = delete;
+
+  /// Computes the hull of `points` (see the header comment).
+  Status compute(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
+
+  /// Live facets after compute() (for tests and diagnostics).
+  std::size_t facet_capacity() const noexcept { return max_facets_; }
+  std::size_t facet_slots_used() const noexcept { return used_; }
+  const HullFacet& facet(std::size_t i) const noexcept { return facets_[i]; }
+
+ protected:
+  HullBase(HullFacet* facets, std::size_t max_facets, HullRidge* ridges, std::uint32_t* list_a,
+           std::uint32_t* list_b, std::uint32_t* list_c, std::int32_t* next,
+           std::size_t max_points) noexcept
+      : facets_(facets), max_facets_(max_facets), ridges_(ridges), visible_(list_a),
+        created_(list_b), pending_(list_c), next_(next), max_points_(max_points) {}
+  ~HullBase() = default;
+
+ private:
+  bool alloc_facet(std::uint32_t* id) noexcept;
+  bool plane(std::uint32_t f) noexcept;
+  void assign(std::uint32_t point, const std::uint32_t* cand, std::size_t ncand) noexcept;
+  Real dist(std::uint32_t f, std::uint32_t point) const noexcept;
+
+  HullFacet* facets_;
+  std::size_t max_facets_;
+  HullRidge* ridges_;        // 5 * max_facets
+  std::uint32_t* visible_;   // max_facets
+  std::uint32_t* created_;   // max_facets
+  std::uint32_t* pending_;   // max_facets: facets whose outside set is not empty
+  std::int32_t* next_;       // outside-list links, max_points
+  std::size_t max_points_;
+
+  const Wrench* pts_ = nullptr;
+  std::size_t n_ = 0;
+  std::size_t used_ = 0;
+  std::int32_t free_ = -1;   // free list of dead facets, linked through `outside`
+  std::uint32_t stamp_ = 0;
+  Real tol_ = 0;
+  Wrench interior_ = Wrench::Zero();
+};
+
+namespace detail {
+template <std::size_t MaxPoints, std::size_t MaxFacets>
+struct HullStorage {
+  std::array<HullFacet, MaxFacets> facets;
+  std::array<HullRidge, 5 * MaxFacets> ridges;
+  std::array<std::uint32_t, MaxFacets> visible;
+  std::array<std::uint32_t, MaxFacets> created;
+  std::array<std::uint32_t, MaxFacets> pending;
+  std::array<std::int32_t, MaxPoints> next;
+};
+}  // namespace detail
+
+/// A hull with its pools. 64 contacts-worth of wrenches (8 contacts x 8 edges)
+/// typically need a few thousand facets; Hull6<160, 32768> covers the planner's
+/// worst case of 20 contacts x 8 edges on the host.
+template <std::size_t MaxPoints, std::size_t MaxFacets>
+class Hull6 final : private detail::HullStorage<MaxPoints, MaxFacets>, public HullBase {
+  static_assert(MaxPoints >= 7 && MaxPoints <= 65535, "MaxPoints: 7..65535");
+  static_assert(MaxFacets >= 7 && MaxFacets <= 0x7FFFFFFF, "MaxFacets: 7..2^31-1");
+  using Storage = detail::HullStorage<MaxPoints, MaxFacets>;
+
+ public:
+  static constexpr std::size_t kBytes = sizeof(Storage);
+  Hull6() noexcept
+      : HullBase(Storage::facets.data(), MaxFacets, Storage::ridges.data(),
+                 Storage::visible.data(), Storage::created.data(), Storage::pending.data(),
+                 Storage::next.data(), MaxPoints) {}
+};
+
+}  // namespace slicegrasp

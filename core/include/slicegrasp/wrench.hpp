@@ -1,0 +1,58 @@
+// slicegrasp/wrench.hpp — contact wrenches: friction cones and the torque scale.
+//
+// Why it exists: the grasp quality of section III-C is measured in the space of
+// wrenches the contacts can apply. This header turns contacts (position,
+// outward normal) into the 6-D wrench points whose convex hull is the grasp
+// wrench space.
+//
+// Conventions (GraspIt!'s, as the paper asks):
+//  * The force at a contact pushes into the object: n_in = -normal.
+//  * Friction cone (point contact with friction): m edges
+//      f_j = (n_in + mu (cos t_j u + sin t_j v)) / sqrt(1 + mu^2),  t_j = 2 pi j / m,
+//    u, v an orthonormal basis of the tangent plane; every edge has unit length
+//    and the cone's half-angle is atan(mu).
+//  * Wrench of an edge: w = (f, (d x f) / rho), d = contact - centre of gravity,
+//    rho = the largest distance from the centre of gravity to any object point,
+//    so |torque part| <= |force part| = 1 for contacts on the object.
+//  * Soft finger (optional): two more edges per contact carry the torsional
+//    friction about the normal, w = (n_in, (d x n_in +- gamma n_in) / rho), where
+//    gamma (m) is the torsional friction moment per unit normal force
+//    (mu times the radius of the contact patch). Two soft contacts can then
+//    resist a torque about the line joining them; two point contacts cannot.
+// Units: forces are dimensionless (unit normal force), torques are divided by
+// rho (m), so every wrench coordinate is dimensionless.
+#pragma once
+
+#include "slicegrasp/types.hpp"
+
+namespace slicegrasp {
+
+/// A 6-D wrench (force; scaled torque).
+using Wrench = Eigen::Matrix<Real, 6, 1>;
+
+enum class ContactModel : std::uint8_t {
+  kPointWithFriction = 0,  ///< the paper's model
+  kSoftFinger = 1,         ///< adds two torsional-friction edges per contact
+};
+const char* to_string(ContactModel m) noexcept;
+
+struct FrictionParams {
+  Real mu = Real(0.5);             ///< Coulomb friction coefficient, > 0
+  std::uint32_t cone_edges = 8;    ///< m, 3..32
+  ContactModel model = ContactModel::kPointWithFriction;
+  Real torsion_radius = Real(0.005);  ///< m; gamma = mu * torsion_radius (soft finger)
+};
+
+/// Wrenches one contact contributes: cone_edges (+2 for a soft finger).
+constexpr std::size_t wrenches_per_contact(const FrictionParams& p) noexcept {
+  return p.cone_edges + (p.model == ContactModel::kSoftFinger ? 2u : 0u);
+}
+
+/// Writes the wrenches of one contact at `position` with outward unit `normal`
+/// (object frame) into out[0 .. wrenches_per_contact(p)). `cog` and `rho` as in
+/// the header comment. Errors: kInvalidArgument (mu <= 0, edges outside 3..32,
+/// rho <= 0, a non-finite or zero normal), kCapacityExceeded (out too small).
+Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
+                        const FrictionParams& p, Span<Wrench> out) noexcept;
+
+}  // namespace slicegrasp

@@ -1,0 +1,334 @@
+// hull6.cpp — quickhull in six dimensions over fixed pools.
+#include "slicegrasp/hull6.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace slicegrasp {
+namespace {
+
+constexpr int kD = 6;
+
+// Component of e orthogonal to the first nb (orthonormal) basis vectors, twice
+// (modified Gram-Schmidt with re-orthogonalisation).
+void orthogonalise(Wrench& e, const Wrench* basis, int nb) noexcept {
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int j = 0; j < nb; ++j) e -= e.dot(basis[j]) * basis[j];
+  }
+}
+
+}  // namespace
+
+Real HullBase::dist(std::uint32_t f, std::uint32_t point) const noexcept {
+  const HullFacet& h = facets_[f];
+  const Wrench& p = pts_[point];
+  Real s = -h.b;
+  for (int i = 0; i < kD; ++i) s += h.n[i] * p(i);
+  return s;
+}
+
+bool HullBase::alloc_facet(std::uint32_t* id) noexcept {
+  if (free_ >= 0) {
+    *id = static_cast<std::uint32_t>(free_);
+    free_ = facets_[*id].outside;
+    return true;
+  }
+  if (used_ >= max_facets_) return false;
+  *id = static_cast<std::uint32_t>(used_++);
+  return true;
+}
+
+bool HullBase::plane(std::uint32_t f) noexcept {
+  HullFacet& h = facets_[f];
+  const Wrench& v0 = pts_[h.vertex[0]];
+  Wrench basis[kD - 1];
+  for (int k = 1; k < kD; ++k) {
+    Wrench e = pts_[h.vertex[k]] - v0;
+    orthogonalise(e, basis, k - 1);
+    const Real len = e.norm();
+    if (!(len > Real(0))) return false;
+    basis[k - 1] = e / len;
+  }
+  Wrench best = Wrench::Zero();
+  Real best_len = -1;
+  for (int i = 0; i < kD; ++i) {
+    Wrench e = Wrench::Unit(i);
+    orthogonalise(e, basis, kD - 1);
+    const Real len = e.norm();
+    if (len > best_len) {
+      best_len = len;
+      best = e;
+    }
+  }
+  if (!(best_len > Real(0))) return false;
+  Wrench n = best / best_len;
+  Real b = n.dot(v0);
+  if (n.dot(interior_) > b) {
+    n = -n;
+    b = -b;
+  }
+  for (int i = 0; i < kD; ++i) h.n[i] = n(i);
+  h.b = b;
+  return true;
+}
+
+void HullBase::assign(std::uint32_t point, const std::uint32_t* cand, std::size_t ncand) noexcept {
+  Real best = tol_;
+  std::int64_t where = -1;
+  for (std::size_t i = 0; i < ncand; ++i) {
+    const Real d = dist(cand[i], point);
+    if (d > best) {
+      best = d;
+      where = cand[i];
+    }
+  }
+  if (where < 0) return;  // inside (or within tolerance of) the hull
+  HullFacet& h = facets_[static_cast<std::size_t>(where)];
+  next_[point] = h.outside;
+  h.outside = static_cast<std::int32_t>(point);
+}
+
+Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
+                         HullResult* out) noexcept {
+  if (out == nullptr || !(params.distance_tolerance > Real(0)) ||
+      !(params.closure_tolerance > Real(0)) || !std::isfinite(params.distance_tolerance) ||
+      !std::isfinite(params.closure_tolerance)) {
+    return Status::kInvalidArgument;
+  }
+  *out = HullResult{};
+  used_ = 0;
+  free_ = -1;
+  stamp_ = 0;
+  pts_ = points.data;
+  n_ = points.size;
+  if (n_ > max_points_) return Status::kCapacityExceeded;
+  Real S = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!points[i].allFinite()) return Status::kInvalidArgument;
+    S = std::max(S, points[i].cwiseAbs().maxCoeff());
+  }
+  if (n_ == 0 || !(S > Real(0))) return Status::kOk;  // empty or all at the origin: rank 0
+  tol_ = params.distance_tolerance * S;
+
+  // Initial simplex: greedy farthest points from the growing affine span.
+  Wrench mean = Wrench::Zero();
+  for (std::size_t i = 0; i < n_; ++i) mean += points[i];
+  mean /= static_cast<Real>(n_);
+  std::uint32_t simplex[kD + 1] = {0, 0, 0, 0, 0, 0, 0};
+  {
+    Real best = -1;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Real d = (points[i] - mean).squaredNorm();
+      if (d > best) {
+        best = d;
+        simplex[0] = static_cast<std::uint32_t>(i);
+      }
+    }
+  }
+  Wrench basis[kD];
+  int rank = 0;
+  for (int k = 1; k <= kD; ++k) {
+    Real best = -1;
+    std::uint32_t bi = 0;
+    Wrench be = Wrench::Zero();
+    for (std::size_t i = 0; i < n_; ++i) {
+      Wrench e = points[i] - points[simplex[0]];
+      orthogonalise(e, basis, rank);
+      const Real d = e.norm();
+      if (d > best) {
+        best = d;
+        bi = static_cast<std::uint32_t>(i);
+        be = e;
+      }
+    }
+    if (!(best > tol_)) break;
+    basis[rank++] = be / best;
+    simplex[k] = bi;
+  }
+  out->rank = rank;
+  if (rank < kD) return Status::kOk;  // lower-dimensional: no interior, no volume
+
+  interior_ = Wrench::Zero();
+  for (int k = 0; k <= kD; ++k) interior_ += points[simplex[k]];
+  interior_ /= Real(kD + 1);
+
+  for (int i = 0; i <= kD; ++i) {
+    std::uint32_t id;
+    if (!alloc_facet(&id)) return Status::kCapacityExceeded;
+    HullFacet& h = facets_[id];
+    int slot = 0;
+    for (int j = 0; j <= kD; ++j) {
+      if (j == i) continue;
+      h.vertex[slot] = static_cast<std::uint16_t>(simplex[j]);
+      h.neighbor[slot] = static_cast<std::uint32_t>(j);  // facet j omits simplex[j]
+      ++slot;
+    }
+    h.outside = -1;
+    h.mark = 0;
+    h.alive = true;
+    h.queued = false;
+    if (!plane(id)) return Status::kDegenerate;
+  }
+  {
+    std::uint32_t all[kD + 1];
+    for (int i = 0; i <= kD; ++i) all[i] = static_cast<std::uint32_t>(i);
+    for (std::size_t p = 0; p < n_; ++p) {
+      bool in_simplex = false;
+      for (int k = 0; k <= kD; ++k) in_simplex = in_simplex || simplex[k] == p;
+      if (!in_simplex) assign(static_cast<std::uint32_t>(p), all, kD + 1);
+    }
+  }
+  std::size_t npending = 0;
+  for (std::uint32_t i = 0; i <= kD; ++i) {
+    if (facets_[i].outside >= 0) {
+      facets_[i].queued = true;
+      pending_[npending++] = i;
+    }
+  }
+
+  while (npending > 0) {
+    const std::uint32_t f = pending_[--npending];
+    facets_[f].queued = false;
+    if (!facets_[f].alive || facets_[f].outside < 0) continue;
+    // Eye point: the farthest outside point of f.
+    std::uint32_t eye = static_cast<std::uint32_t>(facets_[f].outside);
+    Real far = -1;
+    for (std::int32_t q = facets_[f].outside; q >= 0; q = next_[q]) {
+      const Real d = dist(f, static_cast<std::uint32_t>(q));
+      if (d > far) {
+        far = d;
+        eye = static_cast<std::uint32_t>(q);
+      }
+    }
+    // Visible facets: connected, grown from f.
+    ++stamp_;
+    std::size_t nv = 0;
+    visible_[nv++] = f;
+    facets_[f].mark = stamp_;
+    for (std::size_t i = 0; i < nv; ++i) {
+      const HullFacet& vf = facets_[visible_[i]];
+      for (int k = 0; k < kD; ++k) {
+        const std::uint32_t g = vf.neighbor[k];
+        if (facets_[g].mark == stamp_) continue;
+        if (dist(g, eye) > tol_) {
+          facets_[g].mark = stamp_;
+          visible_[nv++] = g;
+        }
+      }
+    }
+    // Cone the horizon to the eye.
+    std::size_t nc = 0;
+    for (std::size_t i = 0; i < nv; ++i) {
+      const std::uint32_t vi = visible_[i];
+      for (int k = 0; k < kD; ++k) {
+        const std::uint32_t g = facets_[vi].neighbor[k];
+        if (facets_[g].mark == stamp_) continue;
+        std::uint32_t id;
+        if (!alloc_facet(&id)) return Status::kCapacityExceeded;
+        HullFacet& h = facets_[id];
+        const HullFacet& vf = facets_[vi];
+        for (int j = 0; j < kD; ++j) {
+          h.vertex[j] = vf.vertex[j];
+          h.neighbor[j] = 0xFFFFFFFFu;
+        }
+        h.vertex[k] = static_cast<std::uint16_t>(eye);
+        h.neighbor[k] = g;
+        h.outside = -1;
+        h.mark = 0;
+        h.alive = true;
+        h.queued = false;
+        HullFacet& hg = facets_[g];
+        for (int s = 0; s < kD; ++s) {
+          if (hg.neighbor[s] == vi) hg.neighbor[s] = id;
+        }
+        if (!plane(id)) return Status::kDegenerate;
+        created_[nc++] = id;
+      }
+    }
+    // Link the new facets across the ridges that contain the eye.
+    std::size_t nr = 0;
+    for (std::size_t i = 0; i < nc; ++i) {
+      const HullFacet& h = facets_[created_[i]];
+      int kp = 0;
+      while (h.vertex[kp] != eye) ++kp;
+      for (int j = 0; j < kD; ++j) {
+        if (j == kp) continue;
+        std::uint16_t v[4];
+        int m = 0;
+        for (int s = 0; s < kD; ++s) {
+          if (s != j && s != kp) v[m++] = h.vertex[s];
+        }
+        std::sort(v, v + 4);
+        const std::uint64_t key = (std::uint64_t{v[0]} << 48) | (std::uint64_t{v[1]} << 32) |
+                                  (std::uint64_t{v[2]} << 16) | std::uint64_t{v[3]};
+        ridges_[nr++] = HullRidge{key, created_[i], static_cast<std::uint32_t>(j)};
+      }
+    }
+    std::sort(ridges_, ridges_ + nr,
+              [](const HullRidge& a, const HullRidge& b) { return a.key < b.key; });
+    for (std::size_t r = 0; r < nr; r += 2) {
+      if (r + 1 >= nr || ridges_[r].key != ridges_[r + 1].key ||
+          (r + 2 < nr && ridges_[r + 2].key == ridges_[r].key)) {
+        return Status::kDegenerate;  // the horizon is not a manifold: numerical breakdown
+      }
+      facets_[ridges_[r].facet].neighbor[ridges_[r].slot] = ridges_[r + 1].facet;
+      facets_[ridges_[r + 1].facet].neighbor[ridges_[r + 1].slot] = ridges_[r].facet;
+    }
+    // Hand the visible facets' outside points to the new facets; retire them.
+    for (std::size_t i = 0; i < nv; ++i) {
+      HullFacet& vf = facets_[visible_[i]];
+      std::int32_t q = vf.outside;
+      while (q >= 0) {
+        const std::int32_t nq = next_[q];
+        if (static_cast<std::uint32_t>(q) != eye) assign(static_cast<std::uint32_t>(q), created_, nc);
+        q = nq;
+      }
+      vf.alive = false;
+      vf.outside = free_;
+      free_ = static_cast<std::int32_t>(visible_[i]);
+    }
+    for (std::size_t i = 0; i < nc; ++i) {
+      HullFacet& h = facets_[created_[i]];
+      if (h.outside >= 0 && !h.queued) {
+        h.queued = true;
+        pending_[npending++] = created_[i];
+      }
+    }
+  }
+
+  // Answers.
+  Real min_b = std::numeric_limits<Real>::max();
+  std::uint32_t weakest = 0;
+  Real vol = 0;
+  for (std::size_t p = 0; p < n_; ++p) next_[p] = 0;  // reuse as a vertex flag
+  std::uint32_t nf = 0;
+  for (std::uint32_t f = 0; f < used_; ++f) {
+    const HullFacet& h = facets_[f];
+    if (!h.alive) continue;
+    ++nf;
+    if (h.b < min_b) {
+      min_b = h.b;
+      weakest = f;
+    }
+    Eigen::Matrix<Real, 6, 6> M;
+    for (int k = 0; k < kD; ++k) {
+      M.col(k) = pts_[h.vertex[k]] - interior_;
+      next_[h.vertex[k]] = 1;
+    }
+    vol += std::abs(M.determinant());
+  }
+  std::uint32_t nvert = 0;
+  for (std::size_t p = 0; p < n_; ++p) nvert += next_[p] != 0 ? 1u : 0u;
+  out->facets = nf;
+  out->vertices = nvert;
+  out->volume = vol / Real(720);  // 6! : volume of a 6-simplex from its determinant
+  if (min_b > params.closure_tolerance) {
+    out->force_closure = true;
+    out->epsilon = min_b;
+    for (int i = 0; i < kD; ++i) out->weakest(i) = facets_[weakest].n[i];
+  }
+  return Status::kOk;
+}
+
+}  // namespace slicegrasp

@@ -1,0 +1,51 @@
+// wrench.cpp — friction-cone edges and their wrenches.
+#include "slicegrasp/wrench.hpp"
+
+#include <cmath>
+
+namespace slicegrasp {
+
+const char* to_string(ContactModel m) noexcept {
+  switch (m) {
+    case ContactModel::kPointWithFriction: return "point-with-friction";
+    case ContactModel::kSoftFinger: return "soft-finger";
+  }
+  return "unknown";
+}
+
+Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
+                        const FrictionParams& p, Span<Wrench> out) noexcept {
+  if (!(p.mu > Real(0)) || !std::isfinite(p.mu) || p.cone_edges < 3 || p.cone_edges > 32 ||
+      !(rho > Real(0)) || !std::isfinite(rho) || !position.allFinite() || !normal.allFinite() ||
+      !cog.allFinite() || !(p.torsion_radius >= Real(0)) || !std::isfinite(p.torsion_radius)) {
+    return Status::kInvalidArgument;
+  }
+  const Real len = normal.norm();
+  if (!(len > Real(0))) return Status::kInvalidArgument;
+  const std::size_t need = wrenches_per_contact(p);
+  if (out.size < need) return Status::kCapacityExceeded;
+  const Vec3 n_in = -normal / len;
+  const Vec3 u = n_in.unitOrthogonal();
+  const Vec3 v = n_in.cross(u);
+  const Vec3 d = position - cog;
+  const Real inv_rho = Real(1) / rho;
+  const Real scale = Real(1) / std::sqrt(Real(1) + p.mu * p.mu);
+  constexpr Real kTwoPi = Real(6.283185307179586476925);
+  for (std::uint32_t j = 0; j < p.cone_edges; ++j) {
+    const Real t = kTwoPi * static_cast<Real>(j) / static_cast<Real>(p.cone_edges);
+    const Vec3 f = (n_in + p.mu * (std::cos(t) * u + std::sin(t) * v)) * scale;
+    out[j].head<3>() = f;
+    out[j].tail<3>() = d.cross(f) * inv_rho;
+  }
+  if (p.model == ContactModel::kSoftFinger) {
+    const Real gamma = p.mu * p.torsion_radius;
+    for (int s = 0; s < 2; ++s) {
+      Wrench& w = out[p.cone_edges + static_cast<std::size_t>(s)];
+      w.head<3>() = n_in;
+      w.tail<3>() = (d.cross(n_in) + (s == 0 ? gamma : -gamma) * n_in) * inv_rho;
+    }
+  }
+  return Status::kOk;
+}
+
+}  // namespace slicegrasp

@@ -1,0 +1,193 @@
+// test_hull.cpp — the 6-D hull against closed forms and against qhull.
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <memory>
+
+#include "slicegrasp/hull6.hpp"
+#include "support/qhull_ref.hpp"
+#include "support/seed.hpp"
+#include "support/shapes.hpp"
+
+using namespace slicegrasp;
+
+namespace {
+
+using Hull = Hull6<200, 40000>;
+
+HullResult hull_of(Hull& h, const std::vector<Wrench>& w, Status want = Status::kOk) {
+  HullResult r;
+  REQUIRE(h.compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &r) == want);
+  return r;
+}
+
+// Wrenches of random contacts on a sphere of radius `rad` about the origin (the CoG).
+std::vector<Wrench> random_grasp(sgtest::Rng& rng, int contacts, const FrictionParams& fp, int kind) {
+  std::vector<Wrench> w;
+  const Real rad = 0.04;
+  Vec3 plane_n = rng.unit();
+  for (int c = 0; c < contacts; ++c) {
+    Vec3 u = rng.unit();
+    Vec3 pos = rad * u, nrm = u;
+    if (kind == 1) {  // all contacts on one plane with one normal (a flat patch)
+      const Vec3 t = plane_n.unitOrthogonal(), s = plane_n.cross(t);
+      pos = rad * plane_n + rng.uniform(-0.02, 0.02) * t + rng.uniform(-0.02, 0.02) * s;
+      nrm = plane_n;
+    } else if (kind == 2) {  // perturbed normals (non-convex shapes, noisy clouds)
+      nrm = (u + 0.3 * rng.unit()).normalized();
+    }
+    Wrench buf[40];
+    REQUIRE(contact_wrenches(pos, nrm, Vec3::Zero(), rad, fp, Span<Wrench>(buf, 40)) == Status::kOk);
+    for (std::size_t j = 0; j < wrenches_per_contact(fp); ++j) w.push_back(buf[j]);
+  }
+  if (kind == 3) {  // duplicates
+    const std::size_t n = w.size();
+    for (std::size_t i = 0; i < n; i += 2) w.push_back(w[i]);
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("hull: closed forms (hypercube, cross-polytope, simplex off the origin)") {
+  auto h = std::make_unique<Hull>();
+  std::vector<Wrench> cube;
+  for (int m = 0; m < 64; ++m) {
+    Wrench w;
+    for (int k = 0; k < 6; ++k) w(k) = (m >> k) & 1 ? 1 : -1;
+    cube.push_back(w);
+  }
+  HullResult r = hull_of(*h, cube);
+  CHECK(r.rank == 6);
+  CHECK(r.force_closure);
+  CHECK(r.epsilon == doctest::Approx(1).epsilon(1e-12));
+  CHECK(r.volume == doctest::Approx(64).epsilon(1e-12));
+  CHECK(r.vertices == 64);
+
+  std::vector<Wrench> cross;
+  for (int k = 0; k < 6; ++k) {
+    cross.push_back(Wrench::Unit(k));
+    cross.push_back(-Wrench::Unit(k));
+  }
+  r = hull_of(*h, cross);
+  CHECK(r.force_closure);
+  CHECK(r.epsilon == doctest::Approx(1 / std::sqrt(6.0)).epsilon(1e-12));
+  CHECK(r.volume == doctest::Approx(64.0 / 720).epsilon(1e-12));
+  CHECK(r.facets == 64);
+
+  std::vector<Wrench> simplex;
+  for (int k = 0; k < 6; ++k) simplex.push_back(Wrench::Unit(k) + Wrench::Constant(0.1));
+  simplex.push_back(Wrench::Constant(0.1));
+  r = hull_of(*h, simplex);
+  CHECK(r.rank == 6);
+  CHECK_FALSE(r.force_closure);
+  CHECK(r.epsilon == 0);
+  CHECK(r.volume == doctest::Approx(1.0 / 720).epsilon(1e-12));
+}
+
+TEST_CASE("hull: degenerate input has a defined answer") {
+  auto h = std::make_unique<Hull>();
+  CHECK(hull_of(*h, {}).rank == 0);
+  CHECK(hull_of(*h, {Wrench::Zero(), Wrench::Zero()}).rank == 0);
+  std::vector<Wrench> plane5;  // a 5-D set: last coordinate 0
+  sgtest::Rng rng(sgtest::g_seed);
+  for (int i = 0; i < 40; ++i) {
+    Wrench w;
+    for (int k = 0; k < 5; ++k) w(k) = rng.uniform(-1, 1);
+    w(5) = 0;
+    plane5.push_back(w);
+  }
+  HullResult r = hull_of(*h, plane5);
+  CHECK(r.rank == 5);
+  CHECK_FALSE(r.force_closure);
+  CHECK(r.volume == 0);
+  // Two point contacts with friction: epsilon is exactly 0.
+  FrictionParams fp;
+  std::vector<Wrench> two;
+  Wrench buf[8];
+  REQUIRE(contact_wrenches(Vec3(0.04, 0, 0), Vec3(1, 0, 0), Vec3::Zero(), 0.04, fp, Span<Wrench>(buf, 8)) == Status::kOk);
+  two.insert(two.end(), buf, buf + 8);
+  REQUIRE(contact_wrenches(Vec3(-0.04, 0, 0), Vec3(-1, 0, 0), Vec3::Zero(), 0.04, fp, Span<Wrench>(buf, 8)) == Status::kOk);
+  two.insert(two.end(), buf, buf + 8);
+  r = hull_of(*h, two);
+  CHECK_FALSE(r.force_closure);
+  CHECK(r.epsilon == 0);
+  // Soft fingers resist the torque about the contact line: force closure.
+  fp.model = ContactModel::kSoftFinger;
+  two.clear();
+  Wrench sb[10];
+  REQUIRE(contact_wrenches(Vec3(0.04, 0, 0), Vec3(1, 0, 0), Vec3::Zero(), 0.04, fp, Span<Wrench>(sb, 10)) == Status::kOk);
+  two.insert(two.end(), sb, sb + 10);
+  REQUIRE(contact_wrenches(Vec3(-0.04, 0, 0), Vec3(-1, 0, 0), Vec3::Zero(), 0.04, fp, Span<Wrench>(sb, 10)) == Status::kOk);
+  two.insert(two.end(), sb, sb + 10);
+  r = hull_of(*h, two);
+  CHECK(r.force_closure);
+  CHECK(r.epsilon > 0);
+}
+
+TEST_CASE("hull: errors are statuses") {
+  auto h = std::make_unique<Hull>();
+  std::vector<Wrench> w(10, Wrench::Ones());
+  w[3](2) = std::numeric_limits<Real>::quiet_NaN();
+  HullResult r;
+  CHECK(h->compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &r) == Status::kInvalidArgument);
+  std::vector<Wrench> many(201, Wrench::Ones());
+  CHECK(h->compute(Span<const Wrench>(many.data(), many.size()), HullParams{}, &r) == Status::kCapacityExceeded);
+  // A pool too small for the hull of 64 cone edges runs out: a status, never an overflow.
+  auto tiny = std::make_unique<Hull6<200, 50>>();
+  sgtest::Rng rng(sgtest::g_seed + 5);
+  const std::vector<Wrench> g = random_grasp(rng, 8, FrictionParams{}, 0);
+  CHECK(tiny->compute(Span<const Wrench>(g.data(), g.size()), HullParams{}, &r) == Status::kCapacityExceeded);
+  CHECK(tiny->facet_slots_used() <= tiny->facet_capacity());
+  HullParams bad;
+  bad.distance_tolerance = 0;
+  CHECK(h->compute(Span<const Wrench>(g.data(), g.size()), bad, &r) == Status::kInvalidArgument);
+}
+
+TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random grasps") {
+  const char* env = std::getenv("SLICEGRASP_HULL_CASES");
+  const int cases = env != nullptr ? std::atoi(env) : 10000;
+  auto h = std::make_unique<Hull>();
+  sgtest::Rng rng(sgtest::g_seed + 6);
+  const Real mus[] = {0.2, 0.5, 1.0};
+  const std::uint32_t edges[] = {4, 6, 8};
+  int fc = 0, compared = 0, qhull_failed = 0;
+  double worst_eps = 0, worst_vol = 0;
+  for (int i = 0; i < cases; ++i) {
+    FrictionParams fp;
+    fp.mu = mus[i % 3];
+    fp.cone_edges = edges[(i / 3) % 3];
+    fp.model = (i % 7 == 0) ? ContactModel::kSoftFinger : ContactModel::kPointWithFriction;
+    const int contacts = 3 + (i / 9) % 6;  // 3..8
+    const int kind = (i % 11 == 0) ? 1 : (i % 5 == 0 ? 2 : (i % 13 == 0 ? 3 : 0));
+    const std::vector<Wrench> w = random_grasp(rng, contacts, fp, kind);
+    HullResult r;
+    REQUIRE(h->compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &r) == Status::kOk);
+    const sgtest::QhullAnswer q = sgtest::qhull_wrench_hull(w);
+    CAPTURE(i);
+    CAPTURE(contacts);
+    CAPTURE(kind);
+    if (!q.ok) {  // qhull could not build a 6-D hull: ours must call it lower-dimensional
+      ++qhull_failed;
+      CHECK(r.rank < 6);
+      continue;
+    }
+    ++compared;
+    REQUIRE(r.rank == 6);
+    const bool q_fc = q.min_distance > HullParams{}.closure_tolerance;
+    CHECK(r.force_closure == q_fc);
+    fc += r.force_closure;
+    if (r.force_closure && q_fc) {
+      const double e = std::abs(r.epsilon - q.min_distance) / q.min_distance;
+      worst_eps = std::max(worst_eps, e);
+      CHECK(e < 1e-9);
+    }
+    const double v = std::abs(r.volume - q.volume) / q.volume;
+    worst_vol = std::max(worst_vol, v);
+    CHECK(v < 1e-9);
+  }
+  MESSAGE(cases << " cases: " << compared << " compared with qhull, " << qhull_failed
+                << " lower-dimensional, " << fc << " force closure; worst relative error epsilon "
+                << worst_eps << ", volume " << worst_vol);
+  CHECK(fc > compared / 10);
+}
