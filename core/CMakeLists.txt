@@ -8,7 +8,9 @@ add_library(slicegrasp_core STATIC
   src/pool.cpp
   src/slicing.cpp
   src/wrench.cpp
-  src/hull6.cpp)
+  src/hull6.cpp
+  src/quality.cpp
+  src/plan.cpp)
 add_library(slicegrasp::core ALIAS slicegrasp_core)
 target_include_directories(slicegrasp_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

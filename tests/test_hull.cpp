@@ -63,6 +63,10 @@ TEST_CASE("hull: closed forms (hypercube, cross-polytope, simplex off the origin
   CHECK(r.epsilon == doctest::Approx(1).epsilon(1e-12));
   CHECK(r.volume == doctest::Approx(64).epsilon(1e-12));
   CHECK(r.vertices == 64);
+  HullResult fe;
+  REQUIRE(h->epsilon(Span<const Wrench>(cube.data(), cube.size()), HullParams{}, &fe) == Status::kOk);
+  CHECK(fe.epsilon == doctest::Approx(1).epsilon(1e-12));
+  CHECK_FALSE(fe.volume_valid);
 
   std::vector<Wrench> cross;
   for (int k = 0; k < 6; ++k) {
@@ -144,7 +148,7 @@ TEST_CASE("hull: errors are statuses") {
   CHECK(h->compute(Span<const Wrench>(g.data(), g.size()), bad, &r) == Status::kInvalidArgument);
 }
 
-TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random grasps") {
+TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random grasps; epsilon() agrees with the hull") {
   const char* env = std::getenv("SLICEGRASP_HULL_CASES");
   const int cases = env != nullptr ? std::atoi(env) : 10000;
   auto h = std::make_unique<Hull>();
@@ -152,7 +156,7 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
   const Real mus[] = {0.2, 0.5, 1.0};
   const std::uint32_t edges[] = {4, 6, 8};
   int fc = 0, compared = 0, qhull_failed = 0;
-  double worst_eps = 0, worst_vol = 0;
+  double worst_eps = 0, worst_vol = 0, worst_fast = 0;
   for (int i = 0; i < cases; ++i) {
     FrictionParams fp;
     fp.mu = mus[i % 3];
@@ -163,6 +167,15 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
     const std::vector<Wrench> w = random_grasp(rng, contacts, fp, kind);
     HullResult r;
     REQUIRE(h->compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &r) == Status::kOk);
+    HullResult fast;
+    REQUIRE(h->epsilon(Span<const Wrench>(w.data(), w.size()), HullParams{}, &fast) == Status::kOk);
+    CHECK(fast.rank == r.rank);
+    CHECK(fast.force_closure == r.force_closure);
+    if (r.force_closure) {
+      const double e = std::abs(fast.epsilon - r.epsilon) / r.epsilon;
+      worst_fast = std::max(worst_fast, e);
+      CHECK(e < 1e-9);
+    }
     const sgtest::QhullAnswer q = sgtest::qhull_wrench_hull(w);
     CAPTURE(i);
     CAPTURE(contacts);
@@ -188,6 +201,6 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
   }
   MESSAGE(cases << " cases: " << compared << " compared with qhull, " << qhull_failed
                 << " lower-dimensional, " << fc << " force closure; worst relative error epsilon "
-                << worst_eps << ", volume " << worst_vol);
+                << worst_eps << ", volume " << worst_vol << "; epsilon() vs hull " << worst_fast);
   CHECK(fc > compared / 10);
 }

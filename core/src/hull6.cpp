@@ -73,6 +73,40 @@ bool HullBase::plane(std::uint32_t f) noexcept {
   return true;
 }
 
+bool HullBase::pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
+                            std::uint32_t eye) noexcept {
+  // Every hyperplane through the ridge shared by `vis` and `hor` has its normal
+  // in span(n_vis, n_hor); the one through the eye is c n_vis - a n_hor with
+  // a, c the eye's distances to the two planes (a > tol >= c). O(d) instead of
+  // Gram-Schmidt; falls back (returns false) when the two planes are so close
+  // to parallel that the combination cancels.
+  const HullFacet& v = facets_[vis];
+  const HullFacet& g = facets_[hor];
+  const Real a = dist(vis, eye), c = dist(hor, eye);
+  Real n[kD];
+  Real len2 = 0;
+  for (int i = 0; i < kD; ++i) {
+    n[i] = a * g.n[i] - c * v.n[i];
+    len2 += n[i] * n[i];
+  }
+  if (!(len2 > Real(1e-8) * a * a)) return false;
+  const Real inv = Real(1) / std::sqrt(len2);
+  HullFacet& h = facets_[f];
+  const Wrench& e = pts_[eye];
+  Real b = 0, bi = 0;
+  for (int i = 0; i < kD; ++i) {
+    h.n[i] = n[i] * inv;
+    b += h.n[i] * e(i);
+    bi += h.n[i] * interior_(i);
+  }
+  h.b = b;
+  if (bi > b) {  // cannot happen for a convex hull; be safe
+    for (int i = 0; i < kD; ++i) h.n[i] = -h.n[i];
+    h.b = -b;
+  }
+  return true;
+}
+
 void HullBase::assign(std::uint32_t point, const std::uint32_t* cand, std::size_t ncand) noexcept {
   Real best = tol_;
   std::int64_t where = -1;
@@ -89,8 +123,8 @@ void HullBase::assign(std::uint32_t point, const std::uint32_t* cand, std::size_
   h.outside = static_cast<std::int32_t>(point);
 }
 
-Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
-                         HullResult* out) noexcept {
+Status HullBase::start(Span<const Wrench> points, const HullParams& params,
+                       HullResult* out) noexcept {
   if (out == nullptr || !(params.distance_tolerance > Real(0)) ||
       !(params.closure_tolerance > Real(0)) || !std::isfinite(params.distance_tolerance) ||
       !std::isfinite(params.closure_tolerance)) {
@@ -115,14 +149,13 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
   Wrench mean = Wrench::Zero();
   for (std::size_t i = 0; i < n_; ++i) mean += points[i];
   mean /= static_cast<Real>(n_);
-  std::uint32_t simplex[kD + 1] = {0, 0, 0, 0, 0, 0, 0};
   {
     Real best = -1;
     for (std::size_t i = 0; i < n_; ++i) {
       const Real d = (points[i] - mean).squaredNorm();
       if (d > best) {
         best = d;
-        simplex[0] = static_cast<std::uint32_t>(i);
+        simplex_[0] = static_cast<std::uint32_t>(i);
       }
     }
   }
@@ -133,7 +166,7 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
     std::uint32_t bi = 0;
     Wrench be = Wrench::Zero();
     for (std::size_t i = 0; i < n_; ++i) {
-      Wrench e = points[i] - points[simplex[0]];
+      Wrench e = points[i] - points[simplex_[0]];
       orthogonalise(e, basis, rank);
       const Real d = e.norm();
       if (d > best) {
@@ -144,13 +177,13 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
     }
     if (!(best > tol_)) break;
     basis[rank++] = be / best;
-    simplex[k] = bi;
+    simplex_[k] = bi;
   }
   out->rank = rank;
   if (rank < kD) return Status::kOk;  // lower-dimensional: no interior, no volume
 
   interior_ = Wrench::Zero();
-  for (int k = 0; k <= kD; ++k) interior_ += points[simplex[k]];
+  for (int k = 0; k <= kD; ++k) interior_ += points[simplex_[k]];
   interior_ /= Real(kD + 1);
 
   for (int i = 0; i <= kD; ++i) {
@@ -160,8 +193,8 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
     int slot = 0;
     for (int j = 0; j <= kD; ++j) {
       if (j == i) continue;
-      h.vertex[slot] = static_cast<std::uint16_t>(simplex[j]);
-      h.neighbor[slot] = static_cast<std::uint32_t>(j);  // facet j omits simplex[j]
+      h.vertex[slot] = static_cast<std::uint16_t>(simplex_[j]);
+      h.neighbor[slot] = static_cast<std::uint32_t>(j);  // facet j omits simplex_[j]
       ++slot;
     }
     h.outside = -1;
@@ -170,12 +203,155 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
     h.queued = false;
     if (!plane(id)) return Status::kDegenerate;
   }
+  return Status::kOk;
+}
+
+namespace {
+inline void sort4(std::uint16_t* v) noexcept {
+  auto cs = [v](int i, int j) {
+    if (v[j] < v[i]) std::swap(v[i], v[j]);
+  };
+  cs(0, 1); cs(2, 3); cs(0, 2); cs(1, 3); cs(1, 2);
+}
+}  // namespace
+
+Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
+                        std::size_t* created) noexcept {
+  // Visible facets: connected, grown from f (which the eye is above).
+  ++stamp_;
+  std::size_t nv = 0;
+  visible_[nv++] = f;
+  facets_[f].mark = stamp_;
+  for (std::size_t i = 0; i < nv; ++i) {
+    const HullFacet& vf = facets_[visible_[i]];
+    for (int k = 0; k < kD; ++k) {
+      const std::uint32_t g = vf.neighbor[k];
+      if (facets_[g].mark == stamp_) continue;
+      if (dist(g, eye) > tol_) {
+        facets_[g].mark = stamp_;
+        visible_[nv++] = g;
+      }
+    }
+  }
+  // Cone the horizon to the eye.
+  std::size_t nc = 0;
+  for (std::size_t i = 0; i < nv; ++i) {
+    const std::uint32_t vi = visible_[i];
+    for (int k = 0; k < kD; ++k) {
+      const std::uint32_t g = facets_[vi].neighbor[k];
+      if (facets_[g].mark == stamp_) continue;
+      std::uint32_t id;
+      if (!alloc_facet(&id)) return Status::kCapacityExceeded;
+      HullFacet& h = facets_[id];
+      const HullFacet& vf = facets_[vi];
+      for (int j = 0; j < kD; ++j) {
+        h.vertex[j] = vf.vertex[j];
+        h.neighbor[j] = 0xFFFFFFFFu;
+      }
+      h.vertex[k] = static_cast<std::uint16_t>(eye);
+      h.neighbor[k] = g;
+      h.outside = -1;
+      h.mark = 0;
+      h.alive = true;
+      h.queued = false;
+      HullFacet& hg = facets_[g];
+      for (int s = 0; s < kD; ++s) {
+        if (hg.neighbor[s] == vi) hg.neighbor[s] = id;
+      }
+      if (!pencil_plane(id, vi, g, eye) && !plane(id)) return Status::kDegenerate;
+      created_[nc++] = id;
+    }
+  }
+  // Link the new facets across the ridges that contain the eye.
+  std::size_t nr = 0;
+  for (std::size_t i = 0; i < nc; ++i) {
+    const HullFacet& h = facets_[created_[i]];
+    int kp = 0;
+    while (h.vertex[kp] != eye) ++kp;
+    for (int j = 0; j < kD; ++j) {
+      if (j == kp) continue;
+      std::uint16_t v[4];
+      int m = 0;
+      for (int s = 0; s < kD; ++s) {
+        if (s != j && s != kp) v[m++] = h.vertex[s];
+      }
+      sort4(v);
+      const std::uint64_t key = (std::uint64_t{v[0]} << 48) | (std::uint64_t{v[1]} << 32) |
+                                (std::uint64_t{v[2]} << 16) | std::uint64_t{v[3]};
+      ridges_[nr++] = HullRidge{key, created_[i], static_cast<std::uint32_t>(j)};
+    }
+  }
+  std::sort(ridges_, ridges_ + nr,
+            [](const HullRidge& a, const HullRidge& b) { return a.key < b.key; });
+  for (std::size_t r = 0; r < nr; r += 2) {
+    if (r + 1 >= nr || ridges_[r].key != ridges_[r + 1].key ||
+        (r + 2 < nr && ridges_[r + 2].key == ridges_[r].key)) {
+      return Status::kDegenerate;  // the horizon is not a manifold: numerical breakdown
+    }
+    facets_[ridges_[r].facet].neighbor[ridges_[r].slot] = ridges_[r + 1].facet;
+    facets_[ridges_[r + 1].facet].neighbor[ridges_[r + 1].slot] = ridges_[r].facet;
+  }
+  // Hand the visible facets' outside points to the new facets; retire them.
+  for (std::size_t i = 0; i < nv; ++i) {
+    HullFacet& vf = facets_[visible_[i]];
+    std::int32_t q = redistribute ? vf.outside : -1;
+    while (q >= 0) {
+      const std::int32_t nq = next_[q];
+      if (static_cast<std::uint32_t>(q) != eye) assign(static_cast<std::uint32_t>(q), created_, nc);
+      q = nq;
+    }
+    vf.alive = false;
+    vf.outside = free_;
+    free_ = static_cast<std::int32_t>(visible_[i]);
+  }
+  *created = nc;
+  return Status::kOk;
+}
+
+void HullBase::finish(const HullParams& params, bool with_volume, HullResult* out) noexcept {
+  Real min_b = std::numeric_limits<Real>::max();
+  std::uint32_t weakest = 0;
+  Real vol = 0;
+  for (std::size_t p = 0; p < n_; ++p) next_[p] = 0;  // reuse as a vertex flag
+  std::uint32_t nf = 0;
+  for (std::uint32_t f = 0; f < used_; ++f) {
+    const HullFacet& h = facets_[f];
+    if (!h.alive) continue;
+    ++nf;
+    if (h.b < min_b) {
+      min_b = h.b;
+      weakest = f;
+    }
+    for (int k = 0; k < kD; ++k) next_[h.vertex[k]] = 1;
+    if (with_volume) {
+      Eigen::Matrix<Real, 6, 6> M;
+      for (int k = 0; k < kD; ++k) M.col(k) = pts_[h.vertex[k]] - interior_;
+      vol += std::abs(M.determinant());
+    }
+  }
+  std::uint32_t nvert = 0;
+  for (std::size_t p = 0; p < n_; ++p) nvert += next_[p] != 0 ? 1u : 0u;
+  out->facets = nf;
+  out->vertices = nvert;
+  out->volume = vol / Real(720);  // 6! : volume of a 6-simplex from its determinant
+  out->volume_valid = with_volume;
+  if (min_b > params.closure_tolerance) {
+    out->force_closure = true;
+    out->epsilon = min_b;
+    for (int i = 0; i < kD; ++i) out->weakest(i) = facets_[weakest].n[i];
+  }
+}
+
+Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
+                         HullResult* out) noexcept {
+  const Status s0 = start(points, params, out);
+  if (!ok(s0) || out->rank < kD) return s0;
   {
     std::uint32_t all[kD + 1];
     for (int i = 0; i <= kD; ++i) all[i] = static_cast<std::uint32_t>(i);
     for (std::size_t p = 0; p < n_; ++p) {
       bool in_simplex = false;
-      for (int k = 0; k <= kD; ++k) in_simplex = in_simplex || simplex[k] == p;
+      for (int k = 0; k <= kD; ++k) in_simplex = in_simplex || simplex_[k] == p;
       if (!in_simplex) assign(static_cast<std::uint32_t>(p), all, kD + 1);
     }
   }
@@ -186,7 +362,6 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
       pending_[npending++] = i;
     }
   }
-
   while (npending > 0) {
     const std::uint32_t f = pending_[--npending];
     facets_[f].queued = false;
@@ -201,93 +376,9 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
         eye = static_cast<std::uint32_t>(q);
       }
     }
-    // Visible facets: connected, grown from f.
-    ++stamp_;
-    std::size_t nv = 0;
-    visible_[nv++] = f;
-    facets_[f].mark = stamp_;
-    for (std::size_t i = 0; i < nv; ++i) {
-      const HullFacet& vf = facets_[visible_[i]];
-      for (int k = 0; k < kD; ++k) {
-        const std::uint32_t g = vf.neighbor[k];
-        if (facets_[g].mark == stamp_) continue;
-        if (dist(g, eye) > tol_) {
-          facets_[g].mark = stamp_;
-          visible_[nv++] = g;
-        }
-      }
-    }
-    // Cone the horizon to the eye.
     std::size_t nc = 0;
-    for (std::size_t i = 0; i < nv; ++i) {
-      const std::uint32_t vi = visible_[i];
-      for (int k = 0; k < kD; ++k) {
-        const std::uint32_t g = facets_[vi].neighbor[k];
-        if (facets_[g].mark == stamp_) continue;
-        std::uint32_t id;
-        if (!alloc_facet(&id)) return Status::kCapacityExceeded;
-        HullFacet& h = facets_[id];
-        const HullFacet& vf = facets_[vi];
-        for (int j = 0; j < kD; ++j) {
-          h.vertex[j] = vf.vertex[j];
-          h.neighbor[j] = 0xFFFFFFFFu;
-        }
-        h.vertex[k] = static_cast<std::uint16_t>(eye);
-        h.neighbor[k] = g;
-        h.outside = -1;
-        h.mark = 0;
-        h.alive = true;
-        h.queued = false;
-        HullFacet& hg = facets_[g];
-        for (int s = 0; s < kD; ++s) {
-          if (hg.neighbor[s] == vi) hg.neighbor[s] = id;
-        }
-        if (!plane(id)) return Status::kDegenerate;
-        created_[nc++] = id;
-      }
-    }
-    // Link the new facets across the ridges that contain the eye.
-    std::size_t nr = 0;
-    for (std::size_t i = 0; i < nc; ++i) {
-      const HullFacet& h = facets_[created_[i]];
-      int kp = 0;
-      while (h.vertex[kp] != eye) ++kp;
-      for (int j = 0; j < kD; ++j) {
-        if (j == kp) continue;
-        std::uint16_t v[4];
-        int m = 0;
-        for (int s = 0; s < kD; ++s) {
-          if (s != j && s != kp) v[m++] = h.vertex[s];
-        }
-        std::sort(v, v + 4);
-        const std::uint64_t key = (std::uint64_t{v[0]} << 48) | (std::uint64_t{v[1]} << 32) |
-                                  (std::uint64_t{v[2]} << 16) | std::uint64_t{v[3]};
-        ridges_[nr++] = HullRidge{key, created_[i], static_cast<std::uint32_t>(j)};
-      }
-    }
-    std::sort(ridges_, ridges_ + nr,
-              [](const HullRidge& a, const HullRidge& b) { return a.key < b.key; });
-    for (std::size_t r = 0; r < nr; r += 2) {
-      if (r + 1 >= nr || ridges_[r].key != ridges_[r + 1].key ||
-          (r + 2 < nr && ridges_[r + 2].key == ridges_[r].key)) {
-        return Status::kDegenerate;  // the horizon is not a manifold: numerical breakdown
-      }
-      facets_[ridges_[r].facet].neighbor[ridges_[r].slot] = ridges_[r + 1].facet;
-      facets_[ridges_[r + 1].facet].neighbor[ridges_[r + 1].slot] = ridges_[r].facet;
-    }
-    // Hand the visible facets' outside points to the new facets; retire them.
-    for (std::size_t i = 0; i < nv; ++i) {
-      HullFacet& vf = facets_[visible_[i]];
-      std::int32_t q = vf.outside;
-      while (q >= 0) {
-        const std::int32_t nq = next_[q];
-        if (static_cast<std::uint32_t>(q) != eye) assign(static_cast<std::uint32_t>(q), created_, nc);
-        q = nq;
-      }
-      vf.alive = false;
-      vf.outside = free_;
-      free_ = static_cast<std::int32_t>(visible_[i]);
-    }
+    const Status s = insert(eye, f, true, &nc);
+    if (!ok(s)) return s;
     for (std::size_t i = 0; i < nc; ++i) {
       HullFacet& h = facets_[created_[i]];
       if (h.outside >= 0 && !h.queued) {
@@ -296,38 +387,42 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
       }
     }
   }
+  finish(params, true, out);
+  return Status::kOk;
+}
 
-  // Answers.
-  Real min_b = std::numeric_limits<Real>::max();
-  std::uint32_t weakest = 0;
-  Real vol = 0;
-  for (std::size_t p = 0; p < n_; ++p) next_[p] = 0;  // reuse as a vertex flag
-  std::uint32_t nf = 0;
-  for (std::uint32_t f = 0; f < used_; ++f) {
-    const HullFacet& h = facets_[f];
-    if (!h.alive) continue;
-    ++nf;
-    if (h.b < min_b) {
-      min_b = h.b;
-      weakest = f;
+Status HullBase::epsilon(Span<const Wrench> points, const HullParams& params,
+                         HullResult* out) noexcept {
+  const Status s0 = start(points, params, out);
+  if (!ok(s0) || out->rank < kD) return s0;
+  // Grow an inner hull by support points (Zheng 2013): take the facet nearest
+  // the origin (most negative offset first: the origin is outside it); if some
+  // point lies beyond it, that point's support extends the hull; otherwise the
+  // facet's hyperplane supports the whole set and its offset is the answer.
+  for (std::size_t iter = 0; iter <= n_; ++iter) {
+    std::uint32_t fmin = 0;
+    Real bmin = std::numeric_limits<Real>::max();
+    for (std::uint32_t f = 0; f < used_; ++f) {
+      if (facets_[f].alive && facets_[f].b < bmin) {
+        bmin = facets_[f].b;
+        fmin = f;
+      }
     }
-    Eigen::Matrix<Real, 6, 6> M;
-    for (int k = 0; k < kD; ++k) {
-      M.col(k) = pts_[h.vertex[k]] - interior_;
-      next_[h.vertex[k]] = 1;
+    std::uint32_t best = 0;
+    Real gap = -std::numeric_limits<Real>::max();
+    for (std::size_t p = 0; p < n_; ++p) {
+      const Real d = dist(fmin, static_cast<std::uint32_t>(p));
+      if (d > gap) {
+        gap = d;
+        best = static_cast<std::uint32_t>(p);
+      }
     }
-    vol += std::abs(M.determinant());
+    if (!(gap > tol_)) break;
+    std::size_t nc = 0;
+    const Status s = insert(best, fmin, false, &nc);
+    if (!ok(s)) return s;
   }
-  std::uint32_t nvert = 0;
-  for (std::size_t p = 0; p < n_; ++p) nvert += next_[p] != 0 ? 1u : 0u;
-  out->facets = nf;
-  out->vertices = nvert;
-  out->volume = vol / Real(720);  // 6! : volume of a 6-simplex from its determinant
-  if (min_b > params.closure_tolerance) {
-    out->force_closure = true;
-    out->epsilon = min_b;
-    for (int i = 0; i < kD; ++i) out->weakest(i) = facets_[weakest].n[i];
-  }
+  finish(params, false, out);
   return Status::kOk;
 }
 

@@ -53,6 +53,7 @@ struct HullResult {
   bool force_closure = false;
   Real epsilon = Real(0);
   Real volume = Real(0);
+  bool volume_valid = false;   ///< false from epsilon(), which skips the volume
   Wrench weakest = Wrench::Zero();
   std::uint32_t facets = 0;    ///< live facets of the final hull
   std::uint32_t vertices = 0;  ///< input points that are hull vertices
@@ -85,6 +86,15 @@ class HullBase {
   /// Computes the hull of `points` (see the header comment).
   Status compute(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
 
+  /// Force closure and epsilon only, without the whole hull: an inner hull is
+  /// grown by support points in the direction of its facet nearest the origin
+  /// (Zheng, "An efficient algorithm for a grasp quality measure", T-RO 2013)
+  /// until no point lies beyond that facet; its offset is then epsilon. Same
+  /// answers as compute() (rank, force_closure, epsilon, weakest); volume is
+  /// not computed (volume_valid = false) and facets/vertices describe the
+  /// inner hull. Usually far fewer facets than compute().
+  Status epsilon(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
+
   /// Live facets after compute() (for tests and diagnostics).
   std::size_t facet_capacity() const noexcept { return max_facets_; }
   std::size_t facet_slots_used() const noexcept { return used_; }
@@ -100,7 +110,12 @@ class HullBase {
 
  private:
   bool alloc_facet(std::uint32_t* id) noexcept;
+  Status start(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
+  Status insert(std::uint32_t eye, std::uint32_t f, bool redistribute, std::size_t* created) noexcept;
+  void finish(const HullParams& params, bool with_volume, HullResult* out) noexcept;
   bool plane(std::uint32_t f) noexcept;
+  bool pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
+                    std::uint32_t eye) noexcept;
   void assign(std::uint32_t point, const std::uint32_t* cand, std::size_t ncand) noexcept;
   Real dist(std::uint32_t f, std::uint32_t point) const noexcept;
 
@@ -120,6 +135,7 @@ class HullBase {
   std::uint32_t stamp_ = 0;
   Real tol_ = 0;
   Wrench interior_ = Wrench::Zero();
+  std::uint32_t simplex_[7] = {0, 0, 0, 0, 0, 0, 0};
 };
 
 namespace detail {

@@ -1,0 +1,120 @@
+// slicegrasp/plan.hpp — the whole planner in one call, over static storage.
+//
+// Why it exists: on a robot or in gripper firmware a user wants one function:
+// points in, ranked grasps out, with no heap and a memory bill known at
+// compile time. plan() runs Algorithm 1 and section III-C end to end:
+//
+//   octree -> analyse_object (class, principal frame, cog, rho) -> pool ->
+//   for each candidate: find_contacts -> (both fingers?) evaluate_grasp -> keep
+//   the best K by (found first, then Q).
+//
+// The centre of gravity is the centroid of the points and rho the radius of
+// their bounding sphere about it (ObjectFrame::centroid, ::rho), unless
+// PlanParams::cog_override is set. Only candidates whose fingers both touch
+// are evaluated; the rest are "tested" but never found.
+//
+// Memory: PlannerStorage<P, N, C, F> holds the octree (P points, N nodes), the
+// slice workspace (P), the pool (C candidates), one hull (F facets) and the
+// wrench scratch; plan() keeps one candidate's contacts at a time and the best
+// K in PlanResult. Re-entrant: one storage per thread.
+#pragma once
+
+#include "slicegrasp/octree.hpp"
+#include "slicegrasp/pca.hpp"
+#include "slicegrasp/pool.hpp"
+#include "slicegrasp/quality.hpp"
+#include "slicegrasp/slicing.hpp"
+
+namespace slicegrasp {
+
+#ifndef SLICEGRASP_MAX_BEST
+#define SLICEGRASP_MAX_BEST 16
+#endif
+/// Largest K of the best-K list in PlanResult.
+constexpr std::size_t kMaxBest = SLICEGRASP_MAX_BEST;
+
+struct PlanParams {
+  OctreeParams octree;
+  ClassifierParams classifier;
+  PoolParams pool;
+  SliceParams slice;
+  QualityParams quality;
+  std::uint32_t best_k = 5;   ///< 1..kMaxBest
+  bool use_cog_override = false;
+  Vec3 cog_override = Vec3::Zero();  ///< object frame, m, when use_cog_override
+};
+
+struct RankedGrasp {
+  GraspCandidate candidate;
+  GraspContacts contacts;
+  GraspQuality quality;
+};
+
+struct PlanResult {
+  ObjectFrame object;
+  Vec3 cog = Vec3::Zero();
+  Real rho = Real(0);
+  std::size_t pool_size = 0;
+  std::size_t tested = 0;        ///< candidates run through the contact search
+  std::size_t evaluated = 0;     ///< candidates with both fingers, quality computed
+  std::size_t force_closure = 0;
+  std::size_t found = 0;         ///< force closure and epsilon >= threshold
+  std::size_t hull_capacity_errors = 0;  ///< grasps whose hull exceeded the facet pool
+  PoolSummary contacts;
+  std::uint32_t num_best = 0;
+  RankedGrasp best[kMaxBest];    ///< best first
+};
+
+/// Storage of a plan; erased base below.
+class PlannerScratch {
+ public:
+  PlannerScratch(const PlannerScratch&) = delete;
+  PlannerScratch& operator=(const PlannerScratch&) = delete;
+
+  OctreeBase& octree;
+  SliceScratch& slice;
+  Span<GraspCandidate> pool;
+  HullBase& hull;
+  Span<Wrench> wrenches;
+
+ protected:
+  PlannerScratch(OctreeBase& o, SliceScratch& s, Span<GraspCandidate> p, HullBase& h,
+                 Span<Wrench> w) noexcept
+      : octree(o), slice(s), pool(p), hull(h), wrenches(w) {}
+  ~PlannerScratch() = default;
+};
+
+namespace detail {
+template <std::size_t P, std::size_t N, std::size_t C, std::size_t F>
+struct PlannerArrays {
+  Octree<P, N> octree;
+  SliceWorkspace<P> slice;
+  std::array<GraspCandidate, C> pool;
+  Hull6<kMaxWrenchesPerGrasp, F> hull;
+  std::array<Wrench, kMaxWrenchesPerGrasp> wrenches;
+};
+}  // namespace detail
+
+/// All the memory plan() needs. Put it in static storage.
+template <std::size_t MaxPoints, std::size_t MaxNodes, std::size_t MaxCandidates,
+          std::size_t MaxFacets>
+class PlannerStorage final : private detail::PlannerArrays<MaxPoints, MaxNodes, MaxCandidates, MaxFacets>,
+                             public PlannerScratch {
+  using A = detail::PlannerArrays<MaxPoints, MaxNodes, MaxCandidates, MaxFacets>;
+
+ public:
+  static constexpr std::size_t kBytes = sizeof(A);
+  PlannerStorage() noexcept
+      : PlannerScratch(A::octree, A::slice, Span<GraspCandidate>(A::pool.data(), MaxCandidates),
+                       A::hull, Span<Wrench>(A::wrenches.data(), kMaxWrenchesPerGrasp)) {}
+};
+
+/// Plans grasps on `points` for `gripper`. Errors: those of the stages
+/// (kInvalidArgument, kEmptyInput, kDegenerate, kCapacityExceeded for the
+/// octree, pool or slab); out->... holds what was computed up to the error.
+/// A hull that exceeds its facet pool is counted in hull_capacity_errors and
+/// that grasp skipped (never ranked).
+Status plan(const PointSet& points, const GripperModel& gripper, const PlanParams& params,
+            PlannerScratch& storage, PlanResult* out) noexcept;
+
+}  // namespace slicegrasp

@@ -1,0 +1,58 @@
+// quality.cpp — wrenches of a grasp, their hull, and eq. (4).
+#include "slicegrasp/quality.hpp"
+
+#include <cmath>
+
+namespace slicegrasp {
+
+const char* to_string(QualityMetric m) noexcept {
+  switch (m) {
+    case QualityMetric::kEpsilon: return "epsilon";
+    case QualityMetric::kVolume: return "volume";
+  }
+  return "unknown";
+}
+
+Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
+                      const QualityParams& params, HullBase& hull, Span<Wrench> scratch,
+                      GraspQuality* out) noexcept {
+  if (out == nullptr || !(rho > Real(0)) || !std::isfinite(rho) || !cog.allFinite() ||
+      !(params.epsilon_threshold >= Real(0)) || !std::isfinite(params.epsilon_threshold)) {
+    return Status::kInvalidArgument;
+  }
+  *out = GraspQuality{};
+  const std::size_t per = wrenches_per_contact(params.friction);
+  std::size_t nw = 0;
+  Vec3 centre = Vec3::Zero();
+  for (std::size_t i = 0; i < grasp.num_contacts; ++i) {
+    const Contact& c = grasp.contacts[i];
+    if (nw + per > scratch.size) return Status::kCapacityExceeded;
+    const Status s = contact_wrenches(c.position, c.normal, cog, rho, params.friction,
+                                      Span<Wrench>(scratch.data + nw, per));
+    if (!ok(s)) return s;
+    nw += per;
+    centre += c.position;
+  }
+  centre = grasp.num_contacts > 0 ? Vec3(centre / Real(grasp.num_contacts)) : cog;
+  out->grasp_centre = centre;
+  out->d = (centre - cog).norm() / rho;
+  out->wrenches = static_cast<std::uint32_t>(nw);
+  HullResult h;
+  // Epsilon alone needs only the support-point inner hull; the volume needs all of it.
+  const Span<const Wrench> ws(scratch.data, nw);
+  const Status hs = params.metric == QualityMetric::kEpsilon ? hull.epsilon(ws, params.hull, &h)
+                                                             : hull.compute(ws, params.hull, &h);
+  if (!ok(hs)) return hs;
+  out->rank = h.rank;
+  out->force_closure = h.force_closure;
+  out->epsilon = h.epsilon;
+  out->volume = h.volume;
+  out->volume_valid = h.volume_valid;
+  out->volume_normalised = h.force_closure ? h.volume / kWrenchVolumeRef : Real(0);
+  const Real x = params.metric == QualityMetric::kEpsilon ? out->epsilon : out->volume_normalised;
+  out->q = Real(1) / (Real(1) + out->d) + x;
+  out->found = h.force_closure && h.epsilon >= params.epsilon_threshold;
+  return Status::kOk;
+}
+
+}  // namespace slicegrasp
