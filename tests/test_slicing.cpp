@@ -109,23 +109,27 @@ TEST_CASE("slicing: closing on a cylinder equals the closed-form tangent angles"
 
 TEST_CASE("slicing: a box is approached until the palm touches, then the fingers close") {
   const GripperModel g = default_gripper();
-  // Box x in [-25, 25] mm, y in [-15, 15] (wider than the palm), z in [z0, z0 + 40], as a 0.5 mm grid of its faces.
+  // Box x in [-25, 25] mm, y in [-15, 15] (wider than the palm), z in [z0, z0 + 60], as a 0.5 mm grid of its faces.
   const Real z0 = 0.100;
-  const Cloud box = sgtest::box_grid(Vec3(0.025, 0.015, 0.020), 0.0005, Vec3(0, 0, z0 + 0.020));
+  const Cloud box = sgtest::box_grid(Vec3(0.025, 0.015, 0.030), 0.0005, Vec3(0, 0, z0 + 0.030));
   Run r;
   run(r, box, Pose{}, false, 0.5);
   const GraspContacts& res = r.res;
   // The palm face (not the knuckles at |x| >= 27 mm, nor the open fingers) meets the bottom face.
   CHECK(res.advance == doctest::Approx(z0).epsilon(1e-12));
   CHECK(res.palm_contact);
-  // Proximal joint at (-35, 20) mm first meets the top corner (-25, 40): atan2(10, 20).
-  const Real t1 = std::atan2(0.010, 0.020);
+  // The proximal link (joint at (-35, 20) mm) first meets the top corner (-25, 60): atan2(10, 40),
+  // before the straight fingers' tips would meet at the mid-plane (asin(35 / 90) = 22.9 deg).
+  const Real t1 = std::atan2(0.010, 0.040);
+  // Then the distal link turns about J2 until its tip reaches the mid-plane, where the other
+  // finger is (it would need 88 deg to reach the top face): asin(-J2x / Ld) - theta1.
+  const Real j2x = -0.035 + 0.050 * std::sin(t1);
+  const Real t2 = std::asin(-j2x / 0.040) - t1;
   for (int f = 0; f < 2; ++f) {
     CHECK(std::abs(res.theta[f][0] - t1) < 1e-9);
     CHECK(res.stop[f][0] == JointStop::kTouched);
-    // The distal tip would need 101.6 deg to reach the top face: the joint runs to 100 deg.
-    CHECK(res.theta[f][1] == doctest::Approx(g.finger.distal_limits.hi));
-    CHECK(res.stop[f][1] == JointStop::kReachedLimit);
+    CHECK(std::abs(res.theta[f][1] - t2) < 1e-9);
+    CHECK(res.stop[f][1] == JointStop::kMetOtherFinger);
   }
   CHECK(res.type == GraspType::kEnveloping);
   std::size_t palm = 0, prox = 0, dist = 0;
@@ -138,7 +142,9 @@ TEST_CASE("slicing: a box is approached until the palm touches, then the fingers
     } else if (ct.link == Link::kProximal0 || ct.link == Link::kProximal1) {
       ++prox;
       CHECK(std::abs(std::abs(q.x()) - 0.025) < 0.001);
-      CHECK(std::abs(q.z() - 0.040) < 0.001);
+      // Within the 0.5 mm tolerance of a link crossing the side face at t1 from vertical.
+      CHECK(q.z() <= 0.060 + 1e-12);
+      CHECK(0.060 - q.z() <= 0.0005 / std::sin(t1) + 1e-9);
       CHECK(std::abs(q.y()) <= g.finger.link_width / 2);
     } else {
       ++dist;
@@ -195,9 +201,13 @@ TEST_CASE("slicing: first-touch angles equal brute-force stepping on random poin
       }
       return false;
     };
-    while (th1 < g.finger.proximal_limits.hi && !hit(th1, th2, false)) th1 += dth;
+    auto past_mid = [&](Real a1, Real a2) {  // the other finger is met at x = 0
+      const FingerPoints p = finger_points(g, 0, a1, a2);
+      return p.distal_joint.x() >= 0 || p.tip.x() >= 0;
+    };
+    while (th1 < g.finger.proximal_limits.hi && !hit(th1, th2, false) && !past_mid(th1, th2)) th1 += dth;
     th1 = std::min(th1, g.finger.proximal_limits.hi);
-    while (th2 < g.finger.distal_limits.hi && !hit(th1, th2, true)) th2 += dth;
+    while (th2 < g.finger.distal_limits.hi && !hit(th1, th2, true) && !past_mid(th1, th2)) th2 += dth;
     th2 = std::min(th2, g.finger.distal_limits.hi);
     CAPTURE(trial);
     CHECK(std::abs(r.res.theta[0][0] - th1) < tol1);
@@ -216,7 +226,7 @@ TEST_CASE("slicing: outcomes, stop reasons and errors") {
     run(r, c, Pose{}, false, 0.2);
     CHECK(r.res.outcome == Outcome::kEmptySlice);
   }
-  SUBCASE("a small object out of every link's reach: both joints run to their limits") {
+  SUBCASE("a small object out of every link's reach: the fingers close until they meet") {
     // Around (0, 106) mm: 92 mm from the proximal joint (reach 90), 87 mm from the distal
     // joint of a fully closed proximal link (reach 40); inside the slice's clip box.
     Cloud c;
@@ -226,10 +236,22 @@ TEST_CASE("slicing: outcomes, stop reasons and errors") {
     CHECK(r.res.slice_points == 50);
     CHECK(r.res.outcome == Outcome::kNoFingerContact);
     for (int f = 0; f < 2; ++f) {
-      CHECK(r.res.stop[f][0] == JointStop::kReachedLimit);
-      CHECK(r.res.stop[f][1] == JointStop::kReachedLimit);
-      CHECK(r.res.theta[f][0] == doctest::Approx(g.finger.proximal_limits.hi));
+      // The straight finger's tip (90 mm from a joint 35 mm off the mid-plane) meets the
+      // other finger at asin(35 / 90); the distal joint is then already at the mid-plane.
+      CHECK(r.res.stop[f][0] == JointStop::kMetOtherFinger);
+      CHECK(r.res.theta[f][0] == doctest::Approx(std::asin(35.0 / 90.0)));
+      CHECK(r.res.stop[f][1] == JointStop::kMetOtherFinger);
+      CHECK(r.res.theta[f][1] == doctest::Approx(0).epsilon(1e-12));
     }
+  }
+  SUBCASE("an empty slice closes the fingers the same way") {
+    Cloud c;
+    for (int i = 0; i < 100; ++i) c.add(Vec3(0, 0.5 + 0.001 * i, 0.05));
+    Run r;
+    run(r, c, Pose{}, false, 0.2);
+    CHECK(r.res.outcome == Outcome::kEmptySlice);
+    CHECK(r.res.stop[0][0] == JointStop::kMetOtherFinger);
+    CHECK(r.res.theta[1][0] == doctest::Approx(std::asin(35.0 / 90.0)));
   }
   SUBCASE("an object through the palm at the start is a start collision") {
     const Cloud c = sgtest::box_grid(Vec3(0.02, 0.02, 0.02), 0.002, Vec3(0, 0, 0.01));
@@ -299,7 +321,8 @@ TEST_CASE("slicing: a whole pool on a cylinder; symmetric candidates close both 
   REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{}, *ws,
                                  Span<GraspContacts>(res.data(), res.size()), &sum) == Status::kOk);
   CHECK(sum.candidates == n);
-  CHECK(sum.both_fingers + sum.one_finger + sum.no_finger_contact + sum.empty_slice + sum.start_collision == n);
+  CHECK(sum.both_fingers + sum.one_finger + sum.no_finger_contact + sum.empty_slice + sum.start_collision +
+            sum.fingers_collide == n);
   // A 60 mm cylinder across the finger plane is wrapped: palm on the side, both fingers around.
   // Cross-section is a circle: the closed forms of the first test apply to each candidate.
   std::size_t checked = 0;

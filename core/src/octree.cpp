@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace slicegrasp {
 namespace {
@@ -136,21 +137,19 @@ struct Builder {
     nodes[ni].num_children = static_cast<std::uint8_t>(nc);
     for (int c = 0; c < nc; ++c) {
       OctreeNode& ch = nodes[first + static_cast<NodeIndex>(c)];
-      ch = OctreeNode{};
+      ch.first_child = 0;
+      ch.num_children = 0;
       ch.begin = child_begin[c];
       ch.count = child_begin[c + 1] - child_begin[c];
     }
     Aabb box;
+    box.lo = Vec3::Constant(std::numeric_limits<Real>::max());
+    box.hi = Vec3::Constant(std::numeric_limits<Real>::lowest());
     for (int c = 0; c < nc; ++c) {
       const NodeIndex ci = first + static_cast<NodeIndex>(c);
       if (!split(ci, depth + 1)) return false;
-      const Aabb& cb = nodes[ci].box;
-      if (c == 0) {
-        box = cb;
-      } else {
-        box.lo = box.lo.cwiseMin(cb.lo);
-        box.hi = box.hi.cwiseMax(cb.hi);
-      }
+      box.lo = box.lo.cwiseMin(nodes[ci].box.lo);
+      box.hi = box.hi.cwiseMax(nodes[ci].box.hi);
     }
     nodes[ni].box = box;
     return true;
@@ -206,7 +205,8 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   }
 
   points_ = points;
-  nodes_[0] = OctreeNode{};
+  nodes_[0].first_child = 0;
+  nodes_[0].num_children = 0;
   nodes_[0].begin = 0;
   nodes_[0].count = static_cast<PointIndex>(n);
   Builder bld{nodes_, max_nodes_, 1, scratch_a_, perm_, &points_, params.bucket_size,

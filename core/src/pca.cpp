@@ -89,15 +89,15 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   const Real tiny = l1 * std::numeric_limits<Real>::epsilon() * Real(16);
   const Real elongation = l2 > tiny ? l1 / l2 : inf;
   const Real flatness = l3 > tiny ? l2 / l3 : (l2 > tiny ? inf : Real(1));
-  if (elongation >= params.elongation_ratio && elongation >= flatness) {
+  const Real largest = f.extent().maxCoeff();
+  if (largest < params.small_extent_ratio * gripper.finger.proximal_length) {
+    f.cls = ObjectClass::k3DSmall;  // too small to wrap, whatever its shape
+  } else if (elongation >= params.elongation_ratio && elongation >= flatness) {
     f.cls = ObjectClass::k1D;
   } else if (flatness >= params.flatness_ratio) {
     f.cls = ObjectClass::k2D;
   } else {
-    const Real largest = f.extent().maxCoeff();
-    f.cls = largest < params.small_extent_ratio * gripper.finger.proximal_length
-                ? ObjectClass::k3DSmall
-                : ObjectClass::k3DLarge;
+    f.cls = ObjectClass::k3DLarge;
   }
   *out = f;
   return Status::kOk;

@@ -55,6 +55,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
       case Outcome::kNoFingerContact: ++sum.no_finger_contact; break;
       case Outcome::kEmptySlice: ++sum.empty_slice; break;
       case Outcome::kStartCollision: ++sum.start_collision; break;
+      case Outcome::kFingersCollide: ++sum.fingers_collide; break;
     }
     if (cur.contacts.type == GraspType::kEnveloping) ++sum.enveloping;
     if (cur.contacts.type == GraspType::kFingertip) ++sum.fingertip;

@@ -85,7 +85,10 @@ void cylinder(Emitter& em, const ObjectFrame& o, Real step, Real axial_step, Rea
   const std::size_t A = round_count(Real(2) * kPi / step);
   const Real margin = em.g->finger.link_width * Real(0.5);
   const Real usable = o.extent_hi.x() - o.extent_lo.x() - Real(2) * margin;
-  const std::size_t S = usable > Real(0) ? static_cast<std::size_t>(std::floor(usable / axial_step)) + 1 : 1;
+  // The 1e-6 keeps a length that is a whole number of steps (220 mm stored as
+  // 0.21999999 m) from losing its last station to rounding.
+  const std::size_t S =
+      usable > Real(0) ? static_cast<std::size_t>(std::floor(usable / axial_step + Real(1e-6))) + 1 : 1;
   const Real mid = Real(0.5) * (o.extent_hi.x() + o.extent_lo.x());
   const Vec3 e1 = o.axes.col(0), e2 = o.axes.col(1), e3 = o.axes.col(2);
   for (std::size_t k = 0; k < S; ++k) {

@@ -71,6 +71,20 @@ struct Touch {
   Real angle() const noexcept { return behind ? Real(0) : std::atan2(b, a); }
 };
 
+constexpr Real kPi = Real(3.14159265358979323846);
+
+// Smallest closing rotation (rad, >= 0) that brings a point at distance r from
+// a pivot at x = px < 0, now at polar angle psi (from +z toward +x), onto the
+// mid-plane x = 0; kBig when it never gets there. 0 when it is already past.
+Real midline_rotation(Real px, Real r, Real psi) noexcept {
+  if (px >= Real(0)) return Real(0);
+  if (r <= -px) return kBig;
+  const Real star = std::asin(-px / r);  // in (0, pi/2]
+  if (psi <= star) return star - psi;
+  if (psi < kPi - star) return Real(0);  // already beyond the mid-plane
+  return kBig;
+}
+
 struct FingerState {
   Real theta1, theta2;
   JointStop stop1, stop2;
@@ -116,16 +130,27 @@ void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
     const Real wx = J2x + s * s12, wz = J2z + s * c12;
     best.consider(wx * vx + wz * vz, cross_phi(wx, wz, vx, vz), r, tol, plim, i);
   }
-  if (!best.found) {
+  // The mid-plane, met first by the distal joint or the fingertip.
+  const Real tipx = J2x + Ld * s12, tipz = J2z + Ld * c12;
+  const Real mid = std::min(midline_rotation(jx, Lp, st.theta1),
+                            midline_rotation(jx, std::sqrt(tipx * tipx + tipz * tipz),
+                                             std::atan2(tipx, tipz)));
+  Real delta = kBig, r = Real(1);
+  if (best.found) {
+    delta = best.angle();
+    const Real vx = sg * c.x[best.slot] - jx, vz = c.z[best.slot] - jz;
+    r = std::sqrt(vx * vx + vz * vz);
+  }
+  if (mid < delta && mid <= span) {
+    st.theta1 += mid;
+    st.stop1 = JointStop::kMetOtherFinger;
+  } else if (best.found) {
+    st.stop1 = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
+    st.theta1 += delta;
+  } else {
     st.theta1 = f.proximal_limits.hi;
     st.stop1 = JointStop::kReachedLimit;
-    return;
   }
-  const Real delta = best.angle();
-  const Real vx = sg * c.x[best.slot] - jx, vz = c.z[best.slot] - jz;
-  const Real r = std::sqrt(vx * vx + vz * vz);
-  st.stop1 = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
-  st.theta1 = st.theta1 + delta;
 }
 
 void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
@@ -146,16 +171,23 @@ void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
     const Real r = std::sqrt(r2);
     best.consider(r * (sp * vx + cp * vz), r * cross_phi(sp, cp, vx, vz), r, tol, plim, i);
   }
-  if (!best.found) {
+  const Real mid = midline_rotation(j2x, Ld, phi);
+  Real delta = kBig, r = Real(1);
+  if (best.found) {
+    delta = best.angle();
+    const Real vx = sg * c.x[best.slot] - j2x, vz = c.z[best.slot] - j2z;
+    r = std::sqrt(vx * vx + vz * vz);
+  }
+  if (mid < delta && mid <= f.distal_limits.hi - st.theta2) {
+    st.theta2 += mid;
+    st.stop2 = JointStop::kMetOtherFinger;
+  } else if (best.found) {
+    st.stop2 = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
+    st.theta2 += delta;
+  } else {
     st.theta2 = f.distal_limits.hi;
     st.stop2 = JointStop::kReachedLimit;
-    return;
   }
-  const Real delta = best.angle();
-  const Real vx = sg * c.x[best.slot] - j2x, vz = c.z[best.slot] - j2z;
-  const Real r = std::sqrt(vx * vx + vz * vz);
-  st.stop2 = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
-  st.theta2 = st.theta2 + delta;
 }
 
 // Distance from (px, pz) to segment A-B and the parameter (m from A) of the foot.
@@ -167,6 +199,16 @@ inline Real seg_dist(Real ax, Real az, Real bx, Real bz, Real px, Real pz, Real*
   const Real qx = ax + t * dx - px, qz = az + t * dz - pz;
   *along = t * std::sqrt(L2);
   return std::sqrt(qx * qx + qz * qz);
+}
+
+// True when segments a0-a1 and b0-b1 (2-D) intersect or touch.
+bool segments_cross(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1) noexcept {
+  auto orient = [](const Vec2& p, const Vec2& q, const Vec2& r) {
+    return (q.x() - p.x()) * (r.y() - p.y()) - (q.y() - p.y()) * (r.x() - p.x());
+  };
+  const Real d1 = orient(b0, b1, a0), d2 = orient(b0, b1, a1);
+  const Real d3 = orient(a0, a1, b0), d4 = orient(a0, a1, b1);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
 }
 
 // Corners of one link's patch: the points extreme along the four diagonals
@@ -257,6 +299,7 @@ const char* to_string(JointStop s) noexcept {
     case JointStop::kTouched: return "touched";
     case JointStop::kReachedLimit: return "reached limit";
     case JointStop::kBlocked: return "blocked";
+    case JointStop::kMetOtherFinger: return "met other finger";
   }
   return "unknown";
 }
@@ -277,6 +320,7 @@ const char* to_string(Outcome o) noexcept {
     case Outcome::kNoFingerContact: return "no finger contact";
     case Outcome::kEmptySlice: return "empty slice";
     case Outcome::kStartCollision: return "start collision";
+    case Outcome::kFingersCollide: return "fingers collide";
   }
   return "unknown";
 }
@@ -327,10 +371,17 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   const Status qs = tree.slab_points(slab, &clip, Span<PointIndex>(ws.idx_, ws.cap_), &n);
   if (!ok(qs)) return qs;
   res.slice_points = static_cast<std::uint32_t>(n);
-  if (n == 0) {  // nothing to touch: the fingers close to their limits
+  if (n == 0) {  // nothing to touch: the fingers close until they meet or reach their limits
+    const Ctx none{g, prm, ws.x_, ws.y_, ws.z_, 0};
     for (int f = 0; f < 2; ++f) {
-      res.theta[f][0] = fm.proximal_limits.hi;
-      res.theta[f][1] = fm.distal_limits.hi;
+      FingerState st{cand.theta1_open, cand.theta2_open, JointStop::kReachedLimit,
+                     JointStop::kReachedLimit};
+      close_proximal(none, f == 0 ? Real(1) : Real(-1), st);
+      close_distal(none, f == 0 ? Real(1) : Real(-1), st);
+      res.theta[f][0] = st.theta1;
+      res.theta[f][1] = st.theta2;
+      res.stop[f][0] = st.stop1;
+      res.stop[f][1] = st.stop2;
     }
     res.outcome = Outcome::kEmptySlice;
     return Status::kOk;
@@ -468,6 +519,20 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     }
   }
   res.num_contacts = static_cast<std::uint8_t>(nc);
+  {
+    // Finger 1 in G is the mirror image of its canonical points.
+    auto mirror = [](const Vec2& p) { return Vec2(-p.x(), p.y()); };
+    const Vec2 a[3] = {fp[0].proximal_joint, fp[0].distal_joint, fp[0].tip};
+    const Vec2 b[3] = {mirror(fp[1].proximal_joint), mirror(fp[1].distal_joint), mirror(fp[1].tip)};
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        if (segments_cross(a[i], a[i + 1], b[j], b[j + 1])) {
+          res.outcome = Outcome::kFingersCollide;
+          return Status::kOk;
+        }
+      }
+    }
+  }
   const int fingers = (finger_touch[0] ? 1 : 0) + (finger_touch[1] ? 1 : 0);
   res.outcome = fingers == 2 ? Outcome::kBothFingers
                              : (fingers == 1 ? Outcome::kOneFinger : Outcome::kNoFingerContact);
@@ -496,6 +561,7 @@ Status find_contacts_for_pool(const OctreeBase& tree, const GripperModel& grippe
       case Outcome::kNoFingerContact: ++sum.no_finger_contact; break;
       case Outcome::kEmptySlice: ++sum.empty_slice; break;
       case Outcome::kStartCollision: ++sum.start_collision; break;
+      case Outcome::kFingersCollide: ++sum.fingers_collide; break;
     }
     if (r.type == GraspType::kEnveloping) ++sum.enveloping;
     if (r.type == GraspType::kFingertip) ++sum.fingertip;

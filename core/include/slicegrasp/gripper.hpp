@@ -77,7 +77,8 @@ struct GripperModel {
 /// The built-in gripper, close to the paper's (Sainul et al., ref. [15]):
 /// a palm 100 mm wide and 24 mm deep; knuckles 20 mm high, 16 mm wide, 70 mm
 /// apart; proximal link 50 mm and distal link 40 mm long, 20 mm wide, 12 / 10 mm
-/// thick; joints 0..90 degrees (proximal) and 0..100 degrees (distal), open at 0;
+/// thick; joints -20..90 degrees (proximal) and 0..100 degrees (distal), open at
+/// -20 / 0 degrees (fingers splayed so the open hand clears a 130 mm object);
 /// pulleys r1 = 8 mm > r2 = 5 mm (tau1 > tau2); springs k1 = 0.02, k2 = 0.05
 /// N·m/rad (k2/k1 = 2.5 > 1), preloads 0.005 / 0.01 N·m; spool radius 6 mm.
 /// Why these numbers: the paper's Table 1 objects (bottle, apple, mug, phone,

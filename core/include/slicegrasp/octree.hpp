@@ -30,14 +30,15 @@
 
 namespace slicegrasp {
 
-/// One node: 64 bytes with double, 40 with float.
+/// One node: 64 bytes with double, 40 with float. Uninitialised until build()
+/// writes it, so a static octree costs nothing at start-up.
 struct OctreeNode {
-  Aabb box;                ///< tight bounds of the node's points, object frame
-  PointIndex begin = 0;    ///< first slot in the permutation
-  PointIndex count = 0;    ///< number of points below this node
-  NodeIndex first_child = 0;  ///< children are contiguous: [first_child, first_child+num_children)
-  std::uint8_t num_children = 0;  ///< 0 for a leaf
-  std::uint8_t depth = 0;
+  Aabb box;                   ///< tight bounds of the node's points, object frame
+  PointIndex begin;           ///< first slot in the permutation
+  PointIndex count;           ///< number of points below this node
+  NodeIndex first_child;      ///< children are contiguous: [first_child, first_child+num_children)
+  std::uint8_t num_children;  ///< 0 for a leaf
+  std::uint8_t depth;
 };
 
 /// Build parameters.

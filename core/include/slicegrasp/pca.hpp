@@ -12,12 +12,13 @@
 // Classes (ratios of eigenvalues, i.e. of variances; the square roots are the
 // ratios of standard deviations):
 //   elongation = l1 / l2, flatness = l2 / l3 (infinite when l3 = 0).
-//   1-D   when elongation >= elongation_ratio and elongation >= flatness
-//         (bar, cylinder, bottle: l1 >> l2 >= l3);
+//   3-D small when the largest extent is below small_extent_ratio * proximal
+//         link length: too small to wrap, grasped with the fingertips whatever
+//         its shape (a 30 mm pen cap is elongated, but no finger wraps it);
+//   1-D   otherwise when elongation >= elongation_ratio and elongation >=
+//         flatness (bar, cylinder, bottle: l1 >> l2 >= l3);
 //   2-D   otherwise when flatness >= flatness_ratio (plate, phone, book);
-//   3-D   otherwise; 3-D small when the largest extent is below
-//         small_extent_ratio * proximal link length (too small to wrap: a
-//         fingertip grasp), else 3-D large (sphere, cuboid: wrapped).
+//   3-D large otherwise (sphere, cuboid: wrapped).
 // Defaults: elongation_ratio = 3 (std-dev ratio 1.73; a 2:1:1 box is 1-D, a
 // 1.5:1:1 box is 3-D), flatness_ratio = 3, small_extent_ratio = 0.8 (40 mm
 // with the default gripper).

@@ -32,6 +32,12 @@
 // `normal_k` nearest neighbours, oriented against the link's motion (out of
 // the object, toward the link).
 //
+// Both fingers close in the same plane, toward each other. A joint also stops
+// when a link of its finger reaches the mid-plane x = 0 (stop reason
+// kMetOtherFinger): with both fingers closing alike that is where they meet,
+// so the links never pass through each other. If the final links still cross
+// (fingers closed very unequally), the grasp is rejected as kFingersCollide.
+//
 // A joint that cannot move at all because a point already rests on its link
 // on the closing side is "blocked"; one stopped by a point is "touched"; one
 // that ran to its upper limit "reached limit".
@@ -58,6 +64,7 @@ enum class JointStop : std::uint8_t {
   kTouched = 0,       ///< stopped by a contact on its link (or a link it carries)
   kReachedLimit = 1,  ///< ran to its upper joint limit
   kBlocked = 2,       ///< could not move: a point already rests on the closing side
+  kMetOtherFinger = 3,  ///< a link reached the mid-plane x = 0, where the mirrored finger is
 };
 const char* to_string(JointStop s) noexcept;
 
@@ -76,6 +83,7 @@ enum class Outcome : std::uint8_t {
   kNoFingerContact = 2, ///< no finger touches (the object slipped between)
   kEmptySlice = 3,      ///< the slab holds no point of the object
   kStartCollision = 4,  ///< a point lies behind the gripper's front at the start
+  kFingersCollide = 5,  ///< the closed fingers cross each other (links intersect)
 };
 const char* to_string(Outcome o) noexcept;
 
@@ -171,6 +179,7 @@ struct PoolSummary {
   std::size_t no_finger_contact = 0;
   std::size_t empty_slice = 0;
   std::size_t start_collision = 0;
+  std::size_t fingers_collide = 0;
   std::size_t enveloping = 0;
   std::size_t fingertip = 0;
   std::size_t max_slice_points = 0;

@@ -94,9 +94,11 @@ struct PointSet {
 };
 
 /// Axis-aligned box in the object frame, metres. Empty when any lo > hi.
+/// Like Eigen's types it is uninitialised by default (so arrays of octree nodes
+/// cost nothing to construct); set lo and hi before use.
 struct Aabb {
-  Vec3 lo = Vec3::Constant(Real(1));
-  Vec3 hi = Vec3::Constant(Real(-1));
+  Vec3 lo;
+  Vec3 hi;
 
   bool empty() const noexcept { return (lo.array() > hi.array()).any(); }
   bool contains(const Vec3& p) const noexcept {
