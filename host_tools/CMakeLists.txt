@@ -1,0 +1,25 @@
+# host_tools/ — the `slicegrasp` command line and its mesh loader. Host only:
+# heap and exceptions are allowed at the edges (parsing, loading, printing); the
+# core is still called on static storage.
+include(GNUInstallDirs)
+find_package(assimp REQUIRED)           # Debian: <libdir>/cmake/assimp-5.2/assimpConfig.cmake
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# slicegrasp_hostio: mesh / point-cloud loading through assimp, so the tests can
+# link the same loader as the command line.
+add_library(slicegrasp_hostio STATIC mesh_io.cpp mesh_io.hpp)
+add_library(slicegrasp::hostio ALIAS slicegrasp_hostio)
+target_include_directories(slicegrasp_hostio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(slicegrasp_hostio PRIVATE assimp::assimp)
+target_compile_features(slicegrasp_hostio PUBLIC cxx_std_17)
+slicegrasp_strict(slicegrasp_hostio)
+
+# slicegrasp: the command line.
+add_executable(slicegrasp slicegrasp_main.cpp)
+target_link_libraries(slicegrasp PRIVATE slicegrasp::core slicegrasp::hostio CLI11::CLI11
+                                         nlohmann_json::nlohmann_json)
+target_compile_definitions(slicegrasp PRIVATE SLICEGRASP_VERSION="${PROJECT_VERSION}")
+slicegrasp_strict(slicegrasp)
+
+install(TARGETS slicegrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

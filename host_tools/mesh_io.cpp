@@ -1,0 +1,428 @@
+// host_tools/mesh_io.cpp — assimp-based loader of host_tools/mesh_io.hpp.
+#include "mesh_io.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <numeric>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include <assimp/Importer.hpp>
+#include <assimp/importerdesc.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+namespace slicegrasp {
+namespace hostio {
+namespace {
+
+std::string describe(double v) {
+  if (std::isnan(v)) return "nan";
+  return v > 0 ? "inf" : "-inf";
+}
+
+std::string with_thousands(std::size_t n) {
+  std::string s = std::to_string(n);
+  for (std::size_t i = s.size(); i > 3; i -= 3) s.insert(i - 3, ",");
+  return s;
+}
+
+void check_declared_counts(const std::string& path, std::uintmax_t size);
+
+// Checks the file itself before assimp sees it, for errors assimp words poorly.
+void check_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) {
+    if (ec && ec != std::errc::no_such_file_or_directory) {
+      throw LoadError(path, "cannot access the file: " + ec.message());
+    }
+    throw LoadError(path, "no such file");
+  }
+  if (fs::is_directory(st)) throw LoadError(path, "is a directory, not a mesh file");
+  // A FIFO or a device would block or never end; assimp needs a real file anyway.
+  if (!fs::is_regular_file(st)) throw LoadError(path, "is not a regular file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int e = errno;
+    throw LoadError(path, std::string("cannot be opened for reading: ") +
+                              (e != 0 ? std::strerror(e) : "unknown error"));
+  }
+  char c = 0;
+  if (!in.get(c)) throw LoadError(path, "the file is empty (0 bytes)");
+  in.close();
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec) check_declared_counts(path, size);
+}
+
+// Element counts that a file's header declares must fit in the file: assimp's
+// OFF and PLY readers trust them and reserve (and touch) memory for them first,
+// so a corrupt count (invalid/OutOfMemory.off declares 353,535,235,358
+// vertices) costs tens of GB and a minute before they give up. Only OFF and PLY
+// headers are checked; a header that cannot be parsed is left to assimp.
+void check_declared_counts(const std::string& path, std::uintmax_t size) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(65536, '\0');
+  in.read(&head[0], static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  std::istringstream hs(head);
+  std::string first;
+  if (!(hs >> first)) return;
+  const auto too_big = [&](const std::string& what) {
+    throw LoadError(path, "the header declares " + what + ", more than a file of " +
+                              std::to_string(size) + " bytes can hold (corrupt header?)");
+  };
+
+  // OFF: [ST][C][N][4][n]OFF, then (comments allowed) "vertices faces edges".
+  const std::size_t off = first.rfind("OFF");
+  if (off != std::string::npos && off + 3 == first.size() && first.size() <= 8) {
+    std::string line;
+    std::getline(hs, line);  // the rest of the keyword line (may hold the counts)
+    std::string rest = line;
+    if (rest.find("BINARY") != std::string::npos) return;
+    double counts[2] = {-1, -1};
+    int got = 0;
+    for (int guard = 0; guard < 1000 && got < 2; ++guard) {
+      const std::size_t hash = rest.find('#');
+      std::istringstream ls(hash == std::string::npos ? rest : rest.substr(0, hash));
+      double v = 0;
+      while (got < 2 && ls >> v) counts[got++] = v;
+      if (got < 2 && !std::getline(hs, rest)) break;
+    }
+    if (got < 2) return;
+    if (counts[0] < 0 || counts[1] < 0) {
+      throw LoadError(path, "the header declares a negative vertex or face count");
+    }
+    // Each ASCII vertex takes at least 6 bytes ("0 0 0\n"), each face 2.
+    if (6.0 * counts[0] + 2.0 * counts[1] > static_cast<double>(size)) {
+      std::ostringstream w;
+      w << std::fixed << std::setprecision(0) << counts[0] << " vertices and " << counts[1]
+        << " faces";
+      too_big(w.str());
+    }
+    return;
+  }
+
+  // PLY: "element NAME COUNT" lines up to end_header; every element takes at
+  // least one byte per property in binary (scalar sizes; a list at least its
+  // count) and two bytes per property in ASCII.
+  if (first == "ply") {
+    std::string line;
+    bool ascii = false;
+    double needed = 0;
+    double elem_count = 0;
+    double elem_min = 0;
+    std::string elem_name;
+    std::ostringstream declared;
+    const auto close_element = [&]() {
+      needed += elem_count * elem_min;
+      if (elem_count > 0) {
+        declared << (declared.tellp() > 0 ? ", " : "") << std::fixed << std::setprecision(0)
+                 << elem_count << " " << elem_name << (elem_count == 1 ? "" : " elements");
+      }
+      elem_count = 0;
+      elem_min = 0;
+    };
+    const auto scalar_size = [](const std::string& t) -> double {
+      if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+      if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+      if (t == "double" || t == "float64") return 8;
+      return 4;
+    };
+    bool ended = false;
+    while (std::getline(hs, line)) {
+      std::istringstream ls(line);
+      std::string kw;
+      if (!(ls >> kw)) continue;
+      if (kw == "end_header") {
+        ended = true;
+        break;
+      }
+      if (kw == "format") {
+        std::string f;
+        ls >> f;
+        ascii = f == "ascii";
+      } else if (kw == "element") {
+        close_element();
+        double n = 0;
+        if (!(ls >> elem_name >> n)) return;
+        if (n < 0) throw LoadError(path, "the header declares a negative count of " + elem_name);
+        elem_count = n;
+      } else if (kw == "property") {
+        std::string t;
+        ls >> t;
+        if (ascii) {
+          elem_min += 2;
+        } else if (t == "list") {
+          std::string count_type;
+          ls >> count_type;
+          elem_min += scalar_size(count_type);
+        } else {
+          elem_min += scalar_size(t);
+        }
+      }
+    }
+    if (!ended) return;
+    close_element();
+    if (needed > static_cast<double>(size)) too_big(declared.str());
+  }
+}
+
+struct Instance {
+  unsigned mesh;
+  aiMatrix4x4 transform;
+};
+
+// Every (mesh, accumulated node transform) pair; meshes no node references are
+// added once, untransformed.
+std::vector<Instance> instances(const aiScene& scene) {
+  std::vector<Instance> out;
+  std::vector<bool> referenced(scene.mNumMeshes, false);
+  if (scene.mRootNode != nullptr) {
+    std::vector<std::pair<const aiNode*, aiMatrix4x4>> stack;
+    stack.emplace_back(scene.mRootNode, scene.mRootNode->mTransformation);
+    std::size_t visited = 0;
+    while (!stack.empty()) {
+      const auto [node, m] = stack.back();
+      stack.pop_back();
+      if (++visited > 10'000'000) break;  // a cyclic graph would be a loader bug; stay bounded
+      for (unsigned i = 0; i < node->mNumMeshes; ++i) {
+        const unsigned mi = node->mMeshes[i];
+        if (mi < scene.mNumMeshes) {
+          out.push_back({mi, m});
+          referenced[mi] = true;
+        }
+      }
+      for (unsigned c = 0; c < node->mNumChildren; ++c) {
+        const aiNode* child = node->mChildren[c];
+        if (child != nullptr) stack.emplace_back(child, m * child->mTransformation);
+      }
+    }
+  }
+  for (unsigned i = 0; i < scene.mNumMeshes; ++i) {
+    if (!referenced[i]) out.push_back({i, aiMatrix4x4()});
+  }
+  return out;
+}
+
+// Keeps the first of every run of exactly-equal points, in file order.
+std::size_t deduplicate(std::vector<double>& xyz) {
+  const std::size_t n = xyz.size() / 3;
+  for (double& v : xyz) {
+    if (v == 0.0) v = 0.0;  // -0 -> +0, so equal coordinates compare and sort alike
+  }
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  const auto key = [&xyz](std::size_t i) {
+    return std::array<double, 3>{xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&key](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::vector<bool> keep(n, true);
+  for (std::size_t k = 1; k < n; ++k) {
+    if (key(order[k]) == key(order[k - 1])) keep[order[k]] = false;
+  }
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keep[i]) continue;
+    if (w != i) std::copy_n(xyz.begin() + static_cast<std::ptrdiff_t>(3 * i), 3,
+                            xyz.begin() + static_cast<std::ptrdiff_t>(3 * w));
+    ++w;
+  }
+  xyz.resize(3 * w);
+  xyz.shrink_to_fit();
+  return w;
+}
+
+}  // namespace
+
+double unit_scale(const std::string& unit) {
+  if (unit == "m" || unit == "metre" || unit == "metres" || unit == "meter" || unit == "meters") {
+    return 1.0;
+  }
+  if (unit == "cm") return 0.01;
+  if (unit == "mm") return 0.001;
+  throw std::invalid_argument("unknown unit '" + unit + "' (expected m, cm or mm)");
+}
+
+namespace {
+
+// Appends one point (file units) scaled to metres, after checking it.
+void add_point(const std::string& path, const LoadOptions& options, double x, double y, double z,
+               std::size_t vertex, std::size_t mesh, std::vector<double>& xyz) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+    std::ostringstream s;
+    s << "non-finite coordinate at vertex " << vertex << " of mesh " << mesh << ": (" << x << ", "
+      << y << ", " << z << ")";
+    throw LoadError(path, s.str());
+  }
+  const double c[3] = {x * options.scale, y * options.scale, z * options.scale};
+  for (double v : c) {
+    if (!std::isfinite(v)) {
+      std::ostringstream s;
+      s << "vertex " << vertex << " of mesh " << mesh << " is not finite after the node "
+        << "transform and the scale " << options.scale << " (" << describe(v) << ")";
+      throw LoadError(path, s.str());
+    }
+  }
+  xyz.insert(xyz.end(), c, c + 3);
+}
+
+// ASCII OFF with vertices and no faces (a point cloud), which assimp's OFF
+// reader rejects ("There are no valid faces"): the first three numbers of each
+// vertex line. Returns false when the file is not such an OFF.
+bool read_off_points(const std::string& path, const LoadOptions& options, LoadedPoints& out,
+                     std::vector<double>& xyz) {
+  std::ifstream in(path);
+  std::string line;
+  const auto next_line = [&]() -> bool {
+    while (std::getline(in, line)) {
+      const std::size_t hash = line.find('#');
+      if (hash != std::string::npos) line.erase(hash);
+      if (line.find_first_not_of(" \t\r") != std::string::npos) return true;
+    }
+    return false;
+  };
+  if (!next_line()) return false;
+  std::istringstream ks(line);
+  std::string keyword;
+  ks >> keyword;
+  // OFF, COFF, NOFF, CNOFF, STOFF...: 3-D vertices only ("4OFF" / "nOFF" are not).
+  if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0 ||
+      keyword.find_first_of("4n") != std::string::npos) {
+    return false;
+  }
+  std::vector<std::string> tokens;
+  for (std::string t; ks >> t;) tokens.push_back(t);
+  if (!tokens.empty() && tokens.front() == "BINARY") return false;
+  long long nv = -1, nf = -1;
+  std::istringstream cs(tokens.size() >= 2 ? tokens[0] + " " + tokens[1] : std::string());
+  if (!(cs >> nv >> nf)) {  // the counts are usually on the next line
+    if (!next_line()) return false;
+    std::istringstream ls(line);
+    if (!(ls >> nv >> nf)) return false;
+  }
+  if (nf != 0 || nv <= 0) return false;
+  xyz.reserve(3 * static_cast<std::size_t>(nv));
+  for (long long v = 0; v < nv; ++v) {
+    double c[3] = {0, 0, 0};
+    std::istringstream ls;
+    if (next_line()) ls.str(line);
+    if (!(ls >> c[0] >> c[1] >> c[2])) {
+      throw LoadError(path, "OFF point cloud: vertex " + std::to_string(v) + " of " +
+                                std::to_string(nv) + " is missing or has fewer than 3 numbers");
+    }
+    add_point(path, options, c[0], c[1], c[2], static_cast<std::size_t>(v), 0, xyz);
+  }
+  out.format = "OFF point cloud (own reader: assimp needs faces)";
+  out.meshes = 1;
+  out.faces = 0;
+  out.point_cloud = true;
+  out.raw_vertices = static_cast<std::size_t>(nv);
+  return true;
+}
+
+}  // namespace
+
+LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
+  if (!(options.scale > 0.0) || !std::isfinite(options.scale)) {
+    std::ostringstream s;
+    s << "scale must be positive and finite, got " << options.scale;
+    throw std::invalid_argument(s.str());
+  }
+  check_file(path);
+
+  LoadedPoints out;
+  out.path = path;
+  std::vector<double> xyz;
+
+  Assimp::Importer importer;
+  const aiScene* scene = nullptr;
+  try {
+    // No triangulation or validation step: meshes of points or lines are kept
+    // as they are, so point clouds load like meshes.
+    scene = importer.ReadFile(path, aiProcess_JoinIdenticalVertices);
+  } catch (const std::bad_alloc&) {
+    throw LoadError(path, "assimp ran out of memory reading it (corrupt header?)");
+  } catch (const std::exception& e) {
+    throw LoadError(path, std::string("assimp failed: ") + e.what());
+  }
+
+  if (scene == nullptr) {
+    std::string err = importer.GetErrorString();
+    if (err.empty()) err = "unknown error";
+    if (err.find("OFF: There are no valid faces") == std::string::npos ||
+        !read_off_points(path, options, out, xyz)) {
+      throw LoadError(path, "assimp could not read it: " + err);
+    }
+  } else {
+    out.meshes = scene->mNumMeshes;
+    const int fmt = importer.GetPropertyInteger("importerIndex", -1);
+    const aiImporterDesc* desc =
+        fmt >= 0 ? importer.GetImporterInfo(static_cast<std::size_t>(fmt)) : nullptr;
+    if (desc != nullptr && desc->mName != nullptr) out.format = desc->mName;
+
+    bool any_polygon = false;
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+      const aiMesh* mesh = scene->mMeshes[i];
+      if (mesh == nullptr) continue;
+      out.faces += mesh->mNumFaces;
+      if ((mesh->mPrimitiveTypes & (aiPrimitiveType_TRIANGLE | aiPrimitiveType_POLYGON)) != 0) {
+        any_polygon = true;
+      }
+    }
+    out.point_cloud = !any_polygon;
+    const std::vector<Instance> inst = instances(*scene);
+    std::size_t total = 0;
+    for (const Instance& in : inst) {
+      const aiMesh* mesh = scene->mMeshes[in.mesh];
+      if (mesh != nullptr && mesh->mVertices != nullptr) total += mesh->mNumVertices;
+    }
+    out.raw_vertices = total;
+    if (total == 0) {
+      throw LoadError(path, scene->mNumMeshes == 0 ? "no vertices (the file holds no mesh)"
+                                                   : "no vertices (every mesh is empty)");
+    }
+    xyz.reserve(3 * total);
+    for (const Instance& in : inst) {
+      const aiMesh* mesh = scene->mMeshes[in.mesh];
+      if (mesh == nullptr || mesh->mVertices == nullptr) continue;
+      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+        const aiVector3D& p = mesh->mVertices[v];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+          // Report the coordinate as the file has it, before any transform.
+          add_point(path, options, static_cast<double>(p.x), static_cast<double>(p.y),
+                    static_cast<double>(p.z), v, in.mesh, xyz);
+        }
+        const aiVector3D q = in.transform * p;
+        add_point(path, options, static_cast<double>(q.x), static_cast<double>(q.y),
+                  static_cast<double>(q.z), v, in.mesh, xyz);
+      }
+    }
+    importer.FreeScene();
+  }
+
+  if (xyz.empty()) throw LoadError(path, "no vertices");
+  out.count = deduplicate(xyz);
+  out.xyz = std::move(xyz);
+  if (options.max_points != 0 && out.count > options.max_points) {
+    throw LoadError(path, with_thousands(out.count) +
+                              " distinct points exceed the planner's capacity of " +
+                              with_thousands(options.max_points) + " points (" +
+                              options.capacity_name + ")");
+  }
+  return out;
+}
+
+}  // namespace hostio
+}  // namespace slicegrasp

@@ -1,0 +1,85 @@
+// host_tools/mesh_io.hpp — loading objects from mesh and point-cloud files.
+//
+// Why it exists: the planner reads a PointSet (caller-owned xyz in metres);
+// real objects come as OBJ, STL, PLY or OFF files. This host-only library
+// (slicegrasp_hostio) turns such a file into one flat array of points, with
+// assimp, so the command line and the tests share one loader.
+//
+// What a load does:
+//  * reads the file with assimp (aiProcess_JoinIdenticalVertices); any format
+//    assimp knows is accepted, OBJ / STL / PLY / OFF are the tested ones;
+//  * collects the vertices of every mesh of the scene, each transformed by the
+//    accumulated transforms of the nodes that reference it (a mesh referenced
+//    by no node is taken untransformed, once);
+//  * point clouds (meshes of points only, e.g. a PLY or OBJ with vertices and
+//    no faces) load like meshes: their vertices are the points; an ASCII OFF
+//    with no faces, which assimp refuses, is read by a small reader here;
+//  * before assimp runs, the element counts an OFF or PLY header declares must
+//    fit in the file's size (assimp reserves memory for them first: a corrupt
+//    count would cost tens of GB before it fails);
+//  * multiplies every coordinate by `scale` (file units to metres);
+//  * removes exactly-equal points (after the transform and the scale; -0 and
+//    +0 are equal), keeping the first occurrence, so the order follows the file.
+//
+// Precision: assimp (as Debian builds it) stores coordinates as float, so
+// points are exact to about 7 significant digits (0.1 um at 1 m) — far below
+// the planner's 0.5 mm contact tolerance.
+//
+// Heap and exceptions are used here (host edge); the core is never called.
+// Every failure throws LoadError, whose what() is "FILE: problem".
+#pragma once
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace slicegrasp {
+namespace hostio {
+
+/// Any failure of load_points(): missing or unreadable file, assimp's own
+/// error, no vertices, a non-finite coordinate, more points than max_points.
+class LoadError : public std::runtime_error {
+ public:
+  LoadError(const std::string& path, const std::string& problem)
+      : std::runtime_error(path + ": " + problem), path_(path), problem_(problem) {}
+  const std::string& path() const noexcept { return path_; }
+  const std::string& problem() const noexcept { return problem_; }
+
+ private:
+  std::string path_;
+  std::string problem_;
+};
+
+struct LoadOptions {
+  /// File units to metres: 1 for m, 0.001 for mm. Positive and finite, else
+  /// std::invalid_argument.
+  double scale = 1.0;
+  /// Largest number of (distinct) points accepted; 0 = no limit. The error
+  /// names this limit and `capacity_name`.
+  std::size_t max_points = 0;
+  /// How the limit is named in the error (e.g. "kMaxPoints").
+  std::string capacity_name = "max_points";
+};
+
+struct LoadedPoints {
+  std::string path;
+  std::string format;            ///< importer name, e.g. "Wavefront Object Importer"
+  std::vector<double> xyz;       ///< 3 * count coordinates, metres
+  std::size_t count = 0;         ///< distinct points
+  std::size_t raw_vertices = 0;  ///< vertices read over all meshes (and node instances)
+  std::size_t meshes = 0;        ///< meshes in the scene
+  std::size_t faces = 0;         ///< faces over all meshes (points of a cloud count as faces
+                                 ///< when assimp stores them so)
+  bool point_cloud = false;      ///< no mesh has a face of 3 or more vertices
+};
+
+/// Scale of a unit name: "m" 1, "cm" 0.01, "mm" 0.001 (also "metre(s)",
+/// "meter(s)"). Throws std::invalid_argument for any other name.
+double unit_scale(const std::string& unit);
+
+/// Loads `path`. Throws LoadError (see above) or std::invalid_argument (bad options).
+LoadedPoints load_points(const std::string& path, const LoadOptions& options = {});
+
+}  // namespace hostio
+}  // namespace slicegrasp
