@@ -41,11 +41,15 @@ struct Touch {
   std::size_t slot = 0;
   bool found = false;
 
-  // Considers rotating w onto v (|w| == |v| == r). Returns nothing; keeps the first touch.
-  void consider(Real a_, Real b_, Real r, Real tol, Real plimit, std::size_t slot_) noexcept {
+  // Considers the rotation from a link point w onto the point v (|w| == |v|),
+  // given a = w.v and b = w x v scaled by any positive factor k; b / k_perp is
+  // the point's distance from the link on the closing side (k_perp = 1 when
+  // w, v are unit-free as for the proximal link, |v| for the carried distal).
+  // Keeps the first touch.
+  void consider(Real a_, Real b_, Real k_perp, Real tol, Real plimit, std::size_t slot_) noexcept {
     if (b_ < Real(0)) {
       // Behind the closing side: touching now if within tol of the link, else unreachable.
-      if (a_ > Real(0) && -b_ <= tol * r) {
+      if (a_ > Real(0) && -b_ <= tol * k_perp) {
         if (!found || !behind || pseudo > Real(0)) {
           pseudo = Real(0);
           a = a_;
@@ -112,23 +116,25 @@ void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
   const Real s2 = std::sin(st.theta2), c2 = std::cos(st.theta2);
   const Real J2x = Lp * s1, J2z = Lp * c1;  // relative to J1
   Touch best;
+  const Real Lp2 = Lp * Lp, reach2 = reach * reach, Lps2 = Lp2 * s2 * s2;
   for (std::size_t i = 0; i < c.n; ++i) {
     if (std::abs(c.y[i]) > hw) continue;
     const Real vx = sg * c.x[i] - jx, vz = c.z[i] - jz;
     const Real r2 = vx * vx + vz * vz;
-    if (r2 > reach * reach || r2 <= Real(0)) continue;
-    const Real r = std::sqrt(r2);
-    if (r <= Lp) {
-      // proximal link point at distance r: w = r * d(theta1)
-      best.consider(r * (s1 * vx + c1 * vz), r * cross_phi(s1, c1, vx, vz), r, tol, plim, i);
+    if (r2 > reach2 || r2 <= Real(0)) continue;
+    if (r2 <= Lp2) {
+      // The proximal link (direction d): a = d.v, b = d x v is the signed
+      // distance from the link line, so no square root is needed.
+      const Real b = cross_phi(s1, c1, vx, vz);
+      if (b >= -tol) best.consider(s1 * vx + c1 * vz, b, Real(1), tol, plim, i);
+      if (c2 >= Real(0)) continue;  // the carried distal link reaches r < Lp only past 90 deg
     }
-    // distal link, carried rigidly: s* with |J2 + s u| = r
-    const Real disc = r2 - Lp * Lp * s2 * s2;
-    if (disc < Real(0)) continue;
-    const Real s = -Lp * c2 + std::sqrt(disc);
+    // The distal link, carried rigidly: s* with |J2 + s u| = r.
+    const Real s = -Lp * c2 + std::sqrt(r2 - Lps2);
     if (s < Real(0) || s > Ld) continue;
     const Real wx = J2x + s * s12, wz = J2z + s * c12;
-    best.consider(wx * vx + wz * vz, cross_phi(wx, wz, vx, vz), r, tol, plim, i);
+    const Real b = cross_phi(wx, wz, vx, vz);
+    best.consider(wx * vx + wz * vz, b, b < Real(0) ? std::sqrt(r2) : Real(1), tol, plim, i);
   }
   // The mid-plane, met first by the distal joint or the fingertip.
   const Real tipx = J2x + Ld * s12, tipz = J2z + Ld * c12;
@@ -168,8 +174,8 @@ void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
     const Real vx = sg * c.x[i] - j2x, vz = c.z[i] - j2z;
     const Real r2 = vx * vx + vz * vz;
     if (r2 > Ld * Ld || r2 <= Real(0)) continue;
-    const Real r = std::sqrt(r2);
-    best.consider(r * (sp * vx + cp * vz), r * cross_phi(sp, cp, vx, vz), r, tol, plim, i);
+    const Real b = cross_phi(sp, cp, vx, vz);
+    if (b >= -tol) best.consider(sp * vx + cp * vz, b, Real(1), tol, plim, i);
   }
   const Real mid = midline_rotation(j2x, Ld, phi);
   Real delta = kBig, r = Real(1);
@@ -451,11 +457,29 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   Patch patch[kNumLinks];
   FingerPoints fp[2];
   for (int f = 0; f < 2; ++f) fp[f] = finger_points(g, 0, st[f].theta1, st[f].theta2);
+  // Bounding boxes (x, z; G frame, finger 1 mirrored back) of the four links
+  // grown by the tolerance: most points fail this cheap test.
+  struct Box2 {
+    Real x0, x1, z0, z1;
+    bool has(Real x, Real z) const noexcept { return x >= x0 && x <= x1 && z >= z0 && z <= z1; }
+  } lbox[4];
+  for (int f = 0; f < 2; ++f) {
+    const Real sg = f == 0 ? Real(1) : Real(-1);
+    const Vec2 pts2[3] = {fp[f].proximal_joint, fp[f].distal_joint, fp[f].tip};
+    for (int k = 0; k < 2; ++k) {
+      const Real xa = sg * pts2[k].x(), xb = sg * pts2[k + 1].x();
+      lbox[2 * f + k] = Box2{std::min(xa, xb) - tol, std::max(xa, xb) + tol,
+                             std::min(pts2[k].y(), pts2[k + 1].y()) - tol,
+                             std::max(pts2[k].y(), pts2[k + 1].y()) + tol};
+    }
+  }
+  const Real palm_top = std::max(Real(0), fm.knuckle_height) + tol;
   for (std::size_t i = 0; i < n; ++i) {
     const Real xi = ws.x_[i], yi = ws.y_[i], zi = ws.z_[i];
     Real zf;
     bool palm;
-    if (front.at(xi, yi, &zf, &palm) && palm && zi - zf <= tol && zi - zf >= -tol) {
+    if (zi <= palm_top && front.at(xi, yi, &zf, &palm) && palm && zi - zf <= tol &&
+        zi - zf >= -tol) {
       patch[0].add(i, xi, yi);
     }
     if (std::abs(yi) > front.lw2) continue;
@@ -463,12 +487,14 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
       const Real xc = f == 0 ? xi : -xi;
       const FingerPoints& q = fp[f];
       Real al;
-      if (seg_dist(q.proximal_joint.x(), q.proximal_joint.y(), q.distal_joint.x(),
+      if (lbox[2 * f].has(xi, zi) &&
+          seg_dist(q.proximal_joint.x(), q.proximal_joint.y(), q.distal_joint.x(),
                    q.distal_joint.y(), xc, zi, &al) <= tol) {
         patch[1 + 2 * f].add(i, al, yi);
       }
-      if (seg_dist(q.distal_joint.x(), q.distal_joint.y(), q.tip.x(), q.tip.y(), xc, zi, &al) <=
-          tol) {
+      if (lbox[2 * f + 1].has(xi, zi) &&
+          seg_dist(q.distal_joint.x(), q.distal_joint.y(), q.tip.x(), q.tip.y(), xc, zi, &al) <=
+              tol) {
         patch[2 + 2 * f].add(i, al, yi);
       }
     }
