@@ -15,6 +15,8 @@
 // for the tight node boxes. A node becomes a leaf when it holds at most
 // `bucket_size` points, when its cell edge would fall below `min_extent`, or at
 // depth kOctreeMaxDepth; so all-identical points make one leaf, never a loop.
+// build() uses about 12.5 KiB of stack (radix histograms) and recurses at most
+// kOctreeMaxDepth levels.
 //
 // Queries read the points through the PointSet given to build() and write into
 // caller buffers. When a buffer is too small they write what fits, set *count to
