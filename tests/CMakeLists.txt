@@ -48,3 +48,7 @@ add_test(NAME core.no_heap_identifiers
 find_library(QHULL_R_LIB qhull_r REQUIRED)
 slicegrasp_test(core.hull test_hull.cpp)
 target_link_libraries(test_core.hull PRIVATE ${QHULL_R_LIB})
+slicegrasp_test(core.quality test_quality.cpp)
+target_link_libraries(test_core.quality PRIVATE ${QHULL_R_LIB})
+slicegrasp_test(core.plan test_plan.cpp)
+target_link_libraries(test_core.plan PRIVATE ${QHULL_R_LIB})

@@ -12,6 +12,7 @@
 #include <new>
 
 #include "slicegrasp/normals.hpp"
+#include "slicegrasp/plan.hpp"
 #include "slicegrasp/slicing.hpp"
 #include "support/shapes.hpp"
 
@@ -93,6 +94,8 @@ SliceWorkspace<20000> g_ws;
 GraspCandidate g_pool[2000];
 GraspContacts g_results[2000];
 Real g_normals[3 * 20000];
+PlannerStorage<20000, 10000, 2000, 40000> g_planner;
+PlanResult g_plan;
 
 struct Region {
   long before;
@@ -151,6 +154,35 @@ TEST_CASE("zero heap: octree, classification, pool, contact search and normals a
       CHECK(allocs == 0);
       CHECK(sum.candidates > 0);
       CHECK(sum.both_fingers > 0);  // the search did real work
+    }
+  }
+}
+
+TEST_CASE("zero heap: plan() with quality (epsilon and volume metrics) allocates nothing") {
+  sgtest::Rng rng(12);
+  const sgtest::Cloud objects[] = {
+      sgtest::cylinder_surface(rng, 10000, Real(0.03), Real(0.2)),
+      sgtest::box_surface(rng, 10000, Vec3(0.07, 0.035, 0.004)),
+      sgtest::box_surface(rng, 5000, Vec3::Constant(0.01)),
+  };
+  for (const auto& c : objects) {
+    for (QualityMetric m : {QualityMetric::kEpsilon, QualityMetric::kVolume}) {
+      for (ContactModel cm : {ContactModel::kPointWithFriction, ContactModel::kSoftFinger}) {
+        PlanParams p;
+        p.quality.metric = m;
+        p.quality.friction.model = cm;
+        long allocs = -1;
+        Status s;
+        {
+          Region r;
+          s = plan(c.view(false), default_gripper(), p, g_planner, &g_plan);
+          allocs = r.count();
+        }
+        REQUIRE(s == Status::kOk);
+        CHECK(allocs == 0);
+        CHECK(g_plan.evaluated > 0);  // the quality stage really ran
+        CHECK(g_plan.num_best > 0);
+      }
     }
   }
 }

@@ -87,11 +87,11 @@ class PlannerScratch {
 namespace detail {
 template <std::size_t P, std::size_t N, std::size_t C, std::size_t F>
 struct PlannerArrays {
-  Octree<P, N> octree;
-  SliceWorkspace<P> slice;
-  std::array<GraspCandidate, C> pool;
-  Hull6<kMaxWrenchesPerGrasp, F> hull;
-  std::array<Wrench, kMaxWrenchesPerGrasp> wrenches;
+  Octree<P, N> octree_storage;
+  SliceWorkspace<P> slice_storage;
+  std::array<GraspCandidate, C> pool_storage;
+  Hull6<kMaxWrenchesPerGrasp, F> hull_storage;
+  std::array<Wrench, kMaxWrenchesPerGrasp> wrench_storage;
 };
 }  // namespace detail
 
@@ -105,8 +105,10 @@ class PlannerStorage final : private detail::PlannerArrays<MaxPoints, MaxNodes, 
  public:
   static constexpr std::size_t kBytes = sizeof(A);
   PlannerStorage() noexcept
-      : PlannerScratch(A::octree, A::slice, Span<GraspCandidate>(A::pool.data(), MaxCandidates),
-                       A::hull, Span<Wrench>(A::wrenches.data(), kMaxWrenchesPerGrasp)) {}
+      : PlannerScratch(A::octree_storage, A::slice_storage,
+                       Span<GraspCandidate>(A::pool_storage.data(), MaxCandidates),
+                       A::hull_storage,
+                       Span<Wrench>(A::wrench_storage.data(), kMaxWrenchesPerGrasp)) {}
 };
 
 /// Plans grasps on `points` for `gripper`. Errors: those of the stages

@@ -1,0 +1,107 @@
+// test_plan.cpp — plan() end to end, against a candidate-by-candidate recomputation
+// and against qhull.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <memory>
+
+#include "slicegrasp/plan.hpp"
+#include "support/qhull_ref.hpp"
+#include "support/seed.hpp"
+#include "support/shapes.hpp"
+
+using namespace slicegrasp;
+
+namespace {
+using Storage = PlannerStorage<12000, 6000, 1024, 40000>;
+}
+
+TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
+  sgtest::Rng rng(sgtest::g_seed + 3);
+  const sgtest::Cloud objects[] = {
+      sgtest::cylinder_surface(rng, 6000, Real(0.03), Real(0.18)),
+      sgtest::box_surface(rng, 6000, Vec3(0.07, 0.035, 0.004)),
+      sgtest::box_surface(rng, 3000, Vec3::Constant(0.01)),
+      sgtest::fibonacci_sphere(4000, Real(0.04)),
+  };
+  auto st = std::make_unique<Storage>();
+  auto res = std::make_unique<PlanResult>();
+  const GripperModel g = default_gripper();
+  for (const sgtest::Cloud& c : objects) {
+    PlanParams p;
+    p.best_k = 8;
+    REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
+    CAPTURE(to_string(res->object.cls));
+    CHECK(res->tested == res->pool_size);
+    CHECK(res->evaluated + res->hull_capacity_errors == res->contacts.both_fingers);
+    CHECK(res->found <= res->force_closure);
+    CHECK(res->force_closure <= res->evaluated);
+    CHECK(res->hull_capacity_errors == 0);
+    CHECK(res->num_best == std::min<std::size_t>(8, res->evaluated));
+    CHECK(res->found > 0);
+
+    // Recompute every candidate one by one and rank them ourselves.
+    auto ws = std::make_unique<SliceWorkspace<12000>>();
+    auto hull = std::make_unique<Hull6<kMaxWrenchesPerGrasp, 40000>>();
+    std::vector<Wrench> scratch(kMaxWrenchesPerGrasp);
+    struct Row { bool found; Real q; std::size_t index; };
+    std::vector<Row> rows;
+    std::size_t found = 0;
+    for (std::size_t i = 0; i < res->pool_size; ++i) {
+      GraspContacts gc;
+      REQUIRE(find_contacts(st->octree, g, st->pool[i], p.slice, *ws, &gc) == Status::kOk);
+      if (gc.outcome != Outcome::kBothFingers) continue;
+      GraspQuality q;
+      REQUIRE(evaluate_grasp(gc, res->cog, res->rho, p.quality, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
+      rows.push_back({q.found, q.q, i});
+      found += q.found;
+    }
+    CHECK(found == res->found);
+    std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
+      return a.found != b.found ? a.found : a.q > b.q;
+    });
+    for (std::size_t k = 0; k < res->num_best; ++k) {
+      CAPTURE(k);
+      CHECK(res->best[k].candidate.index == rows[k].index);
+      CHECK(res->best[k].quality.q == rows[k].q);
+      // The fast epsilon against qhull on the same wrenches.
+      const RankedGrasp& b = res->best[k];
+      std::vector<Wrench> w;
+      Wrench buf[40];
+      for (std::size_t j = 0; j < b.contacts.num_contacts; ++j) {
+        REQUIRE(contact_wrenches(b.contacts.contacts[j].position, b.contacts.contacts[j].normal, res->cog, res->rho, p.quality.friction, Span<Wrench>(buf, 40)) == Status::kOk);
+        w.insert(w.end(), buf, buf + 8);
+      }
+      const sgtest::QhullAnswer ref = sgtest::qhull_wrench_hull(w);
+      if (ref.ok && ref.force_closure) CHECK(b.quality.epsilon == doctest::Approx(ref.min_distance).epsilon(1e-9));
+      if (k > 0 && res->best[k].quality.found == res->best[k - 1].quality.found) {
+        CHECK(res->best[k].quality.q <= res->best[k - 1].quality.q);
+      }
+    }
+  }
+}
+
+TEST_CASE("plan: errors and limits") {
+  const sgtest::Cloud s = sgtest::fibonacci_sphere(2000, Real(0.04));
+  auto st = std::make_unique<Storage>();
+  auto res = std::make_unique<PlanResult>();
+  PlanParams p;
+  p.best_k = 0;
+  CHECK(plan(s.view(), default_gripper(), p, *st, res.get()) == Status::kInvalidArgument);
+  p.best_k = kMaxBest + 1;
+  CHECK(plan(s.view(), default_gripper(), p, *st, res.get()) == Status::kInvalidArgument);
+  p.best_k = 3;
+  CHECK(plan(PointSet{}, default_gripper(), p, *st, res.get()) == Status::kEmptyInput);
+  auto small = std::make_unique<PlannerStorage<12000, 6000, 100, 40000>>();
+  CHECK(plan(s.view(), default_gripper(), p, *small, res.get()) == Status::kCapacityExceeded);  // pool of 184
+  CHECK(res->pool_size == 184);
+  auto few_points = std::make_unique<PlannerStorage<1000, 1000, 1024, 1000>>();
+  CHECK(plan(s.view(), default_gripper(), p, *few_points, res.get()) == Status::kCapacityExceeded);
+  SUBCASE("a centre of gravity given by the caller moves d") {
+    p.use_cog_override = true;
+    p.cog_override = Vec3(0.02, 0, 0);
+    REQUIRE(plan(s.view(), default_gripper(), p, *st, res.get()) == Status::kOk);
+    CHECK(res->cog == p.cog_override);
+    CHECK(res->rho == doctest::Approx(0.06).epsilon(1e-3));
+  }
+}

@@ -1,0 +1,141 @@
+// test_quality.cpp — eq. (4): Q = 1/(1+d) + x, against hand values and qhull.
+#include <doctest/doctest.h>
+
+#include <memory>
+
+#include "slicegrasp/quality.hpp"
+#include "support/qhull_ref.hpp"
+#include "support/shapes.hpp"
+
+using namespace slicegrasp;
+
+namespace {
+
+using Hull = Hull6<kMaxWrenchesPerGrasp, 40000>;
+
+GraspContacts grasp_of(const std::vector<std::pair<Vec3, Vec3>>& pn) {
+  GraspContacts g;
+  for (const auto& [p, n] : pn) {
+    Contact& c = g.contacts[g.num_contacts++];
+    c.position = p;
+    c.normal = n.normalized();
+  }
+  return g;
+}
+
+std::vector<Wrench> wrenches_of(const GraspContacts& g, const Vec3& cog, Real rho, const FrictionParams& fp) {
+  std::vector<Wrench> w;
+  Wrench buf[40];
+  for (std::size_t i = 0; i < g.num_contacts; ++i) {
+    REQUIRE(contact_wrenches(g.contacts[i].position, g.contacts[i].normal, cog, rho, fp, Span<Wrench>(buf, 40)) == Status::kOk);
+    w.insert(w.end(), buf, buf + wrenches_per_contact(fp));
+  }
+  return w;
+}
+
+// Three contacts 120 degrees apart on the equator of a 40 mm sphere, plus poles.
+GraspContacts tripod(Real lat = 0) {
+  std::vector<std::pair<Vec3, Vec3>> pn;
+  for (int k = 0; k < 3; ++k) {
+    const Real a = 2 * sgtest::kPi * k / 3;
+    const Vec3 u(std::cos(a) * std::cos(lat), std::sin(a) * std::cos(lat), std::sin(lat));
+    pn.emplace_back(0.04 * u, u);
+  }
+  pn.emplace_back(Vec3(0, 0, 0.04), Vec3(0, 0, 1));
+  return grasp_of(pn);
+}
+
+}  // namespace
+
+TEST_CASE("quality: friction cone edges have unit length and half-angle atan(mu)") {
+  FrictionParams fp;
+  fp.mu = 0.7;
+  fp.cone_edges = 8;
+  Wrench w[8];
+  const Vec3 n = Vec3(1, 2, 3).normalized(), p(0.01, 0.02, 0.03), cog(0.001, 0, 0);
+  REQUIRE(contact_wrenches(p, n, cog, 0.05, fp, Span<Wrench>(w, 8)) == Status::kOk);
+  for (const Wrench& e : w) {
+    const Vec3 f = e.head<3>();
+    CHECK(f.norm() == doctest::Approx(1).epsilon(1e-12));
+    CHECK(std::acos(f.dot(-n)) == doctest::Approx(std::atan(0.7)).epsilon(1e-12));
+    CHECK((e.tail<3>() - (p - cog).cross(f) / 0.05).norm() < 1e-14);
+    CHECK(e.tail<3>().norm() <= f.norm() * (p - cog).norm() / 0.05 + 1e-15);
+  }
+  Wrench few[7];
+  CHECK(contact_wrenches(p, n, cog, 0.05, fp, Span<Wrench>(few, 7)) == Status::kCapacityExceeded);
+  CHECK(contact_wrenches(p, Vec3::Zero(), cog, 0.05, fp, Span<Wrench>(w, 8)) == Status::kInvalidArgument);
+  CHECK(contact_wrenches(p, n, cog, 0, fp, Span<Wrench>(w, 8)) == Status::kInvalidArgument);
+}
+
+TEST_CASE("quality: Q = 1/(1+d) + epsilon with d and epsilon computed independently") {
+  auto hull = std::make_unique<Hull>();
+  std::vector<Wrench> scratch(kMaxWrenchesPerGrasp);
+  const GraspContacts g = tripod();
+  QualityParams qp;
+  GraspQuality q;
+  const Vec3 cog(0.002, -0.001, 0.0);
+  REQUIRE(evaluate_grasp(g, cog, 0.042, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
+  // Grasp centre: centroid of the four contacts = (0, 0, 0.01) by symmetry.
+  CHECK((q.grasp_centre - Vec3(0, 0, 0.01)).norm() < 1e-15);
+  const Real d = (Vec3(0, 0, 0.01) - cog).norm() / 0.042;
+  CHECK(q.d == doctest::Approx(d).epsilon(1e-14));
+  const sgtest::QhullAnswer ref = sgtest::qhull_wrench_hull(wrenches_of(g, cog, 0.042, qp.friction));
+  REQUIRE(ref.ok);
+  REQUIRE(ref.force_closure);
+  CHECK(q.force_closure);
+  CHECK(q.epsilon == doctest::Approx(ref.min_distance).epsilon(1e-9));
+  CHECK(q.q == doctest::Approx(1 / (1 + d) + ref.min_distance).epsilon(1e-9));
+  CHECK(q.found == (ref.min_distance >= qp.epsilon_threshold));
+  CHECK_FALSE(q.volume_valid);
+
+  SUBCASE("volume metric: x = v / (4 pi^3 / 3)") {
+    qp.metric = QualityMetric::kVolume;
+    REQUIRE(evaluate_grasp(g, cog, 0.042, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
+    CHECK(q.volume_valid);
+    CHECK(q.volume == doctest::Approx(ref.volume).epsilon(1e-9));
+    CHECK(kWrenchVolumeRef == doctest::Approx(4 * std::pow(sgtest::kPi, 3) / 3).epsilon(1e-15));
+    CHECK(q.q == doctest::Approx(1 / (1 + d) + ref.volume / kWrenchVolumeRef).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("quality: the same grasp far from the centre of gravity scores lower") {
+  auto hull = std::make_unique<Hull>();
+  std::vector<Wrench> scratch(kMaxWrenchesPerGrasp);
+  const GraspContacts g = tripod();
+  QualityParams qp;
+  GraspQuality centred, offset;
+  REQUIRE(evaluate_grasp(g, Vec3(0, 0, 0.01), 0.06, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &centred) == Status::kOk);
+  REQUIRE(evaluate_grasp(g, Vec3(0.03, 0, 0.01), 0.06, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &offset) == Status::kOk);
+  CHECK(centred.d == doctest::Approx(0).epsilon(1e-12));
+  CHECK(offset.d == doctest::Approx(0.5));
+  CHECK(offset.q < centred.q);
+}
+
+TEST_CASE("quality: two point contacts give epsilon 0; soft fingers give more") {
+  auto hull = std::make_unique<Hull>();
+  std::vector<Wrench> scratch(kMaxWrenchesPerGrasp);
+  const GraspContacts pinch = grasp_of({{Vec3(0.02, 0, 0), Vec3(1, 0, 0)}, {Vec3(-0.02, 0, 0), Vec3(-1, 0, 0)}});
+  QualityParams qp;
+  GraspQuality q;
+  REQUIRE(evaluate_grasp(pinch, Vec3::Zero(), 0.02, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
+  CHECK_FALSE(q.force_closure);
+  CHECK(q.epsilon == 0);
+  CHECK_FALSE(q.found);
+  CHECK(q.q == doctest::Approx(1));  // d = 0, x = 0
+  qp.friction.model = ContactModel::kSoftFinger;
+  REQUIRE(evaluate_grasp(pinch, Vec3::Zero(), 0.02, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
+  CHECK(q.force_closure);
+  CHECK(q.epsilon > 0);
+  CHECK(q.wrenches == 20);
+}
+
+TEST_CASE("quality: errors") {
+  auto hull = std::make_unique<Hull>();
+  std::vector<Wrench> scratch(10);
+  GraspQuality q;
+  CHECK(evaluate_grasp(tripod(), Vec3::Zero(), 0.04, QualityParams{}, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kCapacityExceeded);
+  CHECK(evaluate_grasp(tripod(), Vec3::Zero(), -1, QualityParams{}, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kInvalidArgument);
+  auto tiny = std::make_unique<Hull6<kMaxWrenchesPerGrasp, 20>>();
+  std::vector<Wrench> big(kMaxWrenchesPerGrasp);
+  CHECK(evaluate_grasp(tripod(), Vec3::Zero(), 0.04, QualityParams{}, *tiny, Span<Wrench>(big.data(), big.size()), &q) == Status::kCapacityExceeded);
+}
