@@ -206,14 +206,6 @@ Status HullBase::start(Span<const Wrench> points, const HullParams& params,
   return Status::kOk;
 }
 
-namespace {
-inline void sort4(std::uint16_t* v) noexcept {
-  auto cs = [v](int i, int j) {
-    if (v[j] < v[i]) std::swap(v[i], v[j]);
-  };
-  cs(0, 1); cs(2, 3); cs(0, 2); cs(1, 3); cs(1, 2);
-}
-}  // namespace
 
 Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
                         std::size_t* created) noexcept {
@@ -266,19 +258,29 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
   std::size_t nr = 0;
   for (std::size_t i = 0; i < nc; ++i) {
     const HullFacet& h = facets_[created_[i]];
-    int kp = 0;
-    while (h.vertex[kp] != eye) ++kp;
-    for (int j = 0; j < kD; ++j) {
-      if (j == kp) continue;
-      std::uint16_t v[4];
-      int m = 0;
-      for (int s = 0; s < kD; ++s) {
-        if (s != j && s != kp) v[m++] = h.vertex[s];
+    // The five vertices other than the eye, sorted once (with their slots);
+    // each ridge through the eye drops one of them, so its key is the other
+    // four in order.
+    std::uint16_t v[kD - 1];
+    std::uint8_t slot[kD - 1];
+    int m = 0;
+    for (int s = 0; s < kD; ++s) {
+      if (h.vertex[s] == eye) continue;
+      int p = m++;
+      while (p > 0 && v[p - 1] > h.vertex[s]) {
+        v[p] = v[p - 1];
+        slot[p] = slot[p - 1];
+        --p;
       }
-      sort4(v);
-      const std::uint64_t key = (std::uint64_t{v[0]} << 48) | (std::uint64_t{v[1]} << 32) |
-                                (std::uint64_t{v[2]} << 16) | std::uint64_t{v[3]};
-      ridges_[nr++] = HullRidge{key, created_[i], static_cast<std::uint32_t>(j)};
+      v[p] = h.vertex[s];
+      slot[p] = static_cast<std::uint8_t>(s);
+    }
+    for (int drop = 0; drop < kD - 1; ++drop) {
+      std::uint64_t key = 0;
+      for (int q = 0; q < kD - 1; ++q) {
+        if (q != drop) key = (key << 16) | v[q];
+      }
+      ridges_[nr++] = HullRidge{key, created_[i], slot[drop]};
     }
   }
   std::sort(ridges_, ridges_ + nr,
