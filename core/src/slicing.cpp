@@ -336,7 +336,8 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   if (out == nullptr) return Status::kInvalidArgument;
   if (!tree.built()) return Status::kEmptyInput;
   if (!ok(g.validate()) || !(prm.contact_tolerance > Real(0)) ||
-      !std::isfinite(prm.contact_tolerance) || prm.normal_k < 3 || prm.normal_k > kMaxKnn ||
+      !std::isfinite(prm.contact_tolerance) || !(prm.patch_tolerance >= Real(0)) ||
+      !(prm.patch_tolerance <= prm.contact_tolerance) || prm.normal_k < 3 || prm.normal_k > kMaxKnn ||
       !cand.start.R.allFinite() || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0))) {
     return Status::kInvalidArgument;
   }
@@ -474,31 +475,43 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     }
   }
   const Real palm_top = std::max(Real(0), fm.knuckle_height) + tol;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Real xi = ws.x_[i], yi = ws.y_[i], zi = ws.z_[i];
-    Real zf;
-    bool palm;
-    if (zi <= palm_top && front.at(xi, yi, &zf, &palm) && palm && zi - zf <= tol &&
-        zi - zf >= -tol) {
-      patch[0].add(i, xi, yi);
-    }
-    if (std::abs(yi) > front.lw2) continue;
-    for (int f = 0; f < 2; ++f) {
-      const Real xc = f == 0 ? xi : -xi;
-      const FingerPoints& q = fp[f];
-      Real al;
-      if (lbox[2 * f].has(xi, zi) &&
-          seg_dist(q.proximal_joint.x(), q.proximal_joint.y(), q.distal_joint.x(),
-                   q.distal_joint.y(), xc, zi, &al) <= tol) {
-        patch[1 + 2 * f].add(i, al, yi);
+  // Calls visit(link, slot, distance, along, y) for every point within `tol` of a link.
+  auto each_touch = [&](auto&& visit) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Real xi = ws.x_[i], yi = ws.y_[i], zi = ws.z_[i];
+      Real zf;
+      bool palm;
+      if (zi <= palm_top && front.at(xi, yi, &zf, &palm) && palm && std::abs(zi - zf) <= tol) {
+        visit(0, i, std::abs(zi - zf), xi, yi);
       }
-      if (lbox[2 * f + 1].has(xi, zi) &&
-          seg_dist(q.distal_joint.x(), q.distal_joint.y(), q.tip.x(), q.tip.y(), xc, zi, &al) <=
-              tol) {
-        patch[2 + 2 * f].add(i, al, yi);
+      if (std::abs(yi) > front.lw2) continue;
+      for (int f = 0; f < 2; ++f) {
+        const Real xc = f == 0 ? xi : -xi;
+        const FingerPoints& q = fp[f];
+        Real al;
+        if (lbox[2 * f].has(xi, zi)) {
+          const Real d = seg_dist(q.proximal_joint.x(), q.proximal_joint.y(), q.distal_joint.x(),
+                                  q.distal_joint.y(), xc, zi, &al);
+          if (d <= tol) visit(1 + 2 * f, i, d, al, yi);
+        }
+        if (lbox[2 * f + 1].has(xi, zi)) {
+          const Real d = seg_dist(q.distal_joint.x(), q.distal_joint.y(), q.tip.x(), q.tip.y(),
+                                  xc, zi, &al);
+          if (d <= tol) visit(2 + 2 * f, i, d, al, yi);
+        }
       }
     }
-  }
+  };
+  // A link touches when a point lies within `tol`; its patch is the points
+  // within patch_tolerance of the closest one, so a curved surface gives its
+  // touching point and a flat face its whole extent.
+  Real dmin[kNumLinks];
+  for (Real& d : dmin) d = kBig;
+  each_touch([&](int l, std::size_t, Real d, Real, Real) { dmin[l] = std::min(dmin[l], d); });
+  const Real ptol = prm.patch_tolerance;
+  each_touch([&](int l, std::size_t i, Real d, Real al, Real y) {
+    if (d <= dmin[l] + ptol) patch[l].add(i, al, y);
+  });
 
   std::size_t nc = 0;
   bool finger_touch[2] = {false, false};

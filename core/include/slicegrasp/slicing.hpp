@@ -22,8 +22,12 @@
 //     length and zero thickness. The first-touch angle is exact: per point a
 //     closed form (the point's polar angle about the joint; for the distal
 //     link during the proximal phase, the root of a quadratic), never stepping.
-//  4. Contacts: every point within `contact_tolerance` of a link in the final
-//     pose touches it. Per link the patch is represented by at most
+//  4. Contacts: a link touches the object when a point lies within
+//     `contact_tolerance` of it in the final pose; its contact patch is the
+//     points within `patch_tolerance` (0.05 mm) of its closest point, so a
+//     face lying flat on the link is a patch and a curved surface, which only
+//     comes near the link, gives its touching point. Per link the patch is
+//     represented by at most
 //     kMaxContactsPerLink points: the extremes along the four diagonals of
 //     (along the link, across its width), duplicates removed, so a flat patch
 //     yields its four corners, a line across the link its two ends, and a
@@ -97,6 +101,9 @@ struct Contact {
 
 struct SliceParams {
   Real contact_tolerance = Real(0.5e-3);  ///< m, > 0: distance counted as touching
+  /// m, 0 <= patch_tolerance <= contact_tolerance: a touching link's patch is
+  /// the points within this distance of its closest point.
+  Real patch_tolerance = Real(0.05e-3);
   std::uint32_t normal_k = 12;            ///< neighbours for normals, 3..kMaxKnn
 };
 
