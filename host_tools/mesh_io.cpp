@@ -15,6 +15,7 @@
 #include <sstream>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include <assimp/Importer.hpp>
 #include <assimp/importerdesc.h>
@@ -65,6 +66,40 @@ void check_file(const std::string& path) {
   if (!ec) check_declared_counts(path, size);
 }
 
+// Whitespace-separated tokens of `path` from byte `offset` on, after skipping
+// the first `skip` of them; stops counting at `needed`. With `comments`, '#'
+// starts a comment that runs to the end of the line (OFF).
+std::uintmax_t count_tokens(const std::string& path, std::uintmax_t offset, std::uintmax_t skip,
+                            std::uintmax_t needed, bool comments) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  std::vector<char> buf(1 << 16);
+  std::uintmax_t tokens = 0;
+  bool in_token = false;
+  bool in_comment = false;
+  while (in && tokens < skip + needed) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const std::size_t got = static_cast<std::size_t>(in.gcount());
+    for (std::size_t i = 0; i < got; ++i) {
+      const char c = buf[i];
+      if (in_comment) {
+        if (c == '\n' || c == '\r') in_comment = false;
+        continue;
+      }
+      if (comments && c == '#') {
+        in_comment = true;
+        in_token = false;
+        continue;
+      }
+      const bool space = c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
+      if (!space && !in_token) ++tokens;
+      in_token = !space;
+    }
+    if (got == 0) break;
+  }
+  return tokens > skip ? tokens - skip : 0;
+}
+
 // Element counts that a file's header declares must fit in the file: assimp's
 // OFF and PLY readers trust them and reserve (and touch) memory for them first,
 // so a corrupt count (invalid/OutOfMemory.off declares 353,535,235,358
@@ -110,6 +145,22 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         << " faces";
       too_big(w.str());
     }
+    // The size check passes a file padded with blank space; assimp then fills
+    // the missing vertices with zeros. An ASCII OFF needs at least 3 numbers per
+    // vertex and 1 per face after the keyword and the three counts ("nOFF",
+    // which has a dimension first, is left to assimp).
+    if (first.find('n') != std::string::npos) return;
+    const double need_d = 3.0 * counts[0] + counts[1];
+    const auto need = static_cast<std::uintmax_t>(need_d);
+    // A file that omits the edge count has one count fewer: allow one token.
+    const std::uintmax_t have = count_tokens(path, 0, 4, need, true);
+    if (have + 1 < need) {
+      std::ostringstream w;
+      w << std::fixed << std::setprecision(0) << "the header declares " << counts[0]
+        << " vertices and " << counts[1] << " faces (at least " << need_d
+        << " numbers), but the file holds only " << have << " numbers after it (truncated file?)";
+      throw LoadError(path, w.str());
+    }
     return;
   }
 
@@ -122,10 +173,14 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
     double needed = 0;
     double elem_count = 0;
     double elem_min = 0;
+    double tokens_needed = 0;  // ASCII: one number per scalar property
+    double elem_tokens = 0;
     std::string elem_name;
     std::ostringstream declared;
     const auto close_element = [&]() {
       needed += elem_count * elem_min;
+      tokens_needed += elem_count * elem_tokens;
+      elem_tokens = 0;
       if (elem_count > 0) {
         declared << (declared.tellp() > 0 ? ", " : "") << std::fixed << std::setprecision(0)
                  << elem_count << " " << elem_name << (elem_count == 1 ? "" : " elements");
@@ -161,6 +216,9 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
       } else if (kw == "property") {
         std::string t;
         ls >> t;
+        // Lists are not counted: assimp reads a list its data lines lack
+        // (models/PLY/issue623.ply declares one per vertex) as empty.
+        if (t != "list") elem_tokens += 1;
         if (ascii) {
           elem_min += 2;
         } else if (t == "list") {
@@ -175,6 +233,21 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
     if (!ended) return;
     close_element();
     if (needed > static_cast<double>(size)) too_big(declared.str());
+    // ASCII: a file padded with blank space passes the size check, and
+    // assimp fills the missing elements with zeros; count the numbers.
+    if (!ascii || tokens_needed <= 0) return;
+    const std::streamoff data = hs.tellg();
+    if (data < 0) return;
+    const auto need = static_cast<std::uintmax_t>(tokens_needed);
+    const std::uintmax_t have =
+        count_tokens(path, static_cast<std::uintmax_t>(data), 0, need, false);
+    if (have < need) {
+      std::ostringstream w;
+      w << std::fixed << std::setprecision(0) << "the header declares " << declared.str()
+        << " (at least " << tokens_needed << " numbers), but the file holds only " << have
+        << " numbers after the header (truncated file?)";
+      throw LoadError(path, w.str());
+    }
   }
 }
 
@@ -334,6 +407,29 @@ bool read_off_points(const std::string& path, const LoadOptions& options, Loaded
 
 }  // namespace
 
+namespace {
+
+// Throws for the first vertex of the scene with a non-finite coordinate, as the
+// file has it (before any node transform or post-processing).
+void check_finite(const std::string& path, const aiScene& scene) {
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    const aiMesh* mesh = scene.mMeshes[m];
+    if (mesh == nullptr || mesh->mVertices == nullptr) continue;
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D& p = mesh->mVertices[v];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+        std::ostringstream s;
+        s << "non-finite coordinate at vertex " << v << " of mesh " << m << ": ("
+          << static_cast<double>(p.x) << ", " << static_cast<double>(p.y) << ", "
+          << static_cast<double>(p.z) << ")";
+        throw LoadError(path, s.str());
+      }
+    }
+  }
+}
+
+}  // namespace
+
 LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) {
     std::ostringstream s;
@@ -350,8 +446,18 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
   const aiScene* scene = nullptr;
   try {
     // No triangulation or validation step: meshes of points or lines are kept
-    // as they are, so point clouds load like meshes.
-    scene = importer.ReadFile(path, aiProcess_JoinIdenticalVertices);
+    // as they are, so point clouds load like meshes. The vertices are checked
+    // for non-finite coordinates before aiProcess_JoinIdenticalVertices runs:
+    // that step merges a NaN vertex into a finite one (it compares squared
+    // distances with an epsilon, and every comparison with NaN is false), so a
+    // NaN in an ASCII PLY would otherwise vanish silently.
+    scene = importer.ReadFile(path, 0);
+    if (scene != nullptr) {
+      check_finite(path, *scene);
+      scene = importer.ApplyPostProcessing(aiProcess_JoinIdenticalVertices);
+    }
+  } catch (const LoadError&) {
+    throw;
   } catch (const std::bad_alloc&) {
     throw LoadError(path, "assimp ran out of memory reading it (corrupt header?)");
   } catch (const std::exception& e) {

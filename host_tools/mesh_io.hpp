@@ -16,7 +16,12 @@
 //    with no faces, which assimp refuses, is read by a small reader here;
 //  * before assimp runs, the element counts an OFF or PLY header declares must
 //    fit in the file's size (assimp reserves memory for them first: a corrupt
-//    count would cost tens of GB before it fails);
+//    count would cost tens of GB before it fails), and an ASCII OFF or PLY
+//    must hold at least as many numbers as they need (assimp fills the
+//    vertices of a truncated file with zeros);
+//  * every vertex is checked for a non-finite coordinate before
+//    aiProcess_JoinIdenticalVertices runs (that step would merge a NaN
+//    vertex into a finite one);
 //  * multiplies every coordinate by `scale` (file units to metres);
 //  * removes exactly-equal points (after the transform and the scale; -0 and
 //    +0 are equal), keeping the first occurrence, so the order follows the file.

@@ -1,43 +1,80 @@
 // host_tools/slicegrasp_main.cpp — the `slicegrasp` command line.
 //
-//   slicegrasp plan FILE [--scale S | --units m|mm|cm] [--json OUT]
+//   slicegrasp plan FILE [--scale S | --units m|mm|cm] [--best K]
+//                        [--metric epsilon|volume] [--mu MU] [--cone-edges M]
+//                        [--contact-model point|soft] [--epsilon-threshold E]
+//                        [--json OUT]
 //
-// Loads an object (host_tools/mesh_io.hpp), runs the core pipeline — octree,
-// PCA class, grasp pool, slicing contact search — and prints a summary and,
-// with --json, every both-finger candidate as JSON (schema "slicegrasp.plan/0").
+// Loads an object (host_tools/mesh_io.hpp) and runs the core's whole planner,
+// slicegrasp::plan() (plan.hpp): octree, PCA class, grasp pool, slicing contact
+// search and the quality of eq. (4) on every both-finger candidate, keeping
+// the best K. It prints a summary and a ranked table and, with --json, writes
+// the plan as JSON (schema "slicegrasp.plan/1", described below and in
+// host_tools/JSON_SCHEMA.md).
 //
 // Heap and exceptions stay at the edges (argument parsing, loading, printing).
-// Every buffer the core writes is in static storage (PlanStorage below), so the
-// core calls themselves allocate nothing.
+// plan() runs on a static slicegrasp::PlannerStorage (about 166 MB of
+// capacity, constructed on first use by placement new into a static buffer;
+// the untouched pages cost neither start-up time nor resident memory), so the
+// core itself allocates nothing.
 //
 // Exit status: 0 success, 1 input or planning error, 2 usage error.
 //
 // JSON (--json OUT, '-' = stdout; then the summary goes to stderr). SI units:
-// metres, radians, seconds. Vectors are [x, y, z] in the object frame.
-//   schema     "slicegrasp.plan/0"
-//   version, file, scale
-//   object     {points, class ("1-D" | "2-D" | "3-D large" | "3-D small"),
-//               centroid, axes [e1, e2, e3] (the principal axes, each a vector),
-//               eigenvalues (m^2), extent_lo, extent_hi (along e1..e3 from the
-//               centroid), rho, radius_about_e1, radius_about_e3}
-//   octree     {nodes, leaves, max_depth}
-//   pool       {size, by_sampler {sphere, cylinder, circle}}
-//   summary    {candidates, both_fingers, one_finger, no_finger_contact,
-//               empty_slice, start_collision, enveloping, fingertip,
-//               max_slice_points}
-//   timing_s   {load, octree_build, classification, pool, contact_search,
-//               contact_search_per_candidate}
-//   candidates every candidate whose outcome is "both fingers", in pool order:
-//              {index, sampler, outcome, type ("enveloping" | "fingertip"),
-//               advance_m, pose {R (row-major, 9 numbers; columns are the
-//               gripper's x, y, z axes), t (palm centre)}, joints_rad
-//               [[theta1, theta2] of finger 0, of finger 1], stops (same
-//               shape: "touched" | "reached limit" | "blocked"), palm_contact,
-//               contacts [{link ("palm" | "proximal0" | "distal0" |
-//               "proximal1" | "distal1"), point (index among the loaded
-//               points), position, normal (outward unit), along_m}]}
+// metres, radians, seconds, newtons; wrench coordinates are dimensionless.
+// Vectors are [x, y, z] in the object frame (the file's frame, scaled).
+//   schema      "slicegrasp.plan/1"
+//   version, file, scale (file units to metres)
+//   object      {points, class ("1-D" | "2-D" | "3-D large" | "3-D small"),
+//                centroid, axes [e1, e2, e3] (each a vector), eigenvalues (m^2),
+//                extent_lo, extent_hi (along e1..e3 from the centroid), rho
+//                (max distance of a point to the centroid), radius_about_e1,
+//                radius_about_e3}
+//   gripper     every field of GripperModel (gripper.hpp), name_unit:
+//                {palm_width_m, palm_depth_m, palm_thickness_m,
+//                 finger_spacing_m, finger {knuckle_height_m, knuckle_width_m,
+//                 proximal_length_m, distal_length_m, link_width_m,
+//                 proximal_thickness_m, distal_thickness_m,
+//                 proximal_limits_rad [lo, hi], distal_limits_rad [lo, hi],
+//                 open_proximal_rad, open_distal_rad}, tendon
+//                 {proximal_pulley_radius_m, distal_pulley_radius_m,
+//                 proximal_stiffness_nm_per_rad, distal_stiffness_nm_per_rad,
+//                 proximal_preload_nm, distal_preload_nm, spool_radius_m}}
+//   evaluation  what a grasp's quality depends on, besides its contacts:
+//                {mu, cone_edges, contact_model ("point" | "soft"),
+//                 torsion_radius_m, wrenches_per_contact, rho_m (torque
+//                 scale), centre_of_gravity, cog_source ("centroid"),
+//                 epsilon_threshold, metric ("epsilon" | "volume"),
+//                 volume_reference (V_ref), distance_tolerance,
+//                 closure_tolerance}
+//   parameters  the other planner parameters (octree, classifier, pool,
+//                slice), for reproducing the contacts
+//   octree      {nodes, leaves, max_depth}
+//   pool        {size, capacity (kMaxPool), by_sampler {sphere, cylinder, circle}}
+//   summary     {tested, evaluated, force_closure, found, hull_capacity_errors,
+//                candidates, both_fingers, one_finger, no_finger_contact,
+//                empty_slice, start_collision, fingers_collide, enveloping,
+//                fingertip, max_slice_points}
+//   timing_s    {load, storage_init, plan, per_tested, per_found (null when
+//                nothing was found)}
+//   grasps      the best K, ranked (found first, then q descending):
+//                {rank (1 = best), index (in the pool), sampler, type, found,
+//                 force_closure, q, epsilon, volume (raw 6-D volume, null when
+//                 not computed: metric epsilon), volume_normalised (volume /
+//                 V_ref, null likewise), x (the wrench term of q), d,
+//                 wrench_rank (affine dimension of the wrench set), wrenches,
+//                 grasp_centre, pose {R (row-major, 9 numbers; columns are the
+//                 gripper's x, y, z axes), t (palm centre)}, advance_m,
+//                 joints_rad [[theta1, theta2] of finger 0, of finger 1],
+//                 stops (same shape: "touched" | "reached limit" | "blocked" |
+//                 "met other finger"), palm_contact, contacts [{link ("palm" |
+//                 "proximal0" | "distal0" | "proximal1" | "distal1"), point
+//                 (index among the loaded points), position, normal (outward
+//                 unit), along_m, cone_u (the tangent u of the friction-cone
+//                 edges, see JSON_SCHEMA.md)}]}
+// Recomputing a grasp's quality needs only its contacts and `evaluation`:
+// host_tools/JSON_SCHEMA.md gives the formulas.
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -49,16 +86,16 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "mesh_io.hpp"
 #include "slicegrasp/gripper.hpp"
-#include "slicegrasp/octree.hpp"
-#include "slicegrasp/pca.hpp"
-#include "slicegrasp/pool.hpp"
-#include "slicegrasp/slicing.hpp"
+#include "slicegrasp/plan.hpp"
+#include "slicegrasp/wrench.hpp"
 
 #ifndef SLICEGRASP_VERSION
 #define SLICEGRASP_VERSION "unknown"
@@ -71,54 +108,35 @@ namespace {
 
 // Capacities of the command line's planner.
 constexpr std::size_t kMaxPoints = 2'000'000;
-constexpr std::size_t kMaxNodes = kMaxPoints / 2;
-constexpr std::size_t kMaxPool = 65'535;  // GraspCandidate::index is 16 bits
+constexpr std::size_t kMaxNodes = 1'000'000;
+constexpr std::size_t kMaxPool = 8192;    // the default pools hold < 300 candidates
+constexpr std::size_t kMaxFacets = 65536;  // hull facets of one grasp
+static_assert(kMaxPool <= 65535, "GraspCandidate::index is 16 bits");
 constexpr int kExitInput = 1;
 constexpr int kExitUsage = 2;
 constexpr double kPi = 3.14159265358979323846;
+constexpr const char* kSchema = "slicegrasp.plan/1";
 
-// Static storage for up to N objects of T, constructed on demand: ensure(n)
-// constructs the first n (placement new, no heap). A capacity that a plan does
-// not use then costs neither start-up time nor resident memory (65,535
-// GraspContacts are 94 MB).
-template <typename T, std::size_t N>
-class LazyArray {
- public:
-  static constexpr std::size_t kCapacity = N;
-  /// Constructs elements [constructed(), n) and returns the first. Precondition: n <= N.
-  T* ensure(std::size_t n) {
-    for (; constructed_ < n && constructed_ < N; ++constructed_) {
-      ::new (static_cast<void*>(raw_ + constructed_ * sizeof(T))) T();
-    }
-    return data();
-  }
-  T* data() noexcept { return std::launder(reinterpret_cast<T*>(raw_)); }
-  const T* data() const noexcept { return std::launder(reinterpret_cast<const T*>(raw_)); }
-  const T& operator[](std::size_t i) const noexcept { return data()[i]; }
-  std::size_t constructed() const noexcept { return constructed_; }
+using Storage = sg::PlannerStorage<kMaxPoints, kMaxNodes, kMaxPool, kMaxFacets>;
 
- private:
-  alignas(T) unsigned char raw_[N * sizeof(T)];  // deliberately not initialised
-  std::size_t constructed_ = 0;
-};
-
-// Everything the core reads or writes during a plan. One function-local static
-// instance (see storage()), so `--help` does not pay for it. Nothing here is
-// value-initialised beyond what the core's own constructors do.
-struct PlanStorage {
-  std::array<sg::Real, 3 * kMaxPoints> xyz;  // copied into before use
-  sg::Octree<kMaxPoints, kMaxNodes> tree;
-  LazyArray<sg::GraspCandidate, kMaxPool> pool;
-  sg::SliceWorkspace<kMaxPoints> scratch;
-  LazyArray<sg::GraspContacts, kMaxPool> results;
-};
-
-PlanStorage& storage() {
-  static PlanStorage s;
-  return s;
+// The planner's storage, constructed on first use by placement new into a
+// static buffer (never destroyed: the process ends with it). Its constructor
+// writes only the pool's candidates (kMaxPool * 128 bytes); the octree, slice
+// and hull arrays stay untouched until plan() writes them, so `--help` or an
+// 8-point file pays for nothing else.
+Storage& storage() {
+  alignas(Storage) static unsigned char raw[sizeof(Storage)];
+  static Storage* const s = ::new (static_cast<void*>(raw)) Storage();
+  return *s;
 }
 
-// Error of the planning stage (a core call failed): exit 1.
+// The result (best K with their contacts: about 27 KB), also static.
+sg::PlanResult& result() {
+  static sg::PlanResult r;
+  return r;
+}
+
+// Error of the planning stage (plan() failed): exit 1, message names the file.
 struct PlanError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -128,80 +146,194 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// ---- options ------------------------------------------------------------------
+
+enum class ModelArg { kPoint, kSoft };
+
+struct PlanArgs {
+  std::string file;
+  double scale = 1.0;
+  std::string units;
+  std::string json_out;
+  unsigned best = 5;
+  std::string metric = "epsilon";
+  double mu = 0.5;
+  unsigned cone_edges = 8;
+  std::string contact_model = "point";
+  double epsilon_threshold = 0.01;
+};
+
+// Parses all of `v` as a finite double; false when anything is left over.
+bool parse_double(const std::string& v, double* d) {
+  if (v.empty() || std::isspace(static_cast<unsigned char>(v.front())) != 0) return false;
+  std::size_t used = 0;
+  try {
+    *d = std::stod(v, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == v.size() && std::isfinite(*d);
+}
+
+// Parses all of `v` as a decimal integer.
+bool parse_integer(const std::string& v, long long* n) {
+  if (v.empty() || std::isspace(static_cast<unsigned char>(v.front())) != 0) return false;
+  std::size_t used = 0;
+  try {
+    *n = std::stoll(v, &used, 10);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == v.size();
+}
+
+// A number in (lo, inf) (open) or [lo, inf) (closed).
+CLI::Validator real_at_least(double lo, bool open, const std::string& what) {
+  std::ostringstream ds;
+  ds << (open ? "> " : ">= ") << lo;
+  const std::string desc = ds.str();
+  return CLI::Validator(
+      [lo, open, what](std::string& v) -> std::string {
+        double d = 0;
+        if (!parse_double(v, &d)) return "must be a finite number (" + what + "), got '" + v + "'";
+        if (open ? !(d > lo) : !(d >= lo)) {
+          std::ostringstream s;
+          s << "must be " << (open ? "> " : ">= ") << lo << " (" << what << "), got " << v;
+          return s.str();
+        }
+        return std::string();
+      },
+      desc, "");
+}
+
+// An integer in [lo, hi].
+CLI::Validator integer_in(long long lo, long long hi, const std::string& what) {
+  return CLI::Validator(
+      [lo, hi, what](std::string& v) -> std::string {
+        long long n = 0;
+        if (!parse_integer(v, &n) || n < lo || n > hi) {
+          return "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                 " (" + what + "), got '" + v + "'";
+        }
+        return std::string();
+      },
+      std::to_string(lo) + ".." + std::to_string(hi), "");
+}
+
+// ---- the plan -----------------------------------------------------------------
+
+std::string fixed(double v, int prec);
+
 struct Plan {
   hostio::LoadedPoints loaded;
   double scale = 1.0;
+  std::vector<sg::Real> xyz;  // the points as sg::Real, when that is not double
   sg::PointSet points;
-  sg::ObjectFrame object;
+  sg::GripperModel gripper;
+  sg::PlanParams params;
   sg::OctreeStats octree;
-  std::size_t pool_size = 0;
   std::size_t by_sampler[3] = {0, 0, 0};
-  sg::PoolSummary summary;
-  double t_load = 0, t_octree = 0, t_classify = 0, t_pool = 0, t_contacts = 0;
+  double t_load = 0, t_storage = 0, t_plan = 0;
 };
 
-void require(sg::Status s, const std::string& what) {
-  if (!sg::ok(s)) throw PlanError(what + ": " + sg::to_string(s));
+std::string count_text(std::size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
-// The core pipeline, entirely on static storage.
-void run_core(Plan& plan) {
-  PlanStorage& st = storage();
-  const std::size_t n = plan.loaded.count;
-  if (n > kMaxPoints || plan.loaded.xyz.size() != 3 * n) {  // the loader enforces it already
+// A pool grows with the object's size (1-D: one ring of candidates every 20 mm
+// of length); an object metres long is most often a file in millimetres.
+std::string units_hint(const sg::ObjectFrame& ob) {
+  const double longest = ob.extent().maxCoeff();
+  if (!(longest > 2.0)) return std::string();
+  return "; the object is " + fixed(longest, 1) +
+         " m long: if the file is in millimetres, use --units mm";
+}
+
+// What went wrong in a failed plan(), from how far it got: plan() runs
+// analyse_object, the octree build and the pool, then per candidate the
+// contact search (then `tested` counts it) and, for both-finger candidates,
+// the evaluation (then `evaluated` or `hull_capacity_errors` counts it).
+std::string plan_failure(sg::Status s, const Plan& p, sg::PlannerScratch& st,
+                         const sg::PlanResult& r) {
+  const std::string status = sg::to_string(s);
+  const std::size_t n = p.loaded.count;
+  if (r.tested == 0 && r.contacts.candidates == 0 && (r.pool_size == 0 || r.pool_size > kMaxPool ||
+                                                      !st.octree.built())) {
+    if (s == sg::Status::kCapacityExceeded) {
+      if (!st.octree.built()) {
+        return "octree build: capacity exceeded (limits: kMaxPoints = " +
+               std::to_string(kMaxPoints) + " points, kMaxNodes = " + std::to_string(kMaxNodes) +
+               " nodes)";
+      }
+      return "grasp pool: the " + std::string(sg::to_string(r.object.cls)) + " pool needs " +
+             std::to_string(r.pool_size) +
+             " candidates, more than the command line's capacity of " + std::to_string(kMaxPool) +
+             " (kMaxPool in host_tools/slicegrasp_main.cpp)" + units_hint(r.object);
+    }
+    if (s == sg::Status::kDegenerate) {
+      return "classification: degenerate object (its " +
+             count_text(n, "point has", "points have") + " no extent)";
+    }
+    return "planning failed before the contact search: " + status;
+  }
+  const bool in_evaluation = r.contacts.both_fingers > r.evaluated + r.hull_capacity_errors;
+  const std::size_t slot = in_evaluation ? r.tested - 1 : r.tested;
+  const std::string which =
+      slot < r.pool_size ? "pool candidate " + std::to_string(st.pool[slot].index)
+                         : "a pool candidate";
+  if (in_evaluation) {
+    std::string m = "quality evaluation of " + which + " failed: " + status +
+                    " (after " + std::to_string(r.tested) + " of " + std::to_string(r.pool_size) +
+                    " candidates; plan() stops at the first failing grasp)";
+    if (s == sg::Status::kDegenerate) {
+      m += p.params.quality.metric == sg::QualityMetric::kVolume
+               ? ": the full 6-D hull of its wrenches (Hull6::compute, used by --metric volume) "
+                 "broke down numerically; --metric epsilon or another --cone-edges may avoid it"
+               : ": the 6-D hull of its wrenches (HullBase::epsilon, used by --metric epsilon) "
+                 "broke down numerically; another --cone-edges or --mu may avoid it";
+    }
+    return m;
+  }
+  if (s == sg::Status::kCapacityExceeded) {
+    return "contact search of " + which +
+           ": a slice holds more points than the slice workspace (" +
+           std::to_string(kMaxPoints) + " points)";
+  }
+  return "contact search of " + which + " failed: " + status;
+}
+
+// Runs plan() on the static storage; throws PlanError with a clear message.
+void run_core(Plan& p) {
+  const std::size_t n = p.loaded.count;
+  if (n > kMaxPoints || p.loaded.xyz.size() != 3 * n) {  // the loader enforces it already
     throw PlanError(std::to_string(n) + " points exceed the capacity of " +
                     std::to_string(kMaxPoints) + " (kMaxPoints)");
   }
-  std::copy(plan.loaded.xyz.begin(), plan.loaded.xyz.end(), st.xyz.begin());
-  plan.points = sg::PointSet{st.xyz.data(), nullptr, n, 3};
-  const sg::GripperModel gripper = sg::default_gripper();
+  const sg::Real* xyz = nullptr;
+  if constexpr (std::is_same_v<sg::Real, double>) {
+    xyz = p.loaded.xyz.data();
+  } else {
+    p.xyz.assign(p.loaded.xyz.begin(), p.loaded.xyz.end());
+    xyz = p.xyz.data();
+  }
+  p.points = sg::PointSet{xyz, nullptr, n, 3};
 
   auto t0 = Clock::now();
-  const sg::Status sb = st.tree.build(plan.points, sg::OctreeParams{});
-  plan.t_octree = seconds_since(t0);
-  if (sb == sg::Status::kCapacityExceeded) {
-    throw PlanError("octree build: capacity exceeded (limits: kMaxPoints = " +
-                    std::to_string(kMaxPoints) + " points, kMaxNodes = " +
-                    std::to_string(kMaxNodes) + " nodes)");
-  }
-  require(sb, "octree build");
-  plan.octree = st.tree.stats();
+  // Through the public base: on PlannerStorage itself `octree` and `pool` are
+  // ambiguous (its private arrays base has members of the same names).
+  sg::PlannerScratch& st = storage();
+  p.t_storage = seconds_since(t0);
+  sg::PlanResult& r = result();
 
   t0 = Clock::now();
-  const sg::Status sa = sg::analyse_object(plan.points, gripper, sg::ClassifierParams{}, &plan.object);
-  plan.t_classify = seconds_since(t0);
-  if (sa == sg::Status::kDegenerate) {
-    throw PlanError("classification: degenerate object (its " + std::to_string(n) +
-                    (n == 1 ? " point has" : " points have") + " no extent)");
-  }
-  require(sa, "classification");
+  const sg::Status s = sg::plan(p.points, p.gripper, p.params, st, &r);
+  p.t_plan = seconds_since(t0);
+  if (st.octree.built()) p.octree = st.octree.stats();
 
-  // The pool's size first (an empty buffer: kCapacityExceeded with the size
-  // needed), then the pool itself into that many constructed slots.
-  t0 = Clock::now();
-  std::size_t count = 0;
-  sg::Status sp = sg::generate_pool(plan.object, gripper, sg::PoolParams{},
-                                    sg::Span<sg::GraspCandidate>(), &count);
-  if (sp == sg::Status::kOk || (sp == sg::Status::kCapacityExceeded && count <= kMaxPool)) {
-    sp = sg::generate_pool(plan.object, gripper, sg::PoolParams{},
-                           sg::Span<sg::GraspCandidate>(st.pool.ensure(count), count), &count);
+  if (!sg::ok(s)) throw PlanError(plan_failure(s, p, st, r));
+  for (std::size_t i = 0; i < r.pool_size; ++i) {
+    ++p.by_sampler[static_cast<int>(st.pool[i].sampler)];
   }
-  plan.t_pool = seconds_since(t0);
-  if (sp == sg::Status::kCapacityExceeded) {
-    throw PlanError("grasp pool: " + std::to_string(count) + " candidates exceed the capacity of " +
-                    std::to_string(kMaxPool) + " (kMaxPool)");
-  }
-  require(sp, "grasp pool");
-  plan.pool_size = count;
-  for (std::size_t i = 0; i < count; ++i) ++plan.by_sampler[static_cast<int>(st.pool[i].sampler)];
-
-  sg::GraspContacts* results = st.results.ensure(count);
-  t0 = Clock::now();
-  const sg::Status sc = sg::find_contacts_for_pool(
-      st.tree, gripper, sg::Span<const sg::GraspCandidate>(st.pool.data(), count),
-      sg::SliceParams{}, st.scratch, sg::Span<sg::GraspContacts>(results, count), &plan.summary);
-  plan.t_contacts = seconds_since(t0);
-  require(sc, "contact search");
 }
 
 // ---- output -------------------------------------------------------------------
@@ -222,6 +354,10 @@ const char* stop_code(sg::JointStop s) {
   return "?";
 }
 
+const char* model_name(sg::ContactModel m) {
+  return m == sg::ContactModel::kSoftFinger ? "soft" : "point";
+}
+
 std::string fixed(double v, int prec) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(prec) << v;
@@ -229,11 +365,15 @@ std::string fixed(double v, int prec) {
 }
 
 std::string ms(double s) { return fixed(s * 1e3, 3) + " ms"; }
+std::string us(double s) { return fixed(s * 1e6, 2) + " us"; }
 
 void print_summary(std::ostream& o, const Plan& p) {
-  const sg::ObjectFrame& ob = p.object;
-  const sg::PoolSummary& s = p.summary;
+  const sg::PlanResult& r = result();
+  const sg::ObjectFrame& ob = r.object;
+  const sg::PoolSummary& s = r.contacts;
   const hostio::LoadedPoints& L = p.loaded;
+  const sg::FrictionParams& fr = p.params.quality.friction;
+  const bool volume = p.params.quality.metric == sg::QualityMetric::kVolume;
   const sg::Vec3 ext = ob.extent();
   o << "file        " << L.path << "\n";
   o << "            " << (L.format.empty() ? "unknown format" : L.format) << ", " << L.meshes
@@ -246,10 +386,11 @@ void print_summary(std::ostream& o, const Plan& p) {
   o << "class       " << sg::to_string(ob.cls) << "\n";
   o << "extents     " << fixed(ext.x() * 1e3, 1) << " x " << fixed(ext.y() * 1e3, 1) << " x "
     << fixed(ext.z() * 1e3, 1) << " mm along e1, e2, e3\n";
-  o << "rho         " << fixed(ob.rho * 1e3, 1) << " mm (bounding sphere about the centroid)\n";
+  o << "rho         " << fixed(r.rho * 1e3, 1)
+    << " mm (bounding sphere about the centre of gravity = centroid)\n";
   o << "octree      " << p.octree.nodes << " nodes, " << p.octree.leaves << " leaves, depth "
     << p.octree.max_depth << "\n";
-  o << "candidates  " << p.pool_size;
+  o << "pool        " << r.pool_size;
   {
     const char* sep = " (";
     for (int k = 0; k < 3; ++k) {
@@ -257,54 +398,124 @@ void print_summary(std::ostream& o, const Plan& p) {
       o << sep << sg::to_string(static_cast<sg::Sampler>(k)) << " " << p.by_sampler[k];
       sep = ", ";
     }
-    if (p.pool_size > 0) o << ")";
+    if (r.pool_size > 0) o << ")";
   }
-  o << "\n";
+  o << " candidates\n";
   o << "outcomes    both fingers " << s.both_fingers << ", one finger " << s.one_finger
     << ", no finger contact " << s.no_finger_contact << ", empty slice " << s.empty_slice
-    << ", start collision " << s.start_collision << "\n";
+    << ", start collision " << s.start_collision << ", fingers collide " << s.fingers_collide
+    << "\n";
   o << "grasp type  enveloping " << s.enveloping << ", fingertip " << s.fingertip
     << "  (largest slice " << s.max_slice_points << " points)\n";
-  const double per = p.pool_size > 0 ? p.t_contacts / static_cast<double>(p.pool_size) : 0.0;
-  o << "timing      load " << ms(p.t_load) << ", octree build " << ms(p.t_octree)
-    << ", classification " << ms(p.t_classify) << ", pool " << ms(p.t_pool) << "\n";
-  o << "            contact search " << ms(p.t_contacts) << " total, " << fixed(per * 1e6, 2)
-    << " us per candidate\n";
+  o << "evaluation  metric " << sg::to_string(p.params.quality.metric) << ", mu " << fr.mu << ", "
+    << fr.cone_edges << " cone edges, "
+    << (fr.model == sg::ContactModel::kSoftFinger
+            ? "soft finger (torsion radius " + fixed(fr.torsion_radius * 1e3, 1) + " mm)"
+            : std::string("point contact with friction"))
+    << ", epsilon threshold " << p.params.quality.epsilon_threshold << "\n";
+  o << "tested      " << r.tested << ", evaluated " << r.evaluated << ", force closure "
+    << r.force_closure << ", found " << r.found;
+  if (r.hull_capacity_errors > 0) {
+    o << ", hull capacity errors " << r.hull_capacity_errors << " (skipped: more than "
+      << kMaxFacets << " facets)";
+  }
+  o << "\n";
+  o << "timing      load " << ms(p.t_load) << ", storage init " << ms(p.t_storage) << ", plan "
+    << ms(p.t_plan) << " total\n";
+  o << "            "
+    << (r.tested > 0 ? us(p.t_plan / static_cast<double>(r.tested)) : std::string("n/a"))
+    << " per tested grasp, "
+    << (r.found > 0 ? us(p.t_plan / static_cast<double>(r.found)) : std::string("n/a"))
+    << " per found grasp\n";
 
-  const PlanStorage& st = storage();
-  std::size_t shown = 0;
-  for (std::size_t i = 0; i < p.pool_size && shown < 10; ++i) {
-    const sg::GraspContacts& r = st.results[i];
-    if (r.outcome != sg::Outcome::kBothFingers) continue;
-    if (shown == 0) {
-      o << "\nfirst both-finger candidates (angles in degrees; stops: T touched, "
-           "L reached limit, B blocked)\n";
-      o << "  index  sampler   advance_mm  f0.theta1 f0.theta2 f1.theta1 f1.theta2  stops  "
-           "contacts  type\n";
+  if (r.num_best == 0) {
+    o << "\nno candidate reached contacts on both fingers: no grasp to rank\n";
+    return;
+  }
+  o << "\nbest " << r.num_best << " (found first, then Q; found: yes, fc = force closure below "
+       "the threshold, no;\n      angles in degrees; stops: T touched, L reached limit, B blocked, "
+       "M met other finger)\n";
+  o << "  rank  index  sampler   type        found          Q    epsilon        d";
+  if (volume) o << "   vol/Vref";
+  o << "  f0.t1  f0.t2  f1.t1  f1.t2  stops  contacts\n";
+  for (std::uint32_t k = 0; k < r.num_best; ++k) {
+    const sg::RankedGrasp& g = r.best[k];
+    const sg::GraspContacts& c = g.contacts;
+    const sg::GraspQuality& q = g.quality;
+    char line[320];
+    std::snprintf(line, sizeof line, "  %4u  %5u  %-8s  %-10s  %-5s  %9.6f  %9.6f  %7.4f",
+                  static_cast<unsigned>(k + 1), static_cast<unsigned>(g.candidate.index),
+                  sg::to_string(g.candidate.sampler), sg::to_string(c.type),
+                  q.found ? "yes" : (q.force_closure ? "fc" : "no"), q.q, q.epsilon, q.d);
+    o << line;
+    if (volume) {
+      std::snprintf(line, sizeof line, "  %9.6f", q.volume_normalised);
+      o << line;
     }
-    ++shown;
-    char line[256];
-    std::snprintf(line, sizeof line, "  %5u  %-8s  %10.2f  %9.1f %9.1f %9.1f %9.1f  %s%s/%s%s  %8u  %s\n",
-                  static_cast<unsigned>(st.pool[i].index), sg::to_string(st.pool[i].sampler),
-                  r.advance * 1e3, deg(r.theta[0][0]), deg(r.theta[0][1]), deg(r.theta[1][0]),
-                  deg(r.theta[1][1]), stop_code(r.stop[0][0]), stop_code(r.stop[0][1]),
-                  stop_code(r.stop[1][0]), stop_code(r.stop[1][1]),
-                  static_cast<unsigned>(r.num_contacts), sg::to_string(r.type));
+    std::snprintf(line, sizeof line, "  %5.1f  %5.1f  %5.1f  %5.1f  %s%s/%s%s  %8u\n",
+                  deg(c.theta[0][0]), deg(c.theta[0][1]), deg(c.theta[1][0]), deg(c.theta[1][1]),
+                  stop_code(c.stop[0][0]), stop_code(c.stop[0][1]), stop_code(c.stop[1][0]),
+                  stop_code(c.stop[1][1]), static_cast<unsigned>(c.num_contacts));
     o << line;
   }
-  if (shown == 0) o << "\nno candidate reached contacts on both fingers\n";
 }
 
 using Json = nlohmann::ordered_json;
 
 Json vec(const sg::Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
+Json gripper_json(const sg::GripperModel& g) {
+  const sg::FingerModel& f = g.finger;
+  const sg::TendonModel& t = g.tendon;
+  Json finger{{"knuckle_height_m", f.knuckle_height},
+              {"knuckle_width_m", f.knuckle_width},
+              {"proximal_length_m", f.proximal_length},
+              {"distal_length_m", f.distal_length},
+              {"link_width_m", f.link_width},
+              {"proximal_thickness_m", f.proximal_thickness},
+              {"distal_thickness_m", f.distal_thickness},
+              {"proximal_limits_rad", Json::array({f.proximal_limits.lo, f.proximal_limits.hi})},
+              {"distal_limits_rad", Json::array({f.distal_limits.lo, f.distal_limits.hi})},
+              {"open_proximal_rad", f.open_proximal},
+              {"open_distal_rad", f.open_distal}};
+  Json tendon{{"proximal_pulley_radius_m", t.proximal_pulley_radius},
+              {"distal_pulley_radius_m", t.distal_pulley_radius},
+              {"proximal_stiffness_nm_per_rad", t.proximal_stiffness},
+              {"distal_stiffness_nm_per_rad", t.distal_stiffness},
+              {"proximal_preload_nm", t.proximal_preload},
+              {"distal_preload_nm", t.distal_preload},
+              {"spool_radius_m", t.spool_radius}};
+  return Json{{"palm_width_m", g.palm_width},
+              {"palm_depth_m", g.palm_depth},
+              {"palm_thickness_m", g.palm_thickness},
+              {"finger_spacing_m", g.finger_spacing},
+              {"finger", finger},
+              {"tendon", tendon}};
+}
+
+// The tangent u of the cone edges at a contact, as the core's contact_wrenches()
+// builds them: edge 0 is (n_in + mu u) / sqrt(1 + mu^2).
+Json cone_u(const sg::Contact& c, const sg::Vec3& cog, sg::Real rho, const sg::FrictionParams& fr) {
+  sg::Wrench w[32 + 2];  // the most a contact can have: 32 edges + 2 torsional
+  if (!sg::ok(sg::contact_wrenches(c.position, c.normal, cog, rho, fr,
+                                   sg::Span<sg::Wrench>(w, sizeof w / sizeof w[0])))) {
+    return Json();
+  }
+  const sg::Vec3 n_in = -c.normal.normalized();
+  const sg::Vec3 f0 = w[0].head<3>();
+  sg::Vec3 u = (f0 * std::sqrt(sg::Real(1) + fr.mu * fr.mu) - n_in) / fr.mu;
+  u.normalize();
+  return vec(u);
+}
+
 Json to_json(const Plan& p) {
-  const sg::ObjectFrame& ob = p.object;
-  const sg::PoolSummary& s = p.summary;
-  const PlanStorage& st = storage();
+  const sg::PlanResult& r = result();
+  const sg::ObjectFrame& ob = r.object;
+  const sg::PoolSummary& s = r.contacts;
+  const sg::QualityParams& qp = p.params.quality;
+  const sg::FrictionParams& fr = qp.friction;
   Json j;
-  j["schema"] = "slicegrasp.plan/0";
+  j["schema"] = kSchema;
   j["version"] = SLICEGRASP_VERSION;
   j["file"] = p.loaded.path;
   j["scale"] = p.scale;
@@ -320,61 +531,112 @@ Json to_json(const Plan& p) {
   o["radius_about_e1"] = ob.radius_about_e1;
   o["radius_about_e3"] = ob.radius_about_e3;
   j["object"] = o;
+  j["gripper"] = gripper_json(p.gripper);
+  j["evaluation"] = Json{{"mu", fr.mu},
+                         {"cone_edges", fr.cone_edges},
+                         {"contact_model", model_name(fr.model)},
+                         {"torsion_radius_m", fr.torsion_radius},
+                         {"wrenches_per_contact", sg::wrenches_per_contact(fr)},
+                         {"rho_m", r.rho},
+                         {"centre_of_gravity", vec(r.cog)},
+                         {"cog_source", p.params.use_cog_override ? "override" : "centroid"},
+                         {"epsilon_threshold", qp.epsilon_threshold},
+                         {"metric", sg::to_string(qp.metric)},
+                         {"volume_reference", sg::kWrenchVolumeRef},
+                         {"distance_tolerance", qp.hull.distance_tolerance},
+                         {"closure_tolerance", qp.hull.closure_tolerance}};
+  const sg::PlanParams& pp = p.params;
+  j["parameters"] = Json{
+      {"best_k", pp.best_k},
+      {"octree", Json{{"bucket_size", pp.octree.bucket_size},
+                      {"min_extent_m", pp.octree.min_extent}}},
+      {"classifier", Json{{"elongation_ratio", pp.classifier.elongation_ratio},
+                          {"flatness_ratio", pp.classifier.flatness_ratio},
+                          {"small_extent_ratio", pp.classifier.small_extent_ratio}}},
+      {"pool", Json{{"sphere_step_rad", pp.pool.sphere_step},
+                    {"sphere_rolls", pp.pool.sphere_rolls},
+                    {"cylinder_step_rad", pp.pool.cylinder_step},
+                    {"cylinder_axial_step_m", pp.pool.cylinder_axial_step},
+                    {"circle_step_rad", pp.pool.circle_step},
+                    {"small_rate_factor", pp.pool.small_rate_factor},
+                    {"clearance_m", pp.pool.clearance},
+                    {"standoff_m", pp.pool.standoff}}},
+      {"slice", Json{{"contact_tolerance_m", pp.slice.contact_tolerance},
+                     {"normal_k", pp.slice.normal_k}}}};
   j["octree"] = Json{{"nodes", p.octree.nodes},
                      {"leaves", p.octree.leaves},
                      {"max_depth", p.octree.max_depth}};
   Json by = Json::object();
   for (int k = 0; k < 3; ++k) by[sg::to_string(static_cast<sg::Sampler>(k))] = p.by_sampler[k];
-  j["pool"] = Json{{"size", p.pool_size}, {"by_sampler", by}};
-  j["summary"] = Json{{"candidates", s.candidates},
+  j["pool"] = Json{{"size", r.pool_size}, {"capacity", kMaxPool}, {"by_sampler", by}};
+  j["summary"] = Json{{"tested", r.tested},
+                      {"evaluated", r.evaluated},
+                      {"force_closure", r.force_closure},
+                      {"found", r.found},
+                      {"hull_capacity_errors", r.hull_capacity_errors},
+                      {"candidates", s.candidates},
                       {"both_fingers", s.both_fingers},
                       {"one_finger", s.one_finger},
                       {"no_finger_contact", s.no_finger_contact},
                       {"empty_slice", s.empty_slice},
                       {"start_collision", s.start_collision},
+                      {"fingers_collide", s.fingers_collide},
                       {"enveloping", s.enveloping},
                       {"fingertip", s.fingertip},
                       {"max_slice_points", s.max_slice_points}};
-  const double per = p.pool_size > 0 ? p.t_contacts / static_cast<double>(p.pool_size) : 0.0;
-  j["timing_s"] = Json{{"load", p.t_load},
-                       {"octree_build", p.t_octree},
-                       {"classification", p.t_classify},
-                       {"pool", p.t_pool},
-                       {"contact_search", p.t_contacts},
-                       {"contact_search_per_candidate", per}};
-  Json cands = Json::array();
-  for (std::size_t i = 0; i < p.pool_size; ++i) {
-    const sg::GraspContacts& r = st.results[i];
-    if (r.outcome != sg::Outcome::kBothFingers) continue;
-    Json c;
-    c["index"] = st.pool[i].index;
-    c["sampler"] = sg::to_string(st.pool[i].sampler);
-    c["outcome"] = sg::to_string(r.outcome);
-    c["type"] = sg::to_string(r.type);
-    c["advance_m"] = r.advance;
+  j["timing_s"] = Json{
+      {"load", p.t_load},
+      {"storage_init", p.t_storage},
+      {"plan", p.t_plan},
+      {"per_tested", r.tested > 0 ? Json(p.t_plan / static_cast<double>(r.tested)) : Json()},
+      {"per_found", r.found > 0 ? Json(p.t_plan / static_cast<double>(r.found)) : Json()}};
+  Json grasps = Json::array();
+  for (std::uint32_t k = 0; k < r.num_best; ++k) {
+    const sg::RankedGrasp& g = r.best[k];
+    const sg::GraspContacts& c = g.contacts;
+    const sg::GraspQuality& q = g.quality;
+    Json e;
+    e["rank"] = k + 1;
+    e["index"] = g.candidate.index;
+    e["sampler"] = sg::to_string(g.candidate.sampler);
+    e["type"] = sg::to_string(c.type);
+    e["found"] = q.found;
+    e["force_closure"] = q.force_closure;
+    e["q"] = q.q;
+    e["epsilon"] = q.epsilon;
+    e["volume"] = q.volume_valid ? Json(q.volume) : Json();
+    e["volume_normalised"] = q.volume_valid ? Json(q.volume_normalised) : Json();
+    e["x"] = qp.metric == sg::QualityMetric::kEpsilon ? q.epsilon : q.volume_normalised;
+    e["d"] = q.d;
+    e["wrench_rank"] = q.rank;
+    e["hull_joggle"] = q.hull_joggle;
+    e["wrenches"] = q.wrenches;
+    e["grasp_centre"] = vec(q.grasp_centre);
     Json R = Json::array();
     for (int row = 0; row < 3; ++row) {
-      for (int col = 0; col < 3; ++col) R.push_back(r.pose.R(row, col));
+      for (int col = 0; col < 3; ++col) R.push_back(c.pose.R(row, col));
     }
-    c["pose"] = Json{{"R", R}, {"t", vec(r.pose.t)}};
-    c["joints_rad"] = Json::array({Json::array({r.theta[0][0], r.theta[0][1]}),
-                                   Json::array({r.theta[1][0], r.theta[1][1]})});
-    c["stops"] = Json::array({Json::array({sg::to_string(r.stop[0][0]), sg::to_string(r.stop[0][1])}),
-                              Json::array({sg::to_string(r.stop[1][0]), sg::to_string(r.stop[1][1])})});
-    c["palm_contact"] = r.palm_contact;
+    e["pose"] = Json{{"R", R}, {"t", vec(c.pose.t)}};
+    e["advance_m"] = c.advance;
+    e["joints_rad"] = Json::array({Json::array({c.theta[0][0], c.theta[0][1]}),
+                                   Json::array({c.theta[1][0], c.theta[1][1]})});
+    e["stops"] = Json::array({Json::array({sg::to_string(c.stop[0][0]), sg::to_string(c.stop[0][1])}),
+                              Json::array({sg::to_string(c.stop[1][0]), sg::to_string(c.stop[1][1])})});
+    e["palm_contact"] = c.palm_contact;
     Json cs = Json::array();
-    for (std::size_t k = 0; k < r.num_contacts; ++k) {
-      const sg::Contact& ct = r.contacts[k];
+    for (std::size_t i = 0; i < c.num_contacts; ++i) {
+      const sg::Contact& ct = c.contacts[i];
       cs.push_back(Json{{"link", sg::to_string(ct.link)},
                         {"point", ct.point},
                         {"position", vec(ct.position)},
                         {"normal", vec(ct.normal)},
-                        {"along_m", ct.along}});
+                        {"along_m", ct.along},
+                        {"cone_u", cone_u(ct, r.cog, r.rho, fr)}});
     }
-    c["contacts"] = cs;
-    cands.push_back(c);
+    e["contacts"] = cs;
+    grasps.push_back(e);
   }
-  j["candidates"] = cands;
+  j["grasps"] = grasps;
   return j;
 }
 
@@ -387,14 +649,26 @@ void write_json(const Json& j, std::ofstream& f, const std::string& out) {
   if (!o) throw std::runtime_error(out + ": error while writing the JSON output");
 }
 
-struct PlanArgs {
-  std::string file;
-  double scale = 1.0;
-  std::string units;
-  std::string json_out;
-};
-
 int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
+  Plan plan;
+  plan.gripper = sg::default_gripper();
+  plan.scale = units_given ? hostio::unit_scale(a.units) : (scale_given ? a.scale : 1.0);
+  sg::PlanParams& pp = plan.params;
+  pp.best_k = a.best;
+  sg::QualityParams& qp = pp.quality;
+  qp.metric = a.metric == "volume" ? sg::QualityMetric::kVolume : sg::QualityMetric::kEpsilon;
+  qp.friction.mu = a.mu;
+  qp.friction.cone_edges = a.cone_edges;
+  qp.friction.model =
+      a.contact_model == "soft" ? sg::ContactModel::kSoftFinger : sg::ContactModel::kPointWithFriction;
+  qp.epsilon_threshold = a.epsilon_threshold;
+  // The validators guarantee these; keep the core's own ranges as the last word.
+  if (pp.best_k < 1 || pp.best_k > sg::kMaxBest || !(qp.friction.mu > 0) ||
+      qp.friction.cone_edges < 3 || qp.friction.cone_edges > 32 ||
+      !(qp.epsilon_threshold >= 0) || !std::isfinite(qp.epsilon_threshold)) {
+    throw std::invalid_argument("an option is out of range (see slicegrasp plan --help)");
+  }
+
   // Open the JSON output first, so an unwritable path fails before the work.
   std::ofstream json_file;
   if (!a.json_out.empty() && a.json_out != "-") {
@@ -403,8 +677,6 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
       throw std::runtime_error(a.json_out + ": cannot open for writing the JSON output");
     }
   }
-  Plan plan;
-  plan.scale = units_given ? hostio::unit_scale(a.units) : (scale_given ? a.scale : 1.0);
   hostio::LoadOptions opt;
   opt.scale = plan.scale;
   opt.max_points = kMaxPoints;
@@ -420,7 +692,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   const bool json_stdout = a.json_out == "-";
   // With JSON on stdout the human summary goes to stderr, so stdout parses.
   print_summary(json_stdout ? std::cerr : std::cout, plan);
-  if (!a.json_out.empty()) write_json(to_json(plan), json_file, a.json_out == "-" ? "stdout" : a.json_out);
+  if (!a.json_out.empty()) write_json(to_json(plan), json_file, json_stdout ? "stdout" : a.json_out);
   return 0;
 }
 
@@ -441,7 +713,8 @@ int main(int argc, char** argv) {
   CLI::App* plan = app.add_subcommand(
       "plan",
       "Plan grasps of one object: load it, classify it by PCA (1-D / 2-D / 3-D large / "
-      "3-D small), sample the grasp pool and run the slicing contact search on every candidate.");
+      "3-D small), sample the grasp pool, run the slicing contact search on every candidate, "
+      "evaluate the quality Q = 1/(1+d) + x of every both-finger grasp and rank the best K.");
   plan->add_option("FILE", pa.file,
                    "Object file: mesh (OBJ, STL, PLY, OFF, or any other format assimp reads) or "
                    "point cloud (PLY/OBJ with vertices only); all vertices become the points")
@@ -449,38 +722,51 @@ int main(int argc, char** argv) {
   CLI::Option* scale_opt =
       plan->add_option("--scale", pa.scale,
                        "Multiply every coordinate by S to get metres (default 1: file in metres)")
-          ->check(CLI::Validator(
-              [](std::string& v) -> std::string {
-                std::size_t used = 0;
-                double d = 0;
-                try {
-                  d = std::stod(v, &used);
-                } catch (const std::exception&) {
-                  used = 0;
-                }
-                if (used != v.size() || v.empty() || !std::isfinite(d) || !(d > 0.0)) {
-                  return "must be a positive finite number, got '" + v + "'";
-                }
-                return std::string();
-              },
-              "POSITIVE", "positive finite number"))
+          ->check(real_at_least(0.0, true, "file units to metres"))
           ->type_name("S");
   CLI::Option* units_opt =
       plan->add_option("--units", pa.units, "Units of the file's coordinates (default m)")
           ->check(CLI::IsMember({"m", "cm", "mm"}))
           ->type_name("UNIT");
   scale_opt->excludes(units_opt);
+  plan->add_option("--best", pa.best,
+                   "Keep and print the best K grasps, K = 1.." + std::to_string(sg::kMaxBest) +
+                       " (default 5)")
+      ->check(integer_in(1, static_cast<long long>(sg::kMaxBest), "number of grasps"))
+      ->type_name("K");
+  plan->add_option("--metric", pa.metric,
+                   "Wrench-space term x of Q: 'epsilon' (Ferrari-Canny, default) or 'volume' "
+                   "(hull volume / V_ref; builds the whole hull)")
+      ->check(CLI::IsMember({"epsilon", "volume"}))
+      ->type_name("METRIC");
+  plan->add_option("--mu", pa.mu, "Coulomb friction coefficient, > 0 (default 0.5)")
+      ->check(real_at_least(0.0, true, "friction coefficient"))
+      ->type_name("MU");
+  plan->add_option("--cone-edges", pa.cone_edges,
+                   "Edges of each linearised friction cone, 3..32 (default 8)")
+      ->check(integer_in(3, 32, "friction-cone edges"))
+      ->type_name("M");
+  plan->add_option("--contact-model", pa.contact_model,
+                   "'point' (point contact with friction, default) or 'soft' (soft finger: "
+                   "two torsional-friction wrenches per contact)")
+      ->check(CLI::IsMember({"point", "soft"}))
+      ->type_name("MODEL");
+  plan->add_option("--epsilon-threshold", pa.epsilon_threshold,
+                   "A force-closure grasp is 'found' when epsilon >= E, E >= 0 (default 0.01)")
+      ->check(real_at_least(0.0, false, "epsilon a found grasp needs"))
+      ->type_name("E");
   plan->add_option("--json", pa.json_out,
-                   "Also write the plan as JSON (schema slicegrasp.plan/0, SI units) to OUT; "
-                   "'-' writes it to standard output and the summary to standard error")
+                   std::string("Also write the plan as JSON (schema ") + kSchema +
+                       ", SI units; see host_tools/JSON_SCHEMA.md) to OUT; "
+                       "'-' writes it to standard output and the summary to standard error")
       ->type_name("OUT");
   plan->footer(
       "Capacities: " + std::to_string(kMaxPoints) + " points (kMaxPoints), " +
       std::to_string(kMaxNodes) + " octree nodes, " + std::to_string(kMaxPool) +
-      " candidates.\n"
+      " pool candidates (kMaxPool), " + std::to_string(kMaxFacets) + " hull facets per grasp.\n"
       "Examples:\n"
       "  slicegrasp plan data/bottle.obj\n"
-      "  slicegrasp plan scan.ply --units mm --json plan.json\n"
+      "  slicegrasp plan scan.ply --units mm --best 10 --metric volume --json plan.json\n"
       "Exit status: 0 success, 1 input or planning error, 2 usage error.");
 
   // CLI11 reports a mistyped command as "A subcommand is required"; name it.

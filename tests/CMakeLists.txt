@@ -52,3 +52,24 @@ slicegrasp_test(core.quality test_quality.cpp)
 target_link_libraries(test_core.quality PRIVATE ${QHULL_R_LIB})
 slicegrasp_test(core.plan test_plan.cpp)
 target_link_libraries(test_core.plan PRIVATE ${QHULL_R_LIB})
+
+# host_tools: the loader and the command line (only when the tools are built).
+if(TARGET slicegrasp_hostio)
+  find_package(nlohmann_json 3 REQUIRED)
+  slicegrasp_test(host.mesh_io test_mesh_io.cpp)
+  target_link_libraries(test_host.mesh_io PRIVATE slicegrasp::hostio)
+  target_compile_definitions(test_host.mesh_io PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  slicegrasp_test(host.cli test_cli.cpp)
+  target_link_libraries(test_host.cli PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                   SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
+  add_dependencies(test_host.cli slicegrasp)
+endif()
+
+# The core's hull against qhull on every evaluated candidate of the bundled samples.
+if(TARGET slicegrasp_hostio)
+  slicegrasp_test(core.samples_quality test_samples_quality.cpp)
+  target_link_libraries(test_core.samples_quality PRIVATE slicegrasp::hostio ${QHULL_R_LIB})
+  target_include_directories(test_core.samples_quality PRIVATE ${PROJECT_SOURCE_DIR}/host_tools)
+  target_compile_definitions(test_core.samples_quality PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -33,7 +33,8 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
     REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
     CAPTURE(to_string(res->object.cls));
     CHECK(res->tested == res->pool_size);
-    CHECK(res->evaluated + res->hull_capacity_errors == res->contacts.both_fingers);
+    CHECK(res->evaluated + res->hull_capacity_errors + res->hull_failures == res->contacts.both_fingers);
+    CHECK(res->hull_failures == 0);
     CHECK(res->found <= res->force_closure);
     CHECK(res->force_closure <= res->evaluated);
     CHECK(res->hull_capacity_errors == 0);
@@ -44,7 +45,7 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
     auto ws = std::make_unique<SliceWorkspace<12000>>();
     auto hull = std::make_unique<Hull6<kMaxWrenchesPerGrasp, 40000>>();
     std::vector<Wrench> scratch(kMaxWrenchesPerGrasp);
-    struct Row { bool found; Real q; std::size_t index; };
+    struct Row { bool found; bool fc; Real q; std::size_t index; };
     std::vector<Row> rows;
     std::size_t found = 0;
     for (std::size_t i = 0; i < res->pool_size; ++i) {
@@ -53,12 +54,14 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
       if (gc.outcome != Outcome::kBothFingers) continue;
       GraspQuality q;
       REQUIRE(evaluate_grasp(gc, res->cog, res->rho, p.quality, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
-      rows.push_back({q.found, q.q, i});
+      rows.push_back({q.found, q.force_closure, q.q, i});
       found += q.found;
     }
     CHECK(found == res->found);
     std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
-      return a.found != b.found ? a.found : a.q > b.q;
+      if (a.found != b.found) return a.found;
+      if (a.fc != b.fc) return a.fc;
+      return a.q > b.q;
     });
     for (std::size_t k = 0; k < res->num_best; ++k) {
       CAPTURE(k);

@@ -50,17 +50,21 @@ bool HullBase::plane(std::uint32_t f) noexcept {
     if (!(len > Real(0))) return false;
     basis[k - 1] = e / len;
   }
-  Wrench best = Wrench::Zero();
-  Real best_len = -1;
+  // The normal spans the complement of the basis. Project the coordinate axis
+  // that the basis covers least (largest residual 1 - sum_j basis_j(i)^2).
+  int axis = 0;
+  Real covered = std::numeric_limits<Real>::max();
   for (int i = 0; i < kD; ++i) {
-    Wrench e = Wrench::Unit(i);
-    orthogonalise(e, basis, kD - 1);
-    const Real len = e.norm();
-    if (len > best_len) {
-      best_len = len;
-      best = e;
+    Real c = 0;
+    for (int j = 0; j < kD - 1; ++j) c += basis[j](i) * basis[j](i);
+    if (c < covered) {
+      covered = c;
+      axis = i;
     }
   }
+  Wrench best = Wrench::Unit(axis);
+  orthogonalise(best, basis, kD - 1);
+  const Real best_len = best.norm();
   if (!(best_len > Real(0))) return false;
   Wrench n = best / best_len;
   Real b = n.dot(v0);
@@ -70,40 +74,6 @@ bool HullBase::plane(std::uint32_t f) noexcept {
   }
   for (int i = 0; i < kD; ++i) h.n[i] = n(i);
   h.b = b;
-  return true;
-}
-
-bool HullBase::pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
-                            std::uint32_t eye) noexcept {
-  // Every hyperplane through the ridge shared by `vis` and `hor` has its normal
-  // in span(n_vis, n_hor); the one through the eye is c n_vis - a n_hor with
-  // a, c the eye's distances to the two planes (a > tol >= c). O(d) instead of
-  // Gram-Schmidt; falls back (returns false) when the two planes are so close
-  // to parallel that the combination cancels.
-  const HullFacet& v = facets_[vis];
-  const HullFacet& g = facets_[hor];
-  const Real a = dist(vis, eye), c = dist(hor, eye);
-  Real n[kD];
-  Real len2 = 0;
-  for (int i = 0; i < kD; ++i) {
-    n[i] = a * g.n[i] - c * v.n[i];
-    len2 += n[i] * n[i];
-  }
-  if (!(len2 > Real(1e-8) * a * a)) return false;
-  const Real inv = Real(1) / std::sqrt(len2);
-  HullFacet& h = facets_[f];
-  const Wrench& e = pts_[eye];
-  Real b = 0, bi = 0;
-  for (int i = 0; i < kD; ++i) {
-    h.n[i] = n[i] * inv;
-    b += h.n[i] * e(i);
-    bi += h.n[i] * interior_(i);
-  }
-  h.b = b;
-  if (bi > b) {  // cannot happen for a convex hull; be safe
-    for (int i = 0; i < kD; ++i) h.n[i] = -h.n[i];
-    h.b = -b;
-  }
   return true;
 }
 
@@ -250,7 +220,7 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
       for (int s = 0; s < kD; ++s) {
         if (hg.neighbor[s] == vi) hg.neighbor[s] = id;
       }
-      if (!pencil_plane(id, vi, g, eye) && !plane(id)) return Status::kDegenerate;
+      if (!plane(id)) return Status::kDegenerate;
       created_[nc++] = id;
     }
   }
@@ -344,8 +314,70 @@ void HullBase::finish(const HullParams& params, bool with_volume, HullResult* ou
   }
 }
 
+namespace {
+// Deterministic value in [-1, 1] for (point, coordinate, attempt): splitmix64.
+Real jitter(std::uint64_t i, std::uint64_t k, std::uint64_t attempt) noexcept {
+  std::uint64_t z = (i * 6 + k) * 0x9E3779B97F4A7C15ull + attempt * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return Real(2) * static_cast<Real>(z >> 11) * Real(1.0 / 9007199254740992.0) - Real(1);
+}
+}  // namespace
+
+Status HullBase::with_joggle(Span<const Wrench> points, const HullParams& params,
+                             HullResult* out, bool full) noexcept {
+  Status s = full ? compute_once(points, params, out) : epsilon_once(points, params, out);
+  if (s != Status::kDegenerate || points.size > max_points_) return s;
+  // Rounding broke the hull: retry on a copy moved by at most 1e-9, 1e-7,
+  // 1e-5 of the largest coordinate (qhull's 'QJ' idea), which changes the
+  // answers by no more than about that.
+  Real S = 0;
+  for (std::size_t i = 0; i < points.size; ++i) S = std::max(S, points[i].cwiseAbs().maxCoeff());
+  Real scale = Real(1e-9) * S;
+  for (std::uint32_t attempt = 1; attempt <= 3; ++attempt, scale *= Real(100)) {
+    for (std::size_t i = 0; i < points.size; ++i) {
+      for (int k = 0; k < kD; ++k) {
+        jog_[i](k) = points[i](k) + scale * jitter(i, static_cast<std::uint64_t>(k), attempt);
+      }
+    }
+    const Span<const Wrench> moved(jog_, points.size);
+    s = full ? compute_once(moved, params, out) : epsilon_once(moved, params, out);
+    if (s != Status::kDegenerate) {
+      if (ok(s)) out->joggle = scale;
+      return s;
+    }
+  }
+  return s;
+}
+
 Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
                          HullResult* out) noexcept {
+  return with_joggle(points, params, out, true);
+}
+
+bool HullBase::verify(bool vertices_only) const noexcept {
+  // Every point (or every hull vertex) must lie inside every live facet, else
+  // rounding made a facet wrong: the caller retries on a joggled copy.
+  const Real slack = Real(1000) * tol_;  // 1e-9 S by default: the accuracy promised
+  for (std::uint32_t f = 0; f < used_; ++f) {
+    const HullFacet& h = facets_[f];
+    if (!h.alive) continue;
+    for (std::size_t p = 0; p < n_; ++p) {
+      if (vertices_only && next_[p] == 0) continue;
+      if (dist(f, static_cast<std::uint32_t>(p)) > slack) return false;
+    }
+  }
+  return true;
+}
+
+Status HullBase::epsilon(Span<const Wrench> points, const HullParams& params,
+                         HullResult* out) noexcept {
+  return with_joggle(points, params, out, false);
+}
+
+Status HullBase::compute_once(Span<const Wrench> points, const HullParams& params,
+                              HullResult* out) noexcept {
   const Status s0 = start(points, params, out);
   if (!ok(s0) || out->rank < kD) return s0;
   {
@@ -390,11 +422,11 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
     }
   }
   finish(params, true, out);
-  return Status::kOk;
+  return verify(false) ? Status::kOk : Status::kDegenerate;
 }
 
-Status HullBase::epsilon(Span<const Wrench> points, const HullParams& params,
-                         HullResult* out) noexcept {
+Status HullBase::epsilon_once(Span<const Wrench> points, const HullParams& params,
+                              HullResult* out) noexcept {
   const Status s0 = start(points, params, out);
   if (!ok(s0) || out->rank < kD) return s0;
   // Grow an inner hull by support points (Zheng 2013): take the facet nearest
@@ -425,7 +457,7 @@ Status HullBase::epsilon(Span<const Wrench> points, const HullParams& params,
     if (!ok(s)) return s;
   }
   finish(params, false, out);
-  return Status::kOk;
+  return verify(true) ? Status::kOk : Status::kDegenerate;
 }
 
 }  // namespace slicegrasp

@@ -8,6 +8,7 @@ namespace {
 
 bool better(const RankedGrasp& a, const RankedGrasp& b) noexcept {
   if (a.quality.found != b.quality.found) return a.quality.found;
+  if (a.quality.force_closure != b.quality.force_closure) return a.quality.force_closure;
   if (a.quality.q != b.quality.q) return a.quality.q > b.quality.q;
   return a.candidate.index < b.candidate.index;  // deterministic ties
 }
@@ -19,6 +20,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   if (out == nullptr) return Status::kInvalidArgument;
   out->pool_size = out->tested = out->evaluated = out->force_closure = out->found = 0;
   out->hull_capacity_errors = 0;
+  out->hull_failures = 0;
   out->num_best = 0;
   out->contacts = PoolSummary{};
   if (params.best_k < 1 || params.best_k > kMaxBest) return Status::kInvalidArgument;
@@ -65,6 +67,10 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
                        &cur.quality);
     if (s == Status::kCapacityExceeded) {
       ++out->hull_capacity_errors;
+      continue;
+    }
+    if (s == Status::kDegenerate) {  // the hull broke down numerically on this grasp
+      ++out->hull_failures;
       continue;
     }
     if (!ok(s)) return s;

@@ -44,6 +44,7 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
                                                              : hull.compute(ws, params.hull, &h);
   if (!ok(hs)) return hs;
   out->rank = h.rank;
+  out->hull_joggle = h.joggle;
   out->force_closure = h.force_closure;
   out->epsilon = h.epsilon;
   out->volume = h.volume;

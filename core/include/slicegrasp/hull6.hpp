@@ -11,10 +11,12 @@
 // from the affine span of the previous ones); every other point joins the
 // outside set of a facet it lies above; then, while an outside set is
 // non-empty, its farthest point is added: the facets it sees are removed and
-// the horizon ridges are coned to it. Facet hyperplanes are computed by
-// modified Gram-Schmidt (robust for thin facets) and oriented by an interior
-// point (the initial simplex's centroid), so orientation never depends on
-// vertex order.
+// the horizon ridges are coned to it. Every facet's hyperplane is computed
+// afresh from its own vertices by re-orthogonalised Gram-Schmidt (robust for
+// thin facets; deriving it from the parent facets' planes was 2.5x faster but
+// let errors accumulate over generations and lost 4e-4 of a flat-patch hull's
+// volume) and oriented by an interior point (the initial simplex's centroid),
+// so orientation never depends on vertex order.
 //
 // Tolerance: a point counts as above a facet when its distance exceeds
 // tol = distance_tolerance * S, S = the largest absolute coordinate of the
@@ -32,8 +34,15 @@
 //  * weakest: the unit outward normal of the nearest facet (the wrench
 //    direction the grasp resists least), when force_closure.
 // Errors: kInvalidArgument (a non-finite coordinate, or tolerances <= 0),
-// kCapacityExceeded (more points than MaxPoints, or the facet pool ran out:
-// the answer is then undefined and must not be used).
+// kCapacityExceeded (more points than MaxPoints, or the facet pool ran out),
+// kDegenerate (rounding made the hull inconsistent: a new facet without a
+// hyperplane, a horizon that is not a manifold, or a finished hull that some
+// input point (compute) or hull vertex (epsilon) lies outside of by more than
+// 1000 tol; every answer is checked so. It stayed so after three
+// retries on copies moved by up to 1e-9, 1e-7 and 1e-5 of S: qhull's joggle
+// idea; a recovered answer is exact to about that move, which it reports in
+// HullResult::joggle; coplanar contact patches need it, random input rarely). After an error
+// the answer is undefined and must not be used; the pools stay valid.
 // Cost: O(n f) with f hull facets; memory: see Hull6::kBytes.
 #pragma once
 
@@ -57,6 +66,7 @@ struct HullResult {
   Wrench weakest = Wrench::Zero();
   std::uint32_t facets = 0;    ///< live facets of the final hull
   std::uint32_t vertices = 0;  ///< input points that are hull vertices
+  Real joggle = Real(0);       ///< 0, or how far (absolute) the input was moved to recover
 };
 
 /// One simplicial facet: outward unit normal n, offset b (n.x <= b inside).
@@ -102,20 +112,23 @@ class HullBase {
 
  protected:
   HullBase(HullFacet* facets, std::size_t max_facets, HullRidge* ridges, std::uint32_t* list_a,
-           std::uint32_t* list_b, std::uint32_t* list_c, std::int32_t* next,
+           std::uint32_t* list_b, std::uint32_t* list_c, std::int32_t* next, Wrench* jog,
            std::size_t max_points) noexcept
       : facets_(facets), max_facets_(max_facets), ridges_(ridges), visible_(list_a),
-        created_(list_b), pending_(list_c), next_(next), max_points_(max_points) {}
+        created_(list_b), pending_(list_c), next_(next), jog_(jog), max_points_(max_points) {}
   ~HullBase() = default;
 
  private:
   bool alloc_facet(std::uint32_t* id) noexcept;
+  Status with_joggle(Span<const Wrench> points, const HullParams& params, HullResult* out,
+                     bool full) noexcept;
+  Status compute_once(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
+  Status epsilon_once(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
   Status start(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
   Status insert(std::uint32_t eye, std::uint32_t f, bool redistribute, std::size_t* created) noexcept;
   void finish(const HullParams& params, bool with_volume, HullResult* out) noexcept;
+  bool verify(bool vertices_only) const noexcept;
   bool plane(std::uint32_t f) noexcept;
-  bool pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
-                    std::uint32_t eye) noexcept;
   void assign(std::uint32_t point, const std::uint32_t* cand, std::size_t ncand) noexcept;
   Real dist(std::uint32_t f, std::uint32_t point) const noexcept;
 
@@ -126,6 +139,7 @@ class HullBase {
   std::uint32_t* created_;   // max_facets
   std::uint32_t* pending_;   // max_facets: facets whose outside set is not empty
   std::int32_t* next_;       // outside-list links, max_points
+  Wrench* jog_;              // joggled copy of the input, max_points
   std::size_t max_points_;
 
   const Wrench* pts_ = nullptr;
@@ -147,6 +161,7 @@ struct HullStorage {
   std::array<std::uint32_t, MaxFacets> created;
   std::array<std::uint32_t, MaxFacets> pending;
   std::array<std::int32_t, MaxPoints> next;
+  std::array<Wrench, MaxPoints> jog;
 };
 }  // namespace detail
 
@@ -164,7 +179,7 @@ class Hull6 final : private detail::HullStorage<MaxPoints, MaxFacets>, public Hu
   Hull6() noexcept
       : HullBase(Storage::facets.data(), MaxFacets, Storage::ridges.data(),
                  Storage::visible.data(), Storage::created.data(), Storage::pending.data(),
-                 Storage::next.data(), MaxPoints) {}
+                 Storage::next.data(), Storage::jog.data(), MaxPoints) {}
 };
 
 }  // namespace slicegrasp

@@ -6,7 +6,8 @@
 //
 //   octree -> analyse_object (class, principal frame, cog, rho) -> pool ->
 //   for each candidate: find_contacts -> (both fingers?) evaluate_grasp -> keep
-//   the best K by (found first, then Q).
+//   the best K: found grasps first, then other force-closure grasps, then the
+//   rest; within each, higher Q first, then lower pool index.
 //
 // The centre of gravity is the centroid of the points and rho the radius of
 // their bounding sphere about it (ObjectFrame::centroid, ::rho), unless
@@ -60,6 +61,7 @@ struct PlanResult {
   std::size_t force_closure = 0;
   std::size_t found = 0;         ///< force closure and epsilon >= threshold
   std::size_t hull_capacity_errors = 0;  ///< grasps whose hull exceeded the facet pool
+  std::size_t hull_failures = 0;  ///< grasps whose hull broke down numerically (kDegenerate)
   PoolSummary contacts;
   std::uint32_t num_best = 0;
   RankedGrasp best[kMaxBest];    ///< best first
@@ -114,8 +116,9 @@ class PlannerStorage final : private detail::PlannerArrays<MaxPoints, MaxNodes, 
 /// Plans grasps on `points` for `gripper`. Errors: those of the stages
 /// (kInvalidArgument, kEmptyInput, kDegenerate, kCapacityExceeded for the
 /// octree, pool or slab); out->... holds what was computed up to the error.
-/// A hull that exceeds its facet pool is counted in hull_capacity_errors and
-/// that grasp skipped (never ranked).
+/// A hull that exceeds its facet pool is counted in hull_capacity_errors, one
+/// that breaks down numerically in hull_failures; either grasp is skipped
+/// (never ranked), the plan goes on.
 Status plan(const PointSet& points, const GripperModel& gripper, const PlanParams& params,
             PlannerScratch& storage, PlanResult* out) noexcept;
 

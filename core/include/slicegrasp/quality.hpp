@@ -51,6 +51,7 @@ struct GraspQuality {
   Real q = Real(0);              ///< eq. (4)
   Vec3 grasp_centre = Vec3::Zero();
   std::uint32_t wrenches = 0;
+  Real hull_joggle = Real(0);    ///< HullResult::joggle: 0, or the move that recovered the hull
 };
 
 /// Maximum number of wrenches of one grasp.

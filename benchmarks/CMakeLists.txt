@@ -1,0 +1,30 @@
+# slicegrasp_bench — timing tables for the core (octree build, slab queries,
+# kNN, normals, contact search). Not a test: it prints a markdown table and
+# exits 0 unless a core call fails. See docs/benchmarks.md.
+#
+# Built with the project's optimisation flags for the chosen build type (use
+# -DCMAKE_BUILD_TYPE=Release); nothing here adds -march=native or other tuning,
+# so the numbers describe the same core a user links.
+add_executable(slicegrasp_bench bench_core.cpp)
+target_link_libraries(slicegrasp_bench PRIVATE slicegrasp::core)
+slicegrasp_strict(slicegrasp_bench)
+
+# Printed in the machine section of the report.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _slicegrasp_bench_bt)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_slicegrasp_bench_bt}}" _slicegrasp_bench_flags)
+target_compile_definitions(slicegrasp_bench PRIVATE
+  "SLICEGRASP_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\""
+  "SLICEGRASP_BENCH_CXX_FLAGS=\"${_slicegrasp_bench_flags}\"")
+
+# slicegrasp_bench_quality — epsilon against qhull by number of contacts, and the
+# whole plan() per object beside the paper's Table 1. qhull is a baseline only.
+find_library(SLICEGRASP_QHULL_R qhull_r REQUIRED)
+add_executable(slicegrasp_bench_quality bench_quality.cpp)
+target_include_directories(slicegrasp_bench_quality PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(slicegrasp_bench_quality PRIVATE slicegrasp::core ${SLICEGRASP_QHULL_R})
+if(TARGET slicegrasp_hostio)  # the bundled samples need the mesh loader
+  target_link_libraries(slicegrasp_bench_quality PRIVATE slicegrasp::hostio)
+  target_compile_definitions(slicegrasp_bench_quality PRIVATE SLICEGRASP_HAVE_HOSTIO
+                             "SLICEGRASP_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+endif()
+slicegrasp_strict(slicegrasp_bench_quality)

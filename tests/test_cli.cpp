@@ -1,0 +1,445 @@
+// test_cli.cpp — the `slicegrasp` executable, run as a user would run it.
+//
+//  * `plan data/bottle.obj --json -`: exit 0, JSON on stdout (schema
+//    slicegrasp.plan/1), summary on stderr; the grasps are ranked (found
+//    first, q descending); and every grasp's quality is recomputed here from
+//    the JSON alone (its contacts and the `evaluation` block) with the core's
+//    contact_wrenches() and the full quickhull Hull6::compute() — not the
+//    support-point HullBase::epsilon() the command line uses for the default
+//    epsilon metric — and must agree to 1e-9 relative.
+//  * the volume metric and the soft-finger model, recomputed the same way;
+//  * usage errors exit 2 with a message naming the option; a missing input
+//    exits 1 naming the file.
+//
+// SLICEGRASP_CLI (compile definition) is the executable ($<TARGET_FILE:slicegrasp>),
+// SLICEGRASP_SOURCE_DIR the repository.
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "slicegrasp/hull6.hpp"
+#include "slicegrasp/quality.hpp"
+#include "slicegrasp/wrench.hpp"
+
+#ifndef SLICEGRASP_CLI
+#error "SLICEGRASP_CLI must name the slicegrasp executable"
+#endif
+#ifndef SLICEGRASP_SOURCE_DIR
+#error "SLICEGRASP_SOURCE_DIR must name the repository"
+#endif
+
+namespace fs = std::filesystem;
+namespace sg = slicegrasp;
+using Json = nlohmann::json;
+
+namespace {
+
+const std::string kCli = SLICEGRASP_CLI;
+const std::string kBottle = std::string(SLICEGRASP_SOURCE_DIR) + "/data/bottle.obj";
+const std::string kApple = std::string(SLICEGRASP_SOURCE_DIR) + "/data/apple.ply";
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      q += "'\\''";
+    } else {
+      q += c;
+    }
+  }
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct Run {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+// Runs the executable with `args` (each quoted), stdin from /dev/null.
+Run run(std::initializer_list<std::string> args) {
+  static int serial = 0;
+  const fs::path dir = fs::temp_directory_path();
+  const std::string stem = "slicegrasp_cli_" + std::to_string(static_cast<long long>(::getpid())) +
+                           "_" + std::to_string(++serial);
+  const fs::path out = dir / (stem + ".out");
+  const fs::path err = dir / (stem + ".err");
+  std::string cmd = quote(kCli);
+  for (const std::string& a : args) cmd += " " + quote(a);
+  cmd += " </dev/null >" + quote(out.string()) + " 2>" + quote(err.string());
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::error_code ec;
+  fs::remove(out, ec);
+  fs::remove(err, ec);
+  return r;
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+sg::Vec3 vec3(const Json& j) {
+  REQUIRE(j.is_array());
+  REQUIRE(j.size() == 3);
+  return sg::Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+}
+
+double rel(double a, double b) {
+  const double scale = std::max({std::abs(a), std::abs(b), 1e-300});
+  return std::abs(a - b) / scale;
+}
+
+// The recomputation's hull: the planner's largest grasp, full quickhull pools.
+sg::Hull6<sg::kMaxWrenchesPerGrasp, 65536>& hull() {
+  static sg::Hull6<sg::kMaxWrenchesPerGrasp, 65536> h;
+  return h;
+}
+
+struct Recomputed {
+  sg::HullResult hull;
+  sg::Vec3 centre = sg::Vec3::Zero();
+  double d = 0;
+  double q = 0;
+};
+
+// Quality of one JSON grasp from its contacts and the evaluation block only.
+Recomputed recompute(const Json& grasp, const Json& ev) {
+  sg::FrictionParams fr;
+  fr.mu = ev.at("mu").get<double>();
+  fr.cone_edges = ev.at("cone_edges").get<std::uint32_t>();
+  const std::string model = ev.at("contact_model").get<std::string>();
+  REQUIRE((model == "point" || model == "soft"));
+  fr.model = model == "soft" ? sg::ContactModel::kSoftFinger : sg::ContactModel::kPointWithFriction;
+  fr.torsion_radius = ev.at("torsion_radius_m").get<double>();
+  REQUIRE(ev.at("wrenches_per_contact").get<std::size_t>() == sg::wrenches_per_contact(fr));
+  const sg::Vec3 cog = vec3(ev.at("centre_of_gravity"));
+  const double rho = ev.at("rho_m").get<double>();
+  sg::HullParams hp;
+  hp.distance_tolerance = ev.at("distance_tolerance").get<double>();
+  hp.closure_tolerance = ev.at("closure_tolerance").get<double>();
+
+  const Json& contacts = grasp.at("contacts");
+  REQUIRE(contacts.is_array());
+  REQUIRE(!contacts.empty());
+  const std::size_t per = sg::wrenches_per_contact(fr);
+  std::vector<sg::Wrench> w(contacts.size() * per);
+  Recomputed r;
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const Json& c = contacts[i];
+    const sg::Vec3 p = vec3(c.at("position"));
+    const sg::Vec3 n = vec3(c.at("normal"));
+    CHECK(std::abs(n.norm() - 1.0) < 1e-9);
+    REQUIRE(sg::contact_wrenches(p, n, cog, rho, fr, sg::Span<sg::Wrench>(&w[i * per], per)) ==
+            sg::Status::kOk);
+    // cone_u as JSON_SCHEMA.md documents it: Eigen's unitOrthogonal of n_in,
+    // and edge 0 of the cone is (n_in + mu u) / sqrt(1 + mu^2).
+    const sg::Vec3 n_in = -n.normalized();
+    const sg::Vec3 u = vec3(c.at("cone_u"));
+    CHECK((u - n_in.unitOrthogonal()).norm() < 1e-9);
+    const sg::Vec3 f0 = (n_in + fr.mu * u) / std::sqrt(1.0 + fr.mu * fr.mu);
+    CHECK((f0 - w[i * per].head<3>()).norm() < 1e-9);
+    r.centre += p;
+  }
+  r.centre /= static_cast<double>(contacts.size());
+  r.d = (r.centre - cog).norm() / rho;
+  REQUIRE(hull().compute(sg::Span<const sg::Wrench>(w.data(), w.size()), hp, &r.hull) ==
+          sg::Status::kOk);
+  const std::string metric = ev.at("metric").get<std::string>();
+  const double vref = ev.at("volume_reference").get<double>();
+  const double x = metric == "volume" ? (r.hull.force_closure ? r.hull.volume / vref : 0.0)
+                                      : r.hull.epsilon;
+  r.q = 1.0 / (1.0 + r.d) + x;
+  return r;
+}
+
+// Parses a successful `--json -` run and checks the schema's shape.
+Json parse_plan(const Run& r) {
+  INFO("stderr: " << r.err);
+  REQUIRE(r.code == 0);
+  Json j;
+  REQUIRE_NOTHROW(j = Json::parse(r.out));
+  CHECK(j.at("schema") == "slicegrasp.plan/1");
+  for (const char* k : {"schema", "version", "file", "scale", "object", "gripper", "evaluation",
+                        "pool", "summary", "timing_s", "grasps"}) {
+    CHECK_MESSAGE(j.contains(k), k);
+  }
+  for (const char* k : {"points", "class", "centroid", "axes", "eigenvalues", "extent_lo",
+                        "extent_hi", "rho"}) {
+    CHECK_MESSAGE(j.at("object").contains(k), k);
+  }
+  for (const char* k : {"mu", "cone_edges", "contact_model", "torsion_radius_m", "rho_m",
+                        "centre_of_gravity", "epsilon_threshold", "metric", "volume_reference",
+                        "distance_tolerance", "closure_tolerance"}) {
+    CHECK_MESSAGE(j.at("evaluation").contains(k), k);
+  }
+  for (const char* k : {"tested", "evaluated", "force_closure", "found", "hull_capacity_errors",
+                        "both_fingers", "one_finger", "no_finger_contact", "empty_slice",
+                        "start_collision", "fingers_collide"}) {
+    CHECK_MESSAGE(j.at("summary").contains(k), k);
+  }
+  const Json& g = j.at("gripper");
+  for (const char* k : {"palm_width_m", "palm_depth_m", "palm_thickness_m", "finger_spacing_m",
+                        "finger", "tendon"}) {
+    CHECK_MESSAGE(g.contains(k), k);
+  }
+  CHECK(g.at("finger").size() == 11);  // every FingerModel field
+  CHECK(g.at("tendon").size() == 7);   // every TendonModel field
+  return j;
+}
+
+// Ranking, counts and every grasp's recomputed quality.
+void check_plan(const Json& j, std::size_t best_k) {
+  const Json& s = j.at("summary");
+  const Json& grasps = j.at("grasps");
+  const Json& ev = j.at("evaluation");
+  const std::size_t tested = s.at("tested").get<std::size_t>();
+  const std::size_t evaluated = s.at("evaluated").get<std::size_t>();
+  const std::size_t found = s.at("found").get<std::size_t>();
+  CHECK(tested == j.at("pool").at("size").get<std::size_t>());
+  CHECK(evaluated + s.at("hull_capacity_errors").get<std::size_t>() ==
+        s.at("both_fingers").get<std::size_t>());
+  CHECK(s.at("force_closure").get<std::size_t>() <= evaluated);
+  CHECK(found <= s.at("force_closure").get<std::size_t>());
+  CHECK(s.at("both_fingers").get<std::size_t>() + s.at("one_finger").get<std::size_t>() +
+            s.at("no_finger_contact").get<std::size_t>() + s.at("empty_slice").get<std::size_t>() +
+            s.at("start_collision").get<std::size_t>() + s.at("fingers_collide").get<std::size_t>() ==
+        tested);
+  REQUIRE(grasps.is_array());
+  CHECK(grasps.size() == std::min(best_k, evaluated));
+  REQUIRE(!grasps.empty());
+  const double thr = ev.at("epsilon_threshold").get<double>();
+  const bool volume = ev.at("metric") == "volume";
+  for (std::size_t k = 0; k < grasps.size(); ++k) {
+    const Json& g = grasps[k];
+    INFO("grasp rank " << k + 1 << " (pool index " << g.at("index") << ")");
+    CHECK(g.at("rank").get<std::size_t>() == k + 1);
+    if (k > 0) {
+      const Json& prev = grasps[k - 1];
+      // Found grasps first; among equals, q descending.
+      CHECK((prev.at("found").get<bool>() || !g.at("found").get<bool>()));
+      if (prev.at("found") == g.at("found")) {
+        CHECK(prev.at("q").get<double>() >= g.at("q").get<double>());
+      }
+    }
+    const Recomputed r = recompute(g, ev);
+    const double eps = g.at("epsilon").get<double>();
+    CHECK(r.hull.force_closure == g.at("force_closure").get<bool>());
+    CHECK(r.hull.rank == g.at("wrench_rank").get<int>());
+    // A hull recovered by a joggle (see hull6.hpp) is exact to about the move.
+    const double jog = g.at("hull_joggle").get<double>() + r.hull.joggle;
+    const double tol = jog > 0 ? 1e-9 + 100 * jog : 1e-9;
+    CHECK_MESSAGE(rel(r.hull.epsilon, eps) <= tol,
+                  "epsilon: JSON " << eps << ", recomputed " << r.hull.epsilon);
+    CHECK(rel(r.d, g.at("d").get<double>()) <= 1e-9);
+    CHECK((r.centre - vec3(g.at("grasp_centre"))).norm() <= 1e-12);
+    CHECK(g.at("found").get<bool>() == (r.hull.force_closure && r.hull.epsilon >= thr));
+    CHECK_MESSAGE(rel(r.q, g.at("q").get<double>()) <= tol,
+                  "q: JSON " << g.at("q") << ", recomputed " << r.q);
+    if (volume) {
+      REQUIRE(g.at("volume").is_number());
+      CHECK(rel(r.hull.volume, g.at("volume").get<double>()) <= tol);
+    } else {
+      CHECK(g.at("volume").is_null());
+    }
+    // Shape of the rest of the grasp.
+    CHECK(g.at("pose").at("R").size() == 9);
+    CHECK(g.at("joints_rad").size() == 2);
+    CHECK(g.at("stops").size() == 2);
+    for (const Json& c : g.at("contacts")) {
+      for (const char* key : {"link", "point", "position", "normal", "along_m"}) {
+        CHECK_MESSAGE(c.contains(key), key);
+      }
+    }
+  }
+  // Every grasp found when any were found beyond K; found ones lead.
+  if (found >= grasps.size()) {
+    for (const Json& g : grasps) CHECK(g.at("found").get<bool>());
+  }
+}
+
+}  // namespace
+
+TEST_SUITE("host.cli") {
+
+TEST_CASE("plan bottle.obj --json -: schema, ranking, epsilon recomputed from the file") {
+  const Run r = run({"plan", kBottle, "--json", "-"});
+  const Json j = parse_plan(r);
+  CHECK(j.at("file") == kBottle);
+  CHECK(j.at("object").at("points") == 9746);
+  CHECK(j.at("object").at("class") == "1-D");
+  CHECK(j.at("evaluation").at("metric") == "epsilon");
+  CHECK(j.at("evaluation").at("mu") == 0.5);
+  CHECK(j.at("evaluation").at("cone_edges") == 8);
+  CHECK(j.at("evaluation").at("contact_model") == "point");
+  CHECK(j.at("evaluation").at("epsilon_threshold") == 0.01);
+  CHECK(j.at("summary").at("found").get<std::size_t>() > 0);
+  check_plan(j, 5);
+  // The human summary went to stderr.
+  CHECK(contains(r.err, "tested"));
+  CHECK(contains(r.err, "per tested grasp"));
+  CHECK(contains(r.err, "fingers collide"));
+}
+
+TEST_CASE("--metric volume, --best 3, --mu, --cone-edges: volume and q recomputed") {
+  const Run r = run({"plan", kBottle, "--json", "-", "--metric", "volume", "--best", "3", "--mu",
+                     "0.6", "--cone-edges", "4"});
+  const Json j = parse_plan(r);
+  CHECK(j.at("evaluation").at("metric") == "volume");
+  CHECK(j.at("evaluation").at("mu") == 0.6);
+  CHECK(j.at("evaluation").at("cone_edges") == 4);
+  check_plan(j, 3);
+}
+
+TEST_CASE("--metric volume where the full hull is fragile: a sound plan or a clear error") {
+  // On the bottle (mirror-symmetric contacts), Hull6::compute returns
+  // kDegenerate ("the horizon is not a manifold", hull6.cpp) for some grasps
+  // at most cone-edge counts other than 4 and 8, and plan() then stops.
+  // Whichever the core does, the command line must either plan soundly or say
+  // which grasp failed.
+  // With 3 edges the support-point epsilon() breaks down the same way on a few
+  // bottle grasps.
+  struct Case {
+    const char* metric;
+    const char* edges;
+    const char* names;
+  };
+  for (const Case& c : {Case{"volume", "6", "Hull6::compute"}, Case{"epsilon", "3", "HullBase::epsilon"}}) {
+    INFO("--metric " << c.metric << " --cone-edges " << c.edges);
+    const Run r = run({"plan", kBottle, "--json", "-", "--metric", c.metric, "--best", "2",
+                       "--cone-edges", c.edges});
+    if (r.code == 0) {
+      check_plan(parse_plan(r), 2);
+    } else {
+      CHECK(r.code == 1);
+      CHECK(contains(r.err, kBottle + ": quality evaluation of pool candidate "));
+      CHECK(contains(r.err, c.names));
+      CHECK(r.out.empty());
+    }
+  }
+}
+
+TEST_CASE("--contact-model soft, --epsilon-threshold: apple.ply recomputed") {
+  const Run r = run({"plan", kApple, "--json", "-", "--contact-model", "soft", "--best", "4",
+                     "--epsilon-threshold", "0.3"});
+  const Json j = parse_plan(r);
+  CHECK(j.at("evaluation").at("contact_model") == "soft");
+  CHECK(j.at("evaluation").at("wrenches_per_contact") == 10);
+  CHECK(j.at("evaluation").at("epsilon_threshold") == 0.3);
+  check_plan(j, 4);
+}
+
+TEST_CASE("--json FILE writes the file and prints the summary on stdout") {
+  const fs::path out = fs::temp_directory_path() /
+                       ("slicegrasp_cli_plan_" + std::to_string(static_cast<long long>(::getpid())) +
+                        ".json");
+  const Run r = run({"plan", kBottle, "--best", "1", "--json", out.string()});
+  REQUIRE(r.code == 0);
+  CHECK(contains(r.out, "tested"));
+  CHECK(contains(r.out, "rank"));
+  const Json j = Json::parse(slurp(out));
+  CHECK(j.at("schema") == "slicegrasp.plan/1");
+  CHECK(j.at("grasps").size() == 1);
+  std::error_code ec;
+  fs::remove(out, ec);
+}
+
+TEST_CASE("human output: summary lines and the ranked table") {
+  const Run r = run({"plan", kBottle, "--best", "2", "--metric", "volume"});
+  REQUIRE(r.code == 0);
+  for (const char* part : {"class       1-D", "outcomes", "fingers collide", "tested      ",
+                           "force closure", "found", "plan ", "per tested grasp",
+                           "per found grasp", "rank", "epsilon", "vol/Vref", "stops"}) {
+    CHECK_MESSAGE(contains(r.out, part), part);
+  }
+}
+
+TEST_CASE("usage errors exit 2 with a message") {
+  struct Bad {
+    std::vector<std::string> args;
+    const char* says;
+  };
+  const Bad cases[] = {
+      {{"plan", kBottle, "--frobnicate"}, "--frobnicate"},
+      {{"plan", kBottle, "--best", "0"}, "--best"},
+      {{"plan", kBottle, "--best", "17"}, "--best"},
+      {{"plan", kBottle, "--mu", "-1"}, "--mu"},
+      {{"plan", kBottle, "--mu", "nan"}, "--mu"},
+      {{"plan", kBottle, "--cone-edges", "2"}, "--cone-edges"},
+      {{"plan", kBottle, "--metric", "area"}, "--metric"},
+      {{"plan", kBottle, "--contact-model", "hard"}, "--contact-model"},
+      {{"plan", kBottle, "--epsilon-threshold", "-0.5"}, "--epsilon-threshold"},
+      {{"plan", kBottle, "--scale", "0"}, "--scale"},
+      {{"plan"}, "FILE"},
+      {{"frobnicate"}, "unknown command"},
+  };
+  for (const Bad& b : cases) {
+    std::string cmd;
+    for (const std::string& a : b.args) cmd += " " + a;
+    INFO("slicegrasp" << cmd);
+    // std::initializer_list cannot be built from a vector: spell the arities.
+    Run r;
+    switch (b.args.size()) {
+      case 1: r = run({b.args[0]}); break;
+      case 3: r = run({b.args[0], b.args[1], b.args[2]}); break;
+      case 4: r = run({b.args[0], b.args[1], b.args[2], b.args[3]}); break;
+      default: FAIL("unexpected arity");
+    }
+    CHECK(r.code == 2);
+    CHECK_MESSAGE(contains(r.err, b.says), "stderr: " << r.err);
+    CHECK(r.out.empty());
+  }
+}
+
+TEST_CASE("a missing input file exits 1 naming the file") {
+  const std::string missing = std::string(SLICEGRASP_SOURCE_DIR) + "/data/no_such_object.obj";
+  const Run r = run({"plan", missing, "--json", "-"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, missing));
+  CHECK(contains(r.err, "no such file"));
+  CHECK(r.out.empty());  // no JSON when there is no plan
+}
+
+TEST_CASE("a pool beyond the capacity exits 1 with a clear message") {
+  // The bottle read as if in millimetres-as-metres: 220 m long, a 1-D pool of
+  // about 132,000 candidates (kMaxPool is 8192).
+  const Run r = run({"plan", kBottle, "--scale", "1000"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, kBottle + ": grasp pool: "));
+  CHECK(contains(r.err, "kMaxPool"));
+  CHECK(contains(r.err, "8192"));
+  CHECK(contains(r.err, "--units mm"));
+}
+
+TEST_CASE("--help and --version exit 0") {
+  Run r = run({"--version"});
+  CHECK(r.code == 0);
+  r = run({"plan", "--help"});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "--metric"));
+  CHECK(contains(r.out, "--epsilon-threshold"));
+}
+
+}  // TEST_SUITE

@@ -1,0 +1,353 @@
+// test_mesh_io.cpp — host_tools' loader (slicegrasp::hostio::load_points) on the
+// bundled objects, on assimp's sample models (meshes and point clouds in OBJ,
+// PLY, OFF, STL), on every file of assimp's invalid/ directory, and on small
+// broken files written here. Every failure must be a LoadError whose message
+// names the file; nothing may crash or hang.
+//
+// SLICEGRASP_SOURCE_DIR (compile definition) is the repository; the assimp
+// models are those of Debian's assimp-testmodels package, under
+// /usr/share/assimp/models (cases skip with a message when it is absent).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "mesh_io.hpp"
+
+#ifndef SLICEGRASP_SOURCE_DIR
+#error "SLICEGRASP_SOURCE_DIR must name the repository"
+#endif
+
+namespace fs = std::filesystem;
+using slicegrasp::hostio::LoadedPoints;
+using slicegrasp::hostio::LoadError;
+using slicegrasp::hostio::LoadOptions;
+using slicegrasp::hostio::load_points;
+
+namespace {
+
+const std::string kSource = SLICEGRASP_SOURCE_DIR;
+const std::string kModels = "/usr/share/assimp/models";
+
+bool have_models() {
+  if (fs::is_directory(kModels)) return true;
+  MESSAGE("skipped: " << kModels << " is missing (Debian package assimp-testmodels)");
+  return false;
+}
+
+// The distinct points of `L`, as a set (for order-independent comparisons).
+std::set<std::vector<double>> point_set(const LoadedPoints& L) {
+  std::set<std::vector<double>> s;
+  for (std::size_t i = 0; i < L.count; ++i) {
+    s.insert({L.xyz[3 * i], L.xyz[3 * i + 1], L.xyz[3 * i + 2]});
+  }
+  return s;
+}
+
+// Invariants of every successful load.
+void check_loaded(const LoadedPoints& L, const std::string& path) {
+  INFO(path);
+  CHECK(L.path == path);
+  REQUIRE(L.count > 0);
+  REQUIRE(L.xyz.size() == 3 * L.count);
+  CHECK(L.count <= L.raw_vertices);
+  for (double v : L.xyz) REQUIRE(std::isfinite(v));
+  CHECK(point_set(L).size() == L.count);  // distinct
+  for (double v : L.xyz) {
+    if (v == 0.0) CHECK_FALSE(std::signbit(v));  // -0 stored as +0
+  }
+}
+
+// Loads `path` expecting a LoadError; returns its message (checks that it
+// names the file and says something after it).
+std::string load_error(const std::string& path, const LoadOptions& opt = {}) {
+  INFO(path);
+  try {
+    const LoadedPoints L = load_points(path, opt);
+    FAIL("loaded " << L.count << " points, expected an error");
+  } catch (const LoadError& e) {
+    const std::string what = e.what();
+    CHECK(e.path() == path);
+    CHECK(what.rfind(path + ": ", 0) == 0);   // "FILE: problem"
+    CHECK(e.problem().size() >= 8);            // a real sentence, not an empty code
+    CHECK(what == path + ": " + e.problem());
+    return what;
+  }
+  return std::string();
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+// A temporary directory removed at scope exit.
+struct TempDir {
+  fs::path dir;
+  TempDir() {
+    dir = fs::temp_directory_path() /
+          ("slicegrasp_mesh_io_" + std::to_string(static_cast<long long>(::getpid())));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir / name;
+    std::ofstream f(p, std::ios::binary);
+    f << text;
+    return p.string();
+  }
+};
+
+}  // namespace
+
+TEST_SUITE("host.mesh_io") {
+
+TEST_CASE("bundled objects: vertex counts, finite distinct points, extents") {
+  {
+    const std::string p = kSource + "/data/bottle.obj";
+    const LoadedPoints L = load_points(p);
+    check_loaded(L, p);
+    CHECK(L.count == 9746);
+    CHECK(L.meshes == 1);
+    CHECK_FALSE(L.point_cloud);
+    CHECK(contains(L.format, "Wavefront"));
+  }
+  {
+    const std::string p = kSource + "/data/apple.ply";
+    const LoadedPoints L = load_points(p);
+    check_loaded(L, p);
+    CHECK(L.count == 8098);
+    CHECK_FALSE(L.point_cloud);
+    CHECK(contains(L.format, "PLY"));
+  }
+}
+
+TEST_CASE("scale multiplies every coordinate; --units names") {
+  const std::string p = kSource + "/data/apple.ply";
+  const LoadedPoints m = load_points(p);
+  LoadOptions opt;
+  opt.scale = 1000.0;
+  const LoadedPoints mm = load_points(p, opt);
+  REQUIRE(mm.count == m.count);
+  for (std::size_t i = 0; i < m.xyz.size(); ++i) {
+    REQUIRE(mm.xyz[i] == doctest::Approx(m.xyz[i] * 1000.0).epsilon(1e-12));
+  }
+  CHECK(slicegrasp::hostio::unit_scale("mm") == 0.001);
+  CHECK(slicegrasp::hostio::unit_scale("cm") == 0.01);
+  CHECK(slicegrasp::hostio::unit_scale("m") == 1.0);
+  CHECK_THROWS_AS(slicegrasp::hostio::unit_scale("km"), std::invalid_argument);
+  LoadOptions bad;
+  bad.scale = 0;
+  CHECK_THROWS_AS(load_points(p, bad), std::invalid_argument);
+  bad.scale = std::nan("");
+  CHECK_THROWS_AS(load_points(p, bad), std::invalid_argument);
+}
+
+TEST_CASE("max_points: the error names the capacity") {
+  const std::string p = kSource + "/data/bottle.obj";
+  LoadOptions opt;
+  opt.max_points = 1000;
+  opt.capacity_name = "kMaxPoints";
+  const std::string e = load_error(p, opt);
+  CHECK(contains(e, "9,746"));
+  CHECK(contains(e, "1,000"));
+  CHECK(contains(e, "kMaxPoints"));
+}
+
+TEST_CASE("assimp sample models: meshes in four formats agree, point clouds load") {
+  if (!have_models()) return;
+  struct Expect {
+    const char* file;
+    std::size_t count;
+    bool point_cloud;
+  };
+  const Expect cases[] = {
+      {"OBJ/box.obj", 8, false},           {"PLY/cube.ply", 8, false},
+      {"PLY/cube_binary.ply", 8, false},   {"OFF/Cube.off", 8, false},
+      {"PLY/points.ply", 4, true},         {"OBJ/point_cloud.obj", 3, true},
+      {"OBJ/testpoints.obj", 8, true},     {"PLY/Wuson.ply", 2117, false},
+      {"OFF/Wuson.off", 2117, false},      {"STL/Wuson.stl", 2117, false},
+      {"STL/Spider_ascii.stl", 722, false}, {"STL/Spider_binary.stl", 722, false},
+      {"OBJ/spider.obj", 722, false},      {"PLY/issue623.ply", 8, true},
+  };
+  for (const Expect& c : cases) {
+    const std::string p = kModels + "/" + c.file;
+    INFO(p);
+    if (!fs::exists(p)) {
+      MESSAGE("skipped: " << p << " is missing");
+      continue;
+    }
+    const LoadedPoints L = load_points(p);
+    check_loaded(L, p);
+    CHECK(L.count == c.count);
+    CHECK(L.point_cloud == c.point_cloud);
+  }
+  // PLY/points.ply is the point cloud of the task: four vertices, no faces.
+  const LoadedPoints pc = load_points(kModels + "/PLY/points.ply");
+  CHECK(pc.faces == 0);
+  const std::set<std::vector<double>> want = {{0, 0, 0}, {0, 0, 1}, {0, 1, 0}, {0, 1, 1}};
+  CHECK(point_set(pc) == want);
+  // The same model in three formats: the same points (float precision).
+  if (fs::exists(kModels + "/OFF/Wuson.off") && fs::exists(kModels + "/STL/Wuson.stl")) {
+    std::vector<std::vector<double>> a, b;
+    for (const auto& v : point_set(load_points(kModels + "/OFF/Wuson.off"))) a.push_back(v);
+    for (const auto& v : point_set(load_points(kModels + "/STL/Wuson.stl"))) b.push_back(v);
+    REQUIRE(a.size() == b.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(a[i][static_cast<std::size_t>(k)] - b[i][static_cast<std::size_t>(k)]));
+    }
+    CHECK(worst < 1e-5);
+  }
+}
+
+TEST_CASE("duplicates removed keep file order; multi-mesh scenes collect every mesh") {
+  if (!have_models()) return;
+  const std::string p = kModels + "/PLY/Wuson.ply";
+  const LoadedPoints L = load_points(p);
+  CHECK(L.raw_vertices == 11152);  // per-face vertices of the PLY
+  CHECK(L.count == 2117);
+  const LoadedPoints s = load_points(kModels + "/OBJ/spider.obj");
+  CHECK(s.meshes == 19);
+  CHECK(s.raw_vertices > s.count);
+}
+
+TEST_CASE("every file of assimp's invalid/ directory: a clear error or a sound load, no crash") {
+  if (!have_models()) return;
+  const fs::path dir = kModels + "/invalid";
+  if (!fs::is_directory(dir)) {
+    MESSAGE("skipped: " << dir << " is missing");
+    return;
+  }
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  CHECK(files.size() >= 10);
+  std::size_t errors = 0;
+  for (const std::string& f : files) {
+    INFO(f);
+    const std::string name = fs::path(f).filename().string();
+    // malformed2.obj's only fault is a missing material: its geometry is valid
+    // (8 vertices, 5 faces), so a load is the right answer there.
+    if (name == "malformed2.obj") {
+      const LoadedPoints L = load_points(f);
+      check_loaded(L, f);
+      CHECK(L.count == 8);
+      continue;
+    }
+    const std::string e = load_error(f);
+    ++errors;
+    if (name.rfind("empty", 0) == 0 && fs::file_size(f) == 0) CHECK(contains(e, "empty"));
+    if (name == "OutOfMemory.off") CHECK(contains(e, "header declares"));
+    if (name == "malformed.obj") CHECK(contains(e, "face index"));
+    if (name == "readme.txt") CHECK(contains(e, "No suitable reader"));
+  }
+  CHECK(errors + 1 == files.size());
+}
+
+TEST_CASE("generated broken files") {
+  TempDir t;
+  SUBCASE("empty file") {
+    for (const char* name : {"empty.obj", "empty.ply", "empty.off", "empty.stl"}) {
+      const std::string e = load_error(t.write(name, ""));
+      CHECK(contains(e, "empty"));
+    }
+  }
+  SUBCASE("whitespace only") {
+    load_error(t.write("blank.obj", "\n  \n\t\n"));
+  }
+  SUBCASE("NaN and infinite coordinates: OFF, ASCII PLY, OBJ") {
+    const std::string off = t.write("nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n1 1 1\n3 0 1 2\n");
+    std::string e = load_error(off);
+    CHECK(contains(e, "non-finite"));
+    CHECK(contains(e, "vertex 1"));
+    // assimp's JoinIdenticalVertices merges a NaN vertex into a finite one; the
+    // loader checks before that step, so the NaN is reported, not dropped.
+    const std::string ply = t.write(
+        "nan.ply",
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n");
+    e = load_error(ply);
+    CHECK(contains(e, "non-finite"));
+    CHECK(contains(e, "vertex 1"));
+    const std::string ply_pc = t.write(
+        "nan_cloud.ply",
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nend_header\n0 0 0\n0 0 nan\n0 1 0\n");
+    CHECK(contains(load_error(ply_pc), "non-finite"));
+    const std::string obj = t.write("inf.obj", "v 0 0 0\nv inf 1 0\nv 0 1 0\nf 1 2 3\n");
+    CHECK(contains(load_error(obj), "non-finite"));
+  }
+  SUBCASE("a header that declares more vertices than the file holds") {
+    // Far more than the file's size allows: refused before assimp reserves memory.
+    std::string e = load_error(t.write("big.off", "OFF\n1000000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+    CHECK(contains(e, "header declares"));
+    e = load_error(t.write("big.ply",
+                           "ply\nformat ascii 1.0\nelement vertex 100000\nproperty float x\n"
+                           "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n"));
+    CHECK(contains(e, "header declares"));
+    // Within the size (padded with blanks), but short of numbers: assimp would
+    // fill the missing vertices with zeros; the loader refuses.
+    const std::string pad(64, ' ');
+    e = load_error(t.write("short.off", "OFF\n5 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n" + pad + "\n"));
+    CHECK(contains(e, "truncated"));
+    e = load_error(t.write("short.ply",
+                           "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\n"
+                           "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n" +
+                               pad + "\n"));
+    CHECK(contains(e, "truncated"));
+    // An OFF point cloud (no faces) read by the loader's own reader.
+    e = load_error(t.write("short_cloud.off", "OFF\n4 0 0\n0 0 0\n1 0 0\n0 1 0\n" + pad + "\n"));
+    CHECK((contains(e, "truncated") || contains(e, "missing")));
+    // Binary PLY cut short.
+    std::string bin =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
+        "property float y\nproperty float z\nend_header\n";
+    bin += std::string(24, '\0');
+    CHECK(contains(load_error(t.write("short_bin.ply", bin)), "header declares"));
+  }
+  SUBCASE("an OFF point cloud (no faces) loads through the loader's own reader") {
+    const std::string p = t.write("cloud.off", "OFF\n# a comment\n4 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
+    const LoadedPoints L = load_points(p);
+    check_loaded(L, p);
+    CHECK(L.count == 4);
+    CHECK(L.point_cloud);
+  }
+  SUBCASE("garbage bytes with a mesh extension") {
+    std::string junk;
+    for (int i = 0; i < 4096; ++i) junk.push_back(static_cast<char>((i * 131 + 7) % 256));
+    for (const char* name : {"junk.obj", "junk.ply", "junk.off", "junk.stl", "junk.xyz"}) {
+      const std::string p = t.write(name, junk);
+      INFO(p);
+      try {
+        const LoadedPoints L = load_points(p);
+        check_loaded(L, p);  // some readers accept anything; then it must be sound
+      } catch (const LoadError& e) {
+        CHECK(std::string(e.what()).rfind(p + ": ", 0) == 0);
+      }
+    }
+  }
+  SUBCASE("a directory, a nonexistent path") {
+    std::string e = load_error(t.dir.string());
+    CHECK(contains(e, "directory"));
+    const std::string missing = (t.dir / "no_such_file.obj").string();
+    e = load_error(missing);
+    CHECK(contains(e, "no such file"));
+    e = load_error(std::string("/nonexistent_dir_slicegrasp/x.ply"));
+    CHECK(contains(e, "no such file"));
+  }
+}
+
+}  // TEST_SUITE
