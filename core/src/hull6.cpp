@@ -77,6 +77,45 @@ bool HullBase::plane(std::uint32_t f) noexcept {
   return true;
 }
 
+bool HullBase::pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
+                            std::uint32_t eye) noexcept {
+  // Every hyperplane through the ridge shared by `vis` and `hor` has its normal
+  // in span(n_vis, n_hor); the one through the eye is c n_vis - a n_hor with
+  // a, c the eye's distances to the two planes (a > tol >= c). O(d) instead of
+  // Gram-Schmidt; falls back (returns false) when the two planes are so close
+  // to parallel that the combination cancels.
+  const HullFacet& v = facets_[vis];
+  const HullFacet& g = facets_[hor];
+  const Real a = dist(vis, eye), c = dist(hor, eye);
+  Real n[kD];
+  Real len2 = 0;
+  for (int i = 0; i < kD; ++i) {
+    n[i] = a * g.n[i] - c * v.n[i];
+    len2 += n[i] * n[i];
+  }
+  if (!(len2 > Real(1e-8) * a * a)) return false;
+  const Real inv = Real(1) / std::sqrt(len2);
+  HullFacet& h = facets_[f];
+  const Wrench& e = pts_[eye];
+  Real b = 0, bi = 0;
+  for (int i = 0; i < kD; ++i) {
+    h.n[i] = n[i] * inv;
+    b += h.n[i] * e(i);
+    bi += h.n[i] * interior_(i);
+  }
+  h.b = b;
+  if (bi > b) {  // cannot happen for a convex hull; be safe
+    for (int i = 0; i < kD; ++i) h.n[i] = -h.n[i];
+    h.b = -b;
+  }
+  // Accept it only if every vertex lies on it to a small fraction of the
+  // tolerance; otherwise Gram-Schmidt redoes the facet.
+  for (int k = 0; k < kD; ++k) {
+    if (std::abs(dist(f, h.vertex[k])) > Real(0.01) * tol_) return false;
+  }
+  return true;
+}
+
 void HullBase::assign(std::uint32_t point, const std::uint32_t* cand, std::size_t ncand) noexcept {
   Real best = tol_;
   std::int64_t where = -1;
@@ -220,7 +259,7 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
       for (int s = 0; s < kD; ++s) {
         if (hg.neighbor[s] == vi) hg.neighbor[s] = id;
       }
-      if (!plane(id)) return Status::kDegenerate;
+      if (!(fast_planes_ && pencil_plane(id, vi, g, eye)) && !plane(id)) return Status::kDegenerate;
       created_[nc++] = id;
     }
   }
@@ -378,6 +417,7 @@ Status HullBase::epsilon(Span<const Wrench> points, const HullParams& params,
 
 Status HullBase::compute_once(Span<const Wrench> points, const HullParams& params,
                               HullResult* out) noexcept {
+  fast_planes_ = false;
   const Status s0 = start(points, params, out);
   if (!ok(s0) || out->rank < kD) return s0;
   {
@@ -427,6 +467,7 @@ Status HullBase::compute_once(Span<const Wrench> points, const HullParams& param
 
 Status HullBase::epsilon_once(Span<const Wrench> points, const HullParams& params,
                               HullResult* out) noexcept {
+  fast_planes_ = true;
   const Status s0 = start(points, params, out);
   if (!ok(s0) || out->rank < kD) return s0;
   // Grow an inner hull by support points (Zheng 2013): take the facet nearest

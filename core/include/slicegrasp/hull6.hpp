@@ -11,12 +11,15 @@
 // from the affine span of the previous ones); every other point joins the
 // outside set of a facet it lies above; then, while an outside set is
 // non-empty, its farthest point is added: the facets it sees are removed and
-// the horizon ridges are coned to it. Every facet's hyperplane is computed
-// afresh from its own vertices by re-orthogonalised Gram-Schmidt (robust for
-// thin facets; deriving it from the parent facets' planes was 2.5x faster but
-// let errors accumulate over generations and lost 4e-4 of a flat-patch hull's
-// volume) and oriented by an interior point (the initial simplex's centroid),
-// so orientation never depends on vertex order.
+// the horizon ridges are coned to it. compute() finds every facet's
+// hyperplane afresh from its own vertices by re-orthogonalised Gram-Schmidt
+// (robust for thin facets); epsilon() takes it from the pencil of the visible
+// and the horizon facet's planes (O(d), 2.5x faster overall), falling back to
+// Gram-Schmidt when the vertices do not lie on it to 0.01 tol. Pencil planes
+// can accumulate error over generations (in compute() they once lost 4e-4 of
+// a flat-patch hull's volume), which is why epsilon() checks its finished
+// hull (below) and compute() does not use them. Facets are oriented by an
+// interior point (the initial simplex's centroid), never by vertex order.
 //
 // Tolerance: a point counts as above a facet when its distance exceeds
 // tol = distance_tolerance * S, S = the largest absolute coordinate of the
@@ -129,6 +132,8 @@ class HullBase {
   void finish(const HullParams& params, bool with_volume, HullResult* out) noexcept;
   bool verify(bool vertices_only) const noexcept;
   bool plane(std::uint32_t f) noexcept;
+  bool pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
+                    std::uint32_t eye) noexcept;
   void assign(std::uint32_t point, const std::uint32_t* cand, std::size_t ncand) noexcept;
   Real dist(std::uint32_t f, std::uint32_t point) const noexcept;
 
@@ -150,6 +155,7 @@ class HullBase {
   Real tol_ = 0;
   Wrench interior_ = Wrench::Zero();
   std::uint32_t simplex_[7] = {0, 0, 0, 0, 0, 0, 0};
+  bool fast_planes_ = false;  // epsilon(): planes from the parent facets' pencil
 };
 
 namespace detail {
