@@ -13,7 +13,7 @@ constexpr std::uint32_t kCells = 1u << kBitsPerAxis;
 constexpr std::size_t kStackSize = 8 * kOctreeMaxDepth + 1;
 
 // Spreads the low 10 bits of v so that bit i lands at bit 3i.
-std::uint32_t spread3(std::uint32_t v) noexcept {
+constexpr std::uint32_t spread3_bits(std::uint32_t v) noexcept {
   v &= 0x3FFu;
   v = (v | (v << 16)) & 0x030000FFu;
   v = (v | (v << 8)) & 0x0300F00Fu;
@@ -22,11 +22,22 @@ std::uint32_t spread3(std::uint32_t v) noexcept {
   return v;
 }
 
-std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
+// The same as a 4 KiB table in flash/rodata: one load instead of 12 operations.
+struct SpreadTable {
+  std::uint32_t v[kCells];
+  constexpr SpreadTable() noexcept : v() {
+    for (std::uint32_t i = 0; i < kCells; ++i) v[i] = spread3_bits(i);
+  }
+};
+constexpr SpreadTable kSpread{};
+
+inline std::uint32_t spread3(std::uint32_t v) noexcept { return kSpread.v[v]; }
+
+// Cell of a coordinate, clamped without branches (a NaN cannot reach here:
+// build() rejects non-finite points first).
+inline std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
   const Real q = (v - lo) * inv_edge * Real(kCells);
-  if (!(q > Real(0))) return 0;
-  if (q >= Real(kCells - 1)) return kCells - 1;
-  return static_cast<std::uint32_t>(q);
+  return static_cast<std::uint32_t>(std::min(std::max(q, Real(0)), Real(kCells - 1)));
 }
 
 // Stable LSD radix sort of (key, value) pairs by three 10-bit digits (the
