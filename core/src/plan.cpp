@@ -49,18 +49,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     s = find_contacts(st.octree, gripper, cur.candidate, params.slice, st.slice, &cur.contacts);
     if (!ok(s)) return s;
     ++out->tested;
-    ++sum.candidates;
-    sum.max_slice_points = std::max<std::size_t>(sum.max_slice_points, cur.contacts.slice_points);
-    switch (cur.contacts.outcome) {
-      case Outcome::kBothFingers: ++sum.both_fingers; break;
-      case Outcome::kOneFinger: ++sum.one_finger; break;
-      case Outcome::kNoFingerContact: ++sum.no_finger_contact; break;
-      case Outcome::kEmptySlice: ++sum.empty_slice; break;
-      case Outcome::kStartCollision: ++sum.start_collision; break;
-      case Outcome::kFingersCollide: ++sum.fingers_collide; break;
-    }
-    if (cur.contacts.type == GraspType::kEnveloping) ++sum.enveloping;
-    if (cur.contacts.type == GraspType::kFingertip) ++sum.fingertip;
+    sum.add(cur.contacts);
     if (cur.contacts.outcome != Outcome::kBothFingers) continue;
 
     s = evaluate_grasp(cur.contacts, out->cog, out->rho, params.quality, st.hull, st.wrenches,

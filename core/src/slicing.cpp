@@ -579,6 +579,21 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   return Status::kOk;
 }
 
+void PoolSummary::add(const GraspContacts& r) noexcept {
+  ++candidates;
+  max_slice_points = std::max<std::size_t>(max_slice_points, r.slice_points);
+  switch (r.outcome) {
+    case Outcome::kBothFingers: ++both_fingers; break;
+    case Outcome::kOneFinger: ++one_finger; break;
+    case Outcome::kNoFingerContact: ++no_finger_contact; break;
+    case Outcome::kEmptySlice: ++empty_slice; break;
+    case Outcome::kStartCollision: ++start_collision; break;
+    case Outcome::kFingersCollide: ++fingers_collide; break;
+  }
+  if (r.type == GraspType::kEnveloping) ++enveloping;
+  if (r.type == GraspType::kFingertip) ++fingertip;
+}
+
 Status find_contacts_for_pool(const OctreeBase& tree, const GripperModel& gripper,
                               Span<const GraspCandidate> pool, const SliceParams& params,
                               SliceScratch& scratch, Span<GraspContacts> results,
@@ -591,19 +606,7 @@ Status find_contacts_for_pool(const OctreeBase& tree, const GripperModel& grippe
       if (summary != nullptr) *summary = sum;
       return s;
     }
-    const GraspContacts& r = results[i];
-    ++sum.candidates;
-    sum.max_slice_points = std::max<std::size_t>(sum.max_slice_points, r.slice_points);
-    switch (r.outcome) {
-      case Outcome::kBothFingers: ++sum.both_fingers; break;
-      case Outcome::kOneFinger: ++sum.one_finger; break;
-      case Outcome::kNoFingerContact: ++sum.no_finger_contact; break;
-      case Outcome::kEmptySlice: ++sum.empty_slice; break;
-      case Outcome::kStartCollision: ++sum.start_collision; break;
-      case Outcome::kFingersCollide: ++sum.fingers_collide; break;
-    }
-    if (r.type == GraspType::kEnveloping) ++sum.enveloping;
-    if (r.type == GraspType::kFingertip) ++sum.fingertip;
+    sum.add(results[i]);
   }
   if (summary != nullptr) *summary = sum;
   return Status::kOk;

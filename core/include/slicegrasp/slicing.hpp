@@ -190,6 +190,9 @@ struct PoolSummary {
   std::size_t enveloping = 0;
   std::size_t fingertip = 0;
   std::size_t max_slice_points = 0;
+
+  /// Counts one result.
+  void add(const GraspContacts& r) noexcept;
 };
 
 /// Runs find_contacts over `pool`, writing results[i] for pool[i] (results.size
