@@ -103,6 +103,28 @@ struct Ctx {
   std::size_t n;
 };
 
+// Ends a joint's rotation (pivot at (px, pz), canonical) at the first of: the
+// mid-plane (rotation `mid`), the first touch `best`, or the upper limit `hi`.
+void settle(const Ctx& c, Real sg, Real px, Real pz, const Touch& best, Real mid, Real hi,
+            Real* theta, JointStop* stop) noexcept {
+  Real delta = kBig, r = Real(1);
+  if (best.found) {
+    delta = best.angle();
+    const Real vx = sg * c.x[best.slot] - px, vz = c.z[best.slot] - pz;
+    r = std::sqrt(vx * vx + vz * vz);
+  }
+  if (mid < delta && mid <= hi - *theta) {
+    *theta += mid;
+    *stop = JointStop::kMetOtherFinger;
+  } else if (best.found) {
+    *stop = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
+    *theta += delta;
+  } else {
+    *theta = hi;
+    *stop = JointStop::kReachedLimit;
+  }
+}
+
 // Proximal phase for finger with mirror sign `sg` (x_c = sg * x).
 void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
   const FingerModel& f = c.g.finger;
@@ -141,22 +163,7 @@ void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
   const Real mid = std::min(midline_rotation(jx, Lp, st.theta1),
                             midline_rotation(jx, std::sqrt(tipx * tipx + tipz * tipz),
                                              std::atan2(tipx, tipz)));
-  Real delta = kBig, r = Real(1);
-  if (best.found) {
-    delta = best.angle();
-    const Real vx = sg * c.x[best.slot] - jx, vz = c.z[best.slot] - jz;
-    r = std::sqrt(vx * vx + vz * vz);
-  }
-  if (mid < delta && mid <= span) {
-    st.theta1 += mid;
-    st.stop1 = JointStop::kMetOtherFinger;
-  } else if (best.found) {
-    st.stop1 = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
-    st.theta1 += delta;
-  } else {
-    st.theta1 = f.proximal_limits.hi;
-    st.stop1 = JointStop::kReachedLimit;
-  }
+  settle(c, sg, jx, jz, best, mid, f.proximal_limits.hi, &st.theta1, &st.stop1);
 }
 
 void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
@@ -178,22 +185,7 @@ void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
     if (b >= -tol) best.consider(sp * vx + cp * vz, b, Real(1), tol, plim, i);
   }
   const Real mid = midline_rotation(j2x, Ld, phi);
-  Real delta = kBig, r = Real(1);
-  if (best.found) {
-    delta = best.angle();
-    const Real vx = sg * c.x[best.slot] - j2x, vz = c.z[best.slot] - j2z;
-    r = std::sqrt(vx * vx + vz * vz);
-  }
-  if (mid < delta && mid <= f.distal_limits.hi - st.theta2) {
-    st.theta2 += mid;
-    st.stop2 = JointStop::kMetOtherFinger;
-  } else if (best.found) {
-    st.stop2 = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
-    st.theta2 += delta;
-  } else {
-    st.theta2 = f.distal_limits.hi;
-    st.stop2 = JointStop::kReachedLimit;
-  }
+  settle(c, sg, j2x, j2z, best, mid, f.distal_limits.hi, &st.theta2, &st.stop2);
 }
 
 // Distance from (px, pz) to segment A-B and the parameter (m from A) of the foot.
