@@ -51,7 +51,7 @@
 //                slice), for reproducing the contacts
 //   octree      {nodes, leaves, max_depth}
 //   pool        {size, capacity (kMaxPool), by_sampler {sphere, cylinder, circle}}
-//   summary     {tested, evaluated, force_closure, found, hull_capacity_errors,
+//   summary     {tested, evaluated, force_closure, found, hull_capacity_errors, hull_failures,
 //                candidates, both_fingers, one_finger, no_finger_contact,
 //                empty_slice, start_collision, fingers_collide, enveloping,
 //                fingertip, max_slice_points}
@@ -252,7 +252,8 @@ std::string units_hint(const sg::ObjectFrame& ob) {
 // What went wrong in a failed plan(), from how far it got: plan() runs
 // analyse_object, the octree build and the pool, then per candidate the
 // contact search (then `tested` counts it) and, for both-finger candidates,
-// the evaluation (then `evaluated` or `hull_capacity_errors` counts it).
+// the evaluation (then `evaluated`, `hull_capacity_errors` or `hull_failures`
+// counts it).
 std::string plan_failure(sg::Status s, const Plan& p, sg::PlannerScratch& st,
                          const sg::PlanResult& r) {
   const std::string status = sg::to_string(s);
@@ -276,23 +277,17 @@ std::string plan_failure(sg::Status s, const Plan& p, sg::PlannerScratch& st,
     }
     return "planning failed before the contact search: " + status;
   }
-  const bool in_evaluation = r.contacts.both_fingers > r.evaluated + r.hull_capacity_errors;
+  const bool in_evaluation =
+      r.contacts.both_fingers > r.evaluated + r.hull_capacity_errors + r.hull_failures;
   const std::size_t slot = in_evaluation ? r.tested - 1 : r.tested;
   const std::string which =
       slot < r.pool_size ? "pool candidate " + std::to_string(st.pool[slot].index)
                          : "a pool candidate";
   if (in_evaluation) {
-    std::string m = "quality evaluation of " + which + " failed: " + status +
-                    " (after " + std::to_string(r.tested) + " of " + std::to_string(r.pool_size) +
-                    " candidates; plan() stops at the first failing grasp)";
-    if (s == sg::Status::kDegenerate) {
-      m += p.params.quality.metric == sg::QualityMetric::kVolume
-               ? ": the full 6-D hull of its wrenches (Hull6::compute, used by --metric volume) "
-                 "broke down numerically; --metric epsilon or another --cone-edges may avoid it"
-               : ": the 6-D hull of its wrenches (HullBase::epsilon, used by --metric epsilon) "
-                 "broke down numerically; another --cone-edges or --mu may avoid it";
-    }
-    return m;
+    // A hull that breaks down or overflows is skipped and counted by plan();
+    // only other errors (bad parameters) stop it here.
+    return "quality evaluation of " + which + " failed: " + status + " (after " +
+           std::to_string(r.tested) + " of " + std::to_string(r.pool_size) + " candidates)";
   }
   if (s == sg::Status::kCapacityExceeded) {
     return "contact search of " + which +
@@ -418,6 +413,9 @@ void print_summary(std::ostream& o, const Plan& p) {
   if (r.hull_capacity_errors > 0) {
     o << ", hull capacity errors " << r.hull_capacity_errors << " (skipped: more than "
       << kMaxFacets << " facets)";
+  }
+  if (r.hull_failures > 0) {
+    o << ", hull failures " << r.hull_failures << " (skipped: rounding broke the hull even after a joggle)";
   }
   o << "\n";
   o << "timing      load " << ms(p.t_load) << ", storage init " << ms(p.t_storage) << ", plan "
@@ -574,6 +572,7 @@ Json to_json(const Plan& p) {
                       {"force_closure", r.force_closure},
                       {"found", r.found},
                       {"hull_capacity_errors", r.hull_capacity_errors},
+                      {"hull_failures", r.hull_failures},
                       {"candidates", s.candidates},
                       {"both_fingers", s.both_fingers},
                       {"one_finger", s.one_finger},

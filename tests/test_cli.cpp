@@ -313,31 +313,26 @@ TEST_CASE("--metric volume, --best 3, --mu, --cone-edges: volume and q recompute
   check_plan(j, 3);
 }
 
-TEST_CASE("--metric volume where the full hull is fragile: a sound plan or a clear error") {
-  // On the bottle (mirror-symmetric contacts), Hull6::compute returns
-  // kDegenerate ("the horizon is not a manifold", hull6.cpp) for some grasps
-  // at most cone-edge counts other than 4 and 8, and plan() then stops.
-  // Whichever the core does, the command line must either plan soundly or say
-  // which grasp failed.
-  // With 3 edges the support-point epsilon() breaks down the same way on a few
-  // bottle grasps.
+TEST_CASE("--metric volume where the full hull is fragile: a sound plan, no grasp lost") {
+  // On the bottle (mirror-symmetric contacts) rounding breaks the hull of some
+  // grasps at cone-edge counts other than 4 and 8 (Hull6::compute) and at 3
+  // (epsilon()). The hull then retries on a joggled copy (hull6.hpp): the plan
+  // must succeed with every both-finger grasp evaluated and none skipped.
   struct Case {
     const char* metric;
     const char* edges;
-    const char* names;
   };
-  for (const Case& c : {Case{"volume", "6", "Hull6::compute"}, Case{"epsilon", "3", "HullBase::epsilon"}}) {
+  for (const Case& c : {Case{"volume", "6"}, Case{"epsilon", "3"}}) {
     INFO("--metric " << c.metric << " --cone-edges " << c.edges);
     const Run r = run({"plan", kBottle, "--json", "-", "--metric", c.metric, "--best", "2",
                        "--cone-edges", c.edges});
-    if (r.code == 0) {
-      check_plan(parse_plan(r), 2);
-    } else {
-      CHECK(r.code == 1);
-      CHECK(contains(r.err, kBottle + ": quality evaluation of pool candidate "));
-      CHECK(contains(r.err, c.names));
-      CHECK(r.out.empty());
-    }
+    REQUIRE(r.code == 0);
+    const Json j = parse_plan(r);
+    check_plan(j, 2);
+    const Json& s = j.at("summary");
+    CHECK(s.at("hull_failures").get<std::size_t>() == 0);
+    CHECK(s.at("hull_capacity_errors").get<std::size_t>() == 0);
+    CHECK(s.at("evaluated").get<std::size_t>() == s.at("both_fingers").get<std::size_t>());
   }
 }
 
