@@ -297,7 +297,6 @@ std::array<std::uint64_t, (1u << 20)> g_keys;
 std::array<sg::GraspCandidate, 4096> g_pool;
 std::array<sg::GraspContacts, 4096> g_results;
 std::array<sg::GraspContacts, 4096> g_results_base;
-sg::SliceWorkspace<16384> g_ws;
 
 sg::OctreeBase& tree_for(std::size_t n) {
   if (n <= g_tree_10k.capacity_points()) return g_tree_10k;
@@ -798,7 +797,7 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
   const sg::SliceParams sp{};
   sg::PoolSummary sum, sum_b;
   const Timing t = measure(cfg, [&] {
-    check(sg::find_contacts_for_pool(g_tree_10k, g, pool, sp, g_ws,
+    check(sg::find_contacts_for_pool(g_tree_10k, g, pool, sp,
                                      sg::Span<sg::GraspContacts>(g_results.data(), g_results.size()),
                                      &sum),
           "find_contacts_for_pool");
@@ -808,7 +807,7 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
   if (!cfg.quick) cb.runs = 3;
   const Timing b = measure(cb, [&] {
     check(sg::find_contacts_for_pool(
-              g_flat_10k, g, pool, sp, g_ws,
+              g_flat_10k, g, pool, sp,
               sg::Span<sg::GraspContacts>(g_results_base.data(), g_results_base.size()), &sum_b),
           "find_contacts_for_pool (one leaf)");
     keep(sum_b);
@@ -816,9 +815,13 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
   std::size_t contacts = 0, slice_total = 0, differ = 0;
   for (std::size_t i = 0; i < pool_n; ++i) {
     contacts += g_results[i].num_contacts;
-    slice_total += g_results[i].slice_points;
+    slice_total += g_results[i].points_tested;
     if (g_results[i].outcome != g_results_base[i].outcome ||
-        g_results[i].num_contacts != g_results_base[i].num_contacts) {
+        g_results[i].num_contacts != g_results_base[i].num_contacts ||
+        g_results[i].theta[0][0] != g_results_base[i].theta[0][0] ||
+        g_results[i].theta[0][1] != g_results_base[i].theta[0][1] ||
+        g_results[i].theta[1][0] != g_results_base[i].theta[1][0] ||
+        g_results[i].theta[1][1] != g_results_base[i].theta[1][1]) {
       ++differ;
     }
   }
@@ -830,7 +833,7 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
            "; whole pool " + fmt_time(t.median) + ")";
   r.size = fmt_count(c.n);
   r.time = fmt_time(per);
-  r.baseline = "same code on a one-leaf octree (no spatial index)";
+  r.baseline = "same code on a one-leaf octree (each stage scans every point)";
   r.baseline_time = fmt_time(per_b);
   r.ratio = ratio_str(per_b, per);
   r.target = "< 20 us / candidate";
@@ -849,7 +852,7 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
       std::to_string(sum.one_finger) + " / " + std::to_string(sum.no_finger_contact) + " / " +
       std::to_string(sum.empty_slice) + " / " + std::to_string(sum.start_collision) + " | " +
       fmt("%.0f", static_cast<double>(slice_total) / static_cast<double>(pool_n)) + " / " +
-      std::to_string(sum.max_slice_points) + " | " +
+      std::to_string(sum.max_points_tested) + " | " +
       fmt("%.1f", static_cast<double>(contacts) / static_cast<double>(pool_n)) + " | " +
       fmt_time(per) + " | " + fmt_time(t.median) + " | " + fmt_time(b.median) + " | " +
       (differ == 0 ? std::string("same") : std::to_string(differ) + " differ") + " |");
@@ -995,7 +998,7 @@ int main(int argc, char** argv) {
   std::printf("\n## Contact search details (default gripper, default pool and slice params)\n\n");
   std::printf(
       "| Object | Normals | Class | Pool | Both fingers | One / none / empty / collision | "
-      "Slice pts mean / max | Contacts / cand. | Per candidate | Whole pool | Whole pool, "
+      "Points tested mean / max | Contacts / cand. | Per candidate | Whole pool | Whole pool, "
       "one-leaf baseline | Outcomes vs baseline |\n");
   std::printf("|---|---|---|---:|---|---|---|---:|---:|---:|---:|---|\n");
   for (const std::string& d : g_contact_details) std::printf("%s\n", d.c_str());

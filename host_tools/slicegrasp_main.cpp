@@ -54,7 +54,7 @@
 //   summary     {tested, evaluated, force_closure, found, hull_capacity_errors, hull_failures,
 //                candidates, both_fingers, one_finger, no_finger_contact,
 //                empty_slice, start_collision, fingers_collide, enveloping,
-//                fingertip, max_slice_points}
+//                fingertip, max_points_tested}
 //   timing_s    {load, storage_init, plan, per_tested, per_found (null when
 //                nothing was found)}
 //   grasps      the best K, ranked (found first, then q descending):
@@ -401,7 +401,7 @@ void print_summary(std::ostream& o, const Plan& p) {
     << ", start collision " << s.start_collision << ", fingers collide " << s.fingers_collide
     << "\n";
   o << "grasp type  enveloping " << s.enveloping << ", fingertip " << s.fingertip
-    << "  (largest slice " << s.max_slice_points << " points)\n";
+    << "  (at most " << s.max_points_tested << " points tested per candidate)\n";
   o << "evaluation  metric " << sg::to_string(p.params.quality.metric) << ", mu " << fr.mu << ", "
     << fr.cone_edges << " cone edges, "
     << (fr.model == sg::ContactModel::kSoftFinger
@@ -582,7 +582,7 @@ Json to_json(const Plan& p) {
                       {"fingers_collide", s.fingers_collide},
                       {"enveloping", s.enveloping},
                       {"fingertip", s.fingertip},
-                      {"max_slice_points", s.max_slice_points}};
+                      {"max_points_tested", s.max_points_tested}};
   j["timing_s"] = Json{
       {"load", p.t_load},
       {"storage_init", p.t_storage},

@@ -42,7 +42,6 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
     CHECK(res->found > 0);
 
     // Recompute every candidate one by one and rank them ourselves.
-    auto ws = std::make_unique<SliceWorkspace<12000>>();
     auto hull = std::make_unique<Hull6<kMaxWrenchesPerGrasp, 40000>>();
     std::vector<Wrench> scratch(kMaxWrenchesPerGrasp);
     struct Row { bool found; bool fc; Real q; std::size_t index; };
@@ -50,7 +49,7 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
     std::size_t found = 0;
     for (std::size_t i = 0; i < res->pool_size; ++i) {
       GraspContacts gc;
-      REQUIRE(find_contacts(st->octree, g, st->pool[i], p.slice, *ws, &gc) == Status::kOk);
+      REQUIRE(find_contacts(st->octree, g, st->pool[i], p.slice, &gc) == Status::kOk);
       if (gc.outcome != Outcome::kBothFingers) continue;
       GraspQuality q;
       REQUIRE(evaluate_grasp(gc, res->cog, res->rho, p.quality, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);

@@ -17,7 +17,6 @@ TEST_CASE("samples: every evaluated candidate of the bundled objects agrees with
   // SLICEGRASP_HULL_CASES (set low in sanitizer builds) caps the candidates per object.
   const char* env = std::getenv("SLICEGRASP_HULL_CASES");
   const std::size_t cap = env != nullptr ? static_cast<std::size_t>(std::atoi(env)) / 10 : 1000000;
-  auto ws = std::make_unique<SliceWorkspace<20000>>();
   auto tree = std::make_unique<Octree<20000, 10000>>();
   auto hull = std::make_unique<Hull6<kMaxWrenchesPerGrasp, 65536>>();
   std::vector<GraspCandidate> pool(4096);
@@ -42,7 +41,7 @@ TEST_CASE("samples: every evaluated candidate of the bundled objects agrees with
     std::size_t compared = 0, fc = 0, joggled = 0;
     for (std::size_t i = 0; i < n && compared < cap; ++i) {
       GraspContacts gc;
-      REQUIRE(find_contacts(*tree, g, pool[i], SliceParams{}, *ws, &gc) == Status::kOk);
+      REQUIRE(find_contacts(*tree, g, pool[i], SliceParams{}, &gc) == Status::kOk);
       if (gc.outcome != Outcome::kBothFingers) continue;
       std::vector<Wrench> w;
       Wrench buf[8];

@@ -1,10 +1,12 @@
 // test_slicing.cpp — the slicing contact search against closed forms and brute force.
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <memory>
 
 #include "slicegrasp/slicing.hpp"
 #include "support/seed.hpp"
+#include "support/slicing_ref.hpp"
 #include "support/shapes.hpp"
 
 using namespace slicegrasp;
@@ -17,7 +19,6 @@ using Tree = Octree<60000, 30000>;
 
 struct Run {
   std::unique_ptr<Tree> tree = std::make_unique<Tree>();
-  std::unique_ptr<SliceWorkspace<60000>> ws = std::make_unique<SliceWorkspace<60000>>();
   GraspContacts res;
 };
 
@@ -36,7 +37,7 @@ void run(Run& r, Cloud c, const Pose& pose, bool fixed, Real max_adv, bool norma
   cand.theta2_open = g.finger.open_distal;
   cand.fixed_standoff = fixed;
   cand.max_advance = max_adv;
-  REQUIRE(find_contacts(*r.tree, g, cand, prm, *r.ws, &r.res) == Status::kOk);
+  REQUIRE(find_contacts(*r.tree, g, cand, prm, &r.res) == Status::kOk);
 }
 
 Real deg(Real d) { return d * kPi / 180; }
@@ -233,7 +234,7 @@ TEST_CASE("slicing: outcomes, stop reasons and errors") {
     for (int i = 0; i < 50; ++i) c.add(Vec3(0.0005 * (i % 5), 0.0005 * (i / 5) - 0.002, 0.105 + 0.0002 * (i % 7)));
     Run r;
     run(r, c, Pose{}, true, 0);
-    CHECK(r.res.slice_points == 50);
+    CHECK(r.res.points_tested < 50);  // out of reach: the searches prune nearly every point
     CHECK(r.res.outcome == Outcome::kNoFingerContact);
     for (int f = 0; f < 2; ++f) {
       // The straight finger's tip (90 mm from a joint 35 mm off the mid-plane) meets the
@@ -274,20 +275,28 @@ TEST_CASE("slicing: outcomes, stop reasons and errors") {
     for (std::size_t k = 0; k < r.res.num_contacts; ++k) on_proximal0 |= r.res.contacts[k].link == Link::kProximal0;
     CHECK(on_proximal0);
   }
-  SUBCASE("a slab larger than the scratch is a capacity error") {
+  SUBCASE("bad parameters and candidates are invalid arguments") {
     const Cloud c = circle_rings(0.025, 0.06, 0.0005);
     auto tree = std::make_unique<Tree>();
-    REQUIRE(tree->build(c.view()) == Status::kOk);
-    SliceWorkspace<64> small;
     GraspCandidate cand;
     cand.theta1_open = g.finger.open_proximal;
     cand.fixed_standoff = true;
     GraspContacts out;
-    CHECK(find_contacts(*tree, g, cand, SliceParams{}, small, &out) == Status::kCapacityExceeded);
+    CHECK(find_contacts(*tree, g, cand, SliceParams{}, &out) == Status::kEmptyInput);
+    REQUIRE(tree->build(c.view()) == Status::kOk);
+    CHECK(find_contacts(*tree, g, cand, SliceParams{}, nullptr) == Status::kInvalidArgument);
     SliceParams bad;
     bad.contact_tolerance = 0;
-    auto big = std::make_unique<SliceWorkspace<60000>>();
-    CHECK(find_contacts(*tree, g, cand, bad, *big, &out) == Status::kInvalidArgument);
+    CHECK(find_contacts(*tree, g, cand, bad, &out) == Status::kInvalidArgument);
+    bad = SliceParams{};
+    bad.patch_tolerance = 2 * bad.contact_tolerance;
+    CHECK(find_contacts(*tree, g, cand, bad, &out) == Status::kInvalidArgument);
+    GraspCandidate nan_pose = cand;
+    nan_pose.start.t.x() = std::numeric_limits<Real>::quiet_NaN();
+    CHECK(find_contacts(*tree, g, nan_pose, SliceParams{}, &out) == Status::kInvalidArgument);
+    GraspCandidate inf_adv = cand;
+    inf_adv.max_advance = std::numeric_limits<Real>::infinity();
+    CHECK(find_contacts(*tree, g, inf_adv, SliceParams{}, &out) == Status::kInvalidArgument);
   }
 }
 
@@ -316,9 +325,8 @@ TEST_CASE("slicing: a whole pool on a cylinder; symmetric candidates close both 
   std::size_t n = 0;
   REQUIRE(generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(pool.data(), pool.size()), &n) == Status::kOk);
   std::vector<GraspContacts> res(n);
-  auto ws = std::make_unique<SliceWorkspace<60000>>();
   PoolSummary sum;
-  REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{}, *ws,
+  REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{},
                                  Span<GraspContacts>(res.data(), res.size()), &sum) == Status::kOk);
   CHECK(sum.candidates == n);
   CHECK(sum.both_fingers + sum.one_finger + sum.no_finger_contact + sum.empty_slice + sum.start_collision +
@@ -334,6 +342,92 @@ TEST_CASE("slicing: a whole pool on a cylinder; symmetric candidates close both 
   }
   CHECK(checked >= n / 2);
   std::vector<GraspContacts> too_few(n - 1);
-  CHECK(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{}, *ws,
+  CHECK(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{},
                                Span<GraspContacts>(too_few.data(), too_few.size()), &sum) == Status::kCapacityExceeded);
+}
+
+TEST_CASE("slicing: the octree searches give the brute-force reference's answers") {
+  // Every candidate's outcome, joint angles, stop reasons and contact points
+  // equal those of sgtest::slicing_reference (every point tested, true angles),
+  // for objects of each class, start poses from the pool and random ones, and
+  // octrees of several bucket sizes (deep and shallow trees prune differently).
+  sgtest::Rng rng(sgtest::g_seed + 31);
+  const GripperModel g = default_gripper();
+  struct Obj {
+    const char* name;
+    Cloud cloud;
+  };
+  std::vector<Obj> objs;
+  objs.push_back({"sphere r=40 mm", sgtest::fibonacci_sphere(4000, Real(0.04))});
+  objs.push_back({"cylinder r=30 mm", sgtest::cylinder_surface(rng, 4000, Real(0.03), Real(0.2))});
+  objs.push_back({"box 120x80x30 mm", sgtest::box_surface(rng, 4000, Vec3(0.06, 0.04, 0.015))});
+  objs.push_back({"small cube 30 mm", sgtest::box_surface(rng, 1500, Vec3(0.015, 0.015, 0.015))});
+  objs.push_back({"plate 160x120x6 mm", sgtest::box_surface(rng, 4000, Vec3(0.08, 0.06, 0.003))});
+  {
+    Cloud blob;  // a random cluster cloud: no structure for the bounds to exploit
+    for (int k = 0; k < 6; ++k) {
+      const Vec3 c(rng.uniform(-0.03, 0.03), rng.uniform(-0.03, 0.03), rng.uniform(-0.03, 0.03));
+      for (int i = 0; i < 500; ++i) {
+        const Vec3 u = rng.unit();
+        blob.add(c + rng.uniform(0.002, 0.02) * u, u);
+      }
+    }
+    objs.push_back({"random clusters", blob});
+  }
+  std::size_t compared = 0, touched = 0;
+  for (const Obj& o : objs) {
+    ObjectFrame f;
+    REQUIRE(analyse_object(o.cloud.view(), g, ClassifierParams{}, &f) == Status::kOk);
+    std::vector<GraspCandidate> pool(2000);
+    std::size_t n = 0;
+    REQUIRE(generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(pool.data(), pool.size()), &n) == Status::kOk);
+    pool.resize(n);
+    // Random start poses around the object, some fixed-standoff.
+    for (int k = 0; k < 60; ++k) {
+      GraspCandidate c = pool[static_cast<std::size_t>(k) % n];
+      const Vec3 axis = rng.unit();
+      c.start.R = (Eigen::AngleAxis<Real>(rng.uniform(0, 2 * kPi), axis).toRotationMatrix() * c.start.R).eval();
+      c.start.t = f.centroid - c.start.R.col(2) * rng.uniform(0.03, 0.12) +
+                  Vec3(rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02));
+      c.fixed_standoff = (k % 5 == 0);
+      c.max_advance = rng.uniform(0, 0.1);
+      pool.push_back(c);
+    }
+    for (const std::uint32_t bucket : {1u, 4u, 16u, 64u}) {
+      CAPTURE(o.name);
+      CAPTURE(bucket);
+      auto tree = std::make_unique<Tree>();
+      OctreeParams op;
+      op.bucket_size = bucket;
+      REQUIRE(tree->build(o.cloud.view(true), op) == Status::kOk);
+      for (std::size_t i = 0; i < pool.size(); ++i) {
+        CAPTURE(i);
+        GraspContacts got;
+        REQUIRE(find_contacts(*tree, g, pool[i], SliceParams{}, &got) == Status::kOk);
+        const sgtest::RefResult want = sgtest::slicing_reference(o.cloud.view(true), g, pool[i], SliceParams{});
+        ++compared;
+        REQUIRE(got.outcome == want.outcome);
+        if (want.outcome == Outcome::kStartCollision) continue;
+        CHECK(got.advance == doctest::Approx(want.advance).epsilon(1e-12));
+        for (int fi = 0; fi < 2; ++fi) {
+          for (int j = 0; j < 2; ++j) {
+            CHECK(got.stop[fi][j] == want.stop[fi][j]);
+            CHECK(std::abs(got.theta[fi][j] - want.theta[fi][j]) < 1e-9);
+          }
+        }
+        if (want.outcome == Outcome::kEmptySlice) continue;
+        std::vector<std::uint32_t> links[5];
+        for (std::size_t k = 0; k < got.num_contacts; ++k) {
+          links[static_cast<int>(got.contacts[k].link)].push_back(got.contacts[k].point);
+        }
+        for (int l = 0; l < 5; ++l) {
+          std::sort(links[l].begin(), links[l].end());
+          CHECK(links[l] == want.contacts[l]);
+        }
+        touched += got.outcome == Outcome::kBothFingers ? 1 : 0;
+      }
+    }
+  }
+  MESSAGE("compared " << compared << " searches, " << touched << " with both fingers");
+  CHECK(touched > compared / 4);  // the comparison is not all empty slices and collisions
 }

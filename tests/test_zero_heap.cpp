@@ -90,7 +90,6 @@ namespace {
 
 // Everything the planner touches lives in static storage, as on a microcontroller.
 Octree<20000, 10000> g_tree;
-SliceWorkspace<20000> g_ws;
 GraspCandidate g_pool[2000];
 GraspContacts g_results[2000];
 Real g_normals[3 * 20000];
@@ -114,7 +113,7 @@ void plan_without_heap(const sgtest::Cloud& c, bool with_normals, PoolSummary* s
   std::size_t n = 0;
   if (ok(s)) s = generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(g_pool), &n);
   if (ok(s)) {
-    s = find_contacts_for_pool(g_tree, g, Span<const GraspCandidate>(g_pool, n), SliceParams{}, g_ws,
+    s = find_contacts_for_pool(g_tree, g, Span<const GraspCandidate>(g_pool, n), SliceParams{},
                                Span<GraspContacts>(g_results), sum);
   }
   NormalParams np;

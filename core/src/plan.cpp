@@ -46,7 +46,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   PoolSummary& sum = out->contacts;
   for (std::size_t i = 0; i < out->pool_size; ++i) {
     cur.candidate = st.pool[i];
-    s = find_contacts(st.octree, gripper, cur.candidate, params.slice, st.slice, &cur.contacts);
+    s = find_contacts(st.octree, gripper, cur.candidate, params.slice, &cur.contacts);
     if (!ok(s)) return s;
     ++out->tested;
     sum.add(cur.contacts);

@@ -1,5 +1,15 @@
 // slicing.cpp — the slicing contact search (Algorithm 1 of the paper).
 //
+// Every stage of the search is a minimum (the advance, each joint's first
+// touch) or a membership (the points on a link) over the points of the slice
+// region. Each is answered by one depth-first branch-and-bound traversal of
+// the octree: a node is entered only when a lower bound of the stage's value
+// over the node's box (its object-frame AABB mapped to an enclosing box in the
+// gripper frame G) can still reach the best value found so far; children are
+// entered best bound first, as in knn. Leaves apply the same closed forms to
+// each point as a linear scan would, and ties go to the smaller point index, so
+// the answer does not depend on the traversal order.
+//
 // All finger geometry is computed for finger 0 in "canonical" finger-plane
 // coordinates (x, z of G); finger 1 is handled by mirroring x. A link at
 // absolute angle phi has direction d = (sin phi, cos phi) and closes along
@@ -15,8 +25,14 @@ namespace slicegrasp {
 namespace {
 
 constexpr Real kBig = std::numeric_limits<Real>::max();
+constexpr Real kPi = Real(3.14159265358979323846);
 // Arc length (m) below which a first touch counts as "no motion": the joint is blocked.
 constexpr Real kBlockedArc = Real(1e-6);
+// Added to a pseudo-angle cut-off that comes from an angle, so rounding in
+// the cut-off never prunes a point the linear scan would keep.
+constexpr Real kPseudoSlack = Real(1e-5);
+// Depth-first traversal: at most 8 entries pushed per level.
+constexpr std::size_t kSearchStack = 8 * kOctreeMaxDepth + 1;
 
 inline Real cross_phi(Real wx, Real wz, Real vx, Real vz) noexcept { return wz * vx - wx * vz; }
 
@@ -29,53 +45,185 @@ inline Real pseudo_angle(Real a, Real b) noexcept {
 
 // Pseudo-angle limit of a rotation span in [0, pi]; spans >= pi accept every b >= 0.
 inline Real pseudo_limit(Real span) noexcept {
-  if (span >= Real(3.14159265358979323846)) return Real(2);
+  if (span >= kPi) return Real(2);
   if (span <= Real(0)) return Real(0);
   return pseudo_angle(std::cos(span), std::sin(span));
 }
 
+// An object-frame box seen in G: its centre m, the ranges of x, y, z, and
+// the finger-plane (x, z) images of its three half-axes, whose sum with
+// signs is the box's projection (a hexagon), so the box's extent along any
+// finger-plane direction u is sum_k |u . e_k| without visiting corners.
+struct GBox {
+  Real lo[3], hi[3];
+  Real mx, mz;
+  Real ex[3], ez[3];
+
+  // Largest |u . (p - m)| over the box's points p, for (ux, uz) in the plane.
+  Real support(Real ux, Real uz) const noexcept {
+    return std::abs(ux * ex[0] + uz * ez[0]) + std::abs(ux * ex[1] + uz * ez[1]) +
+           std::abs(ux * ex[2] + uz * ez[2]);
+  }
+};
+
+// Maps object-frame points and boxes into G (origin t, axes the columns of R).
+struct GFrame {
+  Real r[3][3];  // r[k]: axis k of G in the object frame
+  Real a[3][3];  // |r[k]|, for box half-extents
+  Vec3 t;
+
+  GFrame(const Mat3& R, const Vec3& origin) noexcept : t(origin) {
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j < 3; ++j) {
+        r[k][j] = R(j, k);
+        a[k][j] = std::abs(R(j, k));
+      }
+    }
+  }
+  // G coordinates of p; false (x, z not computed) when |y| > ymax.
+  bool point(const Eigen::Map<const Vec3>& p, Real ymax, Real* g) const noexcept {
+    const Real d0 = p.x() - t.x(), d1 = p.y() - t.y(), d2 = p.z() - t.z();
+    g[1] = r[1][0] * d0 + r[1][1] * d1 + r[1][2] * d2;
+    if (std::abs(g[1]) > ymax) return false;
+    g[0] = r[0][0] * d0 + r[0][1] * d1 + r[0][2] * d2;
+    g[2] = r[2][0] * d0 + r[2][1] * d1 + r[2][2] * d2;
+    return true;
+  }
+  GBox box(const Aabb& b) const noexcept {
+    const Real c[3] = {(b.lo.x() + b.hi.x()) * Real(0.5) - t.x(),
+                       (b.lo.y() + b.hi.y()) * Real(0.5) - t.y(),
+                       (b.lo.z() + b.hi.z()) * Real(0.5) - t.z()};
+    const Real h[3] = {(b.hi.x() - b.lo.x()) * Real(0.5), (b.hi.y() - b.lo.y()) * Real(0.5),
+                       (b.hi.z() - b.lo.z()) * Real(0.5)};
+    GBox g;
+    for (int k = 0; k < 3; ++k) {
+      const Real m = r[k][0] * c[0] + r[k][1] * c[1] + r[k][2] * c[2];
+      const Real e = a[k][0] * h[0] + a[k][1] * h[1] + a[k][2] * h[2];
+      g.lo[k] = m - e;
+      g.hi[k] = m + e;
+    }
+    g.mx = (g.lo[0] + g.hi[0]) * Real(0.5);
+    g.mz = (g.lo[2] + g.hi[2]) * Real(0.5);
+    for (int j = 0; j < 3; ++j) {
+      g.ex[j] = r[0][j] * h[j];
+      g.ez[j] = r[2][j] * h[j];
+    }
+    return g;
+  }
+};
+
+// Depth-first branch and bound over the octree. bound(box) is a lower bound of
+// the stage's value over the points inside `box` (kBig when none can count);
+// a node is entered while its bound is <= `cutoff`, which visit(point, x, y, z)
+// may lower (to -kBig to stop). Points with |y| > ymax are skipped unvisited.
+// Adds the number of points in the leaves entered to *tested.
+template <typename Bound, typename Visit>
+void search(const OctreeBase& tree, const GFrame& fr, Real ymax, const Real& cutoff,
+            Bound&& bound, Visit&& visit, std::uint32_t* tested) noexcept {
+  struct Entry {
+    NodeIndex node;
+    Real bound;
+  };
+  Entry stack[kSearchStack];
+  std::size_t top = 0;
+  const Real b0 = bound(fr.box(tree.node(0).box));
+  if (!(b0 <= cutoff)) return;
+  stack[top++] = Entry{0, b0};
+  const PointSet& pts = tree.points();
+  while (top > 0) {
+    const Entry en = stack[--top];
+    if (!(en.bound <= cutoff)) continue;
+    const OctreeNode& nd = tree.node(en.node);
+    if (nd.num_children == 0) {
+      const PointIndex end = nd.begin + nd.count;
+      for (PointIndex s = nd.begin; s < end; ++s) {
+        const PointIndex i = tree.slot(s);
+        Real g[3];
+        if (fr.point(pts.point(i), ymax, g)) visit(i, g[0], g[1], g[2]);
+      }
+      *tested += nd.count;
+      continue;
+    }
+    // Push the children worst bound first, so the best is entered first.
+    Entry ch[8];
+    int nc = 0;
+    for (int c = 0; c < nd.num_children; ++c) {
+      const NodeIndex ci = nd.first_child + static_cast<NodeIndex>(c);
+      const Real b = bound(fr.box(tree.node(ci).box));
+      if (!(b <= cutoff)) continue;
+      int pos = nc++;
+      while (pos > 0 && ch[pos - 1].bound < b) {
+        ch[pos] = ch[pos - 1];
+        --pos;
+      }
+      ch[pos] = Entry{ci, b};
+    }
+    for (int c = 0; c < nc; ++c) stack[top++] = ch[c];
+  }
+}
+
+// The slice region in the start pose: the slab |y| <= Y around the finger
+// plane, |x| <= X (what the fingers can reach), z from just behind the palm's
+// back to the farthest the fingertips can reach after the longest advance.
+struct Region {
+  Real X, Y, z_lo, z_hi;
+  // z_start = z + dz for a frame advanced by dz.
+  bool has(Real x, Real y, Real z, Real dz) const noexcept {
+    const Real zs = z + dz;
+    return std::abs(x) <= X && std::abs(y) <= Y && zs >= z_lo && zs <= z_hi;
+  }
+  bool meets(const GBox& b, Real dz) const noexcept {
+    return b.lo[0] <= X && b.hi[0] >= -X && b.lo[1] <= Y && b.hi[1] >= -Y &&
+           b.lo[2] + dz <= z_hi && b.hi[2] + dz >= z_lo;
+  }
+};
+
+// Smallest |y| over [lo, hi].
+inline Real min_abs(Real lo, Real hi) noexcept {
+  return lo > Real(0) ? lo : (hi < Real(0) ? -hi : Real(0));
+}
+
+// The first touch of a rotating link. Keeps the smallest (pseudo-angle,
+// not-behind, point index), so the answer is independent of visiting order.
 struct Touch {
   Real pseudo = kBig;
   Real a = 0, b = 0;
+  Real vx = 0, vz = 0;  // the point relative to the pivot (canonical)
   bool behind = false;  // within tolerance on the closing side already
-  std::size_t slot = 0;
+  PointIndex point = 0;
   bool found = false;
 
   // Considers the rotation from a link point w onto the point v (|w| == |v|),
   // given a = w.v and b = w x v scaled by any positive factor k; b / k_perp is
   // the point's distance from the link on the closing side (k_perp = 1 when
   // w, v are unit-free as for the proximal link, |v| for the carried distal).
-  // Keeps the first touch.
-  void consider(Real a_, Real b_, Real k_perp, Real tol, Real plimit, std::size_t slot_) noexcept {
+  void consider(Real a_, Real b_, Real k_perp, Real tol, Real plimit, PointIndex i, Real vx_,
+                Real vz_) noexcept {
+    Real p = 0;
+    bool bh = false;
     if (b_ < Real(0)) {
       // Behind the closing side: touching now if within tol of the link, else unreachable.
-      if (a_ > Real(0) && -b_ <= tol * k_perp) {
-        if (!found || !behind || pseudo > Real(0)) {
-          pseudo = Real(0);
-          a = a_;
-          b = Real(0);
-          behind = true;
-          slot = slot_;
-          found = true;
-        }
-      }
-      return;
+      if (!(a_ > Real(0) && -b_ <= tol * k_perp)) return;
+      bh = true;
+    } else {
+      p = pseudo_angle(a_, b_);
+      if (p > plimit) return;
     }
-    const Real p = pseudo_angle(a_, b_);
-    if (p > plimit) return;
-    if (!found || p < pseudo) {
-      pseudo = p;
-      a = a_;
-      b = b_;
-      behind = false;
-      slot = slot_;
-      found = true;
+    if (found) {
+      if (p > pseudo) return;
+      if (p == pseudo && ((behind && !bh) || (behind == bh && i >= point))) return;
     }
+    pseudo = p;
+    a = a_;
+    b = bh ? Real(0) : b_;
+    vx = vx_;
+    vz = vz_;
+    behind = bh;
+    point = i;
+    found = true;
   }
   Real angle() const noexcept { return behind ? Real(0) : std::atan2(b, a); }
 };
-
-constexpr Real kPi = Real(3.14159265358979323846);
 
 // Smallest closing rotation (rad, >= 0) that brings a point at distance r from
 // a pivot at x = px < 0, now at polar angle psi (from +z toward +x), onto the
@@ -89,156 +237,15 @@ Real midline_rotation(Real px, Real r, Real psi) noexcept {
   return kBig;
 }
 
-struct FingerState {
-  Real theta1, theta2;
-  JointStop stop1, stop2;
-};
-
-struct Ctx {
-  const GripperModel& g;
-  const SliceParams& prm;
-  const Real* x;
-  const Real* y;
-  const Real* z;
-  std::size_t n;
-};
-
-// Ends a joint's rotation (pivot at (px, pz), canonical) at the first of: the
-// mid-plane (rotation `mid`), the first touch `best`, or the upper limit `hi`.
-void settle(const Ctx& c, Real sg, Real px, Real pz, const Touch& best, Real mid, Real hi,
-            Real* theta, JointStop* stop) noexcept {
-  Real delta = kBig, r = Real(1);
-  if (best.found) {
-    delta = best.angle();
-    const Real vx = sg * c.x[best.slot] - px, vz = c.z[best.slot] - pz;
-    r = std::sqrt(vx * vx + vz * vz);
-  }
-  if (mid < delta && mid <= hi - *theta) {
-    *theta += mid;
-    *stop = JointStop::kMetOtherFinger;
-  } else if (best.found) {
-    *stop = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
-    *theta += delta;
-  } else {
-    *theta = hi;
-    *stop = JointStop::kReachedLimit;
-  }
-}
-
-// Proximal phase for finger with mirror sign `sg` (x_c = sg * x).
-void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
-  const FingerModel& f = c.g.finger;
-  const Real jx = -c.g.finger_spacing * Real(0.5), jz = f.knuckle_height;
-  const Real Lp = f.proximal_length, Ld = f.distal_length, reach = Lp + Ld;
-  const Real hw = f.link_width * Real(0.5), tol = c.prm.contact_tolerance;
-  const Real span = f.proximal_limits.hi - st.theta1;
-  const Real plim = pseudo_limit(span);
-  const Real s1 = std::sin(st.theta1), c1 = std::cos(st.theta1);
-  const Real s12 = std::sin(st.theta1 + st.theta2), c12 = std::cos(st.theta1 + st.theta2);
-  const Real s2 = std::sin(st.theta2), c2 = std::cos(st.theta2);
-  const Real J2x = Lp * s1, J2z = Lp * c1;  // relative to J1
-  Touch best;
-  const Real Lp2 = Lp * Lp, reach2 = reach * reach, Lps2 = Lp2 * s2 * s2;
-  for (std::size_t i = 0; i < c.n; ++i) {
-    if (std::abs(c.y[i]) > hw) continue;
-    const Real vx = sg * c.x[i] - jx, vz = c.z[i] - jz;
-    const Real r2 = vx * vx + vz * vz;
-    if (r2 > reach2 || r2 <= Real(0)) continue;
-    if (r2 <= Lp2) {
-      // The proximal link (direction d): a = d.v, b = d x v is the signed
-      // distance from the link line, so no square root is needed.
-      const Real b = cross_phi(s1, c1, vx, vz);
-      if (b >= -tol) best.consider(s1 * vx + c1 * vz, b, Real(1), tol, plim, i);
-      if (c2 >= Real(0)) continue;  // the carried distal link reaches r < Lp only past 90 deg
-    }
-    // The distal link, carried rigidly: s* with |J2 + s u| = r.
-    const Real s = -Lp * c2 + std::sqrt(r2 - Lps2);
-    if (s < Real(0) || s > Ld) continue;
-    const Real wx = J2x + s * s12, wz = J2z + s * c12;
-    const Real b = cross_phi(wx, wz, vx, vz);
-    best.consider(wx * vx + wz * vz, b, b < Real(0) ? std::sqrt(r2) : Real(1), tol, plim, i);
-  }
-  // The mid-plane, met first by the distal joint or the fingertip.
-  const Real tipx = J2x + Ld * s12, tipz = J2z + Ld * c12;
-  const Real mid = std::min(midline_rotation(jx, Lp, st.theta1),
-                            midline_rotation(jx, std::sqrt(tipx * tipx + tipz * tipz),
-                                             std::atan2(tipx, tipz)));
-  settle(c, sg, jx, jz, best, mid, f.proximal_limits.hi, &st.theta1, &st.stop1);
-}
-
-void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
-  const FingerModel& f = c.g.finger;
-  const Real Lp = f.proximal_length, Ld = f.distal_length;
-  const Real j2x = -c.g.finger_spacing * Real(0.5) + Lp * std::sin(st.theta1);
-  const Real j2z = f.knuckle_height + Lp * std::cos(st.theta1);
-  const Real hw = f.link_width * Real(0.5), tol = c.prm.contact_tolerance;
-  const Real plim = pseudo_limit(f.distal_limits.hi - st.theta2);
-  const Real phi = st.theta1 + st.theta2;
-  const Real sp = std::sin(phi), cp = std::cos(phi);
-  Touch best;
-  for (std::size_t i = 0; i < c.n; ++i) {
-    if (std::abs(c.y[i]) > hw) continue;
-    const Real vx = sg * c.x[i] - j2x, vz = c.z[i] - j2z;
-    const Real r2 = vx * vx + vz * vz;
-    if (r2 > Ld * Ld || r2 <= Real(0)) continue;
-    const Real b = cross_phi(sp, cp, vx, vz);
-    if (b >= -tol) best.consider(sp * vx + cp * vz, b, Real(1), tol, plim, i);
-  }
-  const Real mid = midline_rotation(j2x, Ld, phi);
-  settle(c, sg, j2x, j2z, best, mid, f.distal_limits.hi, &st.theta2, &st.stop2);
-}
-
-// Distance from (px, pz) to segment A-B and the parameter (m from A) of the foot.
-inline Real seg_dist(Real ax, Real az, Real bx, Real bz, Real px, Real pz, Real* along) noexcept {
-  const Real dx = bx - ax, dz = bz - az;
-  const Real L2 = dx * dx + dz * dz;
-  Real t = L2 > Real(0) ? ((px - ax) * dx + (pz - az) * dz) / L2 : Real(0);
-  t = t < Real(0) ? Real(0) : (t > Real(1) ? Real(1) : t);
-  const Real qx = ax + t * dx - px, qz = az + t * dz - pz;
-  *along = t * std::sqrt(L2);
-  return std::sqrt(qx * qx + qz * qz);
-}
-
-// True when segments a0-a1 and b0-b1 (2-D) intersect or touch.
-bool segments_cross(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1) noexcept {
-  auto orient = [](const Vec2& p, const Vec2& q, const Vec2& r) {
-    return (q.x() - p.x()) * (r.y() - p.y()) - (q.y() - p.y()) * (r.x() - p.x());
-  };
-  const Real d1 = orient(b0, b1, a0), d2 = orient(b0, b1, a1);
-  const Real d3 = orient(a0, a1, b0), d4 = orient(a0, a1, b1);
-  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
-}
-
-// Corners of one link's patch: the points extreme along the four diagonals
-// (+-along +-y), so a rectangular patch yields its four corners, a line across
-// the link its two ends, and a single touching point itself.
-struct Patch {
-  std::size_t slot[4] = {0, 0, 0, 0};
-  Real key[4] = {-kBig, -kBig, -kBig, -kBig};
-  Real along[4] = {0, 0, 0, 0};
-  bool any = false;
-
-  void add(std::size_t s, Real al, Real y) noexcept {
-    any = true;
-    const Real k[4] = {al + y, al - y, -al + y, -al - y};
-    for (int i = 0; i < 4; ++i) {
-      if (k[i] > key[i]) {
-        key[i] = k[i];
-        slot[i] = s;
-        along[i] = al;
-      }
-    }
-  }
-};
-
-// The gripper front at canonical-free x (G frame) for the approach: the highest
-// z of the palm face, knuckle tops and open finger segments above x, for a
-// point at lateral offset y. Returns false when no part is above x.
+// The gripper front for the approach: at (x, y) of G, the highest z of the
+// palm face, the knuckle tops and the open fingers' segments above that point.
 struct Front {
   Real W2, pd2, lw2, s2, kw2, hk;
   // open finger polyline of finger 0 (canonical): J1 -> J2 -> tip
   Real px[3], pz[3];
 
+  // *zf = the front's height above (x, y); *palm_part: that part is the palm
+  // face or a knuckle top. False when no part is above (x, y).
   bool at(Real x, Real y, Real* zf, bool* palm_part) const noexcept {
     bool any = false;
     Real best = -kBig;
@@ -276,6 +283,319 @@ struct Front {
     *zf = best;
     *palm_part = palm;
     return any;
+  }
+
+  // The highest front over x in [xa, xb], y in [ya, yb]: an upper bound of
+  // at() over that rectangle. False when no part lies above it.
+  bool max_over(Real xa, Real xb, Real ya, Real yb, Real* zf) const noexcept {
+    bool any = false;
+    Real best = -kBig;
+    const Real ay = min_abs(ya, yb);
+    if (ay <= pd2 && xa <= W2 && xb >= -W2) {
+      best = 0;
+      any = true;
+    }
+    if (ay <= lw2) {
+      for (int f = 0; f < 2; ++f) {
+        const Real lo = f == 0 ? xa : -xb, hi = f == 0 ? xb : -xa;  // canonical interval
+        if (hi >= -s2 - kw2 && lo <= -s2 + kw2 && hk > best) {
+          best = hk;
+          any = true;
+        }
+        for (int k = 0; k < 2; ++k) {
+          const Real ax = px[k], bx = px[k + 1];
+          const Real slo = ax < bx ? ax : bx, shi = ax < bx ? bx : ax;
+          if (shi - slo <= Real(0)) continue;
+          const Real u0 = std::max(lo, slo), u1 = std::min(hi, shi);
+          if (u0 > u1) continue;
+          const Real k_slope = (pz[k + 1] - pz[k]) / (bx - ax);
+          const Real z0 = pz[k] + (u0 - ax) * k_slope, z1 = pz[k] + (u1 - ax) * k_slope;
+          best = std::max(best, std::max(z0, z1));
+          any = true;
+        }
+      }
+    }
+    *zf = best;
+    return any;
+  }
+};
+
+// A node relative to a pivot, canonical x: its bounding box and its
+// projection (mirrored for finger 1).
+struct Rel {
+  const GBox& g;
+  Real sg;
+  Real mx, mz;  // centre relative to the pivot
+  Real x0, x1, z0, z1;
+
+  Rel(const GBox& b, Real sg_, Real px, Real pz) noexcept
+      : g(b), sg(sg_), mx(sg_ * b.mx - px), mz(b.mz - pz),
+        x0((sg_ > 0 ? b.lo[0] : -b.hi[0]) - px), x1((sg_ > 0 ? b.hi[0] : -b.lo[0]) - px),
+        z0(b.lo[2] - pz), z1(b.hi[2] - pz) {}
+  Real min_r2() const noexcept {
+    const Real dx = min_abs(x0, x1), dz = min_abs(z0, z1);
+    return dx * dx + dz * dz;
+  }
+  Real max_r2() const noexcept {
+    const Real dx = std::max(std::abs(x0), std::abs(x1)), dz = std::max(std::abs(z0), std::abs(z1));
+    return dx * dx + dz * dz;
+  }
+  // Extent along the canonical direction (ux, uz).
+  Real support(Real ux, Real uz) const noexcept { return g.support(sg * ux, uz); }
+};
+
+// The node seen along the unit direction u from the pivot: the ranges of
+// a = u.v and b = u x v (the signed distance from u's line, closing side > 0)
+// over its points v, and a lower bound of the pseudo-angle of its points
+// when b > 0 on all of them (pseudo_angle grows with b and falls with a).
+struct Sector {
+  Real minb, maxb, maxa, minp;
+
+  Sector(const Rel& r, Real ux, Real uz) noexcept {
+    const Real a = ux * r.mx + uz * r.mz, b = cross_phi(ux, uz, r.mx, r.mz);
+    const Real ha = r.support(ux, uz), hb = r.support(uz, -ux);
+    minb = b - hb;
+    maxb = b + hb;
+    maxa = a + ha;
+    minp = 0;
+    if (minb > Real(0)) {
+      // The projection is convex and on the closing side: its smallest angle
+      // is at one of the corners m +- e0 +- e1 +- e2.
+      const GBox& g = r.g;
+      const Real ea[3] = {ux * r.sg * g.ex[0] + uz * g.ez[0], ux * r.sg * g.ex[1] + uz * g.ez[1],
+                          ux * r.sg * g.ex[2] + uz * g.ez[2]};
+      const Real eb[3] = {uz * r.sg * g.ex[0] - ux * g.ez[0], uz * r.sg * g.ex[1] - ux * g.ez[1],
+                          uz * r.sg * g.ex[2] - ux * g.ez[2]};
+      minp = kBig;
+      for (int k = 0; k < 8; ++k) {
+        const Real s0 = (k & 1) ? Real(1) : Real(-1), s1 = (k & 2) ? Real(1) : Real(-1),
+                   s2 = (k & 4) ? Real(1) : Real(-1);
+        const Real ca = a + s0 * ea[0] + s1 * ea[1] + s2 * ea[2];
+        const Real cb = b + s0 * eb[0] + s1 * eb[1] + s2 * eb[2];
+        minp = std::min(minp, pseudo_angle(ca, cb));
+      }
+    }
+  }
+};
+
+// Lower bound of the pseudo-angle by which a link along the unit direction u,
+// rotating about the pivot toward its closing side, reaches a point of the
+// node: Sector::minp when the node lies wholly on the closing side; kBig when it lies wholly behind, farther than `tol` (a point within tol
+// behind the link touches it at once); otherwise 0, or 1 when all of it lies
+// behind the pivot (a <= 0: at least 90 degrees away).
+Real closing_bound(const Rel& r, Real ux, Real uz, Real tol) noexcept {
+  const Sector s(r, ux, uz);
+  if (s.minb > Real(0)) return s.minp;
+  if (s.maxb < -tol) return kBig;
+  return s.maxa > Real(0) ? Real(0) : Real(1);
+}
+
+struct FingerState {
+  Real theta1, theta2;
+  JointStop stop1, stop2;
+};
+
+struct Ctx {
+  const GripperModel& g;
+  const SliceParams& prm;
+  const OctreeBase& tree;
+  const GFrame& fr;     // G after the advance
+  const Region& region;
+  Real advance;         // z_start = z + advance
+  bool empty;           // the region holds no point: nothing to search
+  std::uint32_t* tested;
+};
+
+// Ends a joint's rotation at the first of: the mid-plane (rotation `mid`), the
+// first touch `best`, or the upper limit `hi`.
+void settle(const Touch& best, Real mid, Real hi, Real* theta, JointStop* stop) noexcept {
+  Real delta = kBig, r = Real(1);
+  if (best.found) {
+    delta = best.angle();
+    r = std::sqrt(best.vx * best.vx + best.vz * best.vz);
+  }
+  if (mid < delta && mid <= hi - *theta) {
+    *theta += mid;
+    *stop = JointStop::kMetOtherFinger;
+  } else if (best.found) {
+    *stop = (best.behind || delta * r < kBlockedArc) ? JointStop::kBlocked : JointStop::kTouched;
+    *theta += delta;
+  } else {
+    *theta = hi;
+    *stop = JointStop::kReachedLimit;
+  }
+}
+
+// The pseudo-angle beyond which no touch can matter: the joint limit, or the
+// mid-plane when the joint meets it before its limit.
+Real closing_cutoff(Real plim, Real mid, Real span) noexcept {
+  if (mid <= span) return std::min(plim, pseudo_limit(mid) + kPseudoSlack);
+  return plim;
+}
+
+// Proximal phase for finger with mirror sign `sg` (x_c = sg * x).
+void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
+  const FingerModel& f = c.g.finger;
+  const Real jx = -c.g.finger_spacing * Real(0.5), jz = f.knuckle_height;
+  const Real Lp = f.proximal_length, Ld = f.distal_length, reach = Lp + Ld;
+  const Real hw = f.link_width * Real(0.5), tol = c.prm.contact_tolerance;
+  const Real span = f.proximal_limits.hi - st.theta1;
+  const Real plim = pseudo_limit(span);
+  const Real s1 = std::sin(st.theta1), c1 = std::cos(st.theta1);
+  const Real s12 = std::sin(st.theta1 + st.theta2), c12 = std::cos(st.theta1 + st.theta2);
+  const Real s2 = std::sin(st.theta2), c2 = std::cos(st.theta2);
+  const Real J2x = Lp * s1, J2z = Lp * c1;  // relative to J1
+  const Real tipx = J2x + Ld * s12, tipz = J2z + Ld * c12;
+  const Real Lp2 = Lp * Lp, reach2 = reach * reach, Lps2 = Lp2 * s2 * s2;
+  // The mid-plane, met first by the distal joint or the fingertip.
+  const Real mid = std::min(midline_rotation(jx, Lp, st.theta1),
+                            midline_rotation(jx, std::sqrt(tipx * tipx + tipz * tipz),
+                                             std::atan2(tipx, tipz)));
+  Touch best;
+  if (!c.empty) {
+    // The carried distal link's points lie between the directions of J2 and
+    // of the tip (it turns one way along the link): the one nearer the closing
+    // side bounds how early it can reach a box, the other which boxes it can
+    // never reach. r_d2: its smallest squared distance from J1.
+    const bool tip_ahead = cross_phi(s1, c1, tipx, tipz) >= Real(0);
+    const Real tip_r = std::sqrt(tipx * tipx + tipz * tipz);
+    const Real ux = tipx / tip_r, uz = tipz / tip_r;  // unit, toward the tip
+    const Real lead_x = tip_ahead ? ux : s1, lead_z = tip_ahead ? uz : c1;
+    const Real trail_x = tip_ahead ? s1 : ux, trail_z = tip_ahead ? c1 : uz;
+    const Real s_near = c2 >= Real(0) ? Real(0) : std::min(Ld, -Lp * c2);
+    const Real r_d2 = Lp2 + Real(2) * Lp * s_near * c2 + s_near * s_near;
+    Real cutoff = closing_cutoff(plim, mid, span);
+    auto bound = [&](const GBox& b) {
+      if (!c.region.meets(b, c.advance) || b.lo[1] > hw || b.hi[1] < -hw) return kBig;
+      const Rel r(b, sg, jx, jz);
+      const Real rmin2 = r.min_r2();
+      if (rmin2 > reach2) return kBig;
+      Real lb = kBig;
+      if (rmin2 <= Lp2) lb = closing_bound(r, s1, c1, tol);
+      if (lb > Real(0) && r.max_r2() >= r_d2 && closing_bound(r, trail_x, trail_z, tol) < kBig) {
+        const Sector lead(r, lead_x, lead_z);
+        lb = std::min(lb, lead.minb > Real(0) ? lead.minp : Real(0));
+      }
+      return lb;
+    };
+    auto visit = [&](PointIndex i, Real x, Real y, Real z) {
+      if (std::abs(y) > hw || !c.region.has(x, y, z, c.advance)) return;
+      const Real vx = sg * x - jx, vz = z - jz;
+      const Real r2 = vx * vx + vz * vz;
+      if (r2 > reach2 || r2 <= Real(0)) return;
+      if (r2 <= Lp2) {
+        // The proximal link (direction d): a = d.v, b = d x v is the signed
+        // distance from the link line, so no square root is needed.
+        const Real b = cross_phi(s1, c1, vx, vz);
+        if (b >= -tol) best.consider(s1 * vx + c1 * vz, b, Real(1), tol, plim, i, vx, vz);
+      }
+      // The distal link, carried rigidly: s* with |J2 + s u| = r (it reaches
+      // r < Lp only past 90 deg).
+      if (r2 > Lp2 || c2 < Real(0)) {
+        const Real rad = r2 - Lps2;
+        const Real s = rad >= Real(0) ? -Lp * c2 + std::sqrt(rad) : Real(-1);
+        if (s >= Real(0) && s <= Ld) {
+          const Real wx = J2x + s * s12, wz = J2z + s * c12;
+          const Real b = cross_phi(wx, wz, vx, vz);
+          best.consider(wx * vx + wz * vz, b, b < Real(0) ? std::sqrt(r2) : Real(1), tol, plim, i,
+                        vx, vz);
+        }
+      }
+      if (best.found) cutoff = std::min(cutoff, best.pseudo);
+    };
+    search(c.tree, c.fr, hw, cutoff, bound, visit, c.tested);
+  }
+  settle(best, mid, f.proximal_limits.hi, &st.theta1, &st.stop1);
+}
+
+void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
+  const FingerModel& f = c.g.finger;
+  const Real Lp = f.proximal_length, Ld = f.distal_length;
+  const Real j2x = -c.g.finger_spacing * Real(0.5) + Lp * std::sin(st.theta1);
+  const Real j2z = f.knuckle_height + Lp * std::cos(st.theta1);
+  const Real hw = f.link_width * Real(0.5), tol = c.prm.contact_tolerance;
+  const Real span = f.distal_limits.hi - st.theta2;
+  const Real plim = pseudo_limit(span);
+  const Real phi = st.theta1 + st.theta2;
+  const Real sp = std::sin(phi), cp = std::cos(phi);
+  const Real mid = midline_rotation(j2x, Ld, phi);
+  Touch best;
+  if (!c.empty) {
+    const Real Ld2 = Ld * Ld;
+    Real cutoff = closing_cutoff(plim, mid, span);
+    auto bound = [&](const GBox& b) {
+      if (!c.region.meets(b, c.advance) || b.lo[1] > hw || b.hi[1] < -hw) return kBig;
+      const Rel r(b, sg, j2x, j2z);
+      if (r.min_r2() > Ld2) return kBig;
+      return closing_bound(r, sp, cp, tol);
+    };
+    auto visit = [&](PointIndex i, Real x, Real y, Real z) {
+      if (std::abs(y) > hw || !c.region.has(x, y, z, c.advance)) return;
+      const Real vx = sg * x - j2x, vz = z - j2z;
+      const Real r2 = vx * vx + vz * vz;
+      if (r2 > Ld2 || r2 <= Real(0)) return;
+      const Real b = cross_phi(sp, cp, vx, vz);
+      if (b >= -tol) best.consider(sp * vx + cp * vz, b, Real(1), tol, plim, i, vx, vz);
+      if (best.found) cutoff = std::min(cutoff, best.pseudo);
+    };
+    search(c.tree, c.fr, hw, cutoff, bound, visit, c.tested);
+  }
+  settle(best, mid, f.distal_limits.hi, &st.theta2, &st.stop2);
+}
+
+// Distance from (px, pz) to segment A-B and the parameter (m from A) of the foot.
+inline Real seg_dist(Real ax, Real az, Real bx, Real bz, Real px, Real pz, Real* along) noexcept {
+  const Real dx = bx - ax, dz = bz - az;
+  const Real L2 = dx * dx + dz * dz;
+  Real t = L2 > Real(0) ? ((px - ax) * dx + (pz - az) * dz) / L2 : Real(0);
+  t = t < Real(0) ? Real(0) : (t > Real(1) ? Real(1) : t);
+  const Real qx = ax + t * dx - px, qz = az + t * dz - pz;
+  *along = t * std::sqrt(L2);
+  return std::sqrt(qx * qx + qz * qz);
+}
+
+// True when segments a0-a1 and b0-b1 (2-D) intersect or touch.
+bool segments_cross(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1) noexcept {
+  auto orient = [](const Vec2& p, const Vec2& q, const Vec2& r) {
+    return (q.x() - p.x()) * (r.y() - p.y()) - (q.y() - p.y()) * (r.x() - p.x());
+  };
+  const Real d1 = orient(b0, b1, a0), d2 = orient(b0, b1, a1);
+  const Real d3 = orient(a0, a1, b0), d4 = orient(a0, a1, b1);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+// False only when no point of the node lies within e of the segment A-B
+// (separating axes: x, z, and the segment's normal).
+bool box_meets_segment(const GBox& b, Real e, Real ax, Real az, Real bx, Real bz) noexcept {
+  if (b.hi[0] + e < std::min(ax, bx) || b.lo[0] - e > std::max(ax, bx) ||
+      b.hi[2] + e < std::min(az, bz) || b.lo[2] - e > std::max(az, bz)) {
+    return false;
+  }
+  const Real nx = az - bz, nz = bx - ax;  // normal of A-B, length |AB|
+  const Real d = nx * (b.mx - ax) + nz * (b.mz - az);
+  return std::abs(d) <= b.support(nx, nz) + e * std::sqrt(nx * nx + nz * nz);
+}
+
+// Corners of one link's patch: the points extreme along the four diagonals
+// (+-along +-y), so a rectangular patch yields its four corners, a line across
+// the link its two ends, and a single touching point itself. Ties go to the
+// smaller point index.
+struct Patch {
+  PointIndex point[4] = {0, 0, 0, 0};
+  Real key[4] = {-kBig, -kBig, -kBig, -kBig};
+  Real along[4] = {0, 0, 0, 0};
+  bool any = false;
+
+  void add(PointIndex i, Real al, Real y) noexcept {
+    const Real k[4] = {al + y, al - y, -al + y, -al - y};
+    for (int e = 0; e < 4; ++e) {
+      if (k[e] > key[e] || (k[e] == key[e] && any && i < point[e])) {
+        key[e] = k[e];
+        point[e] = i;
+        along[e] = al;
+      }
+    }
+    any = true;
   }
 };
 
@@ -324,13 +644,14 @@ const char* to_string(Outcome o) noexcept {
 }
 
 Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspCandidate& cand,
-                     const SliceParams& prm, SliceScratch& ws, GraspContacts* out) noexcept {
+                     const SliceParams& prm, GraspContacts* out) noexcept {
   if (out == nullptr) return Status::kInvalidArgument;
   if (!tree.built()) return Status::kEmptyInput;
   if (!ok(g.validate()) || !(prm.contact_tolerance > Real(0)) ||
       !std::isfinite(prm.contact_tolerance) || !(prm.patch_tolerance >= Real(0)) ||
       !(prm.patch_tolerance <= prm.contact_tolerance) || prm.normal_k < 3 || prm.normal_k > kMaxKnn ||
-      !cand.start.R.allFinite() || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0))) {
+      !cand.start.R.allFinite() || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0)) ||
+      !std::isfinite(cand.max_advance)) {
     return Status::kInvalidArgument;
   }
   GraspContacts& res = *out;
@@ -343,55 +664,18 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   const FingerModel& fm = g.finger;
   const Real tol = prm.contact_tolerance;
   const Mat3& R = cand.start.R;
-  const Vec3 ex = R.col(0), ey = R.col(1), ez = R.col(2);
+  const Vec3 ez = R.col(2);
   const Vec3 t0 = cand.start.t;
+  std::uint32_t tested = 0;
 
-  // 1. Slice.
-  const Real half_w = std::max(g.palm_depth, fm.link_width) * Real(0.5);
+  // 1. The slice region.
   const Real reach = fm.proximal_length + fm.distal_length;
-  const Real X = std::max(g.palm_width * Real(0.5),
-                          g.finger_spacing * Real(0.5) + std::max(fm.knuckle_width * Real(0.5), reach));
-  const Real Zmax = cand.max_advance + fm.knuckle_height + reach;
-  Aabb clip;
-  clip.lo = Vec3::Constant(kBig);
-  clip.hi = Vec3::Constant(-kBig);
-  for (int k = 0; k < 8; ++k) {
-    const Vec3 gp((k & 1) ? X : -X, (k & 2) ? half_w : -half_w,
-                  (k & 4) ? Zmax : -(g.palm_thickness + tol));
-    const Vec3 p = cand.start.to_object(gp);
-    clip.lo = clip.lo.cwiseMin(p);
-    clip.hi = clip.hi.cwiseMax(p);
-  }
-  Slab slab;
-  slab.normal = ey;
-  slab.offset = ey.dot(t0);
-  slab.half_thickness = half_w;
-  std::size_t n = 0;
-  const Status qs = tree.slab_points(slab, &clip, Span<PointIndex>(ws.idx_, ws.cap_), &n);
-  if (!ok(qs)) return qs;
-  res.slice_points = static_cast<std::uint32_t>(n);
-  if (n == 0) {  // nothing to touch: the fingers close until they meet or reach their limits
-    const Ctx none{g, prm, ws.x_, ws.y_, ws.z_, 0};
-    for (int f = 0; f < 2; ++f) {
-      FingerState st{cand.theta1_open, cand.theta2_open, JointStop::kReachedLimit,
-                     JointStop::kReachedLimit};
-      close_proximal(none, f == 0 ? Real(1) : Real(-1), st);
-      close_distal(none, f == 0 ? Real(1) : Real(-1), st);
-      res.theta[f][0] = st.theta1;
-      res.theta[f][1] = st.theta2;
-      res.stop[f][0] = st.stop1;
-      res.stop[f][1] = st.stop2;
-    }
-    res.outcome = Outcome::kEmptySlice;
-    return Status::kOk;
-  }
-  const PointSet& pts = tree.points();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 d = pts.point(ws.idx_[i]) - t0;
-    ws.x_[i] = d.dot(ex);
-    ws.y_[i] = d.dot(ey);
-    ws.z_[i] = d.dot(ez);
-  }
+  Region region;
+  region.Y = std::max(g.palm_depth, fm.link_width) * Real(0.5);
+  region.X = std::max(g.palm_width * Real(0.5),
+                      g.finger_spacing * Real(0.5) + std::max(fm.knuckle_width * Real(0.5), reach));
+  region.z_lo = -(g.palm_thickness + tol);
+  region.z_hi = cand.max_advance + fm.knuckle_height + reach;
 
   // 2. Palm / knuckles: advance until the front touches.
   Front front;
@@ -407,32 +691,64 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     front.px[1] = op.distal_joint.x();   front.pz[1] = op.distal_joint.y();
     front.px[2] = op.tip.x();            front.pz[2] = op.tip.y();
   }
+  // Per point the gap z - front (kBig when no part of the front is above the
+  // point, or the point lies behind the palm's back); the smallest gap is the
+  // advance, and one below -tol means the gripper starts inside the object. A
+  // fixed standoff needs only that collision test.
+  const Real pt = g.palm_thickness;
+  const GFrame f0(R, t0);
   Real gap_min = kBig;
-  for (std::size_t i = 0; i < n; ++i) {
-    Real zf;
-    bool palm;
-    if (!front.at(ws.x_[i], ws.y_[i], &zf, &palm)) continue;
-    if (ws.z_[i] < -tol && zf <= Real(0) && ws.z_[i] >= -g.palm_thickness) {
-      gap_min = ws.z_[i];  // inside the palm's body: the palm starts inside the object
-      break;
-    }
-    if (ws.z_[i] < Real(0) && zf <= Real(0)) continue;  // behind the palm
-    gap_min = std::min(gap_min, ws.z_[i] - zf);
+  Real gap_cut = cand.fixed_standoff ? -tol : cand.max_advance;
+  search(
+      tree, f0, region.Y, gap_cut,
+      [&](const GBox& b) {
+        if (!region.meets(b, 0)) return kBig;
+        Real zf;
+        if (!front.max_over(std::max(b.lo[0], -region.X), std::min(b.hi[0], region.X),
+                            std::max(b.lo[1], -region.Y), std::min(b.hi[1], region.Y), &zf)) {
+          return kBig;
+        }
+        if (zf <= Real(0) && b.hi[2] < -pt) return kBig;
+        return std::max(b.lo[2], region.z_lo) - zf;
+      },
+      [&](PointIndex, Real x, Real y, Real z) {
+        if (!region.has(x, y, z, 0)) return;
+        Real zf;
+        bool palm;
+        if (!front.at(x, y, &zf, &palm) || (zf <= Real(0) && z < -pt)) return;
+        const Real gap = z - zf;
+        if (gap < gap_min) {
+          gap_min = gap;
+          gap_cut = gap < -tol ? -kBig : std::min(gap_cut, gap);
+        }
+      },
+      &tested);
+  bool empty = false;
+  if (gap_min == kBig) {  // nothing under the front within reach: is the region empty?
+    Real any_cut = 0;
+    search(
+        tree, f0, region.Y, any_cut, [&](const GBox& b) { return region.meets(b, 0) ? Real(0) : kBig; },
+        [&](PointIndex, Real x, Real y, Real z) {
+          if (region.has(x, y, z, 0)) any_cut = -kBig;
+        },
+        &tested);
+    empty = any_cut == Real(0);
   }
   if (gap_min < -tol) {
     res.outcome = Outcome::kStartCollision;
+    res.points_tested = tested;
     return Status::kOk;
   }
   Real advance = 0;
-  if (!cand.fixed_standoff) {
+  if (!cand.fixed_standoff && !empty) {
     advance = gap_min > cand.max_advance ? cand.max_advance : std::max(Real(0), gap_min);
   }
   res.advance = advance;
   res.pose.t = t0 + ez * advance;
-  for (std::size_t i = 0; i < n; ++i) ws.z_[i] -= advance;
 
   // 3. Fingers: proximal, then distal.
-  const Ctx ctx{g, prm, ws.x_, ws.y_, ws.z_, n};
+  const GFrame f1(R, res.pose.t);
+  const Ctx ctx{g, prm, tree, f1, region, advance, empty, &tested};
   FingerState st[2];
   for (int f = 0; f < 2; ++f) {
     st[f] = FingerState{cand.theta1_open, cand.theta2_open, JointStop::kReachedLimit,
@@ -445,66 +761,130 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     res.stop[f][0] = st[f].stop1;
     res.stop[f][1] = st[f].stop2;
   }
+  if (empty) {
+    res.outcome = Outcome::kEmptySlice;
+    res.points_tested = tested;
+    return Status::kOk;
+  }
 
   // 4. Contacts in the final pose.
   Patch patch[kNumLinks];
   FingerPoints fp[2];
   for (int f = 0; f < 2; ++f) fp[f] = finger_points(g, 0, st[f].theta1, st[f].theta2);
-  // Bounding boxes (x, z; G frame, finger 1 mirrored back) of the four links
-  // grown by the tolerance: most points fail this cheap test.
-  struct Box2 {
+  // The four links in G (finger 1 mirrored back), with their bounding boxes
+  // grown by the tolerance: most points fail that cheap test.
+  struct Seg {
+    Real ax, az, bx, bz;
     Real x0, x1, z0, z1;
-    bool has(Real x, Real z) const noexcept { return x >= x0 && x <= x1 && z >= z0 && z <= z1; }
-  } lbox[4];
+    bool near(Real x, Real z) const noexcept { return x >= x0 && x <= x1 && z >= z0 && z <= z1; }
+  } seg[4];
   for (int f = 0; f < 2; ++f) {
     const Real sg = f == 0 ? Real(1) : Real(-1);
-    const Vec2 pts2[3] = {fp[f].proximal_joint, fp[f].distal_joint, fp[f].tip};
+    const Vec2 p2[3] = {fp[f].proximal_joint, fp[f].distal_joint, fp[f].tip};
     for (int k = 0; k < 2; ++k) {
-      const Real xa = sg * pts2[k].x(), xb = sg * pts2[k + 1].x();
-      lbox[2 * f + k] = Box2{std::min(xa, xb) - tol, std::max(xa, xb) + tol,
-                             std::min(pts2[k].y(), pts2[k + 1].y()) - tol,
-                             std::max(pts2[k].y(), pts2[k + 1].y()) + tol};
+      Seg& s = seg[2 * f + k];
+      s.ax = sg * p2[k].x();
+      s.az = p2[k].y();
+      s.bx = sg * p2[k + 1].x();
+      s.bz = p2[k + 1].y();
+      s.x0 = std::min(s.ax, s.bx) - tol;
+      s.x1 = std::max(s.ax, s.bx) + tol;
+      s.z0 = std::min(s.az, s.bz) - tol;
+      s.z1 = std::max(s.az, s.bz) + tol;
     }
   }
   const Real palm_top = std::max(Real(0), fm.knuckle_height) + tol;
-  // Calls visit(link, slot, distance, along, y) for every point within `tol` of a link.
-  auto each_touch = [&](auto&& visit) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const Real xi = ws.x_[i], yi = ws.y_[i], zi = ws.z_[i];
-      Real zf;
-      bool palm;
-      if (zi <= palm_top && front.at(xi, yi, &zf, &palm) && palm && std::abs(zi - zf) <= tol) {
-        visit(0, i, std::abs(zi - zf), xi, yi);
-      }
-      if (std::abs(yi) > front.lw2) continue;
+  // A node can hold a touching point when it meets the band |z| <= tol over
+  // the palm face, the band |z - knuckle_height| <= tol over a knuckle top, or
+  // a link grown by the tolerance.
+  auto touch_bound = [&](const GBox& b) {
+    if (!region.meets(b, advance)) return kBig;
+    if (b.lo[2] <= tol && b.hi[2] >= -tol && b.lo[0] <= front.W2 && b.hi[0] >= -front.W2 &&
+        b.lo[1] <= front.pd2 && b.hi[1] >= -front.pd2) {
+      return Real(0);
+    }
+    if (b.lo[1] > front.lw2 || b.hi[1] < -front.lw2) return kBig;
+    if (b.lo[2] <= front.hk + tol && b.hi[2] >= front.hk - tol) {
       for (int f = 0; f < 2; ++f) {
-        const Real xc = f == 0 ? xi : -xi;
-        const FingerPoints& q = fp[f];
-        Real al;
-        if (lbox[2 * f].has(xi, zi)) {
-          const Real d = seg_dist(q.proximal_joint.x(), q.proximal_joint.y(), q.distal_joint.x(),
-                                  q.distal_joint.y(), xc, zi, &al);
-          if (d <= tol) visit(1 + 2 * f, i, d, al, yi);
-        }
-        if (lbox[2 * f + 1].has(xi, zi)) {
-          const Real d = seg_dist(q.distal_joint.x(), q.distal_joint.y(), q.tip.x(), q.tip.y(),
-                                  xc, zi, &al);
-          if (d <= tol) visit(2 + 2 * f, i, d, al, yi);
-        }
+        const Real lo = f == 0 ? b.lo[0] : -b.hi[0], hi = f == 0 ? b.hi[0] : -b.lo[0];
+        if (hi >= -front.s2 - front.kw2 && lo <= -front.s2 + front.kw2) return Real(0);
       }
     }
+    for (const Seg& s : seg) {
+      if (box_meets_segment(b, tol, s.ax, s.az, s.bx, s.bz)) return Real(0);
+    }
+    return kBig;
+  };
+  // Calls visit(link, point, distance, along, y) for every point within `tol` of a link.
+  auto each_touch = [&](auto&& visit) {
+    const Real zero = 0;
+    search(
+        tree, f1, region.Y, zero, touch_bound,
+        [&](PointIndex i, Real xi, Real yi, Real zi) {
+          if (!region.has(xi, yi, zi, advance)) return;
+          Real zf;
+          bool palm;
+          if (zi <= palm_top && front.at(xi, yi, &zf, &palm) && palm && std::abs(zi - zf) <= tol) {
+            visit(0, i, std::abs(zi - zf), xi, yi);
+          }
+          if (std::abs(yi) > front.lw2) return;
+          for (int l = 0; l < 4; ++l) {
+            const Seg& s = seg[l];
+            if (!s.near(xi, zi)) continue;
+            Real al;
+            const Real d = seg_dist(s.ax, s.az, s.bx, s.bz, xi, zi, &al);
+            if (d <= tol) visit(1 + l, i, d, al, yi);
+          }
+        },
+        &tested);
   };
   // A link touches when a point lies within `tol`; its patch is the points
   // within patch_tolerance of the closest one, so a curved surface gives its
   // touching point and a flat face its whole extent.
+  // One pass keeps the candidates (within ptol of the closest so far) in a
+  // small buffer; only when a flat face puts more on the links than it holds
+  // does a second pass run.
   Real dmin[kNumLinks];
   for (Real& d : dmin) d = kBig;
-  each_touch([&](int l, std::size_t, Real d, Real, Real) { dmin[l] = std::min(dmin[l], d); });
   const Real ptol = prm.patch_tolerance;
-  each_touch([&](int l, std::size_t i, Real d, Real al, Real y) {
-    if (d <= dmin[l] + ptol) patch[l].add(i, al, y);
+  struct Near {
+    PointIndex point;
+    int link;
+    Real d, along, y;
+  };
+  constexpr int kNearCap = 48;
+  Near near[kNearCap];
+  int nn = 0;
+  bool overflow = false;
+  each_touch([&](int l, PointIndex i, Real d, Real al, Real y) {
+    dmin[l] = std::min(dmin[l], d);
+    if (overflow || d > dmin[l] + ptol) return;
+    if (nn == kNearCap) {  // drop the entries a closer point has made stale
+      int k = 0;
+      for (int j = 0; j < nn; ++j) {
+        if (near[j].d <= dmin[near[j].link] + ptol) near[k++] = near[j];
+      }
+      nn = k;
+      if (nn == kNearCap) {
+        overflow = true;
+        return;
+      }
+    }
+    near[nn++] = Near{i, l, d, al, y};
   });
+  if (!overflow) {
+    for (int j = 0; j < nn; ++j) {
+      const Near& e = near[j];
+      if (e.d <= dmin[e.link] + ptol) patch[e.link].add(e.point, e.along, e.y);
+    }
+  } else {
+    each_touch([&](int l, PointIndex i, Real d, Real al, Real y) {
+      if (d <= dmin[l] + ptol) patch[l].add(i, al, y);
+    });
+  }
+  res.points_tested = tested;
 
+  const PointSet& pts = tree.points();
   std::size_t nc = 0;
   bool finger_touch[2] = {false, false};
   bool envelop = false;
@@ -529,17 +909,17 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     const Vec3 motion = R * motion_g;
     std::size_t kept = 0;
     for (std::size_t e = 0; e < 4 && kept < kMaxContactsPerLink; ++e) {
-      const std::size_t s = patch[l].slot[e];
+      const PointIndex p = patch[l].point[e];
       bool dup = false;
-      for (std::size_t prev = 0; prev < e; ++prev) dup = dup || patch[l].slot[prev] == s;
+      for (std::size_t prev = 0; prev < e; ++prev) dup = dup || patch[l].point[prev] == p;
       if (dup) continue;
       Contact& ct = res.contacts[nc];
-      ct.point = ws.idx_[s];
-      ct.position = pts.point(ct.point);
+      ct.point = p;
+      ct.position = pts.point(p);
       ct.link = link;
       ct.along = patch[l].along[e];
       if (pts.has_normals()) {
-        ct.normal = pts.normal(ct.point);
+        ct.normal = pts.normal(p);
       } else {
         Vec3 nrm;
         if (!ok(estimate_normal_at(tree, ct.position, prm.normal_k, &nrm))) nrm = -motion;
@@ -573,7 +953,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
 
 void PoolSummary::add(const GraspContacts& r) noexcept {
   ++candidates;
-  max_slice_points = std::max<std::size_t>(max_slice_points, r.slice_points);
+  max_points_tested = std::max<std::size_t>(max_points_tested, r.points_tested);
   switch (r.outcome) {
     case Outcome::kBothFingers: ++both_fingers; break;
     case Outcome::kOneFinger: ++one_finger; break;
@@ -588,12 +968,12 @@ void PoolSummary::add(const GraspContacts& r) noexcept {
 
 Status find_contacts_for_pool(const OctreeBase& tree, const GripperModel& gripper,
                               Span<const GraspCandidate> pool, const SliceParams& params,
-                              SliceScratch& scratch, Span<GraspContacts> results,
+                              Span<GraspContacts> results,
                               PoolSummary* summary) noexcept {
   PoolSummary sum;
   if (results.size < pool.size) return Status::kCapacityExceeded;
   for (std::size_t i = 0; i < pool.size; ++i) {
-    const Status s = find_contacts(tree, gripper, pool[i], params, scratch, &results[i]);
+    const Status s = find_contacts(tree, gripper, pool[i], params, &results[i]);
     if (!ok(s)) {
       if (summary != nullptr) *summary = sum;
       return s;

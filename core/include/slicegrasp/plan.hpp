@@ -74,15 +74,13 @@ class PlannerScratch {
   PlannerScratch& operator=(const PlannerScratch&) = delete;
 
   OctreeBase& octree;
-  SliceScratch& slice;
   Span<GraspCandidate> pool;
   HullBase& hull;
   Span<Wrench> wrenches;
 
  protected:
-  PlannerScratch(OctreeBase& o, SliceScratch& s, Span<GraspCandidate> p, HullBase& h,
-                 Span<Wrench> w) noexcept
-      : octree(o), slice(s), pool(p), hull(h), wrenches(w) {}
+  PlannerScratch(OctreeBase& o, Span<GraspCandidate> p, HullBase& h, Span<Wrench> w) noexcept
+      : octree(o), pool(p), hull(h), wrenches(w) {}
   ~PlannerScratch() = default;
 };
 
@@ -90,7 +88,6 @@ namespace detail {
 template <std::size_t P, std::size_t N, std::size_t C, std::size_t F>
 struct PlannerArrays {
   Octree<P, N> octree_storage;
-  SliceWorkspace<P> slice_storage;
   std::array<GraspCandidate, C> pool_storage;
   Hull6<kMaxWrenchesPerGrasp, F> hull_storage;
   std::array<Wrench, kMaxWrenchesPerGrasp> wrench_storage;
@@ -107,7 +104,7 @@ class PlannerStorage final : private detail::PlannerArrays<MaxPoints, MaxNodes, 
  public:
   static constexpr std::size_t kBytes = sizeof(A);
   PlannerStorage() noexcept
-      : PlannerScratch(A::octree_storage, A::slice_storage,
+      : PlannerScratch(A::octree_storage,
                        Span<GraspCandidate>(A::pool_storage.data(), MaxCandidates),
                        A::hull_storage,
                        Span<Wrench>(A::wrench_storage.data(), kMaxWrenchesPerGrasp)) {}

@@ -4,16 +4,26 @@
 // angles the real tendon finger would reach, without any mesh collision test.
 //
 // For a candidate (gripper frame G, see gripper.hpp):
-//  1. Slice: one octree query takes the points of the slab |y| <= w/2 around
-//     the finger plane (w = max(palm_depth, link_width)), clipped to the box
-//     the palm and the fingers can reach. Every later step works on their
+//  1. Slice: the search considers the points of the region |y| <= w/2 around
+//     the finger plane (w = max(palm_depth, link_width)), |x| <= what the palm
+//     and the fingers can reach, and z (in the start pose) from
+//     -(palm_thickness + contact_tolerance) to max_advance + knuckle_height +
+//     proximal_length + distal_length. Every later step works on their
 //     projections (x, z) on the finger plane; contacts keep the true 3-D points.
+//     Each step below is one branch-and-bound search of the octree: a node is
+//     entered only when a lower bound of the step's value over its box can
+//     still beat the best point found so far, so most of the slab is never
+//     touched. The answers are those of a linear scan of the region (ties go
+//     to the smaller point index); tests/test_slicing.cpp checks that against
+//     an independent brute force.
 //  2. Palm/knuckles: the gripper advances along +z until the front formed by the
 //     palm face (z = 0, |x| <= palm_width/2), the knuckle tops (z =
 //     knuckle_height) and the open fingers' links (zero-thickness segments
 //     translated along z) first touches a point: the advance is the smallest
 //     gap over the points under that front, capped by the candidate's
-//     max_advance. 3-D small candidates keep their fixed standoff instead.
+//     max_advance. A point under the front by more than the tolerance (or
+//     inside the palm's body) is a start collision. 3-D small candidates keep
+//     their fixed standoff instead.
 //  3. Each finger, proximal then distal, as the tendon closes it (tau1 > tau2,
 //     k2/k1 > 1): the proximal joint rotates (carrying the distal link rigidly)
 //     until the proximal or the distal link first touches a point or theta1
@@ -119,64 +129,24 @@ struct GraspContacts {
   GraspType type = GraspType::kNone;
   std::uint8_t num_contacts = 0;
   std::array<Contact, kMaxContactsPerGrasp> contacts{};
-  std::uint32_t slice_points = 0;  ///< points in the slab (for diagnostics)
+  /// Points the search evaluated, over all its stages (a point can count
+  /// more than once): a measure of how much the octree pruned.
+  std::uint32_t points_tested = 0;
 };
-
-/// Scratch of one search: the slab's point indices and their gripper-frame
-/// coordinates. Erased base + sized storage (SliceWorkspace<N>).
-class SliceScratch {
- public:
-  SliceScratch(const SliceScratch&) = delete;
-  SliceScratch& operator=(const SliceScratch&) = delete;
-  std::size_t capacity() const noexcept { return cap_; }
-
- protected:
-  SliceScratch(PointIndex* idx, Real* x, Real* y, Real* z, std::size_t cap) noexcept
-      : idx_(idx), x_(x), y_(y), z_(z), cap_(cap) {}
-  ~SliceScratch() = default;
-
- private:
-  friend Status find_contacts(const OctreeBase&, const GripperModel&, const GraspCandidate&,
-                              const SliceParams&, SliceScratch&, GraspContacts*) noexcept;
-  PointIndex* idx_;
-  Real* x_;
-  Real* y_;
-  Real* z_;
-  std::size_t cap_;
-};
-
-namespace detail {
-template <std::size_t N>
-struct SliceStorage {
-  std::array<PointIndex, N> idx;
-  std::array<Real, N> x, y, z;
-};
-}  // namespace detail
-
-/// Storage for slabs of up to MaxSlabPoints points: (4 + 3 * sizeof(Real))
-/// bytes per point (28 with double). Uninitialised until a search writes it.
-template <std::size_t MaxSlabPoints>
-class SliceWorkspace final : private detail::SliceStorage<MaxSlabPoints>, public SliceScratch {
-  using Storage = detail::SliceStorage<MaxSlabPoints>;
-
- public:
-  static constexpr std::size_t kBytesPerPoint = sizeof(PointIndex) + 3 * sizeof(Real);
-  SliceWorkspace() noexcept
-      : SliceScratch(Storage::idx.data(), Storage::x.data(), Storage::y.data(),
-                                Storage::z.data(), MaxSlabPoints) {}
-};
-static_assert(sizeof(SliceWorkspace<1000>) <= SliceWorkspace<1000>::kBytesPerPoint * 1000 + 64,
-              "SliceWorkspace storage must match its documented budget");
 
 /// Runs steps 1-4 for one candidate on the octree's points.
-/// Errors: kInvalidArgument (bad gripper or params, out null), kEmptyInput
-/// (octree not built), kCapacityExceeded (the slab holds more points than the
-/// scratch). Geometric failures are not errors: they are out->outcome.
-/// Cost: O(log n + s) for s points in the slab, plus a kNN query per contact
-/// when the cloud has no normals.
+/// Errors: kInvalidArgument (bad gripper or params, non-finite pose or
+/// max_advance, out null), kEmptyInput (octree not built). Geometric failures
+/// are not errors: they are out->outcome. Needs no scratch: the searches run on
+/// the octree with a bounded stack (about 4 KiB with double: the traversal
+/// stack of 8 * kOctreeMaxDepth + 1 entries and a 48-entry patch buffer).
+/// Cost: each stage visits only the octree nodes whose bound can still win, so
+/// typically far fewer than the s points of the slab (out->points_tested says
+/// how many); worst case O(n) per stage. Plus a kNN query per contact when the
+/// cloud has no normals. Re-entrant.
 Status find_contacts(const OctreeBase& tree, const GripperModel& gripper,
                      const GraspCandidate& candidate, const SliceParams& params,
-                     SliceScratch& scratch, GraspContacts* out) noexcept;
+                     GraspContacts* out) noexcept;
 
 /// Counts over a pool.
 struct PoolSummary {
@@ -189,7 +159,7 @@ struct PoolSummary {
   std::size_t fingers_collide = 0;
   std::size_t enveloping = 0;
   std::size_t fingertip = 0;
-  std::size_t max_slice_points = 0;
+  std::size_t max_points_tested = 0;  ///< largest GraspContacts::points_tested
 
   /// Counts one result.
   void add(const GraspContacts& r) noexcept;
@@ -200,7 +170,7 @@ struct PoolSummary {
 /// Stops at the first error and returns it.
 Status find_contacts_for_pool(const OctreeBase& tree, const GripperModel& gripper,
                               Span<const GraspCandidate> pool, const SliceParams& params,
-                              SliceScratch& scratch, Span<GraspContacts> results,
+                              Span<GraspContacts> results,
                               PoolSummary* summary) noexcept;
 
 }  // namespace slicegrasp
