@@ -263,44 +263,91 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
       created_[nc++] = id;
     }
   }
-  // Link the new facets across the ridges that contain the eye.
-  std::size_t nr = 0;
-  for (std::size_t i = 0; i < nc; ++i) {
-    const HullFacet& h = facets_[created_[i]];
-    // The five vertices other than the eye, sorted once (with their slots);
-    // each ridge through the eye drops one of them, so its key is the other
-    // four in order.
-    std::uint16_t v[kD - 1];
-    std::uint8_t slot[kD - 1];
-    int m = 0;
-    for (int s = 0; s < kD; ++s) {
-      if (h.vertex[s] == eye) continue;
-      int p = m++;
-      while (p > 0 && v[p - 1] > h.vertex[s]) {
-        v[p] = v[p - 1];
-        slot[p] = slot[p - 1];
-        --p;
+  // Link the new facets across the ridges that contain the eye: each such
+  // ridge must be shared by exactly two new facets. Matched through a hash
+  // table over the ridge pool (linear probing, load <= 1/2); when the pool is
+  // too small for that table, by sorting the ridge list instead.
+  const std::size_t nr = nc * (kD - 1);
+  auto each_ridge = [&](auto&& use) {
+    for (std::size_t i = 0; i < nc; ++i) {
+      const HullFacet& h = facets_[created_[i]];
+      // The five vertices other than the eye, sorted once (with their slots);
+      // each ridge through the eye drops one of them, so its key is the other
+      // four in order.
+      std::uint16_t v[kD - 1];
+      std::uint8_t slot[kD - 1];
+      int m = 0;
+      for (int s = 0; s < kD; ++s) {
+        if (h.vertex[s] == eye) continue;
+        int p = m++;
+        while (p > 0 && v[p - 1] > h.vertex[s]) {
+          v[p] = v[p - 1];
+          slot[p] = slot[p - 1];
+          --p;
+        }
+        v[p] = h.vertex[s];
+        slot[p] = static_cast<std::uint8_t>(s);
       }
-      v[p] = h.vertex[s];
-      slot[p] = static_cast<std::uint8_t>(s);
-    }
-    for (int drop = 0; drop < kD - 1; ++drop) {
-      std::uint64_t key = 0;
-      for (int q = 0; q < kD - 1; ++q) {
-        if (q != drop) key = (key << 16) | v[q];
+      for (int drop = 0; drop < kD - 1; ++drop) {
+        std::uint64_t key = 0;
+        for (int q = 0; q < kD - 1; ++q) {
+          if (q != drop) key = (key << 16) | v[q];
+        }
+        if (!use(HullRidge{key, created_[i], slot[drop]})) return false;
       }
-      ridges_[nr++] = HullRidge{key, created_[i], slot[drop]};
     }
+    return true;
+  };
+  auto link = [&](const HullRidge& a, const HullRidge& b) {
+    facets_[a.facet].neighbor[a.slot] = b.facet;
+    facets_[b.facet].neighbor[b.slot] = a.facet;
+  };
+  std::size_t table = 16;
+  int bits = 4;
+  while (table < 2 * nr) {
+    table <<= 1;
+    ++bits;
   }
-  std::sort(ridges_, ridges_ + nr,
-            [](const HullRidge& a, const HullRidge& b) { return a.key < b.key; });
-  for (std::size_t r = 0; r < nr; r += 2) {
-    if (r + 1 >= nr || ridges_[r].key != ridges_[r + 1].key ||
-        (r + 2 < nr && ridges_[r + 2].key == ridges_[r].key)) {
-      return Status::kDegenerate;  // the horizon is not a manifold: numerical breakdown
+  if (table <= (kD - 1) * max_facets_) {  // the ridge pool: 5 records per facet
+    constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;    // in .facet: a free slot
+    constexpr std::uint32_t kMatched = 0xFFFFFFFFu;  // in .slot: both facets linked
+    for (std::size_t t = 0; t < table; ++t) ridges_[t].facet = kEmpty;
+    std::size_t pairs = 0;
+    const bool manifold = each_ridge([&](const HullRidge& r) {
+      std::size_t t = static_cast<std::size_t>((r.key * 0x9E3779B97F4A7C15ull) >> (64 - bits));
+      for (;;) {
+        HullRidge& e = ridges_[t];
+        if (e.facet == kEmpty) {
+          e = r;
+          return true;
+        }
+        if (e.key == r.key) {
+          if (e.slot == kMatched) return false;  // a third facet on one ridge
+          link(e, r);
+          e.slot = kMatched;
+          ++pairs;
+          return true;
+        }
+        t = (t + 1) & (table - 1);
+      }
+    });
+    // Not a manifold horizon: numerical breakdown.
+    if (!manifold || 2 * pairs != nr) return Status::kDegenerate;
+  } else {
+    std::size_t k = 0;
+    each_ridge([&](const HullRidge& r) {
+      ridges_[k++] = r;
+      return true;
+    });
+    std::sort(ridges_, ridges_ + nr,
+              [](const HullRidge& a, const HullRidge& b) { return a.key < b.key; });
+    for (std::size_t r = 0; r < nr; r += 2) {
+      if (r + 1 >= nr || ridges_[r].key != ridges_[r + 1].key ||
+          (r + 2 < nr && ridges_[r + 2].key == ridges_[r].key)) {
+        return Status::kDegenerate;  // the horizon is not a manifold: numerical breakdown
+      }
+      link(ridges_[r], ridges_[r + 1]);
     }
-    facets_[ridges_[r].facet].neighbor[ridges_[r].slot] = ridges_[r + 1].facet;
-    facets_[ridges_[r + 1].facet].neighbor[ridges_[r + 1].slot] = ridges_[r].facet;
   }
   // Hand the visible facets' outside points to the new facets; retire them.
   for (std::size_t i = 0; i < nv; ++i) {

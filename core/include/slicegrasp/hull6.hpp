@@ -84,7 +84,8 @@ struct HullFacet {
   bool queued;                ///< on the pending stack
 };
 
-/// Ridge record used to link new facets (sorted, not hashed: no table sizing).
+/// Ridge record used to link new facets: the pool (5 per facet) is a hash
+/// table with linear probing while 2x the new ridges fit, else a list sorted by key.
 struct HullRidge {
   std::uint64_t key;
   std::uint32_t facet;
