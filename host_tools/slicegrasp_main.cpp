@@ -3,6 +3,7 @@
 //   slicegrasp plan FILE [--scale S | --units m|mm|cm] [--best K]
 //                        [--metric epsilon|volume] [--mu MU] [--cone-edges M]
 //                        [--contact-model point|soft] [--epsilon-threshold E]
+//                        [--exact-quality]
 //                        [--json OUT]
 //
 // Loads an object (host_tools/mesh_io.hpp) and runs the core's whole planner,
@@ -52,6 +53,7 @@
 //   octree      {nodes, leaves, max_depth}
 //   pool        {size, capacity (kMaxPool), by_sampler {sphere, cylinder, circle}}
 //   summary     {tested, evaluated, force_closure, found, hull_capacity_errors, hull_failures,
+//                quality_shortcuts,
 //                candidates, both_fingers, one_finger, no_finger_contact,
 //                empty_slice, start_collision, fingers_collide, enveloping,
 //                fingertip, max_points_tested}
@@ -161,6 +163,7 @@ struct PlanArgs {
   unsigned cone_edges = 8;
   std::string contact_model = "point";
   double epsilon_threshold = 0.01;
+  bool exact_quality = false;
 };
 
 // Parses all of `v` as a finite double; false when anything is left over.
@@ -539,6 +542,7 @@ Json to_json(const Plan& p) {
                          {"centre_of_gravity", vec(r.cog)},
                          {"cog_source", p.params.use_cog_override ? "override" : "centroid"},
                          {"epsilon_threshold", qp.epsilon_threshold},
+                         {"exact_quality", p.params.exact_quality},
                          {"metric", sg::to_string(qp.metric)},
                          {"volume_reference", sg::kWrenchVolumeRef},
                          {"distance_tolerance", qp.hull.distance_tolerance},
@@ -573,6 +577,7 @@ Json to_json(const Plan& p) {
                       {"found", r.found},
                       {"hull_capacity_errors", r.hull_capacity_errors},
                       {"hull_failures", r.hull_failures},
+                      {"quality_shortcuts", r.quality_shortcuts},
                       {"candidates", s.candidates},
                       {"both_fingers", s.both_fingers},
                       {"one_finger", s.one_finger},
@@ -661,6 +666,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   qp.friction.model =
       a.contact_model == "soft" ? sg::ContactModel::kSoftFinger : sg::ContactModel::kPointWithFriction;
   qp.epsilon_threshold = a.epsilon_threshold;
+  pp.exact_quality = a.exact_quality;
   // The validators guarantee these; keep the core's own ranges as the last word.
   if (pp.best_k < 1 || pp.best_k > sg::kMaxBest || !(qp.friction.mu > 0) ||
       qp.friction.cone_edges < 3 || qp.friction.cone_edges > 32 ||
@@ -754,6 +760,9 @@ int main(int argc, char** argv) {
                    "A force-closure grasp is 'found' when epsilon >= E, E >= 0 (default 0.01)")
       ->check(real_at_least(0.0, false, "epsilon a found grasp needs"))
       ->type_name("E");
+  plan->add_flag("--exact-quality", pa.exact_quality,
+                 "Compute every grasp's epsilon exactly, also those that cannot enter the best K "
+                 "(slower; the counts and the ranked grasps are the same)");
   plan->add_option("--json", pa.json_out,
                    std::string("Also write the plan as JSON (schema ") + kSchema +
                        ", SI units; see host_tools/JSON_SCHEMA.md) to OUT; "

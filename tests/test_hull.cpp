@@ -204,3 +204,48 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
                 << worst_eps << ", volume " << worst_vol << "; epsilon() vs hull " << worst_fast);
   CHECK(fc > compared / 10);
 }
+
+TEST_CASE("hull: epsilon() stopped early brackets the exact epsilon and keeps its decisions") {
+  // stop_below: epsilon() may stop once it has proved epsilon < stop_below and
+  // decided force closure and epsilon >= decide_at. Against the exact answer:
+  // lower <= epsilon <= upper, and both decisions equal.
+  auto h = std::make_unique<Hull>();
+  sgtest::Rng rng(sgtest::g_seed + 17);
+  int early = 0, cases = 0;
+  for (int i = 0; i < 600; ++i) {
+    FrictionParams fp;
+    fp.mu = (i % 2 == 0) ? Real(0.5) : Real(1.0);
+    const int contacts = 3 + i % 6;
+    const std::vector<Wrench> w = random_grasp(rng, contacts, fp, 0);
+    const Span<const Wrench> ws(w.data(), w.size());
+    HullResult exact;
+    REQUIRE(h->epsilon(ws, HullParams{}, &exact) == Status::kOk);
+    if (exact.rank < 6) continue;
+    ++cases;
+    HullParams p;
+    p.decide_at = Real(0.01) * static_cast<Real>(i % 5);  // 0 .. 0.04
+    // Around the true value: sometimes above it (may stop), sometimes below (must not).
+    p.stop_below = exact.epsilon * rng.uniform(0.5, 2.0) + rng.uniform(0, 0.02);
+    HullResult r;
+    REQUIRE(h->epsilon(ws, p, &r) == Status::kOk);
+    CAPTURE(i);
+    CHECK(r.force_closure == exact.force_closure);
+    CHECK((r.epsilon >= p.decide_at) == (exact.epsilon >= p.decide_at));
+    if (r.epsilon_exact) {
+      CHECK(r.epsilon == doctest::Approx(exact.epsilon).epsilon(1e-9));
+    } else {
+      ++early;
+      CHECK(r.epsilon_upper < p.stop_below);
+      CHECK(r.epsilon <= exact.epsilon * (1 + 1e-9) + 1e-12);
+      CHECK(r.epsilon_upper >= exact.epsilon * (1 - 1e-9) - 1e-12);
+    }
+  }
+  MESSAGE(early << " of " << cases << " stopped early");
+  CHECK(early > cases / 10);
+  CHECK(early < cases);
+  HullParams nan;
+  nan.stop_below = std::numeric_limits<Real>::quiet_NaN();
+  HullResult r;
+  const std::vector<Wrench> w = random_grasp(rng, 4, FrictionParams{}, 0);
+  CHECK(h->epsilon(Span<const Wrench>(w.data(), w.size()), nan, &r) == Status::kInvalidArgument);
+}

@@ -27,6 +27,7 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
   auto st = std::make_unique<Storage>();
   auto res = std::make_unique<PlanResult>();
   const GripperModel g = default_gripper();
+  std::size_t shortcuts = 0;
   for (const sgtest::Cloud& c : objects) {
     PlanParams p;
     p.best_k = 8;
@@ -46,7 +47,7 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
     std::vector<Wrench> scratch(kMaxWrenchesPerGrasp);
     struct Row { bool found; bool fc; Real q; std::size_t index; };
     std::vector<Row> rows;
-    std::size_t found = 0;
+    std::size_t found = 0, fc = 0;
     for (std::size_t i = 0; i < res->pool_size; ++i) {
       GraspContacts gc;
       REQUIRE(find_contacts(st->octree, g, st->pool[i], p.slice, &gc) == Status::kOk);
@@ -55,8 +56,26 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
       REQUIRE(evaluate_grasp(gc, res->cog, res->rho, p.quality, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
       rows.push_back({q.found, q.force_closure, q.q, i});
       found += q.found;
+      fc += q.force_closure;
     }
+    // plan() stops the hull of grasps that cannot enter the best K (the
+    // ranking shortcut); the exact evaluation here must agree on every count.
     CHECK(found == res->found);
+    CHECK(fc == res->force_closure);
+    MESSAGE(res->quality_shortcuts << " of " << res->evaluated << " grasps took the ranking shortcut");
+    shortcuts += res->quality_shortcuts;
+    PlanParams exact = p;  // the same plan without the shortcut: the same answer
+    exact.exact_quality = true;
+    auto res2 = std::make_unique<PlanResult>();
+    REQUIRE(plan(c.view(true), g, exact, *st, res2.get()) == Status::kOk);
+    CHECK(res2->quality_shortcuts == 0);
+    CHECK(res2->found == res->found);
+    CHECK(res2->force_closure == res->force_closure);
+    REQUIRE(res2->num_best == res->num_best);
+    for (std::size_t k = 0; k < res->num_best; ++k) {
+      CHECK(res2->best[k].candidate.index == res->best[k].candidate.index);
+      CHECK(res2->best[k].quality.q == res->best[k].quality.q);
+    }
     std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
       if (a.found != b.found) return a.found;
       if (a.fc != b.fc) return a.fc;
@@ -66,6 +85,7 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
       CAPTURE(k);
       CHECK(res->best[k].candidate.index == rows[k].index);
       CHECK(res->best[k].quality.q == rows[k].q);
+      CHECK(res->best[k].quality.epsilon_exact);
       // The fast epsilon against qhull on the same wrenches.
       const RankedGrasp& b = res->best[k];
       std::vector<Wrench> w;
@@ -81,6 +101,7 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
       }
     }
   }
+  CHECK(shortcuts > 0);  // the shortcut was exercised, not just allowed
 }
 
 TEST_CASE("plan: errors and limits") {

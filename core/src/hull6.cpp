@@ -136,7 +136,8 @@ Status HullBase::start(Span<const Wrench> points, const HullParams& params,
                        HullResult* out) noexcept {
   if (out == nullptr || !(params.distance_tolerance > Real(0)) ||
       !(params.closure_tolerance > Real(0)) || !std::isfinite(params.distance_tolerance) ||
-      !std::isfinite(params.closure_tolerance)) {
+      !std::isfinite(params.closure_tolerance) || std::isnan(params.stop_below) ||
+      !std::isfinite(params.decide_at)) {
     return Status::kInvalidArgument;
   }
   *out = HullResult{};
@@ -521,6 +522,11 @@ Status HullBase::epsilon_once(Span<const Wrench> points, const HullParams& param
   // the origin (most negative offset first: the origin is outside it); if some
   // point lies beyond it, that point's support extends the hull; otherwise the
   // facet's hyperplane supports the whole set and its offset is the answer.
+  // Bounds on the way: the inner hull's nearest facet offset is a lower bound
+  // of epsilon (the inner hull lies inside the hull), the support value along
+  // any facet normal an upper bound.
+  Real upper = std::numeric_limits<Real>::infinity();
+  bool early = false;
   for (std::size_t iter = 0; iter <= n_; ++iter) {
     std::uint32_t fmin = 0;
     Real bmin = std::numeric_limits<Real>::max();
@@ -540,11 +546,23 @@ Status HullBase::epsilon_once(Span<const Wrench> points, const HullParams& param
       }
     }
     if (!(gap > tol_)) break;
+    upper = std::min(upper, bmin + gap);
+    if (upper < params.stop_below) {
+      const Real ct = params.closure_tolerance;
+      const bool closure_known = bmin > ct || upper <= ct;
+      const bool side_known = bmin >= params.decide_at || upper < params.decide_at;
+      if (closure_known && side_known) {
+        early = true;
+        break;
+      }
+    }
     std::size_t nc = 0;
     const Status s = insert(best, fmin, false, &nc);
     if (!ok(s)) return s;
   }
   finish(params, false, out);
+  out->epsilon_exact = !early;
+  out->epsilon_upper = early ? std::max(Real(0), upper) : out->epsilon;
   return verify(true) ? Status::kOk : Status::kDegenerate;
 }
 

@@ -21,6 +21,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   out->pool_size = out->tested = out->evaluated = out->force_closure = out->found = 0;
   out->hull_capacity_errors = 0;
   out->hull_failures = 0;
+  out->quality_shortcuts = 0;
   out->num_best = 0;
   out->contacts = PoolSummary{};
   if (params.best_k < 1 || params.best_k > kMaxBest) return Status::kInvalidArgument;
@@ -52,8 +53,14 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     sum.add(cur.contacts);
     if (cur.contacts.outcome != Outcome::kBothFingers) continue;
 
-    s = evaluate_grasp(cur.contacts, out->cog, out->rho, params.quality, st.hull, st.wrenches,
-                       &cur.quality);
+    // Only a grasp that beats the K-th best needs its exact Q; when that one
+    // is found, no grasp below its Q can enter, found or not.
+    QualityParams qp = params.quality;
+    if (!params.exact_quality && out->num_best == params.best_k &&
+        out->best[params.best_k - 1].quality.found) {
+      qp.rank_above = out->best[params.best_k - 1].quality.q;
+    }
+    s = evaluate_grasp(cur.contacts, out->cog, out->rho, qp, st.hull, st.wrenches, &cur.quality);
     if (s == Status::kCapacityExceeded) {
       ++out->hull_capacity_errors;
       continue;
@@ -66,6 +73,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     ++out->evaluated;
     out->force_closure += cur.quality.force_closure ? 1u : 0u;
     out->found += cur.quality.found ? 1u : 0u;
+    out->quality_shortcuts += cur.quality.epsilon_exact ? 0u : 1u;
 
     // Insert into the sorted best-K list.
     std::size_t pos = out->num_best;

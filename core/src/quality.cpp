@@ -17,7 +17,8 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
                       const QualityParams& params, HullBase& hull, Span<Wrench> scratch,
                       GraspQuality* out) noexcept {
   if (out == nullptr || !(rho > Real(0)) || !std::isfinite(rho) || !cog.allFinite() ||
-      !(params.epsilon_threshold >= Real(0)) || !std::isfinite(params.epsilon_threshold)) {
+      !(params.epsilon_threshold >= Real(0)) || !std::isfinite(params.epsilon_threshold) ||
+      std::isnan(params.rank_above)) {
     return Status::kInvalidArgument;
   }
   *out = GraspQuality{};
@@ -40,13 +41,18 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
   HullResult h;
   // Epsilon alone needs only the support-point inner hull; the volume needs all of it.
   const Span<const Wrench> ws(scratch.data, nw);
-  const Status hs = params.metric == QualityMetric::kEpsilon ? hull.epsilon(ws, params.hull, &h)
+  HullParams hp = params.hull;
+  hp.stop_below = params.rank_above - Real(1) / (Real(1) + out->d);
+  hp.decide_at = params.epsilon_threshold;
+  const Status hs = params.metric == QualityMetric::kEpsilon ? hull.epsilon(ws, hp, &h)
                                                              : hull.compute(ws, params.hull, &h);
   if (!ok(hs)) return hs;
   out->rank = h.rank;
   out->hull_joggle = h.joggle;
   out->force_closure = h.force_closure;
   out->epsilon = h.epsilon;
+  out->epsilon_exact = h.epsilon_exact;
+  out->epsilon_upper = h.epsilon_upper;
   out->volume = h.volume;
   out->volume_valid = h.volume_valid;
   out->volume_normalised = h.force_closure ? h.volume / kWrenchVolumeRef : Real(0);

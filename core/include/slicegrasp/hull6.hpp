@@ -50,6 +50,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 
 #include "slicegrasp/wrench.hpp"
 
@@ -58,6 +59,12 @@ namespace slicegrasp {
 struct HullParams {
   Real distance_tolerance = Real(1e-12);  ///< relative to the largest |coordinate|
   Real closure_tolerance = Real(1e-9);    ///< absolute, wrench units
+  /// epsilon() only, for ranking: it may stop before converging once it has
+  /// proved epsilon < stop_below, provided it has also decided force closure
+  /// and on which side of `decide_at` epsilon lies. It then reports a lower
+  /// bound as epsilon (epsilon_exact = false). -infinity (default): never.
+  Real stop_below = -std::numeric_limits<Real>::infinity();
+  Real decide_at = Real(0);  ///< wrench units; see stop_below
 };
 
 struct HullResult {
@@ -70,6 +77,11 @@ struct HullResult {
   std::uint32_t facets = 0;    ///< live facets of the final hull
   std::uint32_t vertices = 0;  ///< input points that are hull vertices
   Real joggle = Real(0);       ///< 0, or how far (absolute) the input was moved to recover
+  /// False when epsilon() stopped early (HullParams::stop_below): epsilon is
+  /// then a lower bound and epsilon_upper an upper bound of the true value;
+  /// force_closure and the decide_at comparison are still exact.
+  bool epsilon_exact = true;
+  Real epsilon_upper = std::numeric_limits<Real>::infinity();
 };
 
 /// One simplicial facet: outward unit normal n, offset b (n.x <= b inside).

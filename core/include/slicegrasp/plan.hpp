@@ -41,6 +41,11 @@ struct PlanParams {
   SliceParams slice;
   QualityParams quality;
   std::uint32_t best_k = 5;   ///< 1..kMaxBest
+  /// Compute every evaluated grasp's epsilon exactly. Off (default): once the
+  /// best-K list is full of found grasps, a grasp's hull stops as soon as it
+  /// proves the grasp cannot enter the list (QualityParams::rank_above); the
+  /// counts and the best K are the same either way.
+  bool exact_quality = false;
   bool use_cog_override = false;
   Vec3 cog_override = Vec3::Zero();  ///< object frame, m, when use_cog_override
 };
@@ -62,6 +67,7 @@ struct PlanResult {
   std::size_t found = 0;         ///< force closure and epsilon >= threshold
   std::size_t hull_capacity_errors = 0;  ///< grasps whose hull exceeded the facet pool
   std::size_t hull_failures = 0;  ///< grasps whose hull broke down numerically (kDegenerate)
+  std::size_t quality_shortcuts = 0;  ///< grasps whose epsilon stopped early (see exact_quality)
   PoolSummary contacts;
   std::uint32_t num_best = 0;
   RankedGrasp best[kMaxBest];    ///< best first

@@ -21,6 +21,8 @@
 //    epsilon_threshold (default 0.01).
 #pragma once
 
+#include <limits>
+
 #include "slicegrasp/hull6.hpp"
 #include "slicegrasp/slicing.hpp"
 
@@ -37,6 +39,12 @@ struct QualityParams {
   HullParams hull;
   QualityMetric metric = QualityMetric::kEpsilon;
   Real epsilon_threshold = Real(0.01);
+  /// Ranking shortcut (epsilon metric only): the caller needs the exact Q only
+  /// if it exceeds rank_above. Above that, or at -infinity (default), epsilon
+  /// is exact; below it the hull may stop early (GraspQuality::epsilon_exact
+  /// false), with force_closure and found still exact. Overrides
+  /// hull.stop_below and hull.decide_at (set to epsilon_threshold).
+  Real rank_above = -std::numeric_limits<Real>::infinity();
 };
 
 struct GraspQuality {
@@ -52,6 +60,10 @@ struct GraspQuality {
   Vec3 grasp_centre = Vec3::Zero();
   std::uint32_t wrenches = 0;
   Real hull_joggle = Real(0);    ///< HullResult::joggle: 0, or the move that recovered the hull
+  /// False when the ranking shortcut stopped the hull early: epsilon (and q)
+  /// are then lower bounds, epsilon_upper an upper bound, and q < rank_above.
+  bool epsilon_exact = true;
+  Real epsilon_upper = Real(0);
 };
 
 /// Maximum number of wrenches of one grasp.
