@@ -25,7 +25,7 @@ std::vector<Cloud> clouds(Rng& rng) {
   for (int i = 0; i < 500; ++i) same.add(Vec3(0.01, -0.02, 0.03));
   v.push_back(same);
   Cloud plane;  // all on z = 0.005
-  for (int i = 0; i < 5000; ++i) plane.add(Vec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.005));
+  for (int i = 0; i < 5000; ++i) plane.add(rng.in_box(Vec3(-0.1, -0.1, 0.005), Vec3(0.1, 0.1, 0.005)));
   v.push_back(plane);
   Cloud line;  // all on a line, with duplicates
   for (int i = 0; i < 2000; ++i) line.add(Vec3(Real(i % 700) * 1e-4, 0, 0));
@@ -49,8 +49,8 @@ Slab random_slab(Rng& rng, const Cloud& c) {
 
 Aabb random_box(Rng& rng) {
   Aabb b;
-  const Vec3 c(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
-  const Vec3 h(rng.uniform(0, 0.08), rng.uniform(0, 0.08), rng.uniform(0, 0.08));
+  const Vec3 c = rng.in_box(Vec3::Constant(-0.1), Vec3::Constant(0.1));
+  const Vec3 h = rng.in_box(Vec3::Zero(), Vec3::Constant(0.08));
   b.lo = c - h;
   b.hi = c + h;
   return b;
@@ -142,7 +142,7 @@ TEST_CASE("octree: k nearest neighbours equal brute force (ties by index)") {
     REQUIRE(tree->build(c.view()) == Status::kOk);
     for (int q = 0; q < 30; ++q) {
       const Vec3 x = q % 3 == 0 ? c.point(static_cast<std::size_t>(q) % c.size())
-                                : Vec3(rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12));
+                                : rng.in_box(Vec3::Constant(-0.12), Vec3::Constant(0.12));
       const std::size_t k = 1 + static_cast<std::size_t>(q) % kMaxKnn;
       std::vector<std::pair<Real, PointIndex>> all;
       for (std::size_t i = 0; i < c.size(); ++i) all.emplace_back((c.point(i) - x).squaredNorm(), static_cast<PointIndex>(i));

@@ -72,7 +72,7 @@ TEST_CASE("slicing: closing on a cylinder equals the closed-form tangent angles"
     Pose pose;  // identity first, then random poses: the answer must not depend on the frame
     if (trial > 0) {
       pose.R = sgtest::random_rotation(rng);
-      pose.t = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+      pose.t = rng.in_box(Vec3::Constant(-1), Vec3::Constant(1));
     }
     Run r;
     run(r, circle_rings(R, zc, 0.0001), pose, true, 0);
@@ -186,7 +186,7 @@ TEST_CASE("slicing: first-touch angles equal brute-force stepping on random poin
   int compared = 0;
   for (int trial = 0; trial < 12; ++trial) {
     Cloud c;
-    for (int i = 0; i < 12; ++i) c.add(Vec3(rng.uniform(-0.03, 0.05), rng.uniform(-0.005, 0.005), rng.uniform(0.03, 0.12)));
+    for (int i = 0; i < 12; ++i) c.add(rng.in_box(Vec3(-0.03, -0.005, 0.03), Vec3(0.05, 0.005, 0.12)));
     Run r;
     run(r, c, Pose{}, true, 0, false);
     if (r.res.outcome == Outcome::kStartCollision) continue;

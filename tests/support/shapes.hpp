@@ -50,6 +50,16 @@ struct Rng {
   Real uniform(Real lo, Real hi) {
     return lo + (hi - lo) * static_cast<Real>(gen() >> 11) * Real(1.0 / 9007199254740992.0);
   }
+  /// A point uniform in the box [lo, hi], drawn z, then y, then x. Writing
+  /// Vec3(uniform(), uniform(), uniform()) leaves the order of the draws to the
+  /// compiler: GCC takes them right to left on x86-64 but not on aarch64, so one
+  /// seed gave each platform other clouds. z first keeps x86-64's clouds.
+  Vec3 in_box(const Vec3& lo, const Vec3& hi) {
+    const Real z = uniform(lo.z(), hi.z());
+    const Real y = uniform(lo.y(), hi.y());
+    const Real x = uniform(lo.x(), hi.x());
+    return Vec3(x, y, z);
+  }
   Vec3 unit() {
     const Real z = uniform(-1, 1), a = uniform(0, 2 * kPi), r = std::sqrt(std::max(Real(0), 1 - z * z));
     return Vec3(r * std::cos(a), r * std::sin(a), z);
@@ -99,7 +109,7 @@ inline Cloud box_surface(Rng& rng, std::size_t n, const Vec3& h, const Vec3& c =
     const Real pick = rng.uniform(0, ax + ay + az);
     const int face = pick < ax ? 0 : (pick < ax + ay ? 1 : 2);
     const Real s = rng.uniform(0, 1) < Real(0.5) ? Real(-1) : Real(1);
-    Vec3 p(rng.uniform(-h.x(), h.x()), rng.uniform(-h.y(), h.y()), rng.uniform(-h.z(), h.z()));
+    Vec3 p = rng.in_box(-h, h);
     p(face) = s * h(face);
     Vec3 nn = Vec3::Zero();
     nn(face) = s;
@@ -133,7 +143,7 @@ inline Cloud box_grid(const Vec3& h, Real step, const Vec3& c = Vec3::Zero()) {
 
 inline Cloud uniform_cube(Rng& rng, std::size_t n, Real half) {
   Cloud cl;
-  for (std::size_t i = 0; i < n; ++i) cl.add(Vec3(rng.uniform(-half, half), rng.uniform(-half, half), rng.uniform(-half, half)));
+  for (std::size_t i = 0; i < n; ++i) cl.add(rng.in_box(Vec3::Constant(-half), Vec3::Constant(half)));
   return cl;
 }
 
