@@ -65,6 +65,12 @@ TEST_CASE("quality: friction cone edges have unit length and half-angle atan(mu)
   CHECK(contact_wrenches(p, n, cog, 0.05, fp, Span<Wrench>(few, 7)) == Status::kCapacityExceeded);
   CHECK(contact_wrenches(p, Vec3::Zero(), cog, 0.05, fp, Span<Wrench>(w, 8)) == Status::kInvalidArgument);
   CHECK(contact_wrenches(p, n, cog, 0, fp, Span<Wrench>(w, 8)) == Status::kInvalidArgument);
+  // More edges than the configured cone (kMaxConeEdges) would overrun the planner's buffers.
+  Wrench many[kMaxConeEdges + 1];
+  fp.cone_edges = static_cast<std::uint32_t>(kMaxConeEdges);
+  CHECK(contact_wrenches(p, n, cog, 0.05, fp, Span<Wrench>(many, kMaxConeEdges)) == Status::kOk);
+  fp.cone_edges = static_cast<std::uint32_t>(kMaxConeEdges + 1);
+  CHECK(contact_wrenches(p, n, cog, 0.05, fp, Span<Wrench>(many, kMaxConeEdges + 1)) == Status::kInvalidArgument);
 }
 
 TEST_CASE("quality: Q = 1/(1+d) + epsilon with d and epsilon computed independently") {

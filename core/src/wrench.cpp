@@ -15,7 +15,7 @@ const char* to_string(ContactModel m) noexcept {
 
 Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
                         const FrictionParams& p, Span<Wrench> out) noexcept {
-  if (!(p.mu > Real(0)) || !std::isfinite(p.mu) || p.cone_edges < 3 || p.cone_edges > 32 ||
+  if (!(p.mu > Real(0)) || !std::isfinite(p.mu) || p.cone_edges < 3 || p.cone_edges > kMaxConeEdges ||
       !(rho > Real(0)) || !std::isfinite(rho) || !position.allFinite() || !normal.allFinite() ||
       !cog.allFinite() || !(p.torsion_radius >= Real(0)) || !std::isfinite(p.torsion_radius)) {
     return Status::kInvalidArgument;

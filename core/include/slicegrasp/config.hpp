@@ -31,6 +31,15 @@ constexpr std::size_t kNumLinks = 5;
 /// Contacts one grasp can hold: every link at its cap.
 constexpr std::size_t kMaxContactsPerGrasp = kNumLinks * kMaxContactsPerLink;
 
+#ifndef SLICEGRASP_MAX_CONE_EDGES
+#define SLICEGRASP_MAX_CONE_EDGES 32
+#endif
+
+/// Most friction-cone edges per contact (FrictionParams::cone_edges). It sizes
+/// the planner's wrench buffers (kMaxWrenchesPerGrasp): 32 costs 65 KiB with
+/// double, 8 (the default cone) 19 KiB, which an on-board build wants.
+constexpr std::size_t kMaxConeEdges = SLICEGRASP_MAX_CONE_EDGES;
+
 /// Largest k of a k-nearest-neighbour query (normal estimation uses k <= this).
 constexpr std::size_t kMaxKnn = 64;
 
@@ -39,5 +48,6 @@ constexpr int kOctreeMaxDepth = 10;
 
 static_assert(kMaxContactsPerLink >= 1 && kMaxContactsPerLink <= 16,
               "contacts per link: 1..16");
+static_assert(kMaxConeEdges >= 3 && kMaxConeEdges <= 32, "cone edges: 3..32");
 
 }  // namespace slicegrasp

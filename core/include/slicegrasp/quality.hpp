@@ -54,8 +54,9 @@ struct GraspQuality {
   Real hull_joggle = Real(0);    ///< HullResult::joggle: 0, or the move that recovered the hull
 };
 
-/// Maximum number of wrenches of one grasp.
-constexpr std::size_t kMaxWrenchesPerGrasp = kMaxContactsPerGrasp * (32 + 2);
+/// Maximum number of wrenches of one grasp: every contact with the most cone
+/// edges and the two soft-finger edges.
+constexpr std::size_t kMaxWrenchesPerGrasp = kMaxContactsPerGrasp * (kMaxConeEdges + 2);
 
 /// Quality of `grasp` (its contacts; nothing else is read). `scratch` holds the
 /// wrenches (>= contacts * wrenches_per_contact). Errors: kInvalidArgument

@@ -23,6 +23,7 @@
 // rho (m), so every wrench coordinate is dimensionless.
 #pragma once
 
+#include "slicegrasp/config.hpp"
 #include "slicegrasp/types.hpp"
 
 namespace slicegrasp {
@@ -38,7 +39,7 @@ const char* to_string(ContactModel m) noexcept;
 
 struct FrictionParams {
   Real mu = Real(0.5);             ///< Coulomb friction coefficient, > 0
-  std::uint32_t cone_edges = 8;    ///< m, 3..32
+  std::uint32_t cone_edges = 8;    ///< m, 3..kMaxConeEdges (32 unless configured lower)
   ContactModel model = ContactModel::kPointWithFriction;
   Real torsion_radius = Real(0.005);  ///< m; gamma = mu * torsion_radius (soft finger)
 };
@@ -50,7 +51,7 @@ constexpr std::size_t wrenches_per_contact(const FrictionParams& p) noexcept {
 
 /// Writes the wrenches of one contact at `position` with outward unit `normal`
 /// (object frame) into out[0 .. wrenches_per_contact(p)). `cog` and `rho` as in
-/// the header comment. Errors: kInvalidArgument (mu <= 0, edges outside 3..32,
+/// the header comment. Errors: kInvalidArgument (mu <= 0, edges outside 3..kMaxConeEdges,
 /// rho <= 0, a non-finite or zero normal), kCapacityExceeded (out too small).
 Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
                         const FrictionParams& p, Span<Wrench> out) noexcept;
