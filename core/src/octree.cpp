@@ -41,27 +41,24 @@ inline std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
 }
 
 // Stable LSD radix sort of (key, value) pairs by three 10-bit digits (the
-// 30-bit Morton codes). One pass counts all three digits; a digit that is the
-// same for every key is skipped (all-identical or planar clouds); the result
-// is copied back when it ends in the scratch. 12 KiB of histograms on the stack.
+// 30-bit Morton codes). Each pass counts its own digit into one 4 KiB
+// histogram (all three at once took 12 KiB of a Cortex-M's stack, which costs more than
+// the extra reads cost time); a digit that is the same for every key is
+// skipped (all-identical or planar clouds); the result is copied back when it
+// ends in the scratch.
 void radix_sort(std::uint32_t* keys, std::uint32_t* vals, std::uint32_t* tkeys,
                 std::uint32_t* tvals, std::size_t n) noexcept {
   constexpr int kDigits = 3;
   constexpr std::uint32_t kRadix = 1024;
-  std::uint32_t hist[kDigits][kRadix] = {};
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t k = keys[i];
-    ++hist[0][k & 0x3FFu];
-    ++hist[1][(k >> 10) & 0x3FFu];
-    ++hist[2][(k >> 20) & 0x3FFu];
-  }
+  std::uint32_t h[kRadix];
   std::uint32_t* src_k = keys;
   std::uint32_t* src_v = vals;
   std::uint32_t* dst_k = tkeys;
   std::uint32_t* dst_v = tvals;
   for (int pass = 0; pass < kDigits; ++pass) {
     const int shift = pass * 10;
-    std::uint32_t* h = hist[pass];
+    std::fill(h, h + kRadix, 0u);
+    for (std::size_t i = 0; i < n; ++i) ++h[(src_k[i] >> shift) & 0x3FFu];
     if (h[(src_k[0] >> shift) & 0x3FFu] == n) continue;  // stable no-op pass
     std::uint32_t sum = 0;
     for (std::uint32_t d = 0; d < kRadix; ++d) {

@@ -15,7 +15,7 @@
 // for the tight node boxes. A node becomes a leaf when it holds at most
 // `bucket_size` points, when its cell edge would fall below `min_extent`, or at
 // depth kOctreeMaxDepth; so all-identical points make one leaf, never a loop.
-// build() uses about 12.5 KiB of stack (radix histograms) and recurses at most
+// build() uses about 4.5 KiB of stack (a radix histogram) and recurses at most
 // kOctreeMaxDepth levels.
 //
 // Queries read the points through the PointSet given to build() and write into
