@@ -14,11 +14,35 @@ option(SLICEGRASP_BUILD_TOOLS "Build host_tools (the slicegrasp command line)" O
 option(SLICEGRASP_BUILD_BENCHMARKS "Build the benchmark executables" ON)
 option(SLICEGRASP_WERROR "Treat warnings as errors in slicegrasp's own code" ON)
 set(SLICEGRASP_SANITIZE "" CACHE STRING "Sanitizers for every target: '', 'address', 'undefined' or 'address,undefined'")
+set(SLICEGRASP_ONBOARD AUTO CACHE STRING
+    "Build the Cortex-M on-board images (firmware/) and run them under QEMU in CTest: AUTO (when arm-none-eabi-g++ and qemu-system-arm are found), ON or OFF")
+option(SLICEGRASP_REAL_FLOAT "Real = float in the core (single-precision FPUs such as the Cortex-M4F)" OFF)
 
 if(CMAKE_CROSSCOMPILING)
   # Host-only parts (tools with assimp, tests that run on the host) are skipped.
   set(SLICEGRASP_BUILD_TOOLS OFF)
 endif()
+# Bare metal (toolchains/cortex-m*.cmake): no OS to run tests or benchmarks on;
+# the on-board images under firmware/ are built instead.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(SLICEGRASP_BUILD_TESTS OFF)
+  set(SLICEGRASP_BUILD_BENCHMARKS OFF)
+  set(SLICEGRASP_BARE_METAL ON)
+else()
+  set(SLICEGRASP_BARE_METAL OFF)
+endif()
+
+# Capacities that size the core's public types (config.hpp, plan.hpp). A board
+# keeps only what it uses: the default 8-edge cones and a best-4 list.
+if(SLICEGRASP_BARE_METAL)
+  set(_edges 8)
+  set(_best 4)
+else()
+  set(_edges 32)
+  set(_best 16)
+endif()
+set(SLICEGRASP_MAX_CONE_EDGES ${_edges} CACHE STRING "Most friction-cone edges per contact (3..32)")
+set(SLICEGRASP_MAX_BEST ${_best} CACHE STRING "Longest best-K list of a plan (PlanResult::best)")
 
 include(cmake/SlicegraspWarnings.cmake)
 if(SLICEGRASP_SANITIZE)
@@ -39,6 +63,27 @@ if(SLICEGRASP_BUILD_TESTS)
 endif()
 if(SLICEGRASP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+# On the host, firmware/ holds the on-board images' tests (they need the
+# Cortex-M toolchain and QEMU, from scripts/install-deps.sh).
+set(_onboard OFF)
+if(NOT SLICEGRASP_BARE_METAL AND NOT CMAKE_CROSSCOMPILING AND SLICEGRASP_BUILD_TESTS
+   AND NOT SLICEGRASP_ONBOARD STREQUAL "OFF")
+  find_program(SLICEGRASP_ARM_GXX arm-none-eabi-g++)
+  find_program(SLICEGRASP_ARM_NM arm-none-eabi-nm)
+  find_program(SLICEGRASP_QEMU_SYSTEM_ARM qemu-system-arm)
+  if(SLICEGRASP_ARM_GXX AND SLICEGRASP_ARM_NM AND SLICEGRASP_QEMU_SYSTEM_ARM)
+    set(_onboard ON)
+  elseif(SLICEGRASP_ONBOARD STREQUAL "ON")
+    message(FATAL_ERROR "SLICEGRASP_ONBOARD=ON needs arm-none-eabi-g++, arm-none-eabi-nm and "
+                        "qemu-system-arm on PATH (scripts/install-deps.sh installs them)")
+  else()
+    message(STATUS "slicegrasp: no arm-none-eabi-g++ or qemu-system-arm: on-board image tests skipped")
+  endif()
+endif()
+if(SLICEGRASP_BARE_METAL OR _onboard)
+  add_subdirectory(firmware)
 endif()
 
 # Installable package: find_package(slicegrasp) gives slicegrasp::core.

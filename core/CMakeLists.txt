@@ -20,10 +20,20 @@ target_link_libraries(slicegrasp_core PUBLIC Eigen3::Eigen)
 # make any Eigen heap use an assertion failure. Public so every TU agrees.
 target_compile_definitions(slicegrasp_core PUBLIC EIGEN_RUNTIME_NO_MALLOC
                                                   EIGEN_DONT_PARALLELIZE)
+target_compile_definitions(slicegrasp_core PUBLIC
+  SLICEGRASP_MAX_CONE_EDGES=${SLICEGRASP_MAX_CONE_EDGES} SLICEGRASP_MAX_BEST=${SLICEGRASP_MAX_BEST})
+if(SLICEGRASP_REAL_FLOAT)
+  # Real = float everywhere (types.hpp); public so every TU sees the same types.
+  target_compile_definitions(slicegrasp_core PUBLIC SLICEGRASP_REAL_FLOAT=1)
+endif()
 slicegrasp_strict(slicegrasp_core)
 slicegrasp_embedded(slicegrasp_core)
-set_target_properties(slicegrasp_core PROPERTIES OUTPUT_NAME slicegrasp_core
-                                                 POSITION_INDEPENDENT_CODE ON)
+set_target_properties(slicegrasp_core PROPERTIES OUTPUT_NAME slicegrasp_core)
+if(NOT SLICEGRASP_BARE_METAL)
+  # Linkable into shared objects (ROS nodes). Not on bare metal, where PIC
+  # would route every global through a GOT for nothing.
+  set_target_properties(slicegrasp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # The build fails when core/ uses a heap or exception identifier.
 set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/banned_identifiers.ok)

@@ -12,6 +12,12 @@ PKGS=(
   nlohmann-json3-dev                 # JSON output of host tools
   libcli11-dev                       # command-line parsing of host tools
   libqhull-dev                       # reference convex hulls, tests and benchmarks only
+  python3                            # build step: the on-board image's sample (firmware/onboard_plan)
+  gcc-arm-none-eabi binutils-arm-none-eabi          # Cortex-M7 / M4F cross compiler (toolchains/)
+  libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # its C library (libm) and C++ headers
+  qemu-system-arm                    # runs the on-board images (mps2-an500, mps2-an386)
+  g++-aarch64-linux-gnu binutils-aarch64-linux-gnu libc6-dev-arm64-cross  # aarch64 Linux cross build
+  qemu-user                          # qemu-aarch64: runs the aarch64 test suites
 )
 
 missing=()

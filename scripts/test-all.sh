@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every slicegrasp test: installs dependencies, then builds and tests the
-# release configuration and the AddressSanitizer + UBSan configuration.
+# release configuration (with the on-board images under QEMU), the
+# AddressSanitizer + UBSan configuration and the aarch64 cross build.
 # Exit status is non-zero when anything fails. Used verbatim by .ci/run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,10 +9,15 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 ./scripts/install-deps.sh
 
-for preset in release sanitize; do
+# release also builds the Cortex-M7 and M4F on-board images and runs them
+# under qemu-system-arm (firmware/onboard_plan); aarch64 runs the core's suites
+# under qemu-aarch64.
+for preset in release sanitize aarch64; do
   echo "==== ${preset}: configure, build, test"
   cmake --preset "${preset}" >/dev/null
   cmake --build --preset "${preset}" -j "${jobs}"
   ctest --preset "${preset}" -j "${jobs}"
 done
+echo "==== on-board report"
+./scripts/onboard-report.sh build
 echo "==== all test configurations passed"

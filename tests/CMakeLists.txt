@@ -45,13 +45,22 @@ add_test(NAME core.no_heap_identifiers
          COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/core -P ${PROJECT_SOURCE_DIR}/cmake/CheckBanned.cmake)
 
 # The 6-D hull against qhull (reference only; the core never links qhull).
-find_library(QHULL_R_LIB qhull_r REQUIRED)
-slicegrasp_test(core.hull test_hull.cpp)
-target_link_libraries(test_core.hull PRIVATE ${QHULL_R_LIB})
-slicegrasp_test(core.quality test_quality.cpp)
-target_link_libraries(test_core.quality PRIVATE ${QHULL_R_LIB})
-slicegrasp_test(core.plan test_plan.cpp)
-target_link_libraries(test_core.plan PRIVATE ${QHULL_R_LIB})
+# A cross build (aarch64) has no target qhull: those suites are skipped there.
+if(CMAKE_CROSSCOMPILING)
+  find_library(QHULL_R_LIB qhull_r)
+else()
+  find_library(QHULL_R_LIB qhull_r REQUIRED)
+endif()
+if(QHULL_R_LIB)
+  slicegrasp_test(core.hull test_hull.cpp)
+  target_link_libraries(test_core.hull PRIVATE ${QHULL_R_LIB})
+  slicegrasp_test(core.quality test_quality.cpp)
+  target_link_libraries(test_core.quality PRIVATE ${QHULL_R_LIB})
+  slicegrasp_test(core.plan test_plan.cpp)
+  target_link_libraries(test_core.plan PRIVATE ${QHULL_R_LIB})
+else()
+  message(STATUS "slicegrasp: no qhull_r for this target; core.hull, core.quality, core.plan skipped")
+endif()
 
 # host_tools: the loader and the command line (only when the tools are built).
 if(TARGET slicegrasp_hostio)

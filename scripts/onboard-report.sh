@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Prints the on-board images' bill: section sizes, static RAM, stack, and the
+# cost of one plan in executed instructions and at 480 MHz.
+#
+# Usage: scripts/onboard-report.sh [HOST_BUILD_DIR]   (default: build)
+# The images are those the host build made under HOST_BUILD_DIR/onboard/ (see
+# firmware/onboard_plan/CMakeLists.txt). Each runs once under qemu-system-arm
+# with -icount shift=0 (one instruction per virtual nanosecond, deterministic);
+# the image converts its SysTick ticks to instructions with a calibration loop
+# of known length. Time at 480 MHz assumes one instruction per cycle: a
+# Cortex-M7 can dual-issue but also stalls on memory, so take it as an estimate.
+# Exit status 1 when an image is missing or fails to run; targets that are
+# missed are reported, not failed.
+set -euo pipefail
+build=${1:-build}
+ram_target_kib=256
+insn_target=50000000
+mhz=480
+
+printf '| image | board | .text | .data | .bss | stack reserved | static RAM | stack used | plan instructions | at %d MHz | grasps (found / evaluated / skipped for facets) |\n' "$mhz"
+printf '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n'
+status=0
+notes=()
+for spec in cortex-m7:mps2-an500:cortex-m7 cortex-m4f:mps2-an386:cortex-m4; do
+  IFS=: read -r name machine cpu <<<"$spec"
+  elf="$build/onboard/$name/firmware/onboard_plan/onboard_plan.elf"
+  if [ ! -f "$elf" ]; then
+    echo "onboard-report: $elf not found (build the host preset first: cmake --build --preset release)" >&2
+    status=1
+    continue
+  fi
+  read -r text data bss stack < <(arm-none-eabi-size -A "$elf" | awk '
+    $1==".text"{t=$2} $1==".ARM.exidx"{t+=$2} $1==".data"{d=$2} $1==".bss"{b=$2} $1==".stack"{s=$2}
+    END{print t+0, d+0, b+0, s+0}')
+  out=$(timeout 600 qemu-system-arm -M "$machine" -cpu "$cpu" -nographic -monitor none -serial none \
+          -icount shift=0 -semihosting-config enable=on,target=native -kernel "$elf" 2>&1) || {
+    echo "onboard-report: $elf failed under QEMU:" >&2; echo "$out" >&2; status=1; continue; }
+  get() { sed -n "s/^$1=//p" <<<"$out"; }
+  insns=$(get plan_instructions)
+  ram=$((stack + data + bss))
+  ms=$(awk -v i="$insns" -v m="$mhz" 'BEGIN{printf "%.1f ms", i / (m * 1e3)}')
+  printf '| %s | %s | %d | %d | %d | %d | %d (%.1f KiB) | %d | %d | %s | %s / %s / %s |\n' \
+    "$name" "$machine" "$text" "$data" "$bss" "$stack" "$ram" "$(awk -v r="$ram" 'BEGIN{print r/1024}')" \
+    "$(get stack_used_bytes)" "$insns" "$ms" "$(get found)" "$(get evaluated)" "$(get hull_capacity_errors)"
+  [ "$ram" -le $((ram_target_kib * 1024)) ] || notes+=("$name: static RAM $ram B is over the ${ram_target_kib} KiB target")
+  [ "$insns" -le "$insn_target" ] || notes+=("$name: $insns instructions per plan, over the target of $insn_target")
+done
+for n in "${notes[@]+"${notes[@]}"}"; do echo "target missed: $n"; done
+exit $status
