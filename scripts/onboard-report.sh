@@ -12,6 +12,7 @@
 # Exit status 1 when an image is missing or fails to run; targets that are
 # missed are reported, not failed.
 set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-build}
 ram_target_kib=256
 insn_target=50000000
@@ -32,9 +33,14 @@ for spec in cortex-m7:mps2-an500:cortex-m7 cortex-m4f:mps2-an386:cortex-m4; do
   read -r text data bss stack < <(arm-none-eabi-size -A "$elf" | awk '
     $1==".text"{t=$2} $1==".ARM.exidx"{t+=$2} $1==".data"{d=$2} $1==".bss"{b=$2} $1==".stack"{s=$2}
     END{print t+0, d+0, b+0, s+0}')
-  out=$(timeout 600 qemu-system-arm -M "$machine" -cpu "$cpu" -nographic -monitor none -serial none \
-          -icount shift=0 -semihosting-config enable=on,target=native -kernel "$elf" 2>&1) || {
-    echo "onboard-report: $elf failed under QEMU:" >&2; echo "$out" >&2; status=1; continue; }
+  # The same QEMU run as the CTest entries (firmware/onboard_plan/RunOnboard.cmake).
+  txt=$(mktemp)
+  if ! cmake -DQEMU="$(command -v qemu-system-arm)" -DMACHINE="$machine" -DCPU="$cpu" -DIMAGE="$elf" \
+         -DOUT="$txt" -P "$root/firmware/onboard_plan/RunOnboard.cmake" >/dev/null 2>&1; then
+    echo "onboard-report: $elf failed under QEMU:" >&2; cat "$txt" >&2; rm -f "$txt"; status=1; continue
+  fi
+  out=$(cat "$txt")
+  rm -f "$txt"
   get() { sed -n "s/^$1=//p" <<<"$out"; }
   insns=$(get plan_instructions)
   ram=$((stack + data + bss))
