@@ -366,7 +366,7 @@ TEST_CASE("slicing: the octree searches give the brute-force reference's answers
   {
     Cloud blob;  // a random cluster cloud: no structure for the bounds to exploit
     for (int k = 0; k < 6; ++k) {
-      const Vec3 c(rng.uniform(-0.03, 0.03), rng.uniform(-0.03, 0.03), rng.uniform(-0.03, 0.03));
+      const Vec3 c = rng.in_box(Vec3::Constant(-0.03), Vec3::Constant(0.03));
       for (int i = 0; i < 500; ++i) {
         const Vec3 u = rng.unit();
         blob.add(c + rng.uniform(0.002, 0.02) * u, u);
@@ -387,8 +387,9 @@ TEST_CASE("slicing: the octree searches give the brute-force reference's answers
       GraspCandidate c = pool[static_cast<std::size_t>(k) % n];
       const Vec3 axis = rng.unit();
       c.start.R = (Eigen::AngleAxis<Real>(rng.uniform(0, 2 * kPi), axis).toRotationMatrix() * c.start.R).eval();
-      c.start.t = f.centroid - c.start.R.col(2) * rng.uniform(0.03, 0.12) +
-                  Vec3(rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02));
+      const Real back = rng.uniform(0.03, 0.12);  // one draw per statement: the same on every platform
+      const Vec3 jitter = rng.in_box(Vec3::Constant(-0.02), Vec3::Constant(0.02));
+      c.start.t = f.centroid - c.start.R.col(2) * back + jitter;
       c.fixed_standoff = (k % 5 == 0);
       c.max_advance = rng.uniform(0, 0.1);
       pool.push_back(c);

@@ -24,7 +24,7 @@ namespace onboard {
 constexpr std::size_t kMaxPoints = ONBOARD_MAX_POINTS;  ///< the sample's size cap (build step)
 constexpr std::size_t kMaxNodes = kMaxPoints / 5;  ///< bucket 16 on a surface: about P / 6 nodes
 constexpr std::size_t kMaxCandidates = 192;      ///< bottle 132, apple 184 with the default rates
-constexpr std::size_t kMaxFacets = 416;          ///< inner-hull facets of one grasp's epsilon(): what the RAM budget leaves
+constexpr std::size_t kMaxFacets = 700;          ///< inner-hull facets of one grasp's epsilon(): what the RAM budget leaves
 
 /// The planner's storage: the one line to adapt when PlannerStorage's
 /// parameters change.
