@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(slicegrasp VERSION 0.1.0 LANGUAGES CXX
+project(slicegrasp VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Object-slicing grasp planner for underactuated grippers, in fixed memory")
 
 set(CMAKE_CXX_STANDARD 17)
@@ -21,6 +21,7 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 
 include(cmake/SlicegraspWarnings.cmake)
+include(cmake/SlicegraspCan.cmake)
 if(SLICEGRASP_SANITIZE)
   add_compile_options(-fsanitize=${SLICEGRASP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${SLICEGRASP_SANITIZE})
@@ -29,6 +30,9 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
+include(GNUInstallDirs)
+# The gripper on the bus (issue #6): protocol, HAL, node logic, SocketCAN and host drivers.
+add_subdirectory(firmware_proto)
 
 if(SLICEGRASP_BUILD_TOOLS)
   add_subdirectory(host_tools)

@@ -73,3 +73,6 @@ if(TARGET slicegrasp_hostio)
   target_include_directories(test_core.samples_quality PRIVATE ${PROJECT_SOURCE_DIR}/host_tools)
   target_compile_definitions(test_core.samples_quality PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The gripper on the bus: protocol, node logic and drivers (tests/can/).
+add_subdirectory(can)
