@@ -31,12 +31,17 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
 include(GNUInstallDirs)
+if(SLICEGRASP_BUILD_TESTS)
+  enable_testing()  # before the CAN subdirectories: they register their no-heap checks
+endif()
 # The gripper on the bus (issue #6): protocol, HAL, node logic, SocketCAN and host drivers.
 add_subdirectory(firmware_proto)
+add_subdirectory(hal)
 
 if(SLICEGRASP_BUILD_TOOLS)
   add_subdirectory(host_tools)
 endif()
+add_subdirectory(drivers)  # after host_tools: the mock loads objects with slicegrasp::hostio
 if(SLICEGRASP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -8,4 +8,4 @@ target_include_directories(slicegrasp_proto PUBLIC
 set_target_properties(slicegrasp_proto PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                                                   C_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
 slicegrasp_strict_c(slicegrasp_proto)
-slicegrasp_no_heap_check(slicegrasp_proto ${CMAKE_CURRENT_SOURCE_DIR})
+slicegrasp_no_heap_check(slicegrasp_proto firmware_proto ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,167 @@
+// slicegrasp/gripper/gripper_client.hpp — the host-side driver of one gripper node.
+//
+// Why it exists: between a plan (joint angles per finger) and the bus there is
+// a protocol to walk: discover the node, check its protocol version, supervise
+// its heartbeat, home it, enable it, command the tendons, decide when the grasp
+// has settled, read back the joint angles, and stop it whatever happens.
+//
+// Explicit state machine (state()):
+//   kDisconnected --connect()--> kDiscovering --VERSION ok--> kConfiguring
+//   (FAULT_RESET if needed, DISABLE, HOME, read the four encoder zeros)
+//   --> kEnabling --heartbeat ENABLED--> kReady --execute()--> kExecuting
+//   --> kReady (result) ; any --node heartbeat lost / node FAULT--> kFault ;
+//   quick_stop() --> kStopped. Every request (VERSION_REQ, a state command, a
+//   parameter read) is retried at most `retries` times, `request_timeout` each.
+//
+// Heartbeat supervision: the node's heartbeat (10 Hz) must arrive within
+// node_timeout (default 0.35 s) or the client enters kFault (node lost).
+// The client sends its own heartbeat every heartbeat_period while connected
+// (set_heartbeat(false) stops it: used to test the node's watchdog), and the
+// tendon command every command_period while executing.
+//
+// Joint angles: theta = open angle + wrap(raw - zero raw) * 2 pi / 16384, the
+// zero raw read after HOME (which the client sends with the fingers open).
+// A plan's target per finger becomes a POSITION command on the tendon:
+// x = r1 (theta1 - open1) + r2 (theta2 - open2) + margin: the margin makes the
+// finger press on the object (it stops at contact, pulling at most max tension).
+//
+// Host code: no heap; not thread-safe (one thread calls everything); all
+// waits are bounded by the caller's timeouts.
+#pragma once
+#include <cstdint>
+
+#include "slicegrasp/gripper.hpp"
+#include "slicegrasp/hal/can.hpp"
+#include "slicegrasp/hal/clock.hpp"
+#include "slicegrasp_proto/e2e.h"
+#include "slicegrasp_proto/protocol.h"
+
+namespace slicegrasp {
+namespace gripper {
+
+enum class ClientState : std::uint8_t {
+  kDisconnected, kDiscovering, kConfiguring, kEnabling, kReady, kExecuting, kFault, kStopped
+};
+const char* to_string(ClientState s) noexcept;
+
+enum class ClientError : std::uint8_t {
+  kOk = 0,
+  kTimeout,          ///< a request got no answer after all retries, or execute() did not settle
+  kVersionMismatch,  ///< the node speaks another protocol major (or an older minor)
+  kNodeLost,         ///< node heartbeat missing for node_timeout
+  kNodeFault,        ///< the node reports FAULT (faults() says which)
+  kRejected,         ///< the node rejected a command (heartbeat last_reject says why)
+  kBus,              ///< the CAN transceiver failed (network down, bus-off, ...)
+  kInvalidArgument,  ///< a target outside the joint limits, or not connected
+  kStopped           ///< quick_stop() was called
+};
+const char* to_string(ClientError e) noexcept;
+
+struct ClientConfig {
+  std::uint8_t node_id = 1;
+  int retries = 3;
+  std::int64_t request_timeout_ns = 150000000;
+  std::int64_t heartbeat_period_ns = 100000000;
+  std::int64_t command_period_ns = 10000000;
+  std::int64_t node_timeout_ns = 350000000;
+  double margin_m = 0.0015;          ///< tendon beyond the planned angles (press on the object)
+  double max_velocity_mps = 0.05;    ///< per tendon command
+  double max_tension_n = 30.0;       ///< per tendon command (node hard limit: parameter 5)
+  std::int64_t settle_ns = 150000000;  ///< both fingers stopped (not MOVING) this long = done
+};
+
+/// Everything the client counts (monotonic since construction).
+struct ClientCounters {
+  sgp_e2e_receiver encoder[2];   ///< per finger: ok / lost / wrong CRC / ...
+  sgp_e2e_receiver grasp, heartbeat, fault;
+  std::uint64_t encoder_frames = 0, motor_frames = 0, fault_frames = 0, other_frames = 0;
+  std::uint64_t decode_errors = 0, retries = 0, timeouts = 0, node_lost = 0, send_errors = 0;
+  std::uint64_t foreign_frames = 0;  ///< frames of other node ids
+};
+
+struct ExecuteResult {
+  double theta[2][2] = {{0, 0}, {0, 0}};  ///< final joint angles, rad [finger][proximal, distal]
+  std::uint8_t grasp[2] = {0, 0};         ///< sgp_grasp_state per finger
+  bool contact[2] = {false, false};       ///< stopped before the target while closing
+  bool stalled[2] = {false, false};       ///< pulling at max tension without motion
+  double tendon_target_m[2] = {0, 0};
+  double duration_s = 0;
+  /// Time from the first tendon command to the first encoder frame whose angle
+  /// differs from the start by >= 2 counts, s (-1: never seen).
+  double first_motion_latency_s = -1;
+};
+
+class GripperClient {
+ public:
+  GripperClient(const GripperModel& g, const ClientConfig& c, hal::CanTransceiver& can,
+                hal::Clock& clock) noexcept;
+
+  /// Discovery, version check, FAULT_RESET / DISABLE, HOME, zeros, ENABLE.
+  /// Precondition: the fingers are open (HOME takes this pose as the reference).
+  ClientError connect(std::int64_t timeout_ns) noexcept;
+  /// Closes to the planned angles `theta[finger][joint]` and waits until both
+  /// fingers have settled (or timeout). Precondition: state kReady.
+  ClientError execute(const double theta[2][2], std::int64_t timeout_ns, ExecuteResult* out) noexcept;
+  /// Opens both fingers (tendon position 0) and waits until settled.
+  ClientError open_fingers(std::int64_t timeout_ns) noexcept;
+  /// Sends QUICK_STOP (three times, no waiting for an answer): always possible.
+  ClientError quick_stop() noexcept;
+  /// Sends DISABLE and waits for the node to report DISABLED.
+  ClientError disable(std::int64_t timeout_ns) noexcept;
+
+  /// Receives and handles frames for up to `wait_ns`, sends due heartbeats;
+  /// returns kNodeLost / kNodeFault when supervision trips.
+  ClientError service(std::int64_t wait_ns) noexcept;
+  void set_heartbeat(bool on) noexcept { heartbeat_on_ = on; }
+
+  ClientState state() const noexcept { return state_; }
+  const ClientCounters& counters() const noexcept { return c_; }
+  /// Last node heartbeat fields.
+  std::uint8_t node_state() const noexcept { return node_state_; }
+  std::uint16_t node_faults() const noexcept { return node_faults_; }
+  std::uint8_t last_reject() const noexcept { return last_reject_; }
+  std::uint16_t last_fault_code() const noexcept { return last_fault_code_; }
+  const sgp_version& version() const noexcept { return version_; }
+  /// Latest decoded joint angle (rad) and its raw count.
+  double joint(int finger, int j) const noexcept;
+  std::uint16_t raw(int finger, int j) const noexcept { return raw_[finger & 1][j & 1]; }
+  std::int64_t node_heartbeat_age_ns() const noexcept;
+
+ private:
+  bool send(const sgp_frame& f) noexcept;
+  bool send_state(std::uint8_t command) noexcept;
+  bool send_tendon(int finger, std::uint8_t mode, double setpoint) noexcept;
+  void handle(const hal::CanFrame& f) noexcept;
+  template <typename Pred>
+  bool wait_for(Pred pred, std::int64_t timeout_ns) noexcept;
+  bool request_state(std::uint8_t command, std::uint8_t want_state) noexcept;
+  bool read_param(std::uint16_t index, float* value) noexcept;
+  ClientError supervise() noexcept;
+  ClientError run_tendons(const double target[2], std::int64_t timeout_ns, ExecuteResult* out) noexcept;
+
+  GripperModel g_;
+  ClientConfig cfg_;
+  hal::CanTransceiver& can_;
+  hal::Clock& clock_;
+  ClientState state_ = ClientState::kDisconnected;
+  ClientCounters c_;
+  bool heartbeat_on_ = true;
+  std::int64_t next_heartbeat_ns_ = 0, last_node_hb_ns_ = 0;
+  sgp_e2e_sender tx_state_{0}, tx_tendon_[2] = {{0}, {0}}, tx_hb_{0}, tx_param_{0};
+  bool have_version_ = false, have_hb_ = false;
+  sgp_version version_{};
+  std::uint8_t node_state_ = SGP_NODE_BOOT, last_reject_ = 0, rejected_ = 0;
+  std::uint16_t node_faults_ = 0, last_fault_code_ = 0;
+  std::uint16_t raw_[2][2] = {{0, 0}, {0, 0}};
+  std::uint16_t zero_[2][2] = {{0, 0}, {0, 0}};
+  std::uint64_t encoder_seq_[2] = {0, 0};
+  std::uint8_t grasp_[2] = {0, 0};
+  bool stalled_[2] = {false, false};
+  std::uint64_t grasp_seq_ = 0, hb_seq_ = 0;
+  bool param_pending_ = false, param_done_ = false;
+  std::uint16_t param_index_ = 0;
+  sgp_param_resp param_resp_{};
+};
+
+}  // namespace gripper
+}  // namespace slicegrasp

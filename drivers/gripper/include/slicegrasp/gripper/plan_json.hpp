@@ -1,0 +1,29 @@
+// slicegrasp/gripper/plan_json.hpp — one grasp of a `slicegrasp plan --json` file.
+//
+// Why it exists: the mock needs the grasp's pose and object file (to place the
+// object), the host driver its joint angles; both read the planner's JSON
+// (host_tools/JSON_SCHEMA.md, schema slicegrasp.plan/1). Host-only: throws
+// std::runtime_error with "FILE: problem" on any failure.
+#pragma once
+#include <string>
+
+#include "slicegrasp/gripper.hpp"
+
+namespace slicegrasp {
+namespace gripper {
+
+struct PlannedGrasp {
+  std::string object_file;  ///< `file` as written (relative to the planner's working directory)
+  double scale = 1.0;       ///< file units to metres
+  int rank = 1;
+  Pose pose;                ///< gripper frame after the advance, object frame
+  double theta[2][2] = {{0, 0}, {0, 0}};  ///< joints_rad
+  std::string stops[2][2];
+  bool found = false;
+};
+
+/// Reads grasp `rank` (1 = best) of a plan file.
+PlannedGrasp load_planned_grasp(const std::string& json_path, int rank = 1);
+
+}  // namespace gripper
+}  // namespace slicegrasp

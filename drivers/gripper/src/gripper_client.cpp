@@ -1,0 +1,398 @@
+// gripper_client.cpp — the host-side gripper driver (see gripper_client.hpp).
+#include "slicegrasp/gripper/gripper_client.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace slicegrasp {
+namespace gripper {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kLsb = 2 * kPi / SGP_ENCODER_COUNTS;
+
+// Same major; a node's minor at least the host's (a newer minor only adds).
+bool protocol_compatible(unsigned major, unsigned minor) {
+  const unsigned host_minor = SGP_PROTOCOL_MINOR;
+  return major == SGP_PROTOCOL_MAJOR && minor + 1 > host_minor;
+}
+
+int wrap_counts(int d) {
+  d %= static_cast<int>(SGP_ENCODER_COUNTS);
+  if (d >= 8192) d -= 16384;
+  if (d < -8192) d += 16384;
+  return d;
+}
+}  // namespace
+
+const char* to_string(ClientState s) noexcept {
+  switch (s) {
+    case ClientState::kDisconnected: return "disconnected";
+    case ClientState::kDiscovering: return "discovering";
+    case ClientState::kConfiguring: return "configuring";
+    case ClientState::kEnabling: return "enabling";
+    case ClientState::kReady: return "ready";
+    case ClientState::kExecuting: return "executing";
+    case ClientState::kFault: return "fault";
+    case ClientState::kStopped: return "stopped";
+  }
+  return "?";
+}
+
+const char* to_string(ClientError e) noexcept {
+  switch (e) {
+    case ClientError::kOk: return "ok";
+    case ClientError::kTimeout: return "timeout";
+    case ClientError::kVersionMismatch: return "protocol version mismatch";
+    case ClientError::kNodeLost: return "node heartbeat lost";
+    case ClientError::kNodeFault: return "node in FAULT";
+    case ClientError::kRejected: return "command rejected by the node";
+    case ClientError::kBus: return "CAN bus error";
+    case ClientError::kInvalidArgument: return "invalid argument";
+    case ClientError::kStopped: return "quick-stopped";
+  }
+  return "?";
+}
+
+GripperClient::GripperClient(const GripperModel& g, const ClientConfig& c, hal::CanTransceiver& can,
+                             hal::Clock& clock) noexcept
+    : g_(g), cfg_(c), can_(can), clock_(clock) {
+  for (auto& r : c_.encoder) sgp_e2e_init(&r, 3);
+  sgp_e2e_init(&c_.grasp, 3);
+  sgp_e2e_init(&c_.heartbeat, 3);
+  sgp_e2e_init(&c_.fault, 3);
+}
+
+double GripperClient::joint(int f, int j) const noexcept {
+  const double open = j == 0 ? static_cast<double>(g_.finger.open_proximal)
+                             : static_cast<double>(g_.finger.open_distal);
+  return open + wrap_counts(int(raw_[f & 1][j & 1]) - int(zero_[f & 1][j & 1])) * kLsb;
+}
+
+std::int64_t GripperClient::node_heartbeat_age_ns() const noexcept {
+  return have_hb_ ? clock_.now_ns() - last_node_hb_ns_ : -1;
+}
+
+bool GripperClient::send(const sgp_frame& f) noexcept {
+  hal::CanFrame c;
+  c.id = f.id;
+  c.len = f.len;
+  std::memcpy(c.data, f.data, 8);
+  if (can_.send(c, 2000000) == hal::Status::kOk) return true;
+  ++c_.send_errors;
+  return false;
+}
+
+bool GripperClient::send_state(std::uint8_t command) noexcept {
+  sgp_state_cmd m{sgp_e2e_next(&tx_state_), command};
+  sgp_frame f;
+  return sgp_pack_state_cmd(cfg_.node_id, &m, &f) == SGP_OK && send(f);
+}
+
+bool GripperClient::send_tendon(int finger, std::uint8_t mode, double setpoint) noexcept {
+  sgp_tendon_cmd m{sgp_e2e_next(&tx_tendon_[finger]), mode, static_cast<float>(setpoint),
+                   static_cast<float>(cfg_.max_velocity_mps), static_cast<float>(cfg_.max_tension_n)};
+  sgp_frame f;
+  return sgp_pack_tendon_cmd(cfg_.node_id, static_cast<std::uint8_t>(finger), &m, &f) == SGP_OK && send(f);
+}
+
+void GripperClient::handle(const hal::CanFrame& hf) noexcept {
+  std::uint8_t node = 0, cmd = 0;
+  if (hf.extended || !sgp_split_id(static_cast<std::uint16_t>(hf.id), &node, &cmd)) {
+    ++c_.other_frames;
+    return;
+  }
+  if (node != cfg_.node_id) {
+    ++c_.foreign_frames;
+    return;
+  }
+  sgp_frame f;
+  f.id = static_cast<std::uint16_t>(hf.id);
+  f.len = hf.len;
+  std::memcpy(f.data, hf.data, 8);
+  switch (cmd) {
+    case SGP_CMD_ENCODER_F0: case SGP_CMD_ENCODER_F1: {
+      const int k = cmd - SGP_CMD_ENCODER_F0;
+      if (!sgp_e2e_accepted(sgp_e2e_check(&c_.encoder[k], &f))) return;
+      sgp_encoder e;
+      if (sgp_unpack_encoder(&f, nullptr, &e) != SGP_OK) { ++c_.decode_errors; return; }
+      raw_[k][0] = e.raw[0];
+      raw_[k][1] = e.raw[1];
+      ++encoder_seq_[k];
+      ++c_.encoder_frames;
+      return;
+    }
+    case SGP_CMD_GRASP: {
+      if (!sgp_e2e_accepted(sgp_e2e_check(&c_.grasp, &f))) return;
+      sgp_grasp g;
+      if (sgp_unpack_grasp(&f, &g) != SGP_OK) { ++c_.decode_errors; return; }
+      for (int k = 0; k < 2; ++k) {
+        grasp_[k] = g.state[k];
+        stalled_[k] = g.stalled[k] != 0;
+      }
+      ++grasp_seq_;
+      return;
+    }
+    case SGP_CMD_NODE_HEARTBEAT: {
+      if (!sgp_e2e_accepted(sgp_e2e_check(&c_.heartbeat, &f))) return;
+      sgp_node_heartbeat h;
+      if (sgp_unpack_node_heartbeat(&f, &h) != SGP_OK) { ++c_.decode_errors; return; }
+      node_state_ = h.state;
+      node_faults_ = h.faults;
+      last_reject_ = h.last_reject;
+      rejected_ = h.rejected;
+      last_node_hb_ns_ = clock_.now_ns();
+      have_hb_ = true;
+      ++hb_seq_;
+      return;
+    }
+    case SGP_CMD_FAULT: {
+      if (!sgp_e2e_accepted(sgp_e2e_check(&c_.fault, &f))) return;
+      sgp_fault x;
+      if (sgp_unpack_fault(&f, &x) != SGP_OK) { ++c_.decode_errors; return; }
+      last_fault_code_ = x.code;
+      ++c_.fault_frames;
+      return;
+    }
+    case SGP_CMD_VERSION: {
+      sgp_version v;
+      if (sgp_unpack_version(&f, &v) != SGP_OK) { ++c_.decode_errors; return; }
+      version_ = v;
+      have_version_ = true;
+      return;
+    }
+    case SGP_CMD_PARAM_RESP: {
+      sgp_param_resp r;
+      if (sgp_unpack_param_resp(&f, &r) != SGP_OK) { ++c_.decode_errors; return; }
+      if (param_pending_ && r.index == param_index_) {
+        param_resp_ = r;
+        param_done_ = true;
+      }
+      return;
+    }
+    case SGP_CMD_MOTOR_F0: case SGP_CMD_MOTOR_F1: ++c_.motor_frames; return;
+    default: ++c_.other_frames; return;  // host-to-node ids (another host): ignored
+  }
+}
+
+ClientError GripperClient::supervise() noexcept {
+  const std::int64_t now = clock_.now_ns();
+  if (heartbeat_on_ && state_ != ClientState::kDisconnected && now >= next_heartbeat_ns_) {
+    next_heartbeat_ns_ = now + cfg_.heartbeat_period_ns;
+    sgp_host_heartbeat h{sgp_e2e_next(&tx_hb_), 1};
+    sgp_frame f;
+    if (sgp_pack_host_heartbeat(cfg_.node_id, &h, &f) == SGP_OK) (void)send(f);
+  }
+  if (have_hb_ && now - last_node_hb_ns_ > cfg_.node_timeout_ns && state_ != ClientState::kDisconnected &&
+      state_ != ClientState::kDiscovering) {
+    if (state_ != ClientState::kFault) ++c_.node_lost;
+    state_ = ClientState::kFault;
+    return ClientError::kNodeLost;
+  }
+  if (have_hb_ && node_state_ == SGP_NODE_FAULT &&
+      (state_ == ClientState::kReady || state_ == ClientState::kExecuting || state_ == ClientState::kEnabling)) {
+    state_ = ClientState::kFault;
+    return ClientError::kNodeFault;
+  }
+  return ClientError::kOk;
+}
+
+ClientError GripperClient::service(std::int64_t wait_ns) noexcept {
+  const std::int64_t deadline = clock_.now_ns() + wait_ns;
+  for (;;) {
+    hal::CanFrame f;
+    const std::int64_t left = deadline - clock_.now_ns();
+    const hal::Status s = can_.receive(&f, left > 0 ? (left < 2000000 ? left : 2000000) : 0);
+    if (s == hal::Status::kOk) handle(f);
+    const ClientError e = supervise();
+    if (e != ClientError::kOk) return e;
+    if (s != hal::Status::kOk && s != hal::Status::kTimeout) {
+      // network down / bus-off: keep servicing until the deadline (the driver reconnects)
+      if (clock_.now_ns() >= deadline) return ClientError::kBus;
+    }
+    if (clock_.now_ns() >= deadline) return ClientError::kOk;
+  }
+}
+
+template <typename Pred>
+bool GripperClient::wait_for(Pred pred, std::int64_t timeout_ns) noexcept {
+  const std::int64_t deadline = clock_.now_ns() + timeout_ns;
+  while (!pred()) {
+    if (clock_.now_ns() >= deadline) return false;
+    if (service(1000000) != ClientError::kOk && state_ == ClientState::kFault) return pred();
+  }
+  return true;
+}
+
+bool GripperClient::request_state(std::uint8_t command, std::uint8_t want) noexcept {
+  for (int attempt = 0; attempt <= cfg_.retries; ++attempt) {
+    if (attempt > 0) ++c_.retries;
+    const std::uint64_t seq = hb_seq_;
+    send_state(command);
+    // the state must be seen in a heartbeat sent after the command
+    if (wait_for([&] { return hb_seq_ > seq + 1 || (hb_seq_ > seq && node_state_ == want); },
+                 cfg_.request_timeout_ns) &&
+        node_state_ == want)
+      return true;
+  }
+  ++c_.timeouts;
+  return false;
+}
+
+bool GripperClient::read_param(std::uint16_t index, float* value) noexcept {
+  for (int attempt = 0; attempt <= cfg_.retries; ++attempt) {
+    if (attempt > 0) ++c_.retries;
+    param_pending_ = true;
+    param_done_ = false;
+    param_index_ = index;
+    sgp_param_read m{sgp_e2e_next(&tx_param_), index};
+    sgp_frame f;
+    if (sgp_pack_param_read(cfg_.node_id, &m, &f) != SGP_OK) return false;
+    send(f);
+    if (wait_for([&] { return param_done_; }, cfg_.request_timeout_ns)) {
+      param_pending_ = false;
+      if (param_resp_.status != SGP_PARAM_OK) return false;
+      *value = param_resp_.value;
+      return true;
+    }
+  }
+  param_pending_ = false;
+  ++c_.timeouts;
+  return false;
+}
+
+ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
+  const std::int64_t deadline = clock_.now_ns() + timeout_ns;
+  state_ = ClientState::kDiscovering;
+  have_version_ = false;
+  bool found = false;
+  while (!found && clock_.now_ns() < deadline) {
+    sgp_frame f;
+    sgp_pack_version_req(cfg_.node_id, &f);
+    send(f);
+    found = wait_for([&] { return have_version_; }, cfg_.request_timeout_ns);
+    if (!found) ++c_.retries;
+  }
+  if (!found) {
+    ++c_.timeouts;
+    state_ = ClientState::kDisconnected;
+    return ClientError::kTimeout;
+  }
+  if (!protocol_compatible(version_.protocol_major, version_.protocol_minor)) {
+    state_ = ClientState::kDisconnected;
+    return ClientError::kVersionMismatch;
+  }
+  state_ = ClientState::kConfiguring;
+  next_heartbeat_ns_ = 0;
+  if (!wait_for([&] { return have_hb_; }, cfg_.node_timeout_ns)) return ClientError::kNodeLost;
+  if (node_state_ == SGP_NODE_FAULT && !request_state(SGP_STATE_CMD_FAULT_RESET, SGP_NODE_DISABLED))
+    return ClientError::kNodeFault;
+  if (node_state_ != SGP_NODE_DISABLED && !request_state(SGP_STATE_CMD_DISABLE, SGP_NODE_DISABLED))
+    return ClientError::kTimeout;
+  // HOME: no state change to observe; the zero counts read afterwards confirm it
+  const std::uint8_t rejected_before = rejected_;
+  send_state(SGP_STATE_CMD_HOME);
+  service(50000000);
+  if (rejected_ != rejected_before) return ClientError::kRejected;
+  for (int i = 0; i < 4; ++i) {
+    float v = 0;
+    if (!read_param(static_cast<std::uint16_t>(SGP_PARAM_ZERO_RAW_F0P + i), &v)) return ClientError::kTimeout;
+    zero_[i / 2][i % 2] = static_cast<std::uint16_t>(v);
+  }
+  state_ = ClientState::kEnabling;
+  if (!request_state(SGP_STATE_CMD_ENABLE, SGP_NODE_ENABLED)) return ClientError::kTimeout;
+  state_ = ClientState::kReady;
+  return ClientError::kOk;
+}
+
+ClientError GripperClient::run_tendons(const double target[2], std::int64_t timeout_ns,
+                                       ExecuteResult* out) noexcept {
+  const std::int64_t t0 = clock_.now_ns();
+  const std::int64_t deadline = t0 + timeout_ns;
+  state_ = ClientState::kExecuting;
+  const std::uint16_t start_raw[2] = {raw_[0][0], raw_[1][0]};
+  std::int64_t next_cmd = 0, settled_since = -1;
+  const std::uint64_t grasp_start = grasp_seq_;
+  const std::uint8_t rejected_before = rejected_;
+  while (clock_.now_ns() < deadline) {
+    if (rejected_ != rejected_before) {
+      state_ = ClientState::kReady;
+      return ClientError::kRejected;
+    }
+    const std::int64_t now = clock_.now_ns();
+    if (now >= next_cmd) {
+      next_cmd = now + cfg_.command_period_ns;
+      for (int k = 0; k < 2; ++k) send_tendon(k, SGP_MODE_POSITION, target[k]);
+    }
+    const ClientError e = service(1000000);
+    if (e != ClientError::kOk) return e;
+    if (state_ == ClientState::kStopped) return ClientError::kStopped;
+    if (out && out->first_motion_latency_s < 0)
+      for (int k = 0; k < 2; ++k)
+        if (std::abs(wrap_counts(int(raw_[k][0]) - int(start_raw[k]))) >= 2)
+          out->first_motion_latency_s = static_cast<double>(clock_.now_ns() - t0) * 1e-9;
+    // settled: grasp frames sent after the command (5 of them) say nobody is MOVING
+    const bool fresh = grasp_seq_ > grasp_start + 5;
+    const bool still = fresh && grasp_[0] != SGP_GRASP_MOVING && grasp_[1] != SGP_GRASP_MOVING;
+    if (!still) settled_since = -1;
+    else if (settled_since < 0) settled_since = clock_.now_ns();
+    if (settled_since >= 0 && clock_.now_ns() - settled_since >= cfg_.settle_ns) {
+      state_ = ClientState::kReady;
+      if (out) {
+        for (int k = 0; k < 2; ++k) {
+          for (int j = 0; j < 2; ++j) out->theta[k][j] = joint(k, j);
+          out->grasp[k] = grasp_[k];
+          out->contact[k] = grasp_[k] == SGP_GRASP_CONTACT_CLOSING;
+          out->stalled[k] = stalled_[k];
+          out->tendon_target_m[k] = target[k];
+        }
+        out->duration_s = static_cast<double>(clock_.now_ns() - t0) * 1e-9;
+      }
+      return ClientError::kOk;
+    }
+  }
+  state_ = ClientState::kReady;
+  ++c_.timeouts;
+  return ClientError::kTimeout;
+}
+
+ClientError GripperClient::execute(const double theta[2][2], std::int64_t timeout_ns,
+                                   ExecuteResult* out) noexcept {
+  if (state_ != ClientState::kReady) return ClientError::kInvalidArgument;
+  const FingerModel& fm = g_.finger;
+  double target[2];
+  for (int k = 0; k < 2; ++k) {
+    const double t1 = theta[k][0], t2 = theta[k][1];
+    if (!(t1 >= static_cast<double>(fm.proximal_limits.lo) && t1 <= static_cast<double>(fm.proximal_limits.hi) &&
+          t2 >= static_cast<double>(fm.distal_limits.lo) && t2 <= static_cast<double>(fm.distal_limits.hi)))
+      return ClientError::kInvalidArgument;
+    target[k] = static_cast<double>(g_.tendon.proximal_pulley_radius) * (t1 - static_cast<double>(fm.open_proximal)) +
+                static_cast<double>(g_.tendon.distal_pulley_radius) * (t2 - static_cast<double>(fm.open_distal)) +
+                cfg_.margin_m;
+  }
+  if (out) *out = ExecuteResult{};
+  return run_tendons(target, timeout_ns, out);
+}
+
+ClientError GripperClient::open_fingers(std::int64_t timeout_ns) noexcept {
+  if (state_ != ClientState::kReady) return ClientError::kInvalidArgument;
+  const double target[2] = {0.0, 0.0};
+  return run_tendons(target, timeout_ns, nullptr);
+}
+
+ClientError GripperClient::quick_stop() noexcept {
+  for (int i = 0; i < 3; ++i) send_state(SGP_STATE_CMD_QUICK_STOP);
+  state_ = ClientState::kStopped;
+  return ClientError::kOk;
+}
+
+ClientError GripperClient::disable(std::int64_t timeout_ns) noexcept {
+  ClientConfig saved = cfg_;
+  cfg_.request_timeout_ns = timeout_ns / (cfg_.retries + 1);
+  const bool ok = request_state(SGP_STATE_CMD_DISABLE, SGP_NODE_DISABLED);
+  cfg_ = saved;
+  if (ok) state_ = ClientState::kConfiguring;
+  return ok ? ClientError::kOk : ClientError::kTimeout;
+}
+
+}  // namespace gripper
+}  // namespace slicegrasp
