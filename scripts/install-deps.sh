@@ -12,6 +12,8 @@ PKGS=(
   nlohmann-json3-dev                 # JSON output of host tools
   libcli11-dev                       # command-line parsing of host tools
   libqhull-dev                       # reference convex hulls, tests and benchmarks only
+  user-mode-linux kmod iproute2      # HIL tests: a kernel with vcan when the host's has none
+  can-utils python3-can              # HIL tests: independent CAN peers (cansend/candump, python-can)
 )
 
 missing=()

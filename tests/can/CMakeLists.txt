@@ -14,3 +14,34 @@ target_link_libraries(test_can.proto_c99 PRIVATE slicegrasp::proto)
 set_target_properties(test_can.proto_c99 PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 slicegrasp_strict_c(test_can.proto_c99)
 add_test(NAME can.proto_c99 COMMAND test_can.proto_c99)
+
+# Node logic + plant + host client on an in-memory bus with simulated time.
+if(TARGET slicegrasp_mock)
+  slicegrasp_test(can.node_sim test_node_sim.cpp)
+  target_link_libraries(test_can.node_sim PRIVATE slicegrasp::mock slicegrasp::gripper)
+endif()
+
+# Hardware-in-the-loop: built everywhere on Linux, run by scripts/hil.sh on a
+# vcan interface (natively or inside User-Mode Linux). Not in sanitizer builds
+# (the sanitizers' shadow memory does not fit UML's address space).
+find_package(Threads REQUIRED)
+option(SLICEGRASP_HIL "Register the HIL tests (scripts/hil.sh: vcan, or User-Mode Linux)" ON)
+if(TARGET slicegrasp_mock)
+  add_executable(test_can.hil test_hil.cpp)
+  target_link_libraries(test_can.hil PRIVATE slicegrasp_test_main slicegrasp::mock slicegrasp::gripper
+                                             slicegrasp_planjson slicegrasp::hostio Threads::Threads)
+  target_include_directories(test_can.hil PRIVATE ${PROJECT_SOURCE_DIR}/host_tools)
+  target_compile_definitions(test_can.hil PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
+  slicegrasp_strict(test_can.hil)
+  add_executable(bench_can.hil bench_hil.cpp)
+  target_link_libraries(bench_can.hil PRIVATE slicegrasp::mock slicegrasp::gripper Threads::Threads)
+  slicegrasp_strict(bench_can.hil)
+  if(SLICEGRASP_HIL AND NOT SLICEGRASP_SANITIZE)
+    add_test(NAME hil.tests COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil.sh ${PROJECT_BINARY_DIR} tests)
+    add_test(NAME hil.bench COMMAND ${PROJECT_SOURCE_DIR}/scripts/hil.sh ${PROJECT_BINARY_DIR} bench)
+    # both boot UML, share vcan0 and time things: alone, never in parallel
+    set_tests_properties(hil.tests hil.bench PROPERTIES TIMEOUT 1000 RUN_SERIAL TRUE)
+    add_dependencies(test_can.hil slicegrasp slicegrasp-mock slicegrasp-gripper)
+  endif()
+endif()

@@ -9,6 +9,7 @@ namespace gripper {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLsb = 2 * kPi / SGP_ENCODER_COUNTS;
+constexpr int kHomeToleranceCounts = 4;  // resting open finger: noise and quantisation only
 
 // Same major; a node's minor at least the host's (a newer minor only adds).
 bool protocol_compatible(unsigned major, unsigned minor) {
@@ -198,18 +199,17 @@ ClientError GripperClient::supervise() noexcept {
 
 ClientError GripperClient::service(std::int64_t wait_ns) noexcept {
   const std::int64_t deadline = clock_.now_ns() + wait_ns;
+  ClientError result = ClientError::kOk;
   for (;;) {
     hal::CanFrame f;
     const std::int64_t left = deadline - clock_.now_ns();
     const hal::Status s = can_.receive(&f, left > 0 ? (left < 2000000 ? left : 2000000) : 0);
     if (s == hal::Status::kOk) handle(f);
     const ClientError e = supervise();
-    if (e != ClientError::kOk) return e;
-    if (s != hal::Status::kOk && s != hal::Status::kTimeout) {
-      // network down / bus-off: keep servicing until the deadline (the driver reconnects)
-      if (clock_.now_ns() >= deadline) return ClientError::kBus;
-    }
-    if (clock_.now_ns() >= deadline) return ClientError::kOk;
+    if (e != ClientError::kOk && result == ClientError::kOk) result = e;
+    // network down / bus-off: keep servicing until the deadline (the driver reconnects)
+    if (s != hal::Status::kOk && s != hal::Status::kTimeout && result == ClientError::kOk) result = ClientError::kBus;
+    if (clock_.now_ns() >= deadline) return result;
   }
 }
 
@@ -275,32 +275,63 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
   if (!found) {
     ++c_.timeouts;
     state_ = ClientState::kDisconnected;
+    failure_ = "no VERSION answer";
     return ClientError::kTimeout;
   }
   if (!protocol_compatible(version_.protocol_major, version_.protocol_minor)) {
     state_ = ClientState::kDisconnected;
+    failure_ = "protocol version mismatch";
     return ClientError::kVersionMismatch;
   }
   state_ = ClientState::kConfiguring;
   next_heartbeat_ns_ = 0;
-  if (!wait_for([&] { return have_hb_; }, cfg_.node_timeout_ns)) return ClientError::kNodeLost;
-  if (node_state_ == SGP_NODE_FAULT && !request_state(SGP_STATE_CMD_FAULT_RESET, SGP_NODE_DISABLED))
+  if (!wait_for([&] { return have_hb_; }, cfg_.node_timeout_ns)) {
+    failure_ = "no node heartbeat";
+    return ClientError::kNodeLost;
+  }
+  if (node_state_ == SGP_NODE_FAULT && !request_state(SGP_STATE_CMD_FAULT_RESET, SGP_NODE_DISABLED)) {
+    failure_ = "FAULT_RESET did not reach DISABLED";
     return ClientError::kNodeFault;
-  if (node_state_ != SGP_NODE_DISABLED && !request_state(SGP_STATE_CMD_DISABLE, SGP_NODE_DISABLED))
+  }
+  if (node_state_ != SGP_NODE_DISABLED && !request_state(SGP_STATE_CMD_DISABLE, SGP_NODE_DISABLED)) {
+    failure_ = "DISABLE did not reach DISABLED";
     return ClientError::kTimeout;
-  // HOME: no state change to observe; the zero counts read afterwards confirm it
-  const std::uint8_t rejected_before = rejected_;
-  send_state(SGP_STATE_CMD_HOME);
-  service(50000000);
-  if (rejected_ != rejected_before) return ClientError::kRejected;
-  for (int i = 0; i < 4; ++i) {
-    float v = 0;
-    if (!read_param(static_cast<std::uint16_t>(SGP_PARAM_ZERO_RAW_F0P + i), &v)) return ClientError::kTimeout;
-    zero_[i / 2][i % 2] = static_cast<std::uint16_t>(v);
+  }
+  // HOME has no state change to observe: the zero counts read back must match
+  // the encoders of the resting, open fingers (a lost HOME frame leaves old zeros)
+  bool homed = false;
+  for (int attempt = 0; attempt <= cfg_.retries && !homed; ++attempt) {
+    if (attempt > 0) ++c_.retries;
+    const std::uint8_t rejected_before = rejected_;
+    send_state(SGP_STATE_CMD_HOME);
+    service(50000000);
+    if (rejected_ != rejected_before) {
+      failure_ = "HOME rejected";
+      return ClientError::kRejected;
+    }
+    homed = true;
+    for (int i = 0; i < 4; ++i) {
+      float v = 0;
+      if (!read_param(static_cast<std::uint16_t>(SGP_PARAM_ZERO_RAW_F0P + i), &v)) {
+        failure_ = "no answer to the encoder zero reads";
+        return ClientError::kTimeout;
+      }
+      zero_[i / 2][i % 2] = static_cast<std::uint16_t>(v);
+      if (std::abs(wrap_counts(int(raw_[i / 2][i % 2]) - int(zero_[i / 2][i % 2]))) > kHomeToleranceCounts)
+        homed = false;
+    }
+  }
+  if (!homed) {
+    failure_ = "encoder zeros after HOME do not match the open fingers";
+    return ClientError::kTimeout;
   }
   state_ = ClientState::kEnabling;
-  if (!request_state(SGP_STATE_CMD_ENABLE, SGP_NODE_ENABLED)) return ClientError::kTimeout;
+  if (!request_state(SGP_STATE_CMD_ENABLE, SGP_NODE_ENABLED)) {
+    failure_ = "ENABLE did not reach ENABLED";
+    return ClientError::kTimeout;
+  }
   state_ = ClientState::kReady;
+  failure_ = "";
   return ClientError::kOk;
 }
 
@@ -312,11 +343,17 @@ ClientError GripperClient::run_tendons(const double target[2], std::int64_t time
   const std::uint16_t start_raw[2] = {raw_[0][0], raw_[1][0]};
   std::int64_t next_cmd = 0, settled_since = -1;
   const std::uint64_t grasp_start = grasp_seq_;
-  const std::uint8_t rejected_before = rejected_;
+  std::uint8_t rejected_before = rejected_;
   while (clock_.now_ns() < deadline) {
     if (rejected_ != rejected_before) {
-      state_ = ClientState::kReady;
-      return ClientError::kRejected;
+      // an E2E rejection (a lost-frame gap beyond max delta) heals with the next
+      // command; any other reason (range, state, decode) ends the execution
+      if (last_reject_ != SGP_REJECT_E2E) {
+        state_ = ClientState::kReady;
+        return ClientError::kRejected;
+      }
+      ++c_.e2e_rejections_seen;
+      rejected_before = rejected_;
     }
     const std::int64_t now = clock_.now_ns();
     if (now >= next_cmd) {

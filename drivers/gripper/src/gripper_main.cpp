@@ -55,8 +55,8 @@ int main(int argc, char** argv) {
   gripper::ClientError e = client.connect(ns);
   if (e != gripper::ClientError::kOk) {
     client.quick_stop();
-    std::fprintf(stderr, "slicegrasp-gripper: connect: %s (client state %s)\n", gripper::to_string(e),
-                 gripper::to_string(client.state()));
+    std::fprintf(stderr, "slicegrasp-gripper: connect: %s: %s (client state %s)\n", gripper::to_string(e),
+                 client.failure(), gripper::to_string(client.state()));
     return 3;
   }
   std::printf("node %d protocol %u.%u firmware %u.%u.%u\n", node_id, client.version().protocol_major,

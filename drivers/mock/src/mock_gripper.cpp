@@ -54,7 +54,12 @@ hal::Status FaultyCan::driver_send(const hal::CanFrame& f, std::int64_t timeout_
     ++c_.delayed;
     return hal::Status::kOk;
   }
-  return inner_.send(out, timeout_ns);
+  const hal::Status s = inner_.send(out, timeout_ns);
+  if (s == hal::Status::kOk) {
+    if (cmd < SGP_CMD_COUNT) ++c_.sent_by_cmd[cmd];
+    c_.sent_bytes += out.len;
+  }
+  return s;
 }
 
 hal::Status FaultyCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_ns) noexcept {

@@ -229,6 +229,13 @@ hal::Status SocketCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_n
   const std::int64_t deadline = sys_.monotonic_ns_fn() + timeout_ns;
   for (;;) {
     hal::Status s = ensure_open();
+    if (s == hal::Status::kNetworkDown) {
+      // wait out the caller's timeout (rechecking the interface) instead of spinning
+      const std::int64_t remaining = deadline - sys_.monotonic_ns_fn();
+      if (remaining <= 0) return s;
+      sys_.sleep_ns_fn(remaining < 10000000 ? remaining : 10000000);
+      continue;
+    }
     if (s != hal::Status::kOk) return s;
     can_frame fr;
     iovec iov{&fr, sizeof fr};

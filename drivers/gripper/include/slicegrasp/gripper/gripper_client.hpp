@@ -20,7 +20,9 @@
 // tendon command every command_period while executing.
 //
 // Joint angles: theta = open angle + wrap(raw - zero raw) * 2 pi / 16384, the
-// zero raw read after HOME (which the client sends with the fingers open).
+// zero raw read after HOME (which the client sends with the fingers open); the
+// zeros read back must lie within 4 counts of the streamed encoder counts, or
+// HOME is sent again (a lost HOME frame would leave stale zeros).
 // A plan's target per finger becomes a POSITION command on the tendon:
 // x = r1 (theta1 - open1) + r2 (theta2 - open2) + margin: the margin makes the
 // finger press on the object (it stops at contact, pulling at most max tension).
@@ -60,7 +62,7 @@ const char* to_string(ClientError e) noexcept;
 struct ClientConfig {
   std::uint8_t node_id = 1;
   int retries = 3;
-  std::int64_t request_timeout_ns = 150000000;
+  std::int64_t request_timeout_ns = 300000000;  ///< > 2 node heartbeat periods
   std::int64_t heartbeat_period_ns = 100000000;
   std::int64_t command_period_ns = 10000000;
   std::int64_t node_timeout_ns = 350000000;
@@ -77,6 +79,7 @@ struct ClientCounters {
   std::uint64_t encoder_frames = 0, motor_frames = 0, fault_frames = 0, other_frames = 0;
   std::uint64_t decode_errors = 0, retries = 0, timeouts = 0, node_lost = 0, send_errors = 0;
   std::uint64_t foreign_frames = 0;  ///< frames of other node ids
+  std::uint64_t e2e_rejections_seen = 0;  ///< node heartbeats reporting commands it rejected for E2E
 };
 
 struct ExecuteResult {
@@ -109,8 +112,10 @@ class GripperClient {
   /// Sends DISABLE and waits for the node to report DISABLED.
   ClientError disable(std::int64_t timeout_ns) noexcept;
 
-  /// Receives and handles frames for up to `wait_ns`, sends due heartbeats;
-  /// returns kNodeLost / kNodeFault when supervision trips.
+  /// Receives and handles frames for `wait_ns`, sends due heartbeats; returns
+  /// the first problem seen meanwhile (kNodeLost / kNodeFault when supervision
+  /// trips, kBus when the transceiver failed), kOk otherwise. Always waits the
+  /// whole time.
   ClientError service(std::int64_t wait_ns) noexcept;
   void set_heartbeat(bool on) noexcept { heartbeat_on_ = on; }
 
@@ -126,6 +131,8 @@ class GripperClient {
   double joint(int finger, int j) const noexcept;
   std::uint16_t raw(int finger, int j) const noexcept { return raw_[finger & 1][j & 1]; }
   std::int64_t node_heartbeat_age_ns() const noexcept;
+  /// Which step of the last failed connect() failed ("" after a success).
+  const char* failure() const noexcept { return failure_; }
 
  private:
   bool send(const sgp_frame& f) noexcept;
@@ -161,6 +168,7 @@ class GripperClient {
   bool param_pending_ = false, param_done_ = false;
   std::uint16_t param_index_ = 0;
   sgp_param_resp param_resp_{};
+  const char* failure_ = "";
 };
 
 }  // namespace gripper

@@ -26,6 +26,7 @@
 #include "slicegrasp/drivers/socketcan.hpp"
 #include "slicegrasp/mock/plant.hpp"
 #include "slicegrasp/node/gripper_node.hpp"
+#include "slicegrasp_proto/protocol.h"
 
 namespace slicegrasp {
 namespace mock {
@@ -56,6 +57,8 @@ struct MockOptions {
 struct InjectionCounters {
   std::uint64_t tx_dropped = 0, rx_dropped = 0, corrupted = 0, delayed = 0, silenced = 0;
   std::uint64_t error_frames = 0, overruns = 0, cycles = 0;
+  std::uint64_t sent_by_cmd[SGP_CMD_COUNT] = {};  ///< frames put on the bus, per command
+  std::uint64_t sent_bytes = 0;                   ///< their payload bytes
 };
 
 /// hal::CanTransceiver between the node and the socket, applying FaultOptions.

@@ -1,0 +1,228 @@
+// test_node_sim.cpp — node logic, plant and host client on an in-memory bus (no vcan).
+//
+// Simulated time (support/sim_bus.hpp) makes every case deterministic. The
+// answers are independent of the code under test: frames are decoded with the
+// codec and compared with hand-chosen expectations; the grasp's final angles
+// with the plant's own joint angles and its geometric stop angles.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "slicegrasp/gripper/gripper_client.hpp"
+#include "support/sim_bus.hpp"
+
+using namespace slicegrasp;
+
+namespace {
+
+constexpr double kLsb = 2 * 3.14159265358979323846 / 16384;
+
+// Frames the node sent, decoded by command.
+std::vector<sgp_frame> drain(sgtest::SimEndpoint& host, std::uint8_t cmd) {
+  std::vector<sgp_frame> out;
+  for (const auto& f : host.inbox) {
+    std::uint8_t n = 0, c = 0;
+    if (sgp_split_id(static_cast<std::uint16_t>(f.id), &n, &c) && c == cmd) {
+      sgp_frame s;
+      s.id = static_cast<std::uint16_t>(f.id);
+      s.len = f.len;
+      for (int i = 0; i < 8; ++i) s.data[i] = f.data[i];
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+void send_state(sgtest::SimWorld& w, sgp_e2e_sender& tx, std::uint8_t cmd) {
+  sgp_state_cmd m{sgp_e2e_next(&tx), cmd};
+  sgp_frame f;
+  REQUIRE(sgp_pack_state_cmd(1, &m, &f) == SGP_OK);
+  hal::CanFrame c;
+  c.id = f.id;
+  c.len = f.len;
+  for (int i = 0; i < 8; ++i) c.data[i] = f.data[i];
+  w.node_end.inbox.push_back(c);
+}
+
+// Points of a cylinder with axis along y, in the gripper frame (identity pose).
+std::vector<double> cylinder(double cx, double cz, double r) {
+  std::vector<double> xyz;
+  for (int k = 0; k < 720; ++k) {
+    const double a = 2 * 3.14159265358979323846 * k / 720;
+    for (double y = -0.008; y <= 0.0081; y += 0.004) {
+      xyz.push_back(cx + r * std::cos(a));
+      xyz.push_back(y);
+      xyz.push_back(cz + r * std::sin(a));
+    }
+  }
+  return xyz;
+}
+
+}  // namespace
+
+TEST_CASE("node state machine: boot-up, enable, quick stop, disable, fault reset, home, reboot") {
+  sgtest::SimWorld w(default_gripper());
+  sgp_e2e_sender tx{0};
+  w.advance(1000000);
+  auto versions = drain(w.host_end, SGP_CMD_VERSION);
+  REQUIRE(versions.size() == 1);  // boot-up message
+  sgp_version v;
+  REQUIRE(sgp_unpack_version(&versions[0], &v) == SGP_OK);
+  CHECK(v.protocol_major == SGP_PROTOCOL_MAJOR);
+  CHECK(v.boot_reason == SGP_BOOT_POWER_ON);
+  CHECK(w.node.state() == SGP_NODE_DISABLED);
+
+  // tendon command while DISABLED: rejected (wrong state)
+  sgp_tendon_cmd t{0, SGP_MODE_POSITION, 0.001f, 0.05f, 20.0f};
+  sgp_frame f;
+  REQUIRE(sgp_pack_tendon_cmd(1, 0, &t, &f) == SGP_OK);
+  hal::CanFrame c;
+  c.id = f.id; c.len = f.len;
+  for (int i = 0; i < 8; ++i) c.data[i] = f.data[i];
+  w.node_end.inbox.push_back(c);
+  w.advance(1000000);
+  CHECK(w.node.counters().commands_rejected == 1);
+  CHECK(w.node.finger(0).mode == SGP_MODE_IDLE);
+
+  send_state(w, tx, SGP_STATE_CMD_FAULT_RESET);  // not in FAULT: rejected
+  w.advance(1000000);
+  CHECK(w.node.counters().commands_rejected == 2);
+
+  send_state(w, tx, SGP_STATE_CMD_ENABLE);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_ENABLED);
+  CHECK(w.node.finger(0).mode == SGP_MODE_IDLE);  // setpoints zeroed on enable
+  send_state(w, tx, SGP_STATE_CMD_HOME);           // only in DISABLED
+  w.advance(1000000);
+  CHECK(w.node.counters().commands_rejected == 3);
+  CHECK(w.node.set_parameter(SGP_PARAM_WATCHDOG_S, 1.0f) == SGP_PARAM_WRONG_STATE);
+
+  send_state(w, tx, SGP_STATE_CMD_QUICK_STOP);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_QUICK_STOP);
+  send_state(w, tx, SGP_STATE_CMD_DISABLE);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_DISABLED);
+
+  // a repeated frame (same alive counter) is rejected by E2E
+  sgp_state_cmd m{tx.next, SGP_STATE_CMD_ENABLE};
+  REQUIRE(sgp_pack_state_cmd(1, &m, &f) == SGP_OK);
+  c.id = f.id; c.len = f.len;
+  for (int i = 0; i < 8; ++i) c.data[i] = f.data[i];
+  w.node_end.inbox.push_back(c);
+  w.node_end.inbox.push_back(c);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_ENABLED);
+  CHECK(w.node.counters().e2e_rejected == 1);
+  // a corrupted CRC is rejected
+  tx.next = static_cast<std::uint8_t>(m.alive + 1);
+  sgp_state_cmd d{sgp_e2e_next(&tx), SGP_STATE_CMD_DISABLE};
+  REQUIRE(sgp_pack_state_cmd(1, &d, &f) == SGP_OK);
+  f.data[0] ^= 0x5A;
+  c.id = f.id; c.len = f.len;
+  for (int i = 0; i < 8; ++i) c.data[i] = f.data[i];
+  w.node_end.inbox.push_back(c);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_ENABLED);
+  CHECK(w.node.counters().e2e_rejected == 2);
+
+  w.host_end.inbox.clear();
+  send_state(w, tx, SGP_STATE_CMD_REBOOT);
+  w.advance(2000000);
+  versions = drain(w.host_end, SGP_CMD_VERSION);
+  REQUIRE(versions.size() == 1);
+  REQUIRE(sgp_unpack_version(&versions[0], &v) == SGP_OK);
+  CHECK(v.boot_reason == SGP_BOOT_REBOOT_CMD);
+  CHECK(w.node.state() == SGP_NODE_DISABLED);
+}
+
+TEST_CASE("parameters: ranges, read-only zeros, writes only while disabled") {
+  sgtest::SimWorld w(default_gripper());
+  w.advance(1000000);
+  CHECK(w.node.set_parameter(SGP_PARAM_WATCHDOG_S, 0.005f) == SGP_PARAM_OUT_OF_RANGE);
+  CHECK(w.node.set_parameter(SGP_PARAM_WATCHDOG_S, 11.0f) == SGP_PARAM_OUT_OF_RANGE);
+  CHECK(w.node.set_parameter(SGP_PARAM_WATCHDOG_S, 0.5f) == SGP_PARAM_OK);
+  CHECK(w.node.params().watchdog_s == 0.5f);
+  CHECK(w.node.set_parameter(SGP_PARAM_ZERO_RAW_F0P, 1.0f) == SGP_PARAM_READ_ONLY);
+  CHECK(w.node.set_parameter(99, 1.0f) == SGP_PARAM_UNKNOWN);
+  CHECK(w.node.set_parameter(SGP_PARAM_ENCODER_RATE_HZ, 1001.0f) == SGP_PARAM_OUT_OF_RANGE);
+}
+
+TEST_CASE("watchdog: no host heartbeat or command -> safe state and a latched fault in time") {
+  sgtest::SimWorld w(default_gripper());
+  gripper::ClientConfig cfg;
+  gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+  REQUIRE(client.connect(2000000000) == gripper::ClientError::kOk);
+  CHECK(w.node.state() == SGP_NODE_ENABLED);
+  client.service(500000000);  // heartbeats keep it enabled
+  CHECK(w.node.state() == SGP_NODE_ENABLED);
+  client.set_heartbeat(false);
+  const std::int64_t t0 = w.clock.now_ns();
+  while (w.node.state() == SGP_NODE_ENABLED && w.clock.now_ns() - t0 < 2000000000) w.advance(1000000);
+  const double reaction = static_cast<double>(w.clock.now_ns() - t0) * 1e-9;
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  CHECK((w.node.faults() & SGP_FAULT_WATCHDOG) != 0);
+  // the last heartbeat left at most one heartbeat period (0.1 s) before t0
+  CHECK(reaction <= 0.25 + 0.002);
+  CHECK(reaction >= 0.25 - 0.1 - 0.002);
+  CHECK(w.plant.current(0) == 0.0);
+  CHECK(w.plant.current(1) == 0.0);
+  CHECK(client.service(50000000) == gripper::ClientError::kNodeFault);
+  CHECK(client.last_fault_code() == SGP_EMCY_WATCHDOG);
+}
+
+TEST_CASE("grasp on a simulated cylinder: final encoder angles equal the plant's contact angles") {
+  const GripperModel g = default_gripper();
+  sgtest::SimWorld w(g);
+  const auto xyz = cylinder(0.0, 0.075, 0.03);
+  REQUIRE(w.plant.set_object(xyz.data(), xyz.size() / 3, Pose{}));
+  REQUIRE(w.plant.slab_points() > 0);
+  gripper::ClientConfig cfg;
+  gripper::GripperClient client(g, cfg, w.host_end, w.clock);
+  REQUIRE(client.connect(2000000000) == gripper::ClientError::kOk);
+  double target[2][2];
+  for (int f = 0; f < 2; ++f)
+    for (int j = 0; j < 2; ++j) target[f][j] = w.plant.stop_angle(f, j);
+  CAPTURE(target[0][0]);
+  CAPTURE(target[0][1]);
+  CHECK(w.plant.stop_reason(0, 0) == mock::StopReason::kContact);
+  gripper::ExecuteResult r;
+  REQUIRE(client.execute(target, 5000000000, &r) == gripper::ClientError::kOk);
+  for (int f = 0; f < 2; ++f) {
+    for (int j = 0; j < 2; ++j) {
+      CAPTURE(f);
+      CAPTURE(j);
+      CHECK(std::abs(w.plant.joint(f, j) - target[f][j]) < 1e-6);  // the plant stopped at contact
+      CHECK(std::abs(r.theta[f][j] - target[f][j]) <= 2.5 * kLsb);  // quantisation + 1 count noise
+    }
+    CHECK(r.contact[f]);
+    CHECK(r.stalled[f]);
+  }
+  CHECK(r.first_motion_latency_s > 0);
+  CHECK(r.first_motion_latency_s < 0.05);
+  CHECK(client.counters().encoder[0].wrong_crc == 0);
+  CHECK(client.counters().encoder[0].lost == 0);
+  REQUIRE(client.open_fingers(5000000000) == gripper::ClientError::kOk);
+  // open = tendon at 0 within the at-target tolerance (2e-5 m of tendon over r1)
+  CHECK(std::abs(w.plant.joint(0, 0) - static_cast<double>(g.finger.open_proximal)) <
+        2e-5 / static_cast<double>(g.tendon.proximal_pulley_radius) + 1e-4);
+}
+
+TEST_CASE("encoder magnet-low for N reads latches a sensor fault") {
+  sgtest::SimWorld w(default_gripper());
+  w.advance(1000000);
+  w.enc.magnet_low(2, true);
+  w.advance(9000000);
+  CHECK(w.node.state() == SGP_NODE_DISABLED);  // 9 bad reads: not yet
+  w.advance(2000000);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  CHECK((w.node.faults() & SGP_FAULT_ENCODER_F1) != 0);
+  auto faults = drain(w.host_end, SGP_CMD_FAULT);
+  REQUIRE(faults.size() == 1);
+  sgp_fault x;
+  REQUIRE(sgp_unpack_fault(&faults[0], &x) == SGP_OK);
+  CHECK(x.code == SGP_EMCY_SENSOR);
+  CHECK(x.source == 2);
+  CHECK(x.detail == (2 << 8 | SGP_ENC_MAGNET_LOW));
+}
