@@ -15,6 +15,12 @@ set_target_properties(test_can.proto_c99 PROPERTIES C_STANDARD 99 C_STANDARD_REQ
 slicegrasp_strict_c(test_can.proto_c99)
 add_test(NAME can.proto_c99 COMMAND test_can.proto_c99)
 
+# The SocketCAN driver's fault handling with scripted system calls (no kernel CAN needed).
+if(TARGET slicegrasp_socketcan)
+  slicegrasp_test(can.socketcan test_socketcan.cpp)
+  target_link_libraries(test_can.socketcan PRIVATE slicegrasp::socketcan)
+endif()
+
 # Node logic + plant + host client on an in-memory bus with simulated time.
 if(TARGET slicegrasp_mock)
   slicegrasp_test(can.node_sim test_node_sim.cpp)

@@ -175,8 +175,7 @@ void GripperClient::handle(const hal::CanFrame& hf) noexcept {
   }
 }
 
-ClientError GripperClient::supervise() noexcept {
-  const std::int64_t now = clock_.now_ns();
+ClientError GripperClient::supervise(std::int64_t now) noexcept {
   if (heartbeat_on_ && state_ != ClientState::kDisconnected && now >= next_heartbeat_ns_) {
     next_heartbeat_ns_ = now + cfg_.heartbeat_period_ns;
     sgp_host_heartbeat h{sgp_e2e_next(&tx_hb_), 1};
@@ -200,16 +199,18 @@ ClientError GripperClient::supervise() noexcept {
 ClientError GripperClient::service(std::int64_t wait_ns) noexcept {
   const std::int64_t deadline = clock_.now_ns() + wait_ns;
   ClientError result = ClientError::kOk;
+  std::int64_t now = clock_.now_ns();
   for (;;) {
     hal::CanFrame f;
-    const std::int64_t left = deadline - clock_.now_ns();
+    const std::int64_t left = deadline - now;
     const hal::Status s = can_.receive(&f, left > 0 ? (left < 2000000 ? left : 2000000) : 0);
     if (s == hal::Status::kOk) handle(f);
-    const ClientError e = supervise();
+    now = clock_.now_ns();  // one clock read per frame
+    const ClientError e = supervise(now);
     if (e != ClientError::kOk && result == ClientError::kOk) result = e;
     // network down / bus-off: keep servicing until the deadline (the driver reconnects)
     if (s != hal::Status::kOk && s != hal::Status::kTimeout && result == ClientError::kOk) result = ClientError::kBus;
-    if (clock_.now_ns() >= deadline) return result;
+    if (now >= deadline) return result;
   }
 }
 

@@ -13,7 +13,7 @@ FaultyCan::FaultyCan(drivers::SocketCan& inner, hal::Clock& clock, const FaultOp
     : inner_(inner), clock_(clock), f_(f), rng_(f.seed) {}
 
 void FaultyCan::pump() {
-  const std::int64_t now = clock_.now_ns();
+  const std::int64_t now = delayed_.empty() ? 0 : clock_.now_ns();
   while (!delayed_.empty() && delayed_.front().first <= now) {
     (void)inner_.send(delayed_.front().second, 0);
     delayed_.pop_front();
@@ -33,8 +33,7 @@ void FaultyCan::pump() {
 }
 
 hal::Status FaultyCan::driver_send(const hal::CanFrame& f, std::int64_t timeout_ns) noexcept {
-  const double t = elapsed();
-  if ((f_.silence_after_s >= 0 && t >= f_.silence_after_s) || bus_off_phase_ == 1) {
+  if ((f_.silence_after_s >= 0 && elapsed() >= f_.silence_after_s) || bus_off_phase_ == 1) {
     ++c_.silenced;
     return hal::Status::kOk;  // the node believes it sent: that is what silence looks like
   }
@@ -113,9 +112,9 @@ void MockGripper::run(const std::atomic<bool>& stop, double duration_s) {
     faulty_.pump();
     ++faulty_.counters().cycles;
     next += period;
-    if (next < clock_.now_ns() - 20 * period) {  // far behind (a loaded machine): resynchronise
+    if (next < now - 20 * period) {  // far behind (a loaded machine): resynchronise
       ++faulty_.counters().overruns;
-      next = clock_.now_ns() + period;
+      next = now + period;
     }
     timespec ts{static_cast<time_t>(next / 1000000000), static_cast<long>(next % 1000000000)};
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);

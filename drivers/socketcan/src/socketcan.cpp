@@ -113,9 +113,12 @@ hal::Status SocketCan::reopen() noexcept {
             sys_.setsockopt_fn(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) == 0 &&
             sys_.setsockopt_fn(fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) == 0 &&
             sys_.setsockopt_fn(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) == 0;
-  // SO_RCVBUF is a request: the kernel caps it at rmem_max, which is not an error.
-  (void)sys_.setsockopt_fn(fd, SOL_SOCKET, SO_RCVBUF, &opt_.receive_buffer_bytes,
-                           sizeof opt_.receive_buffer_bytes);
+  // SO_RCVBUFFORCE (root) passes rmem_max; otherwise SO_RCVBUF is a request the
+  // kernel caps at rmem_max, which is not an error.
+  if (sys_.setsockopt_fn(fd, SOL_SOCKET, SO_RCVBUFFORCE, &opt_.receive_buffer_bytes,
+                         sizeof opt_.receive_buffer_bytes) != 0)
+    (void)sys_.setsockopt_fn(fd, SOL_SOCKET, SO_RCVBUF, &opt_.receive_buffer_bytes,
+                             sizeof opt_.receive_buffer_bytes);
   sockaddr_can addr;
   std::memset(&addr, 0, sizeof addr);
   addr.can_family = AF_CAN;
@@ -226,12 +229,16 @@ void SocketCan::on_error_frame(std::uint32_t id, const std::uint8_t* d) noexcept
 }
 
 hal::Status SocketCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_ns) noexcept {
-  const std::int64_t deadline = sys_.monotonic_ns_fn() + timeout_ns;
+  // the clock is read only once the call has to wait (a queued frame costs one recvmsg)
+  std::int64_t deadline = -1;
   for (;;) {
     hal::Status s = ensure_open();
     if (s == hal::Status::kNetworkDown) {
       // wait out the caller's timeout (rechecking the interface) instead of spinning
-      const std::int64_t remaining = deadline - sys_.monotonic_ns_fn();
+      if (timeout_ns == 0) return s;
+      const std::int64_t now = sys_.monotonic_ns_fn();
+      if (deadline < 0) deadline = now + timeout_ns;
+      const std::int64_t remaining = deadline - now;
       if (remaining <= 0) return s;
       sys_.sleep_ns_fn(remaining < 10000000 ? remaining : 10000000);
       continue;
@@ -254,7 +261,10 @@ hal::Status SocketCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_n
         continue;
       }
       if (e != EAGAIN && e != EWOULDBLOCK) return fail(e);
-      const std::int64_t remaining = deadline - sys_.monotonic_ns_fn();
+      if (timeout_ns == 0) return hal::Status::kTimeout;
+      const std::int64_t now = sys_.monotonic_ns_fn();
+      if (deadline < 0) deadline = now + timeout_ns;
+      const std::int64_t remaining = deadline - now;
       if (remaining <= 0) return hal::Status::kTimeout;
       pollfd p{fd_, POLLIN, 0};
       const int r = sys_.poll_fn(&p, 1, poll_ms(remaining));
@@ -343,7 +353,7 @@ hal::Status SocketCan::send_error_frame(std::uint32_t error_class, const std::ui
 
 hal::Status SocketCan::write_frame(const void* frame, std::int64_t timeout_ns) noexcept {
   const can_frame& fr = *static_cast<const can_frame*>(frame);
-  const std::int64_t deadline = sys_.monotonic_ns_fn() + timeout_ns;
+  std::int64_t deadline = -1;  // read the clock only once the queue is full
   for (;;) {
     const long n = sys_.write_fn(fd_, &fr, sizeof fr);
     if (n == static_cast<long>(sizeof fr)) {
@@ -357,7 +367,9 @@ hal::Status SocketCan::write_frame(const void* frame, std::int64_t timeout_ns) n
     }
     if (e != ENOBUFS && e != EAGAIN && e != EWOULDBLOCK) return fail(e);
     ++c_.tx_queue_full;
-    const std::int64_t remaining = deadline - sys_.monotonic_ns_fn();
+    const std::int64_t now = sys_.monotonic_ns_fn();
+    if (deadline < 0) deadline = now + timeout_ns;
+    const std::int64_t remaining = deadline - now;
     if (remaining <= 0) {
       ++c_.tx_dropped;
       return hal::Status::kTxQueueFull;

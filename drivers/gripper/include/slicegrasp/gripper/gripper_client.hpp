@@ -143,7 +143,7 @@ class GripperClient {
   bool wait_for(Pred pred, std::int64_t timeout_ns) noexcept;
   bool request_state(std::uint8_t command, std::uint8_t want_state) noexcept;
   bool read_param(std::uint16_t index, float* value) noexcept;
-  ClientError supervise() noexcept;
+  ClientError supervise(std::int64_t now) noexcept;
   ClientError run_tendons(const double target[2], std::int64_t timeout_ns, ExecuteResult* out) noexcept;
 
   GripperModel g_;

@@ -10,7 +10,8 @@
 //    our frames, as a second node on the bus would), all error classes
 //    subscribed (CAN_RAW_ERR_FILTER = CAN_ERR_MASK), SO_TIMESTAMPNS (kernel
 //    receive stamps through recvmsg), SO_RXQ_OVFL (the socket's drop counter),
-//    SO_RCVBUF enlarged for bursts; the filters last set are applied again.
+//    SO_RCVBUFFORCE (root) or SO_RCVBUF enlarged for bursts; the filters last set
+//    are applied again.
 //  * receive(): poll() for POLLIN up to the timeout (EINTR retried against the
 //    same deadline), recvmsg(); error frames update the bus state and counters
 //    and are not returned; data frames come back with the kernel's stamp.
