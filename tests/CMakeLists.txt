@@ -23,22 +23,30 @@ slicegrasp_test(core.zero_heap test_zero_heap.cpp)
 # The counting allocator replaces malloc: keep the optimiser from eliding the probe.
 target_compile_options(test_core.zero_heap PRIVATE -fno-builtin-malloc -fno-builtin-free)
 
+# slicegrasp_headers_alone(TEST TARGET LINK HEADERS...): one translation unit per
+# header (as included, e.g. slicegrasp/plan.hpp), compiled with -fno-exceptions
+# -fno-rtti and the strict warnings by the object library TARGET (linking LINK for
+# the include paths); CTest entry TEST builds it.
+function(slicegrasp_headers_alone test target link)
+  set(tus "")
+  foreach(h IN LISTS ARGN)
+    string(MAKE_C_IDENTIFIER ${h} stem)
+    set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_alone/${stem}.cpp)
+    file(WRITE ${tu}.in "#include \"${h}\"\n")
+    configure_file(${tu}.in ${tu} COPYONLY)
+    list(APPEND tus ${tu})
+  endforeach()
+  add_library(${target} OBJECT ${tus})
+  target_link_libraries(${target} PRIVATE ${link})
+  target_compile_options(${target} PRIVATE -fno-exceptions -fno-rtti)
+  slicegrasp_strict(${target})
+  add_test(NAME ${test} COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target ${target})
+endfunction()
+
 # Each public header compiles on its own (one translation unit per header).
-file(GLOB _core_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/include/slicegrasp/*.hpp)
-set(_tus "")
-foreach(h IN LISTS _core_headers)
-  get_filename_component(stem ${h} NAME_WE)
-  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_alone/${stem}.cpp)
-  file(WRITE ${tu}.in "#include \"slicegrasp/${stem}.hpp\"\n")
-  configure_file(${tu}.in ${tu} COPYONLY)
-  list(APPEND _tus ${tu})
-endforeach()
-add_library(slicegrasp_header_alone OBJECT ${_tus})
-target_link_libraries(slicegrasp_header_alone PRIVATE slicegrasp::core)
-target_compile_options(slicegrasp_header_alone PRIVATE -fno-exceptions -fno-rtti)
-slicegrasp_strict(slicegrasp_header_alone)
-add_test(NAME core.headers_compile_alone
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target slicegrasp_header_alone)
+file(GLOB _core_headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/core/include
+     ${PROJECT_SOURCE_DIR}/core/include/slicegrasp/*.hpp)
+slicegrasp_headers_alone(core.headers_compile_alone slicegrasp_header_alone slicegrasp::core ${_core_headers})
 
 # The banned-identifier check also runs as a test, so a CTest run reports it.
 add_test(NAME core.no_heap_identifiers

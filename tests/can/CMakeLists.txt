@@ -8,6 +8,13 @@ slicegrasp_test(can.dbc test_dbc.cpp)
 target_link_libraries(test_can.dbc PRIVATE slicegrasp::proto)
 target_compile_definitions(test_can.dbc PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Each public header of firmware_proto, hal and the node logic compiles on its own (C++17,
+# -fno-exceptions -fno-rtti, strict warnings).
+slicegrasp_headers_alone(can.headers_compile_alone slicegrasp_can_header_alone slicegrasp::node
+  slicegrasp_proto/protocol.h slicegrasp_proto/e2e.h slicegrasp/hal/status.hpp slicegrasp/hal/clock.hpp
+  slicegrasp/hal/can.hpp slicegrasp/hal/motor.hpp slicegrasp/hal/encoder.hpp
+  slicegrasp/node/gripper_node.hpp)
+
 # firmware_proto from a C99 translation unit (-std=c99 -pedantic, warnings as errors).
 add_executable(test_can.proto_c99 test_proto_c99.c)
 target_link_libraries(test_can.proto_c99 PRIVATE slicegrasp::proto)

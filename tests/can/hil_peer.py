@@ -40,9 +40,13 @@ def fail(why):
 
 
 assert crc8_j1850(b"123456789") == 0x4B
-bus = can.interface.Bus(channel="vcan0", interface="socketcan")
 ID = lambda cmd: NODE << 5 | cmd
+# kernel filters: only VERSION, the node heartbeat and finger 0's encoders reach Python
+bus = can.interface.Bus(channel="vcan0", interface="socketcan",
+                        can_filters=[{"can_id": ID(c), "can_mask": 0x7FF, "extended": False}
+                                     for c in (0x0F, 0x07, 0x04)])
 alive = {}
+last_hb = [0.0]
 
 
 def send(cmd, payload):
@@ -53,10 +57,21 @@ def send(cmd, payload):
     bus.send(can.Message(arbitration_id=ID(cmd), data=protect(ID(cmd), p), is_extended_id=False))
 
 
+def host_heartbeat():
+    """Every 50 ms while enabled, so the node's 0.25 s watchdog never trips."""
+    if enabled[0] and time.time() - last_hb[0] >= 0.05:
+        last_hb[0] = time.time()
+        send(0x08, [0, 0, 1])
+
+
+enabled = [False]
+
+
 def recv_until(pred, timeout):
     end = time.time() + timeout
     while time.time() < end:
-        m = bus.recv(timeout=0.1)
+        host_heartbeat()
+        m = bus.recv(timeout=0.02)
         if m is not None and pred(m):
             return m
     return None
@@ -79,7 +94,8 @@ if hb.data[2] != 1:
 send(0x00, [0, 0, 5, 0])
 time.sleep(0.05)
 send(0x00, [0, 0, 1, 0])
-send(0x08, [0, 0, 1])
+enabled[0] = True
+host_heartbeat()
 hb = recv_until(lambda m: m.arbitration_id == ID(0x07) and valid(m) and m.data[2] == 2, 3)
 if hb is None:
     fail("node did not report ENABLED")
@@ -96,8 +112,8 @@ next_cmd = 0
 while time.time() < end:
     if time.time() >= next_cmd:
         send(0x02, [0, 1 << 4] + list(struct.pack("<hHH", 3000, 5000, 2000)))
-        send(0x08, [0, 0, 1])
         next_cmd = time.time() + 0.02
+    host_heartbeat()
     m = bus.recv(timeout=0.01)
     if m is None or m.arbitration_id != ID(0x04):
         continue

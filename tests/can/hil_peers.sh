@@ -11,20 +11,25 @@ note() { echo "hil_peers: $*"; }
 # 1. can-utils: cansend a VERSION_REQ (0x02E, DLC 0), candump must show VERSION 0x02F
 #    with protocol 1.0, firmware 0.1.0, hardware 1, node 1, boot reason 3 (on request):
 #    bytes 01 00 00 01 00 01 01 03 (docs/can.md, VERSION).
-"$build/drivers/slicegrasp-mock" --duration 4 > "$tmp/mock1.log" 2>&1 &
+"$build/drivers/slicegrasp-mock" --duration 8 > "$tmp/mock1.log" 2>&1 &
 mock=$!
 sleep 0.7
-timeout 3 candump -L -n 1 vcan0,02F:7FF > "$tmp/candump.log" 2>&1 &
+timeout 8 candump -L -n 1 vcan0,02F:7FF > "$tmp/candump.log" 2>&1 &
 dump=$!
-sleep 0.3
-cansend vcan0 02E#
+sleep 1
+for i in 1 2 3 4 5; do  # candump may bind late on a loaded machine: ask until it has its frame
+  kill -0 $dump 2>/dev/null || break
+  cansend vcan0 02E#
+  sleep 0.5
+done
 wait $dump
 if grep -q "vcan0 02F#0100000100010103" "$tmp/candump.log"; then
   note "can-utils VERSION_REQ -> $(cat "$tmp/candump.log")"
 else
   note "FAILED: candump saw: $(cat "$tmp/candump.log")"; fail=1
 fi
-wait $mock
+kill $mock 2>/dev/null
+wait $mock 2>/dev/null
 
 # 2. python-can peer with its own CRC and layouts
 "$build/drivers/slicegrasp-mock" > "$tmp/mock2.log" 2>&1 &

@@ -14,7 +14,7 @@
 //   parameter read) is retried at most `retries` times, `request_timeout` each.
 //
 // Heartbeat supervision: the node's heartbeat (10 Hz) must arrive within
-// node_timeout (default 0.35 s) or the client enters kFault (node lost).
+// node_timeout (default 0.6 s) or the client enters kFault (node lost).
 // The client sends its own heartbeat every heartbeat_period while connected
 // (set_heartbeat(false) stops it: used to test the node's watchdog), and the
 // tendon command every command_period while executing.
@@ -65,7 +65,7 @@ struct ClientConfig {
   std::int64_t request_timeout_ns = 300000000;  ///< > 2 node heartbeat periods
   std::int64_t heartbeat_period_ns = 100000000;
   std::int64_t command_period_ns = 10000000;
-  std::int64_t node_timeout_ns = 350000000;
+  std::int64_t node_timeout_ns = 600000000;  ///< 6 heartbeat periods: a loaded host must not cry wolf
   double margin_m = 0.0015;          ///< tendon beyond the planned angles (press on the object)
   double max_velocity_mps = 0.05;    ///< per tendon command
   double max_tension_n = 30.0;       ///< per tendon command (node hard limit: parameter 5)
