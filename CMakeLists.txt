@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(slicegrasp VERSION 0.1.0 LANGUAGES CXX
+project(slicegrasp VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Object-slicing grasp planner for underactuated grippers, in fixed memory")
 
 set(CMAKE_CXX_STANDARD 17)
@@ -45,6 +45,7 @@ set(SLICEGRASP_MAX_CONE_EDGES ${_edges} CACHE STRING "Most friction-cone edges p
 set(SLICEGRASP_MAX_BEST ${_best} CACHE STRING "Longest best-K list of a plan (PlanResult::best)")
 
 include(cmake/SlicegraspWarnings.cmake)
+include(cmake/SlicegraspCan.cmake)
 if(SLICEGRASP_SANITIZE)
   add_compile_options(-fsanitize=${SLICEGRASP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${SLICEGRASP_SANITIZE})
@@ -53,10 +54,18 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
+include(GNUInstallDirs)
+if(SLICEGRASP_BUILD_TESTS)
+  enable_testing()  # before the CAN subdirectories: they register their no-heap checks
+endif()
+# The gripper on the bus (issue #6): protocol, HAL, node logic, SocketCAN and host drivers.
+add_subdirectory(firmware_proto)
+add_subdirectory(hal)
 
 if(SLICEGRASP_BUILD_TOOLS)
   add_subdirectory(host_tools)
 endif()
+add_subdirectory(drivers)  # after host_tools: the mock loads objects with slicegrasp::hostio
 if(SLICEGRASP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

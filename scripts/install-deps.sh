@@ -18,6 +18,8 @@ PKGS=(
   qemu-system-arm                    # runs the on-board images (mps2-an500, mps2-an386)
   g++-aarch64-linux-gnu binutils-aarch64-linux-gnu libc6-dev-arm64-cross  # aarch64 Linux cross build
   qemu-user                          # qemu-aarch64: runs the aarch64 test suites
+  user-mode-linux kmod iproute2      # HIL tests: a kernel with vcan when the host's has none
+  can-utils python3-can              # HIL tests: independent CAN peers (cansend/candump, python-can)
 )
 
 missing=()

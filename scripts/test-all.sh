@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Runs every slicegrasp test: installs dependencies, then builds and tests the
-# release configuration (with the on-board images under QEMU), the
-# AddressSanitizer + UBSan configuration and the aarch64 cross build.
+# release configuration (with the on-board images under QEMU and the CAN
+# hardware-in-the-loop tests hil.tests and hil.bench: scripts/hil.sh runs them
+# on vcan, booting User-Mode Linux when this kernel has no CAN, about 2.5
+# minutes), the AddressSanitizer + UBSan configuration and the aarch64 cross
+# build.
 # Exit status is non-zero when anything fails. Used verbatim by .ci/run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
