@@ -18,6 +18,29 @@ ram_target_kib=256
 insn_target=50000000
 mhz=480
 
+# sizes ELF: prints ".text(+exidx) .data .bss .stack" of an image.
+sizes() {
+  arm-none-eabi-size -A "$1" | awk '
+    $1==".text"{t=$2} $1==".ARM.exidx"{t+=$2} $1==".data"{d=$2} $1==".bss"{b=$2} $1==".stack"{s=$2}
+    END{print t+0, d+0, b+0, s+0}'
+}
+# run MACHINE CPU ELF: runs an image as the CTest entries do (RunOnboard.cmake)
+# and prints its report; non-zero when it is missing or fails.
+run() {
+  local machine=$1 cpu=$2 elf=$3 txt
+  if [ ! -f "$elf" ]; then
+    echo "onboard-report: $elf not found (build the host preset first: cmake --build --preset release)" >&2
+    return 1
+  fi
+  txt=$(mktemp)
+  if ! cmake -DQEMU="$(command -v qemu-system-arm)" -DMACHINE="$machine" -DCPU="$cpu" -DIMAGE="$elf" \
+         -DOUT="$txt" -DTIMEOUT=900 -P "$root/firmware/onboard_plan/RunOnboard.cmake" >/dev/null 2>&1; then
+    echo "onboard-report: $elf failed under QEMU:" >&2; cat "$txt" >&2; rm -f "$txt"; return 1
+  fi
+  cat "$txt"
+  rm -f "$txt"
+}
+
 printf '| image | board | .text | .data | .bss | stack reserved | static RAM | stack used | plan instructions | at %d MHz | grasps (found / evaluated / skipped for facets) |\n' "$mhz"
 printf '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n'
 status=0
@@ -25,22 +48,8 @@ notes=()
 for spec in cortex-m7:mps2-an500:cortex-m7 cortex-m4f:mps2-an386:cortex-m4; do
   IFS=: read -r name machine cpu <<<"$spec"
   elf="$build/onboard/$name/firmware/onboard_plan/onboard_plan.elf"
-  if [ ! -f "$elf" ]; then
-    echo "onboard-report: $elf not found (build the host preset first: cmake --build --preset release)" >&2
-    status=1
-    continue
-  fi
-  read -r text data bss stack < <(arm-none-eabi-size -A "$elf" | awk '
-    $1==".text"{t=$2} $1==".ARM.exidx"{t+=$2} $1==".data"{d=$2} $1==".bss"{b=$2} $1==".stack"{s=$2}
-    END{print t+0, d+0, b+0, s+0}')
-  # The same QEMU run as the CTest entries (firmware/onboard_plan/RunOnboard.cmake).
-  txt=$(mktemp)
-  if ! cmake -DQEMU="$(command -v qemu-system-arm)" -DMACHINE="$machine" -DCPU="$cpu" -DIMAGE="$elf" \
-         -DOUT="$txt" -P "$root/firmware/onboard_plan/RunOnboard.cmake" >/dev/null 2>&1; then
-    echo "onboard-report: $elf failed under QEMU:" >&2; cat "$txt" >&2; rm -f "$txt"; status=1; continue
-  fi
-  out=$(cat "$txt")
-  rm -f "$txt"
+  out=$(run "$machine" "$cpu" "$elf") || { status=1; continue; }
+  read -r text data bss stack < <(sizes "$elf")
   get() { sed -n "s/^$1=//p" <<<"$out"; }
   insns=$(get plan_instructions)
   ram=$((stack + data + bss))
@@ -52,4 +61,19 @@ for spec in cortex-m7:mps2-an500:cortex-m7 cortex-m4f:mps2-an386:cortex-m4; do
   [ "$insns" -le "$insn_target" ] || notes+=("$name: $insns instructions per plan, over the target of $insn_target")
 done
 for n in "${notes[@]+"${notes[@]}"}"; do echo "target missed: $n"; done
+
+# The node images (firmware/node_mps2): the gripper node's logic with stub peripherals.
+echo
+printf '| node image | board | .text | .data | .bss | stack reserved | static RAM | stack used | frames sent in its scripted 1 s | check |\n'
+printf '|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n'
+for spec in cortex-m7:mps2-an500:cortex-m7 cortex-m4f:mps2-an386:cortex-m4; do
+  IFS=: read -r name machine cpu <<<"$spec"
+  elf="$build/onboard/$name/firmware/node_mps2/node_image.elf"
+  out=$(run "$machine" "$cpu" "$elf") || { status=1; continue; }
+  read -r text data bss stack < <(sizes "$elf")
+  get() { sed -n "s/^$1=//p" <<<"$out"; }
+  ram=$((stack + data + bss))
+  printf '| %s | %s | %d | %d | %d | %d | %d | %d | %d | %s |\n' "$name" "$machine" "$text" "$data" "$bss" \
+    "$stack" "$ram" "$(get stack_used)" "$(get tx_frames)" "$(get node_check)"
+done
 exit $status

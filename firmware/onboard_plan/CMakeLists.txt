@@ -51,6 +51,7 @@ include(ExternalProject)
 function(slicegrasp_onboard_image name toolchain)
   set(dir ${PROJECT_BINARY_DIR}/onboard/${name})
   set(image ${dir}/firmware/onboard_plan/onboard_plan.elf)
+  set(node_image ${dir}/firmware/node_mps2/node_image.elf)
   ExternalProject_Add(onboard_${name}
     SOURCE_DIR ${PROJECT_SOURCE_DIR}
     BINARY_DIR ${dir}
@@ -61,8 +62,9 @@ function(slicegrasp_onboard_image name toolchain)
                -DSLICEGRASP_WERROR=${SLICEGRASP_WERROR}
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON
-    BUILD_BYPRODUCTS ${image})
+    BUILD_BYPRODUCTS ${image} ${node_image})
   set(${name}_IMAGE ${image} PARENT_SCOPE)
+  set(${name}_NODE_IMAGE ${node_image} PARENT_SCOPE)
 endfunction()
 
 slicegrasp_onboard_image(cortex-m7 cortex-m7)
@@ -85,3 +87,20 @@ add_test(NAME onboard.cortex_m4f.no_heap_no_double_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${SLICEGRASP_ARM_NM} -DIMAGE=${cortex-m4f_IMAGE} -DNO_DOUBLE=ON -P ${_check})
 set_tests_properties(onboard.cortex_m7.plan_matches_host onboard.cortex_m4f.plan_runs
                      PROPERTIES TIMEOUT 900)
+# The gripper node's logic (drivers/node) on each Cortex-M, stub peripherals
+# behind the HAL (firmware/node_mps2): it must run its scripted second and pass
+# its own checks, and link no allocator or exception runtime.
+# (On the M4F without NO_DOUBLE: firmware_proto's pack/unpack scale with double
+# constants, C99 literals, so the M4F node links software double; docs/onboard.md.)
+foreach(_t cortex-m7:mps2-an500:cortex-m7 cortex-m4f:mps2-an386:cortex-m4)
+  string(REPLACE ":" ";" _t ${_t})
+  list(GET _t 0 _name)
+  list(GET _t 1 _machine)
+  list(GET _t 2 _cpu)
+  add_test(NAME node_image.${_name}.runs
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${SLICEGRASP_QEMU_SYSTEM_ARM} -DMACHINE=${_machine} -DCPU=${_cpu}
+            -DIMAGE=${${_name}_NODE_IMAGE} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${_name}.node.txt
+            -DTIMEOUT=120 -P ${_run})
+  add_test(NAME node_image.${_name}.no_heap_symbols
+    COMMAND ${CMAKE_COMMAND} -DNM=${SLICEGRASP_ARM_NM} -DIMAGE=${${_name}_NODE_IMAGE} -P ${_check})
+endforeach()

@@ -205,6 +205,9 @@ TEST_CASE("a bus-off error frame is reported by the driver and recovered from") 
   mock::MockOptions o;
   o.faults.bus_off_at_s = 1.0;
   o.faults.bus_off_duration_s = 0.1;
+  // This test is about bus-off, not the watchdog: a loaded UML guest can starve
+  // the host's loop past the default 0.25 s around the bus-off and trip it.
+  o.watchdog_s = 2.0;
   MockThread m(o, false);
   gripper::ClientConfig cfg;
   Host h(cfg);
@@ -225,7 +228,7 @@ TEST_CASE("a bus-off error frame is reported by the driver and recovered from") 
   CHECK(h.can.tx_error_count() == 0);  // RESTARTED frame carries counters 0
   // after recovery the node is still supervised and commandable
   CHECK(h.client.node_heartbeat_age_ns() < 300000000);
-  CHECK(h.client.disable(1000000000) == gripper::ClientError::kOk);
+  CHECK(h.client.disable(2000000000) == gripper::ClientError::kOk);
 }
 
 TEST_CASE("interface down: the driver reports it, reconnects when it is up, frames flow again") {

@@ -45,7 +45,12 @@ const char* to_string(BusState s) noexcept;
 class CanTransceiver {
  public:
   static constexpr std::size_t kMaxFilters = 16;
-  virtual ~CanTransceiver() = default;
+ protected:
+  /// Not virtual: implementations are never deleted through the interface, so
+  /// no deleting destructor (and no operator delete) reaches a firmware image.
+  ~CanTransceiver() = default;
+
+ public:
 
   /// Queues `f` for transmission, waiting at most `timeout_ns` (0: do not wait)
   /// for room. Errors: kInvalidArgument (len > 8, id beyond 11 / 29 bits,

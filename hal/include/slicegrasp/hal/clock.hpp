@@ -11,8 +11,12 @@ namespace hal {
 /// Monotonic clock. now_ns() never decreases; its origin is arbitrary (boot).
 /// Resolution: implementation-defined, at least 1 ms (state it in the driver).
 class Clock {
+ protected:
+  /// Not virtual: implementations are never deleted through the interface, so
+  /// no deleting destructor (and no operator delete) reaches a firmware image.
+  ~Clock() = default;
+
  public:
-  virtual ~Clock() = default;
   /// Nanoseconds since an arbitrary origin; wraps after 292 years.
   std::int64_t now_ns() noexcept { return driver_now_ns(); }
 

@@ -20,8 +20,12 @@ struct EncoderSample {
 };
 
 class JointEncoders {
+ protected:
+  /// Not virtual: implementations are never deleted through the interface, so
+  /// no deleting destructor (and no operator delete) reaches a firmware image.
+  ~JointEncoders() = default;
+
  public:
-  virtual ~JointEncoders() = default;
   /// Reads all sensors once. A sensor that failed its read reports its flag
   /// (and its last good angle with the stale flag) instead of failing the call.
   /// Errors: kInvalidArgument (null), kIo (the bus to the sensors failed).

@@ -19,8 +19,12 @@ struct MotorReading {
 };
 
 class TendonMotor {
+ protected:
+  /// Not virtual: implementations are never deleted through the interface, so
+  /// no deleting destructor (and no operator delete) reaches a firmware image.
+  ~TendonMotor() = default;
+
  public:
-  virtual ~TendonMotor() = default;
 
   /// Commands a current, A. Precondition: finite and |amps| <= current_limit_a(),
   /// else kInvalidArgument and the previous command stays. 0 unpowers the motor.

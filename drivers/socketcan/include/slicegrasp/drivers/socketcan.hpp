@@ -98,7 +98,7 @@ struct SocketCanCounters {
 class SocketCan final : public hal::CanTransceiver {
  public:
   explicit SocketCan(const SysCalls& sys = real_syscalls()) noexcept : sys_(sys) {}
-  ~SocketCan() override;
+  ~SocketCan();  ///< closes the socket
   SocketCan(const SocketCan&) = delete;
   SocketCan& operator=(const SocketCan&) = delete;
 
