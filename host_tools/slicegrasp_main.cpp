@@ -292,11 +292,6 @@ std::string plan_failure(sg::Status s, const Plan& p, sg::PlannerScratch& st,
     return "quality evaluation of " + which + " failed: " + status + " (after " +
            std::to_string(r.tested) + " of " + std::to_string(r.pool_size) + " candidates)";
   }
-  if (s == sg::Status::kCapacityExceeded) {
-    return "contact search of " + which +
-           ": a slice holds more points than the slice workspace (" +
-           std::to_string(kMaxPoints) + " points)";
-  }
   return "contact search of " + which + " failed: " + status;
 }
 

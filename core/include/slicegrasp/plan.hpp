@@ -15,8 +15,8 @@
 // are evaluated; the rest are "tested" but never found.
 //
 // Memory: PlannerStorage<P, N, C, F> holds the octree (P points, N nodes), the
-// slice workspace (P), the pool (C candidates), one hull (F facets) and the
-// wrench scratch; plan() keeps one candidate's contacts at a time and the best
+// pool (C candidates), one hull (F facets) and the wrench scratch (the contact
+// search needs no workspace); plan() keeps one candidate's contacts at a time and the best
 // K in PlanResult. Re-entrant: one storage per thread.
 #pragma once
 
@@ -118,7 +118,7 @@ class PlannerStorage final : private detail::PlannerArrays<MaxPoints, MaxNodes, 
 
 /// Plans grasps on `points` for `gripper`. Errors: those of the stages
 /// (kInvalidArgument, kEmptyInput, kDegenerate, kCapacityExceeded for the
-/// octree, pool or slab); out->... holds what was computed up to the error.
+/// octree or the pool); out->... holds what was computed up to the error.
 /// A hull that exceeds its facet pool is counted in hull_capacity_errors, one
 /// that breaks down numerically in hull_failures; either grasp is skipped
 /// (never ranked), the plan goes on.
