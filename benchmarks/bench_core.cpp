@@ -455,6 +455,24 @@ std::string cpu_str(const Timing& ours, const Timing& base) {
   return fmt("%.0f%%", 100 * ours.on_cpu) + " / " + fmt("%.0f%%", 100 * base.on_cpu);
 }
 
+// A results row: ours (t, `ours` seconds per operation) against the baseline
+// (b, `base` seconds per operation), with no target or reference yet ("-").
+Row timed_row(std::string what, std::size_t n, double ours, const Timing& t, std::string baseline,
+              double base, const Timing& b) {
+  Row r;
+  r.what = std::move(what);
+  r.size = fmt_count(n);
+  r.time = fmt_time(ours);
+  r.baseline = std::move(baseline);
+  r.baseline_time = fmt_time(base);
+  r.ratio = ratio_str(base, ours);
+  r.target = "-";
+  r.result = "-";
+  r.reference = "-";
+  r.on_cpu = cpu_str(t, b);
+  return r;
+}
+
 void progress(const std::string& s) {
   std::fprintf(stderr, "[bench] %s\n", s.c_str());
   std::fflush(stderr);
@@ -542,16 +560,8 @@ void bench_build(const Config& cfg, const Cloud& c) {
     morton_sort(c.xyz.data(), c.n, g_keys.data());
     keep(g_keys[0]);
   });
-  Row r;
-  r.what = "Octree build (bucket 16), " + c.name;
-  r.size = fmt_count(c.n);
-  r.time = fmt_time(t.median);
-  r.baseline = "bbox + Morton keys + std::sort (order only, no tree)";
-  r.baseline_time = fmt_time(b.median);
-  r.ratio = ratio_str(b.median, t.median);
-  r.target = "-";
-  r.result = "-";
-  r.reference = "-";
+  Row r = timed_row("Octree build (bucket 16), " + c.name, c.n, t.median, t,
+                    "bbox + Morton keys + std::sort (order only, no tree)", b.median, b);
   if (c.n == 100000) {
     r.target = "< 2 ms";
     const bool pass = t.median < 2e-3;
@@ -561,7 +571,6 @@ void bench_build(const Config& cfg, const Cloud& c) {
   } else if (c.n == 10000) {
     r.reference = "PCL octree 0.55 ms; nanoflann k-d tree 1.4 ms";
   }
-  r.on_cpu = cpu_str(t, b);
   g_rows.push_back(r);
   const sg::OctreeStats& st = tree.stats();
   g_details.push_back("| " + c.name + " | " + fmt_count(c.n) + " | " + std::to_string(st.nodes) +
@@ -618,19 +627,13 @@ void bench_slab(const Config& cfg, const Cloud& c, const SlabCase& sc, bool fing
   });
   const bool branchless_wins = b1.median <= b2.median;
   const double base = branchless_wins ? b1.median : b2.median;
-  Row r;
-  r.what = "slab_points: " + sc.label + ", " + c.name + " (" + std::to_string(got) + " pts out" +
-           (agree ? "" : ", MISMATCH vs scan") + ")";
-  r.size = fmt_count(c.n);
-  r.time = fmt_time(t.median);
-  r.baseline = std::string("linear scan, same condition (") +
-               (branchless_wins ? "branchless" : "branchy") + " form; other " +
-               fmt_time(branchless_wins ? b2.median : b1.median) + ")";
-  r.baseline_time = fmt_time(base);
-  r.ratio = ratio_str(base, t.median);
-  r.target = "-";
-  r.result = "-";
-  r.reference = "-";
+  Row r = timed_row("slab_points: " + sc.label + ", " + c.name + " (" + std::to_string(got) +
+                        " pts out" + (agree ? "" : ", MISMATCH vs scan") + ")",
+                    c.n, t.median, t,
+                    std::string("linear scan, same condition (") +
+                        (branchless_wins ? "branchless" : "branchy") + " form; other " +
+                        fmt_time(branchless_wins ? b2.median : b1.median) + ")",
+                    base, branchless_wins ? b1 : b2);
   if (finger_target) {
     r.target = ">= 5x vs scan";
     const bool pass = base / t.median >= 5.0;
@@ -642,7 +645,6 @@ void bench_slab(const Config& cfg, const Cloud& c, const SlabCase& sc, bool fing
   if (!sc.clipped && c.n == 100000 && sc.slab.half_thickness * 2 < Real(0.0051)) {
     r.reference = "linear scan writing indices of a 5 mm slab of 100k points: ~90-125 us";
   }
-  r.on_cpu = cpu_str(t, branchless_wins ? b1 : b2);
   g_rows.push_back(r);
 }
 
@@ -712,19 +714,9 @@ void bench_knn(const Config& cfg, const Cloud& c) {
   });
   const double per = t.median / static_cast<double>(nq);
   const double per_b = b.median / static_cast<double>(nq_brute);
-  Row r;
-  r.what = "knn k=12 per query (query = a cloud point + <=0.5 mm noise), " + c.name +
-           (mismatches ? " (MISMATCH vs brute force)" : "");
-  r.size = fmt_count(c.n);
-  r.time = fmt_time(per);
-  r.baseline = "brute-force scan, top-12 insertion";
-  r.baseline_time = fmt_time(per_b);
-  r.ratio = ratio_str(per_b, per);
-  r.target = "-";
-  r.result = "-";
-  r.reference = "-";
-  r.on_cpu = cpu_str(t, b);
-  g_rows.push_back(r);
+  g_rows.push_back(timed_row("knn k=12 per query (query = a cloud point + <=0.5 mm noise), " +
+                                 c.name + (mismatches ? " (MISMATCH vs brute force)" : ""),
+                             c.n, per, t, "brute-force scan, top-12 insertion", per_b, b));
 }
 
 void bench_normals(const Config& cfg, const Cloud& c) {
@@ -761,19 +753,11 @@ void bench_normals(const Config& cfg, const Cloud& c) {
     const Vec3 n(out[3 * i], out[3 * i + 1], out[3 * i + 2]);
     worst = std::min(worst, static_cast<double>(n.dot(p.normalized())));
   }
-  Row r;
-  r.what = "estimate_normals k=12, all points, " + c.name + " (" + std::to_string(degenerate) +
-           " degenerate; worst cos to true normal " + fmt("%.4f", worst) + ")";
-  r.size = fmt_count(c.n);
-  r.time = fmt_time(t.median);
-  r.baseline = "same code on a one-leaf octree (brute-force kNN)";
-  r.baseline_time = fmt_time(b.median);
-  r.ratio = ratio_str(b.median, t.median);
-  r.target = "-";
-  r.result = "-";
-  r.reference = "-";
-  r.on_cpu = cpu_str(t, b);
-  g_rows.push_back(r);
+  g_rows.push_back(timed_row("estimate_normals k=12, all points, " + c.name + " (" +
+                                 std::to_string(degenerate) + " degenerate; worst cos to true normal " +
+                                 fmt("%.4f", worst) + ")",
+                             c.n, t.median, t, "same code on a one-leaf octree (brute-force kNN)",
+                             b.median, b));
 }
 
 std::vector<std::string> g_contact_details;
@@ -827,20 +811,14 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
   }
   const double per = t.median / static_cast<double>(pool_n);
   const double per_b = b.median / static_cast<double>(pool_n);
-  Row r;
-  r.what = "find_contacts per candidate, " + c.name + ", " + nlabel + " (pool " +
-           std::to_string(pool_n) + ", both fingers " + std::to_string(sum.both_fingers) +
-           "; whole pool " + fmt_time(t.median) + ")";
-  r.size = fmt_count(c.n);
-  r.time = fmt_time(per);
-  r.baseline = "same code on a one-leaf octree (each stage scans every point)";
-  r.baseline_time = fmt_time(per_b);
-  r.ratio = ratio_str(per_b, per);
+  Row r = timed_row("find_contacts per candidate, " + c.name + ", " + nlabel + " (pool " +
+                        std::to_string(pool_n) + ", both fingers " +
+                        std::to_string(sum.both_fingers) + "; whole pool " + fmt_time(t.median) + ")",
+                    c.n, per, t, "same code on a one-leaf octree (each stage scans every point)",
+                    per_b, b);
   r.target = "< 20 us / candidate";
   const bool pass = per < 20e-6;
   r.result = pass ? "PASS" : "FAIL";
-  r.reference = "-";
-  r.on_cpu = cpu_str(t, b);
   g_rows.push_back(r);
   g_targets.push_back({"Contact search < 20 us per candidate at 10k points (" + c.name + ", " +
                            nlabel + ")",
