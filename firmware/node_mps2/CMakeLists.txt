@@ -2,9 +2,8 @@
 # for the Cortex-M targets with stub peripherals behind the HAL (see
 # main_mps2.cpp). Bare metal only: the host runs it through the CTest entries
 # of firmware/onboard_plan, which build this project for each Cortex-M.
-add_executable(node_image main_mps2.cpp ${PROJECT_SOURCE_DIR}/firmware/onboard_plan/text.cpp)
-target_include_directories(node_image PRIVATE ${PROJECT_SOURCE_DIR}/firmware/onboard_plan)
-target_link_libraries(node_image PRIVATE slicegrasp::node slicegrasp::core slicegrasp_mps2)
+add_executable(node_image main_mps2.cpp)
+target_link_libraries(node_image PRIVATE slicegrasp::node slicegrasp_onboard_text slicegrasp_mps2)
 slicegrasp_strict(node_image)
 slicegrasp_embedded(node_image)
 set_target_properties(node_image PROPERTIES SUFFIX .elf)

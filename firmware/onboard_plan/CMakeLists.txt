@@ -22,10 +22,17 @@ add_custom_command(OUTPUT ${_sample}
 # The file's decimal literals are double; with Real = float they round once, on purpose.
 set_source_files_properties(${_sample} PROPERTIES COMPILE_OPTIONS -Wno-float-conversion)
 
-add_library(slicegrasp_onboard_plan STATIC onboard_plan.cpp text.cpp ${_sample})
+# The fixed-buffer formatter of the images' reports (also used by firmware/node_mps2).
+add_library(slicegrasp_onboard_text STATIC text.cpp)
+target_include_directories(slicegrasp_onboard_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(slicegrasp_onboard_text PUBLIC slicegrasp::core)
+slicegrasp_strict(slicegrasp_onboard_text)
+slicegrasp_embedded(slicegrasp_onboard_text)
+
+add_library(slicegrasp_onboard_plan STATIC onboard_plan.cpp ${_sample})
 target_include_directories(slicegrasp_onboard_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(slicegrasp_onboard_plan PUBLIC ONBOARD_MAX_POINTS=${SLICEGRASP_ONBOARD_POINTS})
-target_link_libraries(slicegrasp_onboard_plan PUBLIC slicegrasp::core)
+target_link_libraries(slicegrasp_onboard_plan PUBLIC slicegrasp::core slicegrasp_onboard_text)
 slicegrasp_strict(slicegrasp_onboard_plan)
 slicegrasp_embedded(slicegrasp_onboard_plan)
 
