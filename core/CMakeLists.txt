@@ -10,7 +10,8 @@ add_library(slicegrasp_core STATIC
   src/wrench.cpp
   src/hull6.cpp
   src/quality.cpp
-  src/plan.cpp)
+  src/plan.cpp
+  src/tendon.cpp)
 add_library(slicegrasp::core ALIAS slicegrasp_core)
 target_include_directories(slicegrasp_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -46,3 +47,18 @@ add_custom_command(OUTPUT ${_stamp}
   COMMENT "Checking core/ for heap and exception identifiers")
 add_custom_target(slicegrasp_core_banned_check DEPENDS ${_stamp})
 add_dependencies(slicegrasp_core slicegrasp_core_banned_check)
+
+# slicegrasp::refine — section III-D, the mesh refinement with libccd (Debian
+# libccd-dev; only its allocation-free MPR tests are used). Same rules as the
+# core (no heap, no exceptions, no RTTI). Built for the host; a cross build has
+# no target libccd in Debian's archive and skips it (the on-board images plan
+# with the slice model only; refinement runs where the mesh is).
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(ccd CONFIG REQUIRED)   # Debian: <libdir>/ccd/ccd-config.cmake
+  add_library(slicegrasp_refine STATIC src/refine.cpp)
+  add_library(slicegrasp::refine ALIAS slicegrasp_refine)
+  target_link_libraries(slicegrasp_refine PUBLIC slicegrasp_core PRIVATE ccd)
+  slicegrasp_strict(slicegrasp_refine)
+  slicegrasp_embedded(slicegrasp_refine)
+  set_target_properties(slicegrasp_refine PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()

@@ -12,6 +12,7 @@ PKGS=(
   nlohmann-json3-dev                 # JSON output of host tools
   libcli11-dev                       # command-line parsing of host tools
   libqhull-dev                       # reference convex hulls, tests and benchmarks only
+  libccd-dev                         # mesh refinement (core/refine): GJK/MPR collision tests
   python3                            # build step: the on-board image's sample (firmware/onboard_plan)
   gcc-arm-none-eabi binutils-arm-none-eabi          # Cortex-M7 / M4F cross compiler (toolchains/)
   libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # its C library (libm) and C++ headers

@@ -19,7 +19,15 @@ slicegrasp_test(core.normals test_normals.cpp)
 slicegrasp_test(core.pca test_pca.cpp)
 slicegrasp_test(core.pool test_pool.cpp)
 slicegrasp_test(core.slicing test_slicing.cpp)
+slicegrasp_test(core.tendon test_tendon.cpp)
 slicegrasp_test(core.zero_heap test_zero_heap.cpp)
+if(TARGET slicegrasp_refine)
+  # refinement (host only: libccd); the zero-heap test covers it where it exists
+  slicegrasp_test(core.refine test_refine.cpp)
+  target_link_libraries(test_core.refine PRIVATE slicegrasp::refine)
+  target_link_libraries(test_core.zero_heap PRIVATE slicegrasp::refine ccd)
+  target_compile_definitions(test_core.zero_heap PRIVATE SLICEGRASP_HAS_REFINE=1)
+endif()
 # The counting allocator replaces malloc: keep the optimiser from eliding the probe.
 target_compile_options(test_core.zero_heap PRIVATE -fno-builtin-malloc -fno-builtin-free)
 

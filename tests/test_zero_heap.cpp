@@ -185,3 +185,89 @@ TEST_CASE("zero heap: plan() with quality (epsilon and volume metrics) allocates
     }
   }
 }
+
+#if defined(SLICEGRASP_HAS_REFINE) && SLICEGRASP_HAS_REFINE
+#include "slicegrasp/refine.hpp"
+#include "slicegrasp/tendon.hpp"
+#include "support/meshes.hpp"
+#include <ccd/ccd.h>
+
+namespace {
+void unit_cube_support(const void* obj, const ccd_vec3_t* d, ccd_vec3_t* v) {
+  const double o = *static_cast<const double*>(obj);
+  ccdVec3Set(v, o + (ccdVec3X(d) >= 0 ? 1 : -1), ccdVec3Y(d) >= 0 ? 1 : -1, ccdVec3Z(d) >= 0 ? 1 : -1);
+}
+}  // namespace
+
+#if SG_COUNT_MALLOC
+TEST_CASE("zero heap: the counters see libccd's own allocations (EPA), so they would see refinement's") {
+  ccd_t ccd;
+  CCD_INIT(&ccd);
+  ccd.support1 = unit_cube_support;
+  ccd.support2 = unit_cube_support;
+  const double a = 0, b = 0.5;  // two overlapping cubes
+  ccd_real_t depth;
+  ccd_vec3_t dir, pos;
+  const long before = g_allocs.load();
+  CHECK(ccdGJKPenetration(&a, &b, &ccd, &depth, &dir, &pos) == 0);
+  CHECK(g_allocs.load() - before >= 1);
+}
+#endif
+
+namespace {
+CollisionObject<20000, 10000> g_object;
+CullStorage<20000> g_cull;
+Octree<20000, 10000> g_mesh_points;
+}  // namespace
+
+TEST_CASE("zero heap: mesh refinement, the collision baseline and the tendon command allocate nothing") {
+  // libccd's malloc calls would be counted too (the counting malloc replaces glibc's).
+  const sgtest::Mesh meshes[] = {
+      sgtest::cylinder_y(Real(0.03), Real(0.1), Vec3(0.005, 0, 0.01), 96, 20),
+      sgtest::uv_sphere(Real(0.045), Vec3::Zero(), 30, 60),
+  };
+  for (const auto& m : meshes) {
+    PlanParams pp;
+    pp.best_k = 5;
+    REQUIRE(plan(m.points(), default_gripper(), pp, g_planner, &g_plan) == Status::kOk);
+    REQUIRE(g_plan.num_best > 0);
+    for (bool cloud : {false, true}) {
+      CAPTURE(cloud);
+      long allocs = -1;
+      std::uint32_t calls = 0, both = 0;
+      Status s = Status::kOk;
+      {
+        Region r;
+        if (cloud) {
+          s = g_mesh_points.build(m.points());
+          if (ok(s)) s = g_object.build_points(g_mesh_points, Real(0.0005));
+        } else {
+          s = g_object.build_mesh(m.view());
+        }
+        for (std::uint32_t i = 0; ok(s) && i < g_plan.num_best; ++i) {
+          GraspContacts out;
+          RefineReport rep;
+          s = refine_grasp(g_object, default_gripper(), g_plan.best[i].contacts, RefineParams{}, g_cull,
+                           &out, &rep);
+          calls += rep.ccd_calls;
+          both += out.outcome == Outcome::kBothFingers ? 1u : 0u;
+          TendonCommand tc;
+          if (ok(s) && out.outcome == Outcome::kBothFingers) {
+            s = tendon_command(default_gripper(), out.theta, EncoderCalibration{}, &tc);
+          }
+          if (ok(s)) {
+            s = close_on_mesh(g_object, default_gripper(), g_plan.best[i].candidate, RefineParams{}, g_cull,
+                              &out, &rep);
+            calls += rep.ccd_calls;
+          }
+        }
+        allocs = r.count();
+      }
+      REQUIRE(s == Status::kOk);
+      CHECK(allocs == 0);
+      CHECK(calls > 100);  // libccd really ran
+      CHECK(both > 0);
+    }
+  }
+}
+#endif

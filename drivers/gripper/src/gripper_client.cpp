@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include "slicegrasp/tendon.hpp"
 
 namespace slicegrasp {
 namespace gripper {
@@ -403,8 +404,7 @@ ClientError GripperClient::execute(const double theta[2][2], std::int64_t timeou
     if (!(t1 >= static_cast<double>(fm.proximal_limits.lo) && t1 <= static_cast<double>(fm.proximal_limits.hi) &&
           t2 >= static_cast<double>(fm.distal_limits.lo) && t2 <= static_cast<double>(fm.distal_limits.hi)))
       return ClientError::kInvalidArgument;
-    target[k] = static_cast<double>(g_.tendon.proximal_pulley_radius) * (t1 - static_cast<double>(fm.open_proximal)) +
-                static_cast<double>(g_.tendon.distal_pulley_radius) * (t2 - static_cast<double>(fm.open_distal)) +
+    target[k] = static_cast<double>(tendon_displacement(g_, static_cast<Real>(t1), static_cast<Real>(t2))) +
                 cfg_.margin_m;
   }
   if (out) *out = ExecuteResult{};

@@ -24,7 +24,8 @@
 // zeros read back must lie within 4 counts of the streamed encoder counts, or
 // HOME is sent again (a lost HOME frame would leave stale zeros).
 // A plan's target per finger becomes a POSITION command on the tendon:
-// x = r1 (theta1 - open1) + r2 (theta2 - open2) + margin: the margin makes the
+// x = tendon_displacement() (slicegrasp/tendon.hpp: r1 (theta1 - open1) +
+// r2 (theta2 - open2)) + margin: the margin makes the
 // finger press on the object (it stops at contact, pulling at most max tension).
 //
 // Host code: no heap; not thread-safe (one thread calls everything); all

@@ -1,0 +1,244 @@
+// slicegrasp/refine.hpp — section III-D: the final grasp, closed with the
+// gripper's real link solids on the object's mesh (libccd), and the
+// mesh-collision closing the slicing search replaces (the benchmark baseline).
+//
+// Why it exists: the slicing search (slicing.hpp) models links as zero-thickness
+// segments and the object as its vertices, which is what makes it fast. Once the
+// best grasps are known, this module closes the real link shapes on the real
+// surface to get the contacts and joint angles the gripper will reach.
+//
+// Link solids (gripper frame G, see gripper.hpp), all boxes:
+//  * palm: |x| <= palm_width/2, |y| <= palm_depth/2, -palm_thickness <= z <= 0;
+//  * knuckle of finger f: |x - x_f| <= knuckle_width/2, |y| <= link_width/2,
+//    0 <= z <= knuckle_height, x_f = -/+ finger_spacing/2;
+//  * proximal / distal link: length along the link, link_width along y, and
+//    proximal_thickness / distal_thickness across it. The slice model's
+//    segment is the link's inner face (the face that closes onto the object):
+//    the solid extends from it away from the other finger. Where only the
+//    inner face touches (convex objects, wrapping), thickness does not change
+//    the angles; it matters at the fingertips' ends and the links' backs.
+// Forward kinematics is gripper.hpp's finger_points().
+//
+// Object geometry (CollisionObject): a triangle mesh (a view of caller-owned
+// vertex and index arrays), or, for a point cloud, spheres of `point_radius`
+// around the points. Its elements are culled through an octree (over the
+// triangles' centroids, the query box grown by the largest centroid-to-vertex
+// distance; for clouds the points' own octree): each grasp first collects the
+// elements near the gripper's swept region (CullScratch), each step then tests
+// only those whose box meets the moving solid's box, and only those go to
+// libccd.
+//
+// Collision tests are libccd's ccdMPRIntersect and, for the contact points of
+// the final pose, ccdMPRPenetration; neither allocates (EPA, which does, is not
+// used). tests/test_zero_heap.cpp counts malloc during refinement.
+//
+// Closing, as the tendon finger closes (tau1 > tau2, k2/k1 > 1): the proximal
+// joint rotates (carrying the distal link) from the open pose until the
+// proximal or distal solid touches the object, a solid reaches the mid-plane
+// x = 0 (where the other finger is), or theta1 reaches its limit; then the
+// distal joint rotates until the distal solid touches, reaches x = 0, or theta2
+// reaches its limit. Motion is a coarse step (no point of a moving solid moves
+// more than min(coarse_step, the thinnest link), so a solid cannot jump over a
+// surface), then bisection until the bracket moves no point by more than
+// contact_tolerance. The result is the last collision-free angle: the solid is
+// within contact_tolerance of the object and never inside it.
+//
+// Contacts of the final pose: every element within contact_tolerance of a
+// solid (the solid grown by the tolerance meets it). Position: the point of
+// the triangle nearest the penetration point MPR reports for the grown solid,
+// within about 1.5 contact_tolerance of where the surfaces touch (for spheres
+// the point itself); normal: the triangle's face normal (the point's normal, or a
+// PCA normal for clouds without normals) turned toward the solid. Per link at
+// most kMaxContactsPerLink points are kept: the extremes along the four
+// diagonals of (along the link, across its width), as in the slice model.
+//
+// Units: metres, radians. No heap, no exceptions; re-entrant with one
+// CullScratch per thread.
+#pragma once
+
+#include <cstdint>
+
+#include "slicegrasp/octree.hpp"
+#include "slicegrasp/slicing.hpp"
+
+namespace slicegrasp {
+
+/// A triangle mesh view: vertices (object frame, m) and 3 vertex indices per
+/// triangle. Both arrays are caller-owned and must outlive the CollisionObject.
+struct TriangleMesh {
+  PointSet vertices;
+  const std::uint32_t* indices = nullptr;  ///< 3 * num_triangles entries
+  std::size_t num_triangles = 0;
+};
+
+struct RefineParams {
+  /// m, > 0: the final gap bound, and the distance counted as contact.
+  Real contact_tolerance = Real(0.1e-3);
+  /// m, > 0: the largest motion of any point of a moving solid per coarse step
+  /// (capped by the thinnest link's thickness).
+  Real coarse_step = Real(2e-3);
+  /// m, >= 0: how far refine_grasp() may back off along -z when the start pose
+  /// collides, before it rejects the grasp.
+  Real max_backoff = Real(20e-3);
+  /// neighbours of a PCA normal for clouds without normals, 3..kMaxKnn.
+  std::uint32_t normal_k = 12;
+  /// libccd's MPR iteration cap (a bound on the work of one test).
+  std::uint32_t max_ccd_iterations = 200;
+};
+
+/// What refine_grasp() found at the slice model's start pose.
+enum class StartPose : std::uint8_t {
+  kClear = 0,      ///< no solid within the object (touching within tolerance is clear)
+  kBackedOff = 1,  ///< a solid was inside the object; backed off along -z by backoff_m
+  kRejected = 2,   ///< still inside after max_backoff: no refined grasp
+};
+const char* to_string(StartPose s) noexcept;
+
+/// Which solid, for reports. Values follow Link, plus the two knuckles.
+enum class Solid : std::uint8_t {
+  kNone = 0,
+  kPalm = 1,
+  kKnuckle0 = 2,
+  kKnuckle1 = 3,
+  kProximal0 = 4,
+  kDistal0 = 5,
+  kProximal1 = 6,
+  kDistal1 = 7,
+};
+const char* to_string(Solid s) noexcept;
+
+struct RefineReport {
+  StartPose start = StartPose::kClear;
+  Real backoff_m = Real(0);        ///< m moved along -z from the slice pose (0 when clear)
+  Solid start_collider = Solid::kNone;  ///< the first solid found inside, when not clear
+  Real slice_theta[2][2] = {{0, 0}, {0, 0}};  ///< the slice model's angles, rad
+  Real delta_theta[2][2] = {{0, 0}, {0, 0}};  ///< refined - slice, rad
+  Real max_abs_delta = Real(0);    ///< largest |delta_theta|, rad
+  std::uint32_t elements_culled = 0;  ///< elements near the swept region
+  std::uint32_t steps = 0;            ///< poses tested (coarse steps and bisections)
+  std::uint32_t ccd_calls = 0;        ///< libccd tests run
+};
+
+/// Culled elements of one grasp, in the gripper frame. Capacity: MaxCulled
+/// elements; more near the gripper is kCapacityExceeded (never a silent cut).
+struct CulledElement {
+  Vec3 v[3];     ///< triangle vertices, G frame, m (a sphere: v[0] centre)
+  Vec3 lo, hi;   ///< its box, G frame, m
+  std::uint32_t id;  ///< triangle index, or point index for spheres
+};
+
+class CullScratch {
+ public:
+  CullScratch(const CullScratch&) = delete;
+  CullScratch& operator=(const CullScratch&) = delete;
+  Span<CulledElement> elements;
+  Span<PointIndex> query;  ///< octree query buffer, same capacity
+
+ protected:
+  CullScratch(Span<CulledElement> e, Span<PointIndex> q) noexcept : elements(e), query(q) {}
+  ~CullScratch() = default;
+};
+
+namespace detail {
+template <std::size_t N>
+struct CullArrays {
+  CulledElement elements[N];
+  PointIndex query[N];
+};
+}  // namespace detail
+
+template <std::size_t MaxCulled>
+class CullStorage final : private detail::CullArrays<MaxCulled>, public CullScratch {
+  using A = detail::CullArrays<MaxCulled>;
+
+ public:
+  static constexpr std::size_t kBytes = sizeof(A);
+  CullStorage() noexcept
+      : CullScratch(Span<CulledElement>(A::elements, MaxCulled), Span<PointIndex>(A::query, MaxCulled)) {}
+};
+
+/// The object as collision geometry: a mesh with an octree over its triangles'
+/// centroids, or a point cloud's octree with a sphere radius.
+class CollisionObjectBase {
+ public:
+  CollisionObjectBase(const CollisionObjectBase&) = delete;
+  CollisionObjectBase& operator=(const CollisionObjectBase&) = delete;
+
+  /// Triangles. Errors: kInvalidArgument (bad view, an index >= vertex count,
+  /// a non-finite vertex), kEmptyInput (no triangle), kCapacityExceeded (more
+  /// triangles than this object holds, or the centroid octree's nodes). The
+  /// mesh arrays must outlive this object. Degenerate (zero-area) triangles
+  /// are kept: they still bound the surface.
+  Status build_mesh(const TriangleMesh& mesh, const OctreeParams& params = {}) noexcept;
+  /// Spheres of `radius` (m, > 0) around the points of a built octree (which
+  /// must outlive this object). Errors: kInvalidArgument, kEmptyInput.
+  Status build_points(const OctreeBase& points, Real radius) noexcept;
+
+  bool built() const noexcept { return tree_ != nullptr; }
+  bool is_mesh() const noexcept { return mesh_.indices != nullptr; }
+  const TriangleMesh& mesh() const noexcept { return mesh_; }
+  const OctreeBase* tree() const noexcept { return tree_; }
+  /// Largest distance from an element's octree point to any of its points, m.
+  Real element_radius() const noexcept { return radius_; }
+  std::size_t capacity_triangles() const noexcept { return max_triangles_; }
+
+ protected:
+  CollisionObjectBase(OctreeBase& centroid_tree, Real* centroids, std::size_t max_triangles) noexcept
+      : centroid_tree_(centroid_tree), centroids_(centroids), max_triangles_(max_triangles) {}
+  ~CollisionObjectBase() = default;
+
+ private:
+  OctreeBase& centroid_tree_;
+  Real* centroids_;
+  std::size_t max_triangles_;
+  const OctreeBase* tree_ = nullptr;
+  TriangleMesh mesh_{};
+  Real radius_ = Real(0);
+};
+
+namespace detail {
+template <std::size_t T, std::size_t N>
+struct CollisionArrays {
+  Octree<T, N> centroid_tree;
+  Real centroids[3 * T];
+};
+}  // namespace detail
+
+/// Storage for up to MaxTriangles triangles (MaxNodes centroid-octree nodes).
+/// Point clouds use none of it. Put it in static storage.
+template <std::size_t MaxTriangles, std::size_t MaxNodes>
+class CollisionObject final : private detail::CollisionArrays<MaxTriangles, MaxNodes>,
+                              public CollisionObjectBase {
+  using A = detail::CollisionArrays<MaxTriangles, MaxNodes>;
+
+ public:
+  static constexpr std::size_t kBytes = sizeof(A);
+  CollisionObject() noexcept : CollisionObjectBase(A::centroid_tree, A::centroids, MaxTriangles) {}
+};
+
+/// Refines one grasp of the slice model (`slice`, e.g. PlanResult::best[i].contacts;
+/// its pose and angles are the start): checks the start pose (StartPose),
+/// closes the fingers with the link solids and recomputes the contacts into
+/// *out (pose, advance, theta, stop, contacts, outcome, type: as slicing.hpp
+/// defines them; Contact::point is the contact triangle's vertex nearest the
+/// contact, or the sphere's point). A rejected start gives outcome
+/// kStartCollision and no contacts. Errors: kInvalidArgument (bad gripper or
+/// params, object not built, non-finite pose, null out/report),
+/// kCapacityExceeded (more elements near the gripper than scratch holds).
+/// Cost: O(elements near the gripper) per tested pose; about
+/// (reach x angle range / step + log2(step / tolerance)) poses per joint.
+Status refine_grasp(const CollisionObjectBase& object, const GripperModel& gripper,
+                    const GraspContacts& slice, const RefineParams& params, CullScratch& scratch,
+                    GraspContacts* out, RefineReport* report) noexcept;
+
+/// The mesh-collision way of getting a candidate's contacts (GraspIt!'s
+/// approach-then-close with step and bisection), as the baseline the slicing
+/// search replaces: from the candidate's start pose, a start pose inside the
+/// object is kStartCollision; otherwise the gripper advances along +z (not for
+/// fixed_standoff) until a solid touches or max_advance, then closes as
+/// refine_grasp() does. Same errors and output as refine_grasp().
+Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& gripper,
+                     const GraspCandidate& candidate, const RefineParams& params,
+                     CullScratch& scratch, GraspContacts* out, RefineReport* report) noexcept;
+
+}  // namespace slicegrasp

@@ -1,0 +1,320 @@
+// Mesh refinement (section III-D) against closed-form contact angles, the
+// slice model, and start poses inside the object.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+#include "slicegrasp/plan.hpp"
+#include "slicegrasp/refine.hpp"
+#include "support/meshes.hpp"
+
+using namespace slicegrasp;
+
+namespace {
+
+CollisionObject<200000, 100000> g_object;
+CullStorage<100000> g_cull;
+PlannerStorage<50000, 25000, 2000, 20000> g_planner;
+PlanResult g_plan;
+Octree<50000, 25000> g_points;
+
+// The closed finger's first-touch angle of a line through joint j (x, z) on a
+// circle of radius r at c: the largest-root branch of
+//   (c - j) . n(phi) = r,  n(phi) = (cos phi, -sin phi)   (finger 0)
+// i.e. |d| cos(phi + atan2(dz, dx)) = r.
+Real tangent_angle(const Vec2& j, const Vec2& c, Real r) {
+  const Vec2 d = c - j;
+  return std::acos(r / d.norm()) - std::atan2(d.y(), d.x());
+}
+
+GraspCandidate fixed_candidate(const GripperModel& g, const Pose& pose) {
+  GraspCandidate c;
+  c.start = pose;
+  c.theta1_open = g.finger.open_proximal;
+  c.theta2_open = g.finger.open_distal;
+  c.fixed_standoff = true;
+  c.max_advance = 0;
+  return c;
+}
+
+GraspContacts slice_at(const Pose& pose) {
+  GraspContacts s;
+  s.pose = pose;
+  return s;
+}
+
+int count_on(const GraspContacts& r, Link l) {
+  int n = 0;
+  for (std::size_t i = 0; i < r.num_contacts; ++i) n += r.contacts[i].link == l ? 1 : 0;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("refine: closing on a cylinder gives the closed-form tangent angles") {
+  GripperModel g = default_gripper();
+  g.finger.distal_length = Real(0.015);  // so the distal tip wraps without reaching x = 0
+  REQUIRE(g.validate() == Status::kOk);
+  const Real R = Real(0.025), zc = Real(0.05);
+  const int segments = 720;
+  const sgtest::Mesh m = sgtest::cylinder_y(R, Real(0.06), Vec3(0, 0, zc), segments, 4);
+  REQUIRE(g_object.build_mesh(m.view()) == Status::kOk);
+  // the polygon's faces lie up to the sagitta inside the circle
+  const Real sag = R * (1 - std::cos(Real(3.141592653589793) / segments));
+  const RefineParams prm;
+  const Real tol = prm.contact_tolerance;
+
+  const Vec2 c(0, zc);
+  const FingerPoints open = finger_points(g, 0, g.finger.open_proximal, g.finger.open_distal);
+  const Real t1 = tangent_angle(open.proximal_joint, c, R);
+  const Real along1 = (c - open.proximal_joint).dot(Vec2(std::sin(t1), std::cos(t1)));
+  REQUIRE(along1 > 0);
+  REQUIRE(along1 < g.finger.proximal_length);  // a proximal contact
+
+  for (int mode = 0; mode < 2; ++mode) {
+    CAPTURE(mode);
+    GraspContacts r;
+    RefineReport rep;
+    if (mode == 0) {
+      REQUIRE(close_on_mesh(g_object, g, fixed_candidate(g, Pose{}), prm, g_cull, &r, &rep) == Status::kOk);
+    } else {
+      REQUIRE(refine_grasp(g_object, g, slice_at(Pose{}), prm, g_cull, &r, &rep) == Status::kOk);
+      CHECK(rep.start == StartPose::kClear);
+      CHECK(rep.backoff_m == 0);
+    }
+    REQUIRE(r.outcome == Outcome::kBothFingers);
+    CHECK(r.type == GraspType::kEnveloping);
+    for (int f = 0; f < 2; ++f) {
+      CAPTURE(f);
+      // never inside (up to the faces' sagitta), and within the tolerance of touching
+      CHECK(r.theta[f][0] <= t1 + sag / along1 + 1e-9);
+      CHECK(r.theta[f][0] >= t1 - (tol + sag) / along1);
+      CHECK(r.stop[f][0] == JointStop::kTouched);
+      // the distal phase, from the refined proximal angle
+      const FingerPoints p = finger_points(g, 0, r.theta[f][0], 0);
+      const Real psi = tangent_angle(p.distal_joint, c, R);
+      const Real along2 = (c - p.distal_joint).dot(Vec2(std::sin(psi), std::cos(psi)));
+      REQUIRE(along2 > 0);
+      REQUIRE(along2 < g.finger.distal_length);
+      const Real t2 = psi - r.theta[f][0];
+      CHECK(r.theta[f][1] <= t2 + sag / along2 + 1e-9);
+      CHECK(r.theta[f][1] >= t2 - (tol + sag) / along2);
+      CHECK(r.stop[f][1] == JointStop::kTouched);
+    }
+    CHECK(count_on(r, Link::kProximal0) >= 1);
+    CHECK(count_on(r, Link::kDistal0) >= 1);
+    CHECK(count_on(r, Link::kProximal1) >= 1);
+    CHECK(count_on(r, Link::kDistal1) >= 1);
+    CHECK(count_on(r, Link::kPalm) == 0);
+    for (std::size_t i = 0; i < r.num_contacts; ++i) {
+      const Contact& ct = r.contacts[i];
+      const Vec3 radial(ct.position.x(), 0, ct.position.z() - zc);
+      CHECK(std::abs(radial.norm() - R) <= sag + 1e-9);          // on the surface
+      CHECK(ct.normal.dot(radial.normalized()) > Real(0.999));   // outward, radial
+      CHECK(std::abs(ct.position.y()) <= g.finger.link_width / 2 + tol);
+    }
+  }
+}
+
+TEST_CASE("refine: closing on a box gives the closed-form edge and face angles") {
+  // A gripper wide enough that the box's top edge stops the proximal link and the
+  // distal tip comes down on the top face before either reaches x = 0.
+  GripperModel g = default_gripper();
+  g.finger_spacing = Real(0.12);
+  g.palm_width = Real(0.16);
+  g.finger.proximal_length = Real(0.04);
+  g.finger.distal_length = Real(0.025);
+  REQUIRE(g.validate() == Status::kOk);
+  const Real a = Real(0.04), z0 = Real(0.005), z1 = Real(0.04);
+  // long along y: no vertex lies in the finger's slab (the slice model sees nothing)
+  const sgtest::Mesh m = sgtest::box_mesh(Vec3(-a, -0.06, z0), Vec3(a, 0.06, z1));
+  REQUIRE(g_object.build_mesh(m.view()) == Status::kOk);
+  const RefineParams prm;
+  const Real tol = prm.contact_tolerance;
+
+  const FingerPoints open = finger_points(g, 0, g.finger.open_proximal, 0);
+  const Vec2 edge(-a, z1);
+  const Vec2 d = edge - open.proximal_joint;
+  const Real t1 = std::atan2(d.x(), d.y());  // the inner face passes through the edge
+  const Real along1 = d.norm();
+  REQUIRE(along1 < g.finger.proximal_length);
+
+  GraspContacts r;
+  RefineReport rep;
+  REQUIRE(close_on_mesh(g_object, g, fixed_candidate(g, Pose{}), prm, g_cull, &r, &rep) == Status::kOk);
+  REQUIRE(r.outcome == Outcome::kBothFingers);
+  for (int f = 0; f < 2; ++f) {
+    CAPTURE(f);
+    CHECK(r.theta[f][0] <= t1 + 1e-9);
+    CHECK(r.theta[f][0] >= t1 - tol / along1);
+    // the distal tip (inner corner) reaches the top face z = z1
+    const FingerPoints p = finger_points(g, 0, r.theta[f][0], 0);
+    const Real psi = std::acos((z1 - p.distal_joint.y()) / g.finger.distal_length);
+    const Real t2 = psi - r.theta[f][0];
+    const Real lever = g.finger.distal_length * std::sin(psi);  // tip height per radian
+    CHECK(r.theta[f][1] <= t2 + 1e-9);
+    CHECK(r.theta[f][1] >= t2 - tol / lever);
+    CHECK(r.stop[f][0] == JointStop::kTouched);
+    CHECK(r.stop[f][1] == JointStop::kTouched);
+  }
+  // contacts: the edge on each proximal, the top face under each tip
+  for (std::size_t i = 0; i < r.num_contacts; ++i) {
+    const Contact& ct = r.contacts[i];
+    CAPTURE(static_cast<int>(ct.link));
+    if (ct.link == Link::kProximal0 || ct.link == Link::kProximal1) {
+      // on the edge, to 1.5 tolerances (the face point nearest MPR's
+      // penetration point of the grown box, whose corners reach sqrt(2) tol)
+      CHECK(std::abs(std::abs(ct.position.x()) - a) <= 1.5 * tol);
+      CHECK(std::abs(ct.position.z() - z1) <= 1.5 * tol);
+    } else if (ct.link == Link::kDistal0 || ct.link == Link::kDistal1) {
+      CHECK(std::abs(ct.position.z() - z1) <= 1e-9);
+      CHECK(ct.normal.z() > Real(0.999));  // the top face's outward normal
+    }
+  }
+  CHECK(count_on(r, Link::kProximal0) >= 1);
+  CHECK(count_on(r, Link::kDistal1) >= 1);
+
+  // The slice model on the box's 8 vertices finds no contact at all: none lies
+  // in the finger slab. This is the sparse-mesh limitation refinement removes.
+  REQUIRE(g_points.build(m.points()) == Status::kOk);
+  GraspContacts s;
+  REQUIRE(find_contacts(g_points, g, fixed_candidate(g, Pose{}), SliceParams{}, &s) == Status::kOk);
+  CHECK(s.outcome == Outcome::kEmptySlice);
+}
+
+TEST_CASE("refine: a start pose inside the object is detected, backed off or rejected") {
+  const GripperModel g = default_gripper();
+  const Real depth = Real(0.003);
+  // the palm face (z = 0) is 3 mm inside a box whose bottom is at z = -3 mm
+  const sgtest::Mesh m = sgtest::box_mesh(Vec3(-0.02, -0.05, -depth), Vec3(0.02, 0.05, 0.03));
+  REQUIRE(g_object.build_mesh(m.view()) == Status::kOk);
+  RefineParams prm;
+  GraspContacts r;
+  RefineReport rep;
+
+  REQUIRE(close_on_mesh(g_object, g, fixed_candidate(g, Pose{}), prm, g_cull, &r, &rep) == Status::kOk);
+  CHECK(r.outcome == Outcome::kStartCollision);
+  CHECK(rep.start_collider == Solid::kPalm);
+
+  REQUIRE(refine_grasp(g_object, g, slice_at(Pose{}), prm, g_cull, &r, &rep) == Status::kOk);
+  CHECK(rep.start == StartPose::kBackedOff);
+  CHECK(rep.start_collider == Solid::kPalm);
+  CHECK(rep.backoff_m >= depth);
+  CHECK(rep.backoff_m <= depth + prm.contact_tolerance / 2 + 1e-12);
+  CHECK(r.pose.t.z() == doctest::Approx(-rep.backoff_m));
+  CHECK(r.palm_contact);  // it rests on the face it backed off from
+  CHECK(count_on(r, Link::kPalm) >= 1);
+
+  prm.max_backoff = Real(0.002);
+  REQUIRE(refine_grasp(g_object, g, slice_at(Pose{}), prm, g_cull, &r, &rep) == Status::kOk);
+  CHECK(rep.start == StartPose::kRejected);
+  CHECK(r.outcome == Outcome::kStartCollision);
+  CHECK(r.num_contacts == 0);
+
+  // a knuckle inside: a thin plate under the knuckle of finger 0 only
+  const Real xk = -g.finger_spacing / 2;
+  const sgtest::Mesh k = sgtest::box_mesh(Vec3(xk - 0.002, -0.002, 0.005), Vec3(xk + 0.002, 0.002, 0.006));
+  REQUIRE(g_object.build_mesh(k.view()) == Status::kOk);
+  prm = RefineParams{};
+  REQUIRE(close_on_mesh(g_object, g, fixed_candidate(g, Pose{}), prm, g_cull, &r, &rep) == Status::kOk);
+  CHECK(r.outcome == Outcome::kStartCollision);
+  CHECK(rep.start_collider == Solid::kKnuckle0);
+}
+
+TEST_CASE("refine: with thin links the refined angles are the slice model's") {
+  // Where link thickness does not matter (links 0.5 mm thick) and the object is
+  // the same vertices the slice model sees (spheres of 1 um around them), the
+  // refined angles must be the slice model's, to the contact tolerance.
+  GripperModel g = default_gripper();
+  g.finger.proximal_thickness = Real(0.0005);
+  g.finger.distal_thickness = Real(0.0005);
+  REQUIRE(g.validate() == Status::kOk);
+  const sgtest::Mesh m = sgtest::uv_sphere(Real(0.04), Vec3(0.01, -0.02, 0.03), 60, 120);
+  PlanParams pp;
+  pp.best_k = 10;
+  REQUIRE(plan(m.points(), g, pp, g_planner, &g_plan) == Status::kOk);
+  REQUIRE(g_plan.num_best >= 5);
+  const RefineParams prm;
+  const Real lever = Real(0.015);  // the shortest joint-to-contact distance allowed below
+  for (int surface = 0; surface < 2; ++surface) {
+    CAPTURE(surface);
+    if (surface == 0) {
+      REQUIRE(g_points.build(m.points()) == Status::kOk);
+      REQUIRE(g_object.build_points(g_points, Real(1e-6)) == Status::kOk);
+    } else {
+      REQUIRE(g_object.build_mesh(m.view()) == Status::kOk);
+    }
+    int compared = 0;
+    Real worst = 0, worst_back = 0;
+    for (std::uint32_t i = 0; i < g_plan.num_best; ++i) {
+      const GraspContacts& s = g_plan.best[i].contacts;
+      GraspContacts r;
+      RefineReport rep;
+      REQUIRE(refine_grasp(g_object, g, s, prm, g_cull, &r, &rep) == Status::kOk);
+      CAPTURE(i);
+      REQUIRE(rep.start != StartPose::kRejected);
+      worst_back = std::max(worst_back, rep.backoff_m);
+      if (r.outcome != Outcome::kBothFingers) continue;
+      ++compared;
+      for (int f = 0; f < 2; ++f) {
+        for (int j = 0; j < 2; ++j) {
+          const Real d = std::abs(r.theta[f][j] - s.theta[f][j]);
+          worst = std::max(worst, d);
+          // the same vertices: the slice angle to the tolerance (a 1 um sphere
+          // and the start pose's back-off of at most tol / 2 included)
+          if (surface == 0) CHECK(d <= (prm.contact_tolerance * Real(1.5)) / lever);
+        }
+      }
+    }
+    // On the mesh, edges of the knuckles and links can cut into faces between
+    // vertices (which the slice model cannot see): the back-off is then up to
+    // about half the vertex spacing, and the angles move with it.
+    MESSAGE(std::string(surface == 0 ? "vertices" : "mesh") << ", thin links: " << compared
+            << " grasps, largest |refined - slice| = " << worst * 180 / 3.141592653589793
+            << " deg, largest back-off " << worst_back * 1e3 << " mm");
+    if (surface == 0) CHECK(worst_back <= prm.contact_tolerance);
+    CHECK(compared >= 5);
+  }
+}
+
+TEST_CASE("refine: point clouds close on spheres around the points") {
+  const GripperModel g = default_gripper();
+  const sgtest::Mesh m = sgtest::cylinder_y(Real(0.025), Real(0.06), Vec3(0, 0, 0.05), 360, 60);
+  REQUIRE(g_points.build(m.points()) == Status::kOk);
+  const Real radius = Real(0.0005);
+  REQUIRE(g_object.build_points(g_points, radius) == Status::kOk);
+  GraspContacts r;
+  RefineReport rep;
+  REQUIRE(refine_grasp(g_object, g, slice_at(Pose{}), RefineParams{}, g_cull, &r, &rep) == Status::kOk);
+  REQUIRE(r.outcome == Outcome::kBothFingers);
+  for (std::size_t i = 0; i < r.num_contacts; ++i) {
+    const Contact& ct = r.contacts[i];
+    const Vec3 radial(ct.position.x(), 0, ct.position.z() - 0.05);
+    CHECK(std::abs(radial.norm() - Real(0.025)) <= 1e-9);  // a point of the cloud
+    CHECK(ct.normal.dot(radial.normalized()) > Real(0.95));  // PCA normal, outward
+  }
+}
+
+TEST_CASE("refine: bad arguments and capacity are errors") {
+  const GripperModel g = default_gripper();
+  GraspContacts r;
+  RefineReport rep;
+  CollisionObject<16, 16> small;
+  CHECK(refine_grasp(small, g, slice_at(Pose{}), RefineParams{}, g_cull, &r, &rep) ==
+        Status::kInvalidArgument);  // not built
+  const sgtest::Mesh m = sgtest::cylinder_y(Real(0.025), Real(0.06), Vec3(0, 0, 0.05), 64, 2);
+  CHECK(small.build_mesh(m.view()) == Status::kCapacityExceeded);
+  TriangleMesh bad = m.view();
+  std::vector<std::uint32_t> idx = m.idx;
+  idx[4] = 1000000;
+  bad.indices = idx.data();
+  CHECK(g_object.build_mesh(bad) == Status::kInvalidArgument);
+  REQUIRE(g_object.build_mesh(m.view()) == Status::kOk);
+  RefineParams p;
+  p.contact_tolerance = 0;
+  CHECK(refine_grasp(g_object, g, slice_at(Pose{}), p, g_cull, &r, &rep) == Status::kInvalidArgument);
+  CullStorage<8> tiny;
+  CHECK(refine_grasp(g_object, g, slice_at(Pose{}), RefineParams{}, tiny, &r, &rep) ==
+        Status::kCapacityExceeded);
+}

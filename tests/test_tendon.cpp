@@ -1,0 +1,72 @@
+// The tendon command against hand-computed values and the driver's inverse.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "slicegrasp/tendon.hpp"
+
+using namespace slicegrasp;
+
+namespace {
+constexpr Real kPi = Real(3.141592653589793);
+// The host driver's reading of a raw count (drivers/gripper: open + wrap(raw - zero) 2 pi / 16384).
+Real angle_of(std::uint16_t raw, std::uint16_t zero, Real open) {
+  int d = (static_cast<int>(raw) - static_cast<int>(zero)) % 16384;
+  if (d >= 8192) d -= 16384;
+  if (d < -8192) d += 16384;
+  return open + Real(d) * 2 * kPi / 16384;
+}
+}  // namespace
+
+TEST_CASE("tendon: displacement, motor angle, holding tension and encoder targets") {
+  const GripperModel g = default_gripper();
+  // default: r1 = 8 mm, r2 = 5 mm, open -20 / 0 deg, spool 6 mm, k1 0.02, k2 0.05,
+  // preloads 0.005 / 0.01 N m at the lower limits -20 / 0 deg
+  const Real th[2][2] = {{30 * kPi / 180, 40 * kPi / 180}, {-20 * kPi / 180, 0}};
+  EncoderCalibration cal;
+  cal.zero_raw[0] = 16000;  // wraps past 16383
+  cal.zero_raw[1] = 5;
+  cal.zero_raw[2] = 8191;
+  cal.zero_raw[3] = 0;
+  TendonCommand c;
+  REQUIRE(tendon_command(g, th, cal, &c) == Status::kOk);
+  const Real x0 = Real(0.008) * (50 * kPi / 180) + Real(0.005) * (40 * kPi / 180);
+  CHECK(c.displacement_m[0] == doctest::Approx(x0).epsilon(1e-12));
+  CHECK(c.displacement_m[1] == doctest::Approx(0).epsilon(1e-12));  // the open finger
+  CHECK(c.motor_rad[0] == doctest::Approx(x0 / Real(0.006)).epsilon(1e-12));
+  const Real hold1 = (Real(0.005) + Real(0.02) * (50 * kPi / 180)) / Real(0.008);
+  const Real hold2 = (Real(0.01) + Real(0.05) * (40 * kPi / 180)) / Real(0.005);
+  CHECK(c.holding_tension_n[0] == doctest::Approx(std::max(hold1, hold2)).epsilon(1e-12));
+  CHECK(c.holding_tension_n[1] == doctest::Approx(std::max(Real(0.005) / Real(0.008),
+                                                          Real(0.01) / Real(0.005))).epsilon(1e-12));
+  // 50 deg = 2275.55 counts -> 2276; 16000 + 2276 = 18276 -> 1892
+  CHECK(c.encoder_counts[0] == 1892);
+  CHECK(c.encoder_counts[1] == static_cast<std::uint16_t>(5 + std::lround(40.0 * 16384 / 360)));
+  CHECK(c.encoder_counts[2] == 8191);
+  CHECK(c.encoder_counts[3] == 0);
+  // the driver reads the targets back as the angles, within half a count
+  const Real open[2] = {g.finger.open_proximal, g.finger.open_distal};
+  for (int f = 0; f < 2; ++f)
+    for (int j = 0; j < 2; ++j)
+      CHECK(std::abs(angle_of(c.encoder_counts[2 * f + j], cal.zero_raw[2 * f + j], open[j]) - th[f][j]) <=
+            kPi / 16384 + 1e-12);
+}
+
+TEST_CASE("tendon: angles outside the limits and bad calibration are rejected") {
+  const GripperModel g = default_gripper();
+  TendonCommand c;
+  c.motor_rad[0] = 123;
+  Real th[2][2] = {{0, 0}, {0, 0}};
+  EncoderCalibration cal;
+  th[0][1] = g.finger.distal_limits.hi + Real(0.01);
+  CHECK(tendon_command(g, th, cal, &c) == Status::kInvalidArgument);
+  th[0][1] = std::nan("");
+  CHECK(tendon_command(g, th, cal, &c) == Status::kInvalidArgument);
+  th[0][1] = 0;
+  cal.zero_raw[3] = 16384;
+  CHECK(tendon_command(g, th, cal, &c) == Status::kInvalidArgument);
+  CHECK(c.motor_rad[0] == 123);  // untouched
+  cal.zero_raw[3] = 0;
+  CHECK(tendon_command(g, th, cal, nullptr) == Status::kInvalidArgument);
+  CHECK(tendon_command(g, th, cal, &c) == Status::kOk);
+}
