@@ -28,3 +28,12 @@ if(TARGET slicegrasp_hostio)  # the bundled samples need the mesh loader
                              "SLICEGRASP_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 endif()
 slicegrasp_strict(slicegrasp_bench_quality)
+
+# slicegrasp_bench_refine — the slicing search beside the mesh-collision closing
+# it replaces (libccd), and the refinement of the best grasps (issue #5).
+if(TARGET slicegrasp_refine)
+  add_executable(slicegrasp_bench_refine bench_refine.cpp)
+  target_include_directories(slicegrasp_bench_refine PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(slicegrasp_bench_refine PRIVATE slicegrasp::refine)
+  slicegrasp_strict(slicegrasp_bench_refine)
+endif()

@@ -318,3 +318,45 @@ TEST_CASE("refine: bad arguments and capacity are errors") {
   CHECK(refine_grasp(g_object, g, slice_at(Pose{}), RefineParams{}, tiny, &r, &rep) ==
         Status::kCapacityExceeded);
 }
+
+TEST_CASE("refine: refine_plan refines the best grasps, re-evaluates quality and gives the tendon command") {
+  const GripperModel g = default_gripper();
+  const sgtest::Mesh m = sgtest::cylinder_y(Real(0.03), Real(0.1), Vec3::Zero(), 128, 60);
+  PlanParams pp;
+  pp.best_k = 5;
+  REQUIRE(plan(m.points(), g, pp, g_planner, &g_plan) == Status::kOk);
+  REQUIRE(g_object.build_mesh(m.view()) == Status::kOk);
+  RefinedGrasp out[5];
+  std::size_t n = 0;
+  EncoderCalibration cal;
+  cal.zero_raw[0] = 100;
+  REQUIRE(refine_plan(g_object, g, pp, g_plan, RefineParams{}, cal, g_planner, g_cull, Span<RefinedGrasp>(out, 5),
+                      &n) == Status::kOk);
+  REQUIRE(n == std::min<std::size_t>(5, g_plan.num_best));
+  int usable = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    CAPTURE(i);
+    const RefinedGrasp& r = out[i];
+    if (r.contacts.outcome != Outcome::kBothFingers) continue;
+    ++usable;
+    REQUIRE(r.quality_valid);
+    // a cylinder wrapped by both fingers stays a force-closure grasp
+    CHECK(r.quality.force_closure);
+    CHECK(r.quality.epsilon_exact);
+    REQUIRE(r.tendon_valid);
+    for (int f = 0; f < 2; ++f) {
+      const Real x = g.tendon.proximal_pulley_radius * (r.contacts.theta[f][0] - g.finger.open_proximal) +
+                     g.tendon.distal_pulley_radius * (r.contacts.theta[f][1] - g.finger.open_distal);
+      CHECK(r.tendon.displacement_m[f] == doctest::Approx(x).epsilon(1e-12));
+      CHECK(r.tendon.displacement_m[f] > 0);  // closing
+    }
+    for (int f = 0; f < 2; ++f)
+      for (int j = 0; j < 2; ++j)
+        CHECK(r.report.delta_theta[f][j] == doctest::Approx(r.contacts.theta[f][j] - g_plan.best[i].contacts.theta[f][j]));
+  }
+  CHECK(usable >= 1);
+  std::size_t none = 7;
+  CHECK(refine_plan(g_object, g, pp, g_plan, RefineParams{}, cal, g_planner, g_cull, Span<RefinedGrasp>(), &none) ==
+        Status::kOk);
+  CHECK(none == 0);
+}

@@ -261,7 +261,14 @@ TEST_CASE("zero heap: mesh refinement, the collision baseline and the tendon com
             calls += rep.ccd_calls;
           }
         }
+        RefinedGrasp refined[5];
+        std::size_t nr = 0;
+        if (ok(s)) {
+          s = refine_plan(g_object, default_gripper(), pp, g_plan, RefineParams{}, EncoderCalibration{},
+                          g_planner, g_cull, Span<RefinedGrasp>(refined, 5), &nr);
+        }
         allocs = r.count();
+        CHECK(nr == g_plan.num_best);
       }
       REQUIRE(s == Status::kOk);
       CHECK(allocs == 0);

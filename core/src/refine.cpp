@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "slicegrasp/normals.hpp"
 
@@ -707,6 +708,32 @@ Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& grip
   out->advance = lo;
   out->pose.t = candidate.start.t + lo * candidate.start.R.col(2);
   close_fingers(c, th, lo, out);
+  return Status::kOk;
+}
+
+Status refine_plan(const CollisionObjectBase& object, const GripperModel& gripper,
+                   const PlanParams& params, const PlanResult& plan_result,
+                   const RefineParams& refine, const EncoderCalibration& calibration,
+                   PlannerScratch& storage, CullScratch& scratch, Span<RefinedGrasp> out,
+                   std::size_t* refined) noexcept {
+  if (refined == nullptr) return Status::kInvalidArgument;
+  *refined = 0;
+  const std::size_t n = std::min<std::size_t>(out.size, plan_result.num_best);
+  QualityParams qp = params.quality;
+  qp.rank_above = -std::numeric_limits<Real>::infinity();  // exact epsilon
+  for (std::size_t i = 0; i < n; ++i) {
+    RefinedGrasp& r = out[i];
+    r = RefinedGrasp{};
+    const Status s = refine_grasp(object, gripper, plan_result.best[i].contacts, refine, scratch,
+                                  &r.contacts, &r.report);
+    if (!ok(s)) return s;
+    *refined = i + 1;
+    if (r.contacts.outcome != Outcome::kBothFingers) continue;
+    r.quality_status = evaluate_grasp(r.contacts, plan_result.cog, plan_result.rho, qp, storage.hull,
+                                      storage.wrenches, &r.quality);
+    r.quality_valid = ok(r.quality_status);
+    r.tendon_valid = ok(tendon_command(gripper, r.contacts.theta, calibration, &r.tendon));
+  }
   return Status::kOk;
 }
 

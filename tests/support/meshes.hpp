@@ -18,10 +18,16 @@ struct Mesh {
   std::vector<std::uint32_t> idx;
 
   std::uint32_t add(const Vec3& p) {
-    xyz.insert(xyz.end(), {p.x(), p.y(), p.z()});
+    xyz.push_back(p.x());
+    xyz.push_back(p.y());
+    xyz.push_back(p.z());
     return static_cast<std::uint32_t>(xyz.size() / 3 - 1);
   }
-  void tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) { idx.insert(idx.end(), {a, b, c}); }
+  void tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    idx.push_back(a);
+    idx.push_back(b);
+    idx.push_back(c);
+  }
   std::size_t vertices() const { return xyz.size() / 3; }
   slicegrasp::PointSet points() const {
     slicegrasp::PointSet p;

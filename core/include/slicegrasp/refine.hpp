@@ -59,7 +59,9 @@
 #include <cstdint>
 
 #include "slicegrasp/octree.hpp"
+#include "slicegrasp/plan.hpp"
 #include "slicegrasp/slicing.hpp"
+#include "slicegrasp/tendon.hpp"
 
 namespace slicegrasp {
 
@@ -240,5 +242,32 @@ Status refine_grasp(const CollisionObjectBase& object, const GripperModel& gripp
 Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& gripper,
                      const GraspCandidate& candidate, const RefineParams& params,
                      CullScratch& scratch, GraspContacts* out, RefineReport* report) noexcept;
+
+/// One refined grasp of a plan: the final contacts and angles, how far they
+/// moved from the slice model, the quality recomputed from them, and the
+/// tendon command that reaches them.
+struct RefinedGrasp {
+  GraspContacts contacts;   ///< refined (outcome kBothFingers when usable)
+  RefineReport report;
+  /// Quality of the refined contacts (exact epsilon: no ranking shortcut), with
+  /// the plan's cog and rho; valid when the outcome is kBothFingers.
+  GraspQuality quality;
+  bool quality_valid = false;
+  Status quality_status = Status::kOk;  ///< evaluate_grasp()'s status when it failed
+  TendonCommand tendon;     ///< valid when tendon_valid
+  bool tendon_valid = false;
+};
+
+/// Refines plan->best[0 .. count) (count = min(out.size, plan.num_best)) with
+/// refine_grasp(), evaluates each refined grasp's quality with `params.quality`
+/// (ranking shortcut off) on `storage`'s hull and wrench pools, and computes
+/// its tendon command for `calibration`. *refined = count. The same errors as
+/// refine_grasp(); a hull failure of one grasp is its quality_status, not an
+/// error.
+Status refine_plan(const CollisionObjectBase& object, const GripperModel& gripper,
+                   const PlanParams& params, const PlanResult& plan_result,
+                   const RefineParams& refine, const EncoderCalibration& calibration,
+                   PlannerScratch& storage, CullScratch& scratch, Span<RefinedGrasp> out,
+                   std::size_t* refined) noexcept;
 
 }  // namespace slicegrasp

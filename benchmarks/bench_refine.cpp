@@ -1,0 +1,224 @@
+// bench_refine.cpp — slicegrasp_bench_refine: the slicing contact search beside
+// the mesh-collision closing it replaces (issue #5), and the refinement of the
+// best grasps.
+//
+// For each object (generated meshes, and the bundled samples when the loader
+// is built): plan() on the mesh's vertices gives the pool; then, on the same
+// candidates in the same run,
+//  * slicing: find_contacts() on the vertices' octree;
+//  * baseline: close_on_mesh(), GraspIt!'s way: approach along the candidate's
+//    direction with step + bisection, then close proximal-then-distal with step
+//    + bisection, every pose checked by libccd (MPR) between the link solids
+//    and the object's triangles, culled through an octree over the triangles;
+// time per candidate (median of the runs over the whole pool), the ratio, how
+// many candidates give contacts on both fingers in each, and how often the two
+// methods' four joint angles all agree within 2 degrees (of the candidates
+// where both give both fingers). Last, refine_plan() of the best 5: time per
+// refined grasp and the largest |refined - slice| angle.
+// Options: --quick (fewer runs), --help. Prints markdown on stdout.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "slicegrasp/plan.hpp"
+#include "slicegrasp/refine.hpp"
+#include "support/meshes.hpp"
+#ifdef SLICEGRASP_HAVE_HOSTIO
+#include "mesh_io.hpp"
+#endif
+
+using namespace slicegrasp;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+bool g_quick = false;
+constexpr double kPi = 3.141592653589793;
+
+PlannerStorage<200000, 100000, 4096, 65536> g_planner;
+PlanResult g_plan;
+CollisionObject<400000, 200000> g_object;
+CullStorage<400000> g_cull;
+std::vector<GraspContacts> g_slice, g_base;
+RefinedGrasp g_refined[5];
+
+template <typename F>
+double median_s(F&& f) {
+  std::vector<double> t;
+  for (int r = 0; r < (g_quick ? 1 : 3); ++r) {
+    const auto t0 = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+void check(Status s, const char* what) {
+  if (!ok(s)) {
+    std::fprintf(stderr, "bench_refine: %s failed: %s\n", what, to_string(s));
+    std::exit(1);
+  }
+}
+
+struct Row {
+  std::string name;
+  std::size_t points = 0, triangles = 0, candidates = 0;
+  double slice_us = 0, base_us = 0;
+  std::size_t slice_both = 0, base_both = 0, both = 0, agree = 0;
+  double refine_us = 0, refine_delta_deg = 0;
+  std::size_t refined = 0;
+};
+
+Row run(const std::string& name, const sgtest::Mesh& m) {
+  Row row;
+  row.name = name;
+  row.points = m.vertices();
+  row.triangles = m.idx.size() / 3;
+  const GripperModel g = default_gripper();
+  PlanParams pp;
+  check(plan(m.points(), g, pp, g_planner, &g_plan), "plan");
+  check(g_object.build_mesh(m.view()), "build_mesh");
+  const std::size_t n = g_plan.pool_size;
+  row.candidates = n;
+  g_slice.assign(n, GraspContacts{});
+  g_base.assign(n, GraspContacts{});
+  const OctreeBase& tree = g_planner.octree;  // plan() built it on the vertices
+  const RefineParams rp;
+  const double ts = median_s([&] {
+    for (std::size_t i = 0; i < n; ++i) check(find_contacts(tree, g, g_planner.pool[i], pp.slice, &g_slice[i]), "slice");
+  });
+  std::uint64_t calls = 0;
+  const double tb = median_s([&] {
+    calls = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      RefineReport rep;
+      check(close_on_mesh(g_object, g, g_planner.pool[i], rp, g_cull, &g_base[i], &rep), "close_on_mesh");
+      calls += rep.ccd_calls;
+    }
+  });
+  row.slice_us = ts / static_cast<double>(n) * 1e6;
+  row.base_us = tb / static_cast<double>(n) * 1e6;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool a = g_slice[i].outcome == Outcome::kBothFingers, b = g_base[i].outcome == Outcome::kBothFingers;
+    row.slice_both += a ? 1 : 0;
+    row.base_both += b ? 1 : 0;
+    if (!(a && b)) continue;
+    ++row.both;
+    bool same = true;
+    for (int f = 0; f < 2; ++f)
+      for (int j = 0; j < 2; ++j)
+        same = same && std::abs(g_slice[i].theta[f][j] - g_base[i].theta[f][j]) <= 2 * kPi / 180;
+    row.agree += same ? 1 : 0;
+  }
+  std::size_t k = 0;
+  const double tr = median_s([&] {
+    check(refine_plan(g_object, g, pp, g_plan, rp, EncoderCalibration{}, g_planner, g_cull,
+                      Span<RefinedGrasp>(g_refined, 5), &k),
+          "refine_plan");
+  });
+  row.refined = k;
+  row.refine_us = k > 0 ? tr / static_cast<double>(k) * 1e6 : 0;
+  for (std::size_t i = 0; i < k; ++i)
+    row.refine_delta_deg = std::max(row.refine_delta_deg, double(g_refined[i].report.max_abs_delta) * 180 / kPi);
+  std::fprintf(stderr, "  %s: %zu candidates, %llu libccd calls per pool\n", name.c_str(), n,
+               static_cast<unsigned long long>(calls));
+  return row;
+}
+
+#ifdef SLICEGRASP_HAVE_HOSTIO
+// A bundled sample as an indexed mesh (its triangle soup, one vertex per corner).
+bool load_sample(const std::string& path, sgtest::Mesh* m) {
+  try {
+    hostio::LoadOptions o;
+    o.triangles = true;
+    const hostio::LoadedPoints lp = hostio::load_points(path, o);
+    if (lp.triangles.empty()) return false;
+    m->xyz.assign(lp.triangles.begin(), lp.triangles.end());
+    m->idx.resize(lp.triangles.size() / 3);
+    for (std::size_t i = 0; i < m->idx.size(); ++i) m->idx[i] = static_cast<std::uint32_t>(i);
+    return true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_refine: %s\n", e.what());
+    return false;
+  }
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) {
+      g_quick = true;
+    } else {
+      std::printf("usage: slicegrasp_bench_refine [--quick]\n");
+      return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
+    }
+  }
+  std::vector<std::pair<std::string, sgtest::Mesh>> objects;
+  objects.emplace_back("cylinder r30 L200 (mesh 96x40)", sgtest::cylinder_y(0.03, 0.1, Vec3::Zero(), 96, 40));
+  objects.emplace_back("sphere r45 (UV 40x80)", sgtest::uv_sphere(0.045, Vec3::Zero(), 40, 80));
+  {
+    // a phone-like slab, its faces subdivided so the slice model has vertices
+    sgtest::Mesh box;
+    const int nx = 14, ny = 28, nz = 2;
+    const Vec3 h(0.035, 0.07, 0.004);
+    auto grid = [&](int axis, Real sign) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const int nu = u == 0 ? nx : (u == 1 ? ny : nz), nv = v == 0 ? nx : (v == 1 ? ny : nz);
+      const std::uint32_t base = static_cast<std::uint32_t>(box.vertices());
+      for (int a = 0; a <= nu; ++a)
+        for (int b = 0; b <= nv; ++b) {
+          Vec3 p;
+          p[axis] = sign * h[axis];
+          p[u] = -h[u] + 2 * h[u] * a / nu;
+          p[v] = -h[v] + 2 * h[v] * b / nv;
+          box.add(p);
+        }
+      for (int a = 0; a < nu; ++a)
+        for (int b = 0; b < nv; ++b) {
+          const auto at = [&](int i, int j) { return base + static_cast<std::uint32_t>(i * (nv + 1) + j); };
+          box.tri(at(a, b), at(a + 1, b), at(a + 1, b + 1));
+          box.tri(at(a, b), at(a + 1, b + 1), at(a, b + 1));
+        }
+    };
+    for (int axis = 0; axis < 3; ++axis) {
+      grid(axis, 1);
+      grid(axis, -1);
+    }
+    objects.emplace_back("phone 70x140x8 (gridded box)", std::move(box));
+  }
+#ifdef SLICEGRASP_HAVE_HOSTIO
+  for (const char* f : {"bottle.obj", "apple.ply", "mug.obj", "phone.obj", "toycar.obj", "animal.obj"}) {
+    sgtest::Mesh m;
+    if (load_sample(std::string(SLICEGRASP_SOURCE_DIR) + "/data/" + f, &m)) objects.emplace_back(std::string("data/") + f, std::move(m));
+  }
+#endif
+  std::vector<Row> rows;
+  for (const auto& o : objects) {
+    std::fprintf(stderr, "bench_refine: %s ...\n", o.first.c_str());
+    rows.push_back(run(o.first, o.second));
+  }
+  std::printf("## Slicing search vs mesh-collision closing (same candidates, same run)\n\n");
+  std::printf("| object | vertices | triangles | candidates | slicing us/cand | mesh closing us/cand | ratio | "
+              "both fingers (slice / mesh) | angles within 2 deg | refine us/grasp | max refine delta |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  bool all = true;
+  for (const Row& r : rows) {
+    const double ratio = r.base_us / r.slice_us;
+    all = all && ratio >= 50;
+    std::printf("| %s | %zu | %zu | %zu | %.1f | %.0f | %.0fx | %zu / %zu | %zu of %zu (%.0f%%) | %.0f | %.2f deg |\n",
+                r.name.c_str(), r.points, r.triangles, r.candidates, r.slice_us, r.base_us, ratio, r.slice_both,
+                r.base_both, r.agree, r.both, r.both ? 100.0 * double(r.agree) / double(r.both) : 0.0, r.refine_us,
+                r.refine_delta_deg);
+  }
+  std::printf("\nTarget (issue #5): slicing at least 50x faster than the mesh-collision baseline on every "
+              "object: %s.\n", all ? "met" : "NOT met");
+  return 0;
+}
