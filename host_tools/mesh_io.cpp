@@ -39,8 +39,10 @@ std::string with_thousands(std::size_t n) {
 
 void check_declared_counts(const std::string& path, std::uintmax_t size);
 
+}  // namespace
+
 // Checks the file itself before assimp sees it, for errors assimp words poorly.
-void check_file(const std::string& path) {
+void check_readable(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
@@ -65,6 +67,8 @@ void check_file(const std::string& path) {
   const std::uintmax_t size = fs::file_size(path, ec);
   if (!ec) check_declared_counts(path, size);
 }
+
+namespace {
 
 // Whitespace-separated tokens of `path` from byte `offset` on, after skipping
 // the first `skip` of them; stops counting at `needed`. With `comments`, '#'
@@ -288,9 +292,11 @@ std::vector<Instance> instances(const aiScene& scene) {
   return out;
 }
 
-// Keeps the first of every run of exactly-equal points, in file order.
-std::size_t deduplicate(std::vector<double>& xyz) {
+}  // namespace
+
+std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals) {
   const std::size_t n = xyz.size() / 3;
+  const bool with_normals = normals != nullptr && normals->size() == xyz.size();
   for (double& v : xyz) {
     if (v == 0.0) v = 0.0;  // -0 -> +0, so equal coordinates compare and sort alike
   }
@@ -308,16 +314,21 @@ std::size_t deduplicate(std::vector<double>& xyz) {
   std::size_t w = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!keep[i]) continue;
-    if (w != i) std::copy_n(xyz.begin() + static_cast<std::ptrdiff_t>(3 * i), 3,
-                            xyz.begin() + static_cast<std::ptrdiff_t>(3 * w));
+    if (w != i) {
+      std::copy_n(xyz.begin() + static_cast<std::ptrdiff_t>(3 * i), 3,
+                  xyz.begin() + static_cast<std::ptrdiff_t>(3 * w));
+      if (with_normals) {
+        std::copy_n(normals->begin() + static_cast<std::ptrdiff_t>(3 * i), 3,
+                    normals->begin() + static_cast<std::ptrdiff_t>(3 * w));
+      }
+    }
     ++w;
   }
   xyz.resize(3 * w);
   xyz.shrink_to_fit();
+  if (with_normals) normals->resize(3 * w);
   return w;
 }
-
-}  // namespace
 
 double unit_scale(const std::string& unit) {
   if (unit == "m" || unit == "metre" || unit == "metres" || unit == "meter" || unit == "meters") {
@@ -409,6 +420,30 @@ bool read_off_points(const std::string& path, const LoadOptions& options, Loaded
 
 namespace {
 
+// Appends the faces of `mesh` (fans of its polygons) as 9 coordinates per
+// triangle, transformed and scaled; faces with an index out of range are skipped.
+void add_triangles(const aiMesh& mesh, const aiMatrix4x4& transform, double scale,
+                   std::vector<double>& tri) {
+  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    const aiFace& face = mesh.mFaces[f];
+    if (face.mNumIndices < 3 || face.mIndices == nullptr) continue;
+    bool in_range = true;
+    for (unsigned k = 0; k < face.mNumIndices; ++k) in_range = in_range && face.mIndices[k] < mesh.mNumVertices;
+    if (!in_range) continue;
+    const auto corner = [&](unsigned k) {
+      const aiVector3D q = transform * mesh.mVertices[face.mIndices[k]];
+      tri.push_back(static_cast<double>(q.x) * scale);
+      tri.push_back(static_cast<double>(q.y) * scale);
+      tri.push_back(static_cast<double>(q.z) * scale);
+    };
+    for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {
+      corner(0);
+      corner(k);
+      corner(k + 1);
+    }
+  }
+}
+
 // Throws for the first vertex of the scene with a non-finite coordinate, as the
 // file has it (before any node transform or post-processing).
 void check_finite(const std::string& path, const aiScene& scene) {
@@ -436,7 +471,7 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
     s << "scale must be positive and finite, got " << options.scale;
     throw std::invalid_argument(s.str());
   }
-  check_file(path);
+  check_readable(path);
 
   LoadedPoints out;
   out.path = path;
@@ -514,6 +549,7 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
         add_point(path, options, static_cast<double>(q.x), static_cast<double>(q.y),
                   static_cast<double>(q.z), v, in.mesh, xyz);
       }
+      if (options.triangles) add_triangles(*mesh, in.transform, options.scale, out.triangles);
     }
     importer.FreeScene();
   }

@@ -65,6 +65,9 @@ struct LoadOptions {
   std::size_t max_points = 0;
   /// How the limit is named in the error (e.g. "kMaxPoints").
   std::string capacity_name = "max_points";
+  /// Also collect the faces as triangles (LoadedPoints::triangles): polygons
+  /// are split into fans, points and lines are left out.
+  bool triangles = false;
 };
 
 struct LoadedPoints {
@@ -77,7 +80,29 @@ struct LoadedPoints {
   std::size_t faces = 0;         ///< faces over all meshes (points of a cloud count as faces
                                  ///< when assimp stores them so)
   bool point_cloud = false;      ///< no mesh has a face of 3 or more vertices
+  /// With LoadOptions::triangles: 9 coordinates per triangle (three corners,
+  /// metres, after the node transforms and the scale, in the file's winding).
+  std::vector<double> triangles;
+  /// Outward unit normals, 3 * count, when the file gives them (PLY nx ny nz,
+  /// PCD normal_x..z, XYZ columns 4-6) or the preparation step computed them;
+  /// empty otherwise (the core then estimates a normal at each contact).
+  std::vector<double> normals;
+  /// What was repaired or changed on the way (dropped invalid points,
+  /// down-sampling, up-sampling, unit warnings), one sentence each.
+  std::vector<std::string> notes;
+  /// Distinct points as loaded, before prepare() (prepare.hpp) changed them;
+  /// 0 = not prepared (then it is `count`).
+  std::size_t loaded = 0;
 };
+
+/// Keeps the first of every set of exactly-equal points (-0 == +0), in file
+/// order; `normals` (3 per point, or null / empty) follows the points. Returns
+/// the number of points kept; xyz (and normals) are resized to it.
+std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals = nullptr);
+
+/// Throws LoadError unless `path` is an existing, readable, non-empty regular
+/// file whose header (OFF, PLY) declares no more elements than its size holds.
+void check_readable(const std::string& path);
 
 /// Scale of a unit name: "m" 1, "cm" 0.01, "mm" 0.001 (also "metre(s)",
 /// "meter(s)"). Throws std::invalid_argument for any other name.

@@ -19,7 +19,7 @@
 // the untouched pages cost neither start-up time nor resident memory), so the
 // core itself allocates nothing.
 //
-// Exit status: 0 success, 1 input or planning error, 2 usage error.
+// Exit status: 0 success, 2 usage error or an input it cannot plan on, 1 other failures.
 //
 // JSON (--json OUT, '-' = stdout; then the summary goes to stderr). SI units:
 // metres, radians, seconds, newtons; wrench coordinates are dimensionless.
@@ -94,7 +94,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "io/pointcloud.hpp"
 #include "mesh_io.hpp"
+#include "prepare.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "slicegrasp/plan.hpp"
 #include "slicegrasp/wrench.hpp"
@@ -114,7 +116,7 @@ constexpr std::size_t kMaxNodes = 1'000'000;
 constexpr std::size_t kMaxPool = 8192;    // the default pools hold < 300 candidates
 constexpr std::size_t kMaxFacets = 65536;  // hull facets of one grasp
 static_assert(kMaxPool <= 65535, "GraspCandidate::index is 16 bits");
-constexpr int kExitInput = 1;
+constexpr int kExitInput = 2;  // an input the tool cannot plan on (issue #7: exit 2)
 constexpr int kExitUsage = 2;
 constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kSchema = "slicegrasp.plan/1";
@@ -164,6 +166,9 @@ struct PlanArgs {
   std::string contact_model = "point";
   double epsilon_threshold = 0.01;
   bool exact_quality = false;
+  std::string viewpoint;        // "x,y,z" in metres (object frame), or empty
+  std::string upsample = "auto";
+  double spacing = 0;
 };
 
 // Parses all of `v` as a finite double; false when anything is left over.
@@ -231,6 +236,7 @@ struct Plan {
   hostio::LoadedPoints loaded;
   double scale = 1.0;
   std::vector<sg::Real> xyz;  // the points as sg::Real, when that is not double
+  std::vector<sg::Real> normals;  // likewise, the normals
   sg::PointSet points;
   sg::GripperModel gripper;
   sg::PlanParams params;
@@ -309,7 +315,16 @@ void run_core(Plan& p) {
     p.xyz.assign(p.loaded.xyz.begin(), p.loaded.xyz.end());
     xyz = p.xyz.data();
   }
-  p.points = sg::PointSet{xyz, nullptr, n, 3};
+  const sg::Real* normals = nullptr;
+  if (p.loaded.normals.size() == 3 * n) {
+    if constexpr (std::is_same_v<sg::Real, double>) {
+      normals = p.loaded.normals.data();
+    } else {
+      p.normals.assign(p.loaded.normals.begin(), p.loaded.normals.end());
+      normals = p.normals.data();
+    }
+  }
+  p.points = sg::PointSet{xyz, normals, n, 3};
 
   auto t0 = Clock::now();
   // Through the public base: on PlannerStorage itself `octree` and `pool` are
@@ -374,7 +389,9 @@ void print_summary(std::ostream& o, const Plan& p) {
     << " vertices" << (L.point_cloud ? " (point cloud)" : "") << ", scale " << p.scale
     << " to metres\n";
   o << "points      " << L.count << " distinct";
-  if (L.raw_vertices != L.count) o << " (" << (L.raw_vertices - L.count) << " duplicates removed)";
+  const std::size_t distinct = L.loaded > 0 ? L.loaded : L.count;
+  if (L.raw_vertices > distinct) o << " (" << (L.raw_vertices - distinct) << " duplicates removed)";
+  if (distinct != L.count) o << ", " << distinct << " as loaded (see the notes above)";
   o << "\n";
   o << "class       " << sg::to_string(ob.cls) << "\n";
   o << "extents     " << fixed(ext.x() * 1e3, 1) << " x " << fixed(ext.y() * 1e3, 1) << " x "
@@ -648,6 +665,17 @@ void write_json(const Json& j, std::ofstream& f, const std::string& out) {
   if (!o) throw std::runtime_error(out + ": error while writing the JSON output");
 }
 
+// "x,y,z" (metres) into v; false for an empty string. The option's validator
+// has checked the form.
+bool parse_viewpoint(const std::string& text, double v[3]) {
+  if (text.empty()) return false;
+  std::string t = text;
+  std::replace(t.begin(), t.end(), ',', ' ');
+  std::istringstream s(t);
+  if (!(s >> v[0] >> v[1] >> v[2])) throw std::invalid_argument("--viewpoint: expected x,y,z");
+  return true;
+}
+
 int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   Plan plan;
   plan.gripper = sg::default_gripper();
@@ -682,8 +710,30 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   opt.max_points = kMaxPoints;
   opt.capacity_name = "kMaxPoints";
   const auto t0 = Clock::now();
-  plan.loaded = hostio::load_points(a.file, opt);
+  plan.loaded = hostio::load_object(a.file, opt);
+  hostio::PrepareOptions prep;
+  prep.capacity = kMaxPoints;
+  prep.finger_width = plan.gripper.finger.link_width;
+  prep.upsample = a.upsample == "on"    ? hostio::Upsample::kOn
+                  : a.upsample == "off" ? hostio::Upsample::kOff
+                                        : hostio::Upsample::kAuto;
+  prep.spacing = a.spacing;
+  prep.units_given = scale_given || units_given;
+  hostio::prepare(plan.loaded, prep);
+  if (plan.loaded.point_cloud && plan.loaded.normals.empty()) {
+    double vp[3];
+    const bool have_vp = parse_viewpoint(a.viewpoint, vp);
+    try {
+      hostio::estimate_cloud_normals(plan.loaded, storage().octree, have_vp ? vp : nullptr,
+                                     plan.params.slice.normal_k);
+    } catch (const std::runtime_error& e) {
+      throw hostio::LoadError(a.file, e.what());
+    }
+  }
   plan.t_load = seconds_since(t0);
+  for (const std::string& note : plan.loaded.notes) {
+    std::cerr << "slicegrasp plan: " << a.file << ": " << note << "\n";
+  }
   try {
     run_core(plan);
   } catch (const PlanError& e) {
@@ -707,7 +757,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.footer(
       "Run 'slicegrasp plan --help' for the planner's options.\n"
-      "Exit status: 0 success, 1 input or planning error, 2 usage error.");
+      "Exit status: 0 success, 2 usage error or an input it cannot plan on, 1 other failures.");
 
   PlanArgs pa;
   CLI::App* plan = app.add_subcommand(
@@ -758,6 +808,33 @@ int main(int argc, char** argv) {
   plan->add_flag("--exact-quality", pa.exact_quality,
                  "Compute every grasp's epsilon exactly, also those that cannot enter the best K "
                  "(slower; the counts and the ranked grasps are the same)");
+  plan->add_option("--viewpoint", pa.viewpoint,
+                   "Sensor position x,y,z in metres (object frame): the normals estimated for a "
+                   "point cloud without normals point toward it (default: away from the centroid)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            std::string t = v;
+            std::replace(t.begin(), t.end(), ',', ' ');
+            std::istringstream s(t);
+            double x[3];
+            std::string rest;
+            if (!(s >> x[0] >> x[1] >> x[2]) || (s >> rest) || !std::isfinite(x[0]) ||
+                !std::isfinite(x[1]) || !std::isfinite(x[2])) {
+              return "must be three finite numbers x,y,z (metres), got '" + v + "'";
+            }
+            return std::string();
+          },
+          "X,Y,Z", ""))
+      ->type_name("X,Y,Z");
+  plan->add_option("--upsample", pa.upsample,
+                   "Sample points on a mesh's triangles (face normals): 'auto' (default: when "
+                   "the vertex spacing exceeds the finger width), 'on' or 'off'")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->type_name("MODE");
+  plan->add_option("--spacing", pa.spacing,
+                   "Target spacing of the up-sampled points in metres (default: finger width / 4)")
+      ->check(real_at_least(0.0, true, "up-sampling spacing"))
+      ->type_name("M");
   plan->add_option("--json", pa.json_out,
                    std::string("Also write the plan as JSON (schema ") + kSchema +
                        ", SI units; see host_tools/JSON_SCHEMA.md) to OUT; "
@@ -770,7 +847,7 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  slicegrasp plan data/bottle.obj\n"
       "  slicegrasp plan scan.ply --units mm --best 10 --metric volume --json plan.json\n"
-      "Exit status: 0 success, 1 input or planning error, 2 usage error.");
+      "Exit status: 0 success, 2 usage error or an input it cannot plan on, 1 other failures.");
 
   // CLI11 reports a mistyped command as "A subcommand is required"; name it.
   if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "plan") {
@@ -800,7 +877,7 @@ int main(int argc, char** argv) {
     return kExitInput;
   } catch (const std::exception& e) {
     std::cerr << "slicegrasp plan: error: " << e.what() << "\n";
-    return kExitInput;
+    return 1;  // not the input's fault (e.g. writing the output)
   }
   std::cerr << app.help();
   return kExitUsage;

@@ -9,7 +9,7 @@
 //    epsilon metric — and must agree to 1e-9 relative.
 //  * the volume metric and the soft-finger model, recomputed the same way;
 //  * usage errors exit 2 with a message naming the option; a missing input
-//    exits 1 naming the file.
+//    exits 2 naming the file.
 //
 // SLICEGRASP_CLI (compile definition) is the executable ($<TARGET_FILE:slicegrasp>),
 // SLICEGRASP_SOURCE_DIR the repository.
@@ -408,21 +408,22 @@ TEST_CASE("usage errors exit 2 with a message") {
   }
 }
 
-TEST_CASE("a missing input file exits 1 naming the file") {
+TEST_CASE("a missing input file exits 2 naming the file") {
   const std::string missing = std::string(SLICEGRASP_SOURCE_DIR) + "/data/no_such_object.obj";
   const Run r = run({"plan", missing, "--json", "-"});
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(contains(r.err, missing));
   CHECK(contains(r.err, "no such file"));
   CHECK(r.out.empty());  // no JSON when there is no plan
 }
 
-TEST_CASE("a pool beyond the capacity exits 1 with a clear message") {
+TEST_CASE("a pool beyond the capacity exits 2 with a clear message") {
   // The bottle read as if in millimetres-as-metres: 220 m long, a 1-D pool of
   // about 132,000 candidates (kMaxPool is 8192).
   const Run r = run({"plan", kBottle, "--scale", "1000"});
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(contains(r.err, kBottle + ": grasp pool: "));
+  CHECK(contains(r.err, "warning: the object is 220 m across"));
   CHECK(contains(r.err, "kMaxPool"));
   CHECK(contains(r.err, "8192"));
   CHECK(contains(r.err, "--units mm"));

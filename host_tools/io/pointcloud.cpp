@@ -1,0 +1,624 @@
+// host_tools/io/pointcloud.cpp — PCD, XYZ and vertex-only PLY readers (see pointcloud.hpp).
+#include "io/pointcloud.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace slicegrasp {
+namespace hostio {
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LoadError(path, "cannot be opened for reading");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> split_ws(const std::string& line) {
+  std::vector<std::string> t;
+  std::istringstream s(line);
+  for (std::string w; s >> w;) t.push_back(w);
+  return t;
+}
+
+// Parses all of `t` as a double (nan and inf are parsed; the caller checks).
+bool to_double(const std::string& t, double* v) {
+  if (t.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  *v = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size();
+}
+
+bool to_count(const std::string& t, std::size_t* v) {
+  if (t.empty() || !std::isdigit(static_cast<unsigned char>(t[0]))) return false;
+  char* end = nullptr;
+  errno = 0;
+  *v = static_cast<std::size_t>(std::strtoull(t.c_str(), &end, 10));
+  return errno == 0 && end == t.c_str() + t.size();
+}
+
+// One scalar of a binary record: type 'F' (float), 'I' (signed) or 'U'
+// (unsigned) of `size` bytes, stored little- or big-endian.
+double decode(const unsigned char* p, char type, int size, bool big_endian) {
+  unsigned char b[8];
+  for (int i = 0; i < size; ++i) b[i] = big_endian ? p[size - 1 - i] : p[i];
+  if (type == 'F') {
+    if (size == 4) {
+      float f;
+      std::memcpy(&f, b, 4);
+      return static_cast<double>(f);
+    }
+    double d;
+    std::memcpy(&d, b, 8);
+    return d;
+  }
+  std::uint64_t u = 0;
+  for (int i = size - 1; i >= 0; --i) u = (u << 8) | b[i];
+  if (type == 'U') return static_cast<double>(u);
+  const int bits = 8 * size;
+  if (bits < 64 && (u >> (bits - 1)) != 0) u |= ~std::uint64_t{0} << bits;  // sign-extend
+  return static_cast<double>(static_cast<std::int64_t>(u));
+}
+
+bool valid_scalar(char type, int size) {
+  if (type == 'F') return size == 4 || size == 8;
+  if (type == 'I' || type == 'U') return size == 1 || size == 2 || size == 4 || size == 8;
+  return false;
+}
+
+// Appends a point scaled to metres (and its normal, when `n` is not null).
+void push_point(const LoadOptions& o, const double* p, const double* n, LoadedPoints& out) {
+  for (int k = 0; k < 3; ++k) out.xyz.push_back(p[k] * o.scale);
+  if (n != nullptr) {
+    for (int k = 0; k < 3; ++k) out.normals.push_back(n[k]);
+  }
+}
+
+// Normalises the normals; drops all of them (with a note) when one is not
+// finite or zero. Then merges equal points and sets count.
+void finish(const std::string& path, LoadedPoints& out) {
+  if (out.xyz.empty()) throw LoadError(path, "no points (every point was invalid or the file holds none)");
+  for (double v : out.xyz) {
+    if (!std::isfinite(v)) throw LoadError(path, "a coordinate is not finite after the scale");
+  }
+  if (!out.normals.empty()) {
+    std::size_t bad = 0;
+    for (std::size_t i = 0; i + 2 < out.normals.size(); i += 3) {
+      double* n = &out.normals[i];
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (!std::isfinite(len) || len < 1e-12) {
+        ++bad;
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) n[k] /= len;
+    }
+    if (bad > 0) {
+      out.notes.push_back(std::to_string(bad) +
+                          " points have a non-finite or zero normal: the file's normals are "
+                          "ignored and estimated instead");
+      out.normals.clear();
+    }
+  }
+  out.raw_vertices = out.xyz.size() / 3;
+  out.count = deduplicate(out.xyz, out.normals.empty() ? nullptr : &out.normals);
+  out.meshes = 1;
+  out.faces = 0;
+  out.point_cloud = true;
+}
+
+std::string line_prefix(std::size_t line) { return "line " + std::to_string(line) + ": "; }
+
+}  // namespace
+
+std::vector<unsigned char> lzf_decompress(const unsigned char* in, std::size_t in_size,
+                                          std::size_t out_size) {
+  std::vector<unsigned char> out;
+  out.reserve(out_size);
+  std::size_t ip = 0;
+  const auto fail = [&](const std::string& why) {
+    throw std::runtime_error("LZF stream corrupt at byte " + std::to_string(ip) + " of " +
+                             std::to_string(in_size) + ": " + why);
+  };
+  while (ip < in_size) {
+    const unsigned ctrl = in[ip++];
+    if (ctrl < 32) {  // literal run of ctrl + 1 bytes
+      const std::size_t len = ctrl + 1u;
+      if (ip + len > in_size) fail("a literal run goes past the end");
+      if (out.size() + len > out_size) fail("more data than the declared size");
+      out.insert(out.end(), in + ip, in + ip + len);
+      ip += len;
+    } else {  // back reference: length (ctrl >> 5) + 2, offset 13 bits + 1
+      std::size_t len = ctrl >> 5;
+      if (len == 7) {
+        if (ip >= in_size) fail("a back reference is cut short");
+        len += in[ip++];
+      }
+      len += 2;
+      if (ip >= in_size) fail("a back reference is cut short");
+      const std::size_t back = ((ctrl & 0x1fu) << 8) + in[ip++] + 1;
+      if (back > out.size()) fail("a back reference points before the start");
+      if (out.size() + len > out_size) fail("more data than the declared size");
+      std::size_t from = out.size() - back;
+      for (std::size_t k = 0; k < len; ++k) out.push_back(out[from++]);
+    }
+  }
+  if (out.size() != out_size) {
+    throw std::runtime_error("LZF stream decodes to " + std::to_string(out.size()) +
+                             " bytes, the header declares " + std::to_string(out_size));
+  }
+  return out;
+}
+
+LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
+  check_readable(path);
+  const std::string data = read_all(path);
+  LoadedPoints out;
+  out.path = path;
+  std::vector<std::string> fields;
+  std::vector<int> sizes, counts;
+  std::vector<char> types;
+  std::size_t width = 0, height = 1, points = 0;
+  bool have_points = false, have_width = false;
+  std::string kind;
+  std::size_t pos = 0, line_no = 0;
+  std::size_t fields_line = 0;
+  while (kind.empty()) {
+    if (pos >= data.size()) {
+      throw LoadError(path, "PCD header ends (line " + std::to_string(line_no) +
+                                ") before its DATA line");
+    }
+    std::size_t eol = data.find('\n', pos);
+    if (eol == std::string::npos) eol = data.size();
+    std::string line = data.substr(pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    if (line_no > 1000) throw LoadError(path, "PCD header: no DATA line in the first 1000 lines");
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    const std::vector<std::string> t = split_ws(line);
+    if (t.empty()) continue;
+    const std::string& key = t[0];
+    const std::string at = line_prefix(line_no);
+    const auto need_ints = [&](std::vector<int>& v, const char* what) {
+      v.clear();
+      for (std::size_t i = 1; i < t.size(); ++i) {
+        std::size_t n = 0;
+        if (!to_count(t[i], &n) || n == 0 || n > 1u << 20) {
+          throw LoadError(path, at + what + " entry " + std::to_string(i) + " '" + t[i] +
+                                    "' is not a positive integer");
+        }
+        v.push_back(static_cast<int>(n));
+      }
+    };
+    if (key == "VERSION") {
+    } else if (key == "FIELDS") {
+      fields.assign(t.begin() + 1, t.end());
+      fields_line = line_no;
+    } else if (key == "SIZE") {
+      need_ints(sizes, "SIZE");
+    } else if (key == "COUNT") {
+      need_ints(counts, "COUNT");
+    } else if (key == "TYPE") {
+      types.clear();
+      for (std::size_t i = 1; i < t.size(); ++i) {
+        if (t[i].size() != 1 || std::string("FIU").find(t[i][0]) == std::string::npos) {
+          throw LoadError(path, at + "TYPE entry " + std::to_string(i) + " '" + t[i] +
+                                    "' is not F, I or U");
+        }
+        types.push_back(t[i][0]);
+      }
+    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      std::size_t n = 0;
+      if (t.size() != 2 || !to_count(t[1], &n)) {
+        throw LoadError(path, at + key + " needs one non-negative integer, got '" +
+                                  line.substr(line.find(key) + key.size()) + "'");
+      }
+      if (key == "WIDTH") {
+        width = n;
+        have_width = true;
+      } else if (key == "HEIGHT") {
+        height = n;
+      } else {
+        points = n;
+        have_points = true;
+      }
+    } else if (key == "VIEWPOINT") {
+      if (t.size() != 8) throw LoadError(path, at + "VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
+    } else if (key == "DATA") {
+      if (t.size() != 2) throw LoadError(path, at + "DATA needs one word (ascii, binary, binary_compressed)");
+      kind = t[1];
+      if (kind != "ascii" && kind != "binary" && kind != "binary_compressed") {
+        throw LoadError(path, at + "DATA '" + kind +
+                                  "' is not supported (ascii, binary, binary_compressed are)");
+      }
+    } else {
+      throw LoadError(path, at + "unknown PCD header keyword '" + key + "' (not a PCD file?)");
+    }
+  }
+  const std::string hdr = "PCD header: ";
+  if (fields.empty()) throw LoadError(path, hdr + "no FIELDS line");
+  if (counts.empty()) counts.assign(fields.size(), 1);
+  if (sizes.size() != fields.size() || types.size() != fields.size() || counts.size() != fields.size()) {
+    throw LoadError(path, hdr + "FIELDS (line " + std::to_string(fields_line) + ") names " +
+                              std::to_string(fields.size()) + " fields but SIZE has " +
+                              std::to_string(sizes.size()) + ", TYPE " + std::to_string(types.size()) +
+                              ", COUNT " + std::to_string(counts.size()));
+  }
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    if (!valid_scalar(types[f], sizes[f])) {
+      throw LoadError(path, hdr + "field '" + fields[f] + "': TYPE " + types[f] + " with SIZE " +
+                                std::to_string(sizes[f]) +
+                                " is not a scalar type (F: 4, 8; I, U: 1, 2, 4, 8)");
+    }
+  }
+  if (!have_width) throw LoadError(path, hdr + "no WIDTH line");
+  if (!have_points) points = width * height;
+  if (height != 0 && width * height != points) {
+    throw LoadError(path, hdr + "WIDTH * HEIGHT = " + std::to_string(width * height) +
+                              " but POINTS = " + std::to_string(points));
+  }
+  const auto find_field = [&](const char* name) -> int {
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+      if (fields[f] == name) return static_cast<int>(f);
+    }
+    return -1;
+  };
+  const int fx = find_field("x"), fy = find_field("y"), fz = find_field("z");
+  if (fx < 0 || fy < 0 || fz < 0) throw LoadError(path, hdr + "FIELDS must include x, y and z");
+  const int fn[3] = {find_field("normal_x"), find_field("normal_y"), find_field("normal_z")};
+  const bool with_normals = fn[0] >= 0 && fn[1] >= 0 && fn[2] >= 0;
+  const int want[6] = {fx, fy, fz, fn[0], fn[1], fn[2]};
+  // Byte offset of each field within a point, and the point's size.
+  std::vector<std::size_t> offset(fields.size());
+  std::size_t point_size = 0, values_per_point = 0;
+  std::vector<std::size_t> value_index(fields.size());
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    offset[f] = point_size;
+    value_index[f] = values_per_point;
+    point_size += static_cast<std::size_t>(sizes[f]) * static_cast<std::size_t>(counts[f]);
+    values_per_point += static_cast<std::size_t>(counts[f]);
+  }
+  const std::size_t remaining = data.size() - std::min(pos, data.size());
+  out.format = "PCD (" + kind + ")";
+  if (points == 0) throw LoadError(path, hdr + "POINTS is 0: no points");
+  std::size_t dropped = 0;
+  double p[3], n[3];
+  const auto take = [&](const double* v6) {
+    for (int k = 0; k < 3; ++k) p[k] = v6[k];
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
+      ++dropped;
+      return;
+    }
+    for (int k = 0; k < 3; ++k) n[k] = v6[3 + k];
+    push_point(options, p, with_normals ? n : nullptr, out);
+  };
+  double v6[6] = {0, 0, 0, 0, 0, 0};
+  if (kind == "ascii") {
+    // One point a line, values_per_point numbers.
+    if (points > remaining) {
+      throw LoadError(path, hdr + "POINTS = " + std::to_string(points) + " cannot fit in the " +
+                                std::to_string(remaining) + " bytes after the header");
+    }
+    out.xyz.reserve(3 * points);
+    std::size_t got = 0;
+    std::vector<double> vals;
+    while (got < points) {
+      if (pos >= data.size()) {
+        throw LoadError(path, "PCD data: the header declares " + std::to_string(points) +
+                                  " points, the file ends after " + std::to_string(got) +
+                                  " (line " + std::to_string(line_no) + "; truncated file?)");
+      }
+      std::size_t eol = data.find('\n', pos);
+      if (eol == std::string::npos) eol = data.size();
+      const std::string line = data.substr(pos, eol - pos);
+      pos = eol + 1;
+      ++line_no;
+      const std::vector<std::string> t = split_ws(line);
+      if (t.empty()) continue;
+      if (t.size() != values_per_point) {
+        throw LoadError(path, line_prefix(line_no) + "expected " + std::to_string(values_per_point) +
+                                  " values (FIELDS), found " + std::to_string(t.size()));
+      }
+      vals.resize(t.size());
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        if (!to_double(t[i], &vals[i])) {
+          throw LoadError(path, line_prefix(line_no) + "value " + std::to_string(i + 1) + " '" +
+                                    t[i] + "' is not a number");
+        }
+      }
+      for (int k = 0; k < 6; ++k) v6[k] = want[k] >= 0 ? vals[value_index[static_cast<std::size_t>(want[k])]] : 0.0;
+      take(v6);
+      ++got;
+    }
+  } else {
+    const unsigned char* base = reinterpret_cast<const unsigned char*>(data.data()) + pos;
+    std::vector<unsigned char> soa;
+    const double need = static_cast<double>(points) * static_cast<double>(point_size);
+    if (kind == "binary") {
+      if (need > static_cast<double>(remaining)) {
+        throw LoadError(path, "PCD binary data: the header declares " + std::to_string(points) +
+                                  " points of " + std::to_string(point_size) + " bytes, but only " +
+                                  std::to_string(remaining) +
+                                  " bytes follow the header (truncated file?)");
+      }
+    } else {
+      if (remaining < 8) throw LoadError(path, "PCD binary_compressed data: no size words after the header");
+      std::uint32_t csize = 0, usize = 0;
+      std::memcpy(&csize, base, 4);
+      std::memcpy(&usize, base + 4, 4);
+      if (static_cast<double>(usize) != need) {
+        throw LoadError(path, "PCD binary_compressed data: uncompressed size " + std::to_string(usize) +
+                                  " bytes, but POINTS * point size = " +
+                                  std::to_string(points * point_size));
+      }
+      if (csize > remaining - 8) {
+        throw LoadError(path, "PCD binary_compressed data: compressed size " + std::to_string(csize) +
+                                  " bytes, only " + std::to_string(remaining - 8) +
+                                  " follow (truncated file?)");
+      }
+      try {
+        soa = lzf_decompress(base + 8, csize, usize);
+      } catch (const std::runtime_error& e) {
+        throw LoadError(path, std::string("PCD binary_compressed data: ") + e.what());
+      }
+    }
+    out.xyz.reserve(3 * points);
+    if (with_normals) out.normals.reserve(3 * points);
+    for (std::size_t i = 0; i < points; ++i) {
+      for (int k = 0; k < 6; ++k) {
+        const int f = want[k];
+        if (f < 0) {
+          v6[k] = 0;
+          continue;
+        }
+        const std::size_t uf = static_cast<std::size_t>(f);
+        const std::size_t sz = static_cast<std::size_t>(sizes[uf]);
+        const unsigned char* q = nullptr;
+        if (kind == "binary") {
+          q = base + i * point_size + offset[uf];
+        } else {  // field after field: field f's block starts at points * offset[f]
+          q = soa.data() + points * offset[uf] + i * sz * static_cast<std::size_t>(counts[uf]);
+        }
+        v6[k] = decode(q, types[uf], sizes[uf], false);
+      }
+      take(v6);
+    }
+  }
+  if (dropped > 0) {
+    out.notes.push_back(std::to_string(dropped) + " of " + std::to_string(points) +
+                        " PCD points have a non-finite x, y or z (no sensor return) and were dropped");
+  }
+  finish(path, out);
+  return out;
+}
+
+LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
+  check_readable(path);
+  std::ifstream in(path, std::ios::binary);
+  LoadedPoints out;
+  out.path = path;
+  out.format = "XYZ text";
+  std::string line;
+  std::size_t line_no = 0;
+  std::size_t columns = 0, columns_line = 0;
+  static const char* const kNames[6] = {"x", "y", "z", "nx", "ny", "nz"};
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    std::replace(line.begin(), line.end(), ',', ' ');
+    const std::vector<std::string> t = split_ws(line);
+    if (t.empty()) continue;
+    const std::string at = line_prefix(line_no);
+    if (t.size() != 3 && t.size() != 6) {
+      throw LoadError(path, at + "expected 3 (x y z) or 6 (x y z nx ny nz) numbers, found " +
+                                std::to_string(t.size()));
+    }
+    if (columns == 0) {
+      columns = t.size();
+      columns_line = line_no;
+    } else if (t.size() != columns) {
+      throw LoadError(path, at + std::to_string(t.size()) + " numbers, but line " +
+                                std::to_string(columns_line) + " has " + std::to_string(columns));
+    }
+    double v[6];
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (!to_double(t[i], &v[i])) {
+        throw LoadError(path, at + "field " + kNames[i] + " '" + t[i] + "' is not a number");
+      }
+      if (!std::isfinite(v[i])) {
+        throw LoadError(path, at + "field " + kNames[i] + " is not finite ('" + t[i] + "')");
+      }
+    }
+    push_point(options, v, columns == 6 ? v + 3 : nullptr, out);
+  }
+  if (out.xyz.empty()) throw LoadError(path, "no points (only blank or comment lines)");
+  finish(path, out);
+  return out;
+}
+
+bool read_ply_vertices(const std::string& path, const LoadOptions& options, LoadedPoints* result) {
+  check_readable(path);
+  const std::string data = read_all(path);
+  std::size_t pos = 0, line_no = 0;
+  std::string format;
+  struct Prop {
+    std::string name;
+    char type;
+    int size;
+  };
+  std::vector<Prop> props;
+  std::size_t vertices = 0;
+  bool in_vertex = false, ended = false, saw_vertex = false;
+  while (!ended) {
+    if (pos >= data.size()) return false;  // not a complete PLY header: assimp words it
+    std::size_t eol = data.find('\n', pos);
+    if (eol == std::string::npos) eol = data.size();
+    std::string line = data.substr(pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    if (line_no > 10000) return false;
+    const std::vector<std::string> t = split_ws(line);
+    if (line_no == 1) {
+      if (t.size() != 1 || t[0] != "ply") return false;
+      continue;
+    }
+    if (t.empty() || t[0] == "comment" || t[0] == "obj_info") continue;
+    if (t[0] == "format") {
+      if (t.size() < 2) return false;
+      format = t[1];
+    } else if (t[0] == "element") {
+      std::size_t n = 0;
+      if (t.size() != 3 || !to_count(t[2], &n)) return false;
+      in_vertex = t[1] == "vertex";
+      if (in_vertex) {
+        if (saw_vertex) return false;
+        saw_vertex = true;
+        vertices = n;
+      } else if (n > 0) {
+        return false;  // faces or other data: a mesh, for assimp
+      }
+    } else if (t[0] == "property") {
+      if (!in_vertex) continue;
+      if (t.size() != 3) return false;  // a list property
+      const std::string& ty = t[1];
+      char type = 'F';
+      int size = 4;
+      if (ty == "char" || ty == "int8") { type = 'I'; size = 1; }
+      else if (ty == "uchar" || ty == "uint8") { type = 'U'; size = 1; }
+      else if (ty == "short" || ty == "int16") { type = 'I'; size = 2; }
+      else if (ty == "ushort" || ty == "uint16") { type = 'U'; size = 2; }
+      else if (ty == "int" || ty == "int32") { type = 'I'; size = 4; }
+      else if (ty == "uint" || ty == "uint32") { type = 'U'; size = 4; }
+      else if (ty == "float" || ty == "float32") { type = 'F'; size = 4; }
+      else if (ty == "double" || ty == "float64") { type = 'F'; size = 8; }
+      else return false;
+      props.push_back({t[2], type, size});
+    } else if (t[0] == "end_header") {
+      ended = true;
+    } else {
+      return false;
+    }
+  }
+  if (!saw_vertex) return false;
+  const bool ascii = format == "ascii";
+  const bool big = format == "binary_big_endian";
+  if (!ascii && !big && format != "binary_little_endian") return false;
+  const auto find = [&](const char* a, const char* b) -> int {
+    for (std::size_t i = 0; i < props.size(); ++i) {
+      if (props[i].name == a || props[i].name == b) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  const int want[6] = {find("x", "x"), find("y", "y"), find("z", "z"),
+                       find("nx", "normal_x"), find("ny", "normal_y"), find("nz", "normal_z")};
+  if (want[0] < 0 || want[1] < 0 || want[2] < 0) return false;
+  const bool with_normals = want[3] >= 0 && want[4] >= 0 && want[5] >= 0;
+  LoadedPoints out;
+  out.path = path;
+  out.format = std::string("PLY point cloud (") + format + (with_normals ? ", with normals)" : ")");
+  if (vertices == 0) throw LoadError(path, "PLY header: element vertex 0: no points");
+  std::size_t record = 0;
+  std::vector<std::size_t> off(props.size());
+  for (std::size_t i = 0; i < props.size(); ++i) {
+    off[i] = record;
+    record += static_cast<std::size_t>(props[i].size);
+  }
+  const std::size_t remaining = data.size() - std::min(pos, data.size());
+  if (static_cast<double>(vertices) * static_cast<double>(ascii ? 2 * props.size() : record) >
+      static_cast<double>(remaining)) {
+    throw LoadError(path, "the header declares " + std::to_string(vertices) + " vertices of " +
+                              (ascii ? std::to_string(props.size()) + " numbers"
+                                     : std::to_string(record) + " bytes") +
+                              ", but only " + std::to_string(remaining) +
+                              " bytes follow the header (truncated file?)");
+  }
+  out.xyz.reserve(3 * vertices);
+  double v[6] = {0, 0, 0, 0, 0, 0};
+  static const char* const kNames[6] = {"x", "y", "z", "nx", "ny", "nz"};
+  std::vector<double> vals(props.size());
+  for (std::size_t i = 0; i < vertices; ++i) {
+    std::size_t at_line = 0;
+    if (ascii) {
+      std::vector<std::string> t;
+      while (t.empty()) {
+        if (pos >= data.size()) {
+          throw LoadError(path, "the header declares " + std::to_string(vertices) +
+                                    " vertices, the file ends after " + std::to_string(i) +
+                                    " (truncated file?)");
+        }
+        std::size_t eol = data.find('\n', pos);
+        if (eol == std::string::npos) eol = data.size();
+        t = split_ws(data.substr(pos, eol - pos));
+        pos = eol + 1;
+        ++line_no;
+      }
+      at_line = line_no;
+      if (t.size() != props.size()) {
+        throw LoadError(path, line_prefix(line_no) + "vertex " + std::to_string(i) + " has " +
+                                  std::to_string(t.size()) + " numbers, the header declares " +
+                                  std::to_string(props.size()) + " properties");
+      }
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        if (!to_double(t[k], &vals[k])) {
+          throw LoadError(path, line_prefix(line_no) + "property " + props[k].name + " '" + t[k] +
+                                    "' is not a number");
+        }
+      }
+    } else {
+      const unsigned char* rec = reinterpret_cast<const unsigned char*>(data.data()) + pos + i * record;
+      for (std::size_t k = 0; k < props.size(); ++k) {
+        vals[k] = decode(rec + off[k], props[k].type, props[k].size, big);
+      }
+    }
+    for (int k = 0; k < 6; ++k) v[k] = want[k] >= 0 ? vals[static_cast<std::size_t>(want[k])] : 0.0;
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(v[k])) {
+        throw LoadError(path, (ascii ? line_prefix(at_line) : std::string()) +
+                                  "non-finite coordinate at vertex " + std::to_string(i) +
+                                  " (property " + kNames[k] + ")");
+      }
+    }
+    push_point(options, v, with_normals ? v + 3 : nullptr, out);
+  }
+  finish(path, out);
+  *result = std::move(out);
+  return true;
+}
+
+LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
+  if (!(options.scale > 0.0) || !std::isfinite(options.scale)) {
+    throw std::invalid_argument("scale must be positive and finite");
+  }
+  const std::string ext = lower(std::filesystem::path(path).extension().string());
+  if (ext == ".pcd") return read_pcd(path, options);
+  if (ext == ".xyz" || ext == ".xyzn") return read_xyz(path, options);
+  if (ext == ".ply") {
+    LoadedPoints out;
+    if (read_ply_vertices(path, options, &out)) return out;
+  }
+  LoadOptions o = options;
+  o.max_points = 0;
+  o.triangles = true;
+  return load_points(path, o);
+}
+
+}  // namespace hostio
+}  // namespace slicegrasp

@@ -1,0 +1,80 @@
+// host_tools/prepare.hpp — turning a loaded object into the points the
+// planner should see: unit check, up-sampling of sparse meshes, voxel-grid
+// down-sampling to the core's capacity, normals of normal-less clouds.
+//
+// Units: metres (the object is already scaled by the loader); frames: the
+// file's frame. Every change is recorded as one sentence in
+// LoadedPoints::notes, so the command line can say what it did.
+//
+// Heap and exceptions are used (host only). Deterministic: the same input and
+// options give the same points, bit for bit (the up-sampler's random numbers
+// come from a fixed-seed std::mt19937_64).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "mesh_io.hpp"
+#include "slicegrasp/octree.hpp"
+
+namespace slicegrasp {
+namespace hostio {
+
+enum class Upsample { kAuto, kOn, kOff };
+
+struct PrepareOptions {
+  /// Most points the planner takes (kMaxPoints); more are down-sampled with a
+  /// voxel grid until they fit. 0 = no limit.
+  std::size_t capacity = 0;
+  /// Width of a finger link (FingerModel::link_width), m, > 0: the auto
+  /// up-sampling threshold and, divided by 4, the default target spacing.
+  double finger_width = 0.02;
+  /// kAuto: up-sample a mesh whose vertex spacing (95th percentile of its
+  /// triangle edge lengths) exceeds finger_width; kOn always (meshes), kOff never.
+  Upsample upsample = Upsample::kAuto;
+  /// Target spacing of the up-sampled points, m; 0 = finger_width / 4. It is
+  /// widened when the samples would exceed `capacity`.
+  double spacing = 0;
+  /// The user named the units (--units / --scale): the size check then only
+  /// warns about objects that are implausible in those units.
+  bool units_given = false;
+  std::uint64_t seed = 20261213;
+};
+
+/// What prepare() did (also in notes).
+struct PrepareReport {
+  double longest_extent_m = 0;     ///< of the axis-aligned box before any change
+  double vertex_spacing_m = 0;     ///< 95th-percentile triangle edge, 0 for clouds
+  std::size_t upsampled_added = 0; ///< points sampled on the triangles
+  double upsample_spacing_m = 0;
+  std::size_t downsampled_from = 0;  ///< points before the voxel grid, 0 = not down-sampled
+  double voxel_m = 0;
+  bool unit_warning = false;
+};
+
+/// Sizes of an object this tool treats as plausible in metres: a longest
+/// extent from 5 mm to 2 m. Outside it prepare() warns (it changes nothing).
+constexpr double kPlausibleMin = 0.005;
+constexpr double kPlausibleMax = 2.0;
+
+/// Up-samples (meshes), then down-samples, in place: obj.xyz, obj.normals,
+/// obj.count and obj.notes change. Precondition: obj.count > 0 and
+/// obj.xyz.size() == 3 * obj.count. Throws std::invalid_argument for bad options.
+PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& options);
+
+/// Voxel-grid down-sampling: the centroid (and mean normal) of the points of
+/// each occupied cube of side `voxel`; returns the points kept. Cells are
+/// visited in the order of their first point, so the result follows the file.
+std::size_t voxel_downsample(LoadedPoints& obj, double voxel);
+
+/// Normals of a cloud that has none, with the core's estimate_normals() on
+/// `tree` (rebuilt here on obj's points; `scratch` receives the Real copy the
+/// tree reads): oriented toward `viewpoint` when not null, else away from
+/// the centroid. Writes obj.normals (double) and a note. Throws
+/// std::runtime_error when the core fails (capacity).
+void estimate_cloud_normals(LoadedPoints& obj, OctreeBase& tree, const double* viewpoint,
+                            std::uint32_t k = 12);
+
+}  // namespace hostio
+}  // namespace slicegrasp
