@@ -35,5 +35,10 @@ if(TARGET slicegrasp_refine)
   add_executable(slicegrasp_bench_refine bench_refine.cpp)
   target_include_directories(slicegrasp_bench_refine PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(slicegrasp_bench_refine PRIVATE slicegrasp::refine)
+  if(TARGET slicegrasp_hostio)  # the bundled samples need the mesh loader
+    target_link_libraries(slicegrasp_bench_refine PRIVATE slicegrasp::hostio)
+    target_compile_definitions(slicegrasp_bench_refine PRIVATE SLICEGRASP_HAVE_HOSTIO
+                               "SLICEGRASP_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+  endif()
   slicegrasp_strict(slicegrasp_bench_refine)
 endif()

@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -75,14 +76,16 @@ struct Row {
   std::size_t refined = 0;
 };
 
-Row run(const std::string& name, const sgtest::Mesh& m) {
+// `points`: what the planner sees (the mesh's distinct vertices); `m`: the
+// collision mesh.
+Row run(const std::string& name, const sgtest::Mesh& m, const PointSet& points) {
   Row row;
   row.name = name;
-  row.points = m.vertices();
+  row.points = points.count;
   row.triangles = m.idx.size() / 3;
   const GripperModel g = default_gripper();
   PlanParams pp;
-  check(plan(m.points(), g, pp, g_planner, &g_plan), "plan");
+  check(plan(points, g, pp, g_planner, &g_plan), "plan");
   check(g_object.build_mesh(m.view()), "build_mesh");
   const std::size_t n = g_plan.pool_size;
   row.candidates = n;
@@ -133,12 +136,14 @@ Row run(const std::string& name, const sgtest::Mesh& m) {
 
 #ifdef SLICEGRASP_HAVE_HOSTIO
 // A bundled sample as an indexed mesh (its triangle soup, one vertex per corner).
-bool load_sample(const std::string& path, sgtest::Mesh* m) {
+bool load_sample(const std::string& path, sgtest::Mesh* m, std::vector<Real>* points) {
+  if (!std::ifstream(path)) return false;  // a sample this checkout does not have
   try {
     hostio::LoadOptions o;
     o.triangles = true;
     const hostio::LoadedPoints lp = hostio::load_points(path, o);
     if (lp.triangles.empty()) return false;
+    points->assign(lp.xyz.begin(), lp.xyz.end());
     m->xyz.assign(lp.triangles.begin(), lp.triangles.end());
     m->idx.resize(lp.triangles.size() / 3);
     for (std::size_t i = 0; i < m->idx.size(); ++i) m->idx[i] = static_cast<std::uint32_t>(i);
@@ -161,9 +166,14 @@ int main(int argc, char** argv) {
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
-  std::vector<std::pair<std::string, sgtest::Mesh>> objects;
-  objects.emplace_back("cylinder r30 L200 (mesh 96x40)", sgtest::cylinder_y(0.03, 0.1, Vec3::Zero(), 96, 40));
-  objects.emplace_back("sphere r45 (UV 40x80)", sgtest::uv_sphere(0.045, Vec3::Zero(), 40, 80));
+  struct Object {
+    std::string name;
+    sgtest::Mesh mesh;
+    std::vector<Real> points;  // distinct vertices; empty: the mesh's own
+  };
+  std::vector<Object> objects;
+  objects.push_back({"cylinder r30 L200 (mesh 96x40)", sgtest::cylinder_y(0.03, 0.1, Vec3::Zero(), 96, 40), {}});
+  objects.push_back({"sphere r45 (UV 40x80)", sgtest::uv_sphere(0.045, Vec3::Zero(), 40, 80), {}});
   {
     // a phone-like slab, its faces subdivided so the slice model has vertices
     sgtest::Mesh box;
@@ -192,18 +202,24 @@ int main(int argc, char** argv) {
       grid(axis, 1);
       grid(axis, -1);
     }
-    objects.emplace_back("phone 70x140x8 (gridded box)", std::move(box));
+    objects.push_back({"phone 70x140x8 (gridded box)", std::move(box), {}});
   }
 #ifdef SLICEGRASP_HAVE_HOSTIO
   for (const char* f : {"bottle.obj", "apple.ply", "mug.obj", "phone.obj", "toycar.obj", "animal.obj"}) {
-    sgtest::Mesh m;
-    if (load_sample(std::string(SLICEGRASP_SOURCE_DIR) + "/data/" + f, &m)) objects.emplace_back(std::string("data/") + f, std::move(m));
+    Object o;
+    o.name = std::string("data/") + f;
+    if (load_sample(std::string(SLICEGRASP_SOURCE_DIR) + "/data/" + f, &o.mesh, &o.points)) objects.push_back(std::move(o));
   }
 #endif
   std::vector<Row> rows;
   for (const auto& o : objects) {
-    std::fprintf(stderr, "bench_refine: %s ...\n", o.first.c_str());
-    rows.push_back(run(o.first, o.second));
+    std::fprintf(stderr, "bench_refine: %s ...\n", o.name.c_str());
+    PointSet ps = o.mesh.points();
+    if (!o.points.empty()) {
+      ps.xyz = o.points.data();
+      ps.count = o.points.size() / 3;
+    }
+    rows.push_back(run(o.name, o.mesh, ps));
   }
   std::printf("## Slicing search vs mesh-collision closing (same candidates, same run)\n\n");
   std::printf("| object | vertices | triangles | candidates | slicing us/cand | mesh closing us/cand | ratio | "

@@ -17,8 +17,8 @@ target_compile_features(slicegrasp_hostio PUBLIC cxx_std_17)
 slicegrasp_strict(slicegrasp_hostio)
 
 # slicegrasp: the command line.
-add_executable(slicegrasp slicegrasp_main.cpp)
-target_link_libraries(slicegrasp PRIVATE slicegrasp::core slicegrasp::hostio CLI11::CLI11
+add_executable(slicegrasp slicegrasp_main.cpp refine_cli.cpp refine_cli.hpp)
+target_link_libraries(slicegrasp PRIVATE slicegrasp::core slicegrasp::refine slicegrasp::hostio CLI11::CLI11
                                          nlohmann_json::nlohmann_json)
 target_compile_definitions(slicegrasp PRIVATE SLICEGRASP_VERSION="${PROJECT_VERSION}")
 slicegrasp_strict(slicegrasp)

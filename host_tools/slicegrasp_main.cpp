@@ -3,7 +3,8 @@
 //   slicegrasp plan FILE [--scale S | --units m|mm|cm] [--best K]
 //                        [--metric epsilon|volume] [--mu MU] [--cone-edges M]
 //                        [--contact-model point|soft] [--epsilon-threshold E]
-//                        [--exact-quality]
+//                        [--exact-quality] [--no-refine]
+//                        [--refine-tolerance M] [--point-radius M]
 //                        [--json OUT]
 //
 // Loads an object (host_tools/mesh_io.hpp) and runs the core's whole planner,
@@ -73,7 +74,14 @@
 //                 "proximal0" | "distal0" | "proximal1" | "distal1"), point
 //                 (index among the loaded points), position, normal (outward
 //                 unit), along_m, cone_u (the tangent u of the friction-cone
-//                 edges, see JSON_SCHEMA.md)}]}
+//                 edges, see JSON_SCHEMA.md)}],
+//                 refined (null with --no-refine): the grasp closed with the
+//                 real link solids on the mesh (refine_cli.hpp): {outcome, type,
+//                 start, start_collider, backoff_m, pose, advance_m, joints_rad,
+//                 delta_rad, max_abs_delta_rad, stops, palm_contact, contacts,
+//                 quality {q, epsilon, force_closure, found, d,
+//                 volume_normalised}, tendon {displacement_m, motor_rad,
+//                 holding_tension_n, encoder_counts, encoder_zero_raw}}}
 // Recomputing a grasp's quality needs only its contacts and `evaluation`:
 // host_tools/JSON_SCHEMA.md gives the formulas.
 #include <algorithm>
@@ -97,6 +105,7 @@
 #include "io/pointcloud.hpp"
 #include "mesh_io.hpp"
 #include "prepare.hpp"
+#include "refine_cli.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "slicegrasp/plan.hpp"
 #include "slicegrasp/wrench.hpp"
@@ -169,6 +178,9 @@ struct PlanArgs {
   std::string viewpoint;        // "x,y,z" in metres (object frame), or empty
   std::string upsample = "auto";
   double spacing = 0;
+  bool no_refine = false;
+  double refine_tolerance = 0.1e-3;
+  double point_radius = 0.5e-3;
 };
 
 // Parses all of `v` as a finite double; false when anything is left over.
@@ -243,6 +255,8 @@ struct Plan {
   sg::OctreeStats octree;
   std::size_t by_sampler[3] = {0, 0, 0};
   double t_load = 0, t_storage = 0, t_plan = 0;
+  sg::cli::RefineOptions refine_options;
+  sg::cli::RefineOutput refined;  // the best grasps refined on the mesh (issue #5)
 };
 
 std::string count_text(std::size_t n, const char* one, const char* many) {
@@ -650,6 +664,8 @@ Json to_json(const Plan& p) {
                         {"cone_u", cone_u(ct, r.cog, r.rho, fr)}});
     }
     e["contacts"] = cs;
+    e["refined"] = k < p.refined.grasps.size() ? sg::cli::refined_json(p.refined.grasps[k], p.refine_options)
+                                               : Json();
     grasps.push_back(e);
   }
   j["grasps"] = grasps;
@@ -741,7 +757,17 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   }
   const bool json_stdout = a.json_out == "-";
   // With JSON on stdout the human summary goes to stderr, so stdout parses.
+  plan.refine_options.enabled = !a.no_refine;
+  plan.refine_options.params.contact_tolerance = a.refine_tolerance;
+  plan.refine_options.point_radius = a.point_radius;
+  try {
+    plan.refined = sg::cli::refine_best(plan.loaded.triangles, storage().octree, plan.gripper, plan.params,
+                                        result(), storage(), plan.refine_options);
+  } catch (const std::runtime_error& e) {
+    throw hostio::LoadError(a.file, e.what());
+  }
   print_summary(json_stdout ? std::cerr : std::cout, plan);
+  sg::cli::print_refined(json_stdout ? std::cerr : std::cout, plan.refined);
   if (!a.json_out.empty()) write_json(to_json(plan), json_file, json_stdout ? "stdout" : a.json_out);
   return 0;
 }
@@ -805,6 +831,17 @@ int main(int argc, char** argv) {
                    "A force-closure grasp is 'found' when epsilon >= E, E >= 0 (default 0.01)")
       ->check(real_at_least(0.0, false, "epsilon a found grasp needs"))
       ->type_name("E");
+  plan->add_flag("--no-refine", pa.no_refine,
+                 "Skip the refinement of the best grasps on the mesh (libccd; section III-D)");
+  plan->add_option("--refine-tolerance", pa.refine_tolerance,
+                   "Contact tolerance of the refinement in metres (default 0.0001)")
+      ->check(real_at_least(0.0, true, "refinement contact tolerance"))
+      ->type_name("M");
+  plan->add_option("--point-radius", pa.point_radius,
+                   "Radius in metres of the spheres the refinement puts around a point cloud's points "
+                   "(default 0.0005)")
+      ->check(real_at_least(0.0, true, "sphere radius around cloud points"))
+      ->type_name("M");
   plan->add_flag("--exact-quality", pa.exact_quality,
                  "Compute every grasp's epsilon exactly, also those that cannot enter the best K "
                  "(slower; the counts and the ranked grasps are the same)");

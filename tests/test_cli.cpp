@@ -303,6 +303,55 @@ TEST_CASE("plan bottle.obj --json -: schema, ranking, epsilon recomputed from th
   CHECK(contains(r.err, "fingers collide"));
 }
 
+TEST_CASE("plan bottle.obj: every best grasp refined on the mesh, its tendon command recomputed") {
+  const Run r = run({"plan", kBottle, "--json", "-", "--best", "3"});
+  const Json j = parse_plan(r);
+  const Json& f = j.at("gripper").at("finger");
+  const Json& t = j.at("gripper").at("tendon");
+  const double r1 = t.at("proximal_pulley_radius_m"), r2 = t.at("distal_pulley_radius_m");
+  const double spool = t.at("spool_radius_m");
+  const double open[2] = {f.at("open_proximal_rad"), f.at("open_distal_rad")};
+  const double lo[2] = {f.at("proximal_limits_rad")[0], f.at("distal_limits_rad")[0]};
+  const double hi[2] = {f.at("proximal_limits_rad")[1], f.at("distal_limits_rad")[1]};
+  const double pi = 3.14159265358979323846;
+  REQUIRE(j.at("grasps").size() == 3);
+  for (const Json& g : j.at("grasps")) {
+    const Json& rf = g.at("refined");
+    REQUIRE(rf.is_object());
+    CHECK(rf.at("outcome") == "both fingers");
+    CHECK(rf.at("start") != "rejected");
+    CHECK(rf.at("contacts").size() >= 2);
+    const Json& q = rf.at("quality");
+    REQUIRE(q.is_object());
+    CHECK(q.at("force_closure") == true);
+    const Json& tc = rf.at("tendon");
+    REQUIRE(tc.is_object());
+    for (std::size_t k = 0; k < 2; ++k) {
+      const double t1 = rf.at("joints_rad")[k][0], t2 = rf.at("joints_rad")[k][1];
+      CHECK(t1 >= lo[0]);
+      CHECK(t1 <= hi[0]);
+      CHECK(t2 >= lo[1]);
+      CHECK(t2 <= hi[1]);
+      // the refinement moved the joints from the slice model's by delta_rad
+      CHECK(t1 - g.at("joints_rad")[k][0].get<double>() == doctest::Approx(rf.at("delta_rad")[k][0].get<double>()));
+      const double x = r1 * (t1 - open[0]) + r2 * (t2 - open[1]);
+      CHECK(tc.at("displacement_m")[k].get<double>() == doctest::Approx(x).epsilon(1e-12));
+      CHECK(tc.at("motor_rad")[k].get<double>() == doctest::Approx(x / spool).epsilon(1e-12));
+      for (std::size_t jn = 0; jn < 2; ++jn) {
+        const double th = rf.at("joints_rad")[k][jn];
+        const long want = (tc.at("encoder_zero_raw")[2 * k + jn].get<long>() +
+                           std::lround((th - open[jn]) * 16384 / (2 * pi)) + 16384 * 4) % 16384;
+        CHECK(tc.at("encoder_counts")[2 * k + jn].get<long>() == want);
+      }
+    }
+  }
+  CHECK(contains(r.err, "refined     best 3 on the"));
+
+  const Run n = run({"plan", kBottle, "--json", "-", "--best", "1", "--no-refine"});
+  const Json jn = parse_plan(n);
+  CHECK(jn.at("grasps").at(0).at("refined").is_null());
+}
+
 TEST_CASE("--metric volume, --best 3, --mu, --cone-edges: volume and q recomputed") {
   const Run r = run({"plan", kBottle, "--json", "-", "--metric", "volume", "--best", "3", "--mu",
                      "0.6", "--cone-edges", "4"});
