@@ -89,6 +89,10 @@ if(TARGET slicegrasp_hostio)
   target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
   add_dependencies(test_host.cli slicegrasp)
+  if(TARGET slicegrasp_planjson)  # the driver's reader of the same file
+    target_link_libraries(test_host.cli PRIVATE slicegrasp_planjson)
+    target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_HAVE_PLANJSON=1)
+  endif()
 endif()
 
 # The core's hull against qhull on every evaluated candidate of the bundled samples.

@@ -28,6 +28,9 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#if defined(SLICEGRASP_HAVE_PLANJSON)
+#include "slicegrasp/gripper/plan_json.hpp"
+#endif
 
 #include "slicegrasp/hull6.hpp"
 #include "slicegrasp/quality.hpp"
@@ -346,6 +349,25 @@ TEST_CASE("plan bottle.obj: every best grasp refined on the mesh, its tendon com
     }
   }
   CHECK(contains(r.err, "refined     best 3 on the"));
+#if defined(SLICEGRASP_HAVE_PLANJSON)
+  {
+    // The gripper driver reads the refined joints and tendon from the same file.
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              ("slicegrasp-cli-refined-" + std::to_string(::getpid()) + ".json")).string();
+    std::ofstream(path) << r.out;
+    const slicegrasp::gripper::PlannedGrasp pg = slicegrasp::gripper::load_planned_grasp(path, 2);
+    std::remove(path.c_str());
+    const Json& rf = j.at("grasps").at(1).at("refined");
+    REQUIRE(pg.has_refined);
+    for (std::size_t k = 0; k < 2; ++k) {
+      CHECK(pg.refined_tendon_m[k] == rf.at("tendon").at("displacement_m")[k].get<double>());
+      for (std::size_t jn = 0; jn < 2; ++jn) {
+        CHECK(pg.refined_theta[k][jn] == rf.at("joints_rad")[k][jn].get<double>());
+        CHECK(pg.theta[k][jn] == j.at("grasps").at(1).at("joints_rad")[k][jn].get<double>());
+      }
+    }
+  }
+#endif
 
   const Run n = run({"plan", kBottle, "--json", "-", "--best", "1", "--no-refine"});
   const Json jn = parse_plan(n);

@@ -28,6 +28,12 @@ int main(int argc, char** argv) {
   app.add_option("--rank", rank, "grasp rank")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--timeout", timeout, "seconds for connect and for the grasp")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_flag("--open", open_after, "open the fingers again after reporting");
+  std::string joints = "refined";
+  app.add_option("--joints", joints,
+                 "which joint angles to reach: 'refined' (closed on the mesh; the slice model's when the "
+                 "plan has no refined grasp) or 'slice'")
+      ->check(CLI::IsMember({"refined", "slice"}))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -63,7 +69,10 @@ int main(int argc, char** argv) {
               client.version().protocol_minor, client.version().firmware[0], client.version().firmware[1],
               client.version().firmware[2]);
   gripper::ExecuteResult r;
-  e = client.execute(g.theta, ns, &r);
+  const bool refined = joints == "refined" && g.has_refined;
+  const double(&target)[2][2] = refined ? g.refined_theta : g.theta;
+  std::printf("joints: %s\n", refined ? "refined on the mesh" : "slice model");
+  e = client.execute(target, ns, &r);
   if (e != gripper::ClientError::kOk) {
     client.quick_stop();
     std::fprintf(stderr, "slicegrasp-gripper: execute: %s (node faults 0x%04x)\n", gripper::to_string(e),
@@ -72,7 +81,7 @@ int main(int argc, char** argv) {
   }
   for (int f = 0; f < 2; ++f)
     std::printf("finger%d theta1 %.6f theta2 %.6f planned %.6f %.6f contact %d stalled %d\n", f, r.theta[f][0],
-                r.theta[f][1], g.theta[f][0], g.theta[f][1], r.contact[f] ? 1 : 0, r.stalled[f] ? 1 : 0);
+                r.theta[f][1], target[f][0], target[f][1], r.contact[f] ? 1 : 0, r.stalled[f] ? 1 : 0);
   const auto& c = client.counters();
   std::printf("duration_s %.3f\nfirst_motion_latency_s %.4f\nencoder_frames %llu\nencoder_lost %u\n"
               "encoder_wrong_crc %u\nencoder_wrong_sequence %u\n",

@@ -38,6 +38,15 @@ PlannedGrasp load_planned_grasp(const std::string& path, int rank) {
         p.theta[f][k] = g.at("joints_rad").at(f).at(k).get<double>();
         p.stops[f][k] = g.at("stops").at(f).at(k).get<std::string>();
       }
+    const auto rf = g.find("refined");
+    if (rf != g.end() && rf->is_object() && rf->at("outcome").get<std::string>() == "both fingers") {
+      p.has_refined = true;
+      for (std::size_t f = 0; f < 2; ++f) {
+        for (std::size_t k = 0; k < 2; ++k) p.refined_theta[f][k] = rf->at("joints_rad").at(f).at(k).get<double>();
+        const auto& tendon = rf->at("tendon");
+        p.refined_tendon_m[f] = tendon.is_null() ? 0.0 : tendon.at("displacement_m").at(f).get<double>();
+      }
+    }
     return p;
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(path + ": " + e.what());

@@ -20,9 +20,15 @@ struct PlannedGrasp {
   double theta[2][2] = {{0, 0}, {0, 0}};  ///< joints_rad
   std::string stops[2][2];
   bool found = false;
+  /// The grasp's `refined` block (the joints closed on the mesh, issue #5):
+  /// present when the planner refined it and both fingers touch there.
+  bool has_refined = false;
+  double refined_theta[2][2] = {{0, 0}, {0, 0}};  ///< refined.joints_rad
+  double refined_tendon_m[2] = {0, 0};            ///< refined.tendon.displacement_m
 };
 
-/// Reads grasp `rank` (1 = best) of a plan file.
+/// Reads grasp `rank` (1 = best) of a plan file. A `refined` block that is
+/// null, or whose outcome is not "both fingers", leaves has_refined false.
 PlannedGrasp load_planned_grasp(const std::string& json_path, int rank = 1);
 
 }  // namespace gripper
