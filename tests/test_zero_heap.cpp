@@ -192,6 +192,7 @@ TEST_CASE("zero heap: plan() with quality (epsilon and volume metrics) allocates
 #include "support/meshes.hpp"
 #include <ccd/ccd.h>
 
+#if SG_COUNT_MALLOC
 namespace {
 void unit_cube_support(const void* obj, const ccd_vec3_t* d, ccd_vec3_t* v) {
   const double o = *static_cast<const double*>(obj);
@@ -199,7 +200,6 @@ void unit_cube_support(const void* obj, const ccd_vec3_t* d, ccd_vec3_t* v) {
 }
 }  // namespace
 
-#if SG_COUNT_MALLOC
 TEST_CASE("zero heap: the counters see libccd's own allocations (EPA), so they would see refinement's") {
   ccd_t ccd;
   CCD_INIT(&ccd);
