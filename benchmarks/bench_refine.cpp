@@ -205,7 +205,7 @@ int main(int argc, char** argv) {
     objects.push_back({"phone 70x140x8 (gridded box)", std::move(box), {}});
   }
 #ifdef SLICEGRASP_HAVE_HOSTIO
-  for (const char* f : {"bottle.obj", "apple.ply", "mug.obj", "phone.obj", "toycar.obj", "animal.obj"}) {
+  for (const char* f : {"bottle.obj", "apple.ply", "mug.ply", "phone.ply", "toy_car.ply", "horse.ply"}) {
     Object o;
     o.name = std::string("data/") + f;
     if (load_sample(std::string(SLICEGRASP_SOURCE_DIR) + "/data/" + f, &o.mesh, &o.points)) objects.push_back(std::move(o));
