@@ -30,6 +30,7 @@
 #include "slicegrasp/refine.hpp"
 #include "support/meshes.hpp"
 #ifdef SLICEGRASP_HAVE_HOSTIO
+#include "io/pointcloud.hpp"
 #include "mesh_io.hpp"
 #endif
 
@@ -78,15 +79,22 @@ struct Row {
 
 // `points`: what the planner sees (the mesh's distinct vertices); `m`: the
 // collision mesh.
+// A point cloud (no triangles in `m`) closes on spheres of kPointRadius.
+constexpr Real kPointRadius = Real(0.0005);
+
 Row run(const std::string& name, const sgtest::Mesh& m, const PointSet& points) {
   Row row;
   row.name = name;
   row.points = points.count;
-  row.triangles = m.idx.size() / 3;
+  row.triangles = m.idx.size() / 3;  // 0: a cloud
   const GripperModel g = default_gripper();
   PlanParams pp;
   check(plan(points, g, pp, g_planner, &g_plan), "plan");
-  check(g_object.build_mesh(m.view()), "build_mesh");
+  if (m.idx.empty()) {
+    check(g_object.build_points(g_planner.octree, kPointRadius), "build_points");
+  } else {
+    check(g_object.build_mesh(m.view()), "build_mesh");
+  }
   const std::size_t n = g_plan.pool_size;
   row.candidates = n;
   g_slice.assign(n, GraspContacts{});
@@ -136,14 +144,16 @@ Row run(const std::string& name, const sgtest::Mesh& m, const PointSet& points) 
 
 #ifdef SLICEGRASP_HAVE_HOSTIO
 // A bundled sample as an indexed mesh (its triangle soup, one vertex per corner).
-bool load_sample(const std::string& path, sgtest::Mesh* m, std::vector<Real>* points) {
+bool load_sample(const std::string& path, sgtest::Mesh* m, std::vector<Real>* points,
+                 std::vector<Real>* normals) {
   if (!std::ifstream(path)) return false;  // a sample this checkout does not have
   try {
     hostio::LoadOptions o;
     o.triangles = true;
-    const hostio::LoadedPoints lp = hostio::load_points(path, o);
-    if (lp.triangles.empty()) return false;
+    const hostio::LoadedPoints lp = hostio::load_object(path, o);
     points->assign(lp.xyz.begin(), lp.xyz.end());
+    normals->assign(lp.normals.begin(), lp.normals.end());
+    if (lp.triangles.empty()) return true;  // a point cloud: spheres around its points
     m->xyz.assign(lp.triangles.begin(), lp.triangles.end());
     m->idx.resize(lp.triangles.size() / 3);
     for (std::size_t i = 0; i < m->idx.size(); ++i) m->idx[i] = static_cast<std::uint32_t>(i);
@@ -170,10 +180,11 @@ int main(int argc, char** argv) {
     std::string name;
     sgtest::Mesh mesh;
     std::vector<Real> points;  // distinct vertices; empty: the mesh's own
+    std::vector<Real> normals;  // the file's normals, when it has them
   };
   std::vector<Object> objects;
-  objects.push_back({"cylinder r30 L200 (mesh 96x40)", sgtest::cylinder_y(0.03, 0.1, Vec3::Zero(), 96, 40), {}});
-  objects.push_back({"sphere r45 (UV 40x80)", sgtest::uv_sphere(0.045, Vec3::Zero(), 40, 80), {}});
+  objects.push_back({"cylinder r30 L200 (mesh 96x40)", sgtest::cylinder_y(0.03, 0.1, Vec3::Zero(), 96, 40), {}, {}});
+  objects.push_back({"sphere r45 (UV 40x80)", sgtest::uv_sphere(0.045, Vec3::Zero(), 40, 80), {}, {}});
   {
     // a phone-like slab, its faces subdivided so the slice model has vertices
     sgtest::Mesh box;
@@ -202,13 +213,13 @@ int main(int argc, char** argv) {
       grid(axis, 1);
       grid(axis, -1);
     }
-    objects.push_back({"phone 70x140x8 (gridded box)", std::move(box), {}});
+    objects.push_back({"phone 70x140x8 (gridded box)", std::move(box), {}, {}});
   }
 #ifdef SLICEGRASP_HAVE_HOSTIO
   for (const char* f : {"bottle.obj", "apple.ply", "mug.ply", "phone.ply", "toy_car.ply", "horse.ply"}) {
     Object o;
     o.name = std::string("data/") + f;
-    if (load_sample(std::string(SLICEGRASP_SOURCE_DIR) + "/data/" + f, &o.mesh, &o.points)) objects.push_back(std::move(o));
+    if (load_sample(std::string(SLICEGRASP_SOURCE_DIR) + "/data/" + f, &o.mesh, &o.points, &o.normals)) objects.push_back(std::move(o));
   }
 #endif
   std::vector<Row> rows;
@@ -218,6 +229,7 @@ int main(int argc, char** argv) {
     if (!o.points.empty()) {
       ps.xyz = o.points.data();
       ps.count = o.points.size() / 3;
+      if (o.normals.size() == o.points.size()) ps.normals = o.normals.data();
     }
     rows.push_back(run(o.name, o.mesh, ps));
   }
@@ -229,8 +241,9 @@ int main(int argc, char** argv) {
   for (const Row& r : rows) {
     const double ratio = r.base_us / r.slice_us;
     all = all && ratio >= 50;
-    std::printf("| %s | %zu | %zu | %zu | %.1f | %.0f | %.0fx | %zu / %zu | %zu of %zu (%.0f%%) | %.0f | %.2f deg |\n",
-                r.name.c_str(), r.points, r.triangles, r.candidates, r.slice_us, r.base_us, ratio, r.slice_both,
+    const std::string tri = r.triangles ? std::to_string(r.triangles) : std::string("cloud: spheres r 0.5 mm");
+    std::printf("| %s | %zu | %s | %zu | %.1f | %.0f | %.0fx | %zu / %zu | %zu of %zu (%.0f%%) | %.0f | %.2f deg |\n",
+                r.name.c_str(), r.points, tri.c_str(), r.candidates, r.slice_us, r.base_us, ratio, r.slice_both,
                 r.base_both, r.agree, r.both, r.both ? 100.0 * double(r.agree) / double(r.both) : 0.0, r.refine_us,
                 r.refine_delta_deg);
   }

@@ -266,8 +266,14 @@ struct Ctx {
     return ccdMPRIntersect(&a, &o, &ccd) != 0;
   }
 
-  // True when box b (grown by `grow`, negative shrinks) meets any element.
-  bool hits(const Box& b, Real grow) noexcept {
+  // True when box b (grown by `grow`, negative shrinks, never below a flat box)
+  // meets any element.
+  bool hits(const Box& box, Real grow) noexcept {
+    Box b = box;
+    if (grow < Real(0)) {
+      b.h = (b.h.array() + grow).cwiseMax(Real(0));
+      grow = Real(0);
+    }
     const Vec3 ext = b.extent() + Vec3::Constant(grow);
     const Vec3 blo = b.c - ext, bhi = b.c + ext;
     for (std::size_t i = 0; i < n; ++i) {
@@ -618,8 +624,11 @@ Status refine_grasp(const CollisionObjectBase& object, const GripperModel& gripp
   const FingerModel& fm = gripper.finger;
   Real th[2][2] = {{fm.open_proximal, fm.open_distal}, {fm.open_proximal, fm.open_distal}};
   const Real tol = params.contact_tolerance;
-  // Start pose: inside the object means a solid shrunk by the tolerance meets it.
-  const Solid deep = first_hit(c, all_solids(gripper, th, 0), -tol);
+  // Start pose: inside the object means a solid shrunk by the tolerance meets
+  // it (for clouds, shrunk also by the sphere radius: a point deeper than about
+  // the tolerance; the spheres alone only make touching points overlap).
+  const Real inside = tol + (object.is_mesh() ? Real(0) : object.element_radius());
+  const Solid deep = first_hit(c, all_solids(gripper, th, 0), -inside);
   Real back = 0;
   Solid first = first_hit(c, all_solids(gripper, th, 0), 0);
   if (first != Solid::kNone) {

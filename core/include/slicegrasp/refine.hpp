@@ -90,7 +90,8 @@ struct RefineParams {
 
 /// What refine_grasp() found at the slice model's start pose.
 enum class StartPose : std::uint8_t {
-  kClear = 0,      ///< no solid within the object (touching within tolerance is clear)
+  kClear = 0,      ///< no solid inside the object: touching within the tolerance (for
+                   ///< clouds: no point deeper than about the tolerance in a solid) is clear
   kBackedOff = 1,  ///< a solid was inside the object; backed off along -z by backoff_m
   kRejected = 2,   ///< still inside after max_backoff: no refined grasp
 };
