@@ -15,10 +15,13 @@ target_link_libraries(slicegrasp_hostio PRIVATE assimp::assimp)
 target_compile_features(slicegrasp_hostio PUBLIC cxx_std_17)
 slicegrasp_strict(slicegrasp_hostio)
 
+# `slicegrasp log` and `slicegrasp ctl` (issue #8).
+add_subdirectory(canlog)
+
 # slicegrasp: the command line.
 add_executable(slicegrasp slicegrasp_main.cpp)
 target_link_libraries(slicegrasp PRIVATE slicegrasp::core slicegrasp::hostio CLI11::CLI11
-                                         nlohmann_json::nlohmann_json)
+                                         nlohmann_json::nlohmann_json slicegrasp_canlog_cli)
 target_compile_definitions(slicegrasp PRIVATE SLICEGRASP_VERSION="${PROJECT_VERSION}")
 slicegrasp_strict(slicegrasp)
 

@@ -94,6 +94,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "canlog/commands.hpp"
 #include "mesh_io.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "slicegrasp/plan.hpp"
@@ -772,9 +773,11 @@ int main(int argc, char** argv) {
       "  slicegrasp plan scan.ply --units mm --best 10 --metric volume --json plan.json\n"
       "Exit status: 0 success, 1 input or planning error, 2 usage error.");
 
+  slicegrasp::cli::CanTools can_tools(app);  // log, ctl (host_tools/canlog)
   // CLI11 reports a mistyped command as "A subcommand is required"; name it.
-  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "plan") {
-    std::cerr << "slicegrasp: unknown command '" << argv[1] << "' (commands: plan)\n"
+  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "plan" &&
+      !slicegrasp::cli::CanTools::is_command(argv[1])) {
+    std::cerr << "slicegrasp: unknown command '" << argv[1] << "' (commands: plan, log, ctl)\n"
               << "Run with --help for more information.\n";
     return kExitUsage;
   }
@@ -785,6 +788,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : kExitUsage;
   }
 
+  if (can_tools.parsed()) return can_tools.run();
   try {
     if (plan->parsed()) {
       return cmd_plan(pa, scale_opt->count() > 0, units_opt->count() > 0);

@@ -1,0 +1,91 @@
+// canlog/candump_line.hpp — one line of a can-utils `candump -l` log file, both ways.
+//
+// Why it exists: people who debug the gripper already read and replay logs
+// with can-utils (candump, canplayer, log2asc) and python-can
+// (can.CanutilsLogReader). `slicegrasp log` writes exactly the bytes
+// `candump -l` writes for the same frames, and `slicegrasp log decode` reads
+// both, so this formatter/parser pair is the one place the format lives.
+//
+// Line format (can-utils lib.c sprint_canframe with no separator, as
+// candump.c writes it in log-file mode):
+//   (SSSSSSSSSS.UUUUUU) IFACE FRAME\n
+//   seconds since the epoch, at least 10 digits zero padded; microseconds, 6 digits.
+//   FRAME, hex digits upper case:
+//     standard data     123#DEADBEEF         3 digits of the 11-bit id, 0..8 data bytes
+//     extended data     12345678#00          8 digits of the 29-bit id
+//     remote (RTR)      123#R  or 123#R4     the requested DLC when not zero
+//     error frame       20000004#0000...     8 digits: CAN_ERR_FLAG | error class, 8 bytes
+//     CAN FD            123##1AABB           '##', one digit of FD flags (BRS 1, ESI 2), 0..64 bytes
+// Timestamps come from the kernel (SO_TIMESTAMPNS truncated to microseconds:
+// the same value SO_TIMESTAMP, which candump uses, reports).
+//
+// Limits: interface names of 1..15 characters (IFNAMSIZ - 1); classic frames
+// 0..8 bytes, FD frames one of 0..8, 12, 16, 20, 24, 32, 48, 64 bytes. The
+// parser accepts upper or lower case hex and nothing else: no trailing text,
+// no comments (python-can and canplayer would trip on them too).
+// Host code (std::string); no global state; thread-safe (pure functions).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace slicegrasp {
+namespace canlog {
+
+/// Linux can_id flag bits (linux/can.h values, repeated so the header stands alone).
+inline constexpr std::uint32_t kEffFlag = 0x80000000u;  ///< CAN_EFF_FLAG: 29-bit id
+inline constexpr std::uint32_t kRtrFlag = 0x40000000u;  ///< CAN_RTR_FLAG: remote frame
+inline constexpr std::uint32_t kErrFlag = 0x20000000u;  ///< CAN_ERR_FLAG: error frame
+inline constexpr std::uint32_t kSffMask = 0x000007FFu;
+inline constexpr std::uint32_t kEffMask = 0x1FFFFFFFu;
+inline constexpr std::size_t kMaxIfaceLen = 15;
+
+/// One logged frame.
+struct LogFrame {
+  std::int64_t sec = 0;      ///< receive time, seconds since 1970-01-01 UTC (>= 0)
+  std::int32_t usec = 0;     ///< microseconds, 0..999999
+  std::string iface;         ///< interface name, 1..15 characters, no white space
+  std::uint32_t can_id = 0;  ///< id with the kEffFlag / kRtrFlag / kErrFlag bits, as struct can_frame
+  bool fd = false;           ///< CAN FD frame (then can_id has no RTR bit)
+  std::uint8_t fd_flags = 0; ///< CANFD_BRS 0x1, CANFD_ESI 0x2 (0..15)
+  std::uint8_t len = 0;      ///< data bytes (RTR: the requested DLC, 0..8)
+  std::uint8_t data[64] = {};
+
+  bool is_error() const noexcept { return (can_id & kErrFlag) != 0; }
+  bool is_rtr() const noexcept { return !fd && (can_id & kRtrFlag) != 0; }
+  bool is_extended() const noexcept { return (can_id & kEffFlag) != 0; }
+  /// The identifier without flags (11 or 29 bits; the error class for error frames).
+  std::uint32_t id() const noexcept {
+    return is_error() ? (can_id & kEffMask) : is_extended() ? (can_id & kEffMask) : (can_id & kSffMask);
+  }
+  double time_s() const noexcept { return static_cast<double>(sec) + static_cast<double>(usec) * 1e-6; }
+};
+
+/// Longest line format_line() writes, newline and terminating NUL included:
+/// "(" + 20-digit seconds + "." + 6 + ") " + 15 + " " + 8 + "##" + 1 + 128 + "\n".
+inline constexpr std::size_t kMaxLineChars = 1 + 20 + 1 + 6 + 2 + kMaxIfaceLen + 1 + 8 + 2 + 1 + 128 + 1 + 1;
+
+/// Writes `f` as one candump -l line (with the trailing '\n') into `out`,
+/// which holds at least kMaxLineChars; returns the characters written
+/// (without the NUL). Precondition: `f` valid as parse_line() would accept it.
+std::size_t format_line(const LogFrame& f, char* out) noexcept;
+/// The same as a string (tests, tools).
+std::string format_line(const LogFrame& f);
+
+/// Why a line was refused: the column (1-based) and what was wrong there.
+struct ParseError {
+  std::size_t column = 0;
+  std::string message;
+};
+
+/// Parses one line (without its newline; one trailing '\r' is tolerated).
+/// Returns true and fills `out`, or false and fills `err`. Never throws on
+/// malformed input (only std::bad_alloc can escape).
+bool parse_line(std::string_view line, LogFrame* out, ParseError* err);
+
+/// Data lengths a CAN FD frame may have (0..8, 12, 16, 20, 24, 32, 48, 64).
+bool valid_fd_length(std::size_t len) noexcept;
+
+}  // namespace canlog
+}  // namespace slicegrasp

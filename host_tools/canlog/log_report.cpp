@@ -1,0 +1,163 @@
+// canlog/log_report.cpp — CSV rows, sidecar JSON and the text summary.
+#include "log_report.hpp"
+
+#include <cerrno>
+#include <cinttypes>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+
+namespace slicegrasp {
+namespace canlog {
+
+int append_csv_rows(const LogFrame& f, const Decoded& d, std::string* out) {
+  if (d.kind != Decoded::kEncoder) return 0;
+  char b[192];
+  for (int j = 0; j < 2; ++j) {
+    char joint[32] = "";
+    if (d.joint_valid) std::snprintf(joint, sizeof joint, "%.6f", d.joint_rad[j]);
+    const int n = std::snprintf(b, sizeof b, "%" PRId64 ".%06" PRId32 ",%u,%u,%d,%u,%.6f,%s,%u,%u,%s\n", f.sec, f.usec,
+                                static_cast<unsigned>(d.node), static_cast<unsigned>(d.finger), j,
+                                static_cast<unsigned>(d.encoder.raw[j]), d.sensor_rad[j], joint,
+                                static_cast<unsigned>(d.encoder.flags[j]), static_cast<unsigned>(d.encoder.sample),
+                                sgp_e2e_class_name(d.e2e));
+    out->append(b, static_cast<std::size_t>(n));
+  }
+  return 2;
+}
+
+std::string iso_utc(double epoch_s) {
+  const auto sec = static_cast<std::time_t>(std::floor(epoch_s));
+  const auto usec = static_cast<long>(std::lround((epoch_s - static_cast<double>(sec)) * 1e6));
+  std::tm tm{};
+  gmtime_r(&sec, &tm);
+  char b[64];
+  std::snprintf(b, sizeof b, "%04d-%02d-%02dT%02d:%02d:%02d.%06ldZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, usec > 999999 ? 999999L : usec);
+  return b;
+}
+
+namespace {
+
+double rate(const IdCount& c) {
+  const double span = c.last_s - c.first_s;
+  return c.frames > 1 && span > 0 ? static_cast<double>(c.frames - 1) / span : 0.0;
+}
+
+std::string id_name(const std::string& key) {
+  if (key.size() != 5 || key[0] != '0') return "";
+  const unsigned long id = std::strtoul(key.c_str(), nullptr, 16);
+  std::uint8_t node = 0, cmd = 0;
+  if (!sgp_split_id(static_cast<std::uint16_t>(id), &node, &cmd)) return "";
+  return std::string(sgp_cmd_name(cmd)) + " node " + std::to_string(node);
+}
+
+std::string hex3(std::uint16_t id) {
+  char b[8];
+  std::snprintf(b, sizeof b, "0x%03X", static_cast<unsigned>(id));
+  return b;
+}
+
+}  // namespace
+
+nlohmann::json stats_json(const LogStats& s) {
+  using nlohmann::json;
+  json j;
+  json by_id = json::object();
+  for (const auto& [k, c] : s.by_id()) {
+    json e = {{"frames", c.frames}, {"rate_hz", std::round(rate(c) * 1000) / 1000}};
+    const std::string n = id_name(k);
+    if (!n.empty()) e["name"] = n;
+    by_id[k] = e;
+  }
+  j["frames"] = {{"total", s.total()},     {"data", s.data_frames()}, {"remote", s.rtr_frames()},
+                 {"error", s.error_frames()}, {"fd", s.fd_frames()},   {"decode_errors", s.decode_errors()},
+                 {"by_id", by_id}};
+  json nodes = json::array(), versions = json::object(), zeros = json::object();
+  for (const auto& [id, n] : s.nodes()) {
+    nodes.push_back(id);
+    if (n.have_version) {
+      const sgp_version& v = n.version;
+      versions[std::to_string(id)] = {
+          {"protocol", std::to_string(v.protocol_major) + "." + std::to_string(v.protocol_minor)},
+          {"firmware", std::to_string(v.firmware[0]) + "." + std::to_string(v.firmware[1]) + "." +
+                           std::to_string(v.firmware[2])},
+          {"hardware", v.hardware}};
+    }
+    if (n.calibrated())
+      zeros[std::to_string(id)] = {{n.zero[0][0], n.zero[0][1]}, {n.zero[1][0], n.zero[1][1]}};
+  }
+  j["node_ids_seen"] = nodes;
+  j["protocol"] = {{"host", std::to_string(SGP_PROTOCOL_MAJOR) + "." + std::to_string(SGP_PROTOCOL_MINOR)},
+                   {"nodes", versions}};
+  j["encoder_calibration"] = {{"counts_per_rev", SGP_ENCODER_COUNTS},
+                              {"rad_per_count", kRadPerCount},
+                              {"zero_raw_by_node", zeros},
+                              {"note", "zero_raw[finger][joint] from PARAM_RESP 9..12 (HOME); joint angle = open "
+                                       "angle + wrap(raw - zero) * rad_per_count"}};
+  json streams = json::object();
+  for (const auto& [k, st] : s.streams()) {
+    streams["node" + std::to_string(k / 2) + ".finger" + std::to_string(k % 2)] = {
+        {"frames", st.frames},          {"gaps", st.gaps},
+        {"missing_samples", st.missing}, {"repeated", st.repeated},
+        {"flagged_proximal", st.flagged[0]}, {"flagged_distal", st.flagged[1]},
+        {"contiguous", st.gaps == 0 && st.repeated == 0}};
+  }
+  j["sample_counter"] = streams;
+  json e2e = json::object();
+  for (const auto& [id, r] : s.e2e()) {
+    e2e[hex3(id)] = {{"ok", r.ok},
+                     {"some_lost", r.some_lost},
+                     {"lost", r.lost},
+                     {"wrong_crc", r.wrong_crc},
+                     {"repeated", r.repeated},
+                     {"wrong_sequence", r.wrong_sequence},
+                     {"wrong_length", r.not_protected}};
+  }
+  j["e2e"] = e2e;
+  return j;
+}
+
+void print_summary(const LogStats& s, std::FILE* out) {
+  const double span = s.last_s() - s.first_s();
+  std::fprintf(out, "frames %" PRIu64 " (data %" PRIu64 ", remote %" PRIu64 ", error %" PRIu64 ", fd %" PRIu64
+               "), decode errors %" PRIu64 ", span %.3f s\n",
+               s.total(), s.data_frames(), s.rtr_frames(), s.error_frames(), s.fd_frames(), s.decode_errors(), span);
+  if (s.total() > 0) std::fprintf(out, "from %s to %s\n", iso_utc(s.first_s()).c_str(), iso_utc(s.last_s()).c_str());
+  for (const auto& [k, c] : s.by_id()) {
+    const std::string n = id_name(k);
+    std::fprintf(out, "id %-14s %-24s %10" PRIu64 " frames %9.1f Hz\n", k.c_str(), n.c_str(), c.frames, rate(c));
+  }
+  for (const auto& [k, st] : s.streams())
+    std::fprintf(out,
+                 "encoder node %d finger %d: %" PRIu64 " frames, %" PRIu64 " gaps (%" PRIu64 " samples missing), %" PRIu64
+                 " repeated, flagged proximal %" PRIu64 " distal %" PRIu64 "\n",
+                 k / 2, k % 2, st.frames, st.gaps, st.missing, st.repeated, st.flagged[0], st.flagged[1]);
+  for (const auto& [id, r] : s.e2e())
+    std::fprintf(out,
+                 "e2e %s: ok %u, some lost %u (lost %u), wrong crc %u, repeated %u, wrong sequence %u, wrong length %u\n",
+                 hex3(id).c_str(), r.ok, r.some_lost, r.lost, r.wrong_crc, r.repeated, r.wrong_sequence,
+                 r.not_protected);
+}
+
+bool write_text_file(const std::string& path, const std::string& text, std::string* err) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) {
+    *err = "cannot create " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  int e = wrote ? 0 : errno;
+  const bool flushed = std::fflush(f) == 0;
+  if (wrote && !flushed) e = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (wrote && flushed && !closed) e = errno;
+  if (!(wrote && flushed && closed)) {
+    *err = "writing " + path + ": " + std::strerror(e != 0 ? e : EIO);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace canlog
+}  // namespace slicegrasp

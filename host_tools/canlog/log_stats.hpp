@@ -1,0 +1,120 @@
+// canlog/log_stats.hpp — what a log says about the gripper: counts, gaps, E2E faults, decoded samples.
+//
+// Why it exists: the recorder (`slicegrasp log IFACE`) and the offline decoder
+// (`slicegrasp log decode`) must count the same way, so both feed every frame
+// through one LogStats. It decodes with firmware_proto (the single source of
+// truth for ids and layouts) and never re-defines a layout.
+//
+// Per frame, add():
+//  * counts frames per CAN id (data, remote, error and FD frames counted apart),
+//    first and last receive time per id (rates);
+//  * protocol frames (ids 0x020..0x07F, node 1..3): node ids seen; VERSION
+//    frames (protocol and firmware version per node); PARAM_RESP of the
+//    read-only encoder zeros (parameters 9..12, set by HOME) as calibration;
+//  * E2E-protected commands: one sgp_e2e_receiver per id (max delta 3, the
+//    node's default) classifies the frame (ok / some lost / wrong CRC /
+//    repeated / wrong sequence); frames of the right id but wrong DLC are
+//    counted as decode errors;
+//  * ENCODER_F0/F1: the 8-bit sample counter per (node, finger): a step of 1 is
+//    contiguous, 0 a repeat, k > 1 a gap of k - 1 missing samples (a loss of
+//    256 samples or more in a row aliases: it is then undercounted by a
+//    multiple of 256); sensor flag counts per joint;
+//  * returns the decoded encoder / motor sample for CSV and plots.
+// Angles: sensor angle = raw * 2 pi / 16384 rad (0..2 pi); joint angle =
+// open angle of default_gripper() + wrap(raw - zero) * 2 pi / 16384, where
+// wrap() maps to -8192..8191 counts, only once this node's zeros were seen in
+// the log (the host reads them after HOME).
+// Host code; not thread-safe (one per log); O(1) per frame after an id is seen.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "candump_line.hpp"
+#include "slicegrasp_proto/e2e.h"
+#include "slicegrasp_proto/protocol.h"
+
+namespace slicegrasp {
+namespace canlog {
+
+inline constexpr double kRadPerCount = 6.283185307179586 / 16384.0;
+
+/// A count difference wrapped into -8192..8191 (the shorter way round the circle).
+int wrap_counts(int d) noexcept;
+
+struct IdCount {
+  std::uint64_t frames = 0;
+  double first_s = 0, last_s = 0;
+};
+
+/// Sample-counter continuity of one finger's encoder stream.
+struct SampleStream {
+  std::uint64_t frames = 0;
+  std::uint64_t gaps = 0;      ///< places where the counter jumped by more than 1
+  std::uint64_t missing = 0;   ///< samples missing in those gaps
+  std::uint64_t repeated = 0;  ///< counter unchanged
+  std::uint64_t flagged[2] = {0, 0};  ///< frames with any sensor flag set, per joint
+  bool have_last = false;
+  std::uint8_t last = 0;
+  double first_s = 0, last_s = 0;
+};
+
+struct NodeInfo {
+  bool have_version = false;
+  sgp_version version{};
+  bool have_zero[2][2] = {{false, false}, {false, false}};
+  std::uint16_t zero[2][2] = {{0, 0}, {0, 0}};
+  bool calibrated() const noexcept {
+    return have_zero[0][0] && have_zero[0][1] && have_zero[1][0] && have_zero[1][1];
+  }
+};
+
+/// What add() decoded from one frame.
+struct Decoded {
+  enum Kind { kNone, kEncoder, kMotor } kind = kNone;
+  std::uint8_t node = 0, finger = 0;
+  sgp_encoder encoder{};
+  sgp_motor motor{};
+  sgp_e2e_class e2e = SGP_E2E_NOT_PROTECTED;
+  bool joint_valid = false;     ///< node calibrated: joint_rad is meaningful
+  double sensor_rad[2] = {0, 0};
+  double joint_rad[2] = {0, 0};
+};
+
+class LogStats {
+ public:
+  LogStats();
+  /// Accounts one frame and decodes it; see the file comment.
+  Decoded add(const LogFrame& f);
+
+  std::uint64_t total() const noexcept { return total_; }
+  std::uint64_t data_frames() const noexcept { return data_; }
+  std::uint64_t rtr_frames() const noexcept { return rtr_; }
+  std::uint64_t error_frames() const noexcept { return err_; }
+  std::uint64_t fd_frames() const noexcept { return fd_; }
+  std::uint64_t decode_errors() const noexcept { return decode_errors_; }
+  /// Frames per id key (see id_key()).
+  const std::map<std::string, IdCount>& by_id() const noexcept { return by_id_; }
+  /// E2E receivers per protocol id (standard ids only).
+  const std::map<std::uint16_t, sgp_e2e_receiver>& e2e() const noexcept { return e2e_; }
+  /// Sample streams keyed node * 2 + finger.
+  const std::map<int, SampleStream>& streams() const noexcept { return streams_; }
+  const std::map<int, NodeInfo>& nodes() const noexcept { return nodes_; }
+  double first_s() const noexcept { return first_s_; }
+  double last_s() const noexcept { return last_s_; }
+
+  /// "0x024" (standard), "0x12345678x" (extended), "err:0x00000004" (error
+  /// class), with "rtr:" / "fd:" prefixes for remote and FD frames.
+  static std::string id_key(const LogFrame& f);
+
+ private:
+  std::uint64_t total_ = 0, data_ = 0, rtr_ = 0, err_ = 0, fd_ = 0, decode_errors_ = 0;
+  std::map<std::string, IdCount> by_id_;
+  std::map<std::uint16_t, sgp_e2e_receiver> e2e_;
+  std::map<int, SampleStream> streams_;
+  std::map<int, NodeInfo> nodes_;
+  double first_s_ = 0, last_s_ = 0;
+};
+
+}  // namespace canlog
+}  // namespace slicegrasp

@@ -1,0 +1,212 @@
+// canlog/offline.cpp — decode and replay of recorded logs.
+#include "offline.hpp"
+
+#include <cerrno>
+#include <cinttypes>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <vector>
+
+#include "line_file.hpp"
+#include "log_report.hpp"
+#include "log_stats.hpp"
+#include "raw_socket.hpp"
+#include "slicegrasp/gripper.hpp"
+#include "svg_plot.hpp"
+
+namespace slicegrasp {
+namespace canlog {
+
+std::uint64_t for_each_frame(const std::string& path, const std::function<void(const LogFrame&)>& fn) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LogError(path + ": cannot open: " + std::strerror(errno));
+  std::string line;
+  std::uint64_t lineno = 0, frames = 0;
+  LogFrame f;
+  ParseError pe;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (!parse_line(line, &f, &pe))
+      throw LogError(path + ":" + std::to_string(lineno) + ":" + std::to_string(pe.column) + ": " + pe.message);
+    ++frames;
+    fn(f);
+  }
+  if (in.bad()) throw LogError(path + ": read error after line " + std::to_string(lineno));
+  return frames;
+}
+
+int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
+  LogStats stats;
+  LineFile csv;
+  if (!o.csv_path.empty() && (!csv.open(o.csv_path) || !csv.append(kCsvHeader, std::strlen(kCsvHeader)))) {
+    std::fprintf(err, "slicegrasp log decode: error: %s\n", csv.error().c_str());
+    return 1;
+  }
+  struct RawPoint {
+    double t;
+    std::uint16_t raw;
+  };
+  std::map<int, std::vector<RawPoint>> angles;                       // key node*4 + finger*2 + joint
+  std::map<int, std::vector<std::pair<double, double>>> currents;   // key node*2 + finger
+  std::string rows;
+  bool csv_failed = false;
+  try {
+    for_each_frame(o.log_path, [&](const LogFrame& f) {
+      const Decoded d = stats.add(f);
+      if (d.kind == Decoded::kEncoder) {
+        for (int j = 0; j < 2; ++j) angles[d.node * 4 + d.finger * 2 + j].push_back({f.time_s(), d.encoder.raw[j]});
+        if (csv.is_open() && !csv_failed) {
+          rows.clear();
+          append_csv_rows(f, d, &rows);
+          const std::size_t half = rows.find('\n') + 1;
+          if (!csv.append(rows.data(), half) || !csv.append(rows.data() + half, rows.size() - half)) csv_failed = true;
+        }
+      } else if (d.kind == Decoded::kMotor) {
+        currents[d.node * 2 + d.finger].push_back({f.time_s(), static_cast<double>(d.motor.current_a)});
+      }
+    });
+  } catch (const LogError& e) {
+    std::fprintf(err, "slicegrasp log decode: error: %s\n", e.what());
+    return 2;
+  }
+  int rc = 0;
+  if (csv.is_open() && (!csv.close() || csv_failed)) {
+    std::fprintf(err, "slicegrasp log decode: error: %s: %" PRIu64 " CSV rows not written\n", csv.error().c_str(),
+                 csv.not_written());
+    rc = 1;
+  }
+  std::fprintf(out, "log %s\n", o.log_path.c_str());
+  print_summary(stats, out);
+  if (!o.json_path.empty()) {
+    std::string e;
+    nlohmann::json j = stats_json(stats);
+    j["format"] = "slicegrasp-canlog-decode 1";
+    j["log"] = o.log_path;
+    if (!write_text_file(o.json_path, j.dump(2) + "\n", &e)) {
+      std::fprintf(err, "slicegrasp log decode: error: %s\n", e.c_str());
+      rc = 1;
+    }
+  }
+  if (!o.plot_path.empty()) {
+    const GripperModel g = default_gripper();
+    const double open[2] = {static_cast<double>(g.finger.open_proximal), static_cast<double>(g.finger.open_distal)};
+    const double t0 = stats.first_s();
+    Figure fig;
+    fig.title = "slicegrasp log: " + o.log_path;
+    Panel pa, pc;
+    bool all_joint = true;
+    for (const auto& [key, pts] : angles) {
+      const int node = key / 4, finger = (key / 2) % 2, joint = key % 2;
+      const auto it = stats.nodes().find(node);
+      const bool cal = it != stats.nodes().end() && it->second.calibrated();
+      all_joint = all_joint && cal;
+      Series s;
+      s.name = "node " + std::to_string(node) + " finger " + std::to_string(finger) +
+               (joint == 0 ? " proximal" : " distal") + (cal ? "" : " (sensor)");
+      s.points.reserve(pts.size());
+      for (const RawPoint& p : pts) {
+        const double y = cal ? open[joint] + wrap_counts(int(p.raw) - int(it->second.zero[finger][joint])) * kRadPerCount
+                             : p.raw * kRadPerCount;
+        s.points.push_back({p.t - t0, y});
+      }
+      pa.series.push_back(std::move(s));
+    }
+    pa.y_label = all_joint ? "joint angle, rad" : "angle, rad (sensor angle where no home zeros were logged)";
+    for (const auto& [key, pts] : currents) {
+      Series s;
+      s.name = "node " + std::to_string(key / 2) + " finger " + std::to_string(key % 2) + " motor";
+      for (const auto& [t, a] : pts) s.points.push_back({t - t0, a});
+      pc.series.push_back(std::move(s));
+    }
+    pc.y_label = "motor current, A";
+    fig.panels.push_back(std::move(pa));
+    fig.panels.push_back(std::move(pc));
+    std::string e;
+    if (!write_text_file(o.plot_path, render_svg(fig), &e)) {
+      std::fprintf(err, "slicegrasp log decode: error: %s\n", e.c_str());
+      rc = 1;
+    } else {
+      std::fprintf(out, "plot %s: %zu angle series, %zu current series\n", o.plot_path.c_str(), angles.size(),
+                   currents.size());
+    }
+  }
+  return rc;
+}
+
+namespace {
+
+std::int64_t mono_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+void sleep_until_ns(std::int64_t t) {
+  timespec ts{static_cast<time_t>(t / 1000000000), static_cast<long>(t % 1000000000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace
+
+int replay(const ReplayOptions& o, const std::atomic<bool>& stop, std::FILE* out, std::FILE* err) {
+  if (!(o.speed > 0)) {
+    std::fprintf(err, "slicegrasp log replay: error: --speed must be > 0\n");
+    return 2;
+  }
+  std::vector<LogFrame> frames;
+  try {
+    for_each_frame(o.log_path, [&](const LogFrame& f) { frames.push_back(f); });
+  } catch (const LogError& e) {
+    std::fprintf(err, "slicegrasp log replay: error: %s\n", e.what());
+    return 2;
+  }
+  RawCanSocket sock;
+  if (!sock.open(o.iface)) {
+    std::fprintf(err, "slicegrasp log replay: error: %s\n", sock.error().c_str());
+    return 1;
+  }
+  std::uint64_t sent = 0, skipped_error = 0, dropped = 0;
+  int rc = 0;
+  const std::int64_t start = mono_ns();
+  const std::int64_t first_us = frames.empty() ? 0 : frames[0].sec * 1000000 + frames[0].usec;
+  for (const LogFrame& f : frames) {
+    if (stop.load()) break;
+    if (f.is_error()) {
+      ++skipped_error;
+      continue;
+    }
+    const std::int64_t rel_us = f.sec * 1000000 + f.usec - first_us;
+    sleep_until_ns(start + static_cast<std::int64_t>(static_cast<double>(rel_us) * 1000.0 / o.speed));
+    const std::int64_t deadline = mono_ns() + 1000000000;
+    RawCanSocket::Result r;
+    while ((r = sock.send(f)) == RawCanSocket::Result::kTxFull || r == RawCanSocket::Result::kInterrupted) {
+      if (mono_ns() > deadline) break;
+      const std::int64_t t = mono_ns() + 100000;
+      sleep_until_ns(t);
+    }
+    if (r == RawCanSocket::Result::kOk) {
+      ++sent;
+    } else if (r == RawCanSocket::Result::kTxFull || r == RawCanSocket::Result::kNetworkDown) {
+      ++dropped;
+    } else {
+      std::fprintf(err, "slicegrasp log replay: error: %s: %s\n", o.iface.c_str(),
+                   sock.error().empty() ? "send failed" : sock.error().c_str());
+      rc = 1;
+      break;
+    }
+  }
+  const double secs = static_cast<double>(mono_ns() - start) * 1e-9;
+  std::fprintf(out,
+               "slicegrasp log replay: %s -> %s: %" PRIu64 " of %zu frames sent in %.3f s (speed %g), %" PRIu64
+               " error frames not sent, %" PRIu64 " dropped (transmit queue full or interface down)\n",
+               o.log_path.c_str(), o.iface.c_str(), sent, frames.size(), secs, o.speed, skipped_error, dropped);
+  if (dropped > 0) rc = 1;
+  return rc;
+}
+
+}  // namespace canlog
+}  // namespace slicegrasp

@@ -1,0 +1,60 @@
+// canlog/offline.hpp — reading recorded logs back: decode (CSV, summary, SVG plots) and replay.
+//
+// Why it exists: `slicegrasp log decode` and `slicegrasp log replay` read the
+// files `slicegrasp log` or `candump -l` wrote, with one strict reader.
+//
+// for_each_frame(): reads FILE line by line; blank lines are skipped; any other
+// line that parse_line() refuses is an error "FILE:LINE:COLUMN: message"
+// (LogError). The callback sees each frame in file order.
+//
+// decode(): LogStats over every frame; CSV (log_report.hpp's columns) when
+// csv_path is set; the summary to `out`; an SVG (svg_plot.hpp) when plot_path
+// is set: panel 1 the four joint angles per node (rad; from the node's home
+// zeros when the log has them, else the sensor angles raw * 2 pi / 16384),
+// panel 2 the motor current per finger (A). Exit status 0, 2 for a malformed
+// or unreadable log, 1 when an output cannot be written.
+//
+// replay(): sends every data / remote / FD frame on IFACE at its original
+// spacing divided by `speed` (> 0), measured from the first frame; error
+// frames are not sent (a controller makes those, not a sender) and are
+// counted. Whole file parsed before the first frame is sent (a malformed line
+// sends nothing: exit 2). A full transmit queue is retried for up to 1 s per
+// frame, then the frame is counted as dropped. Stops early when `stop` is set.
+// Exit 0 (all sent), 1 (socket error or frames dropped), 2 (bad input).
+#pragma once
+#include <atomic>
+#include <cstdio>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "candump_line.hpp"
+
+namespace slicegrasp {
+namespace canlog {
+
+struct LogError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Calls `fn` per frame. Throws LogError (malformed line, unreadable file).
+/// Returns the number of frames.
+std::uint64_t for_each_frame(const std::string& path, const std::function<void(const LogFrame&)>& fn);
+
+struct DecodeOptions {
+  std::string log_path;
+  std::string csv_path;   ///< "" = none
+  std::string plot_path;  ///< "" = none
+  std::string json_path;  ///< "" = none: the accounting as JSON (stats_json)
+};
+int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err);
+
+struct ReplayOptions {
+  std::string log_path;
+  std::string iface;
+  double speed = 1.0;
+};
+int replay(const ReplayOptions& o, const std::atomic<bool>& stop, std::FILE* out, std::FILE* err);
+
+}  // namespace canlog
+}  // namespace slicegrasp
