@@ -58,3 +58,9 @@ if(TARGET slicegrasp_mock)
     add_dependencies(test_can.hil slicegrasp slicegrasp-mock slicegrasp-gripper)
   endif()
 endif()
+
+# `slicegrasp log` parts that need no CAN interface (issue #8): line format, accounting, line file, plots.
+if(TARGET slicegrasp_canlog)
+  slicegrasp_test(can.canlog test_canlog.cpp)
+  target_link_libraries(test_can.canlog PRIVATE slicegrasp::canlog)
+endif()

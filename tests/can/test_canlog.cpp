@@ -1,0 +1,345 @@
+// test_canlog.cpp — the logger's parts that need no CAN interface (host_tools/canlog).
+//
+// Independent answers: candump -l lines written out by hand from can-utils'
+// documented format (lib.h: "123#DEADBEEF", "12345678#R5", "123##1..."; the
+// HIL suite also compares with candump's own output and python-can's reader);
+// sample-counter and alive-counter sequences crafted with known gaps; the
+// kernel's own refusal to write (/dev/full: ENOSPC; RLIMIT_FSIZE: a short write
+// at a known byte) for the line file's accounting.
+#include <doctest/doctest.h>
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "candump_line.hpp"
+#include "line_file.hpp"
+#include "log_report.hpp"
+#include "log_stats.hpp"
+#include "offline.hpp"
+#include "support/seed.hpp"
+#include "svg_plot.hpp"
+
+using namespace slicegrasp::canlog;
+
+namespace {
+
+LogFrame frame(std::uint32_t can_id, std::initializer_list<int> bytes, std::int64_t sec = 1700000000,
+               std::int32_t usec = 123456) {
+  LogFrame f;
+  f.sec = sec;
+  f.usec = usec;
+  f.iface = "vcan0";
+  f.can_id = can_id;
+  for (int b : bytes) f.data[f.len++] = static_cast<std::uint8_t>(b);
+  return f;
+}
+
+LogFrame from_sgp(const sgp_frame& s, std::int64_t usec_total) {
+  LogFrame f;
+  f.sec = usec_total / 1000000;
+  f.usec = static_cast<std::int32_t>(usec_total % 1000000);
+  f.iface = "vcan0";
+  f.can_id = s.id;
+  f.len = s.len;
+  for (int i = 0; i < s.len; ++i) f.data[i] = s.data[i];
+  return f;
+}
+
+std::string tmp_path(const char* name) {
+  return std::string("/tmp/slicegrasp-canlog-test-") + std::to_string(getpid()) + "-" + name;
+}
+
+}  // namespace
+
+TEST_CASE("candump -l lines: the forms can-utils writes") {
+  CHECK(format_line(frame(0x123, {0xDE, 0xAD, 0xBE, 0xEF})) == "(1700000000.123456) vcan0 123#DEADBEEF\n");
+  CHECK(format_line(frame(0x02E, {})) == "(1700000000.123456) vcan0 02E#\n");
+  CHECK(format_line(frame(0x12345678u | kEffFlag, {0x00})) == "(1700000000.123456) vcan0 12345678#00\n");
+  CHECK(format_line(frame(0x00000001u | kEffFlag, {})) == "(1700000000.123456) vcan0 00000001#\n");
+  LogFrame r = frame(0x123 | kRtrFlag, {});
+  CHECK(format_line(r) == "(1700000000.123456) vcan0 123#R\n");
+  r.len = 5;
+  CHECK(format_line(r) == "(1700000000.123456) vcan0 123#R5\n");
+  CHECK(format_line(frame(kErrFlag | 0x40u, {0, 0, 0, 0, 0, 0, 0, 0})) ==
+        "(1700000000.123456) vcan0 20000040#0000000000000000\n");
+  LogFrame fd = frame(0x123, {0x11, 0x22, 0x33});
+  fd.fd = true;
+  fd.fd_flags = 1;
+  CHECK(format_line(fd) == "(1700000000.123456) vcan0 123##1112233\n");
+  // small seconds are zero padded to 10 digits, microseconds to 6
+  CHECK(format_line(frame(0x7FF, {0xab}, 12, 7)) == "(0000000012.000007) vcan0 7FF#AB\n");
+}
+
+TEST_CASE("candump -l lines: parse what the formatter writes, randomized round trip") {
+  std::mt19937_64 rng(sgtest::g_seed);
+  const int fd_lens[] = {0, 1, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+  for (int n = 0; n < 5000; ++n) {
+    LogFrame f;
+    f.sec = static_cast<std::int64_t>(rng() % 5000000000ull);
+    f.usec = static_cast<std::int32_t>(rng() % 1000000);
+    f.iface = (rng() & 1) ? "vcan0" : "can_long_name12";
+    const int kind = static_cast<int>(rng() % 5);
+    if (kind == 0) f.can_id = static_cast<std::uint32_t>(rng() & kSffMask);
+    if (kind == 1) f.can_id = static_cast<std::uint32_t>(rng() & kEffMask) | kEffFlag;
+    if (kind == 2) f.can_id = static_cast<std::uint32_t>(rng() & kSffMask) | kRtrFlag;
+    if (kind == 3) f.can_id = static_cast<std::uint32_t>(rng() & 0x1FFFu) | kErrFlag;
+    if (kind == 4) {
+      f.can_id = static_cast<std::uint32_t>(rng() & kSffMask);
+      f.fd = true;
+      f.fd_flags = static_cast<std::uint8_t>(rng() & 3);
+    }
+    const unsigned long pick = kind == 4 ? static_cast<unsigned long>(fd_lens[rng() % 11]) : kind == 3 ? 8ul : rng() % 9;
+    f.len = static_cast<std::uint8_t>(pick);
+    if (kind != 2)
+      for (int i = 0; i < f.len; ++i) f.data[i] = static_cast<std::uint8_t>(rng());
+    const std::string line = format_line(f);
+    REQUIRE(line.back() == '\n');
+    LogFrame g;
+    ParseError e;
+    REQUIRE_MESSAGE(parse_line(std::string_view(line).substr(0, line.size() - 1), &g, &e), line << e.message);
+    CHECK(g.sec == f.sec);
+    CHECK(g.usec == f.usec);
+    CHECK(g.iface == f.iface);
+    CHECK(g.can_id == f.can_id);
+    CHECK(g.fd == f.fd);
+    CHECK(g.len == f.len);
+    CHECK(format_line(g) == line);
+  }
+  // lower-case hex and a trailing CR (a file written on Windows) are read too
+  LogFrame g;
+  ParseError e;
+  REQUIRE(parse_line("(1700000000.000001) can0 1ab#deadbeef\r", &g, &e));
+  CHECK(g.can_id == 0x1AB);
+  CHECK(g.len == 4);
+  CHECK(g.data[3] == 0xEF);
+}
+
+TEST_CASE("candump -l lines: bad input is refused with the column and the reason") {
+  struct Bad {
+    const char* line;
+    std::size_t column;
+    const char* says;
+  };
+  const Bad bad[] = {
+      {"", 1, "empty line"},
+      {"1700000000.000001 vcan0 123#00", 1, "expected '('"},
+      {"(1700000000) vcan0 123#00", 12, "expected '.'"},
+      {"(1700000000.12345) vcan0 123#00", 18, "6 digits"},
+      {"(1700000000.1234567) vcan0 123#00", 19, "expected ')'"},
+      {"(1700000000.123456)vcan0 123#00", 20, "one space"},
+      {"(1700000000.123456) vcan0", 26, "one space and a frame"},
+      {"(1700000000.123456) averyveryverylongname 123#00", 21, "longer than 15"},
+      {"(1700000000.123456) vcan0 12#00", 27, "3 (standard) or 8 (extended)"},
+      {"(1700000000.123456) vcan0 800#00", 27, "above 7FF"},
+      {"(1700000000.123456) vcan0 123:00", 30, "expected '#'"},
+      {"(1700000000.123456) vcan0 123#0", 32, "odd number"},
+      {"(1700000000.123456) vcan0 123#0G", 32, "expected a hex digit"},
+      {"(1700000000.123456) vcan0 123#000102030405060708", 47, "more than 8 bytes"},
+      {"(1700000000.123456) vcan0 123#R9", 32, "DLC digit 0..8"},
+      {"(1700000000.123456) vcan0 123#R1 T", 33, "after the DLC"},
+      {"(1700000000.123456) vcan0 123##", 32, "one hex digit of flags"},
+      {"(1700000000.123456) vcan0 123##0112233445566778899", 51, "not a CAN FD length"},
+      {"(1700000000.123456) vcan0 123#00 # comment", 33, "expected a hex digit"},
+      {"(1700000000.123456) vcan0 C0000000#00", 27, "above 1FFFFFFF"},
+      {"(1700000000.123456) vcan0 E0000000#00", 27, "EFF/RTR"},
+  };
+  for (const Bad& b : bad) {
+    LogFrame f;
+    ParseError e;
+    CAPTURE(b.line);
+    CHECK_FALSE(parse_line(b.line, &f, &e));
+    CHECK(e.column == b.column);
+    CHECK_MESSAGE(e.message.find(b.says) != std::string::npos, e.message);
+  }
+}
+
+TEST_CASE("LogStats: sample-counter gaps and repeats per finger, E2E classes per id") {
+  LogStats s;
+  // finger 0 samples 254, 255, 0, 3 (gap of 2), 3 (repeat), 4; alive follows the sample's low nibble
+  const int samples[] = {254, 255, 0, 3, 3, 4};
+  std::int64_t t = 1700000000000000;
+  int alive = 0;
+  for (int smp : samples) {
+    sgp_encoder e{};
+    e.alive = static_cast<std::uint8_t>(alive++ & 15);
+    e.raw[0] = 4096;
+    e.raw[1] = 100;
+    e.sample = static_cast<std::uint8_t>(smp);
+    sgp_frame f{};
+    REQUIRE(sgp_pack_encoder(1, 0, &e, &f) == SGP_OK);
+    const Decoded d = s.add(from_sgp(f, t += 1000));
+    CHECK(d.kind == Decoded::kEncoder);
+    CHECK(d.sensor_rad[0] == doctest::Approx(1.5707963).epsilon(1e-7));
+  }
+  // finger 1: alive 0, 1, then a corrupted CRC (alive 2), then 4 (2 and 3 lost), then 4 again (repeated)
+  const int alives[] = {0, 1, 2, 4, 4};
+  for (int k = 0; k < 5; ++k) {
+    sgp_encoder e{};
+    e.alive = static_cast<std::uint8_t>(alives[k]);
+    e.sample = static_cast<std::uint8_t>(k);
+    sgp_frame f{};
+    REQUIRE(sgp_pack_encoder(1, 1, &e, &f) == SGP_OK);
+    if (k == 2) f.data[0] ^= 0x5A;
+    s.add(from_sgp(f, t += 1000));
+  }
+  const SampleStream& f0 = s.streams().at(1 * 2 + 0);
+  CHECK(f0.frames == 6);
+  CHECK(f0.gaps == 1);
+  CHECK(f0.missing == 2);
+  CHECK(f0.repeated == 1);
+  const sgp_e2e_receiver& r0 = s.e2e().at(0x024);
+  CHECK(r0.ok == 6);  // the repeated sample counter still had a new alive counter
+  const sgp_e2e_receiver& r1 = s.e2e().at(0x025);
+  CHECK(r1.ok == 2);
+  CHECK(r1.wrong_crc == 1);
+  CHECK(r1.some_lost == 1);
+  CHECK(r1.lost == 2);  // alive 1 -> 4: the corrupted 2 (a wrong CRC leaves the state) and 3
+  CHECK(r1.wrong_sequence == 0);
+  CHECK(r1.repeated == 1);
+  CHECK(s.total() == 11);
+  CHECK(s.by_id().at("0x024").frames == 6);
+  CHECK(s.nodes().count(1) == 1);
+  // a foreign id, an error frame, a remote frame and a wrong-length protocol frame
+  s.add(frame(0x123, {1, 2}));
+  s.add(frame(kErrFlag | 0x4u, {0, 0, 0, 0, 0, 0, 0, 0}));
+  s.add(frame(0x024 | kRtrFlag, {}));
+  s.add(frame(0x024, {1, 2, 3}));
+  CHECK(s.error_frames() == 1);
+  CHECK(s.rtr_frames() == 1);
+  CHECK(s.decode_errors() >= 1);
+  CHECK(s.by_id().count("err:0x00000004") == 1);
+  CHECK(s.by_id().count("rtr:0x024") == 1);
+}
+
+TEST_CASE("LogStats: home zeros from PARAM_RESP give joint angles; CSV rows carry them") {
+  LogStats s;
+  std::int64_t t = 1700000000000000;
+  const std::uint16_t zeros[4] = {100, 16300, 8000, 0};
+  for (int k = 0; k < 4; ++k) {
+    sgp_param_resp r{};
+    r.index = static_cast<std::uint16_t>(SGP_PARAM_ZERO_RAW_F0P + k);
+    r.status = SGP_PARAM_OK;
+    r.value = zeros[k];
+    sgp_frame f{};
+    REQUIRE(sgp_pack_param_resp(1, &r, &f) == SGP_OK);
+    s.add(from_sgp(f, t += 1000));
+  }
+  REQUIRE(s.nodes().at(1).calibrated());
+  sgp_encoder e{};
+  e.raw[0] = 100 + 1000;  // 1000 counts past the zero
+  e.raw[1] = 50;          // 134 counts past 16300, across the wrap
+  sgp_frame f{};
+  REQUIRE(sgp_pack_encoder(1, 0, &e, &f) == SGP_OK);
+  const LogFrame lf = from_sgp(f, t += 1000);
+  const Decoded d = s.add(lf);
+  REQUIRE(d.joint_valid);
+  const double open1 = -20.0 * 3.14159265358979 / 180, open2 = 0;
+  CHECK(d.joint_rad[0] == doctest::Approx(open1 + 1000 * 2 * 3.14159265358979 / 16384).epsilon(1e-9));
+  CHECK(d.joint_rad[1] == doctest::Approx(open2 + 134 * 2 * 3.14159265358979 / 16384).epsilon(1e-9));
+  std::string rows;
+  REQUIRE(append_csv_rows(lf, d, &rows) == 2);
+  CHECK_MESSAGE(rows.rfind("1700000000.005000,1,0,0,1100,0.421845,0.034429,0,0,ok\n", 0) == 0, rows);
+}
+
+TEST_CASE("LineFile: /dev/full reports ENOSPC and counts every line as not written") {
+  LineFile lf;
+  REQUIRE(lf.open("/dev/full"));
+  for (int i = 0; i < 10; ++i) REQUIRE(lf.append("(1700000000.000000) vcan0 123#00\n", 33));
+  CHECK_FALSE(lf.flush());
+  CHECK(lf.failed());
+  CHECK(lf.not_written() == 10);
+  CHECK(lf.written_lines() == 0);
+  CHECK(lf.error().find("No space left on device") != std::string::npos);
+  CHECK(lf.error().find("/dev/full") != std::string::npos);
+  CHECK_FALSE(lf.append("x\n", 2));  // after the failure every line is counted
+  CHECK(lf.not_written() == 11);
+  CHECK_FALSE(lf.close());
+}
+
+TEST_CASE("LineFile: a short write keeps the whole lines, cuts the partial one, counts the rest") {
+  const std::string path = tmp_path("fsize.log");
+  rlimit old{};
+  REQUIRE(getrlimit(RLIMIT_FSIZE, &old) == 0);
+  auto prev = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit lim = old;
+  lim.rlim_cur = 1000;  // bytes: write(2) stops there (short write, then EFBIG)
+  REQUIRE(setrlimit(RLIMIT_FSIZE, &lim) == 0);
+  LineFile lf;
+  bool opened = lf.open(path);
+  const std::string line = "(1700000000.000000) vcan0 1#0\n";  // 30 bytes: 33 whole lines fit in 1000
+  bool flushed = true;
+  if (opened) {
+    for (int i = 0; i < 100; ++i) lf.append(line);
+    flushed = lf.flush();
+  }
+  lf.close();
+  setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, prev);
+  REQUIRE(opened);
+  CHECK_FALSE(flushed);
+  CHECK(lf.written_lines() == 33);
+  CHECK(lf.not_written() == 67);
+  CHECK(lf.error().find("File too large") != std::string::npos);
+  struct stat st {};
+  REQUIRE(stat(path.c_str(), &st) == 0);
+  CHECK(st.st_size == 990);  // the 10 bytes of the 34th line were cut off
+  unlink(path.c_str());
+}
+
+TEST_CASE("LineFile: an unwritable path fails at open with the path and the reason") {
+  LineFile lf;
+  CHECK_FALSE(lf.open("/nonexistent-dir/x.log"));
+  CHECK(lf.error().find("/nonexistent-dir/x.log") != std::string::npos);
+  CHECK(lf.error().find("No such file or directory") != std::string::npos);
+}
+
+TEST_CASE("decode: a malformed line names the file, the line and the column") {
+  const std::string path = tmp_path("bad.log");
+  {
+    std::ofstream o(path);
+    o << "(1700000000.000001) vcan0 024#00\n\n(1700000000.000002) vcan0 024#0\n";
+  }
+  std::uint64_t n = 0;
+  try {
+    for_each_frame(path, [&](const LogFrame&) { ++n; });
+    FAIL("no error");
+  } catch (const LogError& e) {
+    CHECK(std::string(e.what()) == path + ":3:32: data: odd number of hex digits (half a byte)");
+  }
+  CHECK(n == 1);
+  DecodeOptions o;
+  o.log_path = path;
+  std::FILE* devnull = std::fopen("/dev/null", "w");
+  CHECK(decode(o, devnull, devnull) == 2);
+  o.log_path = tmp_path("missing.log");
+  CHECK(decode(o, devnull, devnull) == 2);
+  std::fclose(devnull);
+  unlink(path.c_str());
+}
+
+TEST_CASE("SVG plot: axes, ticks, legend, one polyline per series, envelope reduction") {
+  CHECK(nice_ticks(0, 10, 5) == std::vector<double>{0, 2, 4, 6, 8, 10});
+  CHECK(nice_ticks(-0.3, 0.3, 6).front() == doctest::Approx(-0.3));
+  Figure fig;
+  fig.title = "test <1>";
+  Panel p;
+  p.y_label = "joint angle, rad";
+  Series a{"finger 0 proximal", {}}, b{"empty", {}};
+  for (int i = 0; i < 100000; ++i) a.points.push_back({i * 1e-3, std::sin(i * 1e-3)});
+  p.series = {a, b};
+  fig.panels.push_back(p);
+  const std::string svg = render_svg(fig);
+  CHECK(svg.find("<svg") != std::string::npos);
+  CHECK(svg.find("test &lt;1&gt;") != std::string::npos);
+  CHECK(svg.find("joint angle, rad") != std::string::npos);
+  CHECK(svg.find("finger 0 proximal") != std::string::npos);
+  CHECK(svg.find("empty (no data)") != std::string::npos);
+  CHECK(svg.find("<polyline") != std::string::npos);
+  CHECK(svg.size() < 100000);  // 100,000 points reduced to about two per pixel column
+}
