@@ -14,10 +14,24 @@ case "$suite" in
     "$build/tests/can/test_can.hil" || fail=1
     echo "==== hil: independent peers (can-utils, python-can) and the command-line tools"
     sh "$src/tests/can/hil_peers.sh" "$build" "$src" || fail=1
+    echo "==== hil: slicegrasp log / ctl beside candump, canplayer and python-can"
+    sh "$src/tests/can/hil_canlog.sh" "$build" "$src" || fail=1
     ;;
   bench)
-    echo "==== hil: benchmark"
-    "$build/tests/can/bench_can.hil" || fail=1
+    echo "==== hil: benchmark, recorded by slicegrasp log (stopped by SIGINT: no frame may be lost)"
+    cap=$(mktemp -d /tmp/slicegrasp-capture.XXXXXX)
+    "$build/host_tools/slicegrasp" log vcan0 -o "$cap/bench.log" > "$cap/log.out" 2> "$cap/log.err" &
+    logger=$!
+    sleep 0.3
+    "$build/tests/can/bench_can.hil" > "$cap/bench.out" || fail=1
+    cat "$cap/bench.out"
+    kill -INT $logger
+    wait $logger || { echo "hil: slicegrasp log failed: $(cat "$cap/log.err")"; fail=1; }
+    cat "$cap/log.out"
+    sent=$(sed -n 's/.*mock sent by id: //p' "$cap/bench.out")
+    gaps=$(sed -n 's/.*mock sample-counter gaps in what it sent: //p' "$cap/bench.out")
+    python3 "$src/tests/can/hil_canlog_check.py" counts "$cap/bench.json" "$cap/bench.log" "$sent" "$gaps" || fail=1
+    rm -rf "$cap"
     ;;
   trial)
     sh "${SLICEGRASP_HIL_TRIAL:?}" || fail=1

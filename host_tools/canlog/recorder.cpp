@@ -209,6 +209,9 @@ int Run::go(const std::atomic<bool>& stop, std::FILE* out) {
       return 1;
     }
   }
+  std::fprintf(out, "slicegrasp log: recording %s to %s%s%s (SIGINT / SIGTERM stops)\n", o_.iface.c_str(),
+               log_.path().c_str(), o_.csv_path.empty() ? "" : " and ", o_.csv_path.c_str());
+  std::fflush(out);
   const double t0 = now_mono();
   double next_flush = t0 + o_.flush_interval_s;
   LogFrame f;

@@ -138,5 +138,15 @@ int main() {
 
   stop = true;
   th.join();
+  // every frame the mock put on the bus, per id, for a recorder running alongside (scripts/hil-inner.sh)
+  const mock::InjectionCounters total = m.injection();
+  std::printf("[%s] mock sent by id:", where.c_str());
+  for (std::uint8_t c = 0; c < SGP_CMD_COUNT; ++c)
+    if (total.sent_by_cmd[c] > 0)
+      std::printf(" 0x%03X=%llu", static_cast<unsigned>(sgp_make_id(o.node_id, c)),
+                  static_cast<unsigned long long>(total.sent_by_cmd[c]));
+  std::printf("\n[%s] mock sample-counter gaps in what it sent: finger0=%llu finger1=%llu\n", where.c_str(),
+              static_cast<unsigned long long>(total.sent_sample_gaps[0]),
+              static_cast<unsigned long long>(total.sent_sample_gaps[1]));
   return rc;
 }

@@ -56,6 +56,13 @@ hal::Status FaultyCan::driver_send(const hal::CanFrame& f, std::int64_t timeout_
   const hal::Status s = inner_.send(out, timeout_ns);
   if (s == hal::Status::kOk) {
     if (cmd < SGP_CMD_COUNT) ++c_.sent_by_cmd[cmd];
+    if ((cmd == SGP_CMD_ENCODER_F0 || cmd == SGP_CMD_ENCODER_F1) && out.len == SGP_LEN_ENCODER) {
+      const int k = cmd - SGP_CMD_ENCODER_F0;
+      if (c_.have_sent_sample[k] && static_cast<std::uint8_t>(out.data[7] - c_.last_sent_sample[k]) != 1)
+        ++c_.sent_sample_gaps[k];
+      c_.have_sent_sample[k] = true;
+      c_.last_sent_sample[k] = out.data[7];
+    }
     c_.sent_bytes += out.len;
   }
   return s;

@@ -7,7 +7,8 @@
 // With --plan, the object is the plan's file (or --object) placed at the
 // grasp's pose, so the fingers close on the object the planner saw. Runs until
 // SIGINT/SIGTERM or --duration; prints the node's counters at the end (stdout,
-// one `key value` per line). Exit 0, 1 on a bad input file, 2 on usage, 3 on CAN.
+// one `key value` per line; then the plant's joint angles `plant_theta_fF theta1 theta2`
+// and the frames sent per id `sent_id 0xID count`). Exit 0, 1 on a bad input file, 2 on usage, 3 on CAN.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
@@ -99,5 +100,14 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(inj.tx_dropped), static_cast<unsigned long long>(inj.rx_dropped),
               static_cast<unsigned long long>(inj.corrupted), static_cast<unsigned long long>(inj.error_frames),
               static_cast<unsigned long long>(inj.overruns));
+  // what the plant and the bus carried, for independent checks of recorders (tests/can/hil_canlog.sh)
+  for (int f = 0; f < 2; ++f)
+    std::printf("plant_theta_f%d %.9f %.9f\n", f, mock.plant().joint(f, 0), mock.plant().joint(f, 1));
+  std::printf("sent_sample_gaps %llu %llu\n", static_cast<unsigned long long>(inj.sent_sample_gaps[0]),
+              static_cast<unsigned long long>(inj.sent_sample_gaps[1]));
+  for (std::uint8_t c = 0; c < SGP_CMD_COUNT; ++c)
+    if (inj.sent_by_cmd[c] > 0)
+      std::printf("sent_id 0x%03X %llu\n", static_cast<unsigned>(sgp_make_id(o.node_id, c)),
+                  static_cast<unsigned long long>(inj.sent_by_cmd[c]));
   return 0;
 }

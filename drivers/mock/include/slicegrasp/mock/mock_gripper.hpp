@@ -59,6 +59,12 @@ struct InjectionCounters {
   std::uint64_t error_frames = 0, overruns = 0, cycles = 0;
   std::uint64_t sent_by_cmd[SGP_CMD_COUNT] = {};  ///< frames put on the bus, per command
   std::uint64_t sent_bytes = 0;                   ///< their payload bytes
+  /// Encoder frames sent per finger whose sample counter did not follow the previous sent
+  /// one by 1: samples the node took but did not send (its loop ran late), so a
+  /// recorder's file may show exactly these gaps and no others.
+  std::uint64_t sent_sample_gaps[2] = {0, 0};
+  std::uint8_t last_sent_sample[2] = {0, 0};
+  bool have_sent_sample[2] = {false, false};
 };
 
 /// hal::CanTransceiver between the node and the socket, applying FaultOptions.
