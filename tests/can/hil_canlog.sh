@@ -8,8 +8,9 @@
 # 2. replay: canplayer -I on our file, and `slicegrasp log replay --speed 2`, re-recorded.
 # 3. write failure: a 64 KiB tmpfs fills up: exit 1, "No space left on device",
 #    the count of frames not written; the file stays a valid log. An unwritable path.
-# 4. bad input: a malformed log line: exit 2 naming file:line:column.
-# About 25 s. The 60 s full-rate capture runs alongside hil.bench (scripts/hil-inner.sh).
+# 4. rotation by size and by time: every frame in exactly one file, each file within its limit.
+# 5. bad input: a malformed log line: exit 2 naming file:line:column.
+# About 100 s in UML on a loaded machine. The 60 s full-rate capture runs alongside hil.bench (scripts/hil-inner.sh).
 set -u
 build=$1
 src=$2
@@ -25,8 +26,11 @@ bad() { note "FAILED: $*"; fail=1; }
 # 1. side by side with candump -l, while ctl executes a plan on the mock
 ( cd "$src" && "$S" plan data/bottle.obj --json "$tmp/plan.json" > /dev/null ) || bad "slicegrasp plan"
 mkdir -p "$tmp/cd"
-# candump with an 8 MiB receive buffer (-r) like ours: its default one overflows when UML stalls
-( cd "$tmp/cd" && exec candump -r 8388608 -l vcan0 ) > /dev/null 2>&1 &
+# candump with an 8 MiB receive buffer (-r; it asks with SO_RCVBUF, capped by rmem_max) like
+# ours, and its drop monitor (-d): when UML stalls a small queue overflows, and every frame
+# candump misses must then be one its own drop counter reports
+sysctl -q -w net.core.rmem_max=8388608 2>/dev/null || echo 8388608 > /proc/sys/net/core/rmem_max
+( cd "$tmp/cd" && exec candump -d -r 8388608 -l vcan0 ) > "$tmp/cd.out" 2>&1 &
 dump=$!
 "$S" log vcan0 -o "$tmp/ours.log" --csv "$tmp/ours.csv" > "$tmp/log.out" 2> "$tmp/log.err" &
 logger=$!
@@ -53,7 +57,7 @@ cdfile=$(ls "$tmp"/cd/candump-*.log 2>/dev/null | head -n 1)
 if [ -z "$cdfile" ]; then
   bad "candump -l wrote no file"
 else
-  $CHECK same "$tmp/ours.log" "$cdfile" || bad "our log differs from candump -l's"
+  $CHECK same "$tmp/ours.log" "$cdfile" "$tmp/cd.out" || bad "our log differs from candump -l's"
 fi
 $CHECK angles "$tmp/ours.csv" "$tmp/mock.out" || bad "decoded angles"
 python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['node_ids_seen']==[1], j['node_ids_seen']; \
@@ -82,8 +86,8 @@ timeout 5 "$S" ctl vcan0 status > /dev/null 2>&1 && bad "ctl status without a no
 # decode reads candump's own file too
 "$S" log decode "$cdfile" > /dev/null 2>&1 || bad "log decode of candump's file"
 
-# 2. replay: the first 1000 frames, by canplayer and by slicegrasp log replay
-head -n 1000 "$tmp/ours.log" > "$tmp/part.log"
+# 2. replay: 1000 frames of the stream, by canplayer and by slicegrasp log replay
+sed -n 2001,3000p "$tmp/ours.log" > "$tmp/part.log"  # 1000 frames from the stream
 "$S" log vcan0 -o "$tmp/canplayer.log" > "$tmp/l2.out" 2>&1 &
 logger=$!
 wait_for "$tmp/l2.out" recording
@@ -122,7 +126,17 @@ rc=$?
 [ $rc -eq 1 ] && grep -q "/nonexistent-dir/x.log: No such file or directory" "$tmp/unwritable.err" \
   || bad "unwritable path: exit $rc: $(cat "$tmp/unwritable.err")"
 
-# 4. bad input
+# 4. rotation by size and by time while the mock streams
+"$build/drivers/slicegrasp-mock" --duration 6 > /dev/null 2>&1 &
+mock=$!
+sleep 0.7
+"$S" log vcan0 -o "$tmp/rs.log" --rotate-size 20000 --duration 1.5 > /dev/null 2>&1 || bad "--rotate-size run"
+"$S" log vcan0 -o "$tmp/rt.log" --rotate-time 0.5 --duration 1.7 > /dev/null 2>&1 || bad "--rotate-time run"
+kill -INT $mock; wait $mock
+$CHECK rotation "$tmp/rs.json" size 20000 || bad "rotation by size"
+$CHECK rotation "$tmp/rt.json" time 0.5 || bad "rotation by time"
+
+# 5. bad input
 printf '(1700000000.000001) vcan0 024#00\n(1700000000.00002) vcan0 024#00\n' > "$tmp/bad.log"
 "$S" log decode "$tmp/bad.log" > /dev/null 2> "$tmp/bad.err"
 rc=$?

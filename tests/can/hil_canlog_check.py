@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
 """Checks of `slicegrasp log` files against independent readers (run by hil_canlog.sh and hil-inner.sh).
 
-  hil_canlog_check.py same OURS.log CANDUMP.log     frame lines agree with candump -l's; python-can reads ours
+  hil_canlog_check.py same OURS.log CANDUMP.log [CANDUMP.out]  frame lines agree with candump -l's
+                                                      (its -d drop reports explain any it lacks); python-can reads ours
   hil_canlog_check.py angles OURS.csv MOCK.out      decoded joint angles = the plant's within 3.5 counts:
                                                       closed (its contact stops) and at the end
   hil_canlog_check.py counts OURS.json OURS.log SENT GAPS  sidecar counts = the mock's sent counts; the
                                                       file's sample-counter gaps = those in what the mock sent
   hil_canlog_check.py replay SOURCE.log RECORDED.log  (id, data) sequence replayed in order, spacing kept
+  hil_canlog_check.py rotation SIDECAR.json size|time LIMIT  every frame in one file, each within the limit
 
 The parsing here is written independently of host_tools/canlog (a regular
 expression of candump's format), and python-can (Debian python3-can) is the
@@ -34,19 +36,38 @@ def read(path):
     return out
 
 
-def same(ours_path, theirs_path):
+def candump_drops(path):
+    """Total of candump -d's DROPCOUNT reports ('... (total drops N)')."""
+    total = 0
+    for line in open(path):
+        m = re.search(r"DROPCOUNT: .*\(total drops (\d+)\)", line)
+        if m:
+            total = int(m.group(1))
+    return total
+
+
+def same(ours_path, theirs_path, candump_out=None):
     ours, theirs = read(ours_path), read(theirs_path)
     if not ours:
         sys.exit("our log is empty")
-    key = lambda r: (r[2], r[3])
-    if [key(r) for r in ours] != [key(r) for r in theirs]:
-        # locate the first difference for the message
-        for i, (a, b) in enumerate(zip(ours, theirs)):
-            if key(a) != key(b):
-                sys.exit(f"frame {i + 1} differs: ours {a[4]!r} candump {b[4]!r}")
-        sys.exit(f"frame counts differ: ours {len(ours)}, candump {len(theirs)}")
-    dt = max(abs(a[0] - b[0]) for a, b in zip(ours, theirs))
-    identical = sum(a[4] == b[4] for a, b in zip(ours, theirs))
+    key = lambda r: (r[0], r[2], r[3])
+    drops = candump_drops(candump_out) if candump_out else 0
+    # candump's lines must be ours in the same order, time, id and data; frames it lacks
+    # must be exactly the ones its drop counter reports
+    pairs, i = [], 0
+    for b in theirs:
+        while i < len(ours) and key(ours[i]) != key(b):
+            i += 1
+        if i == len(ours):
+            sys.exit(f"candump line {b[4]!r} is not in our log (in order, same time, id and data)")
+        pairs.append((ours[i], b))
+        i += 1
+    missing = len(ours) - len(theirs)
+    if missing != drops:
+        sys.exit(f"candump has {len(theirs)} frames, ours {len(ours)}: {missing} more than candump's drop counter "
+                 f"({drops}) explains")
+    dt = max(abs(a[0] - b[0]) for a, b in pairs)
+    identical = sum(a[4] == b[4] for a, b in pairs)
     if dt > 1000:
         sys.exit(f"timestamps differ by up to {dt} us (tolerance 1000 us)")
     # python-can's reader on our file: same ids, data, times
@@ -58,8 +79,9 @@ def same(ours_path, theirs_path):
         want = bytes.fromhex(r[3]) if r[3] and not r[3].startswith("R") else b""
         if msg.arbitration_id != want_id or bytes(msg.data) != want or abs(msg.timestamp * 1e6 - r[0]) > 1:
             sys.exit(f"python-can frame {i + 1}: {msg} vs line {r[4]!r}")
-    print(f"hil_canlog: {len(ours)} frames: ids and data equal to candump -l's, timestamps within {dt} us, "
-          f"{identical} of {len(ours)} lines byte-identical; python-can read all {len(msgs)}")
+    print(f"hil_canlog: {len(ours)} frames; candump -l: {len(theirs)} frames, {drops} dropped by its socket "
+          f"(its own counter); {identical} of its lines byte-identical to ours, the same frames in the same order; "
+          f"python-can read all {len(msgs)} of ours")
 
 
 def angles(csv_path, mock_out):
@@ -158,14 +180,35 @@ def replay(src, rec):
     return span_a, span_b
 
 
+def rotation(sidecar, kind, limit):
+    side = json.load(open(sidecar))
+    files = [f for f in side["files"] if f["kind"] == "log"]
+    frames = 0
+    for f in files:
+        rows = read(f["path"])
+        frames += len(rows)
+        size = sum(len(r[4]) for r in rows)
+        if size != f["bytes"] or len(rows) != f["lines"]:
+            sys.exit(f"{f['path']}: {len(rows)} lines / {size} bytes, the sidecar says {f['lines']} / {f['bytes']}")
+        if kind == "size" and size > limit:
+            sys.exit(f"{f['path']}: {size} bytes, above the rotation size {limit}")
+        if kind == "time" and rows and (rows[-1][0] - rows[0][0]) / 1e6 >= limit:
+            sys.exit(f"{f['path']}: spans {(rows[-1][0] - rows[0][0]) / 1e6:.3f} s, rotation time {limit} s")
+    if frames != side["frames_received"] or len(files) < 2:
+        sys.exit(f"{len(files)} files with {frames} frames, {side['frames_received']} received")
+    print(f"hil_canlog: rotation by {kind} {limit}: {len(files)} files, {frames} frames, all in exactly one file")
+
+
 if __name__ == "__main__":
     cmd = sys.argv[1]
     if cmd == "same":
-        same(sys.argv[2], sys.argv[3])
+        same(sys.argv[2], sys.argv[3], sys.argv[4] if len(sys.argv) > 4 else None)
     elif cmd == "angles":
         angles(sys.argv[2], sys.argv[3])
     elif cmd == "counts":
         counts(sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5])
+    elif cmd == "rotation":
+        rotation(sys.argv[2], sys.argv[3], float(sys.argv[4]))
     elif cmd == "replay":
         sa, sb = replay(sys.argv[2], sys.argv[3])
         speed = float(sys.argv[4]) if len(sys.argv) > 4 else 1.0
