@@ -154,6 +154,10 @@ int run_ctl(const CtlArgs& a) {
   drivers::MonotonicClock clock;
   gripper::ClientConfig cfg;
   cfg.node_id = static_cast<std::uint8_t>(a.node_id);
+  // an interactive tool on a possibly loaded host: more patience per request than the
+  // library's defaults (3 x 0.3 s), still bounded by --timeout
+  cfg.retries = 5;
+  cfg.request_timeout_ns = 500000000;
   gripper::GripperClient client(default_gripper(), cfg, tap, clock);
   const auto ns = static_cast<std::int64_t>(a.timeout * 1e9);
   auto fail = [&](const char* what, gripper::ClientError e) {

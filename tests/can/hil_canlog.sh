@@ -29,20 +29,26 @@ mkdir -p "$tmp/cd"
 # candump with an 8 MiB receive buffer (-r; it asks with SO_RCVBUF, capped by rmem_max) like
 # ours, and its drop monitor (-d): when UML stalls a small queue overflows, and every frame
 # candump misses must then be one its own drop counter reports
-sysctl -q -w net.core.rmem_max=8388608 2>/dev/null || echo 8388608 > /proc/sys/net/core/rmem_max
+# (rmem_max is raised for candump's start only: the mock's and the host driver's sockets must
+# keep the system's cap, with which their timing was measured)
+rmem=$(cat /proc/sys/net/core/rmem_max)
+echo 8388608 > /proc/sys/net/core/rmem_max
 ( cd "$tmp/cd" && exec candump -d -r 8388608 -l vcan0 ) > "$tmp/cd.out" 2>&1 &
 dump=$!
 "$S" log vcan0 -o "$tmp/ours.log" --csv "$tmp/ours.csv" > "$tmp/log.out" 2> "$tmp/log.err" &
 logger=$!
 wait_for "$tmp/log.out" recording || bad "slicegrasp log did not start: $(cat "$tmp/log.err")"
-sleep 0.3
+sleep 1  # candump was started first: it is bound by now (it has no ready message)
+echo "$rmem" > /proc/sys/net/core/rmem_max
 ( cd "$src" && exec "$build/drivers/slicegrasp-mock" --plan "$tmp/plan.json" ) > "$tmp/mock.out" 2>&1 &
 mock=$!
 sleep 1
 # the mock is stopped while ctl holds the grasp: its last plant angles are the closed fingers'
 timeout 30 "$S" ctl vcan0 execute "$tmp/plan.json" --hold --duration 20 > "$tmp/ctl.out" 2>&1 &
 ctl=$!
-wait_for "$tmp/ctl.out" settled 250 || bad "ctl execute did not settle: $(cat "$tmp/ctl.out"); mock: $(tail -n 5 "$tmp/mock.out")"
+i=0  # until ctl reports the settled grasp, or gives up
+while ! grep -q settled "$tmp/ctl.out" && kill -0 $ctl 2>/dev/null && [ $i -lt 300 ]; do i=$((i + 1)); sleep 0.1; done
+grep -q settled "$tmp/ctl.out" || bad "ctl execute did not settle: $(cat "$tmp/ctl.out"); mock: $(tail -n 5 "$tmp/mock.out")"
 sleep 0.5
 kill -INT $mock; wait $mock
 wait $ctl
@@ -50,6 +56,14 @@ note "ctl execute: $(grep settled "$tmp/ctl.out"); after the mock stopped: $(gre
 grep -q "finger 0: .* contact" "$tmp/ctl.out" || bad "ctl execute: finger 0 reports no contact: $(cat "$tmp/ctl.out")"
 sleep 0.3
 kill -INT $logger; wait $logger; rc_log=$?
+# candump discards what is still queued in its socket when it is stopped, and on a loaded
+# UML it lags behind: stop it only when its file has stopped growing (the bus is quiet now)
+last=-1; i=0
+while [ $i -lt 60 ]; do
+  size=$(cat "$tmp"/cd/candump-*.log 2>/dev/null | wc -c)
+  [ "$size" = "$last" ] && break
+  last=$size; i=$((i + 1)); sleep 1
+done
 kill -INT $dump; wait $dump
 [ $rc_log -eq 0 ] || bad "slicegrasp log exited $rc_log: $(cat "$tmp/log.err")"
 cat "$tmp/log.out"
@@ -74,11 +88,16 @@ else
   bad "log decode: $(cat "$tmp/dec.out")"
 fi
 # ctl status / disable / stop against a fresh mock (DISABLED after boot)
-"$build/drivers/slicegrasp-mock" --duration 8 > /dev/null 2>&1 &
+"$build/drivers/slicegrasp-mock" --duration 12 > /dev/null 2>&1 &
 mock=$!
 sleep 0.7
 timeout 5 "$S" ctl vcan0 status > "$tmp/status.out" 2>&1 || bad "ctl status: $(cat "$tmp/status.out")"
 grep -q "node state DISABLED" "$tmp/status.out" || bad "ctl status shows no DISABLED node: $(cat "$tmp/status.out")"
+timeout 10 "$S" ctl vcan0 status --watch --duration 1.5 > "$tmp/watch.out" 2>&1 || bad "ctl status --watch"
+views=$(grep -c "node state DISABLED" "$tmp/watch.out")
+clears=$(grep -o "$(printf '\033')\[2J" "$tmp/watch.out" | wc -l)
+[ "$views" -ge 3 ] && [ "$clears" -ge 3 ] && note "ctl status --watch: $views refreshed views in 1.5 s" \
+  || bad "ctl status --watch: $views views, $clears screen clears"
 timeout 5 "$S" ctl vcan0 disable > /dev/null 2>&1 || bad "ctl disable"
 timeout 5 "$S" ctl vcan0 stop > /dev/null 2>&1 || bad "ctl stop"
 kill -INT $mock; wait $mock

@@ -50,6 +50,7 @@ def same(ours_path, theirs_path, candump_out=None):
     ours, theirs = read(ours_path), read(theirs_path)
     if not ours:
         sys.exit("our log is empty")
+    whole = ours
     key = lambda r: (r[0], r[2], r[3])
     drops = candump_drops(candump_out) if candump_out else 0
     # candump's lines must be ours in the same order, time, id and data; frames it lacks
@@ -64,6 +65,10 @@ def same(ours_path, theirs_path, candump_out=None):
         i += 1
     missing = len(ours) - len(theirs)
     if missing != drops:
+        got = {key(b) for b in theirs}
+        lacking = [i for i, a in enumerate(ours) if key(a) not in got]
+        print(f"hil_canlog: candump lacks frames {lacking[0] + 1}..{lacking[-1] + 1} of our {len(ours)} "
+              f"(first {ours[lacking[0]][4]!r})")
         sys.exit(f"candump has {len(theirs)} frames, ours {len(ours)}: {missing} more than candump's drop counter "
                  f"({drops}) explains")
     dt = max(abs(a[0] - b[0]) for a, b in pairs)
@@ -72,9 +77,9 @@ def same(ours_path, theirs_path, candump_out=None):
         sys.exit(f"timestamps differ by up to {dt} us (tolerance 1000 us)")
     # python-can's reader on our file: same ids, data, times
     msgs = list(can.CanutilsLogReader(ours_path))
-    if len(msgs) != len(ours):
-        sys.exit(f"python-can read {len(msgs)} messages from {ours_path}, the file has {len(ours)} lines")
-    for i, (msg, r) in enumerate(zip(msgs, ours)):
+    if len(msgs) != len(whole):
+        sys.exit(f"python-can read {len(msgs)} messages from {ours_path}, the file has {len(whole)} lines")
+    for i, (msg, r) in enumerate(zip(msgs, whole)):
         want_id = int(r[2], 16)
         want = bytes.fromhex(r[3]) if r[3] and not r[3].startswith("R") else b""
         if msg.arbitration_id != want_id or bytes(msg.data) != want or abs(msg.timestamp * 1e6 - r[0]) > 1:
