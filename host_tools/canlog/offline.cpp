@@ -56,15 +56,17 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
   try {
     for_each_frame(o.log_path, [&](const LogFrame& f) {
       const Decoded d = stats.add(f);
+      const bool plot = !o.plot_path.empty();  // the series are kept in memory only for a plot
       if (d.kind == Decoded::kEncoder) {
-        for (int j = 0; j < 2; ++j) angles[d.node * 4 + d.finger * 2 + j].push_back({f.time_s(), d.encoder.raw[j]});
+        if (plot)
+          for (int j = 0; j < 2; ++j) angles[d.node * 4 + d.finger * 2 + j].push_back({f.time_s(), d.encoder.raw[j]});
         if (csv.is_open() && !csv_failed) {
           rows.clear();
           append_csv_rows(f, d, &rows);
           const std::size_t half = rows.find('\n') + 1;
           if (!csv.append(rows.data(), half) || !csv.append(rows.data() + half, rows.size() - half)) csv_failed = true;
         }
-      } else if (d.kind == Decoded::kMotor) {
+      } else if (d.kind == Decoded::kMotor && plot) {
         currents[d.node * 2 + d.finger].push_back({f.time_s(), static_cast<double>(d.motor.current_a)});
       }
     });

@@ -12,7 +12,9 @@
 // is set: panel 1 the four joint angles per node (rad; from the node's home
 // zeros when the log has them, else the sensor angles raw * 2 pi / 16384),
 // panel 2 the motor current per finger (A). Exit status 0, 2 for a malformed
-// or unreadable log, 1 when an output cannot be written.
+// or unreadable log, 1 when an output cannot be written. Memory: O(ids seen)
+// without a plot; with one, every encoder and motor sample is kept until the
+// end (16 bytes each: about 0.3 GB for an hour at the default rates).
 //
 // replay(): sends every data / remote / FD frame on IFACE at its original
 // spacing divided by `speed` (> 0), measured from the first frame; error

@@ -63,4 +63,7 @@ endif()
 if(TARGET slicegrasp_canlog)
   slicegrasp_test(can.canlog test_canlog.cpp)
   target_link_libraries(test_can.canlog PRIVATE slicegrasp::canlog)
+  slicegrasp_headers_alone(can.canlog_headers_compile_alone slicegrasp_canlog_header_alone slicegrasp_canlog_cli
+    candump_line.hpp log_stats.hpp line_file.hpp log_report.hpp svg_plot.hpp raw_socket.hpp recorder.hpp
+    offline.hpp commands.hpp)
 endif()
