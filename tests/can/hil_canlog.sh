@@ -40,7 +40,10 @@ logger=$!
 wait_for "$tmp/log.out" recording || bad "slicegrasp log did not start: $(cat "$tmp/log.err")"
 sleep 1  # candump was started first: it is bound by now (it has no ready message)
 echo "$rmem" > /proc/sys/net/core/rmem_max
-( cd "$src" && exec "$build/drivers/slicegrasp-mock" --plan "$tmp/plan.json" ) > "$tmp/mock.out" 2>&1 &
+# encoders at 250 Hz here: four readers of the bus (candump, the logger, ctl, the mock) share
+# UML's one CPU, and a host driver that falls behind the stream sees HOME's answers too late
+# (the full 2 x 1 kHz rate is recorded beside hil.bench)
+( cd "$src" && exec "$build/drivers/slicegrasp-mock" --plan "$tmp/plan.json" --encoder-rate 250 ) > "$tmp/mock.out" 2>&1 &
 mock=$!
 sleep 1
 # the mock is stopped while ctl holds the grasp: its last plant angles are the closed fingers'
