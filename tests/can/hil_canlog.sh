@@ -91,7 +91,7 @@ else
   bad "log decode: $(cat "$tmp/dec.out")"
 fi
 # ctl status / disable / stop against a fresh mock (DISABLED after boot)
-"$build/drivers/slicegrasp-mock" --duration 12 > /dev/null 2>&1 &
+"$build/drivers/slicegrasp-mock" --encoder-rate 250 --duration 40 > /dev/null 2>&1 &
 mock=$!
 sleep 0.7
 timeout 5 "$S" ctl vcan0 status > "$tmp/status.out" 2>&1 || bad "ctl status: $(cat "$tmp/status.out")"
@@ -101,6 +101,11 @@ views=$(grep -c "node state DISABLED" "$tmp/watch.out")
 clears=$(grep -o "$(printf '\033')\[2J" "$tmp/watch.out" | wc -l)
 [ "$views" -ge 3 ] && [ "$clears" -ge 3 ] && note "ctl status --watch: $views refreshed views in 1.5 s" \
   || bad "ctl status --watch: $views views, $clears screen clears"
+timeout 30 "$S" ctl vcan0 close > "$tmp/close.out" 2>&1 && grep -q "settled" "$tmp/close.out" \
+  && grep -q "node 1 DISABLED" "$tmp/close.out" || bad "ctl close: $(cat "$tmp/close.out")"
+timeout 30 "$S" ctl vcan0 open > "$tmp/open.out" 2>&1 && grep -q "node 1 DISABLED" "$tmp/open.out" \
+  || bad "ctl open: $(cat "$tmp/open.out")"
+note "ctl close: $(grep -m 1 '^finger 0' "$tmp/close.out"); ctl open: exit 0"
 timeout 5 "$S" ctl vcan0 disable > /dev/null 2>&1 || bad "ctl disable"
 timeout 5 "$S" ctl vcan0 stop > /dev/null 2>&1 || bad "ctl stop"
 kill -INT $mock; wait $mock
