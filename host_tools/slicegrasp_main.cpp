@@ -102,6 +102,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "canlog/commands.hpp"
 #include "io/pointcloud.hpp"
 #include "mesh_io.hpp"
 #include "prepare.hpp"
@@ -886,9 +887,11 @@ int main(int argc, char** argv) {
       "  slicegrasp plan scan.ply --units mm --best 10 --metric volume --json plan.json\n"
       "Exit status: 0 success, 2 usage error or an input it cannot plan on, 1 other failures.");
 
+  slicegrasp::cli::CanTools can_tools(app);  // log, ctl (host_tools/canlog)
   // CLI11 reports a mistyped command as "A subcommand is required"; name it.
-  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "plan") {
-    std::cerr << "slicegrasp: unknown command '" << argv[1] << "' (commands: plan)\n"
+  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "plan" &&
+      !slicegrasp::cli::CanTools::is_command(argv[1])) {
+    std::cerr << "slicegrasp: unknown command '" << argv[1] << "' (commands: plan, log, ctl)\n"
               << "Run with --help for more information.\n";
     return kExitUsage;
   }
@@ -899,6 +902,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : kExitUsage;
   }
 
+  if (can_tools.parsed()) return can_tools.run();
   try {
     if (plan->parsed()) {
       return cmd_plan(pa, scale_opt->count() > 0, units_opt->count() > 0);
