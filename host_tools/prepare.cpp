@@ -256,10 +256,11 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
         const V3 a = corner(obj.triangles, t, 0);
         area += 0.5 * norm(cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a)));
       }
-      // Keep within the capacity (half of it, so the vertices fit beside).
-      if (o.capacity > 0 && area / (spacing * spacing) > 0.5 * static_cast<double>(o.capacity)) {
-        spacing = std::sqrt(area / (0.5 * static_cast<double>(o.capacity)));
-      }
+      // Keep within half the capacity (so the vertices fit beside), or within
+      // kMaxUpsampled when there is no capacity.
+      const double budget = o.capacity > 0 ? 0.5 * static_cast<double>(o.capacity)
+                                           : static_cast<double>(kMaxUpsampled);
+      if (area / (spacing * spacing) > budget) spacing = std::sqrt(area / budget);
       rep.upsample_spacing_m = spacing;
       rep.upsampled_added = upsample(obj, spacing, o.seed);
       std::ostringstream s;

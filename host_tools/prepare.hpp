@@ -34,7 +34,8 @@ struct PrepareOptions {
   /// triangle edge lengths) exceeds finger_width; kOn always (meshes), kOff never.
   Upsample upsample = Upsample::kAuto;
   /// Target spacing of the up-sampled points, m; 0 = finger_width / 4. It is
-  /// widened when the samples would exceed `capacity`.
+  /// widened when the samples would exceed half the capacity (kMaxUpsampled
+  /// when capacity is 0).
   double spacing = 0;
   /// The user named the units (--units / --scale): the size check then only
   /// warns about objects that are implausible in those units.
@@ -56,6 +57,8 @@ struct PrepareReport {
 /// Sizes of an object this tool treats as plausible in metres: a longest
 /// extent from 5 mm to 2 m. Outside it prepare() warns (it changes nothing).
 constexpr double kPlausibleMin = 0.005;
+/// Most points the up-sampler adds when PrepareOptions::capacity is 0.
+constexpr std::size_t kMaxUpsampled = 2'000'000;
 constexpr double kPlausibleMax = 2.0;
 
 /// Up-samples (meshes), then down-samples, in place: obj.xyz, obj.normals,

@@ -81,6 +81,18 @@ if(TARGET slicegrasp_hostio)
   target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
   add_dependencies(test_host.cli slicegrasp)
+
+  # Issue #7's inputs: one executable, one CTest entry per suite (test_inputs.cpp).
+  add_executable(test_host.inputs test_inputs.cpp)
+  target_link_libraries(test_host.inputs PRIVATE slicegrasp_test_main slicegrasp::hostio)
+  target_compile_definitions(test_host.inputs PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                      SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
+  slicegrasp_strict(test_host.inputs)
+  add_dependencies(test_host.inputs slicegrasp)
+  foreach(suite readers prepare testmodels bad_table ten_million)
+    add_test(NAME host.inputs.${suite} COMMAND test_host.inputs --test-suite=host.inputs.${suite})
+    set_tests_properties(host.inputs.${suite} PROPERTIES TIMEOUT 600)
+  endforeach()
 endif()
 
 # The core's hull against qhull on every evaluated candidate of the bundled samples.

@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slicegrasp/hull6.hpp"
+#include "support/cli_run.hpp"
 #include "slicegrasp/quality.hpp"
 #include "slicegrasp/wrench.hpp"
 
@@ -50,51 +51,12 @@ const std::string kCli = SLICEGRASP_CLI;
 const std::string kBottle = std::string(SLICEGRASP_SOURCE_DIR) + "/data/bottle.obj";
 const std::string kApple = std::string(SLICEGRASP_SOURCE_DIR) + "/data/apple.ply";
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      q += "'\\''";
-    } else {
-      q += c;
-    }
-  }
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
+using slicegrasp_test::slurp;
+using Run = slicegrasp_test::CliRun;
 
 // Runs the executable with `args` (each quoted), stdin from /dev/null.
 Run run(std::initializer_list<std::string> args) {
-  static int serial = 0;
-  const fs::path dir = fs::temp_directory_path();
-  const std::string stem = "slicegrasp_cli_" + std::to_string(static_cast<long long>(::getpid())) +
-                           "_" + std::to_string(++serial);
-  const fs::path out = dir / (stem + ".out");
-  const fs::path err = dir / (stem + ".err");
-  std::string cmd = quote(kCli);
-  for (const std::string& a : args) cmd += " " + quote(a);
-  cmd += " </dev/null >" + quote(out.string()) + " 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::error_code ec;
-  fs::remove(out, ec);
-  fs::remove(err, ec);
-  return r;
+  return slicegrasp_test::run_cli(kCli, std::vector<std::string>(args));
 }
 
 bool contains(const std::string& s, const std::string& part) {

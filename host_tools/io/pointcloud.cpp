@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -603,11 +604,110 @@ bool read_ply_vertices(const std::string& path, const LoadOptions& options, Load
   return true;
 }
 
+namespace {
+
+// UTF-16 text (with a byte-order mark) as UTF-8, or empty when `d` has no
+// UTF-16 BOM. assimp 5.2's OBJ reader finds no vertices in such a file.
+std::string utf16_to_utf8(const std::string& d) {
+  if (d.size() < 2) return std::string();
+  const auto b0 = static_cast<unsigned char>(d[0]), b1 = static_cast<unsigned char>(d[1]);
+  const bool be = b0 == 0xFE && b1 == 0xFF, le = b0 == 0xFF && b1 == 0xFE;
+  if (!be && !le) return std::string();
+  std::string out;
+  out.reserve(d.size() / 2);
+  for (std::size_t i = 2; i + 1 < d.size(); i += 2) {
+    const auto hi = static_cast<unsigned char>(d[be ? i : i + 1]);
+    const auto lo = static_cast<unsigned char>(d[be ? i + 1 : i]);
+    const unsigned c = (static_cast<unsigned>(hi) << 8) | lo;
+    if (c < 0x80) {
+      out.push_back(static_cast<char>(c));
+    } else if (c < 0x800) {
+      out.push_back(static_cast<char>(0xC0 | (c >> 6)));
+      out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
+    } else {  // BMP (a surrogate half becomes a replacement-free 3-byte form: text only)
+      out.push_back(static_cast<char>(0xE0 | (c >> 12)));
+      out.push_back(static_cast<char>(0x80 | ((c >> 6) & 0x3F)));
+      out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
+    }
+  }
+  return out;
+}
+
+// A binary STL is an 80-byte header, a uint32 triangle count and 50 bytes per
+// triangle; assimp says only "Failed to determine STL storage representation"
+// when the size does not match. An ASCII STL starts with "solid" (a binary
+// one may too: then the size decides).
+void check_stl_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[84] = {};
+  in.read(head, 84);
+  const auto got = static_cast<std::size_t>(in.gcount());
+  const std::uintmax_t size = std::filesystem::file_size(path);
+  std::uint32_t n = 0;
+  if (got == 84) std::memcpy(&n, head + 80, 4);
+  const bool fits = got == 84 && 84.0 + 50.0 * n == static_cast<double>(size);
+  std::string start(head, std::min<std::size_t>(got, 5));
+  if (lower(start) == "solid" || fits) return;
+  if (got < 84) {
+    throw LoadError(path, "binary STL: " + std::to_string(size) +
+                              " bytes, shorter than the 84-byte header and triangle count "
+                              "(and not ASCII: it does not start with 'solid')");
+  }
+  throw LoadError(path, "binary STL: the header declares " + std::to_string(n) +
+                            " triangles (84 + 50 * " + std::to_string(n) + " = " +
+                            std::to_string(84 + 50 * static_cast<std::uint64_t>(n)) +
+                            " bytes), the file has " + std::to_string(size) +
+                            " bytes (truncated file?)");
+}
+
+}  // namespace
+
 LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) {
     throw std::invalid_argument("scale must be positive and finite");
   }
   const std::string ext = lower(std::filesystem::path(path).extension().string());
+  if (ext == ".obj" || ext == ".off" || ext == ".stl" || ext == ".xyz") {
+    check_readable(path);
+    std::string head(2, '\0');
+    {
+      std::ifstream in(path, std::ios::binary);
+      in.read(&head[0], 2);
+    }
+    const auto h0 = static_cast<unsigned char>(head[0]), h1 = static_cast<unsigned char>(head[1]);
+    if ((h0 == 0xFE && h1 == 0xFF) || (h0 == 0xFF && h1 == 0xFE)) {
+      // Through a UTF-8 copy next to the system's temporary files.
+      namespace fs = std::filesystem;
+      const fs::path tmp = fs::temp_directory_path() /
+                           ("slicegrasp_utf8_" + std::to_string(std::hash<std::string>{}(path)) + "_" +
+                            fs::path(path).filename().string());
+      {
+        std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+        o << utf16_to_utf8(read_all(path));
+        if (!o) throw LoadError(path, "UTF-16 text: cannot write its UTF-8 copy to " + tmp.string());
+      }
+      LoadOptions o = options;
+      o.max_points = 0;
+      o.triangles = true;
+      LoadedPoints out;
+      try {
+        out = ext == ".xyz" ? read_xyz(tmp.string(), o) : load_points(tmp.string(), o);
+      } catch (const LoadError& e) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw LoadError(path, "(UTF-16 text, read as UTF-8) " + e.problem());
+      }
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      out.path = path;
+      out.notes.push_back("UTF-16 text converted to UTF-8 before reading");
+      return out;
+    }
+  }
+  if (ext == ".stl") {
+    check_readable(path);
+    check_stl_size(path);
+  }
   if (ext == ".pcd") return read_pcd(path, options);
   if (ext == ".xyz" || ext == ".xyzn") return read_xyz(path, options);
   if (ext == ".ply") {

@@ -1,0 +1,689 @@
+// test_inputs.cpp — issue #7's inputs: the point-cloud readers (PCD ascii /
+// binary / binary_compressed, XYZ, vertex-only PLY), the preparation step
+// (voxel down-sampling, sparse-mesh up-sampling, normals toward a viewpoint,
+// unit warnings), and the command line on Debian's assimp-testmodels and on a
+// table of bad inputs (each a clear error and exit 2, or a documented repair
+// with exit 0; never a crash or a hang).
+//
+// Expected values are written here independently of the readers: the test
+// writes files of known coordinates and compares what comes back.
+//
+// Suites (one CTest entry each, see tests/CMakeLists.txt):
+//   host.inputs.readers      PCD / XYZ / PLY readers, LZF, exact values and errors
+//   host.inputs.prepare      voxel grid, up-sampling, viewpoint normals, unit warnings
+//   host.inputs.testmodels   the CLI on every OBJ/PLY/STL/OFF model and every invalid/ file
+//   host.inputs.bad_table    the CLI on the bad-input table
+//   host.inputs.ten_million  the CLI on 10,000,000 points (down-sampled, exit 0)
+#include <doctest/doctest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "io/pointcloud.hpp"
+#include "mesh_io.hpp"
+#include "prepare.hpp"
+#include "slicegrasp/octree.hpp"
+#include "support/cli_run.hpp"
+
+#ifndef SLICEGRASP_CLI
+#error "SLICEGRASP_CLI must name the slicegrasp executable"
+#endif
+#ifndef SLICEGRASP_SOURCE_DIR
+#error "SLICEGRASP_SOURCE_DIR must name the repository"
+#endif
+
+namespace fs = std::filesystem;
+namespace hio = slicegrasp::hostio;
+using slicegrasp_test::CliRun;
+using slicegrasp_test::run_cli;
+
+namespace {
+
+const std::string kCli = SLICEGRASP_CLI;
+const std::string kSource = SLICEGRASP_SOURCE_DIR;
+const std::string kModels = "/usr/share/assimp/models";
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+struct TempDir {
+  fs::path dir;
+  TempDir() {
+    static int serial = 0;
+    dir = fs::temp_directory_path() / ("slicegrasp_inputs_" +
+                                       std::to_string(static_cast<long long>(::getpid())) + "_" +
+                                       std::to_string(++serial));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  std::string write(const std::string& name, const std::string& bytes) const {
+    const fs::path p = dir / name;
+    std::ofstream f(p, std::ios::binary);
+    f << bytes;
+    return p.string();
+  }
+};
+
+std::string load_error(const std::string& path) {
+  INFO(path);
+  try {
+    const hio::LoadedPoints L = hio::load_object(path);
+    FAIL("loaded " << L.count << " points, expected an error");
+  } catch (const hio::LoadError& e) {
+    CHECK(std::string(e.what()).rfind(path + ": ", 0) == 0);
+    return e.what();
+  }
+  return std::string();
+}
+
+template <typename T>
+void put(std::string& s, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  s.append(b, sizeof(T));
+}
+
+template <typename T>
+void put_be(std::string& s, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  std::reverse(b, b + sizeof(T));
+  s.append(b, sizeof(T));
+}
+
+// Five known points (exact in float) and their unit normals.
+const double kP[5][3] = {{0, 0, 0}, {0.5, 0, 0}, {0, 0.25, 0}, {0, 0, 0.125}, {-1, 2, 3}};
+const double kN[5][3] = {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {0, 0, -1}, {0, -1, 0}};
+
+void check_known(const hio::LoadedPoints& L, bool normals, double scale = 1.0) {
+  REQUIRE(L.count == 5);
+  REQUIRE(L.xyz.size() == 15);
+  for (int i = 0; i < 5; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      CHECK(L.xyz[static_cast<std::size_t>(3 * i + k)] == doctest::Approx(kP[i][k] * scale).epsilon(1e-12));
+    }
+  }
+  if (!normals) {
+    CHECK(L.normals.empty());
+    return;
+  }
+  REQUIRE(L.normals.size() == 15);
+  for (int i = 0; i < 5; ++i) {
+    for (int k = 0; k < 3; ++k) CHECK(L.normals[static_cast<std::size_t>(3 * i + k)] == doctest::Approx(kN[i][k]));
+  }
+}
+
+std::string pcd_header(const std::string& fields, const std::string& size, const std::string& type,
+                       const std::string& count, std::size_t n, const std::string& kind) {
+  std::ostringstream h;
+  h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields << "\nSIZE "
+    << size << "\nTYPE " << type << "\nCOUNT " << count << "\nWIDTH " << n
+    << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA " << kind << "\n";
+  return h.str();
+}
+
+// LZF that uses literal runs only (valid liblzf output, if not a compact one).
+std::string lzf_literals(const std::string& raw) {
+  std::string z;
+  for (std::size_t i = 0; i < raw.size(); i += 32) {
+    const std::size_t n = std::min<std::size_t>(32, raw.size() - i);
+    z.push_back(static_cast<char>(n - 1));
+    z.append(raw, i, n);
+  }
+  return z;
+}
+
+// A sphere of radius r centred at c: n points on a Fibonacci spiral.
+std::vector<double> sphere(std::size_t n, double r, double cx = 0, double cy = 0, double cz = 0) {
+  std::vector<double> p;
+  p.reserve(3 * n);
+  const double ga = 3.14159265358979323846 * (3 - std::sqrt(5.0));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = 1 - 2 * (static_cast<double>(i) + 0.5) / static_cast<double>(n);
+    const double s = std::sqrt(std::max(0.0, 1 - z * z));
+    const double ph = ga * static_cast<double>(i);
+    p.push_back(cx + r * s * std::cos(ph));
+    p.push_back(cy + r * s * std::sin(ph));
+    p.push_back(cz + r * z);
+  }
+  return p;
+}
+
+std::string xyz_text(const std::vector<double>& p) {
+  std::ostringstream s;
+  s.precision(17);
+  for (std::size_t i = 0; i + 2 < p.size(); i += 3) s << p[i] << " " << p[i + 1] << " " << p[i + 2] << "\n";
+  return s.str();
+}
+
+// The 8-vertex, 12-triangle cube of side `a` centred at the origin, as ASCII
+// STL; `inward` reverses the winding.
+std::string cube_stl(double a, bool inward) {
+  const double h = a / 2;
+  const int quads[6][4][3] = {{{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}},
+                              {{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},
+                              {{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}},
+                              {{-1, 1, -1}, {-1, 1, 1}, {1, 1, 1}, {1, 1, -1}},
+                              {{-1, -1, -1}, {-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}},
+                              {{1, -1, -1}, {1, 1, -1}, {1, 1, 1}, {1, -1, 1}}};
+  std::ostringstream s;
+  s << "solid cube\n";
+  for (const auto& q : quads) {
+    for (const int tri : {0, 1}) {
+      int idx[3] = {0, tri == 0 ? 1 : 2, tri == 0 ? 2 : 3};
+      if (inward) std::swap(idx[1], idx[2]);
+      s << " facet normal 0 0 0\n  outer loop\n";
+      for (int v : idx) {
+        s << "   vertex " << q[v][0] * h << " " << q[v][1] * h << " " << q[v][2] * h << "\n";
+      }
+      s << "  endloop\n endfacet\n";
+    }
+  }
+  s << "endsolid cube\n";
+  return s.str();
+}
+
+}  // namespace
+
+TEST_SUITE("host.inputs.readers") {
+
+TEST_CASE("LZF: literal runs, back references, overlapping copies; corrupt streams refused") {
+  const unsigned char a[] = {0x03, 'a', 'b', 'c', 'd', 0x40, 0x03, 0x60, 0x00};
+  // "abcd", then 4 bytes from 4 back ("abcd"), then 5 bytes from 1 back ("ddddd").
+  const std::vector<unsigned char> out = hio::lzf_decompress(a, sizeof a, 13);
+  CHECK(std::string(out.begin(), out.end()) == "abcdabcdddddd");
+  CHECK_THROWS_WITH_AS(hio::lzf_decompress(a, sizeof a, 12), doctest::Contains("more data"), std::runtime_error);
+  const unsigned char before_start[] = {0x00, 'a', 0x40, 0x05};
+  CHECK_THROWS_WITH_AS(hio::lzf_decompress(before_start, sizeof before_start, 5),
+                       doctest::Contains("before the start"), std::runtime_error);
+  const unsigned char cut[] = {0x05, 'a', 'b'};
+  CHECK_THROWS_WITH_AS(hio::lzf_decompress(cut, sizeof cut, 6), doctest::Contains("past the end"),
+                       std::runtime_error);
+}
+
+TEST_CASE("PCD ascii, binary and binary_compressed give the written points and normals") {
+  TempDir t;
+  std::string ascii = pcd_header("x y z normal_x normal_y normal_z curvature", "4 4 4 4 4 4 4",
+                                 "F F F F F F F", "1 1 1 1 1 1 1", 5, "ascii");
+  for (int i = 0; i < 5; ++i) {
+    std::ostringstream l;
+    l << kP[i][0] << " " << kP[i][1] << " " << kP[i][2] << " " << kN[i][0] << " " << kN[i][1]
+      << " " << kN[i][2] << " 0.5\n";
+    ascii += l.str();
+  }
+  check_known(hio::load_object(t.write("a.pcd", ascii)), true);
+
+  // Binary with an rgb field between, xyz as double, a uint8 pad field of COUNT 3.
+  std::string bin = pcd_header("x y z rgb pad normal_x normal_y normal_z", "8 8 8 4 1 4 4 4",
+                               "F F F U U F F F", "1 1 1 1 3 1 1 1", 5, "binary");
+  for (int i = 0; i < 5; ++i) {
+    for (int k = 0; k < 3; ++k) put<double>(bin, kP[i][k]);
+    put<std::uint32_t>(bin, 0xffffffu);
+    bin.append(3, '\x7f');
+    for (int k = 0; k < 3; ++k) put<float>(bin, static_cast<float>(kN[i][k]));
+  }
+  const hio::LoadedPoints B = hio::load_object(t.write("b.pcd", bin));
+  check_known(B, true);
+  CHECK(B.format == "PCD (binary)");
+
+  // binary_compressed: field after field, LZF.
+  std::string raw;
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 5; ++i) put<float>(raw, static_cast<float>(kP[i][k]));
+  }
+  std::string cmp = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 5, "binary_compressed");
+  const std::string z = lzf_literals(raw);
+  put<std::uint32_t>(cmp, static_cast<std::uint32_t>(z.size()));
+  put<std::uint32_t>(cmp, static_cast<std::uint32_t>(raw.size()));
+  cmp += z;
+  check_known(hio::load_object(t.write("c.pcd", cmp)), false);
+
+  // --scale applies to the coordinates, not to the normals.
+  hio::LoadOptions mm;
+  mm.scale = 0.001;
+  check_known(hio::load_object(t.write("a_mm.pcd", ascii), mm), true, 0.001);
+}
+
+TEST_CASE("PCD: non-finite points are dropped (sensor 'no return'), and said so") {
+  TempDir t;
+  std::string s = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 7, "ascii");
+  for (int i = 0; i < 5; ++i) {
+    std::ostringstream l;
+    l << kP[i][0] << " " << kP[i][1] << " " << kP[i][2] << "\n";
+    s += l.str();
+    if (i == 2) s += "nan nan nan\n0 inf 0\n";
+  }
+  const hio::LoadedPoints L = hio::load_object(t.write("nan.pcd", s));
+  check_known(L, false);
+  REQUIRE(L.notes.size() == 1);
+  CHECK(contains(L.notes[0], "2 of 7 PCD points have a non-finite"));
+}
+
+TEST_CASE("PCD: malformed headers and truncated data name the line or the field") {
+  TempDir t;
+  const std::string body = "0 0 0\n1 0 0\n";
+  struct Bad {
+    std::string name, text, says;
+  };
+  const std::vector<Bad> bad = {
+      {"no_data.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\n", "before its DATA line"},
+      {"size_count.pcd", pcd_header("x y z", "4 4", "F F F", "1 1 1", 2, "ascii") + body, "SIZE has 2"},
+      {"bad_type.pcd", pcd_header("x y z", "4 4 4", "F Q F", "1 1 1", 2, "ascii") + body, "line 5: TYPE entry 2 'Q'"},
+      {"bad_size.pcd", pcd_header("x y z", "4 3 4", "F F F", "1 1 1", 2, "ascii") + body, "field 'y': TYPE F with SIZE 3"},
+      {"neg_size.pcd", pcd_header("x y z", "4 -4 4", "F F F", "1 1 1", 2, "ascii") + body, "line 4: SIZE entry 2 '-4'"},
+      {"no_z.pcd", pcd_header("x y w", "4 4 4", "F F F", "1 1 1", 2, "ascii") + body, "must include x, y and z"},
+      {"lzf4.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary_lzf4") + body, "DATA 'binary_lzf4' is not supported"},
+      {"keyword.pcd", "VERSION 0.7\nFIELDZ x y z\n", "line 2: unknown PCD header keyword 'FIELDZ'"},
+      {"wh.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 2\nDATA ascii\n" + body, "WIDTH * HEIGHT = 3 but POINTS = 2"},
+      {"width.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH two\nDATA ascii\n" + body, "line 5: WIDTH needs one non-negative integer"},
+      {"short_line.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "ascii") + "0 0 0\n1 0\n", "line 13: expected 3 values"},
+      {"word.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "ascii") + "0 0 0\n1 zero 0\n", "line 13: value 2 'zero' is not a number"},
+      {"few_lines.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 3, "ascii") + body + "\n\n\n\n", "file ends after 2"},
+      {"short_bin.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 100, "binary") + std::string(120, '\0'), "only 120 bytes follow the header"},
+      {"zero.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 0, "ascii"), "POINTS is 0"},
+  };
+  for (const Bad& b : bad) {
+    INFO(b.name);
+    const std::string e = load_error(t.write(b.name, b.text));
+    CHECK_MESSAGE(contains(e, b.says), e);
+  }
+  // binary_compressed: sizes that do not add up, a stream cut short.
+  std::string raw(24, '\0');
+  const std::string z = lzf_literals(raw);
+  std::string c1 = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary_compressed");
+  put<std::uint32_t>(c1, static_cast<std::uint32_t>(z.size()));
+  put<std::uint32_t>(c1, 30);
+  c1 += z;
+  CHECK(contains(load_error(t.write("c1.pcd", c1)), "uncompressed size 30 bytes"));
+  std::string c2 = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary_compressed");
+  put<std::uint32_t>(c2, 1000);
+  put<std::uint32_t>(c2, 24);
+  c2 += z;
+  CHECK(contains(load_error(t.write("c2.pcd", c2)), "compressed size 1000 bytes"));
+  std::string c3 = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary_compressed");
+  put<std::uint32_t>(c3, static_cast<std::uint32_t>(z.size() - 3));
+  put<std::uint32_t>(c3, 24);
+  c3 += z.substr(0, z.size() - 3);
+  CHECK(contains(load_error(t.write("c3.pcd", c3)), "LZF stream"));
+}
+
+TEST_CASE("XYZ: blanks or commas, 3 or 6 columns, comments; errors name line and field") {
+  TempDir t;
+  std::string three = "# x y z\n", six;
+  for (int i = 0; i < 5; ++i) {
+    std::ostringstream a, b;
+    a << kP[i][0] << ", " << kP[i][1] << ", " << kP[i][2] << "\n\n";
+    b << kP[i][0] << " " << kP[i][1] << "\t" << kP[i][2] << " " << kN[i][0] << " " << kN[i][1]
+      << " " << kN[i][2] << "  # point " << i << "\n";
+    three += a.str();
+    six += b.str();
+  }
+  check_known(hio::load_object(t.write("a.xyz", three)), false);
+  check_known(hio::load_object(t.write("b.xyz", six)), true);
+  CHECK(contains(load_error(t.write("c.xyz", "0 0 0\n1 2\n")), "line 2: expected 3 (x y z) or 6"));
+  CHECK(contains(load_error(t.write("d.xyz", "0 0 0\n1 abc 0\n")), "line 2: field y 'abc' is not a number"));
+  CHECK(contains(load_error(t.write("e.xyz", "0 0 0\n\n1 0 nan\n")), "line 3: field z is not finite"));
+  CHECK(contains(load_error(t.write("f.xyz", "0 0 0\n1 0 0 0 0 1\n")), "line 2: 6 numbers, but line 1 has 3"));
+  CHECK(contains(load_error(t.write("g.xyz", "# nothing\n\n")), "no points"));
+}
+
+TEST_CASE("vertex-only PLY: ascii and binary of both byte orders, normals kept") {
+  TempDir t;
+  const std::string props =
+      "property float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+      "property float nx\nproperty float ny\nproperty float nz\n";
+  std::string a = "ply\nformat ascii 1.0\ncomment made by test_inputs\nelement vertex 5\n" + props +
+                  "element face 0\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string le = "ply\nformat binary_little_endian 1.0\nelement vertex 5\n" + props + "end_header\n";
+  std::string be = "ply\nformat binary_big_endian 1.0\nelement vertex 5\n" + props + "end_header\n";
+  for (int i = 0; i < 5; ++i) {
+    std::ostringstream l;
+    l << kP[i][0] << " " << kP[i][1] << " " << kP[i][2] << " 200 " << kN[i][0] << " " << kN[i][1]
+      << " " << kN[i][2] << "\n";
+    a += l.str();
+    for (int k = 0; k < 3; ++k) put<float>(le, static_cast<float>(kP[i][k]));
+    le.push_back('\x01');
+    for (int k = 0; k < 3; ++k) put<float>(le, static_cast<float>(kN[i][k]));
+    for (int k = 0; k < 3; ++k) put_be<float>(be, static_cast<float>(kP[i][k]));
+    be.push_back('\x01');
+    for (int k = 0; k < 3; ++k) put_be<float>(be, static_cast<float>(kN[i][k]));
+  }
+  check_known(hio::load_object(t.write("a.ply", a)), true);
+  const hio::LoadedPoints L = hio::load_object(t.write("le.ply", le));
+  check_known(L, true);
+  CHECK(L.point_cloud);
+  check_known(hio::load_object(t.write("be.ply", be)), true);
+  // Truncated binary: a clear error, not zeros.
+  CHECK(contains(load_error(t.write("cut.ply", le.substr(0, le.size() - 10))), "truncated"));
+  // NaN in ASCII names the line and the property.
+  std::string n = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                  "property float z\nend_header\n0 0 0\n0 nan 0\n";
+  CHECK(contains(load_error(t.write("nan.ply", n)), "line 9: non-finite coordinate at vertex 1 (property y)"));
+}
+
+TEST_CASE("truncated binary STL: the declared triangle count against the size") {
+  TempDir t;
+  std::string stl(80, ' ');
+  put<std::uint32_t>(stl, 2);
+  for (int f = 0; f < 2; ++f) {
+    for (int k = 0; k < 12; ++k) put<float>(stl, static_cast<float>(k * (f + 1)) * 0.01f);
+    stl.append(2, '\0');
+  }
+  const hio::LoadedPoints L = hio::load_object(t.write("ok.stl", stl));
+  CHECK(L.faces == 2);
+  CHECK(contains(load_error(t.write("cut.stl", stl.substr(0, stl.size() - 7))),
+                 "declares 2 triangles (84 + 50 * 2 = 184 bytes), the file has 177 bytes"));
+  CHECK(contains(load_error(t.write("tiny.stl", stl.substr(0, 40))), "shorter than the 84-byte header"));
+}
+
+}  // TEST_SUITE
+
+TEST_SUITE("host.inputs.prepare") {
+
+TEST_CASE("voxel grid: cell centroids, file order, normals averaged") {
+  hio::LoadedPoints L;
+  // Two cells of 1 m: four points in [0,1)^3 and two in [2,3)x[0,1)^2.
+  L.xyz = {0.1, 0.1, 0.1, 0.3, 0.1, 0.1, 2.5, 0.5, 0.5, 0.1, 0.3, 0.1, 0.1, 0.1, 0.3, 2.7, 0.5, 0.5};
+  L.normals = {1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  L.count = 6;
+  REQUIRE(hio::voxel_downsample(L, 1.0) == 2);
+  CHECK(L.xyz[0] == doctest::Approx(0.15));
+  CHECK(L.xyz[1] == doctest::Approx(0.15));
+  CHECK(L.xyz[2] == doctest::Approx(0.15));
+  CHECK(L.xyz[3] == doctest::Approx(2.6));
+  CHECK(L.normals[0] == doctest::Approx(std::sqrt(0.5)));
+  CHECK(L.normals[1] == doctest::Approx(std::sqrt(0.5)));
+  CHECK(L.normals[5] == doctest::Approx(1.0));
+}
+
+TEST_CASE("capacity: a cloud over it is down-sampled to fit, and the note says so") {
+  hio::LoadedPoints L;
+  L.xyz = sphere(50000, 0.04);
+  L.count = 50000;
+  hio::PrepareOptions o;
+  o.capacity = 5000;
+  const hio::PrepareReport r = hio::prepare(L, o);
+  CHECK(L.count <= 5000);
+  CHECK(L.count > 2500);  // the voxel is grown gently, not halving the cloud again and again
+  CHECK(r.downsampled_from == 50000);
+  REQUIRE(!L.notes.empty());
+  CHECK(contains(L.notes.back(), "50000 points exceed the planner's capacity of 5000"));
+  for (std::size_t i = 0; i < L.count; ++i) {  // centroids of sphere patches stay near it
+    const double rr = std::sqrt(L.xyz[3 * i] * L.xyz[3 * i] + L.xyz[3 * i + 1] * L.xyz[3 * i + 1] +
+                                L.xyz[3 * i + 2] * L.xyz[3 * i + 2]);
+    REQUIRE(std::abs(rr - 0.04) < 0.5 * r.voxel_m + 1e-9);
+  }
+}
+
+TEST_CASE("sparse mesh: area-uniform samples on the faces with outward face normals") {
+  TempDir t;
+  for (const bool inward : {false, true}) {
+    INFO("inward winding " << inward);
+    const std::string p = t.write(inward ? "cube_in.stl" : "cube.stl", cube_stl(0.1, inward));
+    hio::LoadedPoints L = hio::load_object(p);
+    REQUIRE(L.count == 8);
+    REQUIRE(L.triangles.size() == 12 * 9);
+    hio::PrepareOptions o;
+    o.finger_width = 0.02;  // the cube's 100 mm edges are coarser: auto up-samples
+    const hio::PrepareReport r = hio::prepare(L, o);
+    CHECK(r.vertex_spacing_m == doctest::Approx(std::sqrt(2.0) * 0.1));
+    CHECK(r.upsample_spacing_m == doctest::Approx(0.005));
+    // Expected 0.06 m^2 / (5 mm)^2 = 2400 samples (each triangle rounds randomly).
+    CHECK(r.upsampled_added > 2300);
+    CHECK(r.upsampled_added < 2500);
+    REQUIRE(L.normals.size() == L.xyz.size());
+    std::size_t on_face = 0;
+    for (std::size_t i = 0; i < L.count; ++i) {
+      const double* q = &L.xyz[3 * i];
+      const double* n = &L.normals[3 * i];
+      const double m = std::max({std::abs(q[0]), std::abs(q[1]), std::abs(q[2])});
+      REQUIRE(m == doctest::Approx(0.05).epsilon(1e-9));  // every point on the surface
+      CHECK(n[0] * q[0] + n[1] * q[1] + n[2] * q[2] > 0);   // outward
+      // A sample inside a face: its normal is that face's axis.
+      int axis = -1, at_max = 0;
+      for (int k = 0; k < 3; ++k) {
+        if (std::abs(std::abs(q[k]) - m) < 1e-12) {
+          axis = k;
+          ++at_max;
+        }
+      }
+      if (at_max == 1) {
+        ++on_face;
+        CHECK(std::abs(n[axis]) == doctest::Approx(1.0));
+      }
+    }
+    CHECK(on_face > 2000);
+    REQUIRE(!L.notes.empty());
+    CHECK(contains(L.notes.back(), "sparse mesh"));
+  }
+  // Dense enough (bottle.obj: 2.5 mm rings): auto leaves it alone.
+  hio::LoadedPoints B = hio::load_object(kSource + "/data/bottle.obj");
+  const std::size_t n = B.count;
+  const hio::PrepareReport rb = hio::prepare(B, hio::PrepareOptions{});
+  CHECK(rb.upsampled_added == 0);
+  CHECK(rb.vertex_spacing_m < 0.02);
+  CHECK(B.count == n);
+}
+
+TEST_CASE("normals of a cloud: toward the viewpoint when given, else away from the centroid") {
+  static slicegrasp::Octree<20000, 20000> tree;
+  hio::LoadedPoints L;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 40; ++j) {
+      L.xyz.insert(L.xyz.end(), {i * 0.002, j * 0.002, 0.0});
+    }
+  }
+  L.count = 1600;
+  for (const double side : {1.0, -1.0}) {
+    const double vp[3] = {0.04, 0.04, side * 0.5};
+    hio::estimate_cloud_normals(L, tree, vp);
+    REQUIRE(L.normals.size() == 3 * L.count);
+    for (std::size_t i = 0; i < L.count; ++i) REQUIRE(L.normals[3 * i + 2] == doctest::Approx(side));
+    CHECK(contains(L.notes.back(), "toward the viewpoint"));
+  }
+  hio::LoadedPoints S;
+  S.xyz = sphere(3000, 0.04, 0.1, 0, 0);
+  S.count = 3000;
+  hio::estimate_cloud_normals(S, tree, nullptr);
+  for (std::size_t i = 0; i < S.count; ++i) {
+    const double d[3] = {S.xyz[3 * i] - 0.1, S.xyz[3 * i + 1], S.xyz[3 * i + 2]};
+    const double c = (d[0] * S.normals[3 * i] + d[1] * S.normals[3 * i + 1] + d[2] * S.normals[3 * i + 2]) / 0.04;
+    REQUIRE(c > 0.95);  // outward, close to the true normal
+  }
+}
+
+TEST_CASE("units: an object metres long or sub-millimetre gets a warning naming --units") {
+  hio::LoadedPoints big = hio::load_object(kSource + "/data/bottle.obj", hio::LoadOptions{1000.0});
+  const hio::PrepareReport r = hio::prepare(big, hio::PrepareOptions{});
+  CHECK(r.unit_warning);
+  CHECK(r.longest_extent_m == doctest::Approx(220.0).epsilon(1e-6));
+  CHECK(contains(big.notes.front(), "use --units mm"));
+  hio::LoadedPoints ok = hio::load_object(kSource + "/data/bottle.obj");
+  CHECK_FALSE(hio::prepare(ok, hio::PrepareOptions{}).unit_warning);
+  hio::LoadedPoints tiny = hio::load_object(kSource + "/data/bottle.obj", hio::LoadOptions{0.001});
+  hio::PrepareOptions given;
+  given.units_given = true;
+  CHECK(hio::prepare(tiny, given).unit_warning);
+  CHECK(contains(tiny.notes.front(), "only 0.22 mm across"));
+}
+
+}  // TEST_SUITE
+
+TEST_SUITE("host.inputs.testmodels") {
+
+TEST_CASE("the CLI plans every OBJ, PLY, STL and OFF model of assimp-testmodels") {
+  if (!fs::is_directory(kModels)) {
+    MESSAGE("skipped: " << kModels << " is missing (Debian package assimp-testmodels)");
+    return;
+  }
+  std::vector<std::string> files;
+  for (const char* sub : {"OBJ", "PLY", "STL", "OFF"}) {
+    for (const auto& e : fs::directory_iterator(kModels + "/" + sub)) {
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      if (ext == ".obj" || ext == ".ply" || ext == ".stl" || ext == ".off") files.push_back(e.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  CHECK(files.size() >= 35);
+  // Files that are broken on purpose or by accident, and what the tool must say.
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"OFF/invalid.off", "degenerate object (its 1 point has no extent)"},  // one vertex
+      {"PLY/pond.0.ply", "truncated file"},  // 70051 vertices declared, 70048.8 present
+  };
+  std::size_t planned = 0;
+  for (const std::string& f : files) {
+    INFO(f);
+    const CliRun r = run_cli(kCli, {"plan", f, "--best", "1"}, "timeout 120 ");
+    const std::string rel = f.substr(kModels.size() + 1);
+    const auto it = std::find_if(refused.begin(), refused.end(), [&](const auto& p) { return p.first == rel; });
+    if (it != refused.end()) {
+      CHECK(r.code == 2);
+      CHECK_MESSAGE(contains(r.err, f + ": " ), r.err);
+      CHECK_MESSAGE(contains(r.err, it->second), r.err);
+      continue;
+    }
+    CHECK_MESSAGE(r.code == 0, r.err);
+    CHECK(contains(r.out, "tested "));
+    ++planned;
+  }
+  CHECK(planned + refused.size() == files.size());
+}
+
+TEST_CASE("every file of invalid/: a clear message naming it and exit 2") {
+  if (!fs::is_directory(kModels + "/invalid")) {
+    MESSAGE("skipped: no " << kModels << "/invalid");
+    return;
+  }
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(kModels + "/invalid")) {
+    const std::string f = e.path().string();
+    INFO(f);
+    ++n;
+    const CliRun r = run_cli(kCli, {"plan", f}, "timeout 120 ");
+    if (e.path().filename() == "malformed2.obj") {
+      // Its only fault is a material that does not exist; the geometry (8
+      // vertices, 5 valid faces, one empty 'f' line) is sound: a plan, exit 0.
+      CHECK(r.code == 0);
+      continue;
+    }
+    CHECK(r.code == 2);
+    CHECK_MESSAGE(contains(r.err, "slicegrasp plan: error: " + f + ": "), r.err);
+    CHECK(r.out.empty());
+  }
+  CHECK(n >= 15);
+}
+
+}  // TEST_SUITE
+
+TEST_SUITE("host.inputs.bad_table") {
+
+TEST_CASE("bad inputs: each a clear error and exit 2, or a documented repair and exit 0") {
+  TempDir t;
+  struct Case {
+    std::string what;
+    std::vector<std::string> args;
+    int code;
+    std::vector<std::string> says;
+  };
+  const std::string pcd_ok = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 0, "ascii");
+  std::string identical, plane;
+  for (int i = 0; i < 100; ++i) identical += "0.01 0.02 0.03\n";
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 40; ++j) plane += std::to_string(i * 0.002) + " " + std::to_string(j * 0.002) + " 0\n";
+  }
+  const std::string fifo = (t.dir / "fifo.xyz").string();
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  std::string nan_pcd = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 4001, "ascii") + "nan nan nan\n";
+  nan_pcd += xyz_text(sphere(4000, 0.04));
+  std::string stl(80, ' ');
+  put<std::uint32_t>(stl, 1000);
+  stl += std::string(500, '\0');
+  std::string ply_bin = "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
+                        "property float y\nproperty float z\nend_header\n" + std::string(600, '\0');
+  const std::vector<Case> cases = {
+      {"empty file", {t.write("empty.xyz", "")}, 2, {"empty.xyz: the file is empty (0 bytes)"}},
+      {"NaN coordinate (XYZ)", {t.write("nan.xyz", "0 0 0\n1 nan 0\n")}, 2, {"nan.xyz: line 2: field y is not finite"}},
+      {"inf coordinate (OBJ)", {t.write("inf.obj", "v 0 0 0\nv inf 1 0\nv 0 1 0\nf 1 2 3\n")}, 2, {"inf.obj: non-finite coordinate at vertex 1"}},
+      {"NaN points in a PCD: dropped", {t.write("nan.pcd", nan_pcd)}, 0, {"1 of 4001 PCD points have a non-finite x, y or z"}},
+      {"all points identical", {t.write("same.xyz", identical)}, 2, {"same.xyz: classification: degenerate object (its 1 point has no extent)"}},
+      {"one point", {t.write("one.xyz", "0.1 0.2 0.3\n")}, 2, {"one.xyz: classification: degenerate object"}},
+      {"a single plane: planned as a 2-D object", {t.write("plane.xyz", plane)}, 0, {"class       2-D"}},
+      {"wrong units (mm read as m)", {"plan", kSource + "/data/bottle.obj", "--scale", "1000"}, 2, {"warning: the object is 220 m across", "use --units mm", "grasp pool"}},
+      {"wrong units (m read as mm)", {"plan", kSource + "/data/bottle.obj", "--units", "mm"}, 0, {"warning: the object is only 0.22 mm across"}},
+      {"missing path", {(t.dir / "none.ply").string()}, 2, {"none.ply: no such file"}},
+      {"a directory", {t.dir.string()}, 2, {"is a directory"}},
+      {"a FIFO (would block)", {fifo}, 2, {"fifo.xyz: is not a regular file"}},
+      {"malformed PCD header", {t.write("bad.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n0 0 0\n")}, 2, {"bad.pcd: PCD header: FIELDS (line 2) names 3 fields but SIZE has 3, TYPE 2"}},
+      {"PCD with no points", {t.write("zero.pcd", pcd_ok)}, 2, {"zero.pcd: PCD header: POINTS is 0"}},
+      {"truncated binary PLY", {t.write("cut.ply", ply_bin)}, 2, {"cut.ply: the header declares 1000 vertex elements, more than a file of 718 bytes can hold"}},
+      {"truncated binary STL", {t.write("cut.stl", stl)}, 2, {"cut.stl: binary STL: the header declares 1000 triangles", "truncated"}},
+  };
+  for (const Case& c : cases) {
+    INFO(c.what);
+    std::vector<std::string> args = c.args;
+    if (args.front() != "plan") args.insert(args.begin(), "plan");
+    const CliRun r = run_cli(kCli, args, "timeout 120 ");
+    CHECK_MESSAGE(r.code == c.code, r.err);
+    const std::string all = r.out + r.err;
+    for (const std::string& s : c.says) CHECK_MESSAGE(contains(all, s), all);
+    if (c.code == 2) CHECK(r.out.empty());
+  }
+}
+
+}  // TEST_SUITE
+
+TEST_SUITE("host.inputs.ten_million") {
+
+TEST_CASE("10,000,000 points: down-sampled to the capacity, planned, exit 0") {
+  TempDir t;
+  const std::size_t n = 10'000'000;
+  const std::string path = (t.dir / "ten_million.pcd").string();
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << pcd_header("x y z", "4 4 4", "F F F", "1 1 1", n, "binary");
+    // A 40 mm sphere (Fibonacci spiral), written in blocks.
+    const double ga = 3.14159265358979323846 * (3 - std::sqrt(5.0));
+    std::vector<float> block;
+    block.reserve(3 * 100000);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double z = 1 - 2 * (static_cast<double>(i) + 0.5) / static_cast<double>(n);
+      const double s = std::sqrt(std::max(0.0, 1 - z * z));
+      const double ph = ga * static_cast<double>(i);
+      block.push_back(static_cast<float>(0.04 * s * std::cos(ph)));
+      block.push_back(static_cast<float>(0.04 * s * std::sin(ph)));
+      block.push_back(static_cast<float>(0.04 * z));
+      if (block.size() == block.capacity() || i + 1 == n) {
+        f.write(reinterpret_cast<const char*>(block.data()), static_cast<std::streamsize>(block.size() * sizeof(float)));
+        block.clear();
+      }
+    }
+  }
+  REQUIRE(fs::file_size(path) > 120'000'000u);
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliRun r = run_cli(kCli, {"plan", path, "--best", "1"}, "timeout 300 ");
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  MESSAGE("10,000,000-point PCD planned in " << secs << " s");
+  CHECK_MESSAGE(r.code == 0, r.err);
+  CHECK(contains(r.err, "points exceed the planner's capacity of 2000000: down-sampled with a"));
+  CHECK(contains(r.out, "tested "));
+  CHECK(secs < 240);
+}
+
+}  // TEST_SUITE
