@@ -9,10 +9,11 @@ find_package(nlohmann_json 3 REQUIRED)
 # slicegrasp_hostio: mesh / point-cloud loading through assimp, so the tests can
 # link the same loader as the command line.
 add_library(slicegrasp_hostio STATIC mesh_io.cpp mesh_io.hpp io/pointcloud.cpp io/pointcloud.hpp
-                                     prepare.cpp prepare.hpp)
+                                     prepare.cpp prepare.hpp gripper_io.cpp gripper_io.hpp
+                                     report.cpp report.hpp)
 add_library(slicegrasp::hostio ALIAS slicegrasp_hostio)
 target_include_directories(slicegrasp_hostio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(slicegrasp_hostio PRIVATE assimp::assimp PUBLIC slicegrasp::core)
+target_link_libraries(slicegrasp_hostio PRIVATE assimp::assimp PUBLIC slicegrasp::core nlohmann_json::nlohmann_json)
 target_compile_features(slicegrasp_hostio PUBLIC cxx_std_17)
 slicegrasp_strict(slicegrasp_hostio)
 

@@ -94,9 +94,13 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
+#include "gripper_io.hpp"
 #include "io/pointcloud.hpp"
 #include "mesh_io.hpp"
 #include "prepare.hpp"
+#include "report.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "slicegrasp/plan.hpp"
 #include "slicegrasp/wrench.hpp"
@@ -155,7 +159,10 @@ double seconds_since(Clock::time_point t0) {
 enum class ModelArg { kPoint, kSoft };
 
 struct PlanArgs {
-  std::string file;
+  std::vector<std::string> files;
+  std::string gripper_file;     // --gripper FILE.json, or empty (default_gripper())
+  std::string jsonl_out;        // --jsonl OUT: one compact plan per line per file
+  std::string shard;            // --shard I/N, or empty
   double scale = 1.0;
   std::string units;
   std::string json_out;
@@ -477,34 +484,7 @@ using Json = nlohmann::ordered_json;
 
 Json vec(const sg::Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
-Json gripper_json(const sg::GripperModel& g) {
-  const sg::FingerModel& f = g.finger;
-  const sg::TendonModel& t = g.tendon;
-  Json finger{{"knuckle_height_m", f.knuckle_height},
-              {"knuckle_width_m", f.knuckle_width},
-              {"proximal_length_m", f.proximal_length},
-              {"distal_length_m", f.distal_length},
-              {"link_width_m", f.link_width},
-              {"proximal_thickness_m", f.proximal_thickness},
-              {"distal_thickness_m", f.distal_thickness},
-              {"proximal_limits_rad", Json::array({f.proximal_limits.lo, f.proximal_limits.hi})},
-              {"distal_limits_rad", Json::array({f.distal_limits.lo, f.distal_limits.hi})},
-              {"open_proximal_rad", f.open_proximal},
-              {"open_distal_rad", f.open_distal}};
-  Json tendon{{"proximal_pulley_radius_m", t.proximal_pulley_radius},
-              {"distal_pulley_radius_m", t.distal_pulley_radius},
-              {"proximal_stiffness_nm_per_rad", t.proximal_stiffness},
-              {"distal_stiffness_nm_per_rad", t.distal_stiffness},
-              {"proximal_preload_nm", t.proximal_preload},
-              {"distal_preload_nm", t.distal_preload},
-              {"spool_radius_m", t.spool_radius}};
-  return Json{{"palm_width_m", g.palm_width},
-              {"palm_depth_m", g.palm_depth},
-              {"palm_thickness_m", g.palm_thickness},
-              {"finger_spacing_m", g.finger_spacing},
-              {"finger", finger},
-              {"tendon", tendon}};
-}
+Json gripper_json(const sg::GripperModel& g) { return hostio::gripper_to_json(g); }
 
 // The tangent u of the cone edges at a contact, as the core's contact_wrenches()
 // builds them: edge 0 is (n_in + mu u) / sqrt(1 + mu^2).
@@ -676,9 +656,10 @@ bool parse_viewpoint(const std::string& text, double v[3]) {
   return true;
 }
 
-int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
-  Plan plan;
-  plan.gripper = sg::default_gripper();
+// Sets `plan`'s gripper, scale and parameters from the options.
+void setup_plan(const PlanArgs& a, const sg::GripperModel& gripper, bool scale_given,
+                bool units_given, Plan& plan) {
+  plan.gripper = gripper;
   plan.scale = units_given ? hostio::unit_scale(a.units) : (scale_given ? a.scale : 1.0);
   sg::PlanParams& pp = plan.params;
   pp.best_k = a.best;
@@ -696,21 +677,17 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
       !(qp.epsilon_threshold >= 0) || !std::isfinite(qp.epsilon_threshold)) {
     throw std::invalid_argument("an option is out of range (see slicegrasp plan --help)");
   }
+}
 
-  // Open the JSON output first, so an unwritable path fails before the work.
-  std::ofstream json_file;
-  if (!a.json_out.empty() && a.json_out != "-") {
-    json_file.open(a.json_out, std::ios::binary | std::ios::trunc);
-    if (!json_file) {
-      throw std::runtime_error(a.json_out + ": cannot open for writing the JSON output");
-    }
-  }
+// Loads, prepares and plans `file` into `plan` (set up by setup_plan); the
+// notes of the preparation go to `notes` as "CMD: FILE: note". Throws
+// hostio::LoadError naming the file.
+void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Plan& plan,
+               const char* cmd, std::ostream& notes) {
   hostio::LoadOptions opt;
   opt.scale = plan.scale;
-  opt.max_points = kMaxPoints;
-  opt.capacity_name = "kMaxPoints";
   const auto t0 = Clock::now();
-  plan.loaded = hostio::load_object(a.file, opt);
+  plan.loaded = hostio::load_object(file, opt);
   hostio::PrepareOptions prep;
   prep.capacity = kMaxPoints;
   prep.finger_width = plan.gripper.finger.link_width;
@@ -718,7 +695,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
                   : a.upsample == "off" ? hostio::Upsample::kOff
                                         : hostio::Upsample::kAuto;
   prep.spacing = a.spacing;
-  prep.units_given = scale_given || units_given;
+  prep.units_given = units_known;
   hostio::prepare(plan.loaded, prep);
   if (plan.loaded.point_cloud && plan.loaded.normals.empty()) {
     double vp[3];
@@ -727,23 +704,153 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
       hostio::estimate_cloud_normals(plan.loaded, storage().octree, have_vp ? vp : nullptr,
                                      plan.params.slice.normal_k);
     } catch (const std::runtime_error& e) {
-      throw hostio::LoadError(a.file, e.what());
+      throw hostio::LoadError(file, e.what());
     }
   }
   plan.t_load = seconds_since(t0);
   for (const std::string& note : plan.loaded.notes) {
-    std::cerr << "slicegrasp plan: " << a.file << ": " << note << "\n";
+    notes << "slicegrasp " << cmd << ": " << file << ": " << note << "\n";
   }
   try {
     run_core(plan);
   } catch (const PlanError& e) {
-    throw hostio::LoadError(a.file, e.what());
+    throw hostio::LoadError(file, e.what());
   }
-  const bool json_stdout = a.json_out == "-";
+}
+
+// Opens `path` for writing (truncating) before any work, so an unwritable
+// path fails first; "-" and "" leave `f` closed.
+void open_output(std::ofstream& f, const std::string& path, const char* what) {
+  if (path.empty() || path == "-") return;
+  f.open(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw std::runtime_error(path + ": cannot open for writing the " + what);
+}
+
+sg::GripperModel gripper_of(const PlanArgs& a) {
+  return a.gripper_file.empty() ? sg::default_gripper() : hostio::load_gripper(a.gripper_file);
+}
+
+std::vector<std::string> files_of(const PlanArgs& a) {
+  return a.shard.empty() ? a.files : hostio::select_shard(a.files, hostio::parse_shard(a.shard));
+}
+
+int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
+  const std::vector<std::string> files = files_of(a);
+  if (files.size() > 1 && !a.json_out.empty()) {
+    throw std::invalid_argument("--json takes one file; with " + std::to_string(files.size()) +
+                                " files use --jsonl OUT (one plan per line)");
+  }
+  if (files.empty()) {
+    std::cerr << "slicegrasp plan: shard " << a.shard << " holds none of the " << a.files.size()
+              << " files: nothing to plan\n";
+  }
+  const sg::GripperModel gripper = gripper_of(a);
+  std::ofstream json_file, jsonl_file;
+  open_output(json_file, a.json_out, "JSON output");
+  open_output(jsonl_file, a.jsonl_out, "JSON Lines output");
+  std::ostream& jsonl = a.jsonl_out == "-" ? std::cout : static_cast<std::ostream&>(jsonl_file);
+  const bool json_stdout = a.json_out == "-" || a.jsonl_out == "-";
   // With JSON on stdout the human summary goes to stderr, so stdout parses.
-  print_summary(json_stdout ? std::cerr : std::cout, plan);
-  if (!a.json_out.empty()) write_json(to_json(plan), json_file, json_stdout ? "stdout" : a.json_out);
-  return 0;
+  std::ostream& human = json_stdout ? std::cerr : std::cout;
+  int failed = 0;
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    const std::string& file = files[k];
+    Plan plan;
+    setup_plan(a, gripper, scale_given, units_given, plan);
+    if (files.size() > 1) human << (k > 0 ? "\n" : "") << "== " << file << "\n";
+    try {
+      plan_file(a, file, scale_given || units_given, plan, "plan", std::cerr);
+    } catch (const hostio::LoadError& e) {
+      if (files.size() == 1 && a.jsonl_out.empty()) throw;
+      std::cerr << "slicegrasp plan: error: " << e.what() << "\n";
+      ++failed;
+      if (!a.jsonl_out.empty()) {
+        jsonl << Json{{"schema", kSchema}, {"file", file}, {"error", e.problem()}}.dump() << "\n";
+      }
+      continue;
+    }
+    print_summary(human, plan);
+    if (!a.json_out.empty()) write_json(to_json(plan), json_file, a.json_out == "-" ? "stdout" : a.json_out);
+    if (!a.jsonl_out.empty()) {
+      jsonl << to_json(plan).dump() << "\n";
+      jsonl.flush();
+      if (!jsonl) throw std::runtime_error(a.jsonl_out + ": error while writing the JSON Lines output");
+    }
+  }
+  if (failed > 0 && files.size() > 1) {
+    std::cerr << "slicegrasp plan: " << failed << " of " << files.size() << " files failed\n";
+  }
+  return failed > 0 ? kExitInput : 0;
+}
+
+struct ReportArgs {
+  std::string csv_out, markdown_out;
+};
+
+int cmd_report(const PlanArgs& a, const ReportArgs& ra, bool scale_given, bool units_given) {
+  const std::vector<std::string> files = files_of(a);
+  const sg::GripperModel gripper = gripper_of(a);
+  std::ofstream csv_file, md_file, jsonl_file;
+  open_output(csv_file, ra.csv_out, "CSV table");
+  open_output(md_file, ra.markdown_out, "Markdown table");
+  open_output(jsonl_file, a.jsonl_out, "JSON Lines output");
+  const bool tty = ::isatty(2) == 1;
+  std::vector<hostio::ReportRow> rows;
+  std::ostringstream notes;  // kept off the progress bar's line, printed after it
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    hostio::progress(std::cerr, tty, k, files.size(), files[k]);
+    Plan plan;
+    setup_plan(a, gripper, scale_given, units_given, plan);
+    hostio::ReportRow row;
+    row.file = files[k];
+    try {
+      plan_file(a, files[k], scale_given || units_given, plan, "report", notes);
+      const sg::PlanResult& r = result();
+      row.ok = true;
+      row.points = plan.loaded.count;
+      row.cls = sg::to_string(r.object.cls);
+      row.tested = r.tested;
+      row.found = r.found;
+      row.plan_s = plan.t_plan;
+      row.load_s = plan.t_load;
+      if (!a.jsonl_out.empty()) jsonl_file << to_json(plan).dump() << "\n";
+    } catch (const hostio::LoadError& e) {
+      row.error = e.problem();
+      notes << "slicegrasp report: error: " << e.what() << "\n";
+      if (!a.jsonl_out.empty()) {
+        jsonl_file << Json{{"schema", kSchema}, {"file", files[k]}, {"error", e.problem()}}.dump() << "\n";
+      }
+    }
+    rows.push_back(row);
+  }
+  hostio::progress(std::cerr, tty, files.size(), files.size(), "done");
+  std::cerr << notes.str();
+  hostio::write_markdown(std::cout, rows);
+  std::cout << "\n";
+  hostio::write_csv(std::cout, rows);
+  if (csv_file.is_open()) hostio::write_csv(csv_file, rows);
+  if (md_file.is_open()) hostio::write_markdown(md_file, rows);
+  for (std::ofstream* f : {&csv_file, &md_file, &jsonl_file}) {
+    if (f->is_open()) {
+      f->close();
+      if (!*f) throw std::runtime_error("error while writing the report's output files");
+    }
+  }
+  std::size_t failed = 0;
+  for (const hostio::ReportRow& r : rows) failed += r.ok ? 0 : 1;
+  return failed > 0 ? kExitInput : 0;
+}
+
+int cmd_gripper(bool print_default, const std::string& check) {
+  if (!check.empty()) {
+    const sg::GripperModel g = hostio::load_gripper(check);
+    std::cout << hostio::gripper_to_json(g, true).dump(2) << "\n";
+    std::cerr << "slicegrasp gripper: " << check << ": valid\n";
+    return 0;
+  }
+  if (!print_default) throw std::invalid_argument("gripper: give --print-default or --check FILE");
+  std::cout << hostio::gripper_to_json(sg::default_gripper(), true).dump(2) << "\n";
+  return std::cout ? 0 : 1;
 }
 
 }  // namespace
@@ -765,10 +872,22 @@ int main(int argc, char** argv) {
       "Plan grasps of one object: load it, classify it by PCA (1-D / 2-D / 3-D large / "
       "3-D small), sample the grasp pool, run the slicing contact search on every candidate, "
       "evaluate the quality Q = 1/(1+d) + x of every both-finger grasp and rank the best K.");
-  plan->add_option("FILE", pa.file,
-                   "Object file: mesh (OBJ, STL, PLY, OFF, or any other format assimp reads) or "
-                   "point cloud (PLY/OBJ with vertices only); all vertices become the points")
+  plan->add_option("FILES", pa.files,
+                   "Object files: meshes (OBJ, STL, PLY, OFF, or any other format assimp reads) or "
+                   "point clouds (PCD, XYZ, PLY/OBJ/OFF with vertices only)")
       ->required();
+  plan->add_option("--gripper", pa.gripper_file,
+                   "Gripper description (JSON, docs/gripper.md; 'slicegrasp gripper "
+                   "--print-default' writes the built-in one)")
+      ->type_name("FILE.json");
+  plan->add_option("--jsonl", pa.jsonl_out,
+                   "Write each file's plan as one line of JSON (JSON Lines) to OUT ('-': stdout); "
+                   "a file that fails gets a line {schema, file, error}")
+      ->type_name("OUT");
+  plan->add_option("--shard", pa.shard,
+                   "Plan only shard I of N of the files (the k-th file, 0-based, is in shard "
+                   "k mod N + 1); see docs/batch.md")
+      ->type_name("I/N");
   CLI::Option* scale_opt =
       plan->add_option("--scale", pa.scale,
                        "Multiply every coordinate by S to get metres (default 1: file in metres)")
@@ -849,9 +968,40 @@ int main(int argc, char** argv) {
       "  slicegrasp plan scan.ply --units mm --best 10 --metric volume --json plan.json\n"
       "Exit status: 0 success, 2 usage error or an input it cannot plan on, 1 other failures.");
 
+  PlanArgs ra_plan;
+  ReportArgs ra;
+  CLI::App* report = app.add_subcommand(
+      "report", "Plan each file with the default settings and print the paper's Table 1 (tested "
+                "grasps, found grasps, total time, time per found grasp) as Markdown and CSV");
+  report->add_option("FILES", ra_plan.files, "Object files (as for plan)")->required();
+  CLI::Option* r_scale = report->add_option("--scale", ra_plan.scale, "File units to metres")
+                             ->check(real_at_least(0.0, true, "file units to metres"))
+                             ->type_name("S");
+  CLI::Option* r_units = report->add_option("--units", ra_plan.units, "Units of the files (default m)")
+                             ->check(CLI::IsMember({"m", "cm", "mm"}))
+                             ->type_name("UNIT");
+  r_scale->excludes(r_units);
+  report->add_option("--gripper", ra_plan.gripper_file, "Gripper description (JSON)")->type_name("FILE.json");
+  report->add_option("--csv", ra.csv_out, "Also write the CSV table to OUT")->type_name("OUT");
+  report->add_option("--markdown", ra.markdown_out, "Also write the Markdown table to OUT")->type_name("OUT");
+  report->add_option("--jsonl", ra_plan.jsonl_out, "Also write every plan as JSON Lines to OUT")->type_name("OUT");
+  report->add_option("--shard", ra_plan.shard, "Only shard I of N of the files")->type_name("I/N");
+  report->footer("A progress bar is drawn on standard error when it is a terminal.\n"
+                 "Example: slicegrasp report data/*.obj data/*.ply --csv table1.csv");
+
+  bool print_default = false;
+  std::string gripper_check;
+  CLI::App* gripper = app.add_subcommand("gripper", "The gripper description file (JSON, docs/gripper.md)");
+  gripper->add_flag("--print-default", print_default,
+                    "Write the built-in gripper (default_gripper()) as JSON to standard output");
+  gripper->add_option("--check", gripper_check, "Read FILE.json, report the first invalid field, "
+                                                "print it back with every field")
+      ->type_name("FILE.json");
+
   // CLI11 reports a mistyped command as "A subcommand is required"; name it.
-  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "plan") {
-    std::cerr << "slicegrasp: unknown command '" << argv[1] << "' (commands: plan)\n"
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (argc > 1 && argv[1][0] != '-' && first != "plan" && first != "report" && first != "gripper") {
+    std::cerr << "slicegrasp: unknown command '" << argv[1] << "' (commands: plan, report, gripper)\n"
               << "Run with --help for more information.\n";
     return kExitUsage;
   }
@@ -862,21 +1012,24 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : kExitUsage;
   }
 
+  const std::string cmd = report->parsed() ? "report" : gripper->parsed() ? "gripper" : "plan";
   try {
     if (plan->parsed()) {
       return cmd_plan(pa, scale_opt->count() > 0, units_opt->count() > 0);
     }
+    if (report->parsed()) return cmd_report(ra_plan, ra, r_scale->count() > 0, r_units->count() > 0);
+    if (gripper->parsed()) return cmd_gripper(print_default, gripper_check);
   } catch (const hostio::LoadError& e) {
-    std::cerr << "slicegrasp plan: error: " << e.what() << "\n";
+    std::cerr << "slicegrasp " << cmd << ": error: " << e.what() << "\n";
     return kExitInput;
   } catch (const std::invalid_argument& e) {
-    std::cerr << "slicegrasp plan: error: " << e.what() << "\n";
+    std::cerr << "slicegrasp " << cmd << ": error: " << e.what() << "\n";
     return kExitUsage;
   } catch (const std::bad_alloc&) {
-    std::cerr << "slicegrasp plan: error: out of memory\n";
+    std::cerr << "slicegrasp " << cmd << ": error: out of memory\n";
     return kExitInput;
   } catch (const std::exception& e) {
-    std::cerr << "slicegrasp plan: error: " << e.what() << "\n";
+    std::cerr << "slicegrasp " << cmd << ": error: " << e.what() << "\n";
     return 1;  // not the input's fault (e.g. writing the output)
   }
   std::cerr << app.help();

@@ -82,17 +82,24 @@ if(TARGET slicegrasp_hostio)
                                                    SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
   add_dependencies(test_host.cli slicegrasp)
 
-  # Issue #7's inputs: one executable, one CTest entry per suite (test_inputs.cpp).
-  add_executable(test_host.inputs test_inputs.cpp)
-  target_link_libraries(test_host.inputs PRIVATE slicegrasp_test_main slicegrasp::hostio)
-  target_compile_definitions(test_host.inputs PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                                      SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
-  slicegrasp_strict(test_host.inputs)
-  add_dependencies(test_host.inputs slicegrasp)
-  foreach(suite readers prepare testmodels bad_table ten_million)
-    add_test(NAME host.inputs.${suite} COMMAND test_host.inputs --test-suite=host.inputs.${suite})
-    set_tests_properties(host.inputs.${suite} PROPERTIES TIMEOUT 600)
-  endforeach()
+  # slicegrasp_cli_suites(EXE SOURCE PREFIX SUITES...): a doctest executable that
+  # runs the command line; one CTest entry PREFIX.SUITE per doctest suite of it.
+  function(slicegrasp_cli_suites exe source prefix)
+    add_executable(${exe} ${source})
+    target_link_libraries(${exe} PRIVATE slicegrasp_test_main slicegrasp::hostio)
+    target_compile_definitions(${exe} PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
+    slicegrasp_strict(${exe})
+    add_dependencies(${exe} slicegrasp)
+    foreach(suite IN LISTS ARGN)
+      add_test(NAME ${prefix}.${suite} COMMAND ${exe} --test-suite=${prefix}.${suite})
+      set_tests_properties(${prefix}.${suite} PROPERTIES TIMEOUT 600)
+    endforeach()
+  endfunction()
+  # Issue #7's inputs (test_inputs.cpp), gripper file, report and batch (test_batch.cpp).
+  slicegrasp_cli_suites(test_host.inputs test_inputs.cpp host.inputs
+                        readers prepare testmodels bad_table ten_million)
+  slicegrasp_cli_suites(test_host.batch test_batch.cpp host gripper_file report batch)
 endif()
 
 # The core's hull against qhull on every evaluated candidate of the bundled samples.
