@@ -81,6 +81,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -100,6 +101,7 @@
 #include "io/pointcloud.hpp"
 #include "mesh_io.hpp"
 #include "prepare.hpp"
+#include "render/render.hpp"
 #include "report.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "slicegrasp/plan.hpp"
@@ -163,6 +165,7 @@ struct PlanArgs {
   std::string gripper_file;     // --gripper FILE.json, or empty (default_gripper())
   std::string jsonl_out;        // --jsonl OUT: one compact plan per line per file
   std::string shard;            // --shard I/N, or empty
+  std::string render_dir;       // --render DIR: pictures of the plan
   double scale = 1.0;
   std::string units;
   std::string json_out;
@@ -726,6 +729,33 @@ void open_output(std::ofstream& f, const std::string& path, const char* what) {
   if (!f) throw std::runtime_error(path + ": cannot open for writing the " + what);
 }
 
+// plan --render DIR: DIR/STEM.slice.svg (the best grasp's slice) and
+// DIR/STEM.view.html (the 3-D view); render/render.hpp.
+void write_pictures(const std::string& dir, const std::string& file, const Plan& plan, std::ostream& o) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create the pictures' directory: " + ec.message());
+  const std::string stem = fs::path(file).stem().string();
+  sg::render::RenderInput in;
+  in.points = plan.points;
+  in.gripper = plan.gripper;
+  in.result = &result();
+  const sg::PlannerScratch& st = storage();
+  in.pool = sg::Span<const sg::GraspCandidate>(st.pool.data, std::min(result().pool_size, st.pool.size));
+  in.mu = plan.params.quality.friction.mu;
+  in.title = fs::path(file).filename().string();
+  const auto put = [&](const std::string& path, const std::string& text) {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.close();
+    if (!f) throw std::runtime_error(path + ": error while writing");
+    o << "picture     " << path << "\n";
+  };
+  if (result().num_best > 0) put((fs::path(dir) / (stem + ".slice.svg")).string(), sg::render::slice_svg(in, 0));
+  put((fs::path(dir) / (stem + ".view.html")).string(), sg::render::view_html(in));
+}
+
 sg::GripperModel gripper_of(const PlanArgs& a) {
   return a.gripper_file.empty() ? sg::default_gripper() : hostio::load_gripper(a.gripper_file);
 }
@@ -770,6 +800,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
       continue;
     }
     print_summary(human, plan);
+    if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human);
     if (!a.json_out.empty()) write_json(to_json(plan), json_file, a.json_out == "-" ? "stdout" : a.json_out);
     if (!a.jsonl_out.empty()) {
       jsonl << to_json(plan).dump() << "\n";
@@ -880,6 +911,10 @@ int main(int argc, char** argv) {
                    "Gripper description (JSON, docs/gripper.md; 'slicegrasp gripper "
                    "--print-default' writes the built-in one)")
       ->type_name("FILE.json");
+  plan->add_option("--render", pa.render_dir,
+                   "Write pictures to DIR: STEM.slice.svg (the best grasp's slice in the finger "
+                   "plane) and STEM.view.html (a 3-D view to rotate, offline)")
+      ->type_name("DIR");
   plan->add_option("--jsonl", pa.jsonl_out,
                    "Write each file's plan as one line of JSON (JSON Lines) to OUT ('-': stdout); "
                    "a file that fails gets a line {schema, file, error}")

@@ -20,6 +20,7 @@ PKGS=(
   qemu-user                          # qemu-aarch64: runs the aarch64 test suites
   user-mode-linux kmod iproute2      # HIL tests: a kernel with vcan when the host's has none
   can-utils python3-can              # HIL tests: independent CAN peers (cansend/candump, python-can)
+  chromium                           # host.render.html_screenshot: headless screenshot of the 3-D view page
 )
 
 missing=()

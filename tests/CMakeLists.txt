@@ -100,6 +100,15 @@ if(TARGET slicegrasp_hostio)
   slicegrasp_cli_suites(test_host.inputs test_inputs.cpp host.inputs
                         readers prepare testmodels bad_table ten_million)
   slicegrasp_cli_suites(test_host.batch test_batch.cpp host gripper_file report batch)
+  # Pictures: the SVG parsed (test_render.cpp); the HTML page in headless Chromium
+  # (html_screenshot.py; fails when chromium is missing: scripts/install-deps.sh).
+  slicegrasp_cli_suites(test_host.render test_render.cpp host.render svg)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME host.render.html_screenshot
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/html_screenshot.py
+                   $<TARGET_FILE:slicegrasp> ${PROJECT_SOURCE_DIR}/data/apple.ply
+                   ${CMAKE_CURRENT_BINARY_DIR}/html_screenshot)
+  set_tests_properties(host.render.html_screenshot PROPERTIES TIMEOUT 300)
 endif()
 
 # The core's hull against qhull on every evaluated candidate of the bundled samples.

@@ -24,13 +24,6 @@
 #include "slicegrasp/gripper.hpp"
 #include "support/cli_run.hpp"
 
-#ifndef SLICEGRASP_CLI
-#error "SLICEGRASP_CLI must name the slicegrasp executable"
-#endif
-#ifndef SLICEGRASP_SOURCE_DIR
-#error "SLICEGRASP_SOURCE_DIR must name the repository"
-#endif
-
 namespace fs = std::filesystem;
 namespace sg = slicegrasp;
 using Json = nlohmann::json;

@@ -34,13 +34,6 @@
 #include "slicegrasp/quality.hpp"
 #include "slicegrasp/wrench.hpp"
 
-#ifndef SLICEGRASP_CLI
-#error "SLICEGRASP_CLI must name the slicegrasp executable"
-#endif
-#ifndef SLICEGRASP_SOURCE_DIR
-#error "SLICEGRASP_SOURCE_DIR must name the repository"
-#endif
-
 namespace fs = std::filesystem;
 namespace sg = slicegrasp;
 using Json = nlohmann::json;

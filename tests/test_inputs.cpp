@@ -36,13 +36,6 @@
 #include "slicegrasp/octree.hpp"
 #include "support/cli_run.hpp"
 
-#ifndef SLICEGRASP_CLI
-#error "SLICEGRASP_CLI must name the slicegrasp executable"
-#endif
-#ifndef SLICEGRASP_SOURCE_DIR
-#error "SLICEGRASP_SOURCE_DIR must name the repository"
-#endif
-
 namespace fs = std::filesystem;
 namespace hio = slicegrasp::hostio;
 using slicegrasp_test::CliRun;

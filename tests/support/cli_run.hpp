@@ -13,6 +13,14 @@
 #include <string>
 #include <vector>
 
+// Every user runs the executable of the build on the repository's files.
+#ifndef SLICEGRASP_CLI
+#error "SLICEGRASP_CLI must name the slicegrasp executable"
+#endif
+#ifndef SLICEGRASP_SOURCE_DIR
+#error "SLICEGRASP_SOURCE_DIR must name the repository"
+#endif
+
 namespace slicegrasp_test {
 
 inline std::string shell_quote(const std::string& s) {
