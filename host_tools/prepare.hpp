@@ -57,6 +57,15 @@ struct PrepareReport {
 /// Sizes of an object this tool treats as plausible in metres: a longest
 /// extent from 5 mm to 2 m. Outside it prepare() warns (it changes nothing).
 constexpr double kPlausibleMin = 0.005;
+/// Flatness ratio of the PCA classifier (ClassifierParams::flatness_ratio,
+/// default 3) for a single-view cloud (planned with --viewpoint): one view
+/// sees at most half of a convex object, sampled evenly in the image, so the
+/// depth spread is small: a ball seen far away (orthographic, points uniform
+/// over its disc) has variances r^2/4 across and r^2/18 along the view, a
+/// ratio of 4.5; the sphere of host.scan seen from 8 radii measures 5.3. At 3
+/// every scanned ball would be called flat (2-D) and sampled only around its
+/// rim; a phone seen face-on (70 x 8 mm across its thin axis) measures 76.
+constexpr double kSingleViewFlatnessRatio = 8.0;
 /// Most points the up-sampler adds when PrepareOptions::capacity is 0.
 constexpr std::size_t kMaxUpsampled = 2'000'000;
 constexpr double kPlausibleMax = 2.0;

@@ -103,6 +103,7 @@
 #include "prepare.hpp"
 #include "render/render.hpp"
 #include "report.hpp"
+#include "scan.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "slicegrasp/plan.hpp"
 #include "slicegrasp/wrench.hpp"
@@ -236,6 +237,24 @@ CLI::Validator integer_in(long long lo, long long hi, const std::string& what) {
         return std::string();
       },
       std::to_string(lo) + ".." + std::to_string(hi), "");
+}
+
+// Three finite numbers "x,y,z" (metres).
+CLI::Validator xyz_validator() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        std::string t = v;
+        std::replace(t.begin(), t.end(), ',', ' ');
+        std::istringstream s(t);
+        double x[3];
+        std::string rest;
+        if (!(s >> x[0] >> x[1] >> x[2]) || (s >> rest) || !std::isfinite(x[0]) ||
+            !std::isfinite(x[1]) || !std::isfinite(x[2])) {
+          return "must be three finite numbers x,y,z (metres), got '" + v + "'";
+        }
+        return std::string();
+      },
+      "X,Y,Z", "");
 }
 
 // ---- the plan -----------------------------------------------------------------
@@ -700,9 +719,16 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
   prep.spacing = a.spacing;
   prep.units_given = units_known;
   hostio::prepare(plan.loaded, prep);
+  double vp[3];
+  const bool have_vp = parse_viewpoint(a.viewpoint, vp);
+  if (have_vp) {
+    // One view of the object: the classifier allows for the missing back half.
+    plan.params.classifier.flatness_ratio = static_cast<sg::Real>(hostio::kSingleViewFlatnessRatio);
+    plan.loaded.notes.push_back("single-view cloud (--viewpoint): PCA flatness ratio " +
+                                fixed(hostio::kSingleViewFlatnessRatio, 1) +
+                                " instead of 3 (one view sees at most half of the object)");
+  }
   if (plan.loaded.point_cloud && plan.loaded.normals.empty()) {
-    double vp[3];
-    const bool have_vp = parse_viewpoint(a.viewpoint, vp);
     try {
       hostio::estimate_cloud_normals(plan.loaded, storage().octree, have_vp ? vp : nullptr,
                                      plan.params.slice.normal_k);
@@ -872,6 +898,43 @@ int cmd_report(const PlanArgs& a, const ReportArgs& ra, bool scale_given, bool u
   return failed > 0 ? kExitInput : 0;
 }
 
+struct ScanArgs {
+  std::string mesh, out, view, target = "0,0,0", up = "0,0,1", resolution = "320x240", units;
+  double fov = 45, noise = 0.0005, scale = 1.0;
+  unsigned long long seed = 1;
+};
+
+int cmd_scan(const ScanArgs& a, bool scale_given, bool units_given) {
+  hostio::ScanView v;
+  parse_viewpoint(a.view, v.eye);
+  parse_viewpoint(a.target, v.target);
+  parse_viewpoint(a.up, v.up);
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(a.resolution.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x') {
+    throw std::invalid_argument("--resolution: expected WxH (e.g. 320x240), got '" + a.resolution + "'");
+  }
+  v.width = w;
+  v.height = h;
+  v.fov_y_deg = a.fov;
+  v.noise_m = a.noise;
+  v.seed = a.seed;
+  hostio::LoadOptions opt;
+  opt.scale = units_given ? hostio::unit_scale(a.units) : (scale_given ? a.scale : 1.0);
+  const hostio::LoadedPoints L = hostio::load_object(a.mesh, opt);
+  if (L.triangles.empty()) throw hostio::LoadError(a.mesh, "scan needs a mesh with faces (this file has no triangles)");
+  const hostio::ScanResult r = hostio::simulate_scan(L.triangles, v);
+  if (r.xyz.empty()) {
+    throw hostio::LoadError(a.mesh, "the camera at " + a.view + " sees none of the object (check --view, --target, --fov)");
+  }
+  hostio::write_pcd(a.out, r.xyz, v.eye);
+  std::cout << "scan        " << a.mesh << ": " << r.xyz.size() / 3 << " returns of " << r.rays << " rays ("
+            << v.width << "x" << v.height << ", fov " << v.fov_y_deg << " deg, noise " << v.noise_m * 1e3
+            << " mm) -> " << a.out << "\n"
+            << "            plan it with: slicegrasp plan " << a.out << " --viewpoint " << a.view << "\n";
+  return 0;
+}
+
 int cmd_gripper(bool print_default, const std::string& check) {
   if (!check.empty()) {
     const sg::GripperModel g = hostio::load_gripper(check);
@@ -965,20 +1028,7 @@ int main(int argc, char** argv) {
   plan->add_option("--viewpoint", pa.viewpoint,
                    "Sensor position x,y,z in metres (object frame): the normals estimated for a "
                    "point cloud without normals point toward it (default: away from the centroid)")
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            std::string t = v;
-            std::replace(t.begin(), t.end(), ',', ' ');
-            std::istringstream s(t);
-            double x[3];
-            std::string rest;
-            if (!(s >> x[0] >> x[1] >> x[2]) || (s >> rest) || !std::isfinite(x[0]) ||
-                !std::isfinite(x[1]) || !std::isfinite(x[2])) {
-              return "must be three finite numbers x,y,z (metres), got '" + v + "'";
-            }
-            return std::string();
-          },
-          "X,Y,Z", ""))
+      ->check(xyz_validator())
       ->type_name("X,Y,Z");
   plan->add_option("--upsample", pa.upsample,
                    "Sample points on a mesh's triangles (face normals): 'auto' (default: when "
@@ -1033,10 +1083,34 @@ int main(int argc, char** argv) {
                                                 "print it back with every field")
       ->type_name("FILE.json");
 
+  ScanArgs sa;
+  CLI::App* scan = app.add_subcommand(
+      "scan", "Simulate one depth-camera view of a mesh (pinhole, range noise, self-occlusion) "
+              "and write the cloud as PCD");
+  scan->add_option("MESH", sa.mesh, "Mesh file (with faces)")->required();
+  scan->add_option("--view", sa.view, "Camera position x,y,z, metres (object frame)")
+      ->required()->check(xyz_validator())->type_name("X,Y,Z");
+  scan->add_option("--target", sa.target, "Point the camera looks at (default 0,0,0)")
+      ->check(xyz_validator())->type_name("X,Y,Z");
+  scan->add_option("--up", sa.up, "Image up direction (default 0,0,1)")->check(xyz_validator())->type_name("X,Y,Z");
+  scan->add_option("--resolution", sa.resolution, "Pixels WxH, each 1..4096 (default 320x240)")->type_name("WxH");
+  scan->add_option("--fov", sa.fov, "Vertical field of view, degrees (default 45)")
+      ->check(CLI::Range(1.0, 169.0))->type_name("DEG");
+  scan->add_option("--noise", sa.noise, "Range noise sigma, metres (default 0.0005)")
+      ->check(real_at_least(0.0, false, "range noise"))->type_name("M");
+  scan->add_option("--seed", sa.seed, "Seed of the noise (default 1)")->type_name("N");
+  CLI::Option* s_scale = scan->add_option("--scale", sa.scale, "Mesh units to metres")
+                             ->check(real_at_least(0.0, true, "file units to metres"))->type_name("S");
+  CLI::Option* s_units = scan->add_option("--units", sa.units, "Units of the mesh (default m)")
+                             ->check(CLI::IsMember({"m", "cm", "mm"}))->type_name("UNIT");
+  s_scale->excludes(s_units);
+  scan->add_option("--out", sa.out, "Output cloud (PCD, binary, VIEWPOINT = the camera)")->required()->type_name("CLOUD.pcd");
+
   // CLI11 reports a mistyped command as "A subcommand is required"; name it.
   const std::string first = argc > 1 ? argv[1] : "";
-  if (argc > 1 && argv[1][0] != '-' && first != "plan" && first != "report" && first != "gripper") {
-    std::cerr << "slicegrasp: unknown command '" << argv[1] << "' (commands: plan, report, gripper)\n"
+  if (argc > 1 && argv[1][0] != '-' && first != "plan" && first != "report" && first != "gripper" &&
+      first != "scan") {
+    std::cerr << "slicegrasp: unknown command '" << argv[1] << "' (commands: plan, report, gripper, scan)\n"
               << "Run with --help for more information.\n";
     return kExitUsage;
   }
@@ -1047,13 +1121,17 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : kExitUsage;
   }
 
-  const std::string cmd = report->parsed() ? "report" : gripper->parsed() ? "gripper" : "plan";
+  const std::string cmd = report->parsed()    ? "report"
+                          : gripper->parsed() ? "gripper"
+                          : scan->parsed()    ? "scan"
+                                              : "plan";
   try {
     if (plan->parsed()) {
       return cmd_plan(pa, scale_opt->count() > 0, units_opt->count() > 0);
     }
     if (report->parsed()) return cmd_report(ra_plan, ra, r_scale->count() > 0, r_units->count() > 0);
     if (gripper->parsed()) return cmd_gripper(print_default, gripper_check);
+    if (scan->parsed()) return cmd_scan(sa, s_scale->count() > 0, s_units->count() > 0);
   } catch (const hostio::LoadError& e) {
     std::cerr << "slicegrasp " << cmd << ": error: " << e.what() << "\n";
     return kExitInput;
