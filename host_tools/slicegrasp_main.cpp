@@ -1,12 +1,17 @@
 // host_tools/slicegrasp_main.cpp — the `slicegrasp` command line.
 //
-//   slicegrasp plan FILE [--scale S | --units m|mm|cm] [--best K]
+//   slicegrasp plan FILES... [--scale S | --units m|mm|cm] [--best K]
 //                        [--metric epsilon|volume] [--mu MU] [--cone-edges M]
 //                        [--contact-model point|soft] [--epsilon-threshold E]
-//                        [--exact-quality]
-//                        [--json OUT]
+//                        [--exact-quality] [--gripper FILE.json]
+//                        [--viewpoint X,Y,Z] [--upsample auto|on|off] [--spacing M]
+//                        [--json OUT | --jsonl OUT] [--shard I/N] [--render DIR]
+//   slicegrasp report FILES... [--csv OUT] [--markdown OUT] [--jsonl OUT] [--shard I/N]
+//   slicegrasp gripper --print-default | --check FILE.json
+//   slicegrasp scan MESH --view X,Y,Z --out CLOUD.pcd [camera options]
 //
-// Loads an object (host_tools/mesh_io.hpp) and runs the core's whole planner,
+// Loads an object (host_tools/io/pointcloud.hpp: load_object; prepare.hpp:
+// down-/up-sampling, normals) and runs the core's whole planner,
 // slicegrasp::plan() (plan.hpp): octree, PCA class, grasp pool, slicing contact
 // search and the quality of eq. (4) on every both-finger candidate, keeping
 // the best K. It prints a summary and a ranked table and, with --json, writes
@@ -147,7 +152,7 @@ sg::PlanResult& result() {
   return r;
 }
 
-// Error of the planning stage (plan() failed): exit 1, message names the file.
+// Error of the planning stage (plan() failed): rethrown as a LoadError naming the file (exit 2).
 struct PlanError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
