@@ -13,7 +13,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -33,13 +32,21 @@ namespace {
 std::vector<std::map<std::string, std::string>> elements(const std::string& svg, const std::string& name,
                                                          const std::string& cls) {
   std::vector<std::map<std::string, std::string>> out;
-  const std::regex tag("<" + name + "\\b([^>]*)/?>");
-  const std::regex attr("([a-z0-9-]+)=\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), tag); it != std::sregex_iterator(); ++it) {
+  const std::string open = "<" + name + " ";
+  for (std::size_t at = svg.find(open); at != std::string::npos; at = svg.find(open, at + 1)) {
+    const std::size_t end = svg.find('>', at);
+    REQUIRE(end != std::string::npos);
+    const std::string body = svg.substr(at + open.size(), end - at - open.size());
     std::map<std::string, std::string> m;
-    const std::string body = (*it)[1];
-    for (auto a = std::sregex_iterator(body.begin(), body.end(), attr); a != std::sregex_iterator(); ++a) {
-      m[(*a)[1]] = (*a)[2];
+    for (std::size_t i = 0; i < body.size();) {  // key="value" pairs
+      const std::size_t eq = body.find("=\"", i);
+      if (eq == std::string::npos) break;
+      const std::size_t close = body.find('"', eq + 2);
+      REQUIRE(close != std::string::npos);
+      std::size_t k = eq;
+      while (k > i && body[k - 1] != ' ') --k;
+      m[body.substr(k, eq - k)] = body.substr(eq + 2, close - eq - 2);
+      i = close + 1;
     }
     const std::string c = m.count("class") ? m["class"] : "";
     const std::string id = m.count("id") ? m["id"] : "";
