@@ -4,6 +4,7 @@
 //                        [--metric epsilon|volume] [--mu MU] [--cone-edges M]
 //                        [--contact-model point|soft] [--epsilon-threshold E]
 //                        [--exact-quality] [--gripper FILE.json]
+//                        [--no-refine] [--refine-tolerance M] [--point-radius M]
 //                        [--viewpoint X,Y,Z] [--upsample auto|on|off] [--spacing M]
 //                        [--json OUT | --jsonl OUT] [--shard I/N] [--render DIR]
 //   slicegrasp report FILES... [--csv OUT] [--markdown OUT] [--jsonl OUT] [--shard I/N]
@@ -78,7 +79,14 @@
 //                 "proximal0" | "distal0" | "proximal1" | "distal1"), point
 //                 (index among the loaded points), position, normal (outward
 //                 unit), along_m, cone_u (the tangent u of the friction-cone
-//                 edges, see JSON_SCHEMA.md)}]}
+//                 edges, see JSON_SCHEMA.md)}],
+//                 refined (null with --no-refine): the grasp closed with the
+//                 real link solids on the mesh (refine_cli.hpp): {outcome, type,
+//                 start, start_collider, backoff_m, pose, advance_m, joints_rad,
+//                 delta_rad, max_abs_delta_rad, stops, palm_contact, contacts,
+//                 quality {q, epsilon, force_closure, found, d,
+//                 volume_normalised}, tendon {displacement_m, motor_rad,
+//                 holding_tension_n, encoder_counts, encoder_zero_raw}}}
 // Recomputing a grasp's quality needs only its contacts and `evaluation`:
 // host_tools/JSON_SCHEMA.md gives the formulas.
 #include <algorithm>
@@ -106,6 +114,7 @@
 #include "io/pointcloud.hpp"
 #include "mesh_io.hpp"
 #include "prepare.hpp"
+#include "refine_cli.hpp"
 #include "render/render.hpp"
 #include "report.hpp"
 #include "scan.hpp"
@@ -185,6 +194,9 @@ struct PlanArgs {
   std::string viewpoint;        // "x,y,z" in metres (object frame), or empty
   std::string upsample = "auto";
   double spacing = 0;
+  bool no_refine = false;
+  double refine_tolerance = 0.1e-3;
+  double point_radius = 0.5e-3;
 };
 
 // Parses all of `v` as a finite double; false when anything is left over.
@@ -277,6 +289,8 @@ struct Plan {
   sg::OctreeStats octree;
   std::size_t by_sampler[3] = {0, 0, 0};
   double t_load = 0, t_storage = 0, t_plan = 0;
+  sg::cli::RefineOptions refine_options;
+  sg::cli::RefineOutput refined;  // the best grasps refined on the mesh (issue #5)
 };
 
 std::string count_text(std::size_t n, const char* one, const char* many) {
@@ -657,6 +671,8 @@ Json to_json(const Plan& p) {
                         {"cone_u", cone_u(ct, r.cog, r.rho, fr)}});
     }
     e["contacts"] = cs;
+    e["refined"] = k < p.refined.grasps.size() ? sg::cli::refined_json(p.refined.grasps[k], p.refine_options)
+                                               : Json();
     grasps.push_back(e);
   }
   j["grasps"] = grasps;
@@ -750,6 +766,23 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
   } catch (const PlanError& e) {
     throw hostio::LoadError(file, e.what());
   }
+  // The best grasps refined on the mesh (issue #5; refine_cli.hpp).
+  plan.refine_options.enabled = !a.no_refine;
+  plan.refine_options.params.contact_tolerance = a.refine_tolerance;
+  plan.refine_options.point_radius = a.point_radius;
+  try {
+    plan.refined = sg::cli::refine_best(plan.loaded.triangles, storage().octree, plan.gripper, plan.params,
+                                        result(), storage(), plan.refine_options);
+  } catch (const std::runtime_error& e) {
+    // A dense cloud (e.g. one down-sampled to kMaxPoints) can exceed the
+    // refinement's capacity; the slicing plan stands, unrefined, and says so.
+    if (std::string(e.what()).find("capacity exceeded") == std::string::npos) {
+      throw hostio::LoadError(file, e.what());
+    }
+    plan.refined = sg::cli::RefineOutput{};
+    notes << "slicegrasp " << cmd << ": " << file << ": warning: refinement skipped, the plan is "
+          << "unrefined (" << e.what() << ")\n";
+  }
 }
 
 // Opens `path` for writing (truncating) before any work, so an unwritable
@@ -831,6 +864,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
       continue;
     }
     print_summary(human, plan);
+    sg::cli::print_refined(human, plan.refined);
     if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human);
     if (!a.json_out.empty()) write_json(to_json(plan), json_file, a.json_out == "-" ? "stdout" : a.json_out);
     if (!a.jsonl_out.empty()) {
@@ -849,7 +883,10 @@ struct ReportArgs {
   std::string csv_out, markdown_out;
 };
 
-int cmd_report(const PlanArgs& a, const ReportArgs& ra, bool scale_given, bool units_given) {
+int cmd_report(const PlanArgs& args, const ReportArgs& ra, bool scale_given, bool units_given) {
+  // Table 1 is the slicing planner's: the mesh refinement (issue #5) is left out.
+  PlanArgs a = args;
+  a.no_refine = true;
   const std::vector<std::string> files = files_of(a);
   const sg::GripperModel gripper = gripper_of(a);
   std::ofstream csv_file, md_file, jsonl_file;
@@ -1027,6 +1064,17 @@ int main(int argc, char** argv) {
                    "A force-closure grasp is 'found' when epsilon >= E, E >= 0 (default 0.01)")
       ->check(real_at_least(0.0, false, "epsilon a found grasp needs"))
       ->type_name("E");
+  plan->add_flag("--no-refine", pa.no_refine,
+                 "Skip the refinement of the best grasps on the mesh (libccd; section III-D)");
+  plan->add_option("--refine-tolerance", pa.refine_tolerance,
+                   "Contact tolerance of the refinement in metres (default 0.0001)")
+      ->check(real_at_least(0.0, true, "refinement contact tolerance"))
+      ->type_name("M");
+  plan->add_option("--point-radius", pa.point_radius,
+                   "Radius in metres of the spheres the refinement puts around a point cloud's points "
+                   "(default 0.0005)")
+      ->check(real_at_least(0.0, true, "sphere radius around cloud points"))
+      ->type_name("M");
   plan->add_flag("--exact-quality", pa.exact_quality,
                  "Compute every grasp's epsilon exactly, also those that cannot enter the best K "
                  "(slower; the counts and the ranked grasps are the same)");

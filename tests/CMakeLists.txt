@@ -19,7 +19,15 @@ slicegrasp_test(core.normals test_normals.cpp)
 slicegrasp_test(core.pca test_pca.cpp)
 slicegrasp_test(core.pool test_pool.cpp)
 slicegrasp_test(core.slicing test_slicing.cpp)
+slicegrasp_test(core.tendon test_tendon.cpp)
 slicegrasp_test(core.zero_heap test_zero_heap.cpp)
+if(TARGET slicegrasp_refine)
+  # refinement (host only: libccd); the zero-heap test covers it where it exists
+  slicegrasp_test(core.refine test_refine.cpp)
+  target_link_libraries(test_core.refine PRIVATE slicegrasp::refine)
+  target_link_libraries(test_core.zero_heap PRIVATE slicegrasp::refine ccd)
+  target_compile_definitions(test_core.zero_heap PRIVATE SLICEGRASP_HAS_REFINE=1)
+endif()
 # The counting allocator replaces malloc: keep the optimiser from eliding the probe.
 target_compile_options(test_core.zero_heap PRIVATE -fno-builtin-malloc -fno-builtin-free)
 
@@ -81,6 +89,10 @@ if(TARGET slicegrasp_hostio)
   target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
   add_dependencies(test_host.cli slicegrasp)
+  if(TARGET slicegrasp_planjson)  # the driver's reader of the same file
+    target_link_libraries(test_host.cli PRIVATE slicegrasp_planjson)
+    target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_HAVE_PLANJSON=1)
+  endif()
 
   # slicegrasp_cli_suites(EXE SOURCE PREFIX SUITES...): a doctest executable that
   # runs the command line; one CTest entry PREFIX.SUITE per doctest suite of it.
