@@ -93,6 +93,35 @@ if(TARGET slicegrasp_hostio)
     target_link_libraries(test_host.cli PRIVATE slicegrasp_planjson)
     target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_HAVE_PLANJSON=1)
   endif()
+
+  # slicegrasp_cli_suites(EXE SOURCE PREFIX SUITES...): a doctest executable that
+  # runs the command line; one CTest entry PREFIX.SUITE per doctest suite of it.
+  function(slicegrasp_cli_suites exe source prefix)
+    add_executable(${exe} ${source})
+    target_link_libraries(${exe} PRIVATE slicegrasp_test_main slicegrasp::hostio)
+    target_compile_definitions(${exe} PRIVATE SLICEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              SLICEGRASP_CLI="$<TARGET_FILE:slicegrasp>")
+    slicegrasp_strict(${exe})
+    add_dependencies(${exe} slicegrasp)
+    foreach(suite IN LISTS ARGN)
+      add_test(NAME ${prefix}.${suite} COMMAND ${exe} --test-suite=${prefix}.${suite})
+      set_tests_properties(${prefix}.${suite} PROPERTIES TIMEOUT 600)
+    endforeach()
+  endfunction()
+  # Issue #7's inputs (test_inputs.cpp), gripper file, report and batch (test_batch.cpp).
+  slicegrasp_cli_suites(test_host.inputs test_inputs.cpp host.inputs
+                        readers prepare testmodels bad_table ten_million)
+  slicegrasp_cli_suites(test_host.batch test_batch.cpp host gripper_file report batch)
+  # Pictures: the SVG parsed (test_render.cpp); the HTML page in headless Chromium
+  # (html_screenshot.py; fails when chromium is missing: scripts/install-deps.sh).
+  slicegrasp_cli_suites(test_host.render test_render.cpp host.render svg)
+  slicegrasp_cli_suites(test_host.scan test_scan.cpp host scan)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME host.render.html_screenshot
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/html_screenshot.py
+                   $<TARGET_FILE:slicegrasp> ${PROJECT_SOURCE_DIR}/data/apple.ply
+                   ${CMAKE_CURRENT_BINARY_DIR}/html_screenshot)
+  set_tests_properties(host.render.html_screenshot PROPERTIES TIMEOUT 300)
 endif()
 
 # The core's hull against qhull on every evaluated candidate of the bundled samples.
