@@ -465,6 +465,30 @@ void check_finite(const std::string& path, const aiScene& scene) {
 
 }  // namespace
 
+// An OBJ face statement needs at least three vertex references; assimp skips
+// an empty or short 'f' line silently, which would hide a damaged file (such
+// as assimp-testmodels' invalid/malformed2.obj). Throws LoadError naming the line.
+void check_obj_faces(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext != ".obj") return;
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    std::istringstream ls(line);
+    std::string tok;
+    if (!(ls >> tok) || tok != "f") continue;
+    std::size_t refs = 0;
+    while (ls >> tok) ++refs;
+    if (refs < 3) {
+      throw LoadError(path, "line " + std::to_string(lineno) + ": face statement 'f' with " +
+                                std::to_string(refs) + " vertex indices (a face needs at least 3)");
+    }
+  }
+}
+
 LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) {
     std::ostringstream s;
@@ -472,6 +496,7 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
     throw std::invalid_argument(s.str());
   }
   check_readable(path);
+  check_obj_faces(path);
 
   LoadedPoints out;
   out.path = path;

@@ -570,12 +570,6 @@ TEST_CASE("every file of invalid/: a clear message naming it and exit 2") {
     INFO(f);
     ++n;
     const CliRun r = run_cli(kCli, {"plan", f}, "timeout 120 ");
-    if (e.path().filename() == "malformed2.obj") {
-      // Its only fault is a material that does not exist; the geometry (8
-      // vertices, 5 valid faces, one empty 'f' line) is sound: a plan, exit 0.
-      CHECK(r.code == 0);
-      continue;
-    }
     CHECK(r.code == 2);
     CHECK_MESSAGE(contains(r.err, "slicegrasp plan: error: " + f + ": "), r.err);
     CHECK(r.out.empty());

@@ -238,22 +238,16 @@ TEST_CASE("every file of assimp's invalid/ directory: a clear error or a sound l
   for (const std::string& f : files) {
     INFO(f);
     const std::string name = fs::path(f).filename().string();
-    // malformed2.obj's only fault is a missing material: its geometry is valid
-    // (8 vertices, 5 faces), so a load is the right answer there.
-    if (name == "malformed2.obj") {
-      const LoadedPoints L = load_points(f);
-      check_loaded(L, f);
-      CHECK(L.count == 8);
-      continue;
-    }
     const std::string e = load_error(f);
     ++errors;
     if (name.rfind("empty", 0) == 0 && fs::file_size(f) == 0) CHECK(contains(e, "empty"));
     if (name == "OutOfMemory.off") CHECK(contains(e, "header declares"));
     if (name == "malformed.obj") CHECK(contains(e, "face index"));
     if (name == "readme.txt") CHECK(contains(e, "No suitable reader"));
+    // besides its missing material, an empty face statement on line 23
+    if (name == "malformed2.obj") CHECK(contains(e, "line 23: face statement 'f' with 0 vertex indices"));
   }
-  CHECK(errors + 1 == files.size());
+  CHECK(errors == files.size());
 }
 
 TEST_CASE("generated broken files") {
