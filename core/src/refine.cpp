@@ -368,6 +368,41 @@ Solid first_hit(Ctx& c, const Solids& s, Real grow) noexcept {
   return Solid::kNone;
 }
 
+// Sweeps x from `from` toward `to` in steps of `step`, evaluating test(x) (0:
+// go on). At the first x with a non-zero result it bisects between the last
+// zero and that x until they are at most `fine` apart. Returns the last zero
+// (lo), the first non-zero (hi) and hi's result; {to, to, 0} when none.
+struct Sweep {
+  Real lo, hi;
+  int result;
+};
+
+template <typename Test>
+Sweep sweep(Real from, Real to, Real step, Real fine, Test&& test) noexcept {
+  Real lo = from;
+  while (lo < to) {
+    const Real up = std::min(lo + step, to);
+    int r = test(up);
+    if (r == 0) {
+      lo = up;
+      continue;
+    }
+    Real top = up;
+    while (top - lo > fine) {
+      const Real mid = (lo + top) * Real(0.5);
+      const int rm = test(mid);
+      if (rm == 0) {
+        lo = mid;
+      } else {
+        top = mid;
+        r = rm;
+      }
+    }
+    return {lo, top, r};
+  }
+  return {to, to, 0};
+}
+
 // One joint's closing: from angle a0 toward hi. phase 0 moves the proximal
 // joint (proximal and distal solids), phase 1 the distal joint.
 struct JointResult {
@@ -398,31 +433,11 @@ JointResult close_joint(Ctx& c, int f, int phase, Real th[2][2], Real dz) noexce
     if ((phase == 0 && past_midplane(prox, f)) || past_midplane(dist, f)) return 2;
     return 0;
   };
-  Real lo = a0;
-  while (lo < hi) {
-    const Real up = std::min(lo + step, hi);
-    int r = test(up);
-    if (r == 0) {
-      lo = up;
-      continue;
-    }
-    Real top = up;
-    while ((top - lo) > fine) {
-      const Real mid = (lo + top) * Real(0.5);
-      const int rm = test(mid);
-      if (rm == 0) {
-        lo = mid;
-      } else {
-        top = mid;
-        r = rm;
-      }
-    }
-    th[f][phase] = lo;
-    if (lo == a0) return {lo, JointStop::kBlocked};
-    return {lo, r == 1 ? JointStop::kTouched : JointStop::kMetOtherFinger};
-  }
-  th[f][phase] = hi;
-  return {hi, JointStop::kReachedLimit};
+  const Sweep sw = sweep(a0, hi, step, fine, test);
+  th[f][phase] = sw.lo;
+  if (sw.result == 0) return {sw.lo, JointStop::kReachedLimit};
+  if (sw.lo == a0) return {sw.lo, JointStop::kBlocked};
+  return {sw.lo, sw.result == 1 ? JointStop::kTouched : JointStop::kMetOtherFinger};
 }
 
 // Up to four contacts per link: the extremes along the diagonals of (a, b).
@@ -628,33 +643,23 @@ Status refine_grasp(const CollisionObjectBase& object, const GripperModel& gripp
   // it (for clouds, shrunk also by the sphere radius: a point deeper than about
   // the tolerance; the spheres alone only make touching points overlap).
   const Real inside = tol + (object.is_mesh() ? Real(0) : object.element_radius());
-  const Solid deep = first_hit(c, all_solids(gripper, th, 0), -inside);
+  const Solids at_start = all_solids(gripper, th, 0);
+  const Solid deep = first_hit(c, at_start, -inside);
   Real back = 0;
-  Solid first = first_hit(c, all_solids(gripper, th, 0), 0);
+  const Solid first = first_hit(c, at_start, 0);
   if (first != Solid::kNone) {
-    // back off along -z: coarse steps, then bisection to tol / 2
-    Real lo = 0, hi = 0;
-    bool cleared = false;
-    while (hi < params.max_backoff) {
-      hi = std::min(hi + params.coarse_step, params.max_backoff);
-      if (first_hit(c, all_solids(gripper, th, -hi), 0) == Solid::kNone) {
-        cleared = true;
-        break;
-      }
-      lo = hi;
-    }
-    if (!cleared) {
+    // back off along -z: coarse steps, then bisection to tol / 2, to the first free pose
+    const Sweep sw = sweep(0, params.max_backoff, params.coarse_step, tol / 2, [&](Real b) {
+      return first_hit(c, all_solids(gripper, th, -b), 0) == Solid::kNone ? 1 : 0;
+    });
+    if (sw.result == 0) {
       start_result(slice, out);
       out->outcome = Outcome::kStartCollision;
       report->start = StartPose::kRejected;
       report->start_collider = deep != Solid::kNone ? deep : first;
       return Status::kOk;
     }
-    while (hi - lo > tol / 2) {
-      const Real mid = (lo + hi) / 2;
-      if (first_hit(c, all_solids(gripper, th, -mid), 0) == Solid::kNone) hi = mid; else lo = mid;
-    }
-    back = hi;
+    back = sw.hi;
   }
   report->backoff_m = back;
   if (deep != Solid::kNone) {
@@ -698,22 +703,10 @@ Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& grip
     return Status::kOk;
   }
   // approach along +z: coarse steps, then bisection to the tolerance
-  Real lo = 0;
-  while (lo < max_adv) {
-    const Real up = std::min(lo + params.coarse_step, max_adv);
-    ++report->steps;
-    if (first_hit(c, all_solids(gripper, th, up), 0) == Solid::kNone) {
-      lo = up;
-      continue;
-    }
-    Real top = up;
-    while (top - lo > params.contact_tolerance) {
-      const Real mid = (lo + top) / 2;
-      ++report->steps;
-      if (first_hit(c, all_solids(gripper, th, mid), 0) == Solid::kNone) lo = mid; else top = mid;
-    }
-    break;
-  }
+  const Real lo = sweep(0, max_adv, params.coarse_step, params.contact_tolerance, [&](Real z) {
+                    ++report->steps;
+                    return first_hit(c, all_solids(gripper, th, z), 0) == Solid::kNone ? 0 : 1;
+                  }).lo;
   out->advance = lo;
   out->pose.t = candidate.start.t + lo * candidate.start.R.col(2);
   close_fingers(c, th, lo, out);
