@@ -6,23 +6,13 @@
 #include <cstdio>
 #include <limits>
 
+#include "../xml_text.hpp"
+
 namespace slicegrasp {
 namespace canlog {
 namespace {
 
 const char* const kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
-  }
-  return o;
-}
 
 std::string num(double v) {
   char b[32];
@@ -77,7 +67,7 @@ std::string render_svg(const Figure& fig) {
        std::to_string(H) + "\" viewBox=\"0 0 " + std::to_string(fig.width) + " " + std::to_string(H) +
        "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  o += "<text x=\"" + num(fig.width / 2.0) + "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" + esc(fig.title) +
+  o += "<text x=\"" + num(fig.width / 2.0) + "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" + xml_escape(fig.title) +
        "</text>\n";
   const std::vector<double> xt = nice_ticks(0, t1 - t0, 10);
   for (int pi = 0; pi < np; ++pi) {
@@ -116,10 +106,10 @@ std::string render_svg(const Figure& fig) {
            tick_label(v, xstep) + "</text>\n";
     }
     o += "<text transform=\"translate(" + std::to_string(20) + "," + num((top + bottom) / 2.0) +
-         ") rotate(-90)\" text-anchor=\"middle\">" + esc(p.y_label) + "</text>\n";
+         ") rotate(-90)\" text-anchor=\"middle\">" + xml_escape(p.y_label) + "</text>\n";
     if (pi == np - 1)
       o += "<text x=\"" + num(ml + pw / 2.0) + "\" y=\"" + std::to_string(bottom + 38) + "\" text-anchor=\"middle\">" +
-           esc(fig.x_label) + "</text>\n";
+           xml_escape(fig.x_label) + "</text>\n";
     // series, reduced to the min/max envelope per pixel column
     for (std::size_t si = 0; si < p.series.size(); ++si) {
       const Series& s = p.series[si];
@@ -156,7 +146,7 @@ std::string render_svg(const Figure& fig) {
       o += "<line x1=\"" + std::to_string(ml + pw + 12) + "\" x2=\"" + std::to_string(ml + pw + 36) + "\" y1=\"" +
            std::to_string(ly - 4) + "\" y2=\"" + std::to_string(ly - 4) + "\" stroke=\"" + colour +
            "\" stroke-width=\"2\"/>\n";
-      o += "<text x=\"" + std::to_string(ml + pw + 42) + "\" y=\"" + std::to_string(ly) + "\">" + esc(s.name) +
+      o += "<text x=\"" + std::to_string(ml + pw + 42) + "\" y=\"" + std::to_string(ly) + "\">" + xml_escape(s.name) +
            (s.points.empty() ? " (no data)" : "") + "</text>\n";
     }
   }

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "xml_text.hpp"
+
 namespace slicegrasp {
 namespace render {
 namespace {
@@ -16,18 +18,6 @@ std::string f1(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f", v);
   return b;
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
-  }
-  return o;
 }
 
 const char* link_name(Link l) { return to_string(l); }
