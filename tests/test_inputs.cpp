@@ -35,6 +35,7 @@
 #include "prepare.hpp"
 #include "slicegrasp/octree.hpp"
 #include "support/cli_run.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 namespace hio = slicegrasp::hostio;
@@ -51,26 +52,8 @@ bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    static int serial = 0;
-    dir = fs::temp_directory_path() / ("slicegrasp_inputs_" +
-                                       std::to_string(static_cast<long long>(::getpid())) + "_" +
-                                       std::to_string(++serial));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string write(const std::string& name, const std::string& bytes) const {
-    const fs::path p = dir / name;
-    std::ofstream f(p, std::ios::binary);
-    f << bytes;
-    return p.string();
-  }
+struct TempDir : sgtest::TempDir {
+  TempDir() : sgtest::TempDir("slicegrasp_inputs") {}
 };
 
 std::string load_error(const std::string& path) {

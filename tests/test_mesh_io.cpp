@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "mesh_io.hpp"
+#include "support/temp_dir.hpp"
 
 #ifndef SLICEGRASP_SOURCE_DIR
 #error "SLICEGRASP_SOURCE_DIR must name the repository"
@@ -88,25 +89,8 @@ bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
-// A temporary directory removed at scope exit.
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    dir = fs::temp_directory_path() /
-          ("slicegrasp_mesh_io_" + std::to_string(static_cast<long long>(::getpid())));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path p = dir / name;
-    std::ofstream f(p, std::ios::binary);
-    f << text;
-    return p.string();
-  }
+struct TempDir : sgtest::TempDir {
+  TempDir() : sgtest::TempDir("slicegrasp_mesh_io") {}
 };
 
 }  // namespace
