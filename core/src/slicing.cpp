@@ -393,6 +393,10 @@ Real closing_bound(const Rel& r, Real ux, Real uz, Real tol) noexcept {
 struct FingerState {
   Real theta1, theta2;
   JointStop stop1, stop2;
+  // The points that stopped the proximal and the distal phase (when found):
+  // they lie on a link in the final pose, so they seed the contact stage.
+  PointIndex seed[2];
+  bool has_seed[2];
 };
 
 struct Ctx {
@@ -506,6 +510,8 @@ void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
     search(c.tree, c.fr, hw, cutoff, bound, visit, c.tested);
   }
   settle(best, mid, f.proximal_limits.hi, &st.theta1, &st.stop1);
+  st.has_seed[0] = best.found;
+  st.seed[0] = best.point;
 }
 
 void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
@@ -541,6 +547,8 @@ void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
     search(c.tree, c.fr, hw, cutoff, bound, visit, c.tested);
   }
   settle(best, mid, f.distal_limits.hi, &st.theta2, &st.stop2);
+  st.has_seed[1] = best.found;
+  st.seed[1] = best.point;
 }
 
 // Distance from (px, pz) to segment A-B and the parameter (m from A) of the foot.
@@ -698,6 +706,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   const Real pt = g.palm_thickness;
   const GFrame f0(R, t0);
   Real gap_min = kBig;
+  PointIndex gap_point = 0;
   Real gap_cut = cand.fixed_standoff ? -tol : cand.max_advance;
   search(
       tree, f0, region.Y, gap_cut,
@@ -711,13 +720,14 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
         if (zf <= Real(0) && b.hi[2] < -pt) return kBig;
         return std::max(b.lo[2], region.z_lo) - zf;
       },
-      [&](PointIndex, Real x, Real y, Real z) {
+      [&](PointIndex i, Real x, Real y, Real z) {
         if (!region.has(x, y, z, 0)) return;
         Real zf;
         bool palm;
         if (!front.at(x, y, &zf, &palm) || (zf <= Real(0) && z < -pt)) return;
         const Real gap = z - zf;
-        if (gap < gap_min) {
+        if (gap < gap_min || (gap == gap_min && i < gap_point)) {
+          gap_point = i;
           gap_min = gap;
           gap_cut = gap < -tol ? -kBig : std::min(gap_cut, gap);
         }
@@ -752,7 +762,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   FingerState st[2];
   for (int f = 0; f < 2; ++f) {
     st[f] = FingerState{cand.theta1_open, cand.theta2_open, JointStop::kReachedLimit,
-                        JointStop::kReachedLimit};
+                        JointStop::kReachedLimit, {0, 0}, {false, false}};
     const Real sg = f == 0 ? Real(1) : Real(-1);
     close_proximal(ctx, sg, st[f]);
     close_distal(ctx, sg, st[f]);
@@ -794,59 +804,87 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     }
   }
   const Real palm_top = std::max(Real(0), fm.knuckle_height) + tol;
-  // A node can hold a touching point when it meets the band |z| <= tol over
-  // the palm face, the band |z - knuckle_height| <= tol over a knuckle top, or
-  // a link grown by the tolerance.
+  // A link touches when a point lies within `tol`; its patch is the points
+  // within patch_tolerance of the closest one, so a curved surface gives its
+  // touching point and a flat face its whole extent. Once some point is known
+  // to lie within tol of link l, only points within dmin[l] + ptol of it can
+  // still matter (they lower dmin or join the patch): thr(l) is that reach,
+  // and it shrinks as closer points are found. The points that stopped the
+  // approach and the joints lie on their links, so they seed dmin before the
+  // search and most links start with a band of ptol instead of tol.
+  const Real ptol = prm.patch_tolerance;
+  Real dmin[kNumLinks];
+  for (Real& d : dmin) d = kBig;
+  auto thr = [&](int l) { return dmin[l] < tol ? std::min(tol, dmin[l] + ptol) : tol; };
+  // Calls visit(link, distance, along) for each part of the gripper the point
+  // (G coordinates) lies within thr of.
+  auto measure = [&](Real xi, Real yi, Real zi, auto&& visit) {
+    if (!region.has(xi, yi, zi, advance)) return;
+    Real zf;
+    bool palm;
+    if (zi <= palm_top && front.at(xi, yi, &zf, &palm) && palm) {
+      const Real d = std::abs(zi - zf);
+      if (d <= thr(0)) visit(0, d, xi);
+    }
+    if (std::abs(yi) > front.lw2) return;
+    for (int l = 0; l < 4; ++l) {
+      const Seg& s = seg[l];
+      if (!s.near(xi, zi)) continue;
+      Real al;
+      const Real d = seg_dist(s.ax, s.az, s.bx, s.bz, xi, zi, &al);
+      if (d <= thr(1 + l)) visit(1 + l, d, al);
+    }
+  };
+  {
+    const PointSet& spts = tree.points();
+    auto seed = [&](PointIndex i) {
+      Real gc[3];
+      if (!f1.point(spts.point(i), region.Y, gc)) return;
+      measure(gc[0], gc[1], gc[2], [&](int l, Real d, Real) { dmin[l] = std::min(dmin[l], d); });
+    };
+    if (gap_min != kBig) seed(gap_point);
+    for (const FingerState& fs : st) {
+      for (int k = 0; k < 2; ++k) {
+        if (fs.has_seed[k]) seed(fs.seed[k]);
+      }
+    }
+  }
+  // A node can hold a point that matters when it meets the band |z| <= thr(0)
+  // over the palm face or |z - knuckle_height| <= thr(0) over a knuckle top,
+  // or link l grown by thr(l).
   auto touch_bound = [&](const GBox& b) {
     if (!region.meets(b, advance)) return kBig;
-    if (b.lo[2] <= tol && b.hi[2] >= -tol && b.lo[0] <= front.W2 && b.hi[0] >= -front.W2 &&
+    const Real e0 = thr(0);
+    if (b.lo[2] <= e0 && b.hi[2] >= -e0 && b.lo[0] <= front.W2 && b.hi[0] >= -front.W2 &&
         b.lo[1] <= front.pd2 && b.hi[1] >= -front.pd2) {
       return Real(0);
     }
     if (b.lo[1] > front.lw2 || b.hi[1] < -front.lw2) return kBig;
-    if (b.lo[2] <= front.hk + tol && b.hi[2] >= front.hk - tol) {
+    if (b.lo[2] <= front.hk + e0 && b.hi[2] >= front.hk - e0) {
       for (int f = 0; f < 2; ++f) {
         const Real lo = f == 0 ? b.lo[0] : -b.hi[0], hi = f == 0 ? b.hi[0] : -b.lo[0];
         if (hi >= -front.s2 - front.kw2 && lo <= -front.s2 + front.kw2) return Real(0);
       }
     }
-    for (const Seg& s : seg) {
-      if (box_meets_segment(b, tol, s.ax, s.az, s.bx, s.bz)) return Real(0);
+    for (int l = 0; l < 4; ++l) {
+      const Seg& s = seg[l];
+      if (box_meets_segment(b, thr(1 + l), s.ax, s.az, s.bx, s.bz)) return Real(0);
     }
     return kBig;
   };
-  // Calls visit(link, point, distance, along, y) for every point within `tol` of a link.
+  // Calls visit(link, point, distance, along, y) for every point within thr of a link.
   auto each_touch = [&](auto&& visit) {
     const Real zero = 0;
     search(
         tree, f1, region.Y, zero, touch_bound,
         [&](PointIndex i, Real xi, Real yi, Real zi) {
-          if (!region.has(xi, yi, zi, advance)) return;
-          Real zf;
-          bool palm;
-          if (zi <= palm_top && front.at(xi, yi, &zf, &palm) && palm && std::abs(zi - zf) <= tol) {
-            visit(0, i, std::abs(zi - zf), xi, yi);
-          }
-          if (std::abs(yi) > front.lw2) return;
-          for (int l = 0; l < 4; ++l) {
-            const Seg& s = seg[l];
-            if (!s.near(xi, zi)) continue;
-            Real al;
-            const Real d = seg_dist(s.ax, s.az, s.bx, s.bz, xi, zi, &al);
-            if (d <= tol) visit(1 + l, i, d, al, yi);
-          }
+          measure(xi, yi, zi, [&](int l, Real d, Real al) { visit(l, i, d, al, yi); });
         },
         &tested);
   };
-  // A link touches when a point lies within `tol`; its patch is the points
-  // within patch_tolerance of the closest one, so a curved surface gives its
-  // touching point and a flat face its whole extent.
   // One pass keeps the candidates (within ptol of the closest so far) in a
   // small buffer; only when a flat face puts more on the links than it holds
-  // does a second pass run.
-  Real dmin[kNumLinks];
-  for (Real& d : dmin) d = kBig;
-  const Real ptol = prm.patch_tolerance;
+  // does a second pass run, with the final (tightest) thresholds.
   struct Near {
     PointIndex point;
     int link;
