@@ -249,3 +249,62 @@ TEST_CASE("hull: epsilon() stopped early brackets the exact epsilon and keeps it
   const std::vector<Wrench> w = random_grasp(rng, 4, FrictionParams{}, 0);
   CHECK(h->epsilon(Span<const Wrench>(w.data(), w.size()), nan, &r) == Status::kInvalidArgument);
 }
+
+TEST_CASE("hull: upper-bound hints never change an answer, and a good hint stops the hull at once") {
+  // Hints only bound epsilon from above. Without stop_below the answer must be
+  // the exact one whatever the hints; with stop_below, the early answer must
+  // still bracket the exact epsilon and keep both decisions. The exact weakest
+  // direction as a hint proves the upper bound before the first iteration, so
+  // a stop_below just above epsilon ends the hull in fewer facets than
+  // without it; its upper bound is then epsilon itself.
+  auto h = std::make_unique<Hull>();
+  sgtest::Rng rng(sgtest::g_seed + 29);
+  int cases = 0, fewer = 0;
+  for (int i = 0; i < 300; ++i) {
+    const int contacts = 3 + i % 6;
+    const std::vector<Wrench> w = random_grasp(rng, contacts, FrictionParams{}, 0);
+    const Span<const Wrench> ws(w.data(), w.size());
+    HullResult exact;
+    REQUIRE(h->epsilon(ws, HullParams{}, &exact) == Status::kOk);
+    if (!exact.force_closure) continue;
+    ++cases;
+    CHECK(exact.upper_direction.isApprox(exact.weakest));
+    Wrench hints[4];
+    hints[0] = Wrench::Zero();                                       // ignored
+    hints[1] = Wrench::Constant(std::numeric_limits<Real>::quiet_NaN());  // ignored
+    for (int k = 0; k < 6; ++k) hints[2](k) = rng.uniform(-1, 1);    // any direction
+    hints[3] = Real(3) * exact.weakest;                              // the best one, any length
+    HullParams p;
+    p.upper_hints = hints;
+    p.num_upper_hints = 4;
+    HullResult r;
+    REQUIRE(h->epsilon(ws, p, &r) == Status::kOk);
+    CAPTURE(i);
+    CHECK(r.epsilon_exact);
+    CHECK(r.epsilon == doctest::Approx(exact.epsilon).epsilon(1e-9));
+    CHECK(r.force_closure == exact.force_closure);
+
+    p.decide_at = Real(0.01);
+    p.stop_below = exact.epsilon * Real(1.001) + Real(1e-9);
+    HullParams plain = p;
+    plain.num_upper_hints = 0;
+    HullResult a, b;
+    REQUIRE(h->epsilon(ws, p, &a) == Status::kOk);
+    REQUIRE(h->epsilon(ws, plain, &b) == Status::kOk);
+    CHECK(a.force_closure == exact.force_closure);
+    CHECK((a.epsilon >= p.decide_at) == (exact.epsilon >= p.decide_at));
+    CHECK(a.epsilon <= exact.epsilon * (1 + 1e-9) + 1e-12);
+    CHECK(a.epsilon_upper >= exact.epsilon * (1 - 1e-9) - 1e-12);
+    if (!a.epsilon_exact) {
+      CHECK(a.epsilon_upper == doctest::Approx(exact.epsilon).epsilon(1e-9));
+      // The direction that proved the bound has that support value.
+      Real hmax = -1;
+      for (const Wrench& x : w) hmax = std::max(hmax, a.upper_direction.dot(x));
+      CHECK(hmax == doctest::Approx(a.epsilon_upper).epsilon(1e-9));
+    }
+    if (a.facets < b.facets) ++fewer;
+  }
+  MESSAGE(fewer << " of " << cases << " force-closure sets needed fewer facets with the hint");
+  CHECK(cases > 100);
+  CHECK(fewer > cases / 2);
+}

@@ -398,6 +398,7 @@ void HullBase::finish(const HullParams& params, bool with_volume, HullResult* ou
     out->force_closure = true;
     out->epsilon = min_b;
     for (int i = 0; i < kD; ++i) out->weakest(i) = facets_[weakest].n[i];
+    out->upper_direction = out->weakest;
   }
 }
 
@@ -526,6 +527,23 @@ Status HullBase::epsilon_once(Span<const Wrench> points, const HullParams& param
   // of epsilon (the inner hull lies inside the hull), the support value along
   // any facet normal an upper bound.
   Real upper = std::numeric_limits<Real>::infinity();
+  Wrench upper_dir = Wrench::Zero();
+  auto support = [&](const Wrench& u) {
+    Real h = -std::numeric_limits<Real>::max();
+    for (std::size_t p = 0; p < n_; ++p) h = std::max(h, u.dot(pts_[p]));
+    return h;
+  };
+  for (std::size_t k = 0; k < params.num_upper_hints && params.upper_hints != nullptr; ++k) {
+    const Wrench& u = params.upper_hints[k];
+    const Real len = u.norm();
+    if (!(len > Real(0)) || !std::isfinite(len)) continue;
+    const Wrench unit = u / len;
+    const Real h = support(unit);
+    if (h < upper) {
+      upper = h;
+      upper_dir = unit;
+    }
+  }
   bool early = false;
   for (std::size_t iter = 0; iter <= n_; ++iter) {
     std::uint32_t fmin = 0;
@@ -546,7 +564,10 @@ Status HullBase::epsilon_once(Span<const Wrench> points, const HullParams& param
       }
     }
     if (!(gap > tol_)) break;
-    upper = std::min(upper, bmin + gap);
+    if (bmin + gap < upper) {
+      upper = bmin + gap;
+      for (int i = 0; i < kD; ++i) upper_dir(i) = facets_[fmin].n[i];
+    }
     if (upper < params.stop_below) {
       const Real ct = params.closure_tolerance;
       const bool closure_known = bmin > ct || upper <= ct;
@@ -563,6 +584,7 @@ Status HullBase::epsilon_once(Span<const Wrench> points, const HullParams& param
   finish(params, false, out);
   out->epsilon_exact = !early;
   out->epsilon_upper = early ? std::max(Real(0), upper) : out->epsilon;
+  if (out->force_closure && early) out->upper_direction = upper_dir;
   return verify(true) ? Status::kOk : Status::kDegenerate;
 }
 

@@ -6,6 +6,25 @@
 namespace slicegrasp {
 namespace {
 
+// Hints for the hull's upper bound: the weakest directions of the last
+// force-closure grasps, kept in the gripper frame. Wrenches are about the
+// centre of gravity, so turning a grasp about it turns its wrench set by
+// diag(R, R): a direction that was weak for one candidate is likely weak for
+// its neighbours in the pool, once expressed in their own frame.
+constexpr std::size_t kUpperHints = 8;
+
+// (R^T f, R^T tau) when `to_gripper`, else (R f, R tau).
+Wrench turn(const Mat3& R, const Wrench& w, bool to_gripper) noexcept {
+  const Vec3 f = w.head<3>(), t = w.tail<3>();
+  Wrench out;
+  if (to_gripper) {
+    out << R.transpose() * f, R.transpose() * t;
+  } else {
+    out << R * f, R * t;
+  }
+  return out;
+}
+
 bool better(const RankedGrasp& a, const RankedGrasp& b) noexcept {
   if (a.quality.found != b.quality.found) return a.quality.found;
   if (a.quality.force_closure != b.quality.force_closure) return a.quality.force_closure;
@@ -45,6 +64,9 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
 
   RankedGrasp cur;
   PoolSummary& sum = out->contacts;
+  Wrench hints_g[kUpperHints];  // gripper frame, a ring
+  Wrench hints[kUpperHints];    // this candidate's object frame
+  std::size_t num_hints = 0, next_hint = 0;
   for (std::size_t i = 0; i < out->pool_size; ++i) {
     cur.candidate = st.pool[i];
     s = find_contacts(st.octree, gripper, cur.candidate, params.slice, &cur.contacts);
@@ -59,6 +81,10 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     if (!params.exact_quality && out->num_best == params.best_k &&
         out->best[params.best_k - 1].quality.found) {
       qp.rank_above = out->best[params.best_k - 1].quality.q;
+      const Mat3& R = cur.contacts.pose.R;
+      for (std::size_t k = 0; k < num_hints; ++k) hints[k] = turn(R, hints_g[k], false);
+      qp.hull.upper_hints = hints;
+      qp.hull.num_upper_hints = num_hints;
     }
     s = evaluate_grasp(cur.contacts, out->cog, out->rho, qp, st.hull, st.wrenches, &cur.quality);
     if (s == Status::kCapacityExceeded) {
@@ -71,6 +97,11 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     }
     if (!ok(s)) return s;
     ++out->evaluated;
+    if (cur.quality.force_closure && !params.exact_quality) {
+      hints_g[next_hint] = turn(cur.contacts.pose.R, cur.quality.weakest, true);
+      next_hint = (next_hint + 1) % kUpperHints;
+      num_hints = std::min(num_hints + 1, kUpperHints);
+    }
     out->force_closure += cur.quality.force_closure ? 1u : 0u;
     out->found += cur.quality.found ? 1u : 0u;
     out->quality_shortcuts += cur.quality.epsilon_exact ? 0u : 1u;

@@ -53,6 +53,7 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
   out->epsilon = h.epsilon;
   out->epsilon_exact = h.epsilon_exact;
   out->epsilon_upper = h.epsilon_upper;
+  out->weakest = h.upper_direction;
   out->volume = h.volume;
   out->volume_valid = h.volume_valid;
   out->volume_normalised = h.force_closure ? h.volume / kWrenchVolumeRef : Real(0);

@@ -65,6 +65,15 @@ struct HullParams {
   /// bound as epsilon (epsilon_exact = false). -infinity (default): never.
   Real stop_below = -std::numeric_limits<Real>::infinity();
   Real decide_at = Real(0);  ///< wrench units; see stop_below
+  /// epsilon() only: directions whose support values bound epsilon from
+  /// above before the first iteration (epsilon <= max_i u.w_i for every unit
+  /// u), so that stop_below can end the hull as soon as force closure and the
+  /// decide_at side are known. Any length > 0 (normalised inside; zero or
+  /// non-finite ones are ignored). They change only how early the hull may
+  /// stop, never an exact answer; good ones are the weakest directions of
+  /// similar grasps (see plan.hpp). nullptr / 0: none.
+  const Wrench* upper_hints = nullptr;
+  std::size_t num_upper_hints = 0;
 };
 
 struct HullResult {
@@ -82,6 +91,9 @@ struct HullResult {
   /// force_closure and the decide_at comparison are still exact.
   bool epsilon_exact = true;
   Real epsilon_upper = std::numeric_limits<Real>::infinity();
+  /// With force closure: weakest, or after an early stop of epsilon() the
+  /// unit direction whose support value is epsilon_upper.
+  Wrench upper_direction = Wrench::Zero();
 };
 
 /// One simplicial facet: outward unit normal n, offset b (n.x <= b inside).

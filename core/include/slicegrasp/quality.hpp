@@ -64,6 +64,11 @@ struct GraspQuality {
   /// are then lower bounds, epsilon_upper an upper bound, and q < rank_above.
   bool epsilon_exact = true;
   Real epsilon_upper = Real(0);
+  /// Force closure only (else zero): the unit wrench direction (object frame,
+  /// torque about cog over rho) the grasp resists least. The nearest facet's
+  /// normal when epsilon_exact; after an early stop the direction that proved
+  /// epsilon_upper. plan() turns these into QualityParams::hull.upper_hints.
+  Wrench weakest = Wrench::Zero();
 };
 
 /// Maximum number of wrenches of one grasp: every contact with the most cone
