@@ -169,25 +169,42 @@ Status HullBase::start(Span<const Wrench> points, const HullParams& params,
       }
     }
   }
-  Wrench basis[kD];
+  // Residuals e_i = p_i - p_s0, kept orthogonal to the basis as it grows
+  // (each new basis vector projected out twice: re-orthogonalised
+  // Gram-Schmidt, one vector at a time), in work_.
+  Real* E = work_;
+  const Wrench& p0 = points[simplex_[0]];
+  for (std::size_t i = 0; i < n_; ++i) {
+    for (int j = 0; j < kD; ++j) E[kD * i + static_cast<std::size_t>(j)] = points[i](j) - p0(j);
+  }
   int rank = 0;
   for (int k = 1; k <= kD; ++k) {
     Real best = -1;
     std::uint32_t bi = 0;
-    Wrench be = Wrench::Zero();
     for (std::size_t i = 0; i < n_; ++i) {
-      Wrench e = points[i] - points[simplex_[0]];
-      orthogonalise(e, basis, rank);
-      const Real d = e.norm();
-      if (d > best) {
-        best = d;
+      const Real* e = E + kD * i;
+      Real d2 = 0;
+      for (int j = 0; j < kD; ++j) d2 += e[j] * e[j];
+      if (d2 > best) {
+        best = d2;
         bi = static_cast<std::uint32_t>(i);
-        be = e;
       }
     }
+    best = std::sqrt(std::max(best, Real(0)));
     if (!(best > tol_)) break;
-    basis[rank++] = be / best;
+    Real b[kD];
+    for (int j = 0; j < kD; ++j) b[j] = E[kD * bi + static_cast<std::size_t>(j)] / best;
+    ++rank;
     simplex_[k] = bi;
+    if (k == kD) break;
+    for (std::size_t i = 0; i < n_; ++i) {
+      Real* e = E + kD * i;
+      for (int pass = 0; pass < 2; ++pass) {
+        Real dot = 0;
+        for (int j = 0; j < kD; ++j) dot += e[j] * b[j];
+        for (int j = 0; j < kD; ++j) e[j] -= dot * b[j];
+      }
+    }
   }
   out->rank = rank;
   if (rank < kD) return Status::kOk;  // lower-dimensional: no interior, no volume
@@ -235,25 +252,31 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
       }
     }
   }
-  // Cone the horizon to the eye.
+  // Cone the horizon to the eye. The new facet on the ridge of visible facet
+  // vi opposite its slot k copies vi's vertices with the eye in slot k. vi's
+  // neighbor[k] (the horizon facet) is then overwritten with the new facet's
+  // id, flagged, and the new facet's `mark` holds vi, for the linking below
+  // (vi is retired afterwards).
+  constexpr std::uint32_t kNew = 0x80000000u;  // facet ids are < 2^31
+  constexpr std::uint32_t kUnset = 0xFFFFFFFFu;
   std::size_t nc = 0;
   for (std::size_t i = 0; i < nv; ++i) {
     const std::uint32_t vi = visible_[i];
     for (int k = 0; k < kD; ++k) {
       const std::uint32_t g = facets_[vi].neighbor[k];
-      if (facets_[g].mark == stamp_) continue;
+      if ((g & kNew) != 0 || facets_[g].mark == stamp_) continue;
       std::uint32_t id;
       if (!alloc_facet(&id)) return Status::kCapacityExceeded;
       HullFacet& h = facets_[id];
-      const HullFacet& vf = facets_[vi];
+      HullFacet& vf = facets_[vi];
       for (int j = 0; j < kD; ++j) {
         h.vertex[j] = vf.vertex[j];
-        h.neighbor[j] = 0xFFFFFFFFu;
+        h.neighbor[j] = kUnset;
       }
       h.vertex[k] = static_cast<std::uint16_t>(eye);
       h.neighbor[k] = g;
       h.outside = -1;
-      h.mark = 0;
+      h.mark = vi;
       h.alive = true;
       h.queued = false;
       HullFacet& hg = facets_[g];
@@ -261,94 +284,60 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
         if (hg.neighbor[s] == vi) hg.neighbor[s] = id;
       }
       if (!(fast_planes_ && pencil_plane(id, vi, g, eye)) && !plane(id)) return Status::kDegenerate;
+      vf.neighbor[k] = id | kNew;
       created_[nc++] = id;
     }
   }
-  // Link the new facets across the ridges that contain the eye: each such
-  // ridge must be shared by exactly two new facets. Matched through a hash
-  // table over the ridge pool (linear probing, load <= 1/2); when the pool is
-  // too small for that table, by sorting the ridge list instead.
-  const std::size_t nr = nc * (kD - 1);
-  auto each_ridge = [&](auto&& use) {
-    for (std::size_t i = 0; i < nc; ++i) {
-      const HullFacet& h = facets_[created_[i]];
-      // The five vertices other than the eye, sorted once (with their slots);
-      // each ridge through the eye drops one of them, so its key is the other
-      // four in order.
-      std::uint16_t v[kD - 1];
-      std::uint8_t slot[kD - 1];
-      int m = 0;
-      for (int s = 0; s < kD; ++s) {
-        if (h.vertex[s] == eye) continue;
-        int p = m++;
-        while (p > 0 && v[p - 1] > h.vertex[s]) {
-          v[p] = v[p - 1];
-          slot[p] = slot[p - 1];
-          --p;
-        }
-        v[p] = h.vertex[s];
-        slot[p] = static_cast<std::uint8_t>(s);
-      }
-      for (int drop = 0; drop < kD - 1; ++drop) {
-        std::uint64_t key = 0;
-        for (int q = 0; q < kD - 1; ++q) {
-          if (q != drop) key = (key << 16) | v[q];
-        }
-        if (!use(HullRidge{key, created_[i], slot[drop]})) return false;
-      }
-    }
-    return true;
-  };
-  auto link = [&](const HullRidge& a, const HullRidge& b) {
-    facets_[a.facet].neighbor[a.slot] = b.facet;
-    facets_[b.facet].neighbor[b.slot] = a.facet;
-  };
-  std::size_t table = 16;
-  int bits = 4;
-  while (table < 2 * nr) {
-    table <<= 1;
-    ++bits;
-  }
-  if (table <= (kD - 1) * max_facets_) {  // the ridge pool: 5 records per facet
-    constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;    // in .facet: a free slot
-    constexpr std::uint32_t kMatched = 0xFFFFFFFFu;  // in .slot: both facets linked
-    for (std::size_t t = 0; t < table; ++t) ridges_[t].facet = kEmpty;
-    std::size_t pairs = 0;
-    const bool manifold = each_ridge([&](const HullRidge& r) {
-      std::size_t t = static_cast<std::size_t>((r.key * 0x9E3779B97F4A7C15ull) >> (64 - bits));
+  // Link the new facets across the ridges through the eye. New facet F, made
+  // on the horizon ridge r = V - {a} of visible facet V, meets across ridge
+  // eye + s, s = r - {u}, the new facet of the next horizon ridge around the
+  // 4-face s. The facets around s form a cycle, so walk from V around s
+  // through visible facets until a horizon ridge (a flagged neighbor) is
+  // crossed. At each visible facet `cur` the two vertices not in s are p
+  // (omitted by the ridge the walk came in through) and q; the walk leaves
+  // through the ridge omitting q. Exact (no hashing); a walk that leaves the
+  // visible set or does not end means rounding broke the hull.
+  for (std::size_t i = 0; i < nc; ++i) {
+    const std::uint32_t fid = created_[i];
+    const std::uint32_t parent = facets_[fid].mark;
+    int ke = 0;
+    while (ke < kD && facets_[fid].vertex[ke] != eye) ++ke;
+    for (int us = 0; us < kD; ++us) {
+      if (us == ke || facets_[fid].neighbor[us] != kUnset) continue;
+      std::uint32_t cur = parent;
+      int slot_p = ke, slot_q = us;
+      std::size_t steps = 0;
       for (;;) {
-        HullRidge& e = ridges_[t];
-        if (e.facet == kEmpty) {
-          e = r;
-          return true;
+        const std::uint32_t nb = facets_[cur].neighbor[slot_q];
+        if ((nb & kNew) != 0) {
+          const std::uint32_t gid = nb & ~kNew;
+          std::uint32_t& back = facets_[gid].neighbor[slot_p];
+          if (back != kUnset && back != fid) return Status::kDegenerate;
+          back = fid;
+          facets_[fid].neighbor[us] = gid;
+          break;
         }
-        if (e.key == r.key) {
-          if (e.slot == kMatched) return false;  // a third facet on one ridge
-          link(e, r);
-          e.slot = kMatched;
-          ++pairs;
-          return true;
-        }
-        t = (t + 1) & (table - 1);
+        if (facets_[nb].mark != stamp_ || ++steps > nv) return Status::kDegenerate;
+        const HullFacet& g = facets_[nb];
+        int t = 0;  // g's slot opposite the ridge it shares with cur
+        while (t < kD && g.neighbor[t] != cur) ++t;
+        if (t == kD) return Status::kDegenerate;
+        const std::uint16_t p = facets_[cur].vertex[slot_p];
+        int sq = 0;
+        while (sq < kD && g.vertex[sq] != p) ++sq;
+        if (sq == kD) return Status::kDegenerate;
+        cur = nb;
+        slot_q = sq;
+        slot_p = t;
       }
-    });
-    // Not a manifold horizon: numerical breakdown.
-    if (!manifold || 2 * pairs != nr) return Status::kDegenerate;
-  } else {
-    std::size_t k = 0;
-    each_ridge([&](const HullRidge& r) {
-      ridges_[k++] = r;
-      return true;
-    });
-    std::sort(ridges_, ridges_ + nr,
-              [](const HullRidge& a, const HullRidge& b) { return a.key < b.key; });
-    for (std::size_t r = 0; r < nr; r += 2) {
-      if (r + 1 >= nr || ridges_[r].key != ridges_[r + 1].key ||
-          (r + 2 < nr && ridges_[r + 2].key == ridges_[r].key)) {
-        return Status::kDegenerate;  // the horizon is not a manifold: numerical breakdown
-      }
-      link(ridges_[r], ridges_[r + 1]);
     }
+  }
+  for (std::size_t i = 0; i < nc; ++i) {
+    HullFacet& h = facets_[created_[i]];
+    for (int k = 0; k < kD; ++k) {
+      if (h.neighbor[k] == kUnset) return Status::kDegenerate;
+    }
+    h.mark = 0;
   }
   // Hand the visible facets' outside points to the new facets; retire them.
   for (std::size_t i = 0; i < nv; ++i) {
@@ -444,17 +433,36 @@ Status HullBase::compute(Span<const Wrench> points, const HullParams& params,
   return with_joggle(points, params, out, true);
 }
 
-bool HullBase::verify(bool vertices_only) const noexcept {
+bool HullBase::verify(bool vertices_only) noexcept {
   // Every point (or every hull vertex) must lie inside every live facet, else
   // rounding made a facet wrong: the caller retries on a joggled copy.
   const Real slack = Real(1000) * tol_;  // 1e-9 S by default: the accuracy promised
+  // The points to check, listed in next_ (finish() left a vertex flag there;
+  // the list overwrites it in place, as the k-th entry is written only after
+  // the flag of point k or a later one was read).
+  std::size_t m = 0;
+  for (std::size_t p = 0; p < n_; ++p) {
+    if (!vertices_only || next_[p] != 0) next_[m++] = static_cast<std::int32_t>(p);
+  }
+  // Their coordinates as six columns in work_, so the inner loop streams.
+  Real* X = work_;
+  for (std::size_t k = 0; k < m; ++k) {
+    const Wrench& w = pts_[next_[k]];
+    for (int j = 0; j < kD; ++j) X[static_cast<std::size_t>(j) * m + k] = w(j);
+  }
+  const Real *X0 = X, *X1 = X + m, *X2 = X + 2 * m, *X3 = X + 3 * m, *X4 = X + 4 * m,
+             *X5 = X + 5 * m;
   for (std::uint32_t f = 0; f < used_; ++f) {
     const HullFacet& h = facets_[f];
     if (!h.alive) continue;
-    for (std::size_t p = 0; p < n_; ++p) {
-      if (vertices_only && next_[p] == 0) continue;
-      if (dist(f, static_cast<std::uint32_t>(p)) > slack) return false;
+    const Real n0 = h.n[0], n1 = h.n[1], n2 = h.n[2], n3 = h.n[3], n4 = h.n[4], n5 = h.n[5];
+    const Real limit = h.b + slack;
+    int out = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const Real d = n0 * X0[k] + n1 * X1[k] + n2 * X2[k] + n3 * X3[k] + n4 * X4[k] + n5 * X5[k];
+      out |= d > limit ? 1 : 0;
     }
+    if (out != 0) return false;
   }
   return true;
 }

@@ -11,7 +11,9 @@
 // from the affine span of the previous ones); every other point joins the
 // outside set of a facet it lies above; then, while an outside set is
 // non-empty, its farthest point is added: the facets it sees are removed and
-// the horizon ridges are coned to it. compute() finds every facet's
+// the horizon ridges are coned to it. The new facets are linked to each
+// other by walking around each 4-face of the horizon through the visible
+// facets (exact; no ridge table). compute() finds every facet's
 // hyperplane afresh from its own vertices by re-orthogonalised Gram-Schmidt
 // (robust for thin facets); epsilon() takes it from the pencil of the visible
 // and the horizon facet's planes (O(d), 2.5x faster overall), falling back to
@@ -103,17 +105,9 @@ struct HullFacet {
   std::uint32_t neighbor[6];  ///< neighbor[k] shares every vertex but vertex[k]
   std::uint16_t vertex[6];
   std::int32_t outside;       ///< head of this facet's outside list, -1 if none
-  std::uint32_t mark;         ///< visit stamp of the current iteration
+  std::uint32_t mark;         ///< visit stamp of the current iteration (during an insertion, a new facet's parent)
   bool alive;
   bool queued;                ///< on the pending stack
-};
-
-/// Ridge record used to link new facets: the pool (5 per facet) is a hash
-/// table with linear probing while 2x the new ridges fit, else a list sorted by key.
-struct HullRidge {
-  std::uint64_t key;
-  std::uint32_t facet;
-  std::uint32_t slot;
 };
 
 class HullBase {
@@ -139,11 +133,12 @@ class HullBase {
   const HullFacet& facet(std::size_t i) const noexcept { return facets_[i]; }
 
  protected:
-  HullBase(HullFacet* facets, std::size_t max_facets, HullRidge* ridges, std::uint32_t* list_a,
-           std::uint32_t* list_b, std::uint32_t* list_c, std::int32_t* next, Wrench* jog,
+  HullBase(HullFacet* facets, std::size_t max_facets, std::uint32_t* list_a,
+           std::uint32_t* list_b, std::uint32_t* list_c, std::int32_t* next, Wrench* jog, Real* work,
            std::size_t max_points) noexcept
-      : facets_(facets), max_facets_(max_facets), ridges_(ridges), visible_(list_a),
-        created_(list_b), pending_(list_c), next_(next), jog_(jog), max_points_(max_points) {}
+      : facets_(facets), max_facets_(max_facets), visible_(list_a),
+        created_(list_b), pending_(list_c), next_(next), jog_(jog), work_(work),
+        max_points_(max_points) {}
   ~HullBase() = default;
 
  private:
@@ -155,7 +150,7 @@ class HullBase {
   Status start(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
   Status insert(std::uint32_t eye, std::uint32_t f, bool redistribute, std::size_t* created) noexcept;
   void finish(const HullParams& params, bool with_volume, HullResult* out) noexcept;
-  bool verify(bool vertices_only) const noexcept;
+  bool verify(bool vertices_only) noexcept;  // overwrites next_
   bool plane(std::uint32_t f) noexcept;
   bool pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
                     std::uint32_t eye) noexcept;
@@ -164,12 +159,12 @@ class HullBase {
 
   HullFacet* facets_;
   std::size_t max_facets_;
-  HullRidge* ridges_;        // 5 * max_facets
   std::uint32_t* visible_;   // max_facets
   std::uint32_t* created_;   // max_facets
   std::uint32_t* pending_;   // max_facets: facets whose outside set is not empty
   std::int32_t* next_;       // outside-list links, max_points
   Wrench* jog_;              // joggled copy of the input, max_points
+  Real* work_;               // 6 * max_points: start()'s residuals, verify()'s vertex columns
   std::size_t max_points_;
 
   const Wrench* pts_ = nullptr;
@@ -187,12 +182,12 @@ namespace detail {
 template <std::size_t MaxPoints, std::size_t MaxFacets>
 struct HullStorage {
   std::array<HullFacet, MaxFacets> facets;
-  std::array<HullRidge, 5 * MaxFacets> ridges;
   std::array<std::uint32_t, MaxFacets> visible;
   std::array<std::uint32_t, MaxFacets> created;
   std::array<std::uint32_t, MaxFacets> pending;
   std::array<std::int32_t, MaxPoints> next;
   std::array<Wrench, MaxPoints> jog;
+  std::array<Real, 6 * MaxPoints> work;
 };
 }  // namespace detail
 
@@ -208,9 +203,8 @@ class Hull6 final : private detail::HullStorage<MaxPoints, MaxFacets>, public Hu
  public:
   static constexpr std::size_t kBytes = sizeof(Storage);
   Hull6() noexcept
-      : HullBase(Storage::facets.data(), MaxFacets, Storage::ridges.data(),
-                 Storage::visible.data(), Storage::created.data(), Storage::pending.data(),
-                 Storage::next.data(), Storage::jog.data(), MaxPoints) {}
+      : HullBase(Storage::facets.data(), MaxFacets, Storage::visible.data(), Storage::created.data(), Storage::pending.data(),
+                 Storage::next.data(), Storage::jog.data(), Storage::work.data(), MaxPoints) {}
 };
 
 }  // namespace slicegrasp
