@@ -25,6 +25,24 @@ Wrench turn(const Mat3& R, const Wrench& w, bool to_gripper) noexcept {
   return out;
 }
 
+// Distance from the centre of gravity to the candidate's approach line: the
+// grasp centre lies near that line, so this predicts d.
+Real approach_offset(const GraspCandidate& c, const Vec3& cog) noexcept {
+  const Vec3 a = c.start.R.col(2);
+  const Vec3 v = cog - c.start.t;
+  return (v - v.dot(a) * a).norm();
+}
+
+// Puts st.pool back in pool order (by index) when plan() returns.
+struct PoolOrder {
+  Span<GraspCandidate> pool;
+  std::size_t n;
+  ~PoolOrder() {
+    std::sort(pool.data, pool.data + n,
+              [](const GraspCandidate& a, const GraspCandidate& b) { return a.index < b.index; });
+  }
+};
+
 bool better(const RankedGrasp& a, const RankedGrasp& b) noexcept {
   if (a.quality.found != b.quality.found) return a.quality.found;
   if (a.quality.force_closure != b.quality.force_closure) return a.quality.force_closure;
@@ -61,6 +79,16 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   about_cog.centroid = out->cog;
   s = generate_pool(about_cog, gripper, params.pool, st.pool, &out->pool_size);
   if (!ok(s)) return s;
+  // Evaluate the candidates nearest the centre of gravity first: the best K
+  // then fill early with high-Q grasps, and more of the later hulls can stop
+  // as soon as they are proved unable to enter (ranking ties go by pool index,
+  // so the order changes no answer). The pool is back in pool order on return.
+  const PoolOrder restore{st.pool, out->pool_size};
+  std::sort(st.pool.data, st.pool.data + out->pool_size,
+            [&](const GraspCandidate& a, const GraspCandidate& b) {
+              const Real da = approach_offset(a, out->cog), db = approach_offset(b, out->cog);
+              return da != db ? da < db : a.index < b.index;
+            });
 
   RankedGrasp cur;
   PoolSummary& sum = out->contacts;
