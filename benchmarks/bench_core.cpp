@@ -768,6 +768,7 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
   const sg::GripperModel g = sg::default_gripper();
   const sg::PointSet ps = c.view(normals);
   check(g_tree_10k.build(ps), "Octree::build");
+  check(g_tree_10k.compute_frames(), "Octree::compute_frames");  // as plan() does
   sg::OctreeParams flat;
   flat.bucket_size = static_cast<std::uint32_t>(g_flat_10k.capacity_points());
   check(g_flat_10k.build(ps, flat), "Octree::build (one leaf)");

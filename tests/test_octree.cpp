@@ -92,6 +92,67 @@ TEST_CASE("octree: structure invariants on every distribution") {
   }
 }
 
+TEST_CASE("octree: every node's oriented frame holds all of its points") {
+  // compute_frames(): each point of a node, written in the frame's axes, lies
+  // within the half-extents (up to rounding); the axes are orthogonal; and a
+  // thin curved patch gets an oriented box thinner than its axis-aligned one.
+  Rng rng(sgtest::g_seed + 3);
+  auto tree = std::make_unique<Tree>();
+  std::size_t nodes = 0, oriented = 0;
+  int which = 0;
+  for (const Cloud& c : clouds(rng)) {
+    CAPTURE(which++);
+    REQUIRE(tree->build(c.view()) == Status::kOk);
+    CHECK_FALSE(tree->has_frames());
+    REQUIRE(tree->compute_frames() == Status::kOk);
+    REQUIRE(tree->has_frames());
+    for (NodeIndex i = 0; i < tree->num_nodes(); ++i) {
+      const OctreeNode& nd = tree->node(i);
+      const NodeFrame& f = tree->frame(i);
+      ++nodes;
+      oriented += f.oriented ? 1u : 0u;
+      Real h[3];
+      Vec3 u[3];
+      for (int k = 0; k < 3; ++k) {
+        h[k] = f.axis[k].norm();
+        u[k] = h[k] > 0 ? Vec3(f.axis[k] / h[k]) : Vec3::Zero();
+      }
+      for (int k = 0; k < 3; ++k) {
+        for (int j = k + 1; j < 3; ++j) {
+          if (h[k] > 0 && h[j] > 0) CHECK(std::abs(u[k].dot(u[j])) < 1e-9);
+        }
+      }
+      const Real size = (nd.box.hi - nd.box.lo).norm() + nd.box.hi.cwiseAbs().maxCoeff();
+      for (PointIndex s = nd.begin; s < nd.begin + nd.count; ++s) {
+        const Vec3 d = Vec3(tree->points().point(tree->slot(s))) - f.centre;
+        for (int k = 0; k < 3; ++k) {
+          if (!(std::abs(u[k].dot(d)) <= h[k] + 1e-12 * size)) {
+            FAIL_CHECK("point outside node " << i << " frame axis " << k);
+          }
+        }
+      }
+    }
+  }
+  CHECK(oriented > 0);
+  CHECK(oriented < nodes);
+  // A 5 x 5 mm patch of a 40 mm sphere, tilted 45 degrees: its oriented box
+  // is as thin as the patch's sag (0.07 mm), its axis-aligned box over 1 mm
+  // in every direction.
+  Cloud patch;
+  for (int i = 0; i < 16; ++i) {
+    const Real a = Real(0.785) + Real(0.12) * (rng.uniform(0, 1) - Real(0.5));
+    const Real b = Real(0.12) * (rng.uniform(0, 1) - Real(0.5));
+    const Vec3 p(std::cos(a) * std::cos(b), std::sin(b), std::sin(a) * std::cos(b));
+    patch.add(Real(0.04) * p, p);
+  }
+  REQUIRE(tree->build(patch.view()) == Status::kOk);
+  REQUIRE(tree->compute_frames() == Status::kOk);
+  const NodeFrame& f = tree->frame(0);
+  CHECK(f.oriented);
+  CHECK(f.axis[2].norm() < Real(0.0001));
+  CHECK((tree->node(0).box.hi - tree->node(0).box.lo).minCoeff() > Real(0.001));
+}
+
 TEST_CASE("octree: slab, box and leaf queries equal brute force") {
   Rng rng(sgtest::g_seed + 1);
   auto tree = std::make_unique<Tree>();

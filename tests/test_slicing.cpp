@@ -394,13 +394,25 @@ TEST_CASE("slicing: the octree searches give the brute-force reference's answers
       c.max_advance = rng.uniform(0, 0.1);
       pool.push_back(c);
     }
-    for (const std::uint32_t bucket : {1u, 4u, 16u, 64u}) {
+    // Each bucket size with the nodes' axis-aligned boxes only, and with
+    // their oriented frames too (compute_frames(), as plan() does).
+    struct Variant {
+      std::uint32_t bucket;
+      bool frames;
+    };
+    for (const Variant var : {Variant{1, false}, Variant{4, false}, Variant{16, false},
+                              Variant{64, false}, Variant{1, true}, Variant{4, true},
+                              Variant{16, true}, Variant{64, true}}) {
+      const bool frames = var.frames;
       CAPTURE(o.name);
-      CAPTURE(bucket);
+      CAPTURE(var.bucket);
+      CAPTURE(frames);
       auto tree = std::make_unique<Tree>();
       OctreeParams op;
-      op.bucket_size = bucket;
+      op.bucket_size = var.bucket;
       REQUIRE(tree->build(o.cloud.view(true), op) == Status::kOk);
+      if (frames) REQUIRE(tree->compute_frames() == Status::kOk);
+      CHECK(tree->has_frames() == frames);
       for (std::size_t i = 0; i < pool.size(); ++i) {
         CAPTURE(i);
         GraspContacts got;

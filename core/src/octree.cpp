@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 namespace slicegrasp {
 namespace {
 
@@ -176,6 +178,7 @@ struct Builder {
 
 Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noexcept {
   num_nodes_ = 0;
+  frames_valid_ = false;
   stats_ = OctreeStats{};
   points_ = PointSet{};
   const Status v = points.validate();
@@ -388,6 +391,114 @@ Status OctreeBase::knn(const Vec3& q, Span<PointIndex> out, Span<Real> dist2,
     if (!dist2.empty()) dist2[j] = best_d2[j];
   }
   if (count != nullptr) *count = m;
+  return Status::kOk;
+}
+
+namespace {
+
+// Principal axes of a symmetric 3x3 matrix (largest variance first), made
+// exactly orthonormal; the coordinate axes when the closed form degenerates.
+void principal_axes(const Mat3& cov, Vec3 axes[3]) noexcept {
+  Eigen::SelfAdjointEigenSolver<Mat3> es;
+  es.computeDirect(cov);
+  Vec3 u = es.eigenvectors().col(2), v = es.eigenvectors().col(1);
+  bool good = u.allFinite() && v.allFinite() && u.norm() > Real(0.5);
+  if (good) {
+    u.normalize();
+    v -= v.dot(u) * u;
+    good = v.norm() > Real(0.5);
+    if (good) v.normalize();
+  }
+  if (!good) {
+    u = Vec3::UnitX();
+    v = Vec3::UnitY();
+  }
+  axes[0] = u;
+  axes[1] = v;
+  axes[2] = u.cross(v);
+}
+
+}  // namespace
+
+Status OctreeBase::compute_frames() noexcept {
+  frames_valid_ = false;
+  if (!built()) return Status::kEmptyInput;
+  constexpr Real kEps = std::numeric_limits<Real>::epsilon();
+  // Children have larger indices than their parent, so a backward sweep
+  // finishes every child before its parent. A leaf's frame comes from its
+  // points; an inner node's axes from its children's centres and shapes, and
+  // its extents from its children's frame corners, which hold all its points.
+  for (std::size_t ii = num_nodes_; ii-- > 0;) {
+    const OctreeNode& nd = nodes_[ii];
+    NodeFrame& fr = frames_[ii];
+    const Vec3 origin = (nd.box.lo + nd.box.hi) * Real(0.5);  // keeps the sums small
+    Mat3 cov = Mat3::Zero();
+    Vec3 axes[3];
+    Real lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    if (nd.num_children == 0) {
+      const PointIndex end = nd.begin + nd.count;
+      Vec3 mean = Vec3::Zero();
+      for (PointIndex s = nd.begin; s < end; ++s) mean += points_.point(perm_[s]) - origin;
+      mean /= static_cast<Real>(nd.count);
+      for (PointIndex s = nd.begin; s < end; ++s) {
+        const Vec3 d = points_.point(perm_[s]) - origin - mean;
+        cov.noalias() += d * d.transpose();
+      }
+      principal_axes(cov, axes);
+      for (PointIndex s = nd.begin; s < end; ++s) {
+        const Vec3 d = points_.point(perm_[s]) - origin;
+        for (int k = 0; k < 3; ++k) {
+          const Real t = axes[k].dot(d);
+          if (s == nd.begin || t < lo[k]) lo[k] = t;
+          if (s == nd.begin || t > hi[k]) hi[k] = t;
+        }
+      }
+    } else {
+      Vec3 mean = Vec3::Zero();
+      for (int c = 0; c < nd.num_children; ++c) {
+        const NodeIndex ci = nd.first_child + static_cast<NodeIndex>(c);
+        mean += static_cast<Real>(nodes_[ci].count) * (frames_[ci].centre - origin);
+      }
+      mean /= static_cast<Real>(nd.count);
+      for (int c = 0; c < nd.num_children; ++c) {
+        const NodeIndex ci = nd.first_child + static_cast<NodeIndex>(c);
+        const NodeFrame& cf = frames_[ci];
+        const Real w = static_cast<Real>(nodes_[ci].count);
+        const Vec3 d = cf.centre - origin - mean;
+        cov.noalias() += w * d * d.transpose();
+        for (int k = 0; k < 3; ++k) cov.noalias() += (w / Real(3)) * cf.axis[k] * cf.axis[k].transpose();
+      }
+      principal_axes(cov, axes);
+      bool first = true;
+      for (int c = 0; c < nd.num_children; ++c) {
+        const NodeFrame& cf = frames_[nd.first_child + static_cast<NodeIndex>(c)];
+        for (int k = 0; k < 3; ++k) {
+          // Range of axes[k] over the child's box: centre +- the support.
+          const Real m = axes[k].dot(cf.centre - origin);
+          const Real e = std::abs(axes[k].dot(cf.axis[0])) + std::abs(axes[k].dot(cf.axis[1])) +
+                         std::abs(axes[k].dot(cf.axis[2]));
+          if (first || m - e < lo[k]) lo[k] = m - e;
+          if (first || m + e > hi[k]) hi[k] = m + e;
+        }
+        first = false;
+      }
+    }
+    // Rounding slack: a few ulps of the node's size and position.
+    const Real slack = Real(64) * kEps *
+                       (origin.cwiseAbs().maxCoeff() + (nd.box.hi - nd.box.lo).cwiseAbs().maxCoeff());
+    Vec3 centre = origin;
+    Real obb_volume = 1, aabb_volume = 1;
+    for (int k = 0; k < 3; ++k) {
+      centre += axes[k] * ((lo[k] + hi[k]) * Real(0.5));
+      const Real h = (hi[k] - lo[k]) * Real(0.5) + slack;
+      fr.axis[k] = axes[k] * h;
+      obb_volume *= Real(2) * h;
+      aabb_volume *= nd.box.hi(k) - nd.box.lo(k) + Real(2) * slack;
+    }
+    fr.centre = centre;
+    fr.oriented = obb_volume < Real(0.25) * aabb_volume;
+  }
+  frames_valid_ = true;
   return Status::kOk;
 }
 

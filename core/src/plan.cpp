@@ -69,6 +69,8 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   if (!ok(s)) return s;
   s = st.octree.build(points, params.octree);
   if (!ok(s)) return s;
+  s = st.octree.compute_frames();  // tighter bounds for the contact search
+  if (!ok(s)) return s;
   out->cog = params.use_cog_override ? params.cog_override : out->object.centroid;
   out->rho = Real(0);
   for (std::size_t i = 0; i < points.count; ++i) {

@@ -89,6 +89,39 @@ struct GFrame {
     g[2] = r[2][0] * d0 + r[2][1] * d1 + r[2][2] * d2;
     return true;
   }
+  // The G box of an oriented frame: its centre and three half-axes mapped.
+  GBox box(const NodeFrame& o) const noexcept {
+    const Vec3 d = o.centre - t;
+    Real pa[3][3];  // pa[k][j] = (axis k of G) . (half-axis j)
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j < 3; ++j) {
+        pa[k][j] = r[k][0] * o.axis[j].x() + r[k][1] * o.axis[j].y() + r[k][2] * o.axis[j].z();
+      }
+    }
+    GBox g;
+    for (int k = 0; k < 3; ++k) {
+      const Real m = r[k][0] * d.x() + r[k][1] * d.y() + r[k][2] * d.z();
+      const Real e = std::abs(pa[k][0]) + std::abs(pa[k][1]) + std::abs(pa[k][2]);
+      g.lo[k] = m - e;
+      g.hi[k] = m + e;
+    }
+    g.mx = (g.lo[0] + g.hi[0]) * Real(0.5);
+    g.mz = (g.lo[2] + g.hi[2]) * Real(0.5);
+    for (int j = 0; j < 3; ++j) {
+      g.ex[j] = pa[0][j];
+      g.ez[j] = pa[2][j];
+    }
+    return g;
+  }
+  // A node's G box: from its oriented frame when the octree has one that is
+  // tighter, else from its axis-aligned box.
+  GBox node_box(const OctreeBase& tree, NodeIndex i) const noexcept {
+    if (tree.has_frames()) {
+      const NodeFrame& f = tree.frame(i);
+      if (f.oriented) return box(f);
+    }
+    return box(tree.node(i).box);
+  }
   GBox box(const Aabb& b) const noexcept {
     const Real c[3] = {(b.lo.x() + b.hi.x()) * Real(0.5) - t.x(),
                        (b.lo.y() + b.hi.y()) * Real(0.5) - t.y(),
@@ -126,7 +159,7 @@ void search(const OctreeBase& tree, const GFrame& fr, Real ymax, const Real& cut
   };
   Entry stack[kSearchStack];
   std::size_t top = 0;
-  const Real b0 = bound(fr.box(tree.node(0).box));
+  const Real b0 = bound(fr.node_box(tree, 0));
   if (!(b0 <= cutoff)) return;
   stack[top++] = Entry{0, b0};
   const PointSet& pts = tree.points();
@@ -149,7 +182,7 @@ void search(const OctreeBase& tree, const GFrame& fr, Real ymax, const Real& cut
     int nc = 0;
     for (int c = 0; c < nd.num_children; ++c) {
       const NodeIndex ci = nd.first_child + static_cast<NodeIndex>(c);
-      const Real b = bound(fr.box(tree.node(ci).box));
+      const Real b = bound(fr.node_box(tree, ci));
       if (!(b <= cutoff)) continue;
       int pos = nc++;
       while (pos > 0 && ch[pos - 1].bound < b) {

@@ -43,6 +43,19 @@ struct OctreeNode {
   std::uint8_t depth;
 };
 
+/// An oriented box around a node's points (object frame, m): the points lie
+/// in centre + sum_k t_k axis[k] with |t_k| <= 1 (axis[k] = half-extent times
+/// a unit axis of the points' principal frame). For a patch of a curved
+/// surface it is far thinner than the node's axis-aligned box, which is what
+/// the slicing search's bounds need. `oriented` is false when the oriented box
+/// is not clearly smaller (volume above a quarter of the axis-aligned box's): the
+/// search then uses the axis-aligned box. 104 bytes with double.
+struct NodeFrame {
+  Vec3 centre;
+  Vec3 axis[3];
+  bool oriented;
+};
+
 /// Build parameters.
 struct OctreeParams {
   std::uint32_t bucket_size = 16;  ///< a node with <= this many points is a leaf; >= 1
@@ -72,6 +85,16 @@ class OctreeBase {
 
   /// True after a successful build().
   bool built() const noexcept { return num_nodes_ > 0; }
+
+  /// Computes every node's NodeFrame (principal axes of its points, closed
+  /// form for 3x3, and the extents along them). Optional: the slicing search
+  /// uses the frames when they exist and gives the same answers without them;
+  /// plan() calls it. O(n * depth); no heap. Valid until the next build().
+  /// Errors: kEmptyInput when not built.
+  Status compute_frames() noexcept;
+  bool has_frames() const noexcept { return frames_valid_; }
+  /// The frame of node i; only after compute_frames().
+  const NodeFrame& frame(NodeIndex i) const noexcept { return frames_[i]; }
   const PointSet& points() const noexcept { return points_; }
   const OctreeStats& stats() const noexcept { return stats_; }
   std::size_t num_nodes() const noexcept { return num_nodes_; }
@@ -97,9 +120,9 @@ class OctreeBase {
              std::size_t* count) const noexcept;
 
  protected:
-  OctreeBase(OctreeNode* nodes, std::size_t max_nodes, PointIndex* perm,
+  OctreeBase(OctreeNode* nodes, NodeFrame* frames, std::size_t max_nodes, PointIndex* perm,
              std::uint32_t* scratch_a, std::uint32_t* scratch_b, std::size_t max_points) noexcept
-      : nodes_(nodes), max_nodes_(max_nodes), perm_(perm), scratch_a_(scratch_a),
+      : nodes_(nodes), frames_(frames), max_nodes_(max_nodes), perm_(perm), scratch_a_(scratch_a),
         scratch_b_(scratch_b), max_points_(max_points) {}
   ~OctreeBase() = default;
 
@@ -108,6 +131,7 @@ class OctreeBase {
   Status collect(const Slab* slab, const Aabb* clip, Visit&& visit) const noexcept;
 
   OctreeNode* nodes_;
+  NodeFrame* frames_;
   std::size_t max_nodes_;
   PointIndex* perm_;
   std::uint32_t* scratch_a_;  // Morton codes during build
@@ -116,6 +140,7 @@ class OctreeBase {
   std::size_t num_nodes_ = 0;
   PointSet points_{};
   OctreeStats stats_{};
+  bool frames_valid_ = false;
 };
 
 namespace detail {
@@ -126,6 +151,7 @@ namespace detail {
 template <std::size_t MaxPoints, std::size_t MaxNodes>
 struct OctreeStorage {
   std::array<OctreeNode, MaxNodes> nodes;
+  std::array<NodeFrame, MaxNodes> frames;
   std::array<PointIndex, MaxPoints> perm;
   std::array<std::uint32_t, MaxPoints> codes;     // Morton codes during build
   std::array<std::uint32_t, 2 * MaxPoints> tmp;   // radix ping-pong: keys, then values
@@ -146,11 +172,13 @@ class Octree final : private detail::OctreeStorage<MaxPoints, MaxNodes>, public 
   /// Morton codes (4) and the radix sort's ping-pong keys and values (4 + 4).
   static constexpr std::size_t kBytesPerPoint = sizeof(PointIndex) * 2 + sizeof(std::uint32_t) * 2;
   static_assert(kBytesPerPoint == 16, "documented: 16 bytes per point");
-  static constexpr std::size_t kBytes = kBytesPerPoint * MaxPoints + sizeof(OctreeNode) * MaxNodes;
+  /// Bytes per node of capacity: the node (64 with double) and its frame (104).
+  static constexpr std::size_t kBytesPerNode = sizeof(OctreeNode) + sizeof(NodeFrame);
+  static constexpr std::size_t kBytes = kBytesPerPoint * MaxPoints + kBytesPerNode * MaxNodes;
 
   Octree() noexcept
-      : OctreeBase(Storage::nodes.data(), MaxNodes, Storage::perm.data(), Storage::codes.data(),
-                   Storage::tmp.data(), MaxPoints) {}
+      : OctreeBase(Storage::nodes.data(), Storage::frames.data(), MaxNodes, Storage::perm.data(),
+                   Storage::codes.data(), Storage::tmp.data(), MaxPoints) {}
 };
 
 static_assert(sizeof(OctreeNode) <= 64, "node budget: 64 bytes");
