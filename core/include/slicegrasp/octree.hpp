@@ -159,8 +159,8 @@ struct OctreeStorage {
 }  // namespace detail
 
 /// An octree with its storage. Memory: kBytesPerPoint * MaxPoints +
-/// sizeof(OctreeNode) * MaxNodes (static_asserted below). A surface cloud with
-/// bucket 16 needs about MaxPoints / 6 nodes; MaxNodes >= 1.
+/// kBytesPerNode * MaxNodes (node and frame; static_asserted below). A surface
+/// cloud with bucket 16 needs about MaxPoints / 6 nodes; MaxNodes >= 1.
 template <std::size_t MaxPoints, std::size_t MaxNodes>
 class Octree final : private detail::OctreeStorage<MaxPoints, MaxNodes>, public OctreeBase {
   static_assert(MaxPoints >= 1 && MaxPoints <= 0xFFFFFFFFu, "MaxPoints: 1..2^32-1");

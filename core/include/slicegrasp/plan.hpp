@@ -4,10 +4,20 @@
 // points in, ranked grasps out, with no heap and a memory bill known at
 // compile time. plan() runs Algorithm 1 and section III-C end to end:
 //
-//   octree -> analyse_object (class, principal frame, cog, rho) -> pool ->
-//   for each candidate: find_contacts -> (both fingers?) evaluate_grasp -> keep
-//   the best K: found grasps first, then other force-closure grasps, then the
-//   rest; within each, higher Q first, then lower pool index.
+//   octree (with its node frames) -> analyse_object (class, principal frame,
+//   cog, rho) -> pool -> for each candidate: find_contacts -> (both fingers?)
+//   evaluate_grasp -> keep the best K: found grasps first, then other
+//   force-closure grasps, then the rest; within each, higher Q first, then
+//   lower pool index.
+//
+// Speed without changing an answer: the candidates are evaluated in order of
+// the distance from the centre of gravity to their approach line (the
+// storage's pool is back in pool order on return), and once the best K are
+// full of found grasps a hull stops as soon as it proves its grasp cannot
+// enter them. The proof is an upper bound of epsilon; each hull gets the
+// weakest directions of the last 8 force-closure grasps, turned into its
+// candidate's frame, as HullParams::upper_hints. The counts and the best K
+// are the same with PlanParams::exact_quality (tests/test_plan.cpp).
 //
 // The centre of gravity is the centroid of the points and rho the radius of
 // their bounding sphere about it (ObjectFrame::centroid, ::rho), unless
