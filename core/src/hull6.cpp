@@ -111,7 +111,7 @@ bool HullBase::pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t ho
   // Accept it only if every vertex lies on it to a small fraction of the
   // tolerance; otherwise Gram-Schmidt redoes the facet.
   for (int k = 0; k < kD; ++k) {
-    if (std::abs(dist(f, h.vertex[k])) > Real(0.01) * tol_) return false;
+    if (std::abs(dist(f, h.vertex[k])) > HullNumerics::kPencilAccept * tol_) return false;
   }
   return true;
 }
@@ -411,8 +411,8 @@ Status HullBase::with_joggle(Span<const Wrench> points, const HullParams& params
   // answers by no more than about that.
   Real S = 0;
   for (std::size_t i = 0; i < points.size; ++i) S = std::max(S, points[i].cwiseAbs().maxCoeff());
-  Real scale = Real(1e-9) * S;
-  for (std::uint32_t attempt = 1; attempt <= 3; ++attempt, scale *= Real(100)) {
+  Real scale = HullNumerics::kJoggleFirst * S;
+  for (std::uint32_t attempt = 1; attempt <= 3; ++attempt, scale *= HullNumerics::kJoggleStep) {
     for (std::size_t i = 0; i < points.size; ++i) {
       for (int k = 0; k < kD; ++k) {
         jog_[i](k) = points[i](k) + scale * jitter(i, static_cast<std::uint64_t>(k), attempt);

@@ -86,13 +86,16 @@ add_test(NAME onboard.cortex_m7.plan_matches_host
           -DREFERENCE=$<TARGET_FILE:onboard_plan_reference> -P ${_run})
 add_test(NAME onboard.cortex_m7.no_heap_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${SLICEGRASP_ARM_NM} -DIMAGE=${cortex-m7_IMAGE} -P ${_check})
-# The Cortex-M4F (single FPU, Real = float) must plan, and never touch double.
-add_test(NAME onboard.cortex_m4f.plan_runs
+# The Cortex-M4F (single FPU, Real = float) must plan what the host plans in
+# double, its reals to float's accuracy (1e-4: Q, epsilon, d, advance in m,
+# angles in rad), and never touch double.
+add_test(NAME onboard.cortex_m4f.plan_matches_host
   COMMAND ${CMAKE_COMMAND} -DQEMU=${SLICEGRASP_QEMU_SYSTEM_ARM} -DMACHINE=mps2-an386 -DCPU=cortex-m4
-          -DIMAGE=${cortex-m4f_IMAGE} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cortex-m4f.report.txt -P ${_run})
+          -DIMAGE=${cortex-m4f_IMAGE} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cortex-m4f.report.txt
+          -DREFERENCE=$<TARGET_FILE:onboard_plan_reference> -DTOLERANCE=1e-4 -P ${_run})
 add_test(NAME onboard.cortex_m4f.no_heap_no_double_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${SLICEGRASP_ARM_NM} -DIMAGE=${cortex-m4f_IMAGE} -DNO_DOUBLE=ON -P ${_check})
-set_tests_properties(onboard.cortex_m7.plan_matches_host onboard.cortex_m4f.plan_runs
+set_tests_properties(onboard.cortex_m7.plan_matches_host onboard.cortex_m4f.plan_matches_host
                      PROPERTIES TIMEOUT 900)
 # The gripper node's logic (drivers/node) on each Cortex-M, stub peripherals
 # behind the HAL (firmware/node_mps2): it must run its scripted second and pass

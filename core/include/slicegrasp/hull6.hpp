@@ -26,7 +26,8 @@
 // Tolerance: a point counts as above a facet when its distance exceeds
 // tol = distance_tolerance * S, S = the largest absolute coordinate of the
 // input; points within tol of the hull are treated as inside. The answers are
-// exact up to that tolerance (default 1e-12 relative).
+// exact up to that tolerance (default 1e-12 relative in double; float builds
+// use the HullNumerics constants below).
 //
 // Answers, for n points w_i in R^6 (n <= MaxPoints <= 65535):
 //  * rank: the dimension of their affine hull (0..6). rank < 6 is a defined,
@@ -58,9 +59,25 @@
 
 namespace slicegrasp {
 
+/// The hull's numerical constants for the build's Real. Double: the values
+/// the header comment gives. Float (SLICEGRASP_REAL_FLOAT, single-precision
+/// FPUs): float resolves about 1.2e-7 relative, so the distance tolerance is
+/// 2e-6 relative (about 16 ulps), force closure needs 1e-6, a pencil plane is
+/// accepted to half the tolerance, and the joggles are 1e-6, 1e-5, 1e-4.
+struct HullNumerics {
+  static constexpr bool kFloat = sizeof(Real) < sizeof(double);
+  static constexpr Real kDistanceTolerance = kFloat ? Real(2e-6) : Real(1e-12);
+  static constexpr Real kClosureTolerance = kFloat ? Real(1e-6) : Real(1e-9);
+  static constexpr Real kPencilAccept = kFloat ? Real(0.5) : Real(0.01);  ///< of tol
+  static constexpr Real kJoggleFirst = kFloat ? Real(1e-6) : Real(1e-9);  ///< of S
+  static constexpr Real kJoggleStep = kFloat ? Real(10) : Real(100);
+};
+
 struct HullParams {
-  Real distance_tolerance = Real(1e-12);  ///< relative to the largest |coordinate|
-  Real closure_tolerance = Real(1e-9);    ///< absolute, wrench units
+  /// Relative to the largest |coordinate|; default 1e-12 (double), 2e-6 (float).
+  Real distance_tolerance = HullNumerics::kDistanceTolerance;
+  /// Absolute, wrench units; default 1e-9 (double), 1e-6 (float).
+  Real closure_tolerance = HullNumerics::kClosureTolerance;
   /// epsilon() only, for ranking: it may stop before converging once it has
   /// proved epsilon < stop_below, provided it has also decided force closure
   /// and on which side of `decide_at` epsilon lies. It then reports a lower
