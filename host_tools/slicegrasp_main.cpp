@@ -337,10 +337,9 @@ std::string plan_failure(sg::Status s, const Plan& p, sg::PlannerScratch& st,
   }
   const bool in_evaluation =
       r.contacts.both_fingers > r.evaluated + r.hull_capacity_errors + r.hull_failures;
-  const std::size_t slot = in_evaluation ? r.tested - 1 : r.tested;
-  const std::string which =
-      slot < r.pool_size ? "pool candidate " + std::to_string(st.pool[slot].index)
-                         : "a pool candidate";
+  const std::string which = r.failed_candidate != sg::PlanResult::kNoCandidate
+                                ? "pool candidate " + std::to_string(r.failed_candidate)
+                                : "a pool candidate";
   if (in_evaluation) {
     // A hull that breaks down or overflows is skipped and counted by plan();
     // only other errors (bad parameters) stop it here.

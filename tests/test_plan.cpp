@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 
 #include "slicegrasp/plan.hpp"
@@ -120,6 +121,37 @@ TEST_CASE("plan: errors and limits") {
   CHECK(res->pool_size == 184);
   auto few_points = std::make_unique<PlannerStorage<1000, 1000, 1024, 1000>>();
   CHECK(plan(s.view(), default_gripper(), p, *few_points, res.get()) == Status::kCapacityExceeded);
+  SUBCASE("a candidate's error names that candidate, and the pool is back in pool order") {
+    // Candidates are evaluated nearest the centre of gravity first; an error
+    // in the contact search (here a bad normal_k) must name the pool index of
+    // the candidate that raised it, and leave the storage's pool in order.
+    sgtest::Rng rng(5);
+    const sgtest::Cloud bar = sgtest::cylinder_surface(rng, 4000, Real(0.02), Real(0.3));
+    PlanParams bad = p;
+    bad.slice.normal_k = 1;
+    CHECK(plan(bar.view(), default_gripper(), bad, *st, res.get()) == Status::kInvalidArgument);
+    REQUIRE(res->pool_size > 1);
+    CHECK(res->tested == 0);
+    REQUIRE(res->failed_candidate != PlanResult::kNoCandidate);
+    CHECK(res->failed_candidate < res->pool_size);
+    // The first candidate evaluated is the one whose approach line passes
+    // nearest the centre of gravity (ties by index): find it independently.
+    std::size_t want = 0;
+    Real best = std::numeric_limits<Real>::max();
+    for (std::size_t i = 0; i < res->pool_size; ++i) {
+      CHECK(st->pool[i].index == i);
+      const Vec3 a = st->pool[i].start.R.col(2);
+      const Vec3 v = res->cog - st->pool[i].start.t;
+      const Real off = (v - v.dot(a) * a).norm();
+      if (off < best) {
+        best = off;
+        want = i;
+      }
+    }
+    CHECK(res->failed_candidate == want);
+    REQUIRE(plan(bar.view(), default_gripper(), p, *st, res.get()) == Status::kOk);
+    CHECK(res->failed_candidate == PlanResult::kNoCandidate);
+  }
   SUBCASE("a centre of gravity given by the caller moves d") {
     p.use_cog_override = true;
     p.cog_override = Vec3(0.02, 0, 0);

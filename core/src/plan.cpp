@@ -59,6 +59,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   out->hull_capacity_errors = 0;
   out->hull_failures = 0;
   out->quality_shortcuts = 0;
+  out->failed_candidate = PlanResult::kNoCandidate;
   out->num_best = 0;
   out->contacts = PoolSummary{};
   if (params.best_k < 1 || params.best_k > kMaxBest) return Status::kInvalidArgument;
@@ -100,7 +101,10 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   for (std::size_t i = 0; i < out->pool_size; ++i) {
     cur.candidate = st.pool[i];
     s = find_contacts(st.octree, gripper, cur.candidate, params.slice, &cur.contacts);
-    if (!ok(s)) return s;
+    if (!ok(s)) {
+      out->failed_candidate = cur.candidate.index;
+      return s;
+    }
     ++out->tested;
     sum.add(cur.contacts);
     if (cur.contacts.outcome != Outcome::kBothFingers) continue;
@@ -125,7 +129,10 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
       ++out->hull_failures;
       continue;
     }
-    if (!ok(s)) return s;
+    if (!ok(s)) {
+      out->failed_candidate = cur.candidate.index;
+      return s;
+    }
     ++out->evaluated;
     if (cur.quality.force_closure && !params.exact_quality) {
       hints_g[next_hint] = turn(cur.contacts.pose.R, cur.quality.weakest, true);

@@ -78,6 +78,11 @@ struct PlanResult {
   std::size_t hull_capacity_errors = 0;  ///< grasps whose hull exceeded the facet pool
   std::size_t hull_failures = 0;  ///< grasps whose hull broke down numerically (kDegenerate)
   std::size_t quality_shortcuts = 0;  ///< grasps whose epsilon stopped early (see exact_quality)
+  /// When a candidate's contact search or quality returned the error: its
+  /// pool index (GraspCandidate::index; candidates are not evaluated in pool
+  /// order). kNoCandidate otherwise.
+  std::size_t failed_candidate = kNoCandidate;
+  static constexpr std::size_t kNoCandidate = static_cast<std::size_t>(-1);
   PoolSummary contacts;
   std::uint32_t num_best = 0;
   RankedGrasp best[kMaxBest];    ///< best first
