@@ -3,6 +3,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "scatter.hpp"
+
 namespace slicegrasp {
 
 Status estimate_normal_at(const OctreeBase& tree, const Vec3& q, std::uint32_t k, Vec3* normal,
@@ -15,14 +17,10 @@ Status estimate_normal_at(const OctreeBase& tree, const Vec3& q, std::uint32_t k
   if (!ok(s)) return s;
   if (n < 3) return Status::kDegenerate;
   const PointSet& pts = tree.points();
-  Vec3 mean = Vec3::Zero();
-  for (std::size_t i = 0; i < n; ++i) mean += pts.point(idx[i]);
-  mean /= static_cast<Real>(n);
-  Mat3 cov = Mat3::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 d = pts.point(idx[i]) - mean;
-    cov.noalias() += d * d.transpose();
-  }
+  Vec3 mean;
+  Mat3 cov;
+  detail::mean_and_scatter(n, [&](std::size_t i) { return pts.point(idx[i]); }, Vec3::Zero(), &mean,
+                           &cov);
   const Real trace = cov.trace();
   if (!(trace > Real(0))) return Status::kDegenerate;
   Eigen::SelfAdjointEigenSolver<Mat3> es(cov);

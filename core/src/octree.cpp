@@ -7,6 +7,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "scatter.hpp"
+
 namespace slicegrasp {
 namespace {
 
@@ -437,13 +439,10 @@ Status OctreeBase::compute_frames() noexcept {
     Real lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     if (nd.num_children == 0) {
       const PointIndex end = nd.begin + nd.count;
-      Vec3 mean = Vec3::Zero();
-      for (PointIndex s = nd.begin; s < end; ++s) mean += points_.point(perm_[s]) - origin;
-      mean /= static_cast<Real>(nd.count);
-      for (PointIndex s = nd.begin; s < end; ++s) {
-        const Vec3 d = points_.point(perm_[s]) - origin - mean;
-        cov.noalias() += d * d.transpose();
-      }
+      Vec3 mean;
+      detail::mean_and_scatter(
+          nd.count, [&](std::size_t k) { return points_.point(perm_[nd.begin + k]); }, origin,
+          &mean, &cov);
       principal_axes(cov, axes);
       for (PointIndex s = nd.begin; s < end; ++s) {
         const Vec3 d = points_.point(perm_[s]) - origin;

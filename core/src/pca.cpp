@@ -6,6 +6,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "scatter.hpp"
+
 namespace slicegrasp {
 namespace {
 
@@ -40,18 +42,13 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   const std::size_t n = points.count;
   if (n == 0) return Status::kEmptyInput;
 
-  Vec3 mean = Vec3::Zero();
   for (std::size_t i = 0; i < n; ++i) {
-    const auto p = points.point(i);
-    if (!p.allFinite()) return Status::kInvalidArgument;
-    mean += p;
+    if (!points.point(i).allFinite()) return Status::kInvalidArgument;
   }
-  mean /= static_cast<Real>(n);
-  Mat3 cov = Mat3::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 d = points.point(i) - mean;
-    cov.noalias() += d * d.transpose();
-  }
+  Vec3 mean;
+  Mat3 cov;
+  detail::mean_and_scatter(n, [&](std::size_t i) { return points.point(i); }, Vec3::Zero(), &mean,
+                           &cov);
   cov /= static_cast<Real>(n);
   if (!(cov.trace() > Real(0))) return Status::kDegenerate;
 
