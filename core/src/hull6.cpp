@@ -170,7 +170,7 @@ Status HullBase::start(Span<const Wrench> points, const HullParams& params,
     }
   }
   // Residuals e_i = p_i - p_s0, kept orthogonal to the basis as it grows
-  // (each new basis vector projected out twice: re-orthogonalised
+  // (each added basis vector projected out twice: re-orthogonalised
   // Gram-Schmidt, one vector at a time), in work_.
   Real* E = work_;
   const Wrench& p0 = points[simplex_[0]];
@@ -252,19 +252,19 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
       }
     }
   }
-  // Cone the horizon to the eye. The new facet on the ridge of visible facet
+  // Cone the horizon to the eye. The coned facet on the ridge of visible facet
   // vi opposite its slot k copies vi's vertices with the eye in slot k. vi's
-  // neighbor[k] (the horizon facet) is then overwritten with the new facet's
-  // id, flagged, and the new facet's `mark` holds vi, for the linking below
+  // neighbor[k] (the horizon facet) is then overwritten with the coned facet's
+  // id, flagged, and the coned facet's `mark` holds vi, for the linking below
   // (vi is retired afterwards).
-  constexpr std::uint32_t kNew = 0x80000000u;  // facet ids are < 2^31
+  constexpr std::uint32_t kConed = 0x80000000u;  // facet ids are < 2^31
   constexpr std::uint32_t kUnset = 0xFFFFFFFFu;
   std::size_t nc = 0;
   for (std::size_t i = 0; i < nv; ++i) {
     const std::uint32_t vi = visible_[i];
     for (int k = 0; k < kD; ++k) {
       const std::uint32_t g = facets_[vi].neighbor[k];
-      if ((g & kNew) != 0 || facets_[g].mark == stamp_) continue;
+      if ((g & kConed) != 0 || facets_[g].mark == stamp_) continue;
       std::uint32_t id;
       if (!alloc_facet(&id)) return Status::kCapacityExceeded;
       HullFacet& h = facets_[id];
@@ -284,13 +284,13 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
         if (hg.neighbor[s] == vi) hg.neighbor[s] = id;
       }
       if (!(fast_planes_ && pencil_plane(id, vi, g, eye)) && !plane(id)) return Status::kDegenerate;
-      vf.neighbor[k] = id | kNew;
+      vf.neighbor[k] = id | kConed;
       created_[nc++] = id;
     }
   }
-  // Link the new facets across the ridges through the eye. New facet F, made
+  // Link the coned facets across the ridges through the eye. Coned facet F, made
   // on the horizon ridge r = V - {a} of visible facet V, meets across ridge
-  // eye + s, s = r - {u}, the new facet of the next horizon ridge around the
+  // eye + s, s = r - {u}, the coned facet of the next horizon ridge around the
   // 4-face s. The facets around s form a cycle, so walk from V around s
   // through visible facets until a horizon ridge (a flagged neighbor) is
   // crossed. At each visible facet `cur` the two vertices not in s are p
@@ -309,8 +309,8 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
       std::size_t steps = 0;
       for (;;) {
         const std::uint32_t nb = facets_[cur].neighbor[slot_q];
-        if ((nb & kNew) != 0) {
-          const std::uint32_t gid = nb & ~kNew;
+        if ((nb & kConed) != 0) {
+          const std::uint32_t gid = nb & ~kConed;
           std::uint32_t& back = facets_[gid].neighbor[slot_p];
           if (back != kUnset && back != fid) return Status::kDegenerate;
           back = fid;

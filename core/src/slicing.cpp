@@ -93,25 +93,15 @@ struct GFrame {
   GBox box(const NodeFrame& o) const noexcept {
     const Vec3 d = o.centre - t;
     Real pa[3][3];  // pa[k][j] = (axis k of G) . (half-axis j)
+    Real m[3], e[3];
     for (int k = 0; k < 3; ++k) {
       for (int j = 0; j < 3; ++j) {
         pa[k][j] = r[k][0] * o.axis[j].x() + r[k][1] * o.axis[j].y() + r[k][2] * o.axis[j].z();
       }
+      m[k] = r[k][0] * d.x() + r[k][1] * d.y() + r[k][2] * d.z();
+      e[k] = std::abs(pa[k][0]) + std::abs(pa[k][1]) + std::abs(pa[k][2]);
     }
-    GBox g;
-    for (int k = 0; k < 3; ++k) {
-      const Real m = r[k][0] * d.x() + r[k][1] * d.y() + r[k][2] * d.z();
-      const Real e = std::abs(pa[k][0]) + std::abs(pa[k][1]) + std::abs(pa[k][2]);
-      g.lo[k] = m - e;
-      g.hi[k] = m + e;
-    }
-    g.mx = (g.lo[0] + g.hi[0]) * Real(0.5);
-    g.mz = (g.lo[2] + g.hi[2]) * Real(0.5);
-    for (int j = 0; j < 3; ++j) {
-      g.ex[j] = pa[0][j];
-      g.ez[j] = pa[2][j];
-    }
-    return g;
+    return assemble(m, e, pa[0], pa[2]);
   }
   // A node's G box: from its oriented frame when the octree has one that is
   // tighter, else from its axis-aligned box.
@@ -128,18 +118,33 @@ struct GFrame {
                        (b.lo.z() + b.hi.z()) * Real(0.5) - t.z()};
     const Real h[3] = {(b.hi.x() - b.lo.x()) * Real(0.5), (b.hi.y() - b.lo.y()) * Real(0.5),
                        (b.hi.z() - b.lo.z()) * Real(0.5)};
+    Real m[3], e[3], ex[3], ez[3];
+    for (int k = 0; k < 3; ++k) {
+      m[k] = r[k][0] * c[0] + r[k][1] * c[1] + r[k][2] * c[2];
+      e[k] = a[k][0] * h[0] + a[k][1] * h[1] + a[k][2] * h[2];
+    }
+    for (int j = 0; j < 3; ++j) {
+      ex[j] = r[0][j] * h[j];
+      ez[j] = r[2][j] * h[j];
+    }
+    return assemble(m, e, ex, ez);
+  }
+
+ private:
+  // The G box with centre coordinates m, half-extents e along G's axes, and
+  // the (x, z) images ex, ez of the box's three half-axes.
+  static GBox assemble(const Real m[3], const Real e[3], const Real ex[3],
+                       const Real ez[3]) noexcept {
     GBox g;
     for (int k = 0; k < 3; ++k) {
-      const Real m = r[k][0] * c[0] + r[k][1] * c[1] + r[k][2] * c[2];
-      const Real e = a[k][0] * h[0] + a[k][1] * h[1] + a[k][2] * h[2];
-      g.lo[k] = m - e;
-      g.hi[k] = m + e;
+      g.lo[k] = m[k] - e[k];
+      g.hi[k] = m[k] + e[k];
     }
     g.mx = (g.lo[0] + g.hi[0]) * Real(0.5);
     g.mz = (g.lo[2] + g.hi[2]) * Real(0.5);
     for (int j = 0; j < 3; ++j) {
-      g.ex[j] = r[0][j] * h[j];
-      g.ez[j] = r[2][j] * h[j];
+      g.ex[j] = ex[j];
+      g.ez[j] = ez[j];
     }
     return g;
   }

@@ -11,7 +11,7 @@
 // from the affine span of the previous ones); every other point joins the
 // outside set of a facet it lies above; then, while an outside set is
 // non-empty, its farthest point is added: the facets it sees are removed and
-// the horizon ridges are coned to it. The new facets are linked to each
+// the horizon ridges are coned to it. The coned facets are linked to each
 // other by walking around each 4-face of the horizon through the visible
 // facets (exact; no ridge table). compute() finds every facet's
 // hyperplane afresh from its own vertices by re-orthogonalised Gram-Schmidt
@@ -122,7 +122,7 @@ struct HullFacet {
   std::uint32_t neighbor[6];  ///< neighbor[k] shares every vertex but vertex[k]
   std::uint16_t vertex[6];
   std::int32_t outside;       ///< head of this facet's outside list, -1 if none
-  std::uint32_t mark;         ///< visit stamp of the current iteration (during an insertion, a new facet's parent)
+  std::uint32_t mark;         ///< visit stamp of the current iteration (during an insertion, a coned facet's parent)
   bool alive;
   bool queued;                ///< on the pending stack
 };
