@@ -6,8 +6,10 @@
 //     our fast epsilon (Hull6::epsilon), on the same seeded wrench sets; every set
 //     is checked to agree (verdict, epsilon within 1e-9 relative) before timing.
 //  2. the whole plan() per object: the bundled samples (when the loader is built)
-//     and generated 10k-point primitives; time per plan, per tested and per found
-//     grasp, beside the paper's Table 1 (MATLAB, 0.10-0.27 s per found grasp).
+//     and generated 10k-point primitives; time per plan (two passes over a grasp
+//     cache, and the single pass of a storage without one, checked to give the
+//     same best grasps), per tested and per found grasp, beside the paper's
+//     Table 1 (MATLAB, 0.10-0.27 s per found grasp).
 // Options: --quick (fewer repetitions), --help.
 #include <algorithm>
 #include <chrono>
@@ -56,8 +58,12 @@ std::vector<Wrench> grasp_wrenches(sgtest::Rng& rng, int contacts) {
 }
 
 Hull6<kMaxWrenchesPerGrasp, 65536> g_hull;
-PlannerStorage<2000000, 1000000, 4096, 65536> g_planner;
+// The default planner storage of a host: a grasp cache for two passes; and
+// the single pass (no cache, as on board), timed beside it as its baseline.
+PlannerStorage<200000, 100000, 4096, 65536, 1024> g_planner;
+PlannerStorage<200000, 100000, 4096, 65536> g_single;
 PlanResult g_result;
+PlanResult g_single_result;
 
 int bench_epsilon() {
   std::printf("## Epsilon per grasp: qhull vs slicegrasp (same wrench sets, 8 cone edges, mu 0.5)\n\n");
@@ -111,8 +117,8 @@ struct Object {
 
 int bench_plan(const std::vector<Object>& objs) {
   std::printf("## Whole plan() per object (default gripper, epsilon metric, static storage)\n\n");
-  std::printf("| object | points | class | pool (tested) | both fingers | found | plan | per tested grasp | per found grasp | paper, per found grasp |\n");
-  std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|---|\n");
+  std::printf("| object | points | class | pool (tested) | both fingers | found | plan | one pass | one pass / plan | per tested grasp | per found grasp | paper, per found grasp |\n");
+  std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
   for (const Object& o : objs) {
     PointSet ps;
     ps.xyz = o.xyz.data();
@@ -123,10 +129,23 @@ int bench_plan(const std::vector<Object>& objs) {
       std::fprintf(stderr, "%s: plan failed: %s\n", o.name.c_str(), to_string(s));
       return 1;
     }
+    const double us1 = median_us([&] { s = plan(ps, default_gripper(), PlanParams{}, g_single, &g_single_result); }, 1);
     const PlanResult& r = g_result;
-    std::printf("| %s | %zu | %s | %zu | %zu | %zu | %.1f ms | %.0f us | %s | 0.10-0.27 s (MATLAB, Table 1) |\n",
+    if (!ok(s) || !r.two_pass || g_single_result.two_pass || g_single_result.found != r.found ||
+        g_single_result.num_best != r.num_best) {
+      std::fprintf(stderr, "%s: one and two passes disagree\n", o.name.c_str());
+      return 1;
+    }
+    for (std::uint32_t k = 0; k < r.num_best; ++k) {
+      if (g_single_result.best[k].candidate.index != r.best[k].candidate.index ||
+          g_single_result.best[k].quality.q != r.best[k].quality.q) {
+        std::fprintf(stderr, "%s: one and two passes rank differently\n", o.name.c_str());
+        return 1;
+      }
+    }
+    std::printf("| %s | %zu | %s | %zu | %zu | %zu | %.1f ms | %.1f ms | %.2f | %.0f us | %s | 0.10-0.27 s (MATLAB, Table 1) |\n",
                 o.name.c_str(), ps.count, to_string(r.object.cls), r.tested, r.contacts.both_fingers,
-                r.found, us / 1e3, us / static_cast<double>(r.tested),
+                r.found, us / 1e3, us1 / 1e3, us1 / us, us / static_cast<double>(r.tested),
                 r.found ? (std::to_string(static_cast<int>(us / static_cast<double>(r.found))) + " us").c_str() : "-");
   }
   std::printf("\n");

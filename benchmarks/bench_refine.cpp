@@ -42,7 +42,7 @@ namespace {
 bool g_quick = false;
 constexpr double kPi = 3.141592653589793;
 
-PlannerStorage<200000, 100000, 4096, 65536> g_planner;
+PlannerStorage<200000, 100000, 4096, 65536, 1024> g_planner;
 PlanResult g_plan;
 CollisionObject<400000, 200000> g_object;
 CullStorage<400000> g_cull;

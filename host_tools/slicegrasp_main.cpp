@@ -59,7 +59,7 @@
 //   octree      {nodes, leaves, max_depth}
 //   pool        {size, capacity (kMaxPool), by_sampler {sphere, cylinder, circle}}
 //   summary     {tested, evaluated, force_closure, found, hull_capacity_errors, hull_failures,
-//                quality_shortcuts,
+//                quality_shortcuts, two_pass,
 //                candidates, both_fingers, one_finger, no_finger_contact,
 //                empty_slice, start_collision, fingers_collide, enveloping,
 //                fingertip, max_points_tested}
@@ -137,13 +137,15 @@ constexpr std::size_t kMaxPoints = 2'000'000;
 constexpr std::size_t kMaxNodes = 1'000'000;
 constexpr std::size_t kMaxPool = 8192;    // the default pools hold < 300 candidates
 constexpr std::size_t kMaxFacets = 65536;  // hull facets of one grasp
+// Grasps of the two-pass plan's cache (1,732 B each; larger pools run one pass).
+constexpr std::size_t kMaxCached = 1024;
 static_assert(kMaxPool <= 65535, "GraspCandidate::index is 16 bits");
 constexpr int kExitInput = 2;  // an input the tool cannot plan on (issue #7: exit 2)
 constexpr int kExitUsage = 2;
 constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kSchema = "slicegrasp.plan/1";
 
-using Storage = sg::PlannerStorage<kMaxPoints, kMaxNodes, kMaxPool, kMaxFacets>;
+using Storage = sg::PlannerStorage<kMaxPoints, kMaxNodes, kMaxPool, kMaxFacets, kMaxCached>;
 
 // The planner's storage, constructed on first use by placement new into a
 // static buffer (never destroyed: the process ends with it). Its constructor
@@ -611,6 +613,7 @@ Json to_json(const Plan& p) {
                       {"hull_capacity_errors", r.hull_capacity_errors},
                       {"hull_failures", r.hull_failures},
                       {"quality_shortcuts", r.quality_shortcuts},
+                      {"two_pass", r.two_pass},
                       {"candidates", s.candidates},
                       {"both_fingers", s.both_fingers},
                       {"one_finger", s.one_finger},

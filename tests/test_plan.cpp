@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <limits>
 #include <memory>
+#include <string>
 
 #include "slicegrasp/plan.hpp"
 #include "support/qhull_ref.hpp"
@@ -15,6 +16,7 @@ using namespace slicegrasp;
 
 namespace {
 using Storage = PlannerStorage<12000, 6000, 1024, 40000>;
+using CachedStorage = PlannerStorage<12000, 6000, 1024, 40000, 1024>;  // two passes
 }
 
 TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
@@ -26,14 +28,21 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
       sgtest::fibonacci_sphere(4000, Real(0.04)),
   };
   auto st = std::make_unique<Storage>();
+  auto cached = std::make_unique<CachedStorage>();
   auto res = std::make_unique<PlanResult>();
   const GripperModel g = default_gripper();
-  std::size_t shortcuts = 0;
+  std::size_t shortcuts = 0, two_pass_shortcuts = 0;
+  // The default threshold, and one that leaves some objects with fewer found
+  // grasps than K, so force-closure grasps that are not found get ranked too.
+  for (const Real threshold : {Real(0.01), Real(0.1)})
   for (const sgtest::Cloud& c : objects) {
+    CAPTURE(threshold);
     PlanParams p;
     p.best_k = 8;
+    p.quality.epsilon_threshold = threshold;
     REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
-    CAPTURE(to_string(res->object.cls));
+    const std::string cls = to_string(res->object.cls);
+    CAPTURE(cls);
     CHECK(res->tested == res->pool_size);
     CHECK(res->evaluated + res->hull_capacity_errors + res->hull_failures == res->contacts.both_fingers);
     CHECK(res->hull_failures == 0);
@@ -41,7 +50,7 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
     CHECK(res->force_closure <= res->evaluated);
     CHECK(res->hull_capacity_errors == 0);
     CHECK(res->num_best == std::min<std::size_t>(8, res->evaluated));
-    CHECK(res->found > 0);
+    if (threshold == Real(0.01)) CHECK(res->found > 0);
 
     // Recompute every candidate one by one and rank them ourselves.
     auto hull = std::make_unique<Hull6<kMaxWrenchesPerGrasp, 40000>>();
@@ -77,6 +86,26 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
       CHECK(res2->best[k].candidate.index == res->best[k].candidate.index);
       CHECK(res2->best[k].quality.q == res->best[k].quality.q);
     }
+    // Two passes over a grasp cache: the same answer again.
+    auto res3 = std::make_unique<PlanResult>();
+    REQUIRE(plan(c.view(true), g, p, *cached, res3.get()) == Status::kOk);
+    CHECK(res3->two_pass);
+    CHECK_FALSE(res->two_pass);
+    CHECK(res3->evaluated == res->evaluated);
+    CHECK(res3->found == res->found);
+    CHECK(res3->force_closure == res->force_closure);
+    two_pass_shortcuts += res3->quality_shortcuts;
+    REQUIRE(res3->num_best == res->num_best);
+    for (std::size_t k = 0; k < res->num_best; ++k) {
+      CHECK(res3->best[k].candidate.index == res->best[k].candidate.index);
+      CHECK(res3->best[k].quality.q == res->best[k].quality.q);
+      CHECK(res3->best[k].quality.epsilon == res->best[k].quality.epsilon);
+      CHECK(res3->best[k].contacts.num_contacts == res->best[k].contacts.num_contacts);
+      CHECK(res3->best[k].quality.epsilon_exact);
+    }
+    for (std::size_t i = 0; i < res3->pool_size; ++i) {  // the pool is back in pool order
+      CHECK(cached->pool[i].index == i);
+    }
     std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
       if (a.found != b.found) return a.found;
       if (a.fc != b.fc) return a.fc;
@@ -97,12 +126,14 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
       }
       const sgtest::QhullAnswer ref = sgtest::qhull_wrench_hull(w);
       if (ref.ok && ref.force_closure) CHECK(b.quality.epsilon == doctest::Approx(ref.min_distance).epsilon(1e-9));
-      if (k > 0 && res->best[k].quality.found == res->best[k - 1].quality.found) {
+      if (k > 0 && res->best[k].quality.found == res->best[k - 1].quality.found &&
+          res->best[k].quality.force_closure == res->best[k - 1].quality.force_closure) {
         CHECK(res->best[k].quality.q <= res->best[k - 1].quality.q);
       }
     }
   }
   CHECK(shortcuts > 0);  // the shortcut was exercised, not just allowed
+  CHECK(two_pass_shortcuts > shortcuts);  // pass 1 stops every hull it can
 }
 
 TEST_CASE("plan: errors and limits") {
@@ -159,4 +190,29 @@ TEST_CASE("plan: errors and limits") {
     CHECK(res->cog == p.cog_override);
     CHECK(res->rho == doctest::Approx(0.06).epsilon(1e-3));
   }
+}
+
+TEST_CASE("plan: a grasp cache smaller than the pool falls back to one pass") {
+  const sgtest::Cloud sphere = sgtest::fibonacci_sphere(4000, Real(0.04));
+  auto small_cache = std::make_unique<PlannerStorage<12000, 6000, 1024, 40000, 50>>();
+  auto full_cache = std::make_unique<PlannerStorage<12000, 6000, 1024, 40000, 1024>>();
+  auto a = std::make_unique<PlanResult>();
+  auto b = std::make_unique<PlanResult>();
+  PlanParams p;
+  REQUIRE(plan(sphere.view(true), default_gripper(), p, *small_cache, a.get()) == Status::kOk);
+  REQUIRE(plan(sphere.view(true), default_gripper(), p, *full_cache, b.get()) == Status::kOk);
+  REQUIRE(a->pool_size > 50);
+  CHECK_FALSE(a->two_pass);
+  CHECK(b->two_pass);
+  CHECK(a->found == b->found);
+  REQUIRE(a->num_best == b->num_best);
+  for (std::size_t k = 0; k < a->num_best; ++k) {
+    CHECK(a->best[k].candidate.index == b->best[k].candidate.index);
+    CHECK(a->best[k].quality.q == b->best[k].quality.q);
+  }
+  // exact_quality always runs the single, exact pass.
+  p.exact_quality = true;
+  REQUIRE(plan(sphere.view(true), default_gripper(), p, *full_cache, b.get()) == Status::kOk);
+  CHECK_FALSE(b->two_pass);
+  CHECK(b->quality_shortcuts == 0);
 }

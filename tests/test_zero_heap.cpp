@@ -94,6 +94,7 @@ GraspCandidate g_pool[2000];
 GraspContacts g_results[2000];
 Real g_normals[3 * 20000];
 PlannerStorage<20000, 10000, 2000, 40000> g_planner;
+PlannerStorage<20000, 10000, 2000, 40000, 2000> g_cached;  // the two-pass plan
 PlanResult g_plan;
 
 struct Region {
@@ -157,7 +158,7 @@ TEST_CASE("zero heap: octree, classification, pool, contact search and normals a
   }
 }
 
-TEST_CASE("zero heap: plan() with quality (epsilon and volume metrics) allocates nothing") {
+TEST_CASE("zero heap: plan() with quality (epsilon and volume metrics, one and two passes) allocates nothing") {
   sgtest::Rng rng(12);
   const sgtest::Cloud objects[] = {
       sgtest::cylinder_surface(rng, 10000, Real(0.03), Real(0.2)),
@@ -167,20 +168,24 @@ TEST_CASE("zero heap: plan() with quality (epsilon and volume metrics) allocates
   for (const auto& c : objects) {
     for (QualityMetric m : {QualityMetric::kEpsilon, QualityMetric::kVolume}) {
       for (ContactModel cm : {ContactModel::kPointWithFriction, ContactModel::kSoftFinger}) {
-        PlanParams p;
-        p.quality.metric = m;
-        p.quality.friction.model = cm;
-        long allocs = -1;
-        Status s;
-        {
-          Region r;
-          s = plan(c.view(false), default_gripper(), p, g_planner, &g_plan);
-          allocs = r.count();
+        for (PlannerScratch* st : {static_cast<PlannerScratch*>(&g_planner),
+                                   static_cast<PlannerScratch*>(&g_cached)}) {
+          PlanParams p;
+          p.quality.metric = m;
+          p.quality.friction.model = cm;
+          long allocs = -1;
+          Status s;
+          {
+            Region r;
+            s = plan(c.view(false), default_gripper(), p, *st, &g_plan);
+            allocs = r.count();
+          }
+          REQUIRE(s == Status::kOk);
+          CHECK(allocs == 0);
+          CHECK(g_plan.two_pass == (st == &g_cached));
+          CHECK(g_plan.evaluated > 0);  // the quality stage really ran
+          CHECK(g_plan.num_best > 0);
         }
-        REQUIRE(s == Status::kOk);
-        CHECK(allocs == 0);
-        CHECK(g_plan.evaluated > 0);  // the quality stage really ran
-        CHECK(g_plan.num_best > 0);
       }
     }
   }

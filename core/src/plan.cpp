@@ -2,6 +2,7 @@
 #include "slicegrasp/plan.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace slicegrasp {
 namespace {
@@ -50,6 +51,95 @@ bool better(const RankedGrasp& a, const RankedGrasp& b) noexcept {
   return a.candidate.index < b.candidate.index;  // deterministic ties
 }
 
+// The ranking class of a grasp: found 2, other force closure 1, else 0.
+int rank_class(const GraspQuality& q) noexcept {
+  return q.found ? 2 : (q.force_closure ? 1 : 0);
+}
+
+// Upper bound of a grasp's Q (its Q when epsilon is exact).
+Real q_upper(const GraspQuality& q) noexcept {
+  return q.epsilon_exact ? q.q : q.q - q.epsilon + q.epsilon_upper;
+}
+
+// The best K so far and the hints of the last force-closure grasps.
+struct Ranking {
+  PlanResult& out;
+  std::size_t k;
+  Wrench hints_g[kUpperHints];  // gripper frame, a ring
+  Wrench hints[kUpperHints];    // the current candidate's object frame
+  std::size_t num_hints = 0, next_hint = 0;
+
+  bool full_of_found() const noexcept {
+    return out.num_best == k && out.best[k - 1].quality.found;
+  }
+  // Quality parameters for a grasp whose exact Q matters only if it can enter
+  // the best K: the shortcut once they are full of found grasps, with hints.
+  // `decide_only`: the hull stops once force closure and found are known.
+  QualityParams shortcut(const QualityParams& base, const Mat3& R, bool decide_only) noexcept {
+    QualityParams qp = base;
+    if (decide_only) {
+      qp.rank_above = std::numeric_limits<Real>::infinity();
+    } else if (full_of_found()) {
+      qp.rank_above = out.best[k - 1].quality.q;
+    } else {
+      return qp;
+    }
+    for (std::size_t i = 0; i < num_hints; ++i) hints[i] = turn(R, hints_g[i], false);
+    qp.hull.upper_hints = hints;
+    qp.hull.num_upper_hints = num_hints;
+    return qp;
+  }
+  void add_hint(const Mat3& R, const GraspQuality& q) noexcept {
+    if (!q.force_closure) return;
+    hints_g[next_hint] = turn(R, q.weakest, true);
+    next_hint = (next_hint + 1) % kUpperHints;
+    num_hints = std::min(num_hints + 1, kUpperHints);
+  }
+  // Inserts into the sorted best-K list when it beats the K-th.
+  void offer(const RankedGrasp& g) noexcept {
+    std::size_t pos = out.num_best;
+    if (pos == k) {
+      if (!better(g, out.best[pos - 1])) return;
+      --pos;
+    } else {
+      ++out.num_best;
+    }
+    while (pos > 0 && better(g, out.best[pos - 1])) {
+      out.best[pos] = out.best[pos - 1];
+      --pos;
+    }
+    out.best[pos] = g;
+  }
+};
+
+// Runs evaluate_grasp; a hull that exceeds its pool or breaks down is counted
+// and reported as kOk with *usable false; other errors are returned.
+Status evaluate(const RankedGrasp& g, const QualityParams& qp, PlannerScratch& st,
+                PlanResult* out, GraspQuality* q, bool* usable) noexcept {
+  *usable = false;
+  const Status s = evaluate_grasp(g.contacts, out->cog, out->rho, qp, st.hull, st.wrenches, q);
+  if (s == Status::kCapacityExceeded) {
+    ++out->hull_capacity_errors;
+    return Status::kOk;
+  }
+  if (s == Status::kDegenerate) {  // the hull broke down numerically on this grasp
+    ++out->hull_failures;
+    return Status::kOk;
+  }
+  *usable = ok(s);
+  return s;
+}
+
+void count(const GraspQuality& q, int sign, PlanResult* out) noexcept {
+  auto add = [sign](std::size_t& c, bool yes) {
+    if (yes) c = sign > 0 ? c + 1 : c - 1;
+  };
+  add(out->evaluated, true);
+  add(out->force_closure, q.force_closure);
+  add(out->found, q.found);
+  add(out->quality_shortcuts, !q.epsilon_exact);
+}
+
 }  // namespace
 
 Status plan(const PointSet& points, const GripperModel& gripper, const PlanParams& params,
@@ -59,6 +149,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   out->hull_capacity_errors = 0;
   out->hull_failures = 0;
   out->quality_shortcuts = 0;
+  out->two_pass = false;
   out->failed_candidate = PlanResult::kNoCandidate;
   out->num_best = 0;
   out->contacts = PoolSummary{};
@@ -93,12 +184,16 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
               return da != db ? da < db : a.index < b.index;
             });
 
-  RankedGrasp cur;
+  Ranking rank{*out, params.best_k, {}, {}, 0, 0};
   PoolSummary& sum = out->contacts;
-  Wrench hints_g[kUpperHints];  // gripper frame, a ring
-  Wrench hints[kUpperHints];    // this candidate's object frame
-  std::size_t num_hints = 0, next_hint = 0;
+  const bool two_pass = !params.exact_quality && out->pool_size <= st.cache.size &&
+                        st.cache_order.size >= st.cache.size;
+  out->two_pass = two_pass;
+  // Pass 2 of the two-pass plan walks this many cached grasps.
+  std::size_t cached = 0;
+  RankedGrasp single;
   for (std::size_t i = 0; i < out->pool_size; ++i) {
+    RankedGrasp& cur = two_pass ? st.cache[cached] : single;
     cur.candidate = st.pool[i];
     s = find_contacts(st.octree, gripper, cur.candidate, params.slice, &cur.contacts);
     if (!ok(s)) {
@@ -110,52 +205,64 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     if (cur.contacts.outcome != Outcome::kBothFingers) continue;
 
     // Only a grasp that beats the K-th best needs its exact Q; when that one
-    // is found, no grasp below its Q can enter, found or not.
-    QualityParams qp = params.quality;
-    if (!params.exact_quality && out->num_best == params.best_k &&
-        out->best[params.best_k - 1].quality.found) {
-      qp.rank_above = out->best[params.best_k - 1].quality.q;
-      const Mat3& R = cur.contacts.pose.R;
-      for (std::size_t k = 0; k < num_hints; ++k) hints[k] = turn(R, hints_g[k], false);
-      qp.hull.upper_hints = hints;
-      qp.hull.num_upper_hints = num_hints;
-    }
-    s = evaluate_grasp(cur.contacts, out->cog, out->rho, qp, st.hull, st.wrenches, &cur.quality);
-    if (s == Status::kCapacityExceeded) {
-      ++out->hull_capacity_errors;
-      continue;
-    }
-    if (s == Status::kDegenerate) {  // the hull broke down numerically on this grasp
-      ++out->hull_failures;
-      continue;
-    }
+    // is found, no grasp below its Q can enter, found or not. Pass 1 of two
+    // needs only force closure and found, and bounds of Q for pass 2.
+    const QualityParams qp = params.exact_quality
+                                 ? params.quality
+                                 : rank.shortcut(params.quality, cur.contacts.pose.R, two_pass);
+    bool usable = false;
+    s = evaluate(cur, qp, st, out, &cur.quality, &usable);
     if (!ok(s)) {
       out->failed_candidate = cur.candidate.index;
       return s;
     }
-    ++out->evaluated;
-    if (cur.quality.force_closure && !params.exact_quality) {
-      hints_g[next_hint] = turn(cur.contacts.pose.R, cur.quality.weakest, true);
-      next_hint = (next_hint + 1) % kUpperHints;
-      num_hints = std::min(num_hints + 1, kUpperHints);
-    }
-    out->force_closure += cur.quality.force_closure ? 1u : 0u;
-    out->found += cur.quality.found ? 1u : 0u;
-    out->quality_shortcuts += cur.quality.epsilon_exact ? 0u : 1u;
-
-    // Insert into the sorted best-K list.
-    std::size_t pos = out->num_best;
-    if (pos == params.best_k) {
-      if (!better(cur, out->best[pos - 1])) continue;
-      --pos;
+    if (!usable) continue;
+    count(cur.quality, +1, out);
+    if (!params.exact_quality) rank.add_hint(cur.contacts.pose.R, cur.quality);
+    if (two_pass) {
+      st.cache_order[cached] = static_cast<std::uint32_t>(cached);
+      ++cached;
     } else {
-      ++out->num_best;
+      rank.offer(cur);
     }
-    while (pos > 0 && better(cur, out->best[pos - 1])) {
-      out->best[pos] = out->best[pos - 1];
-      --pos;
+  }
+  if (!two_pass) return Status::kOk;
+
+  // Pass 2: by ranking class, then upper bound of Q, best first. Once the best
+  // K are full, a grasp whose class is lower, or whose bound is below the
+  // K-th's Q, cannot enter; nor can any after it.
+  std::sort(st.cache_order.data, st.cache_order.data + cached,
+            [&](std::uint32_t a, std::uint32_t b) {
+              const GraspQuality &qa = st.cache[a].quality, &qb = st.cache[b].quality;
+              const int ca = rank_class(qa), cb = rank_class(qb);
+              if (ca != cb) return ca > cb;
+              const Real ua = q_upper(qa), ub = q_upper(qb);
+              if (ua != ub) return ua > ub;
+              return st.cache[a].candidate.index < st.cache[b].candidate.index;
+            });
+  for (std::size_t j = 0; j < cached; ++j) {
+    RankedGrasp& cur = st.cache[st.cache_order[j]];
+    if (out->num_best == params.best_k) {
+      const GraspQuality& kth = out->best[params.best_k - 1].quality;
+      const int c = rank_class(cur.quality), ck = rank_class(kth);
+      if (c < ck || (c == ck && q_upper(cur.quality) < kth.q)) break;
     }
-    out->best[pos] = cur;
+    if (!cur.quality.epsilon_exact) {
+      const GraspQuality first = cur.quality;
+      count(first, -1, out);
+      bool usable = false;
+      s = evaluate(cur, rank.shortcut(params.quality, cur.contacts.pose.R, false), st, out,
+                   &cur.quality, &usable);
+      if (!ok(s)) {
+        out->failed_candidate = cur.candidate.index;
+        return s;
+      }
+      if (!usable) continue;  // counted as a hull error instead
+      count(cur.quality, +1, out);
+      rank.add_hint(cur.contacts.pose.R, cur.quality);
+      if (!cur.quality.epsilon_exact) continue;  // proved unable to enter
+    }
+    rank.offer(cur);
   }
   return Status::kOk;
 }

@@ -19,15 +19,27 @@
 // candidate's frame, as HullParams::upper_hints. The counts and the best K
 // are the same with PlanParams::exact_quality (tests/test_plan.cpp).
 //
+// Two passes, when the storage has a grasp cache (PlannerStorage's fifth
+// parameter) that holds the whole pool: pass 1 runs the contact search and a
+// hull that stops as soon as force closure and "found" are decided (a few
+// support steps), keeping each grasp with its bounds of Q; pass 2 walks the
+// grasps by upper bound, best first, and computes exact Q only while a grasp
+// can still enter the best K. Exact hulls are the dominant cost of a plan and
+// pass 2 needs about half as many of them as the single pass on objects whose
+// grasps all score alike (a sphere). The answer (counts, best K) is the same
+// as with one pass or with exact_quality.
+//
 // The centre of gravity is the centroid of the points and rho the radius of
 // their bounding sphere about it (ObjectFrame::centroid, ::rho), unless
 // PlanParams::cog_override is set. Only candidates whose fingers both touch
 // are evaluated; the rest are "tested" but never found.
 //
-// Memory: PlannerStorage<P, N, C, F> holds the octree (P points, N nodes), the
-// pool (C candidates), one hull (F facets) and the wrench scratch (the contact
-// search needs no workspace); plan() keeps one candidate's contacts at a time and the best
-// K in PlanResult. Re-entrant: one storage per thread.
+// Memory: PlannerStorage<P, N, C, F, G> holds the octree (P points, N nodes),
+// the pool (C candidates), one hull (F facets), the wrench scratch (the
+// contact search needs no workspace) and the grasp cache (G grasps, about
+// 1,732 B each in double; G = 0 by default, the single pass, for on-board
+// use). Without the cache plan() keeps one candidate's contacts at a time and
+// the best K in PlanResult. Re-entrant: one storage per thread.
 #pragma once
 
 #include "slicegrasp/octree.hpp"
@@ -77,7 +89,8 @@ struct PlanResult {
   std::size_t found = 0;         ///< force closure and epsilon >= threshold
   std::size_t hull_capacity_errors = 0;  ///< grasps whose hull exceeded the facet pool
   std::size_t hull_failures = 0;  ///< grasps whose hull broke down numerically (kDegenerate)
-  std::size_t quality_shortcuts = 0;  ///< grasps whose epsilon stopped early (see exact_quality)
+  std::size_t quality_shortcuts = 0;  ///< grasps whose final epsilon is a bound (see exact_quality)
+  bool two_pass = false;         ///< the grasp cache held the pool: plan() ran two passes
   /// When a candidate's contact search or quality returned the error: its
   /// pool index (GraspCandidate::index; candidates are not evaluated in pool
   /// order). kNoCandidate otherwise.
@@ -98,29 +111,38 @@ class PlannerScratch {
   Span<GraspCandidate> pool;
   HullBase& hull;
   Span<Wrench> wrenches;
+  /// The two-pass grasp cache (empty: single pass) and its sort keys.
+  Span<RankedGrasp> cache;
+  Span<std::uint32_t> cache_order;
 
  protected:
-  PlannerScratch(OctreeBase& o, Span<GraspCandidate> p, HullBase& h, Span<Wrench> w) noexcept
-      : octree(o), pool(p), hull(h), wrenches(w) {}
+  PlannerScratch(OctreeBase& o, Span<GraspCandidate> p, HullBase& h, Span<Wrench> w,
+                 Span<RankedGrasp> c, Span<std::uint32_t> co) noexcept
+      : octree(o), pool(p), hull(h), wrenches(w), cache(c), cache_order(co) {}
   ~PlannerScratch() = default;
 };
 
 namespace detail {
-template <std::size_t P, std::size_t N, std::size_t C, std::size_t F>
+template <std::size_t P, std::size_t N, std::size_t C, std::size_t F, std::size_t G>
 struct PlannerArrays {
   Octree<P, N> octree_storage;
   std::array<GraspCandidate, C> pool_storage;
   Hull6<kMaxWrenchesPerGrasp, F> hull_storage;
   std::array<Wrench, kMaxWrenchesPerGrasp> wrench_storage;
+  std::array<RankedGrasp, G> cache_storage;
+  std::array<std::uint32_t, G> order_storage;
 };
 }  // namespace detail
 
-/// All the memory plan() needs. Put it in static storage.
+/// All the memory plan() needs. Put it in static storage. MaxCachedGrasps > 0
+/// enables the two-pass plan for pools of up to that many candidates (larger
+/// pools run the single pass; the answer is the same).
 template <std::size_t MaxPoints, std::size_t MaxNodes, std::size_t MaxCandidates,
-          std::size_t MaxFacets>
-class PlannerStorage final : private detail::PlannerArrays<MaxPoints, MaxNodes, MaxCandidates, MaxFacets>,
-                             public PlannerScratch {
-  using A = detail::PlannerArrays<MaxPoints, MaxNodes, MaxCandidates, MaxFacets>;
+          std::size_t MaxFacets, std::size_t MaxCachedGrasps = 0>
+class PlannerStorage final
+    : private detail::PlannerArrays<MaxPoints, MaxNodes, MaxCandidates, MaxFacets, MaxCachedGrasps>,
+      public PlannerScratch {
+  using A = detail::PlannerArrays<MaxPoints, MaxNodes, MaxCandidates, MaxFacets, MaxCachedGrasps>;
 
  public:
   static constexpr std::size_t kBytes = sizeof(A);
@@ -128,7 +150,9 @@ class PlannerStorage final : private detail::PlannerArrays<MaxPoints, MaxNodes, 
       : PlannerScratch(A::octree_storage,
                        Span<GraspCandidate>(A::pool_storage.data(), MaxCandidates),
                        A::hull_storage,
-                       Span<Wrench>(A::wrench_storage.data(), kMaxWrenchesPerGrasp)) {}
+                       Span<Wrench>(A::wrench_storage.data(), kMaxWrenchesPerGrasp),
+                       Span<RankedGrasp>(A::cache_storage.data(), MaxCachedGrasps),
+                       Span<std::uint32_t>(A::order_storage.data(), MaxCachedGrasps)) {}
 };
 
 /// Plans grasps on `points` for `gripper`. Errors: those of the stages
