@@ -15,6 +15,11 @@ namespace {
 constexpr int kBitsPerAxis = kOctreeMaxDepth;  // 10
 constexpr std::uint32_t kCells = 1u << kBitsPerAxis;
 constexpr std::size_t kStackSize = 8 * kOctreeMaxDepth + 1;
+// Leaf boxes: how many points ahead the build prefetches (a hint; no effect on results).
+constexpr PointIndex kPrefetchAhead = 8;
+// Child ranges of a node with at most this many points are found by a linear
+// scan of its sorted codes rather than by bisection (measured faster below ~200).
+constexpr PointIndex kScanRange = 192;
 
 // Spreads the low 10 bits of v so that bit i lands at bit 3i.
 constexpr std::uint32_t spread3_bits(std::uint32_t v) noexcept {
@@ -126,6 +131,10 @@ struct Builder {
       Aabb box;
       box.lo = box.hi = pts->point(perm[b]);
       for (PointIndex s = b + 1; s < e; ++s) {
+        // Points are read in Morton order, at random in memory: fetch ahead.
+        if (s + kPrefetchAhead < e) {
+          __builtin_prefetch(pts->xyz + static_cast<std::size_t>(perm[s + kPrefetchAhead]) * pts->stride);
+        }
         const auto p = pts->point(perm[s]);
         box.lo = box.lo.cwiseMin(p);
         box.hi = box.hi.cwiseMax(p);
@@ -142,12 +151,19 @@ struct Builder {
     while (s < e) {
       // Codes are sorted and share the parent's prefix, so the child of slot s
       // ends at the first code whose (prefix, digit) exceeds that of codes[s].
+      // A short range is scanned (sequential reads), a long one bisected.
       const std::uint32_t bound = (codes[s] >> shift) + 1u;
-      const std::uint32_t* it = std::lower_bound(
-          codes + s, codes + e, bound,
-          [shift](std::uint32_t c, std::uint32_t v) { return (c >> shift) < v; });
       child_begin[nc++] = s;
-      s = static_cast<PointIndex>(it - codes);
+      if (e - s <= kScanRange) {
+        PointIndex t = s + 1;
+        while (t < e && (codes[t] >> shift) < bound) ++t;
+        s = t;
+      } else {
+        const std::uint32_t* it = std::lower_bound(
+            codes + s, codes + e, bound,
+            [shift](std::uint32_t c, std::uint32_t v) { return (c >> shift) < v; });
+        s = static_cast<PointIndex>(it - codes);
+      }
     }
     child_begin[nc] = e;
     if (used + static_cast<std::size_t>(nc) > max_nodes) return false;
