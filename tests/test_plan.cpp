@@ -216,3 +216,23 @@ TEST_CASE("plan: a grasp cache smaller than the pool falls back to one pass") {
   CHECK_FALSE(b->two_pass);
   CHECK(b->quality_shortcuts == 0);
 }
+
+TEST_CASE("plan: two passes count a hull that overflows only when computed exactly") {
+  // 800 facets hold the hulls that only decide force closure and found on
+  // this sphere (measured: 300 hold none of them) but not every exact one: pass 2 must count those grasps as capacity errors and
+  // rank only exact grasps.
+  const sgtest::Cloud sphere = sgtest::fibonacci_sphere(4000, Real(0.04));
+  auto st = std::make_unique<PlannerStorage<12000, 6000, 1024, 800, 1024>>();
+  auto r = std::make_unique<PlanResult>();
+  PlanParams p;
+  REQUIRE(plan(sphere.view(true), default_gripper(), p, *st, r.get()) == Status::kOk);
+  CHECK(r->two_pass);
+  CHECK(r->hull_capacity_errors > 0);
+  CHECK(r->hull_capacity_errors < r->contacts.both_fingers);
+  CHECK(r->num_best == p.best_k);
+  CHECK(r->evaluated + r->hull_capacity_errors + r->hull_failures == r->contacts.both_fingers);
+  CHECK(r->found <= r->force_closure);
+  CHECK(r->force_closure <= r->evaluated);
+  MESSAGE(r->hull_capacity_errors << " capacity errors, " << r->num_best << " ranked");
+  for (std::size_t k = 0; k < r->num_best; ++k) CHECK(r->best[k].quality.epsilon_exact);
+}
