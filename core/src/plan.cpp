@@ -228,16 +228,18 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   }
   if (!two_pass) return Status::kOk;
 
-  // Pass 2: by ranking class, then upper bound of Q, best first. Once the best
-  // K are full, a grasp whose class is lower, or whose bound is below the
-  // K-th's Q, cannot enter; nor can any after it.
+  // Pass 2: by ranking class, then by the middle of the bounds of Q, best
+  // first (it predicts the order of the exact Q better than either bound).
+  // Once the best K are full, a grasp whose class is lower than the K-th's
+  // cannot enter, nor can any after it; one whose upper bound is below the
+  // K-th's Q is skipped.
   std::sort(st.cache_order.data, st.cache_order.data + cached,
             [&](std::uint32_t a, std::uint32_t b) {
               const GraspQuality &qa = st.cache[a].quality, &qb = st.cache[b].quality;
               const int ca = rank_class(qa), cb = rank_class(qb);
               if (ca != cb) return ca > cb;
-              const Real ua = q_upper(qa), ub = q_upper(qb);
-              if (ua != ub) return ua > ub;
+              const Real ma = qa.q + q_upper(qa), mb = qb.q + q_upper(qb);
+              if (ma != mb) return ma > mb;
               return st.cache[a].candidate.index < st.cache[b].candidate.index;
             });
   for (std::size_t j = 0; j < cached; ++j) {
@@ -245,7 +247,8 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     if (out->num_best == params.best_k) {
       const GraspQuality& kth = out->best[params.best_k - 1].quality;
       const int c = rank_class(cur.quality), ck = rank_class(kth);
-      if (c < ck || (c == ck && q_upper(cur.quality) < kth.q)) break;
+      if (c < ck) break;
+      if (c == ck && q_upper(cur.quality) < kth.q) continue;
     }
     if (!cur.quality.epsilon_exact) {
       const GraspQuality first = cur.quality;

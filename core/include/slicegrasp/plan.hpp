@@ -23,8 +23,8 @@
 // parameter) that holds the whole pool: pass 1 runs the contact search and a
 // hull that stops as soon as force closure and "found" are decided (a few
 // support steps), keeping each grasp with its bounds of Q; pass 2 walks the
-// grasps by upper bound, best first, and computes exact Q only while a grasp
-// can still enter the best K. Exact hulls are the dominant cost of a plan and
+// grasps by the middle of their bounds, best first, and computes exact Q only
+// for a grasp whose upper bound still reaches the K-th best. Exact hulls are the dominant cost of a plan and
 // pass 2 needs about half as many of them as the single pass on objects whose
 // grasps all score alike (a sphere). The answer (counts, best K) is the same
 // as with one pass or with exact_quality.
