@@ -149,9 +149,10 @@ using Storage = sg::PlannerStorage<kMaxPoints, kMaxNodes, kMaxPool, kMaxFacets, 
 
 // The planner's storage, constructed on first use by placement new into a
 // static buffer (never destroyed: the process ends with it). Its constructor
-// writes only the pool's candidates (kMaxPool * 128 bytes); the octree, slice
-// and hull arrays stay untouched until plan() writes them, so `--help` or an
-// 8-point file pays for nothing else.
+// writes only the pool's candidates (kMaxPool * 128 bytes) and the grasp
+// cache (kMaxCached * 1,732 bytes), about 2.8 MB in all (a few ms, reported as
+// "storage init"); the octree, slice and hull arrays stay untouched until
+// plan() writes them, so `--help` or an 8-point file pays for nothing else.
 Storage& storage() {
   alignas(Storage) static unsigned char raw[sizeof(Storage)];
   static Storage* const s = ::new (static_cast<void*>(raw)) Storage();
