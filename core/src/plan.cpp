@@ -57,8 +57,10 @@ int rank_class(const GraspQuality& q) noexcept {
 }
 
 // Upper bound of a grasp's Q (its Q when epsilon is exact).
+// Upper bound of a grasp's Q (its Q when epsilon is exact), formed as Q is
+// (1 / (1 + d) + x), so rounding keeps it at or above the exact Q.
 Real q_upper(const GraspQuality& q) noexcept {
-  return q.epsilon_exact ? q.q : q.q - q.epsilon + q.epsilon_upper;
+  return q.epsilon_exact ? q.q : Real(1) / (Real(1) + q.d) + q.epsilon_upper;
 }
 
 // The best K so far and the hints of the last force-closure grasps.
@@ -186,7 +188,8 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
 
   Ranking rank{*out, params.best_k, {}, {}, 0, 0};
   PoolSummary& sum = out->contacts;
-  const bool two_pass = !params.exact_quality && out->pool_size <= st.cache.size &&
+  const bool two_pass = !params.exact_quality && st.cache.size > 0 &&
+                        out->pool_size <= st.cache.size &&
                         st.cache_order.size >= st.cache.size;
   out->two_pass = two_pass;
   // Pass 2 of the two-pass plan walks this many cached grasps.
@@ -252,15 +255,15 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     }
     if (!cur.quality.epsilon_exact) {
       const GraspQuality first = cur.quality;
-      count(first, -1, out);
       bool usable = false;
       s = evaluate(cur, rank.shortcut(params.quality, cur.contacts.pose.R, false), st, out,
                    &cur.quality, &usable);
-      if (!ok(s)) {
+      if (!ok(s)) {  // the counts keep pass 1's answer for this grasp
         out->failed_candidate = cur.candidate.index;
         return s;
       }
-      if (!usable) continue;  // counted as a hull error instead
+      count(first, -1, out);  // replaced by the answer below, or by a hull error
+      if (!usable) continue;
       count(cur.quality, +1, out);
       rank.add_hint(cur.contacts.pose.R, cur.quality);
       if (!cur.quality.epsilon_exact) continue;  // proved unable to enter

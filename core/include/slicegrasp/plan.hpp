@@ -17,17 +17,23 @@
 // enter them. The proof is an upper bound of epsilon; each hull gets the
 // weakest directions of the last 8 force-closure grasps, turned into its
 // candidate's frame, as HullParams::upper_hints. The counts and the best K
-// are the same with PlanParams::exact_quality (tests/test_plan.cpp).
+// are the same with PlanParams::exact_quality (tests/test_plan.cpp), as long
+// as no hull exceeds its facet pool or breaks down: a hull that would do so
+// only if computed exactly is counted as an error in one mode and evaluated
+// in the other (such a grasp never enters the best K in any mode).
 //
 // Two passes, when the storage has a grasp cache (PlannerStorage's fifth
 // parameter) that holds the whole pool: pass 1 runs the contact search and a
 // hull that stops as soon as force closure and "found" are decided (a few
 // support steps), keeping each grasp with its bounds of Q; pass 2 walks the
-// grasps by the middle of their bounds, best first, and computes exact Q only
-// for a grasp whose upper bound still reaches the K-th best. Exact hulls are the dominant cost of a plan and
-// pass 2 needs about half as many of them as the single pass on objects whose
-// grasps all score alike (a sphere). The answer (counts, best K) is the same
-// as with one pass or with exact_quality.
+// grasps by ranking class, then by the middle of their bounds, best first,
+// and computes exact Q for every grasp until the best K are full of found
+// grasps, and after that only for a grasp whose upper bound still reaches the
+// K-th best (others stop as soon as they prove they cannot). Exact hulls are
+// the dominant cost of a plan, and pass 2 needs about half as many of them as
+// the single pass on objects whose grasps all score alike (a sphere). The
+// answer (counts, best K) is the same as with one pass or with exact_quality,
+// with the same proviso on hull errors.
 //
 // The centre of gravity is the centroid of the points and rho the radius of
 // their bounding sphere about it (ObjectFrame::centroid, ::rho), unless
@@ -63,10 +69,12 @@ struct PlanParams {
   SliceParams slice;
   QualityParams quality;
   std::uint32_t best_k = 5;   ///< 1..kMaxBest
-  /// Compute every evaluated grasp's epsilon exactly. Off (default): once the
-  /// best-K list is full of found grasps, a grasp's hull stops as soon as it
-  /// proves the grasp cannot enter the list (QualityParams::rank_above); the
-  /// counts and the best K are the same either way.
+  /// Compute every evaluated grasp's epsilon exactly, in one pass. Off
+  /// (default): once the best-K list is full of found grasps, a grasp's hull
+  /// stops as soon as it proves the grasp cannot enter the list
+  /// (QualityParams::rank_above); with a grasp cache, pass 1 stops every hull
+  /// once force closure and found are decided. The counts and the best K are
+  /// the same either way (see above for hull errors).
   bool exact_quality = false;
   bool use_cog_override = false;
   Vec3 cog_override = Vec3::Zero();  ///< object frame, m, when use_cog_override
