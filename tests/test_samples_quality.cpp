@@ -78,3 +78,50 @@ TEST_CASE("samples: every evaluated candidate of the bundled objects agrees with
    }
   }
 }
+
+TEST_CASE("samples: one pass, two passes and exact quality plan the same grasps on the bundled objects") {
+  auto single = std::make_unique<PlannerStorage<20000, 10000, 1024, 65536>>();
+  auto cached = std::make_unique<PlannerStorage<20000, 10000, 1024, 65536, 1024>>();
+  auto a = std::make_unique<PlanResult>();
+  auto b = std::make_unique<PlanResult>();
+  auto c = std::make_unique<PlanResult>();
+  for (const char* f : {"data/bottle.obj", "data/apple.ply"}) {
+    for (std::uint32_t edges : {8u, 5u}) {
+      CAPTURE(f);
+      CAPTURE(edges);
+      const hostio::LoadedPoints L = hostio::load_points(std::string(SLICEGRASP_SOURCE_DIR) + "/" + f);
+      PointSet ps;
+      ps.xyz = L.xyz.data();
+      ps.count = L.count;
+      PlanParams p;
+      p.quality.friction.cone_edges = edges;
+      p.best_k = 8;
+      REQUIRE(plan(ps, default_gripper(), p, *single, a.get()) == Status::kOk);
+      REQUIRE(plan(ps, default_gripper(), p, *cached, b.get()) == Status::kOk);
+      PlanParams exact = p;
+      exact.exact_quality = true;
+      REQUIRE(plan(ps, default_gripper(), exact, *cached, c.get()) == Status::kOk);
+      CHECK_FALSE(a->two_pass);
+      CHECK(b->two_pass);
+      CHECK_FALSE(c->two_pass);
+      REQUIRE(a->hull_capacity_errors + a->hull_failures == 0);  // else counts may differ (plan.hpp)
+      for (const PlanResult* r : {b.get(), c.get()}) {
+        CHECK(r->hull_capacity_errors + r->hull_failures == 0);
+        CHECK(r->evaluated == a->evaluated);
+        CHECK(r->force_closure == a->force_closure);
+        CHECK(r->found == a->found);
+        REQUIRE(r->num_best == a->num_best);
+        for (std::size_t k = 0; k < a->num_best; ++k) {
+          CAPTURE(k);
+          CHECK(r->best[k].candidate.index == a->best[k].candidate.index);
+          CHECK(r->best[k].quality.q == a->best[k].quality.q);
+          CHECK(r->best[k].quality.epsilon == a->best[k].quality.epsilon);
+          CHECK(r->best[k].quality.epsilon_exact);
+        }
+      }
+      MESSAGE(std::string(f) << ", " << edges << " cone edges: " << a->found << " found; exact epsilon for "
+                << a->evaluated - a->quality_shortcuts << " grasps in one pass, "
+                << b->evaluated - b->quality_shortcuts << " in two");
+    }
+  }
+}
