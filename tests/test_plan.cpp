@@ -9,6 +9,7 @@
 
 #include "slicegrasp/plan.hpp"
 #include "support/qhull_ref.hpp"
+#include "support/same_plan.hpp"
 #include "support/seed.hpp"
 #include "support/shapes.hpp"
 
@@ -79,30 +80,14 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
     auto res2 = std::make_unique<PlanResult>();
     REQUIRE(plan(c.view(true), g, exact, *st, res2.get()) == Status::kOk);
     CHECK(res2->quality_shortcuts == 0);
-    CHECK(res2->found == res->found);
-    CHECK(res2->force_closure == res->force_closure);
-    REQUIRE(res2->num_best == res->num_best);
-    for (std::size_t k = 0; k < res->num_best; ++k) {
-      CHECK(res2->best[k].candidate.index == res->best[k].candidate.index);
-      CHECK(res2->best[k].quality.q == res->best[k].quality.q);
-    }
+    sgtest::check_same_plan(*res2, *res);
     // Two passes over a grasp cache: the same answer again.
     auto res3 = std::make_unique<PlanResult>();
     REQUIRE(plan(c.view(true), g, p, *cached, res3.get()) == Status::kOk);
     CHECK(res3->two_pass);
     CHECK_FALSE(res->two_pass);
-    CHECK(res3->evaluated == res->evaluated);
-    CHECK(res3->found == res->found);
-    CHECK(res3->force_closure == res->force_closure);
     two_pass_shortcuts += res3->quality_shortcuts;
-    REQUIRE(res3->num_best == res->num_best);
-    for (std::size_t k = 0; k < res->num_best; ++k) {
-      CHECK(res3->best[k].candidate.index == res->best[k].candidate.index);
-      CHECK(res3->best[k].quality.q == res->best[k].quality.q);
-      CHECK(res3->best[k].quality.epsilon == res->best[k].quality.epsilon);
-      CHECK(res3->best[k].contacts.num_contacts == res->best[k].contacts.num_contacts);
-      CHECK(res3->best[k].quality.epsilon_exact);
-    }
+    sgtest::check_same_plan(*res3, *res);
     for (std::size_t i = 0; i < res3->pool_size; ++i) {  // the pool is back in pool order
       CHECK(cached->pool[i].index == i);
     }
@@ -204,12 +189,7 @@ TEST_CASE("plan: a grasp cache smaller than the pool falls back to one pass") {
   REQUIRE(a->pool_size > 50);
   CHECK_FALSE(a->two_pass);
   CHECK(b->two_pass);
-  CHECK(a->found == b->found);
-  REQUIRE(a->num_best == b->num_best);
-  for (std::size_t k = 0; k < a->num_best; ++k) {
-    CHECK(a->best[k].candidate.index == b->best[k].candidate.index);
-    CHECK(a->best[k].quality.q == b->best[k].quality.q);
-  }
+  sgtest::check_same_plan(*a, *b);
   // exact_quality always runs the single, exact pass.
   p.exact_quality = true;
   REQUIRE(plan(sphere.view(true), default_gripper(), p, *full_cache, b.get()) == Status::kOk);

@@ -10,6 +10,7 @@
 #include "mesh_io.hpp"
 #include "slicegrasp/plan.hpp"
 #include "support/qhull_ref.hpp"
+#include "support/same_plan.hpp"
 
 using namespace slicegrasp;
 
@@ -107,17 +108,7 @@ TEST_CASE("samples: one pass, two passes and exact quality plan the same grasps 
       REQUIRE(a->hull_capacity_errors + a->hull_failures == 0);  // else counts may differ (plan.hpp)
       for (const PlanResult* r : {b.get(), c.get()}) {
         CHECK(r->hull_capacity_errors + r->hull_failures == 0);
-        CHECK(r->evaluated == a->evaluated);
-        CHECK(r->force_closure == a->force_closure);
-        CHECK(r->found == a->found);
-        REQUIRE(r->num_best == a->num_best);
-        for (std::size_t k = 0; k < a->num_best; ++k) {
-          CAPTURE(k);
-          CHECK(r->best[k].candidate.index == a->best[k].candidate.index);
-          CHECK(r->best[k].quality.q == a->best[k].quality.q);
-          CHECK(r->best[k].quality.epsilon == a->best[k].quality.epsilon);
-          CHECK(r->best[k].quality.epsilon_exact);
-        }
+        sgtest::check_same_plan(*r, *a);
       }
       MESSAGE(std::string(f) << ", " << edges << " cone edges: " << a->found << " found; exact epsilon for "
                 << a->evaluated - a->quality_shortcuts << " grasps in one pass, "

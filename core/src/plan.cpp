@@ -56,7 +56,6 @@ int rank_class(const GraspQuality& q) noexcept {
   return q.found ? 2 : (q.force_closure ? 1 : 0);
 }
 
-// Upper bound of a grasp's Q (its Q when epsilon is exact).
 // Upper bound of a grasp's Q (its Q when epsilon is exact), formed as Q is
 // (1 / (1 + d) + x), so rounding keeps it at or above the exact Q.
 Real q_upper(const GraspQuality& q) noexcept {
@@ -188,9 +187,8 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
 
   Ranking rank{*out, params.best_k, {}, {}, 0, 0};
   PoolSummary& sum = out->contacts;
-  const bool two_pass = !params.exact_quality && st.cache.size > 0 &&
-                        out->pool_size <= st.cache.size &&
-                        st.cache_order.size >= st.cache.size;
+  const bool two_pass =
+      !params.exact_quality && st.cache.size > 0 && out->pool_size <= st.cache.size;
   out->two_pass = two_pass;
   // Pass 2 of the two-pass plan walks this many cached grasps.
   std::size_t cached = 0;

@@ -119,7 +119,8 @@ class PlannerScratch {
   Span<GraspCandidate> pool;
   HullBase& hull;
   Span<Wrench> wrenches;
-  /// The two-pass grasp cache (empty: single pass) and its sort keys.
+  /// The two-pass grasp cache (empty: single pass) and its sort keys, one per
+  /// cached grasp (PlannerStorage makes both spans the same size).
   Span<RankedGrasp> cache;
   Span<std::uint32_t> cache_order;
 
