@@ -610,17 +610,41 @@ bool segments_cross(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& 
   return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
 }
 
-// False only when no point of the node lies within e of the segment A-B
-// (separating axes: x, z, and the segment's normal).
-bool box_meets_segment(const GBox& b, Real e, Real ax, Real az, Real bx, Real bz) noexcept {
-  if (b.hi[0] + e < std::min(ax, bx) || b.lo[0] - e > std::max(ax, bx) ||
-      b.hi[2] + e < std::min(az, bz) || b.lo[2] - e > std::max(az, bz)) {
-    return false;
+// A link in G (finger-plane coordinates x, z): the segment A-B, its range
+// along x and z, its normal (length |AB|) and that length, so that the box
+// test below needs no square root.
+struct Seg {
+  Real ax, az, bx, bz;
+  Real lo_x, hi_x, lo_z, hi_z;
+  Real nx, nz, len;
+
+  void set(Real ax_, Real az_, Real bx_, Real bz_) noexcept {
+    ax = ax_;
+    az = az_;
+    bx = bx_;
+    bz = bz_;
+    lo_x = std::min(ax, bx);
+    hi_x = std::max(ax, bx);
+    lo_z = std::min(az, bz);
+    hi_z = std::max(az, bz);
+    nx = az - bz;
+    nz = bx - ax;
+    len = std::sqrt(nx * nx + nz * nz);
   }
-  const Real nx = az - bz, nz = bx - ax;  // normal of A-B, length |AB|
-  const Real d = nx * (b.mx - ax) + nz * (b.mz - az);
-  return std::abs(d) <= b.support(nx, nz) + e * std::sqrt(nx * nx + nz * nz);
-}
+  // The segment's x-z range grown by e holds (x, z): most points fail this.
+  bool near(Real x, Real z, Real e) const noexcept {
+    return x >= lo_x - e && x <= hi_x + e && z >= lo_z - e && z <= hi_z + e;
+  }
+  // False only when no point of the box lies within e of the segment
+  // (separating axes: x, z, and the segment's normal).
+  bool meets(const GBox& b, Real e) const noexcept {
+    if (b.hi[0] + e < lo_x || b.lo[0] - e > hi_x || b.hi[2] + e < lo_z || b.lo[2] - e > hi_z) {
+      return false;
+    }
+    const Real d = nx * (b.mx - ax) + nz * (b.mz - az);
+    return std::abs(d) <= b.support(nx, nz) + e * len;
+  }
+};
 
 // Corners of one link's patch: the points extreme along the four diagonals
 // (+-along +-y), so a rectangular patch yields its four corners, a line across
@@ -819,26 +843,13 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   Patch patch[kNumLinks];
   FingerPoints fp[2];
   for (int f = 0; f < 2; ++f) fp[f] = finger_points(g, 0, st[f].theta1, st[f].theta2);
-  // The four links in G (finger 1 mirrored back), with their bounding boxes
-  // grown by the tolerance: most points fail that cheap test.
-  struct Seg {
-    Real ax, az, bx, bz;
-    Real x0, x1, z0, z1;
-    bool near(Real x, Real z) const noexcept { return x >= x0 && x <= x1 && z >= z0 && z <= z1; }
-  } seg[4];
+  // The four links in G (finger 1 mirrored back).
+  Seg seg[4];
   for (int f = 0; f < 2; ++f) {
     const Real sg = f == 0 ? Real(1) : Real(-1);
     const Vec2 p2[3] = {fp[f].proximal_joint, fp[f].distal_joint, fp[f].tip};
     for (int k = 0; k < 2; ++k) {
-      Seg& s = seg[2 * f + k];
-      s.ax = sg * p2[k].x();
-      s.az = p2[k].y();
-      s.bx = sg * p2[k + 1].x();
-      s.bz = p2[k + 1].y();
-      s.x0 = std::min(s.ax, s.bx) - tol;
-      s.x1 = std::max(s.ax, s.bx) + tol;
-      s.z0 = std::min(s.az, s.bz) - tol;
-      s.z1 = std::max(s.az, s.bz) + tol;
+      seg[2 * f + k].set(sg * p2[k].x(), p2[k].y(), sg * p2[k + 1].x(), p2[k + 1].y());
     }
   }
   const Real palm_top = std::max(Real(0), fm.knuckle_height) + tol;
@@ -867,7 +878,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     if (std::abs(yi) > front.lw2) return;
     for (int l = 0; l < 4; ++l) {
       const Seg& s = seg[l];
-      if (!s.near(xi, zi)) continue;
+      if (!s.near(xi, zi, thr(1 + l))) continue;
       Real al;
       const Real d = seg_dist(s.ax, s.az, s.bx, s.bz, xi, zi, &al);
       if (d <= thr(1 + l)) visit(1 + l, d, al);
@@ -905,8 +916,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
       }
     }
     for (int l = 0; l < 4; ++l) {
-      const Seg& s = seg[l];
-      if (box_meets_segment(b, thr(1 + l), s.ax, s.az, s.bx, s.bz)) return Real(0);
+      if (seg[l].meets(b, thr(1 + l))) return Real(0);
     }
     return kBig;
   };
