@@ -20,6 +20,14 @@ constexpr PointIndex kPrefetchAhead = 8;
 // Child ranges of a node with at most this many points are found by a linear
 // scan of its sorted codes rather than by bisection (measured faster below ~200).
 constexpr PointIndex kScanRange = 192;
+// compute_frames(): an inner node with at most this many points takes its
+// extents from the points (a second read of them per level) instead of from
+// its children's boxes. Across a curved patch the union of the children's
+// tilted boxes is several times thicker than the points, and the slicing
+// search's bounds pay for that; above a few hundred points (the top levels)
+// the tighter extents measured no gain (10k sphere: the same node visits at
+// 256, 512 and 2048).
+constexpr PointIndex kExactExtents = 256;
 
 // Spreads the low 10 bits of v so that bit i lands at bit 3i.
 constexpr std::uint32_t spread3_bits(std::uint32_t v) noexcept {
@@ -444,8 +452,9 @@ Status OctreeBase::compute_frames() noexcept {
   constexpr Real kEps = std::numeric_limits<Real>::epsilon();
   // Children have larger indices than their parent, so a backward sweep
   // finishes every child before its parent. A leaf's frame comes from its
-  // points; an inner node's axes from its children's centres and shapes, and
-  // its extents from its children's frame corners, which hold all its points.
+  // points; an inner node's axes from its children's centres and shapes. Its
+  // extents come from its points when it has at most kExactExtents of them,
+  // else from its children's frame corners, which hold all its points.
   for (std::size_t ii = num_nodes_; ii-- > 0;) {
     const OctreeNode& nd = nodes_[ii];
     NodeFrame& fr = frames_[ii];
@@ -453,13 +462,9 @@ Status OctreeBase::compute_frames() noexcept {
     Mat3 cov = Mat3::Zero();
     Vec3 axes[3];
     Real lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    if (nd.num_children == 0) {
+    // The ranges of the node's points along the axes.
+    auto extents_from_points = [&]() {
       const PointIndex end = nd.begin + nd.count;
-      Vec3 mean;
-      detail::mean_and_scatter(
-          nd.count, [&](std::size_t k) { return points_.point(perm_[nd.begin + k]); }, origin,
-          &mean, &cov);
-      principal_axes(cov, axes);
       for (PointIndex s = nd.begin; s < end; ++s) {
         const Vec3 d = points_.point(perm_[s]) - origin;
         for (int k = 0; k < 3; ++k) {
@@ -468,6 +473,14 @@ Status OctreeBase::compute_frames() noexcept {
           if (s == nd.begin || t > hi[k]) hi[k] = t;
         }
       }
+    };
+    if (nd.num_children == 0) {
+      Vec3 mean;
+      detail::mean_and_scatter(
+          nd.count, [&](std::size_t k) { return points_.point(perm_[nd.begin + k]); }, origin,
+          &mean, &cov);
+      principal_axes(cov, axes);
+      extents_from_points();
     } else {
       Vec3 mean = Vec3::Zero();
       for (int c = 0; c < nd.num_children; ++c) {
@@ -484,18 +497,22 @@ Status OctreeBase::compute_frames() noexcept {
         for (int k = 0; k < 3; ++k) cov.noalias() += (w / Real(3)) * cf.axis[k] * cf.axis[k].transpose();
       }
       principal_axes(cov, axes);
-      bool first = true;
-      for (int c = 0; c < nd.num_children; ++c) {
-        const NodeFrame& cf = frames_[nd.first_child + static_cast<NodeIndex>(c)];
-        for (int k = 0; k < 3; ++k) {
-          // Range of axes[k] over the child's box: centre +- the support.
-          const Real m = axes[k].dot(cf.centre - origin);
-          const Real e = std::abs(axes[k].dot(cf.axis[0])) + std::abs(axes[k].dot(cf.axis[1])) +
-                         std::abs(axes[k].dot(cf.axis[2]));
-          if (first || m - e < lo[k]) lo[k] = m - e;
-          if (first || m + e > hi[k]) hi[k] = m + e;
+      if (nd.count <= kExactExtents) {
+        extents_from_points();
+      } else {
+        bool first = true;
+        for (int c = 0; c < nd.num_children; ++c) {
+          const NodeFrame& cf = frames_[nd.first_child + static_cast<NodeIndex>(c)];
+          for (int k = 0; k < 3; ++k) {
+            // Range of axes[k] over the child's box: centre +- the support.
+            const Real m = axes[k].dot(cf.centre - origin);
+            const Real e = std::abs(axes[k].dot(cf.axis[0])) + std::abs(axes[k].dot(cf.axis[1])) +
+                           std::abs(axes[k].dot(cf.axis[2]));
+            if (first || m - e < lo[k]) lo[k] = m - e;
+            if (first || m + e > hi[k]) hi[k] = m + e;
+          }
+          first = false;
         }
-        first = false;
       }
     }
     // Rounding slack: a few ulps of the node's size and position.
