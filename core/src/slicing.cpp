@@ -428,6 +428,14 @@ Real closing_bound(const Rel& r, Real ux, Real uz, Real tol) noexcept {
   return s.maxa > Real(0) ? Real(0) : Real(1);
 }
 
+// True when every point of the node lies behind the line of the unit
+// direction u (opposite its closing side) by more than tol: closing_bound()
+// would be kBig. Needs no corner.
+bool wholly_behind(const Rel& r, Real ux, Real uz, Real tol) noexcept {
+  const Real b = cross_phi(ux, uz, r.mx, r.mz), hb = r.support(uz, -ux);
+  return b + hb < -tol;
+}
+
 struct FingerState {
   Real theta1, theta2;
   JointStop stop1, stop2;
@@ -514,7 +522,7 @@ void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
       if (rmin2 > reach2) return kBig;
       Real lb = kBig;
       if (rmin2 <= Lp2) lb = closing_bound(r, s1, c1, tol);
-      if (lb > Real(0) && r.max_r2() >= r_d2 && closing_bound(r, trail_x, trail_z, tol) < kBig) {
+      if (lb > Real(0) && r.max_r2() >= r_d2 && !wholly_behind(r, trail_x, trail_z, tol)) {
         const Sector lead(r, lead_x, lead_z);
         lb = std::min(lb, lead.minb > Real(0) ? lead.minp : Real(0));
       }
@@ -858,13 +866,21 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   // touching point and a flat face its whole extent. Once some point is known
   // to lie within tol of link l, only points within dmin[l] + ptol of it can
   // still matter (they lower dmin or join the patch): thr(l) is that reach,
-  // and it shrinks as closer points are found. The points that stopped the
-  // approach and the joints lie on their links, so they seed dmin before the
-  // search and most links start with a band of ptol instead of tol.
+  // kept in band[l] and shrunk whenever a closer point lowers dmin[l]. The
+  // points that stopped the approach and the joints lie on their links, so
+  // they seed dmin before the search and most links start with a band of
+  // ptol instead of tol.
   const Real ptol = prm.patch_tolerance;
-  Real dmin[kNumLinks];
+  Real dmin[kNumLinks], band[kNumLinks];
   for (Real& d : dmin) d = kBig;
-  auto thr = [&](int l) { return dmin[l] < tol ? std::min(tol, dmin[l] + ptol) : tol; };
+  for (Real& r : band) r = tol;
+  auto thr = [&](int l) { return band[l]; };
+  auto lower = [&](int l, Real d) {
+    if (d < dmin[l]) {
+      dmin[l] = d;
+      band[l] = d < tol ? std::min(tol, d + ptol) : tol;
+    }
+  };
   // Calls visit(link, distance, along) for each part of the gripper the point
   // (G coordinates) lies within thr of.
   auto measure = [&](Real xi, Real yi, Real zi, auto&& visit) {
@@ -889,7 +905,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     auto seed = [&](PointIndex i) {
       Real gc[3];
       if (!f1.point(spts.point(i), region.Y, gc)) return;
-      measure(gc[0], gc[1], gc[2], [&](int l, Real d, Real) { dmin[l] = std::min(dmin[l], d); });
+      measure(gc[0], gc[1], gc[2], [&](int l, Real d, Real) { lower(l, d); });
     };
     if (gap_min != kBig) seed(gap_point);
     for (const FingerState& fs : st) {
@@ -943,7 +959,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   int nn = 0;
   bool overflow = false;
   each_touch([&](int l, PointIndex i, Real d, Real al, Real y) {
-    dmin[l] = std::min(dmin[l], d);
+    lower(l, d);
     if (overflow || d > dmin[l] + ptol) return;
     if (nn == kNearCap) {  // drop the entries a closer point has made stale
       int k = 0;
