@@ -12,7 +12,6 @@
 //     Table 1 (MATLAB, 0.10-0.27 s per found grasp).
 // Options: --quick (fewer repetitions), --help.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -20,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "median_time.hpp"
 #include "slicegrasp/plan.hpp"
 #include "support/qhull_ref.hpp"
 #include "support/shapes.hpp"
@@ -28,22 +28,15 @@
 #endif
 
 using namespace slicegrasp;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
 bool g_quick = false;
 
+// Microseconds per call of f: the median of 7 runs (3 with --quick) of reps calls.
 template <typename F>
 double median_us(F&& f, int reps) {
-  std::vector<double> t;
-  for (int r = 0; r < (g_quick ? 3 : 7); ++r) {
-    const auto t0 = Clock::now();
-    for (int k = 0; k < reps; ++k) f();
-    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / reps);
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  return slicegrasp_bench::median_seconds(f, g_quick ? 3 : 7, reps) * 1e6;
 }
 
 std::vector<Wrench> grasp_wrenches(sgtest::Rng& rng, int contacts) {

@@ -17,7 +17,6 @@
 // refined grasp and the largest |refined - slice| angle.
 // Options: --quick (fewer runs), --help. Prints markdown on stdout.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "median_time.hpp"
 #include "slicegrasp/plan.hpp"
 #include "slicegrasp/refine.hpp"
 #include "support/meshes.hpp"
@@ -35,7 +35,6 @@
 #endif
 
 using namespace slicegrasp;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
@@ -49,16 +48,10 @@ CullStorage<400000> g_cull;
 std::vector<GraspContacts> g_slice, g_base;
 RefinedGrasp g_refined[5];
 
+// Seconds per call of f: the median of 3 runs (1 with --quick).
 template <typename F>
 double median_s(F&& f) {
-  std::vector<double> t;
-  for (int r = 0; r < (g_quick ? 1 : 3); ++r) {
-    const auto t0 = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  return slicegrasp_bench::median_seconds(f, g_quick ? 1 : 3);
 }
 
 void check(Status s, const char* what) {
