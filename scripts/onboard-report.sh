@@ -41,6 +41,16 @@ run() {
   rm -f "$txt"
 }
 
+# load ELF MACHINE CPU: runs an image and sets out (its report), text, data,
+# bss, stack and ram (static RAM, bytes); non-zero when it is missing or fails.
+load() {
+  out=$(run "$2" "$3" "$1") || return 1
+  read -r text data bss stack < <(sizes "$1")
+  ram=$((stack + data + bss))
+}
+# get KEY: the value of KEY=... in the last loaded image's report.
+get() { sed -n "s/^$1=//p" <<<"$out"; }
+
 printf '| image | board | .text | .data | .bss | stack reserved | static RAM | stack used | plan instructions | at %d MHz | grasps (found / evaluated / skipped for facets) |\n' "$mhz"
 printf '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n'
 status=0
@@ -48,11 +58,8 @@ notes=()
 for spec in cortex-m7:mps2-an500:cortex-m7 cortex-m4f:mps2-an386:cortex-m4; do
   IFS=: read -r name machine cpu <<<"$spec"
   elf="$build/onboard/$name/firmware/onboard_plan/onboard_plan.elf"
-  out=$(run "$machine" "$cpu" "$elf") || { status=1; continue; }
-  read -r text data bss stack < <(sizes "$elf")
-  get() { sed -n "s/^$1=//p" <<<"$out"; }
+  load "$elf" "$machine" "$cpu" || { status=1; continue; }
   insns=$(get plan_instructions)
-  ram=$((stack + data + bss))
   ms=$(awk -v i="$insns" -v m="$mhz" 'BEGIN{printf "%.1f ms", i / (m * 1e3)}')
   printf '| %s | %s | %d | %d | %d | %d | %d (%.1f KiB) | %d | %d | %s | %s / %s / %s |\n' \
     "$name" "$machine" "$text" "$data" "$bss" "$stack" "$ram" "$(awk -v r="$ram" 'BEGIN{print r/1024}')" \
@@ -69,10 +76,7 @@ printf '|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n'
 for spec in cortex-m7:mps2-an500:cortex-m7 cortex-m4f:mps2-an386:cortex-m4; do
   IFS=: read -r name machine cpu <<<"$spec"
   elf="$build/onboard/$name/firmware/node_mps2/node_image.elf"
-  out=$(run "$machine" "$cpu" "$elf") || { status=1; continue; }
-  read -r text data bss stack < <(sizes "$elf")
-  get() { sed -n "s/^$1=//p" <<<"$out"; }
-  ram=$((stack + data + bss))
+  load "$elf" "$machine" "$cpu" || { status=1; continue; }
   printf '| %s | %s | %d | %d | %d | %d | %d | %d | %d | %s |\n' "$name" "$machine" "$text" "$data" "$bss" \
     "$stack" "$ram" "$(get stack_used)" "$(get tx_frames)" "$(get node_check)"
 done
