@@ -346,13 +346,51 @@ TEST_CASE("slicing: a whole pool on a cylinder; symmetric candidates close both 
                                Span<GraspContacts>(too_few.data(), too_few.size()), &sum) == Status::kCapacityExceeded);
 }
 
-TEST_CASE("slicing: the octree searches give the brute-force reference's answers") {
+namespace {
+
+// find_contacts on `tree` (built on `cloud`, normals given) gives
+// sgtest::slicing_reference's answer for candidate c: the outcome, the advance,
+// each joint's angle and stop reason, and every link's contact points.
+// Returns the outcome.
+Outcome expect_reference(const OctreeBase& tree, const Cloud& cloud, const GripperModel& g,
+                         const GraspCandidate& c, const SliceParams& sp) {
+  GraspContacts got;
+  REQUIRE(find_contacts(tree, g, c, sp, &got) == Status::kOk);
+  const sgtest::RefResult want = sgtest::slicing_reference(cloud.view(true), g, c, sp);
+  REQUIRE(got.outcome == want.outcome);
+  if (want.outcome == Outcome::kStartCollision) return got.outcome;
+  CHECK(got.advance == doctest::Approx(want.advance).epsilon(1e-12));
+  for (int fi = 0; fi < 2; ++fi) {
+    for (int j = 0; j < 2; ++j) {
+      CHECK(got.stop[fi][j] == want.stop[fi][j]);
+      CHECK(std::abs(got.theta[fi][j] - want.theta[fi][j]) < 1e-9);
+    }
+  }
+  if (want.outcome == Outcome::kEmptySlice) return got.outcome;
+  std::vector<std::uint32_t> links[5];
+  for (std::size_t k = 0; k < got.num_contacts; ++k) {
+    links[static_cast<int>(got.contacts[k].link)].push_back(got.contacts[k].point);
+  }
+  for (int l = 0; l < 5; ++l) {
+    std::sort(links[l].begin(), links[l].end());
+    CHECK(links[l] == want.contacts[l]);
+  }
+  return got.outcome;
+}
+
+// check_against_reference's max_objects for every object it knows.
+constexpr std::size_t kEveryObject = std::numeric_limits<std::size_t>::max();
+
+// Compares find_contacts with sgtest::slicing_reference for gripper g and
+// slice parameters sp over the first max_objects objects of the list below
+// (one or more of each class); see the test cases below.
+void check_against_reference(const GripperModel& g, const SliceParams& sp, std::uint64_t seed,
+                             std::size_t max_objects) {
   // Every candidate's outcome, joint angles, stop reasons and contact points
   // equal those of sgtest::slicing_reference (every point tested, true angles),
   // for objects of each class, start poses from the pool and random ones, and
   // octrees of several bucket sizes (deep and shallow trees prune differently).
-  sgtest::Rng rng(sgtest::g_seed + 31);
-  const GripperModel g = default_gripper();
+  sgtest::Rng rng(seed);
   struct Obj {
     const char* name;
     Cloud cloud;
@@ -374,6 +412,7 @@ TEST_CASE("slicing: the octree searches give the brute-force reference's answers
     }
     objs.push_back({"random clusters", blob});
   }
+  if (objs.size() > max_objects) objs.resize(max_objects);
   std::size_t compared = 0, touched = 0;
   for (const Obj& o : objs) {
     ObjectFrame f;
@@ -415,32 +454,73 @@ TEST_CASE("slicing: the octree searches give the brute-force reference's answers
       CHECK(tree->has_frames() == frames);
       for (std::size_t i = 0; i < pool.size(); ++i) {
         CAPTURE(i);
-        GraspContacts got;
-        REQUIRE(find_contacts(*tree, g, pool[i], SliceParams{}, &got) == Status::kOk);
-        const sgtest::RefResult want = sgtest::slicing_reference(o.cloud.view(true), g, pool[i], SliceParams{});
         ++compared;
-        REQUIRE(got.outcome == want.outcome);
-        if (want.outcome == Outcome::kStartCollision) continue;
-        CHECK(got.advance == doctest::Approx(want.advance).epsilon(1e-12));
-        for (int fi = 0; fi < 2; ++fi) {
-          for (int j = 0; j < 2; ++j) {
-            CHECK(got.stop[fi][j] == want.stop[fi][j]);
-            CHECK(std::abs(got.theta[fi][j] - want.theta[fi][j]) < 1e-9);
-          }
-        }
-        if (want.outcome == Outcome::kEmptySlice) continue;
-        std::vector<std::uint32_t> links[5];
-        for (std::size_t k = 0; k < got.num_contacts; ++k) {
-          links[static_cast<int>(got.contacts[k].link)].push_back(got.contacts[k].point);
-        }
-        for (int l = 0; l < 5; ++l) {
-          std::sort(links[l].begin(), links[l].end());
-          CHECK(links[l] == want.contacts[l]);
-        }
-        touched += got.outcome == Outcome::kBothFingers ? 1 : 0;
+        if (expect_reference(*tree, o.cloud, g, pool[i], sp) == Outcome::kBothFingers) ++touched;
       }
     }
   }
   MESSAGE("compared " << compared << " searches, " << touched << " with both fingers");
   CHECK(touched > compared / 4);  // the comparison is not all empty slices and collisions
+}
+
+}  // namespace
+
+TEST_CASE("slicing: the octree searches give the brute-force reference's answers") {
+  check_against_reference(default_gripper(), SliceParams{}, sgtest::g_seed + 31, kEveryObject);
+}
+
+TEST_CASE("slicing: the reference's answers with a palm thinner than the contact tolerance and a wide patch") {
+  // Points behind a palm thinner than tol can touch its face, and a patch
+  // tolerance equal to tol keeps every touching point: both send the contact
+  // stage back to its own traversal or widen the bands the phases keep.
+  GripperModel g = default_gripper();
+  g.palm_thickness = Real(0.2e-3);
+  SliceParams sp;
+  sp.patch_tolerance = sp.contact_tolerance;
+  check_against_reference(g, sp, sgtest::g_seed + 37, 3);  // the sphere, the cylinder and the box
+}
+
+TEST_CASE("slicing: the reference's palm patch on a face tilted across the palm, at a fixed standoff and advancing") {
+  // 25 points of a flat face under the palm (|x| <= 20 mm: clear of the
+  // knuckles), tilted about x so that their gap to the palm face runs across
+  // the palm's depth. At a fixed standoff the palm may start inside by less
+  // than tol: the closest points are then not those of the smallest gap, and
+  // the patch is that of the smallest |gap|. Advancing, the palm stops on the
+  // face's lowest row. So few points fit the buffers of set-aside points, so
+  // the search measures those (a dense face would fill them and send the
+  // contact stage to its own traversal).
+  const GripperModel g = default_gripper();
+  const SliceParams sp;
+  std::size_t palm_patches = 0;
+  for (const Real slope : {Real(0.02), Real(0.035)}) {
+    for (const Real off : {Real(-0.1e-3), Real(0), Real(0.1e-3), Real(0.5e-3)}) {
+      Cloud face;
+      const Vec3 n = Vec3(0, -slope, 1).normalized();
+      for (int ix = -2; ix <= 2; ++ix) {
+        for (int iy = -2; iy <= 2; ++iy) {
+          const Real y = Real(iy) * Real(5e-3);
+          face.add(Vec3(Real(ix) * Real(10e-3), y, slope * y + off), n);
+        }
+      }
+      auto tree = std::make_unique<Tree>();
+      REQUIRE(tree->build(face.view(true)) == Status::kOk);
+      REQUIRE(tree->compute_frames() == Status::kOk);
+      for (const bool fixed : {true, false}) {
+        CAPTURE(slope);
+        CAPTURE(off);
+        CAPTURE(fixed);
+        GraspCandidate c;
+        c.start = Pose{Mat3::Identity(), Vec3::Zero()};
+        c.theta1_open = g.finger.open_proximal;
+        c.theta2_open = g.finger.open_distal;
+        c.fixed_standoff = fixed;
+        c.max_advance = fixed ? Real(0) : Real(0.02);
+        REQUIRE(expect_reference(*tree, face, g, c, sp) != Outcome::kStartCollision);
+        GraspContacts got;
+        REQUIRE(find_contacts(*tree, g, c, sp, &got) == Status::kOk);
+        palm_patches += got.palm_contact ? 1 : 0;
+      }
+    }
+  }
+  CHECK(palm_patches == 16);  // every case touches the palm: the comparison covers its patch
 }
