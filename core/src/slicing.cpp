@@ -10,6 +10,16 @@
 // each point as a linear scan would, and ties go to the smaller point index, so
 // the answer does not depend on the traversal order.
 //
+// The points on the links (the contact stage) are not searched for again: the
+// advance and each closing phase also set aside every point that can lie within
+// the contact tolerance of their link in the final pose (nodes that may hold
+// one are entered whatever their bound), and the contact stage measures those.
+// The superset test is a band beside the stage's current cut-off: tol wide at
+// first, and the patch tolerance once the link itself has touched a point (its
+// closest point is then on it, so only points within the patch tolerance can
+// join its patch). Should a band have to widen again, or a link's buffer fill
+// with points that still pass, the contact stage runs its own traversal.
+//
 // All finger geometry is computed for finger 0 in "canonical" finger-plane
 // coordinates (x, z of G); finger 1 is handled by mirroring x. A link at
 // absolute angle phi has direction d = (sin phi, cos phi) and closes along
@@ -31,6 +41,10 @@ constexpr Real kBlockedArc = Real(1e-6);
 // Added to a pseudo-angle cut-off that comes from an angle, so rounding in
 // the cut-off never prunes a point the linear scan would keep.
 constexpr Real kPseudoSlack = Real(1e-5);
+// The same margin as an angle (rad): a pseudo-angle step of 1e-5 is at most
+// 2e-5 rad, so a cut-off line this far past the mid-plane or the joint limit
+// contains every point such a cut-off keeps.
+constexpr Real kTurnSlack = Real(1e-4);
 // Depth-first traversal: at most 8 entries pushed per level.
 constexpr std::size_t kSearchStack = 8 * kOctreeMaxDepth + 1;
 
@@ -150,27 +164,46 @@ struct GFrame {
   }
 };
 
+// A node's bound, and whether it must be entered whatever the bound (it may
+// hold points a stage sets aside for the contact stage).
+struct Key {
+  Real bound;
+  bool keep;
+};
+inline Key as_key(Real b) noexcept { return Key{b, false}; }
+inline Key as_key(Key k) noexcept { return k; }
+
 // Depth-first branch and bound over the octree. bound(box) is a lower bound of
-// the stage's value over the points inside `box` (kBig when none can count);
-// a node is entered while its bound is <= `cutoff`, which visit(point, x, y, z)
-// may lower (to -kBig to stop). Points with |y| > ymax are skipped unvisited.
-// Adds the number of points in the leaves entered to *tested.
-template <typename Bound, typename Visit>
+// the stage's value over the points inside `box` (kBig when none can count),
+// as a Real or as a Key; a node is entered while its bound is <= `cutoff`,
+// which visit(point, x, y, z) may lower (to -kBig to stop), or while it is
+// marked keep. A keep node popped after `cutoff` fell below its bound is
+// entered only if rekeep(box) still says it may hold points to set aside (its
+// bound cannot have come back under the cut-off, which only falls). Points
+// with |y| > ymax are skipped unvisited. Adds the number of points in the
+// leaves entered to *tested.
+
+template <typename Bound, typename Visit, typename Rekeep>
 void search(const OctreeBase& tree, const GFrame& fr, Real ymax, const Real& cutoff,
-            Bound&& bound, Visit&& visit, std::uint32_t* tested) noexcept {
-  struct Entry {
-    NodeIndex node;
+            Bound&& bound, Visit&& visit, std::uint32_t* tested, Rekeep&& rekeep) noexcept {
+  struct Entry {  // 16 bytes with a double Real: the bound first
     Real bound;
+    NodeIndex node;
+    bool keep;
   };
   Entry stack[kSearchStack];
   std::size_t top = 0;
-  const Real b0 = bound(fr.node_box(tree, 0));
-  if (!(b0 <= cutoff)) return;
-  stack[top++] = Entry{0, b0};
+  const Key k0 = as_key(bound(fr.node_box(tree, 0)));
+  if (!(k0.bound <= cutoff) && !k0.keep) return;
+  stack[top++] = Entry{k0.bound, 0, k0.keep};
   const PointSet& pts = tree.points();
   while (top > 0) {
     const Entry en = stack[--top];
-    if (!(en.bound <= cutoff)) continue;
+    if (!(en.bound <= cutoff)) {
+      // Entered only for the points it may hold for the contact stage: ask
+      // again, the stage's band may have narrowed since.
+      if (!en.keep || !rekeep(fr.node_box(tree, en.node))) continue;
+    }
     const OctreeNode& nd = tree.node(en.node);
     if (nd.num_children == 0) {
       const PointIndex end = nd.begin + nd.count;
@@ -187,17 +220,25 @@ void search(const OctreeBase& tree, const GFrame& fr, Real ymax, const Real& cut
     int nc = 0;
     for (int c = 0; c < nd.num_children; ++c) {
       const NodeIndex ci = nd.first_child + static_cast<NodeIndex>(c);
-      const Real b = bound(fr.node_box(tree, ci));
-      if (!(b <= cutoff)) continue;
+      const Key k = as_key(bound(fr.node_box(tree, ci)));
+      if (!(k.bound <= cutoff) && !k.keep) continue;
+      const Real b = k.bound;
       int pos = nc++;
       while (pos > 0 && ch[pos - 1].bound < b) {
         ch[pos] = ch[pos - 1];
         --pos;
       }
-      ch[pos] = Entry{ci, b};
+      ch[pos] = Entry{b, ci, k.keep};
     }
     for (int c = 0; c < nc; ++c) stack[top++] = ch[c];
   }
+}
+
+// The same for a stage that marks no node keep.
+template <typename Bound, typename Visit>
+void search(const OctreeBase& tree, const GFrame& fr, Real ymax, const Real& cutoff,
+            Bound&& bound, Visit&& visit, std::uint32_t* tested) noexcept {
+  search(tree, fr, ymax, cutoff, bound, visit, tested, [](const GBox&) { return false; });
 }
 
 // The slice region in the start pose: the slab |y| <= Y around the finger
@@ -230,13 +271,14 @@ struct Touch {
   bool behind = false;  // within tolerance on the closing side already
   PointIndex point = 0;
   bool found = false;
+  bool carried = false;  // the touch is the carried distal link's (proximal phase)
 
   // Considers the rotation from a link point w onto the point v (|w| == |v|),
   // given a = w.v and b = w x v scaled by any positive factor k; b / k_perp is
   // the point's distance from the link on the closing side (k_perp = 1 when
   // w, v are unit-free as for the proximal link, |v| for the carried distal).
   void consider(Real a_, Real b_, Real k_perp, Real tol, Real plimit, PointIndex i, Real vx_,
-                Real vz_) noexcept {
+                Real vz_, bool carried_ = false) noexcept {
     Real p = 0;
     bool bh = false;
     if (b_ < Real(0)) {
@@ -259,6 +301,7 @@ struct Touch {
     behind = bh;
     point = i;
     found = true;
+    carried = carried_;
   }
   Real angle() const noexcept { return behind ? Real(0) : std::atan2(b, a); }
 };
@@ -389,7 +432,9 @@ struct Rel {
 struct Sector {
   Real minb, maxb, maxa, minp;
 
-  Sector(const Rel& r, Real ux, Real uz) noexcept {
+  // above: the caller needs minp only when it is at most this; a cheaper
+  // lower bound above it is returned as it is.
+  Sector(const Rel& r, Real ux, Real uz, Real above = kBig) noexcept {
     const Real a = ux * r.mx + uz * r.mz, b = cross_phi(ux, uz, r.mx, r.mz);
     const Real ha = r.support(ux, uz), hb = r.support(uz, -ux);
     minb = b - hb;
@@ -397,6 +442,9 @@ struct Sector {
     maxa = a + ha;
     minp = 0;
     if (minb > Real(0)) {
+      // No point of the node has a larger a or a smaller b than (maxa, minb).
+      minp = pseudo_angle(maxa, minb);
+      if (minp > above) return;
       // The projection is convex and on the closing side: its smallest angle
       // is at one of the corners m +- e0 +- e1 +- e2.
       const GBox& g = r.g;
@@ -421,8 +469,8 @@ struct Sector {
 // node: Sector::minp when the node lies wholly on the closing side; kBig when it lies wholly behind, farther than `tol` (a point within tol
 // behind the link touches it at once); otherwise 0, or 1 when all of it lies
 // behind the pivot (a <= 0: at least 90 degrees away).
-Real closing_bound(const Rel& r, Real ux, Real uz, Real tol) noexcept {
-  const Sector s(r, ux, uz);
+Real closing_bound(const Rel& r, Real ux, Real uz, Real tol, Real above = kBig) noexcept {
+  const Sector s(r, ux, uz, above);
   if (s.minb > Real(0)) return s.minp;
   if (s.maxb < -tol) return kBig;
   return s.maxa > Real(0) ? Real(0) : Real(1);
@@ -435,6 +483,114 @@ bool wholly_behind(const Rel& r, Real ux, Real uz, Real tol) noexcept {
   const Real b = cross_phi(ux, uz, r.mx, r.mz), hb = r.support(uz, -ux);
   return b + hb < -tol;
 }
+
+// A stage's cut-off as a rotation from the link's start direction: (c, s) =
+// (cos, sin) of the angle beyond which no touch can matter; inactive when that
+// angle reaches pi.
+struct Turn {
+  Real c = 1, s = 0;
+  bool active = false;
+  void set_angle(Real alpha) noexcept {
+    active = alpha < kPi;
+    c = std::cos(alpha);
+    s = std::sin(alpha);
+  }
+  void set(Real a, Real b) noexcept {
+    const Real n = std::sqrt(a * a + b * b);
+    if (!(n > Real(0))) return;
+    c = a / n;
+    s = b / n;
+    active = true;
+  }
+  // The unit direction u turned by this angle toward its closing side.
+  void turn(Real ux, Real uz, Real* wx, Real* wz) const noexcept {
+    *wx = ux * c + uz * s;
+    *wz = uz * c - ux * s;
+  }
+};
+
+// The points a stage sets aside for the contact stage: every point that can
+// lie within the contact tolerance of its link in the final pose (a superset;
+// the contact stage measures them). When full, the points the stage's cut-off
+// has since ruled out are dropped; if it is still full, `overflow` sends the
+// contact stage back to its own traversal.
+struct Collect {
+  static constexpr int kCap = 32;
+  PointIndex pt[kCap];
+  int n = 0;
+  bool overflow = false;
+  template <typename Still>
+  void add(PointIndex i, Still&& still) noexcept {
+    if (overflow) return;
+    if (n == kCap) {
+      int k = 0;
+      for (int j = 0; j < n; ++j) {
+        if (still(pt[j])) pt[k++] = pt[j];
+      }
+      n = k;
+      if (n == kCap) {
+        overflow = true;
+        return;
+      }
+    }
+    pt[n++] = i;
+  }
+};
+
+// A closing phase's set-aside points for its own link (pivot (px, pz),
+// canonical start direction u, radius at most sqrt(r2max)): those behind the
+// start line by at most sig and past the cut-off line (u turned by the
+// current cut-off angle, w) by at most sig; the final link lies between the
+// two lines. sig is tol until the link itself touches the point that sets
+// the cut-off; that point then lies on the final link (within the mid-plane
+// slack) and only points within the patch tolerance can join its patch.
+struct Band {
+  const OctreeBase& tree;
+  const GFrame& fr;
+  Real sg, px, pz, ux, uz, r2max;
+  Collect& coll;
+  Turn turn;
+  Real wx = 0, wz = 0;
+  Real tol, ptol_s;  // the band's width before and after the link's own touch
+  Real sig;
+
+  Band(const OctreeBase& t, const GFrame& f, Real sg_, Real px_, Real pz_, Real ux_, Real uz_,
+       Real r2max_, Real alpha0, Real tol_, Real ptol_s_, Collect& c) noexcept
+      : tree(t), fr(f), sg(sg_), px(px_), pz(pz_), ux(ux_), uz(uz_), r2max(r2max_), coll(c),
+        tol(tol_), ptol_s(ptol_s_), sig(tol_) {
+    turn.set_angle(alpha0);
+    turn.turn(ux, uz, &wx, &wz);
+  }
+  bool holds(Real vx, Real vz) const noexcept {
+    return cross_phi(ux, uz, vx, vz) >= -sig && (!turn.active || cross_phi(wx, wz, vx, vz) <= sig);
+  }
+  // False only when no point of the node can be in the band.
+  bool may_hold(const Rel& r) const noexcept {
+    return !wholly_behind(r, ux, uz, sig) &&
+           (!turn.active || cross_phi(wx, wz, r.mx, r.mz) - r.support(wz, -wx) <= sig);
+  }
+  // Point i at (vx, vz) from the pivot, squared distance r2.
+  void add(PointIndex i, Real vx, Real vz, Real r2) noexcept {
+    if (r2 > r2max || !holds(vx, vz)) return;
+    coll.add(i, [this](PointIndex j) {
+      Real g[3] = {0, 0, 0};
+      fr.point(tree.points().point(j), kBig, g);
+      return holds(sg * g[0] - px, g[2] - pz);
+    });
+  }
+  // After a point was considered: `cutoff` has been lowered to best.pseudo
+  // when that was smaller; `own` says the touch is this link's.
+  void follow(const Touch& best, bool lowered, Real cutoff, bool own) noexcept {
+    if (!best.found) return;
+    if (lowered) {
+      turn.set(best.a, best.b);
+      turn.turn(ux, uz, &wx, &wz);
+    }
+    const Real s = (best.pseudo <= cutoff && own && !best.behind) ? ptol_s : tol;
+    if (s > sig) coll.overflow = true;  // points outside the narrower band were dropped
+    sig = s;
+  }
+};
 
 struct FingerState {
   Real theta1, theta2;
@@ -454,6 +610,8 @@ struct Ctx {
   Real advance;         // z_start = z + advance
   bool empty;           // the region holds no point: nothing to search
   std::uint32_t* tested;
+  Collect* coll;        // per link (kNumLinks)
+  Real ptol_s;          // patch tolerance plus the mid-plane slack
 };
 
 // Ends a joint's rotation at the first of: the mid-plane (rotation `mid`), the
@@ -515,23 +673,28 @@ void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
     const Real s_near = c2 >= Real(0) ? Real(0) : std::min(Ld, -Lp * c2);
     const Real r_d2 = Lp2 + Real(2) * Lp * s_near * c2 + s_near * s_near;
     Real cutoff = closing_cutoff(plim, mid, span);
+    const Real Lpt2 = (Lp + tol) * (Lp + tol);
+    Band band(c.tree, c.fr, sg, jx, jz, s1, c1, Lpt2, std::min(span, mid) + kTurnSlack, tol,
+              c.ptol_s, c.coll[sg > 0 ? 1 : 3]);
     auto bound = [&](const GBox& b) {
-      if (!c.region.meets(b, c.advance) || b.lo[1] > hw || b.hi[1] < -hw) return kBig;
+      if (!c.region.meets(b, c.advance) || b.lo[1] > hw || b.hi[1] < -hw) return Key{kBig, false};
       const Rel r(b, sg, jx, jz);
       const Real rmin2 = r.min_r2();
-      if (rmin2 > reach2) return kBig;
+      if (rmin2 > reach2 && rmin2 > Lpt2) return Key{kBig, false};
       Real lb = kBig;
-      if (rmin2 <= Lp2) lb = closing_bound(r, s1, c1, tol);
+      if (rmin2 <= Lp2) lb = closing_bound(r, s1, c1, tol, cutoff);
       if (lb > Real(0) && r.max_r2() >= r_d2 && !wholly_behind(r, trail_x, trail_z, tol)) {
-        const Sector lead(r, lead_x, lead_z);
+        const Sector lead(r, lead_x, lead_z, std::min(lb, cutoff));
         lb = std::min(lb, lead.minb > Real(0) ? lead.minp : Real(0));
       }
-      return lb;
+      const bool keep = rmin2 <= Lpt2 && (lb <= cutoff || band.may_hold(r));
+      return Key{lb, keep};
     };
     auto visit = [&](PointIndex i, Real x, Real y, Real z) {
       if (std::abs(y) > hw || !c.region.has(x, y, z, c.advance)) return;
       const Real vx = sg * x - jx, vz = z - jz;
       const Real r2 = vx * vx + vz * vz;
+      band.add(i, vx, vz, r2);
       if (r2 > reach2 || r2 <= Real(0)) return;
       if (r2 <= Lp2) {
         // The proximal link (direction d): a = d.v, b = d x v is the signed
@@ -548,12 +711,16 @@ void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
           const Real wx = J2x + s * s12, wz = J2z + s * c12;
           const Real b = cross_phi(wx, wz, vx, vz);
           best.consider(wx * vx + wz * vz, b, b < Real(0) ? std::sqrt(r2) : Real(1), tol, plim, i,
-                        vx, vz);
+                        vx, vz, true);
         }
       }
-      if (best.found) cutoff = std::min(cutoff, best.pseudo);
+      const bool lowered = best.found && best.pseudo < cutoff;
+      if (lowered) cutoff = best.pseudo;
+      band.follow(best, lowered, cutoff, !best.carried);
     };
-    search(c.tree, c.fr, hw, cutoff, bound, visit, c.tested);
+    // A keep node's static tests (region, slab, reach) passed when it was pushed.
+    auto rekeep = [&](const GBox& b) { return band.may_hold(Rel(b, sg, jx, jz)); };
+    search(c.tree, c.fr, hw, cutoff, bound, visit, c.tested, rekeep);
   }
   settle(best, mid, f.proximal_limits.hi, &st.theta1, &st.stop1);
   st.has_seed[0] = best.found;
@@ -573,24 +740,33 @@ void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
   const Real mid = midline_rotation(j2x, Ld, phi);
   Touch best;
   if (!c.empty) {
-    const Real Ld2 = Ld * Ld;
+    const Real Ld2 = Ld * Ld, Ldt2 = (Ld + tol) * (Ld + tol);
     Real cutoff = closing_cutoff(plim, mid, span);
+    Band band(c.tree, c.fr, sg, j2x, j2z, sp, cp, Ldt2, std::min(span, mid) + kTurnSlack, tol,
+              c.ptol_s, c.coll[sg > 0 ? 2 : 4]);
     auto bound = [&](const GBox& b) {
-      if (!c.region.meets(b, c.advance) || b.lo[1] > hw || b.hi[1] < -hw) return kBig;
+      if (!c.region.meets(b, c.advance) || b.lo[1] > hw || b.hi[1] < -hw) return Key{kBig, false};
       const Rel r(b, sg, j2x, j2z);
-      if (r.min_r2() > Ld2) return kBig;
-      return closing_bound(r, sp, cp, tol);
+      const Real rmin2 = r.min_r2();
+      if (rmin2 > Ldt2) return Key{kBig, false};
+      const Real lb = rmin2 <= Ld2 ? closing_bound(r, sp, cp, tol, cutoff) : kBig;
+      const bool keep = lb <= cutoff || band.may_hold(r);
+      return Key{lb, keep};
     };
     auto visit = [&](PointIndex i, Real x, Real y, Real z) {
       if (std::abs(y) > hw || !c.region.has(x, y, z, c.advance)) return;
       const Real vx = sg * x - j2x, vz = z - j2z;
       const Real r2 = vx * vx + vz * vz;
+      band.add(i, vx, vz, r2);
       if (r2 > Ld2 || r2 <= Real(0)) return;
       const Real b = cross_phi(sp, cp, vx, vz);
       if (b >= -tol) best.consider(sp * vx + cp * vz, b, Real(1), tol, plim, i, vx, vz);
-      if (best.found) cutoff = std::min(cutoff, best.pseudo);
+      const bool lowered = best.found && best.pseudo < cutoff;
+      if (lowered) cutoff = best.pseudo;
+      band.follow(best, lowered, cutoff, true);
     };
-    search(c.tree, c.fr, hw, cutoff, bound, visit, c.tested);
+    auto rekeep = [&](const GBox& b) { return band.may_hold(Rel(b, sg, j2x, j2z)); };
+    search(c.tree, c.fr, hw, cutoff, bound, visit, c.tested, rekeep);
   }
   settle(best, mid, f.distal_limits.hi, &st.theta2, &st.stop2);
   st.has_seed[1] = best.found;
@@ -778,8 +954,43 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   Real gap_min = kBig;
   PointIndex gap_point = 0;
   Real gap_cut = cand.fixed_standoff ? -tol : cand.max_advance;
+  // The advance also sets aside the points that can touch the palm face or a
+  // knuckle top in the final pose. When the gripper advances, their distance
+  // there is gap - advance (advance <= every gap unless the smallest gap is
+  // below 0, which sends the contact stage back to its traversal), so they are
+  // the palm points with a gap within tol of gap_cut (the advance, once found)
+  // and within the patch tolerance of the smallest palm gap. At a fixed
+  // standoff (no advance; the palm may start inside by less than tol, and the
+  // closest points are then those of the smallest |gap|) they are the palm
+  // points with a gap of at most tol. That limit is the search's cut-off
+  // adv_cut; it never falls below gap_cut (the smallest palm gap is at least
+  // the smallest gap), so the advance still finds its smallest gap.
+  Collect coll[kNumLinks];
+  // A touch inside the mid-plane's slack lies within reach x 2e-5 rad of
+  // the final link: the bands of set-aside points get reach x kTurnSlack more.
+  const Real ptol_s = prm.patch_tolerance + (fm.proximal_length + fm.distal_length + tol) * kTurnSlack;
+  Real palm_min = kBig;  // smallest gap of a palm-face or knuckle-top point so far
+  Real adv_cut = 0;
+  auto set_adv_cut = [&] {
+    if (gap_cut == -kBig) {
+      adv_cut = -kBig;  // the gripper starts inside the object: stop
+    } else {
+      adv_cut = cand.fixed_standoff ? tol : std::min(gap_cut + tol, palm_min + ptol_s);
+    }
+  };
+  set_adv_cut();
+  // Whether a palm point with this gap is (still) one to set aside.
+  auto palm_keeps = [&](Real gap) { return gap <= adv_cut; };
+  auto still0 = [&](PointIndex i) {
+    Real g0[3] = {0, 0, 0};
+    f0.point(tree.points().point(i), kBig, g0);
+    Real zf;
+    bool palm;
+    front.at(g0[0], g0[1], &zf, &palm);
+    return palm_keeps(g0[2] - zf);
+  };
   search(
-      tree, f0, region.Y, gap_cut,
+      tree, f0, region.Y, adv_cut,
       [&](const GBox& b) {
         if (!region.meets(b, 0)) return kBig;
         Real zf;
@@ -794,13 +1005,17 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
         if (!region.has(x, y, z, 0)) return;
         Real zf;
         bool palm;
-        if (!front.at(x, y, &zf, &palm) || (zf <= Real(0) && z < -pt)) return;
+        if (!front.at(x, y, &zf, &palm)) return;
+        if (zf <= Real(0) && z < -pt) return;  // behind the palm's back
         const Real gap = z - zf;
         if (gap < gap_min || (gap == gap_min && i < gap_point)) {
           gap_point = i;
           gap_min = gap;
           gap_cut = gap < -tol ? -kBig : std::min(gap_cut, gap);
         }
+        if (palm) palm_min = std::min(palm_min, gap);
+        set_adv_cut();
+        if (palm && palm_keeps(gap)) coll[0].add(i, still0);
       },
       &tested);
   bool empty = false;
@@ -828,7 +1043,12 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
 
   // 3. Fingers: proximal, then distal.
   const GFrame f1(R, res.pose.t);
-  const Ctx ctx{g, prm, tree, f1, region, advance, empty, &tested};
+  // With the gripper started inside by less than tol, the palm's distances
+  // are |gap| and the palm's collection (by gap) does not hold its patch. A
+  // palm thinner than tol could touch points behind its back, which the
+  // advance never visits.
+  if ((gap_min < Real(0) && !cand.fixed_standoff) || pt < tol) coll[0].overflow = true;
+  const Ctx ctx{g, prm, tree, f1, region, advance, empty, &tested, coll, ptol_s};
   FingerState st[2];
   for (int f = 0; f < 2; ++f) {
     st[f] = FingerState{cand.theta1_open, cand.theta2_open, JointStop::kReachedLimit,
@@ -881,108 +1101,142 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
       band[l] = d < tol ? std::min(tol, d + ptol) : tol;
     }
   };
+  // Whether the point (x, y, z) of G lies within e of link l in the final
+  // pose (0: the palm face or a knuckle top; 1-4: a finger link), with its
+  // distance *d and the position *al of its foot along the link (along x for
+  // the palm). The point is in the slice region.
+  auto link_within = [&](int l, Real x, Real y, Real z, Real e, Real* d, Real* al) {
+    if (l == 0) {
+      Real zf;
+      bool palm;
+      if (!(z <= palm_top && front.at(x, y, &zf, &palm) && palm)) return false;
+      *d = std::abs(z - zf);
+      *al = x;
+      return *d <= e;
+    }
+    const Seg& s = seg[l - 1];
+    if (std::abs(y) > front.lw2 || !s.near(x, z, e)) return false;
+    *d = seg_dist(s.ax, s.az, s.bx, s.bz, x, z, al);
+    return *d <= e;
+  };
   // Calls visit(link, distance, along) for each part of the gripper the point
   // (G coordinates) lies within thr of.
   auto measure = [&](Real xi, Real yi, Real zi, auto&& visit) {
     if (!region.has(xi, yi, zi, advance)) return;
-    Real zf;
-    bool palm;
-    if (zi <= palm_top && front.at(xi, yi, &zf, &palm) && palm) {
-      const Real d = std::abs(zi - zf);
-      if (d <= thr(0)) visit(0, d, xi);
-    }
-    if (std::abs(yi) > front.lw2) return;
-    for (int l = 0; l < 4; ++l) {
-      const Seg& s = seg[l];
-      if (!s.near(xi, zi, thr(1 + l))) continue;
-      Real al;
-      const Real d = seg_dist(s.ax, s.az, s.bx, s.bz, xi, zi, &al);
-      if (d <= thr(1 + l)) visit(1 + l, d, al);
+    for (int l = 0; l < static_cast<int>(kNumLinks); ++l) {
+      Real d, al;
+      if (link_within(l, xi, yi, zi, thr(l), &d, &al)) visit(l, d, al);
     }
   };
-  {
-    const PointSet& spts = tree.points();
-    auto seed = [&](PointIndex i) {
-      Real gc[3];
-      if (!f1.point(spts.point(i), region.Y, gc)) return;
-      measure(gc[0], gc[1], gc[2], [&](int l, Real d, Real) { lower(l, d); });
-    };
-    if (gap_min != kBig) seed(gap_point);
-    for (const FingerState& fs : st) {
-      for (int k = 0; k < 2; ++k) {
-        if (fs.has_seed[k]) seed(fs.seed[k]);
-      }
-    }
-  }
-  // A node can hold a point that matters when it meets the band |z| <= thr(0)
-  // over the palm face or |z - knuckle_height| <= thr(0) over a knuckle top,
-  // or link l grown by thr(l).
-  auto touch_bound = [&](const GBox& b) {
-    if (!region.meets(b, advance)) return kBig;
-    const Real e0 = thr(0);
-    if (b.lo[2] <= e0 && b.hi[2] >= -e0 && b.lo[0] <= front.W2 && b.hi[0] >= -front.W2 &&
-        b.lo[1] <= front.pd2 && b.hi[1] >= -front.pd2) {
-      return Real(0);
-    }
-    if (b.lo[1] > front.lw2 || b.hi[1] < -front.lw2) return kBig;
-    if (b.lo[2] <= front.hk + e0 && b.hi[2] >= front.hk - e0) {
-      for (int f = 0; f < 2; ++f) {
-        const Real lo = f == 0 ? b.lo[0] : -b.hi[0], hi = f == 0 ? b.hi[0] : -b.lo[0];
-        if (hi >= -front.s2 - front.kw2 && lo <= -front.s2 + front.kw2) return Real(0);
-      }
-    }
-    for (int l = 0; l < 4; ++l) {
-      if (seg[l].meets(b, thr(1 + l))) return Real(0);
-    }
-    return kBig;
-  };
-  // Calls visit(link, point, distance, along, y) for every point within thr of a link.
-  auto each_touch = [&](auto&& visit) {
-    const Real zero = 0;
-    search(
-        tree, f1, region.Y, zero, touch_bound,
-        [&](PointIndex i, Real xi, Real yi, Real zi) {
-          measure(xi, yi, zi, [&](int l, Real d, Real al) { visit(l, i, d, al, yi); });
-        },
-        &tested);
-  };
-  // One pass keeps the candidates (within ptol of the closest so far) in a
-  // small buffer; only when a flat face puts more on the links than it holds
-  // does a second pass run, with the final (tightest) thresholds.
+  // A point within thr of a link: which, how far, where along it, and its y.
   struct Near {
     PointIndex point;
     int link;
     Real d, along, y;
   };
-  constexpr int kNearCap = 48;
-  Near near[kNearCap];
-  int nn = 0;
-  bool overflow = false;
-  each_touch([&](int l, PointIndex i, Real d, Real al, Real y) {
-    lower(l, d);
-    if (overflow || d > dmin[l] + ptol) return;
-    if (nn == kNearCap) {  // drop the entries a closer point has made stale
-      int k = 0;
-      for (int j = 0; j < nn; ++j) {
-        if (near[j].d <= dmin[near[j].link] + ptol) near[k++] = near[j];
+  bool fused = true;
+  for (const Collect& cl : coll) fused = fused && !cl.overflow;
+  if (fused) {
+    // The stages set aside every point that can lie within tol of its link:
+    // measure those, one link at a time, then keep its patch.
+    const PointSet& spts = tree.points();
+    Near hit[Collect::kCap];
+    for (int l = 0; l < static_cast<int>(kNumLinks); ++l) {
+      int nh = 0;
+      for (int j = 0; j < coll[l].n; ++j) {
+        const PointIndex i = coll[l].pt[j];
+        Real gc[3], d, al;
+        if (!f1.point(spts.point(i), region.Y, gc) || !region.has(gc[0], gc[1], gc[2], advance) ||
+            !link_within(l, gc[0], gc[1], gc[2], tol, &d, &al)) {
+          continue;
+        }
+        lower(l, d);
+        hit[nh++] = Near{i, l, d, al, gc[1]};
       }
-      nn = k;
-      if (nn == kNearCap) {
-        overflow = true;
-        return;
+      for (int k = 0; k < nh; ++k) {
+        if (hit[k].d <= dmin[l] + ptol) patch[l].add(hit[k].point, hit[k].along, hit[k].y);
       }
-    }
-    near[nn++] = Near{i, l, d, al, y};
-  });
-  if (!overflow) {
-    for (int j = 0; j < nn; ++j) {
-      const Near& e = near[j];
-      if (e.d <= dmin[e.link] + ptol) patch[e.link].add(e.point, e.along, e.y);
     }
   } else {
+    {
+      const PointSet& spts = tree.points();
+      auto seed = [&](PointIndex i) {
+        Real gc[3];
+        if (!f1.point(spts.point(i), region.Y, gc)) return;
+        measure(gc[0], gc[1], gc[2], [&](int l, Real d, Real) { lower(l, d); });
+      };
+      if (gap_min != kBig) seed(gap_point);
+      for (const FingerState& fs : st) {
+        for (int k = 0; k < 2; ++k) {
+          if (fs.has_seed[k]) seed(fs.seed[k]);
+        }
+      }
+    }
+    // A node can hold a point that matters when it meets the band |z| <= thr(0)
+    // over the palm face or |z - knuckle_height| <= thr(0) over a knuckle top,
+    // or link l grown by thr(l).
+    auto touch_bound = [&](const GBox& b) {
+      if (!region.meets(b, advance)) return kBig;
+      const Real e0 = thr(0);
+      if (b.lo[2] <= e0 && b.hi[2] >= -e0 && b.lo[0] <= front.W2 && b.hi[0] >= -front.W2 &&
+          b.lo[1] <= front.pd2 && b.hi[1] >= -front.pd2) {
+        return Real(0);
+      }
+      if (b.lo[1] > front.lw2 || b.hi[1] < -front.lw2) return kBig;
+      if (b.lo[2] <= front.hk + e0 && b.hi[2] >= front.hk - e0) {
+        for (int f = 0; f < 2; ++f) {
+          const Real lo = f == 0 ? b.lo[0] : -b.hi[0], hi = f == 0 ? b.hi[0] : -b.lo[0];
+          if (hi >= -front.s2 - front.kw2 && lo <= -front.s2 + front.kw2) return Real(0);
+        }
+      }
+      for (int l = 0; l < 4; ++l) {
+        if (seg[l].meets(b, thr(1 + l))) return Real(0);
+      }
+      return kBig;
+    };
+    // Calls visit(link, point, distance, along, y) for every point within thr of a link.
+    auto each_touch = [&](auto&& visit) {
+      const Real zero = 0;
+      search(
+          tree, f1, region.Y, zero, touch_bound,
+          [&](PointIndex i, Real xi, Real yi, Real zi) {
+            measure(xi, yi, zi, [&](int l, Real d, Real al) { visit(l, i, d, al, yi); });
+          },
+          &tested);
+    };
+    // One pass keeps the candidates (within ptol of the closest so far) in a
+    // small buffer; only when a flat face puts more on the links than it holds
+    // does a second pass run, with the final (tightest) thresholds.
+    constexpr int kNearCap = 32;
+    Near near[kNearCap];
+    int nn = 0;
+    bool overflow = false;
     each_touch([&](int l, PointIndex i, Real d, Real al, Real y) {
-      if (d <= dmin[l] + ptol) patch[l].add(i, al, y);
+      lower(l, d);
+      if (overflow || d > dmin[l] + ptol) return;
+      if (nn == kNearCap) {  // drop the entries a closer point has made stale
+        int k = 0;
+        for (int j = 0; j < nn; ++j) {
+          if (near[j].d <= dmin[near[j].link] + ptol) near[k++] = near[j];
+        }
+        nn = k;
+        if (nn == kNearCap) {
+          overflow = true;
+          return;
+        }
+      }
+      near[nn++] = Near{i, l, d, al, y};
     });
+    if (!overflow) {
+      for (int j = 0; j < nn; ++j) {
+        const Near& e = near[j];
+        if (e.d <= dmin[e.link] + ptol) patch[e.link].add(e.point, e.along, e.y);
+      }
+    } else {
+      each_touch([&](int l, PointIndex i, Real d, Real al, Real y) {
+        if (d <= dmin[l] + ptol) patch[l].add(i, al, y);
+      });
+    }
   }
   res.points_tested = tested;
 
