@@ -469,6 +469,20 @@ TEST_CASE("slicing: the octree searches give the brute-force reference's answers
   check_against_reference(default_gripper(), SliceParams{}, sgtest::g_seed + 31, kEveryObject);
 }
 
+TEST_CASE("slicing: the reference's answers with wide-set fingers that turn past 90 degrees") {
+  // Fingers set so wide that they never meet at the mid-plane, with joint
+  // limits past 90 degrees: the links reach points behind their pivots, where
+  // the pseudo-angle falls as the distance from the link's line grows (a node
+  // bound taken at the smallest distance would then be too high).
+  GripperModel g = default_gripper();
+  g.finger_spacing = Real(0.25);
+  g.palm_width = Real(0.27);
+  g.finger.proximal_limits = JointLimits{deg(-20), deg(150)};
+  g.finger.distal_limits = JointLimits{deg(0), deg(170)};
+  REQUIRE(ok(g.validate()));
+  check_against_reference(g, SliceParams{}, sgtest::g_seed + 41, kEveryObject);
+}
+
 TEST_CASE("slicing: the reference's answers with a palm thinner than the contact tolerance and a wide patch") {
   // Points behind a palm thinner than tol can touch its face, and a patch
   // tolerance equal to tol keeps every touching point: both send the contact

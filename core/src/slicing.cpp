@@ -428,7 +428,8 @@ struct Rel {
 // The node seen along the unit direction u from the pivot: the ranges of
 // a = u.v and b = u x v (the signed distance from u's line, closing side > 0)
 // over its points v, and a lower bound of the pseudo-angle of its points
-// when b > 0 on all of them (pseudo_angle grows with b and falls with a).
+// when b > 0 on all of them. pseudo_angle falls with a; it grows with b
+// where a >= 0 (up to 90 degrees) but falls with b where a < 0 (past 90).
 struct Sector {
   Real minb, maxb, maxa, minp;
 
@@ -442,8 +443,10 @@ struct Sector {
     maxa = a + ha;
     minp = 0;
     if (minb > Real(0)) {
-      // No point of the node has a larger a or a smaller b than (maxa, minb).
-      minp = pseudo_angle(maxa, minb);
+      // No point of the node has a larger a than maxa, nor a smaller b than
+      // minb or a larger one than maxb: the pseudo-angle at (maxa, minb) bounds
+      // the node's from below when maxa >= 0, that at (maxa, maxb) otherwise.
+      minp = pseudo_angle(maxa, maxa >= Real(0) ? minb : maxb);
       if (minp > above) return;
       // The projection is convex and on the closing side: its smallest angle
       // is at one of the corners m +- e0 +- e1 +- e2.
