@@ -297,6 +297,24 @@ TEST_CASE("slicing: outcomes, stop reasons and errors") {
     GraspCandidate inf_adv = cand;
     inf_adv.max_advance = std::numeric_limits<Real>::infinity();
     CHECK(find_contacts(*tree, g, inf_adv, SliceParams{}, &out) == Status::kInvalidArgument);
+    // Open angles outside the joint limits (the joints close from them toward
+    // their upper limits) or not numbers.
+    for (const Real th1 : {g.finger.proximal_limits.hi + Real(0.3), g.finger.proximal_limits.lo - Real(0.01),
+                           std::numeric_limits<Real>::quiet_NaN()}) {
+      GraspCandidate open = cand;
+      open.theta1_open = th1;
+      CHECK(find_contacts(*tree, g, open, SliceParams{}, &out) == Status::kInvalidArgument);
+    }
+    for (const Real th2 : {g.finger.distal_limits.hi + Real(0.01), g.finger.distal_limits.lo - Real(0.3),
+                           std::numeric_limits<Real>::infinity()}) {
+      GraspCandidate open = cand;
+      open.theta2_open = th2;
+      CHECK(find_contacts(*tree, g, open, SliceParams{}, &out) == Status::kInvalidArgument);
+    }
+    GraspCandidate at_limits = cand;  // the limits themselves are allowed
+    at_limits.theta1_open = g.finger.proximal_limits.hi;
+    at_limits.theta2_open = g.finger.distal_limits.lo;
+    CHECK(find_contacts(*tree, g, at_limits, SliceParams{}, &out) == Status::kOk);
   }
 }
 

@@ -900,6 +900,11 @@ const char* to_string(Outcome o) noexcept {
   return "unknown";
 }
 
+namespace {
+// lo <= theta <= hi (false for NaN).
+bool within(Real theta, const JointLimits& l) noexcept { return theta >= l.lo && theta <= l.hi; }
+}  // namespace
+
 Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspCandidate& cand,
                      const SliceParams& prm, GraspContacts* out) noexcept {
   if (out == nullptr) return Status::kInvalidArgument;
@@ -908,7 +913,11 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
       !std::isfinite(prm.contact_tolerance) || !(prm.patch_tolerance >= Real(0)) ||
       !(prm.patch_tolerance <= prm.contact_tolerance) || prm.normal_k < 3 || prm.normal_k > kMaxKnn ||
       !cand.start.R.allFinite() || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0)) ||
-      !std::isfinite(cand.max_advance)) {
+      !std::isfinite(cand.max_advance) ||
+      !within(cand.theta1_open, g.finger.proximal_limits) ||
+      !within(cand.theta2_open, g.finger.distal_limits)) {
+    // The joints close from the open angles toward their upper limits; an
+    // open angle outside its limits has no closing span (and NaN none at all).
     return Status::kInvalidArgument;
   }
   GraspContacts& res = *out;

@@ -136,10 +136,12 @@ struct GraspContacts {
 
 /// Runs steps 1-4 for one candidate on the octree's points.
 /// Errors: kInvalidArgument (bad gripper or params, non-finite pose or
-/// max_advance, out null), kEmptyInput (octree not built). Geometric failures
-/// are not errors: they are out->outcome. Needs no scratch: the searches run on
-/// the octree with a bounded stack (about 4 KiB with double: the traversal
-/// stack of 8 * kOctreeMaxDepth + 1 entries and a 48-entry patch buffer).
+/// max_advance, an open angle outside its joint's limits, out null),
+/// kEmptyInput (octree not built). Geometric failures are not errors: they are
+/// out->outcome. Needs no scratch: the searches run on the octree with a
+/// bounded stack (about 4 KiB with double: the traversal stack of
+/// 8 * kOctreeMaxDepth + 1 entries, five 32-entry buffers of points set aside
+/// for the contact stage and a 32-entry patch buffer).
 /// Cost: each stage visits only the octree nodes whose bound can still win, so
 /// typically far fewer than the s points of the slab (out->points_tested says
 /// how many); worst case O(n) per stage. Plus a kNN query per contact when the
