@@ -512,6 +512,82 @@ TEST_CASE("slicing: the reference's answers with a palm thinner than the contact
   check_against_reference(g, sp, sgtest::g_seed + 37, 3);  // the sphere, the cylinder and the box
 }
 
+TEST_CASE("slicing: the reference's answers with a patch as wide as the contact tolerance") {
+  // The default palm, so the phases' set-aside points are measured (a palm
+  // thinner than tol, above, always sends the contact stage to its traversal):
+  // the bands must not narrow below tol once a link touches.
+  SliceParams sp;
+  sp.patch_tolerance = sp.contact_tolerance;
+  check_against_reference(default_gripper(), sp, sgtest::g_seed + 43, 3);
+}
+
+TEST_CASE("slicing: the reference's answers with wide tolerances, from close random starts") {
+  // 3 mm to touch, 1 mm patches: many points lie within tol behind a link at
+  // its start (touching at once), a band may have to widen again after its
+  // link touched, and the bands hold many points. The pool's candidates
+  // first, then start poses of any orientation, from inside the object to
+  // 10 cm out, on sparse clouds where few points decide each stage.
+  SliceParams sp;
+  sp.contact_tolerance = Real(3e-3);
+  sp.patch_tolerance = Real(1e-3);
+  const GripperModel g = default_gripper();
+  check_against_reference(g, sp, sgtest::g_seed + 47, kEveryObject);
+  sgtest::Rng rng(sgtest::g_seed + 53);
+  struct Obj {
+    const char* name;
+    Cloud cloud;
+  };
+  std::vector<Obj> objs;
+  objs.push_back({"sphere r=40 mm", sgtest::fibonacci_sphere(4000, Real(0.04))});
+  {
+    Cloud sparse;  // 60 points scattered in a 10 cm cube
+    for (int i = 0; i < 60; ++i) sparse.add(rng.in_box(Vec3::Constant(-0.05), Vec3::Constant(0.05)), Vec3::UnitZ());
+    objs.push_back({"60 scattered points", sparse});
+  }
+  {
+    Cloud blob;  // clusters of random radii about random centres
+    for (int k = 0; k < 6; ++k) {
+      const Vec3 c = rng.in_box(Vec3::Constant(-0.03), Vec3::Constant(0.03));
+      for (int i = 0; i < 500; ++i) {
+        const Vec3 u = rng.unit();
+        blob.add(c + rng.uniform(0.002, 0.02) * u, u);
+      }
+    }
+    objs.push_back({"random clusters", blob});
+  }
+  std::size_t compared = 0, touched = 0;
+  for (const Obj& o : objs) {
+    for (const std::uint32_t bucket : {1u, 8u, 64u}) {
+      for (const bool frames : {false, true}) {
+        CAPTURE(o.name);
+        CAPTURE(bucket);
+        CAPTURE(frames);
+        auto tree = std::make_unique<Tree>();
+        OctreeParams op;
+        op.bucket_size = bucket;
+        REQUIRE(tree->build(o.cloud.view(true), op) == Status::kOk);
+        if (frames) REQUIRE(tree->compute_frames() == Status::kOk);
+        for (int k = 0; k < 200; ++k) {
+          GraspCandidate c;
+          c.start.R = sgtest::random_rotation(rng);
+          const Real back = rng.uniform(0.0, 0.1);  // one draw per statement: the same on every platform
+          const Vec3 jitter = rng.in_box(Vec3::Constant(-0.03), Vec3::Constant(0.03));
+          c.start.t = -c.start.R.col(2) * back + jitter;
+          c.theta1_open = g.finger.open_proximal;
+          c.theta2_open = g.finger.open_distal;
+          c.fixed_standoff = (k % 3 == 0);
+          c.max_advance = rng.uniform(0, 0.1);
+          CAPTURE(k);
+          ++compared;
+          if (expect_reference(*tree, o.cloud, g, c, sp) == Outcome::kBothFingers) ++touched;
+        }
+      }
+    }
+  }
+  MESSAGE("compared " << compared << " random starts, " << touched << " with both fingers");
+  CHECK(touched > compared / 10);
+}
+
 TEST_CASE("slicing: the reference's palm patch on a face tilted across the palm, at a fixed standoff and advancing") {
   // 25 points of a flat face under the palm (|x| <= 20 mm: clear of the
   // knuckles), tilted about x so that their gap to the palm face runs across

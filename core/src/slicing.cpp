@@ -554,13 +554,17 @@ struct Band {
   Collect& coll;
   Turn turn;
   Real wx = 0, wz = 0;
-  Real tol, ptol_s;  // the band's width before and after the link's own touch
+  // The band's width before and after the link's own touch. A patch
+  // tolerance (plus slack) above tol is capped at tol: every point the
+  // contact stage can keep lies within tol of the link anyway, and the band
+  // must not count that as a widening.
+  Real tol, ptol_s;
   Real sig;
 
   Band(const OctreeBase& t, const GFrame& f, Real sg_, Real px_, Real pz_, Real ux_, Real uz_,
        Real r2max_, Real alpha0, Real tol_, Real ptol_s_, Collect& c) noexcept
       : tree(t), fr(f), sg(sg_), px(px_), pz(pz_), ux(ux_), uz(uz_), r2max(r2max_), coll(c),
-        tol(tol_), ptol_s(ptol_s_), sig(tol_) {
+        tol(tol_), ptol_s(std::min(ptol_s_, tol_)), sig(tol_) {
     turn.set_angle(alpha0);
     turn.turn(ux, uz, &wx, &wz);
   }
