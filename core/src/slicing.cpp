@@ -618,6 +618,7 @@ struct Ctx {
   bool empty;           // the region holds no point: nothing to search
   std::uint32_t* tested;
   Collect* coll;        // per link (kNumLinks)
+  Real tol_s;           // contact tolerance plus rounding slack, for the set-aside points
   Real ptol_s;          // patch tolerance plus the mid-plane slack
 };
 
@@ -680,8 +681,8 @@ void close_proximal(const Ctx& c, Real sg, FingerState& st) noexcept {
     const Real s_near = c2 >= Real(0) ? Real(0) : std::min(Ld, -Lp * c2);
     const Real r_d2 = Lp2 + Real(2) * Lp * s_near * c2 + s_near * s_near;
     Real cutoff = closing_cutoff(plim, mid, span);
-    const Real Lpt2 = (Lp + tol) * (Lp + tol);
-    Band band(c.tree, c.fr, sg, jx, jz, s1, c1, Lpt2, std::min(span, mid) + kTurnSlack, tol,
+    const Real Lpt2 = (Lp + c.tol_s) * (Lp + c.tol_s);
+    Band band(c.tree, c.fr, sg, jx, jz, s1, c1, Lpt2, std::min(span, mid) + kTurnSlack, c.tol_s,
               c.ptol_s, c.coll[sg > 0 ? 1 : 3]);
     auto bound = [&](const GBox& b) {
       if (!c.region.meets(b, c.advance) || b.lo[1] > hw || b.hi[1] < -hw) return Key{kBig, false};
@@ -747,9 +748,9 @@ void close_distal(const Ctx& c, Real sg, FingerState& st) noexcept {
   const Real mid = midline_rotation(j2x, Ld, phi);
   Touch best;
   if (!c.empty) {
-    const Real Ld2 = Ld * Ld, Ldt2 = (Ld + tol) * (Ld + tol);
+    const Real Ld2 = Ld * Ld, Ldt2 = (Ld + c.tol_s) * (Ld + c.tol_s);
     Real cutoff = closing_cutoff(plim, mid, span);
-    Band band(c.tree, c.fr, sg, j2x, j2z, sp, cp, Ldt2, std::min(span, mid) + kTurnSlack, tol,
+    Band band(c.tree, c.fr, sg, j2x, j2z, sp, cp, Ldt2, std::min(span, mid) + kTurnSlack, c.tol_s,
               c.ptol_s, c.coll[sg > 0 ? 2 : 4]);
     auto bound = [&](const GBox& b) {
       if (!c.region.meets(b, c.advance) || b.lo[1] > hw || b.hi[1] < -hw) return Key{kBig, false};
@@ -985,13 +986,19 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   // A touch inside the mid-plane's slack lies within reach x 2e-5 rad of
   // the final link: the bands of set-aside points get reach x kTurnSlack more.
   const Real ptol_s = prm.patch_tolerance + (fm.proximal_length + fm.distal_length + tol) * kTurnSlack;
+  // The set-aside tests compute a point's distance from its link otherwise
+  // than the contact stage does (from the start pose, or from the pivot and
+  // the cut-off line), so a point lying within rounding of tol could fall on
+  // different sides of it: they use tol plus a few ulps of the coordinates.
+  const Real tol_s = tol + Real(64) * std::numeric_limits<Real>::epsilon() *
+                               (reach + tol + cand.start.t.cwiseAbs().maxCoeff() + cand.max_advance);
   Real palm_min = kBig;  // smallest gap of a palm-face or knuckle-top point so far
   Real adv_cut = 0;
   auto set_adv_cut = [&] {
     if (gap_cut == -kBig) {
       adv_cut = -kBig;  // the gripper starts inside the object: stop
     } else {
-      adv_cut = cand.fixed_standoff ? tol : std::min(gap_cut + tol, palm_min + ptol_s);
+      adv_cut = cand.fixed_standoff ? tol_s : std::min(gap_cut + tol_s, palm_min + ptol_s);
     }
   };
   set_adv_cut();
@@ -1064,7 +1071,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   // palm thinner than tol could touch points behind its back, which the
   // advance never visits.
   if ((gap_min < Real(0) && !cand.fixed_standoff) || pt < tol) coll[0].overflow = true;
-  const Ctx ctx{g, prm, tree, f1, region, advance, empty, &tested, coll, ptol_s};
+  const Ctx ctx{g, prm, tree, f1, region, advance, empty, &tested, coll, tol_s, ptol_s};
   FingerState st[2];
   for (int f = 0; f < 2; ++f) {
     st[f] = FingerState{cand.theta1_open, cand.theta2_open, JointStop::kReachedLimit,
