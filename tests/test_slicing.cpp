@@ -501,6 +501,37 @@ TEST_CASE("slicing: the reference's answers with wide-set fingers that turn past
   check_against_reference(g, SliceParams{}, sgtest::g_seed + 41, kEveryObject);
 }
 
+TEST_CASE("slicing: the contact stage measures the points the phases set aside, and traverses only when it must") {
+  // On a sphere with the default gripper and parameters, no buffer of
+  // set-aside points fills and no band widens: the contact stage never needs
+  // a traversal of its own. With a palm thinner than tol (points behind its
+  // back can touch it) every candidate that reaches the contact stage does.
+  const Cloud c = sgtest::fibonacci_sphere(4000, Real(0.04));
+  auto tree = std::make_unique<Tree>();
+  REQUIRE(tree->build(c.view(true)) == Status::kOk);
+  REQUIRE(tree->compute_frames() == Status::kOk);
+  GripperModel g = default_gripper();
+  ObjectFrame f;
+  REQUIRE(analyse_object(c.view(), g, ClassifierParams{}, &f) == Status::kOk);
+  std::vector<GraspCandidate> pool(1000);
+  std::size_t n = 0;
+  REQUIRE(generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(pool.data(), pool.size()), &n) == Status::kOk);
+  std::vector<GraspContacts> res(n);
+  PoolSummary sum;
+  REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{},
+                                 Span<GraspContacts>(res.data(), res.size()), &sum) == Status::kOk);
+  CHECK(sum.both_fingers == n);
+  CHECK(sum.contact_traversals == 0);
+  g.palm_thickness = Real(0.2e-3);
+  PoolSummary thin;
+  REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{},
+                                 Span<GraspContacts>(res.data(), res.size()), &thin) == Status::kOk);
+  CHECK(thin.contact_traversals == n - thin.start_collision - thin.empty_slice);
+  CHECK(thin.contact_traversals > 0);
+  for (std::size_t i = 0; i < n; ++i) CHECK(res[i].contact_traversal == (res[i].outcome != Outcome::kStartCollision &&
+                                                                          res[i].outcome != Outcome::kEmptySlice));
+}
+
 TEST_CASE("slicing: the reference's answers with a palm thinner than the contact tolerance and a wide patch") {
   // Points behind a palm thinner than tol can touch its face, and a patch
   // tolerance equal to tol keeps every touching point: both send the contact

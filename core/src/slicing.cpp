@@ -4,8 +4,9 @@
 // touch) or a membership (the points on a link) over the points of the slice
 // region. Each is answered by one depth-first branch-and-bound traversal of
 // the octree: a node is entered only when a lower bound of the stage's value
-// over the node's box (its object-frame AABB mapped to an enclosing box in the
-// gripper frame G) can still reach the best value found so far; children are
+// over the node's box (its oriented frame when the octree has a tighter one,
+// else its object-frame AABB, mapped to an enclosing box in the gripper frame
+// G) can still reach the best value found so far; children are
 // entered best bound first, as in knn. Leaves apply the same closed forms to
 // each point as a linear scan would, and ties go to the smaller point index, so
 // the answer does not depend on the traversal order.
@@ -15,10 +16,14 @@
 // the contact tolerance of their link in the final pose (nodes that may hold
 // one are entered whatever their bound), and the contact stage measures those.
 // The superset test is a band beside the stage's current cut-off: tol wide at
-// first, and the patch tolerance once the link itself has touched a point (its
-// closest point is then on it, so only points within the patch tolerance can
-// join its patch). Should a band have to widen again, or a link's buffer fill
-// with points that still pass, the contact stage runs its own traversal.
+// first (plus a few ulps), and the patch tolerance (at most tol) once the link
+// itself has touched a point (its closest point is then on it, so only points
+// within the patch tolerance can join its patch). The contact stage runs its
+// own traversal instead when a band would have to widen again, when a link's
+// buffer fills with points that still pass, when the gripper starts inside
+// the object by less than tol (the palm's distances are then |gap|, not the
+// gap the advance sets aside by), or when the palm is thinner than tol
+// (points behind its back, which the advance never visits, can touch it).
 //
 // All finger geometry is computed for finger 0 in "canonical" finger-plane
 // coordinates (x, z of G); finger 1 is handled by mirroring x. A link at
@@ -182,7 +187,6 @@ inline Key as_key(Key k) noexcept { return k; }
 // bound cannot have come back under the cut-off, which only falls). Points
 // with |y| > ymax are skipped unvisited. Adds the number of points in the
 // leaves entered to *tested.
-
 template <typename Bound, typename Visit, typename Rekeep>
 void search(const OctreeBase& tree, const GFrame& fr, Real ymax, const Real& cutoff,
             Bound&& bound, Visit&& visit, std::uint32_t* tested, Rekeep&& rekeep) noexcept {
@@ -1109,10 +1113,10 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   // touching point and a flat face its whole extent. Once some point is known
   // to lie within tol of link l, only points within dmin[l] + ptol of it can
   // still matter (they lower dmin or join the patch): thr(l) is that reach,
-  // kept in band[l] and shrunk whenever a closer point lowers dmin[l]. The
-  // points that stopped the approach and the joints lie on their links, so
-  // they seed dmin before the search and most links start with a band of
-  // ptol instead of tol.
+  // kept in band[l] and shrunk whenever a closer point lowers dmin[l]. When
+  // the contact stage runs its own traversal (below), the points that stopped
+  // the approach and the joints, which lie on their links, seed dmin first,
+  // so most links start with a band of ptol instead of tol.
   const Real ptol = prm.patch_tolerance;
   Real dmin[kNumLinks], band[kNumLinks];
   for (Real& d : dmin) d = kBig;
@@ -1159,6 +1163,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   };
   bool fused = true;
   for (const Collect& cl : coll) fused = fused && !cl.overflow;
+  res.contact_traversal = !fused;
   if (fused) {
     // The stages set aside every point that can lie within tol of its link:
     // measure those, one link at a time, then keep its patch.
@@ -1333,6 +1338,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
 void PoolSummary::add(const GraspContacts& r) noexcept {
   ++candidates;
   max_points_tested = std::max<std::size_t>(max_points_tested, r.points_tested);
+  if (r.contact_traversal) ++contact_traversals;
   switch (r.outcome) {
     case Outcome::kBothFingers: ++both_fingers; break;
     case Outcome::kOneFinger: ++one_finger; break;

@@ -132,6 +132,12 @@ struct GraspContacts {
   /// Points the search evaluated, over all its stages (a point can count
   /// more than once): a measure of how much the octree pruned.
   std::uint32_t points_tested = 0;
+  /// The contact stage traversed the octree itself, because the points the
+  /// advance and the closing phases set aside for it did not suffice (a
+  /// buffer of 32 points per link filled, a band had to widen, the gripper
+  /// started inside the object by less than the contact tolerance, or the
+  /// palm is thinner than it). Same contacts either way; only the cost differs.
+  bool contact_traversal = false;
 };
 
 /// Runs steps 1-4 for one candidate on the octree's points.
@@ -162,6 +168,7 @@ struct PoolSummary {
   std::size_t enveloping = 0;
   std::size_t fingertip = 0;
   std::size_t max_points_tested = 0;  ///< largest GraspContacts::points_tested
+  std::size_t contact_traversals = 0; ///< results with GraspContacts::contact_traversal
 
   /// Counts one result.
   void add(const GraspContacts& r) noexcept;
