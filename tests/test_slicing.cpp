@@ -42,6 +42,27 @@ void run(Run& r, Cloud c, const Pose& pose, bool fixed, Real max_adv, bool norma
 
 Real deg(Real d) { return d * kPi / 180; }
 
+// The default pool of gripper g for cloud c.
+std::vector<GraspCandidate> default_pool(const Cloud& c, const GripperModel& g) {
+  ObjectFrame f;
+  REQUIRE(analyse_object(c.view(), g, ClassifierParams{}, &f) == Status::kOk);
+  std::vector<GraspCandidate> pool(1000);
+  std::size_t n = 0;
+  REQUIRE(generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(pool.data(), pool.size()), &n) == Status::kOk);
+  pool.resize(n);
+  return pool;
+}
+
+// find_contacts_for_pool over the whole pool into res (resized to it).
+PoolSummary contacts_for(const Tree& tree, const GripperModel& g, const std::vector<GraspCandidate>& pool,
+                         std::vector<GraspContacts>& res) {
+  res.resize(pool.size());
+  PoolSummary sum;
+  REQUIRE(find_contacts_for_pool(tree, g, Span<const GraspCandidate>(pool.data(), pool.size()), SliceParams{},
+                                 Span<GraspContacts>(res.data(), res.size()), &sum) == Status::kOk);
+  return sum;
+}
+
 // Rings of a cylinder whose axis is the gripper's y axis, centred at (x, z) = (0, zc).
 Cloud circle_rings(Real radius, Real zc, Real spacing) {
   Cloud c;
@@ -337,15 +358,10 @@ TEST_CASE("slicing: a whole pool on a cylinder; symmetric candidates close both 
   auto tree = std::make_unique<Tree>();
   REQUIRE(tree->build(c.view(true)) == Status::kOk);
   const GripperModel g = default_gripper();
-  ObjectFrame f;
-  REQUIRE(analyse_object(c.view(), g, ClassifierParams{}, &f) == Status::kOk);
-  std::vector<GraspCandidate> pool(1000);
-  std::size_t n = 0;
-  REQUIRE(generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(pool.data(), pool.size()), &n) == Status::kOk);
-  std::vector<GraspContacts> res(n);
-  PoolSummary sum;
-  REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{},
-                                 Span<GraspContacts>(res.data(), res.size()), &sum) == Status::kOk);
+  const std::vector<GraspCandidate> pool = default_pool(c, g);
+  const std::size_t n = pool.size();
+  std::vector<GraspContacts> res;
+  PoolSummary sum = contacts_for(*tree, g, pool, res);
   CHECK(sum.candidates == n);
   CHECK(sum.both_fingers + sum.one_finger + sum.no_finger_contact + sum.empty_slice + sum.start_collision +
             sum.fingers_collide == n);
@@ -511,21 +527,14 @@ TEST_CASE("slicing: the contact stage measures the points the phases set aside, 
   REQUIRE(tree->build(c.view(true)) == Status::kOk);
   REQUIRE(tree->compute_frames() == Status::kOk);
   GripperModel g = default_gripper();
-  ObjectFrame f;
-  REQUIRE(analyse_object(c.view(), g, ClassifierParams{}, &f) == Status::kOk);
-  std::vector<GraspCandidate> pool(1000);
-  std::size_t n = 0;
-  REQUIRE(generate_pool(f, g, PoolParams{}, Span<GraspCandidate>(pool.data(), pool.size()), &n) == Status::kOk);
-  std::vector<GraspContacts> res(n);
-  PoolSummary sum;
-  REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{},
-                                 Span<GraspContacts>(res.data(), res.size()), &sum) == Status::kOk);
+  const std::vector<GraspCandidate> pool = default_pool(c, g);
+  const std::size_t n = pool.size();
+  std::vector<GraspContacts> res;
+  const PoolSummary sum = contacts_for(*tree, g, pool, res);
   CHECK(sum.both_fingers == n);
   CHECK(sum.contact_traversals == 0);
   g.palm_thickness = Real(0.2e-3);
-  PoolSummary thin;
-  REQUIRE(find_contacts_for_pool(*tree, g, Span<const GraspCandidate>(pool.data(), n), SliceParams{},
-                                 Span<GraspContacts>(res.data(), res.size()), &thin) == Status::kOk);
+  const PoolSummary thin = contacts_for(*tree, g, pool, res);
   CHECK(thin.contact_traversals == n - thin.start_collision - thin.empty_slice);
   CHECK(thin.contact_traversals > 0);
   for (std::size_t i = 0; i < n; ++i) CHECK(res[i].contact_traversal == (res[i].outcome != Outcome::kStartCollision &&
