@@ -552,6 +552,14 @@ TEST_CASE("slicing: the reference's answers with a palm thinner than the contact
   check_against_reference(g, sp, sgtest::g_seed + 37, 3);  // the sphere, the cylinder and the box
 }
 
+TEST_CASE("slicing: the reference's answers with a patch tolerance of zero") {
+  // Each link's patch is then its closest point alone: the contact stage's
+  // own traversal narrows its box test to that point's distance exactly.
+  SliceParams sp;
+  sp.patch_tolerance = 0;
+  check_against_reference(default_gripper(), sp, sgtest::g_seed + 59, kEveryObject);
+}
+
 TEST_CASE("slicing: the reference's answers with a patch as wide as the contact tolerance") {
   // The default palm, so the phases' set-aside points are measured (a palm
   // thinner than tol, above, always sends the contact stage to its traversal):

@@ -1202,10 +1202,14 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     }
     // A node can hold a point that matters when it meets the band |z| <= thr(0)
     // over the palm face or |z - knuckle_height| <= thr(0) over a knuckle top,
-    // or link l grown by thr(l).
+    // or link l grown by thr(l). The boxes get the set-aside tests' rounding
+    // slack on top: thr(l) falls to dmin[l] when the patch tolerance is 0, and
+    // a box test rounded otherwise than the points' distances must not lose
+    // the box of the closest point (measure() then decides with thr itself).
+    const Real box_slack = tol_s - tol;
     auto touch_bound = [&](const GBox& b) {
       if (!region.meets(b, advance)) return kBig;
-      const Real e0 = thr(0);
+      const Real e0 = thr(0) + box_slack;
       if (b.lo[2] <= e0 && b.hi[2] >= -e0 && b.lo[0] <= front.W2 && b.hi[0] >= -front.W2 &&
           b.lo[1] <= front.pd2 && b.hi[1] >= -front.pd2) {
         return Real(0);
@@ -1218,7 +1222,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
         }
       }
       for (int l = 0; l < 4; ++l) {
-        if (seg[l].meets(b, thr(1 + l))) return Real(0);
+        if (seg[l].meets(b, thr(1 + l) + box_slack)) return Real(0);
       }
       return kBig;
     };
