@@ -22,7 +22,14 @@ case "$suite" in
     cap=$(mktemp -d /tmp/slicegrasp-capture.XXXXXX)
     "$build/host_tools/slicegrasp" log vcan0 -o "$cap/bench.log" > "$cap/log.out" 2> "$cap/log.err" &
     logger=$!
-    sleep 0.3
+    # the mock's first frames must find the logger's socket bound: wait for its
+    # "recording" line (a fixed 0.3 s was too short once on a loaded machine)
+    i=0
+    while ! grep -q recording "$cap/log.out" 2>/dev/null; do
+      i=$((i + 1))
+      if [ $i -gt 100 ]; then echo "hil: slicegrasp log did not start: $(cat "$cap/log.err")"; fail=1; break; fi
+      sleep 0.1
+    done
     "$build/tests/can/bench_can.hil" > "$cap/bench.out" || fail=1
     cat "$cap/bench.out"
     kill -INT $logger

@@ -204,7 +204,10 @@ TEST_CASE("10% frame loss: the grasp still completes, the loss is counted") {
 TEST_CASE("a bus-off error frame is reported by the driver and recovered from") {
   mock::MockOptions o;
   o.faults.bus_off_at_s = 1.0;
-  o.faults.bus_off_duration_s = 0.1;
+  // Long enough for a host loop starved by a loaded UML guest to still poll
+  // the bus-off state between the two error frames (0.1 s was not, once); short
+  // enough that the silenced node's heartbeats stay within the client's 0.6 s.
+  o.faults.bus_off_duration_s = 0.3;
   // This test is about bus-off, not the watchdog: a loaded UML guest can starve
   // the host's loop past the default 0.25 s around the bus-off and trip it.
   o.watchdog_s = 2.0;
