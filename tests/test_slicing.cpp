@@ -385,14 +385,14 @@ namespace {
 // find_contacts on `tree` (built on `cloud`, normals given) gives
 // sgtest::slicing_reference's answer for candidate c: the outcome, the advance,
 // each joint's angle and stop reason, and every link's contact points.
-// Returns the outcome.
-Outcome expect_reference(const OctreeBase& tree, const Cloud& cloud, const GripperModel& g,
-                         const GraspCandidate& c, const SliceParams& sp) {
+// Returns find_contacts' result.
+GraspContacts expect_reference(const OctreeBase& tree, const Cloud& cloud, const GripperModel& g,
+                               const GraspCandidate& c, const SliceParams& sp) {
   GraspContacts got;
   REQUIRE(find_contacts(tree, g, c, sp, &got) == Status::kOk);
   const sgtest::RefResult want = sgtest::slicing_reference(cloud.view(true), g, c, sp);
   REQUIRE(got.outcome == want.outcome);
-  if (want.outcome == Outcome::kStartCollision) return got.outcome;
+  if (want.outcome == Outcome::kStartCollision) return got;
   CHECK(got.advance == doctest::Approx(want.advance).epsilon(1e-12));
   for (int fi = 0; fi < 2; ++fi) {
     for (int j = 0; j < 2; ++j) {
@@ -400,7 +400,7 @@ Outcome expect_reference(const OctreeBase& tree, const Cloud& cloud, const Gripp
       CHECK(std::abs(got.theta[fi][j] - want.theta[fi][j]) < 1e-9);
     }
   }
-  if (want.outcome == Outcome::kEmptySlice) return got.outcome;
+  if (want.outcome == Outcome::kEmptySlice) return got;
   std::vector<std::uint32_t> links[5];
   for (std::size_t k = 0; k < got.num_contacts; ++k) {
     links[static_cast<int>(got.contacts[k].link)].push_back(got.contacts[k].point);
@@ -409,7 +409,28 @@ Outcome expect_reference(const OctreeBase& tree, const Cloud& cloud, const Gripp
     std::sort(links[l].begin(), links[l].end());
     CHECK(links[l] == want.contacts[l]);
   }
-  return got.outcome;
+  return got;
+}
+
+// A named test object.
+struct Obj {
+  const char* name;
+  Cloud cloud;
+};
+
+// 3,000 points in six spherical clusters of random radii (2-20 mm) about
+// random centres in a 6 cm cube, normals pointing out of each cluster: no
+// surface structure for the search's bounds to exploit.
+Cloud random_clusters(sgtest::Rng& rng) {
+  Cloud blob;
+  for (int k = 0; k < 6; ++k) {
+    const Vec3 c = rng.in_box(Vec3::Constant(-0.03), Vec3::Constant(0.03));
+    for (int i = 0; i < 500; ++i) {
+      const Vec3 u = rng.unit();
+      blob.add(c + rng.uniform(0.002, 0.02) * u, u);
+    }
+  }
+  return blob;
 }
 
 // check_against_reference's max_objects for every object it knows.
@@ -425,27 +446,13 @@ void check_against_reference(const GripperModel& g, const SliceParams& sp, std::
   // for objects of each class, start poses from the pool and random ones, and
   // octrees of several bucket sizes (deep and shallow trees prune differently).
   sgtest::Rng rng(seed);
-  struct Obj {
-    const char* name;
-    Cloud cloud;
-  };
   std::vector<Obj> objs;
   objs.push_back({"sphere r=40 mm", sgtest::fibonacci_sphere(4000, Real(0.04))});
   objs.push_back({"cylinder r=30 mm", sgtest::cylinder_surface(rng, 4000, Real(0.03), Real(0.2))});
   objs.push_back({"box 120x80x30 mm", sgtest::box_surface(rng, 4000, Vec3(0.06, 0.04, 0.015))});
   objs.push_back({"small cube 30 mm", sgtest::box_surface(rng, 1500, Vec3(0.015, 0.015, 0.015))});
   objs.push_back({"plate 160x120x6 mm", sgtest::box_surface(rng, 4000, Vec3(0.08, 0.06, 0.003))});
-  {
-    Cloud blob;  // a random cluster cloud: no structure for the bounds to exploit
-    for (int k = 0; k < 6; ++k) {
-      const Vec3 c = rng.in_box(Vec3::Constant(-0.03), Vec3::Constant(0.03));
-      for (int i = 0; i < 500; ++i) {
-        const Vec3 u = rng.unit();
-        blob.add(c + rng.uniform(0.002, 0.02) * u, u);
-      }
-    }
-    objs.push_back({"random clusters", blob});
-  }
+  objs.push_back({"random clusters", random_clusters(rng)});
   if (objs.size() > max_objects) objs.resize(max_objects);
   std::size_t compared = 0, touched = 0;
   for (const Obj& o : objs) {
@@ -489,7 +496,7 @@ void check_against_reference(const GripperModel& g, const SliceParams& sp, std::
       for (std::size_t i = 0; i < pool.size(); ++i) {
         CAPTURE(i);
         ++compared;
-        if (expect_reference(*tree, o.cloud, g, pool[i], sp) == Outcome::kBothFingers) ++touched;
+        if (expect_reference(*tree, o.cloud, g, pool[i], sp).outcome == Outcome::kBothFingers) ++touched;
       }
     }
   }
@@ -581,10 +588,6 @@ TEST_CASE("slicing: the reference's answers with wide tolerances, from close ran
   const GripperModel g = default_gripper();
   check_against_reference(g, sp, sgtest::g_seed + 47, kEveryObject);
   sgtest::Rng rng(sgtest::g_seed + 53);
-  struct Obj {
-    const char* name;
-    Cloud cloud;
-  };
   std::vector<Obj> objs;
   objs.push_back({"sphere r=40 mm", sgtest::fibonacci_sphere(4000, Real(0.04))});
   {
@@ -592,17 +595,7 @@ TEST_CASE("slicing: the reference's answers with wide tolerances, from close ran
     for (int i = 0; i < 60; ++i) sparse.add(rng.in_box(Vec3::Constant(-0.05), Vec3::Constant(0.05)), Vec3::UnitZ());
     objs.push_back({"60 scattered points", sparse});
   }
-  {
-    Cloud blob;  // clusters of random radii about random centres
-    for (int k = 0; k < 6; ++k) {
-      const Vec3 c = rng.in_box(Vec3::Constant(-0.03), Vec3::Constant(0.03));
-      for (int i = 0; i < 500; ++i) {
-        const Vec3 u = rng.unit();
-        blob.add(c + rng.uniform(0.002, 0.02) * u, u);
-      }
-    }
-    objs.push_back({"random clusters", blob});
-  }
+  objs.push_back({"random clusters", random_clusters(rng)});
   std::size_t compared = 0, touched = 0;
   for (const Obj& o : objs) {
     for (const std::uint32_t bucket : {1u, 8u, 64u}) {
@@ -627,7 +620,7 @@ TEST_CASE("slicing: the reference's answers with wide tolerances, from close ran
           c.max_advance = rng.uniform(0, 0.1);
           CAPTURE(k);
           ++compared;
-          if (expect_reference(*tree, o.cloud, g, c, sp) == Outcome::kBothFingers) ++touched;
+          if (expect_reference(*tree, o.cloud, g, c, sp).outcome == Outcome::kBothFingers) ++touched;
         }
       }
     }
@@ -671,9 +664,8 @@ TEST_CASE("slicing: the reference's palm patch on a face tilted across the palm,
         c.theta2_open = g.finger.open_distal;
         c.fixed_standoff = fixed;
         c.max_advance = fixed ? Real(0) : Real(0.02);
-        REQUIRE(expect_reference(*tree, face, g, c, sp) != Outcome::kStartCollision);
-        GraspContacts got;
-        REQUIRE(find_contacts(*tree, g, c, sp, &got) == Status::kOk);
+        const GraspContacts got = expect_reference(*tree, face, g, c, sp);
+        REQUIRE(got.outcome != Outcome::kStartCollision);
         palm_patches += got.palm_contact ? 1 : 0;
       }
     }
