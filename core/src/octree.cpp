@@ -57,26 +57,31 @@ inline std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
   return static_cast<std::uint32_t>(std::min(std::max(q, Real(0)), Real(kCells - 1)));
 }
 
-// Stable LSD radix sort of (key, value) pairs by three 10-bit digits (the
-// 30-bit Morton codes). Each pass counts its own digit into one 4 KiB
-// histogram (all three at once took 12 KiB of a Cortex-M's stack, which costs more than
-// the extra reads cost time); a digit that is the same for every key is
-// skipped (all-identical or planar clouds); the result is copied back when it
-// ends in the scratch.
-void radix_sort(std::uint32_t* keys, std::uint32_t* vals, std::uint32_t* tkeys,
-                std::uint32_t* tvals, std::size_t n) noexcept {
+// A (Morton code, point index) pair as one 64-bit key, code in the high
+// half. The sort's first buffer is the octree's permutation-and-codes array
+// (32-bit elements), so its packed view may alias them.
+typedef std::uint64_t __attribute__((__may_alias__)) PackedKey;
+
+inline std::uint32_t digit(PackedKey k, int shift) noexcept {
+  return static_cast<std::uint32_t>(k >> shift) & 0x3FFu;
+}
+
+// Stable LSD radix sort of packed keys by the three 10-bit digits of their
+// 30-bit Morton codes, between `a` (the input) and `b`; returns the buffer
+// that holds the result. One key per element moves as a unit: one write
+// stream per bucket instead of two (keys and values apart took 1.2-1.5x as
+// long at 100k points). Each pass counts its own digit into one 4 KiB
+// histogram (all three at once took 12 KiB of a Cortex-M's stack); a digit
+// that is the same for every key is skipped (all-identical or planar clouds).
+PackedKey* radix_sort(PackedKey* a, PackedKey* b, std::size_t n) noexcept {
   constexpr int kDigits = 3;
   constexpr std::uint32_t kRadix = 1024;
   std::uint32_t h[kRadix];
-  std::uint32_t* src_k = keys;
-  std::uint32_t* src_v = vals;
-  std::uint32_t* dst_k = tkeys;
-  std::uint32_t* dst_v = tvals;
   for (int pass = 0; pass < kDigits; ++pass) {
-    const int shift = pass * 10;
+    const int shift = 32 + pass * 10;
     std::fill(h, h + kRadix, 0u);
-    for (std::size_t i = 0; i < n; ++i) ++h[(src_k[i] >> shift) & 0x3FFu];
-    if (h[(src_k[0] >> shift) & 0x3FFu] == n) continue;  // stable no-op pass
+    for (std::size_t i = 0; i < n; ++i) ++h[digit(a[i], shift)];
+    if (h[digit(a[0], shift)] == n) continue;  // stable no-op pass
     std::uint32_t sum = 0;
     for (std::uint32_t d = 0; d < kRadix; ++d) {
       const std::uint32_t c = h[d];
@@ -84,17 +89,12 @@ void radix_sort(std::uint32_t* keys, std::uint32_t* vals, std::uint32_t* tkeys,
       sum += c;
     }
     for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t o = h[(src_k[i] >> shift) & 0x3FFu]++;
-      dst_k[o] = src_k[i];
-      dst_v[o] = src_v[i];
+      const PackedKey k = a[i];
+      b[h[digit(k, shift)]++] = k;
     }
-    std::swap(src_k, dst_k);
-    std::swap(src_v, dst_v);
+    std::swap(a, b);
   }
-  if (src_k != keys) {
-    std::copy(src_k, src_k + n, keys);
-    std::copy(src_v, src_v + n, vals);
-  }
+  return a;
 }
 
 Real box_dist2(const Aabb& b, const Vec3& q) noexcept {
@@ -124,6 +124,7 @@ struct Builder {
   const PointIndex* perm;
   const PointSet* pts;
   std::uint32_t bucket;
+  PointIndex num_points;
   int depth_limit;
   OctreeStats* stats;
 
@@ -139,8 +140,9 @@ struct Builder {
       Aabb box;
       box.lo = box.hi = pts->point(perm[b]);
       for (PointIndex s = b + 1; s < e; ++s) {
-        // Points are read in Morton order, at random in memory: fetch ahead.
-        if (s + kPrefetchAhead < e) {
+        // Points are read in Morton order, at random in memory: fetch ahead,
+        // into the next leaves too (leaves are split in slot order).
+        if (s + kPrefetchAhead < num_points) {
           __builtin_prefetch(pts->xyz + static_cast<std::size_t>(perm[s + kPrefetchAhead]) * pts->stride);
         }
         const auto p = pts->point(perm[s]);
@@ -229,14 +231,27 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   const Real edge = (hi - lo).maxCoeff();
   const Real inv_edge = edge > Real(0) ? Real(1) / edge : Real(0);
 
+  // Packed keys start in the permutation-and-codes array (8-byte aligned, 2
+  // entries per point of capacity); three passes leave them in the scratch,
+  // from which the permutation and the sorted codes are taken.
+  PackedKey* const work = static_cast<PackedKey*>(static_cast<void*>(perm_));
+  PackedKey* const tmp = static_cast<PackedKey*>(static_cast<void*>(scratch_));
   for (std::size_t i = 0; i < n; ++i) {
     const auto p = points.point(i);
-    scratch_a_[i] = spread3(quantize(p.x(), lo.x(), inv_edge)) |
-                    (spread3(quantize(p.y(), lo.y(), inv_edge)) << 1) |
-                    (spread3(quantize(p.z(), lo.z(), inv_edge)) << 2);
-    perm_[i] = static_cast<PointIndex>(i);
+    const std::uint32_t code = spread3(quantize(p.x(), lo.x(), inv_edge)) |
+                               (spread3(quantize(p.y(), lo.y(), inv_edge)) << 1) |
+                               (spread3(quantize(p.z(), lo.z(), inv_edge)) << 2);
+    work[i] = (static_cast<std::uint64_t>(code) << 32) | static_cast<std::uint64_t>(i);
   }
-  radix_sort(scratch_a_, perm_, scratch_b_, scratch_b_ + max_points_, n);
+  const PackedKey* sorted = radix_sort(work, tmp, n);
+  if (sorted == work) {  // a pass was skipped
+    std::copy(work, work + n, tmp);
+    sorted = tmp;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    perm_[i] = static_cast<PointIndex>(sorted[i]);
+    codes_[i] = static_cast<std::uint32_t>(sorted[i] >> 32);
+  }
 
   // Depth limit from min_extent: the cell edge at depth d is edge / 2^d.
   int depth_limit = kOctreeMaxDepth;
@@ -254,8 +269,8 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   nodes_[0].num_children = 0;
   nodes_[0].begin = 0;
   nodes_[0].count = static_cast<PointIndex>(n);
-  Builder bld{nodes_, max_nodes_, 1, scratch_a_, perm_, &points_, params.bucket_size,
-              depth_limit, &stats_};
+  Builder bld{nodes_, max_nodes_, 1, codes_, perm_, &points_, params.bucket_size,
+              static_cast<PointIndex>(n), depth_limit, &stats_};
   if (!bld.split(0, 0)) {
     points_ = PointSet{};
     stats_ = OctreeStats{};

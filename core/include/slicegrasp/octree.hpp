@@ -120,10 +120,13 @@ class OctreeBase {
              std::size_t* count) const noexcept;
 
  protected:
-  OctreeBase(OctreeNode* nodes, NodeFrame* frames, std::size_t max_nodes, PointIndex* perm,
-             std::uint32_t* scratch_a, std::uint32_t* scratch_b, std::size_t max_points) noexcept
-      : nodes_(nodes), frames_(frames), max_nodes_(max_nodes), perm_(perm), scratch_a_(scratch_a),
-        scratch_b_(scratch_b), max_points_(max_points) {}
+  // work and scratch: 2 * max_points entries each, 8-byte aligned. work holds
+  // the permutation, and the sorted Morton codes during build; the radix sort
+  // moves packed 64-bit (code, index) keys between the two before.
+  OctreeBase(OctreeNode* nodes, NodeFrame* frames, std::size_t max_nodes, PointIndex* work,
+             std::uint32_t* scratch, std::size_t max_points) noexcept
+      : nodes_(nodes), frames_(frames), max_nodes_(max_nodes), perm_(work),
+        codes_(work + max_points), scratch_(scratch), max_points_(max_points) {}
   ~OctreeBase() = default;
 
  private:
@@ -133,9 +136,9 @@ class OctreeBase {
   OctreeNode* nodes_;
   NodeFrame* frames_;
   std::size_t max_nodes_;
-  PointIndex* perm_;
-  std::uint32_t* scratch_a_;  // Morton codes during build
-  std::uint32_t* scratch_b_;  // radix-sort ping-pong buffers
+  PointIndex* perm_;            // work[0, max_points)
+  std::uint32_t* codes_;        // work[max_points, 2 max_points): sorted Morton codes during build
+  std::uint32_t* scratch_;      // the radix sort's second buffer
   std::size_t max_points_;
   std::size_t num_nodes_ = 0;
   PointSet points_{};
@@ -152,9 +155,10 @@ template <std::size_t MaxPoints, std::size_t MaxNodes>
 struct OctreeStorage {
   std::array<OctreeNode, MaxNodes> nodes;
   std::array<NodeFrame, MaxNodes> frames;
-  std::array<PointIndex, MaxPoints> perm;
-  std::array<std::uint32_t, MaxPoints> codes;     // Morton codes during build
-  std::array<std::uint32_t, 2 * MaxPoints> tmp;   // radix ping-pong: keys, then values
+  // The permutation, and the sorted Morton codes during build; the radix
+  // sort's packed (code, index) keys move between the two before.
+  alignas(8) std::array<PointIndex, 2 * MaxPoints> work;
+  alignas(8) std::array<std::uint32_t, 2 * MaxPoints> scratch;
 };
 }  // namespace detail
 
@@ -169,7 +173,8 @@ class Octree final : private detail::OctreeStorage<MaxPoints, MaxNodes>, public 
 
  public:
   /// Bytes of storage per point of capacity: 16 = the permutation (4), the
-  /// Morton codes (4) and the radix sort's ping-pong keys and values (4 + 4).
+  /// Morton codes (4) and a build scratch (8): the radix sort moves packed
+  /// 64-bit (code, index) keys between the first two and the scratch.
   static constexpr std::size_t kBytesPerPoint = sizeof(PointIndex) * 2 + sizeof(std::uint32_t) * 2;
   static_assert(kBytesPerPoint == 16, "documented: 16 bytes per point");
   /// Bytes per node of capacity: the node (64 with double) and its frame (104).
@@ -177,8 +182,8 @@ class Octree final : private detail::OctreeStorage<MaxPoints, MaxNodes>, public 
   static constexpr std::size_t kBytes = kBytesPerPoint * MaxPoints + kBytesPerNode * MaxNodes;
 
   Octree() noexcept
-      : OctreeBase(Storage::nodes.data(), Storage::frames.data(), MaxNodes, Storage::perm.data(),
-                   Storage::codes.data(), Storage::tmp.data(), MaxPoints) {}
+      : OctreeBase(Storage::nodes.data(), Storage::frames.data(), MaxNodes, Storage::work.data(),
+                   Storage::scratch.data(), MaxPoints) {}
 };
 
 static_assert(sizeof(OctreeNode) <= 64, "node budget: 64 bytes");
