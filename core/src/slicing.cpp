@@ -516,23 +516,22 @@ struct Turn {
   }
 };
 
-// The points a stage sets aside for the contact stage: every point that can
-// lie within the contact tolerance of its link in the final pose (a superset;
-// the contact stage measures them). When full, the points the stage's cut-off
-// has since ruled out are dropped; if it is still full, `overflow` sends the
-// contact stage back to its own traversal.
-struct Collect {
+// A buffer of at most kCap entries. When it is full, the entries still(e)
+// rejects (made stale since they were added) are dropped first; if it is
+// still full, `overflow` is set and nothing more is kept.
+template <typename T>
+struct Capped {
   static constexpr int kCap = 32;
-  PointIndex pt[kCap];
+  T item[kCap];
   int n = 0;
   bool overflow = false;
   template <typename Still>
-  void add(PointIndex i, Still&& still) noexcept {
+  void add(T e, Still&& still) noexcept {
     if (overflow) return;
     if (n == kCap) {
       int k = 0;
       for (int j = 0; j < n; ++j) {
-        if (still(pt[j])) pt[k++] = pt[j];
+        if (still(item[j])) item[k++] = item[j];
       }
       n = k;
       if (n == kCap) {
@@ -540,9 +539,16 @@ struct Collect {
         return;
       }
     }
-    pt[n++] = i;
+    item[n++] = e;
   }
 };
+
+// The points a stage sets aside for the contact stage: every point that can
+// lie within the contact tolerance of its link in the final pose (a superset;
+// the contact stage measures them). When full, the points the stage's cut-off
+// has since ruled out are dropped; if it is still full, `overflow` sends the
+// contact stage back to its own traversal.
+using Collect = Capped<PointIndex>;
 
 // A closing phase's set-aside points for its own link (pivot (px, pz),
 // canonical start direction u, radius at most sqrt(r2max)): those behind the
@@ -1161,6 +1167,9 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     int link;
     Real d, along, y;
   };
+  // Whether a point within thr of its link can still join the link's patch
+  // (no closer point has lowered dmin past it).
+  auto fresh = [&](const Near& e) { return e.d <= dmin[e.link] + ptol; };
   bool fused = true;
   for (const Collect& cl : coll) fused = fused && !cl.overflow;
   res.contact_traversal = !fused;
@@ -1172,7 +1181,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     for (int l = 0; l < static_cast<int>(kNumLinks); ++l) {
       int nh = 0;
       for (int j = 0; j < coll[l].n; ++j) {
-        const PointIndex i = coll[l].pt[j];
+        const PointIndex i = coll[l].item[j];
         Real gc[3], d, al;
         if (!f1.point(spts.point(i), region.Y, gc) || !region.has(gc[0], gc[1], gc[2], advance) ||
             !link_within(l, gc[0], gc[1], gc[2], tol, &d, &al)) {
@@ -1182,7 +1191,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
         hit[nh++] = Near{i, l, d, al, gc[1]};
       }
       for (int k = 0; k < nh; ++k) {
-        if (hit[k].d <= dmin[l] + ptol) patch[l].add(hit[k].point, hit[k].along, hit[k].y);
+        if (fresh(hit[k])) patch[l].add(hit[k].point, hit[k].along, hit[k].y);
       }
     }
   } else {
@@ -1239,30 +1248,15 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     // One pass keeps the candidates (within ptol of the closest so far) in a
     // small buffer; only when a flat face puts more on the links than it holds
     // does a second pass run, with the final (tightest) thresholds.
-    constexpr int kNearCap = 32;
-    Near near[kNearCap];
-    int nn = 0;
-    bool overflow = false;
+    Capped<Near> near;
     each_touch([&](int l, PointIndex i, Real d, Real al, Real y) {
       lower(l, d);
-      if (overflow || d > dmin[l] + ptol) return;
-      if (nn == kNearCap) {  // drop the entries a closer point has made stale
-        int k = 0;
-        for (int j = 0; j < nn; ++j) {
-          if (near[j].d <= dmin[near[j].link] + ptol) near[k++] = near[j];
-        }
-        nn = k;
-        if (nn == kNearCap) {
-          overflow = true;
-          return;
-        }
-      }
-      near[nn++] = Near{i, l, d, al, y};
+      if (d <= dmin[l] + ptol) near.add(Near{i, l, d, al, y}, fresh);
     });
-    if (!overflow) {
-      for (int j = 0; j < nn; ++j) {
-        const Near& e = near[j];
-        if (e.d <= dmin[e.link] + ptol) patch[e.link].add(e.point, e.along, e.y);
+    if (!near.overflow) {
+      for (int j = 0; j < near.n; ++j) {
+        const Near& e = near.item[j];
+        if (fresh(e)) patch[e.link].add(e.point, e.along, e.y);
       }
     } else {
       each_touch([&](int l, PointIndex i, Real d, Real al, Real y) {
