@@ -433,6 +433,17 @@ Cloud random_clusters(sgtest::Rng& rng) {
   return blob;
 }
 
+// An octree on cloud c (normals given) with leaves of at most `bucket`
+// points, and its oriented node frames when `frames`.
+std::unique_ptr<Tree> tree_for(const Cloud& c, std::uint32_t bucket, bool frames) {
+  auto tree = std::make_unique<Tree>();
+  OctreeParams op;
+  op.bucket_size = bucket;
+  REQUIRE(tree->build(c.view(true), op) == Status::kOk);
+  if (frames) REQUIRE(tree->compute_frames() == Status::kOk);
+  return tree;
+}
+
 // check_against_reference's max_objects for every object it knows.
 constexpr std::size_t kEveryObject = std::numeric_limits<std::size_t>::max();
 
@@ -487,11 +498,7 @@ void check_against_reference(const GripperModel& g, const SliceParams& sp, std::
       CAPTURE(o.name);
       CAPTURE(var.bucket);
       CAPTURE(frames);
-      auto tree = std::make_unique<Tree>();
-      OctreeParams op;
-      op.bucket_size = var.bucket;
-      REQUIRE(tree->build(o.cloud.view(true), op) == Status::kOk);
-      if (frames) REQUIRE(tree->compute_frames() == Status::kOk);
+      const auto tree = tree_for(o.cloud, var.bucket, frames);
       CHECK(tree->has_frames() == frames);
       for (std::size_t i = 0; i < pool.size(); ++i) {
         CAPTURE(i);
@@ -603,11 +610,7 @@ TEST_CASE("slicing: the reference's answers with wide tolerances, from close ran
         CAPTURE(o.name);
         CAPTURE(bucket);
         CAPTURE(frames);
-        auto tree = std::make_unique<Tree>();
-        OctreeParams op;
-        op.bucket_size = bucket;
-        REQUIRE(tree->build(o.cloud.view(true), op) == Status::kOk);
-        if (frames) REQUIRE(tree->compute_frames() == Status::kOk);
+        const auto tree = tree_for(o.cloud, bucket, frames);
         for (int k = 0; k < 200; ++k) {
           GraspCandidate c;
           c.start.R = sgtest::random_rotation(rng);
