@@ -5,6 +5,7 @@ set -u
 build=$1
 suite=$2
 src=$(cd "$(dirname "$0")/.." && pwd)
+. "$src/tests/can/hil_wait.sh"
 echo "hil environment: ${SLICEGRASP_HIL_ENV:-unknown}"
 ip link show vcan0 || { echo "hil: vcan0 missing"; exit 1; }
 fail=0
@@ -24,12 +25,7 @@ case "$suite" in
     logger=$!
     # the mock's first frames must find the logger's socket bound: wait for its
     # "recording" line (a fixed 0.3 s was too short once on a loaded machine)
-    i=0
-    while ! grep -q recording "$cap/log.out" 2>/dev/null; do
-      i=$((i + 1))
-      if [ $i -gt 100 ]; then echo "hil: slicegrasp log did not start: $(cat "$cap/log.err")"; fail=1; break; fi
-      sleep 0.1
-    done
+    wait_for "$cap/log.out" recording || { echo "hil: slicegrasp log did not start: $(cat "$cap/log.err")"; fail=1; }
     "$build/tests/can/bench_can.hil" > "$cap/bench.out" || fail=1
     cat "$cap/bench.out"
     kill -INT $logger

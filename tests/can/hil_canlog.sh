@@ -19,8 +19,7 @@ fail=0
 S="$build/host_tools/slicegrasp"
 CHECK="python3 $src/tests/can/hil_canlog_check.py"
 note() { echo "hil_canlog: $*"; }
-# waits (up to $3 tenths of a second, default 10 s) until FILE contains PATTERN: a started logger has bound its socket
-wait_for() { i=0; while ! grep -q "$2" "$1" 2>/dev/null; do i=$((i + 1)); [ $i -gt "${3:-100}" ] && return 1; sleep 0.1; done; }
+. "$src/tests/can/hil_wait.sh"
 bad() { note "FAILED: $*"; fail=1; }
 
 # 1. side by side with candump -l, while ctl executes a plan on the mock
