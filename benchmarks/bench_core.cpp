@@ -761,6 +761,47 @@ void bench_normals(const Config& cfg, const Cloud& c) {
 }
 
 std::vector<std::string> g_contact_details;
+std::vector<PointIndex> g_gather(16384);
+
+// What a search that first collected its candidate's slice would pay before
+// any stage ran: per candidate, the octree's slab query for the palm slab
+// (|y| <= half the palm depth in the start pose; every point of the slice
+// region lies in it) and each of its points mapped into the gripper frame.
+// Compared with find_contacts per candidate (`per`, timing `t`), measured on
+// the same tree just before.
+void bench_gather(const Config& cfg, const Cloud& c, sg::Span<const sg::GraspCandidate> pool,
+                  double per, const Timing& t) {
+  const sg::GripperModel g = sg::default_gripper();
+  const Real half = std::max(g.palm_depth, g.finger.link_width) * Real(0.5);
+  std::size_t total = 0;
+  Real sink = 0;
+  const Timing tg = measure(cfg, [&] {
+    total = 0;
+    for (const sg::GraspCandidate& cand : pool) {
+      const sg::Mat3& R = cand.start.R;
+      sg::Slab slab;
+      slab.normal = R.col(1);
+      slab.offset = slab.normal.dot(cand.start.t);
+      slab.half_thickness = half;
+      std::size_t count = 0;
+      check(g_tree_10k.slab_points(slab, nullptr,
+                                   sg::Span<PointIndex>(g_gather.data(), g_gather.size()), &count),
+            "slab_points (gather)");
+      for (std::size_t k = 0; k < count; ++k) {
+        const Vec3 d = g_tree_10k.points().point(g_gather[k]) - cand.start.t;
+        sink += R.col(0).dot(d) + R.col(2).dot(d);
+      }
+      total += count;
+    }
+    keep(sink);
+  });
+  const double n = static_cast<double>(pool.size);
+  Row r = timed_row("slice gather per candidate: slab_points of the palm slab, " +
+                        fmt("%.0f", static_cast<double>(total) / n) +
+                        " points mapped into the gripper frame, " + c.name,
+                    c.n, tg.median / n, tg, "find_contacts per candidate (row above)", per, t);
+  g_rows.push_back(r);
+}
 
 void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
   const std::string nlabel = normals ? "normals given" : "normals estimated per contact";
@@ -824,6 +865,7 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
   g_targets.push_back({"Contact search < 20 us per candidate at 10k points (" + c.name + ", " +
                            nlabel + ")",
                        pass, r.time});
+  if (normals) bench_gather(cfg, c, pool, per, t);
   g_contact_details.push_back(
       "| " + c.name + " | " + nlabel + " | " + sg::to_string(frame.cls) + " | " +
       std::to_string(pool_n) + " | " + std::to_string(sum.both_fingers) + " (" +
