@@ -1,6 +1,7 @@
 # slicegrasp_bench — timing tables for the core (octree build, slab queries,
-# kNN, normals, contact search). Not a test: it prints a markdown table and
-# exits 0 unless a core call fails. See docs/benchmarks.md.
+# kNN, normals, contact search). It prints a markdown table and exits 0 unless
+# a core call fails or a query disagrees with brute force; a --quick run is the
+# bench.core.quick test (below). See docs/benchmarks.md.
 #
 # Built with the project's optimisation flags for the chosen build type (use
 # -DCMAKE_BUILD_TYPE=Release); nothing here adds -march=native or other tuning,
@@ -41,4 +42,20 @@ if(TARGET slicegrasp_refine)
                                "SLICEGRASP_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
   endif()
   slicegrasp_strict(slicegrasp_bench_refine)
+endif()
+
+# Each benchmark exits non-zero when a core call fails, and the first two also
+# when a check of their answers fails (the octree's slab and kNN queries against
+# brute force; epsilon against qhull, one plan pass against two). A --quick run of each is a test, so a benchmark
+# that no longer builds, runs or agrees is caught here; its times are not
+# checked (missed targets are reported in its output only).
+if(SLICEGRASP_BUILD_TESTS)
+  add_test(NAME bench.core.quick COMMAND slicegrasp_bench --quick)
+  add_test(NAME bench.quality.quick COMMAND slicegrasp_bench_quality --quick)
+  set(_slicegrasp_bench_tests bench.core.quick bench.quality.quick)
+  if(TARGET slicegrasp_bench_refine)
+    add_test(NAME bench.refine.quick COMMAND slicegrasp_bench_refine --quick)
+    list(APPEND _slicegrasp_bench_tests bench.refine.quick)
+  endif()
+  set_tests_properties(${_slicegrasp_bench_tests} PROPERTIES TIMEOUT 300)
 endif()
