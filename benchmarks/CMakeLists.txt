@@ -46,9 +46,10 @@ endif()
 
 # Each benchmark exits non-zero when a core call fails, and the first two also
 # when a check of their answers fails (the octree's slab and kNN queries against
-# brute force; epsilon against qhull, one plan pass against two). A --quick run of each is a test, so a benchmark
-# that no longer builds, runs or agrees is caught here; its times are not
-# checked (missed targets are reported in its output only).
+# brute force; epsilon against qhull, one plan pass against two). A --quick run
+# of each is a test, so a benchmark that no longer builds, runs or agrees is
+# caught here; its times are not checked (missed targets are reported in its
+# output only).
 if(SLICEGRASP_BUILD_TESTS)
   add_test(NAME bench.core.quick COMMAND slicegrasp_bench --quick)
   add_test(NAME bench.quality.quick COMMAND slicegrasp_bench_quality --quick)

@@ -768,10 +768,9 @@ std::vector<PointIndex> g_gather(16384);
 // (|y| <= half the palm depth in the start pose; every point of the slice
 // region lies in it) and each of its points mapped into the gripper frame.
 // Compared with find_contacts per candidate (`per`, timing `t`), measured on
-// the same tree just before.
-void bench_gather(const Config& cfg, const Cloud& c, sg::Span<const sg::GraspCandidate> pool,
-                  double per, const Timing& t) {
-  const sg::GripperModel g = sg::default_gripper();
+// the same tree, gripper `g` and pool just before.
+void bench_gather(const Config& cfg, const Cloud& c, const sg::GripperModel& g,
+                  sg::Span<const sg::GraspCandidate> pool, double per, const Timing& t) {
   const Real half = std::max(g.palm_depth, g.finger.link_width) * Real(0.5);
   std::size_t total = 0;
   Real sink = 0;
@@ -865,7 +864,7 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
   g_targets.push_back({"Contact search < 20 us per candidate at 10k points (" + c.name + ", " +
                            nlabel + ")",
                        pass, r.time});
-  if (normals) bench_gather(cfg, c, pool, per, t);
+  if (normals) bench_gather(cfg, c, g, pool, per, t);
   g_contact_details.push_back(
       "| " + c.name + " | " + nlabel + " | " + sg::to_string(frame.cls) + " | " +
       std::to_string(pool_n) + " | " + std::to_string(sum.both_fingers) + " (" +
