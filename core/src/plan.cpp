@@ -17,11 +17,15 @@ constexpr std::size_t kUpperHints = 8;
 // (R^T f, R^T tau) when `to_gripper`, else (R f, R tau).
 Wrench turn(const Mat3& R, const Wrench& w, bool to_gripper) noexcept {
   const Vec3 f = w.head<3>(), t = w.tail<3>();
+  // Assigned by halves: the comma initializer trips GCC 12's -Warray-bounds
+  // (a false positive inside Eigen's SSE path) when Real is float.
   Wrench out;
   if (to_gripper) {
-    out << R.transpose() * f, R.transpose() * t;
+    out.head<3>() = R.transpose() * f;
+    out.tail<3>() = R.transpose() * t;
   } else {
-    out << R * f, R * t;
+    out.head<3>() = R * f;
+    out.tail<3>() = R * t;
   }
   return out;
 }
