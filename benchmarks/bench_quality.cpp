@@ -44,7 +44,7 @@ std::vector<Wrench> grasp_wrenches(sgtest::Rng& rng, int contacts) {
   Wrench buf[8];
   for (int c = 0; c < contacts; ++c) {
     const Vec3 u = rng.unit();
-    contact_wrenches(0.04 * u, u, Vec3::Zero(), 0.04, FrictionParams{}, Span<Wrench>(buf, 8));
+    contact_wrenches(Real(0.04) * u, u, Vec3::Zero(), Real(0.04), FrictionParams{}, Span<Wrench>(buf, 8));
     w.insert(w.end(), buf, buf + 8);
   }
   return w;
@@ -74,15 +74,15 @@ int bench_epsilon() {
       const Span<const Wrench> sp(w.data(), w.size());
       if (!ok(g_hull.compute(sp, HullParams{}, &full)) || !ok(g_hull.epsilon(sp, HullParams{}, &fast))) return 1;
       const sgtest::QhullAnswer q = sgtest::qhull_wrench_hull(w);
-      const bool qfc = q.ok && q.min_distance > HullParams{}.closure_tolerance;
+      const bool qfc = q.ok && q.min_distance > static_cast<double>(HullParams{}.closure_tolerance);
       if (qfc != full.force_closure || qfc != fast.force_closure) {
         std::fprintf(stderr, "verdicts differ\n");
         return 3;
       }
       if (qfc) {
         ++fc;
-        worst = std::max({worst, std::abs(full.epsilon - q.min_distance) / q.min_distance,
-                          std::abs(fast.epsilon - q.min_distance) / q.min_distance});
+        worst = std::max({worst, std::abs(static_cast<double>(full.epsilon) - q.min_distance) / q.min_distance,
+                          std::abs(static_cast<double>(fast.epsilon) - q.min_distance) / q.min_distance});
       }
     }
     std::size_t k = 0;
@@ -177,8 +177,8 @@ int main(int argc, char** argv) {
   const std::pair<const char*, sgtest::Cloud> gen[] = {
       {"sphere r 40 mm (10k)", sgtest::fibonacci_sphere(10000, Real(0.04))},
       {"cylinder r 35 x 200 mm (10k)", sgtest::cylinder_surface(rng, 10000, Real(0.035), Real(0.2))},
-      {"plate 140 x 70 x 8 mm (10k)", sgtest::box_surface(rng, 10000, Vec3(0.07, 0.035, 0.004))},
-      {"cube 20 mm (5k)", sgtest::box_surface(rng, 5000, Vec3::Constant(0.01))},
+      {"plate 140 x 70 x 8 mm (10k)", sgtest::box_surface(rng, 10000, Vec3(Real(0.07), Real(0.035), Real(0.004)))},
+      {"cube 20 mm (5k)", sgtest::box_surface(rng, 5000, Vec3::Constant(Real(0.01)))},
   };
   for (const auto& [name, c] : gen) objs.push_back({name, c.xyz});
   return bench_plan(objs);

@@ -117,7 +117,7 @@ Row run(const std::string& name, const sgtest::Mesh& m, const PointSet& points) 
     bool same = true;
     for (int f = 0; f < 2; ++f)
       for (int j = 0; j < 2; ++j)
-        same = same && std::abs(g_slice[i].theta[f][j] - g_base[i].theta[f][j]) <= 2 * kPi / 180;
+        same = same && std::abs(g_slice[i].theta[f][j] - g_base[i].theta[f][j]) <= Real(2 * kPi / 180);
     row.agree += same ? 1 : 0;
   }
   std::size_t k = 0;
@@ -176,13 +176,13 @@ int main(int argc, char** argv) {
     std::vector<Real> normals;  // the file's normals, when it has them
   };
   std::vector<Object> objects;
-  objects.push_back({"cylinder r30 L200 (mesh 96x40)", sgtest::cylinder_y(0.03, 0.1, Vec3::Zero(), 96, 40), {}, {}});
-  objects.push_back({"sphere r45 (UV 40x80)", sgtest::uv_sphere(0.045, Vec3::Zero(), 40, 80), {}, {}});
+  objects.push_back({"cylinder r30 L200 (mesh 96x40)", sgtest::cylinder_y(Real(0.03), Real(0.1), Vec3::Zero(), 96, 40), {}, {}});
+  objects.push_back({"sphere r45 (UV 40x80)", sgtest::uv_sphere(Real(0.045), Vec3::Zero(), 40, 80), {}, {}});
   {
     // a phone-like slab, its faces subdivided so the slice model has vertices
     sgtest::Mesh box;
     const int nx = 14, ny = 28, nz = 2;
-    const Vec3 h(0.035, 0.07, 0.004);
+    const Vec3 h(Real(0.035), Real(0.07), Real(0.004));
     auto grid = [&](int axis, Real sign) {
       const int u = (axis + 1) % 3, v = (axis + 2) % 3;
       const int nu = u == 0 ? nx : (u == 1 ? ny : nz), nv = v == 0 ? nx : (v == 1 ? ny : nz);
@@ -191,8 +191,8 @@ int main(int argc, char** argv) {
         for (int b = 0; b <= nv; ++b) {
           Vec3 p;
           p[axis] = sign * h[axis];
-          p[u] = -h[u] + 2 * h[u] * a / nu;
-          p[v] = -h[v] + 2 * h[v] * b / nv;
+          p[u] = -h[u] + 2 * h[u] * static_cast<Real>(a) / static_cast<Real>(nu);
+          p[v] = -h[v] + 2 * h[v] * static_cast<Real>(b) / static_cast<Real>(nv);
           box.add(p);
         }
       for (int a = 0; a < nu; ++a)

@@ -112,7 +112,7 @@ inline Cloud box_surface(Rng& rng, std::size_t n, const Vec3& h, const Vec3& c =
     Vec3 p = rng.in_box(-h, h);
     p(face) = s * h(face);
     Vec3 nn = Vec3::Zero();
-    nn(face) = s;
+    nn(face) = static_cast<Real>(s);
     cl.add(c + p, nn);
   }
   return cl;
@@ -128,11 +128,11 @@ inline Cloud box_grid(const Vec3& h, Real step, const Vec3& c = Vec3::Zero()) {
       for (int i = 0; i <= na; ++i) {
         for (int j = 0; j <= nb; ++j) {
           Vec3 p;
-          p(face) = s * h(face);
-          p(a) = -h(a) + 2 * h(a) * i / na;
-          p(b) = -h(b) + 2 * h(b) * j / nb;
+          p(face) = static_cast<Real>(s) * h(face);
+          p(a) = -h(a) + 2 * h(a) * static_cast<Real>(i) / static_cast<Real>(na);
+          p(b) = -h(b) + 2 * h(b) * static_cast<Real>(j) / static_cast<Real>(nb);
           Vec3 nn = Vec3::Zero();
-          nn(face) = s;
+          nn(face) = static_cast<Real>(s);
           cl.add(c + p, nn);
         }
       }
