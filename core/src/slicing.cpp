@@ -50,6 +50,8 @@ constexpr Real kPseudoSlack = Real(1e-5);
 // 2e-5 rad, so a cut-off line this far past the mid-plane or the joint limit
 // contains every point such a cut-off keeps.
 constexpr Real kTurnSlack = Real(1e-4);
+// Depth (m) by which the closed fingers' links must cross to collide.
+constexpr Real kCrossSlack = Real(1e-6);
 // Depth-first traversal: at most 8 entries pushed per level.
 constexpr std::size_t kSearchStack = 8 * kOctreeMaxDepth + 1;
 
@@ -802,14 +804,21 @@ inline Real seg_dist(Real ax, Real az, Real bx, Real bz, Real px, Real pz, Real*
   return std::sqrt(qx * qx + qz * qz);
 }
 
-// True when segments a0-a1 and b0-b1 (2-D) intersect or touch.
+// True when segments a0-a1 and b0-b1 (2-D) cross by more than kCrossSlack:
+// the ends of each lie on opposite sides of the other's line, each farther
+// than kCrossSlack from it. Segments that only touch do not cross: the
+// fingers' closing stops where a link meets the mid-plane, so the two fingers
+// may meet there, and rounding (a few float roundings with Real = float) can
+// put each a hair past it.
 bool segments_cross(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1) noexcept {
+  // (q - p) x (r - p): |q - p| times the signed distance of r from the line pq.
   auto orient = [](const Vec2& p, const Vec2& q, const Vec2& r) {
     return (q.x() - p.x()) * (r.y() - p.y()) - (q.y() - p.y()) * (r.x() - p.x());
   };
-  const Real d1 = orient(b0, b1, a0), d2 = orient(b0, b1, a1);
-  const Real d3 = orient(a0, a1, b0), d4 = orient(a0, a1, b1);
-  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+  auto side = [](Real d, Real slack) { return d > slack ? 1 : (d < -slack ? -1 : 0); };
+  const Real sa = kCrossSlack * (a1 - a0).norm(), sb = kCrossSlack * (b1 - b0).norm();
+  return side(orient(b0, b1, a0), sb) * side(orient(b0, b1, a1), sb) < 0 &&
+         side(orient(a0, a1, b0), sa) * side(orient(a0, a1, b1), sa) < 0;
 }
 
 // A link in G (finger-plane coordinates x, z): the segment A-B, its range

@@ -304,13 +304,17 @@ inline RefResult slicing_reference(const PointSet& pts, const GripperModel& g,
     out.contacts[l].erase(std::unique(out.contacts[l].begin(), out.contacts[l].end()), out.contacts[l].end());
   }
   fingers = (!near[1].empty() || !near[2].empty() ? 1 : 0) + (!near[3].empty() || !near[4].empty() ? 1 : 0);
-  // Crossing fingers.
+  // Crossing fingers: by more than 1 um (touching links, such as two fingers
+  // that both stopped on the mid-plane, do not collide).
   auto orient = [](const Vec2& p, const Vec2& q, const Vec2& r) {
     return (q.x() - p.x()) * (r.y() - p.y()) - (q.y() - p.y()) * (r.x() - p.x());
   };
   auto cross = [&](const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1) {
-    const Real d1 = orient(b0, b1, a0), d2 = orient(b0, b1, a1), d3 = orient(a0, a1, b0), d4 = orient(a0, a1, b1);
-    return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+    const Real da[2] = {orient(b0, b1, a0) / (b1 - b0).norm(), orient(b0, b1, a1) / (b1 - b0).norm()};
+    const Real db[2] = {orient(a0, a1, b0) / (a1 - a0).norm(), orient(a0, a1, b1) / (a1 - a0).norm()};
+    const Real s = Real(1e-6);  // m
+    auto apart = [s](const Real* d) { return (d[0] > s && d[1] < -s) || (d[0] < -s && d[1] > s); };
+    return apart(da) && apart(db);
   };
   const Vec2 a[3] = {fp[0].proximal_joint, fp[0].distal_joint, fp[0].tip};
   const Vec2 b[3] = {Vec2(-fp[1].proximal_joint.x(), fp[1].proximal_joint.y()),

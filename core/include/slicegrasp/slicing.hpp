@@ -50,7 +50,9 @@
 // when a link of its finger reaches the mid-plane x = 0 (stop reason
 // kMetOtherFinger): with both fingers closing alike that is where they meet,
 // so the links never pass through each other. If the final links still cross
-// (fingers closed very unequally), the grasp is rejected as kFingersCollide.
+// by more than 1 um (fingers closed very unequally), the grasp is rejected as
+// kFingersCollide; links that only touch (both fingers on the mid-plane, a hair
+// past it after rounding) do not collide.
 //
 // A joint that cannot move at all because a point already rests on its link
 // on the closing side is "blocked"; one stopped by a point is "touched"; one
@@ -97,7 +99,7 @@ enum class Outcome : std::uint8_t {
   kNoFingerContact = 2, ///< no finger touches (the object slipped between)
   kEmptySlice = 3,      ///< the slab holds no point of the object
   kStartCollision = 4,  ///< a point lies behind the gripper's front at the start
-  kFingersCollide = 5,  ///< the closed fingers cross each other (links intersect)
+  kFingersCollide = 5,  ///< the closed fingers' links cross each other (by > 1 um)
 };
 const char* to_string(Outcome o) noexcept;
 
