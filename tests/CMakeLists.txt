@@ -5,11 +5,24 @@ add_library(slicegrasp_test_main OBJECT test_main.cpp)
 target_link_libraries(slicegrasp_test_main PUBLIC doctest::doctest slicegrasp::core)
 target_include_directories(slicegrasp_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# With Real = float (SLICEGRASP_REAL_FLOAT) the tests still write their
+# shapes and expected values as double literals and compute their independent
+# answers in double on purpose; narrowing those to Real where they enter the
+# core is what the tests mean, so these three warnings are off for the tests
+# only (the core, tools and benchmarks keep them).
+function(slicegrasp_test_float_literals target)
+  if(SLICEGRASP_REAL_FLOAT)
+    target_compile_options(${target} PRIVATE -Wno-float-conversion -Wno-double-promotion
+                                             -Wno-conversion)
+  endif()
+endfunction()
+
 # slicegrasp_test(NAME SOURCES...): builds test_NAME and registers it as CTest "NAME".
 function(slicegrasp_test name)
   add_executable(test_${name} ${ARGN})
   target_link_libraries(test_${name} PRIVATE slicegrasp_test_main)
   slicegrasp_strict(test_${name})
+  slicegrasp_test_float_literals(test_${name})
   add_test(NAME ${name} COMMAND test_${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endfunction()

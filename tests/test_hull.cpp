@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "slicegrasp/hull6.hpp"
+#include "support/precision.hpp"
 #include "support/qhull_ref.hpp"
 #include "support/seed.hpp"
 #include "support/shapes.hpp"
@@ -61,11 +62,11 @@ TEST_CASE("hull: closed forms (hypercube, cross-polytope, simplex off the origin
   CHECK(r.rank == 6);
   CHECK(r.force_closure);
   CHECK(r.epsilon == doctest::Approx(1).epsilon(1e-12));
-  CHECK(r.volume == doctest::Approx(64).epsilon(1e-12));
+  CHECK(r.volume == doctest::Approx(64).epsilon(sgtest::tol(1e-12)));
   CHECK(r.vertices == 64);
   HullResult fe;
   REQUIRE(h->epsilon(Span<const Wrench>(cube.data(), cube.size()), HullParams{}, &fe) == Status::kOk);
-  CHECK(fe.epsilon == doctest::Approx(1).epsilon(1e-12));
+  CHECK(fe.epsilon == doctest::Approx(1).epsilon(sgtest::tol(1e-12)));
   CHECK_FALSE(fe.volume_valid);
 
   std::vector<Wrench> cross;
@@ -75,8 +76,8 @@ TEST_CASE("hull: closed forms (hypercube, cross-polytope, simplex off the origin
   }
   r = hull_of(*h, cross);
   CHECK(r.force_closure);
-  CHECK(r.epsilon == doctest::Approx(1 / std::sqrt(6.0)).epsilon(1e-12));
-  CHECK(r.volume == doctest::Approx(64.0 / 720).epsilon(1e-12));
+  CHECK(r.epsilon == doctest::Approx(1 / std::sqrt(6.0)).epsilon(sgtest::tol(1e-12)));
+  CHECK(r.volume == doctest::Approx(64.0 / 720).epsilon(sgtest::tol(1e-12)));
   CHECK(r.facets == 64);
 
   std::vector<Wrench> simplex;
@@ -86,7 +87,7 @@ TEST_CASE("hull: closed forms (hypercube, cross-polytope, simplex off the origin
   CHECK(r.rank == 6);
   CHECK_FALSE(r.force_closure);
   CHECK(r.epsilon == 0);
-  CHECK(r.volume == doctest::Approx(1.0 / 720).epsilon(1e-12));
+  CHECK(r.volume == doctest::Approx(1.0 / 720).epsilon(sgtest::tol(1e-12)));
 }
 
 TEST_CASE("hull: degenerate input has a defined answer") {
@@ -155,8 +156,11 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
   sgtest::Rng rng(sgtest::g_seed + 6);
   const Real mus[] = {0.2, 0.5, 1.0};
   const std::uint32_t edges[] = {4, 6, 8};
-  int fc = 0, compared = 0, qhull_failed = 0;
+  int fc = 0, compared = 0, qhull_failed = 0, flat_unresolved = 0;
   double worst_eps = 0, worst_vol = 0, worst_fast = 0;
+  // Real = float: epsilon to 2e-3 and volume to 5e-2 relative (the worst of
+  // 10,000 cases measured 8.3e-4 and 2.6e-2, on thin hulls); double: 1e-9.
+  const double eps_tol = sgtest::tol_float(1e-9, 2e-3), vol_tol = sgtest::tol_float(1e-9, 5e-2);
   for (int i = 0; i < cases; ++i) {
     FrictionParams fp;
     fp.mu = mus[i % 3];
@@ -165,8 +169,22 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
     const int contacts = 3 + (i / 9) % 6;  // 3..8
     const int kind = (i % 11 == 0) ? 1 : (i % 5 == 0 ? 2 : (i % 13 == 0 ? 3 : 0));
     const std::vector<Wrench> w = random_grasp(rng, contacts, fp, kind);
+    CAPTURE(i);
+    CAPTURE(contacts);
+    CAPTURE(kind);
+    // One flat patch (kind 1) is never force closure, and its hull is thin:
+    // with Real = float its thinnest extent can lie below the distance
+    // tolerance (2e-6 of the largest coordinate), where the hull may be called
+    // lower-dimensional, full, or (after the joggles) kDegenerate. Then only
+    // "not force closure" is checked.
+    const bool float_flat = HullNumerics::kFloat && kind == 1;
     HullResult r;
-    REQUIRE(h->compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &r) == Status::kOk);
+    const Status st = h->compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &r);
+    if (float_flat && st == Status::kDegenerate) {
+      ++flat_unresolved;
+      continue;
+    }
+    REQUIRE(st == Status::kOk);
     HullResult fast;
     REQUIRE(h->epsilon(Span<const Wrench>(w.data(), w.size()), HullParams{}, &fast) == Status::kOk);
     CHECK(fast.rank == r.rank);
@@ -174,12 +192,14 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
     if (r.force_closure) {
       const double e = std::abs(fast.epsilon - r.epsilon) / r.epsilon;
       worst_fast = std::max(worst_fast, e);
-      CHECK(e < 1e-9);
+      CHECK(e < eps_tol);
     }
     const sgtest::QhullAnswer q = sgtest::qhull_wrench_hull(w);
-    CAPTURE(i);
-    CAPTURE(contacts);
-    CAPTURE(kind);
+    if (float_flat && (!q.ok || r.rank < 6)) {
+      ++flat_unresolved;
+      CHECK_FALSE(r.force_closure);
+      continue;
+    }
     if (!q.ok) {  // qhull could not build a 6-D hull: ours must call it lower-dimensional
       ++qhull_failed;
       CHECK(r.rank < 6);
@@ -193,15 +213,16 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
     if (r.force_closure && q_fc) {
       const double e = std::abs(r.epsilon - q.min_distance) / q.min_distance;
       worst_eps = std::max(worst_eps, e);
-      CHECK(e < 1e-9);
+      CHECK(e < eps_tol);
     }
     const double v = std::abs(r.volume - q.volume) / q.volume;
     worst_vol = std::max(worst_vol, v);
-    CHECK(v < 1e-9);
+    CHECK(v < vol_tol);
   }
   MESSAGE(cases << " cases: " << compared << " compared with qhull, " << qhull_failed
-                << " lower-dimensional, " << fc << " force closure; worst relative error epsilon "
-                << worst_eps << ", volume " << worst_vol << "; epsilon() vs hull " << worst_fast);
+                << " lower-dimensional, " << flat_unresolved << " flat patches below float's resolution, "
+                << fc << " force closure; worst relative error epsilon " << worst_eps << ", volume "
+                << worst_vol << "; epsilon() vs hull " << worst_fast);
   CHECK(fc > compared / 10);
 }
 
@@ -294,9 +315,9 @@ TEST_CASE("hull: upper-bound hints never change an answer, and a good hint stops
     CHECK(a.force_closure == exact.force_closure);
     CHECK((a.epsilon >= p.decide_at) == (exact.epsilon >= p.decide_at));
     CHECK(a.epsilon <= exact.epsilon * (1 + 1e-9) + 1e-12);
-    CHECK(a.epsilon_upper >= exact.epsilon * (1 - 1e-9) - 1e-12);
+    CHECK(a.epsilon_upper >= exact.epsilon * (1 - sgtest::tol(1e-9)) - sgtest::tol(1e-12));
     if (!a.epsilon_exact) {
-      CHECK(a.epsilon_upper == doctest::Approx(exact.epsilon).epsilon(1e-9));
+      CHECK(a.epsilon_upper == doctest::Approx(exact.epsilon).epsilon(sgtest::tol(1e-9)));
       // The direction that proved the bound has that support value.
       Real hmax = -1;
       for (const Wrench& x : w) hmax = std::max(hmax, a.upper_direction.dot(x));

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "slicegrasp/normals.hpp"
+#include "support/precision.hpp"
 #include "support/shapes.hpp"
 
 using namespace slicegrasp;
@@ -24,7 +25,7 @@ TEST_CASE("normals: sampled sphere within 2 degrees of the true normals, oriente
   for (std::size_t i = 0; i < s.size(); ++i) {
     const Vec3 truth = (s.point(i) - c).normalized();
     const Vec3 n(out[3 * i], out[3 * i + 1], out[3 * i + 2]);
-    CHECK(std::abs(n.norm() - 1) < 1e-9);
+    CHECK(std::abs(n.norm() - 1) < sgtest::tol(1e-9));
     worst = std::max(worst, std::acos(std::min(Real(1), n.dot(truth))));
   }
   MESSAGE("worst normal error " << worst * 180 / sgtest::kPi << " deg");

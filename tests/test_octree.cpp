@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "slicegrasp/octree.hpp"
+#include "support/precision.hpp"
 #include "support/seed.hpp"
 #include "support/shapes.hpp"
 
@@ -119,7 +120,7 @@ TEST_CASE("octree: every node's oriented frame holds all of its points") {
       }
       for (int k = 0; k < 3; ++k) {
         for (int j = k + 1; j < 3; ++j) {
-          if (h[k] > 0 && h[j] > 0) CHECK(std::abs(u[k].dot(u[j])) < 1e-9);
+          if (h[k] > 0 && h[j] > 0) CHECK(std::abs(u[k].dot(u[j])) < sgtest::tol(1e-9));
         }
       }
       const Real size = (nd.box.hi - nd.box.lo).norm() + nd.box.hi.cwiseAbs().maxCoeff();

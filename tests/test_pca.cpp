@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include "slicegrasp/pca.hpp"
+#include "support/precision.hpp"
 #include "support/seed.hpp"
 #include "support/shapes.hpp"
 
@@ -32,11 +33,11 @@ TEST_CASE("pca: eigenvalues and axes of six points in closed form") {
   CHECK(f.eigenvalues(0) == doctest::Approx(a * a / 3).epsilon(1e-9));
   CHECK(f.eigenvalues(1) == doctest::Approx(b * b / 3).epsilon(1e-9));
   CHECK(f.eigenvalues(2) == doctest::Approx(c * c / 3).epsilon(1e-9));
-  CHECK((f.centroid - t).norm() < 1e-12);
-  for (int i = 0; i < 3; ++i) CHECK(std::abs(f.axes.col(i).dot(R.col(i))) == doctest::Approx(1).epsilon(1e-9));
-  CHECK(f.axes.determinant() == doctest::Approx(1).epsilon(1e-12));
-  CHECK(f.extent()(0) == doctest::Approx(2 * a).epsilon(1e-9));
-  CHECK(f.rho == doctest::Approx(a).epsilon(1e-9));
+  CHECK((f.centroid - t).norm() < sgtest::tol(1e-12));
+  for (int i = 0; i < 3; ++i) CHECK(std::abs(f.axes.col(i).dot(R.col(i))) == doctest::Approx(1).epsilon(sgtest::tol(1e-9)));
+  CHECK(f.axes.determinant() == doctest::Approx(1).epsilon(sgtest::tol(1e-12)));
+  CHECK(f.extent()(0) == doctest::Approx(2 * a).epsilon(sgtest::tol(1e-9)));
+  CHECK(f.rho == doctest::Approx(a).epsilon(sgtest::tol(1e-9)));
 }
 
 TEST_CASE("pca: classes of generated primitives") {

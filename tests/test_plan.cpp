@@ -8,6 +8,7 @@
 #include <string>
 
 #include "slicegrasp/plan.hpp"
+#include "support/precision.hpp"
 #include "support/qhull_ref.hpp"
 #include "support/same_plan.hpp"
 #include "support/seed.hpp"
@@ -110,7 +111,7 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
         w.insert(w.end(), buf, buf + 8);
       }
       const sgtest::QhullAnswer ref = sgtest::qhull_wrench_hull(w);
-      if (ref.ok && ref.force_closure) CHECK(b.quality.epsilon == doctest::Approx(ref.min_distance).epsilon(1e-9));
+      if (ref.ok && ref.force_closure) CHECK(b.quality.epsilon == doctest::Approx(ref.min_distance).epsilon(sgtest::tol(1e-9)));
       if (k > 0 && res->best[k].quality.found == res->best[k - 1].quality.found &&
           res->best[k].quality.force_closure == res->best[k - 1].quality.force_closure) {
         CHECK(res->best[k].quality.q <= res->best[k - 1].quality.q);

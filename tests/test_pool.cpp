@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include "slicegrasp/pool.hpp"
+#include "support/precision.hpp"
 #include "support/seed.hpp"
 #include "support/shapes.hpp"
 
@@ -29,8 +30,8 @@ Built make(sgtest::Cloud c, const PoolParams& p = {}) {
 void check_common(const Built& b) {
   const GripperModel g = default_gripper();
   for (const GraspCandidate& c : b.pool) {
-    CHECK((c.start.R.transpose() * c.start.R - Mat3::Identity()).norm() < 1e-12);
-    CHECK(c.start.R.determinant() == doctest::Approx(1).epsilon(1e-12));
+    CHECK((c.start.R.transpose() * c.start.R - Mat3::Identity()).norm() < sgtest::tol(1e-12));
+    CHECK(c.start.R.determinant() == doctest::Approx(1).epsilon(sgtest::tol(1e-12)));
     CHECK(c.theta1_open == g.finger.open_proximal);
     CHECK(c.theta2_open == g.finger.open_distal);
   }
@@ -64,7 +65,7 @@ TEST_CASE("pool: 3-D large, sphere sampling") {
   for (const GraspCandidate& c : b.pool) {
     CHECK(c.sampler == Sampler::kSphere);
     const Vec3 to_c = b.frame.centroid - c.start.t;
-    CHECK((to_c.normalized() - c.start.R.col(2)).norm() < 1e-9);  // radial approach
+    CHECK((to_c.normalized() - c.start.R.col(2)).norm() < sgtest::tol(1e-9));  // radial approach
     CHECK(c.max_advance == doctest::Approx(to_c.norm()));
     CHECK_FALSE(c.fixed_standoff);
   }
@@ -89,11 +90,11 @@ TEST_CASE("pool: 1-D, cylinder sampling around the major axis") {
   for (const GraspCandidate& c : b.pool) {
     CHECK(c.sampler == Sampler::kCylinder);
     CHECK(std::abs(c.start.R.col(1).dot(e1)) == doctest::Approx(1));  // finger plane normal = major axis
-    CHECK(std::abs(c.start.R.col(2).dot(e1)) < 1e-12);                // radial approach
+    CHECK(std::abs(c.start.R.col(2).dot(e1)) < sgtest::tol(1e-12));                // radial approach
     // approach line passes through the axis
     const Vec3 d = c.start.t - b.frame.centroid;
     const Vec3 radial = d - d.dot(e1) * e1;
-    CHECK((radial.normalized() + c.start.R.col(2)).norm() < 1e-9);
+    CHECK((radial.normalized() + c.start.R.col(2)).norm() < sgtest::tol(1e-9));
   }
 }
 
@@ -107,7 +108,7 @@ TEST_CASE("pool: 2-D, enclosing circle approached from the edges") {
   for (const GraspCandidate& c : b.pool) {
     CHECK(c.sampler == Sampler::kCircle);
     CHECK(std::abs(c.start.R.col(0).dot(b.frame.axes.col(2))) == doctest::Approx(1));  // close across the plate
-    CHECK(std::abs(c.start.R.col(2).dot(b.frame.axes.col(2))) < 1e-12);
+    CHECK(std::abs(c.start.R.col(2).dot(b.frame.axes.col(2))) < sgtest::tol(1e-12));
   }
 }
 

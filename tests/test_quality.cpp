@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "slicegrasp/quality.hpp"
+#include "support/precision.hpp"
 #include "support/qhull_ref.hpp"
 #include "support/shapes.hpp"
 
@@ -57,8 +58,8 @@ TEST_CASE("quality: friction cone edges have unit length and half-angle atan(mu)
   for (const Wrench& e : w) {
     const Vec3 f = e.head<3>();
     CHECK(f.norm() == doctest::Approx(1).epsilon(1e-12));
-    CHECK(std::acos(f.dot(-n)) == doctest::Approx(std::atan(0.7)).epsilon(1e-12));
-    CHECK((e.tail<3>() - (p - cog).cross(f) / 0.05).norm() < 1e-14);
+    CHECK(std::acos(f.dot(-n)) == doctest::Approx(std::atan(0.7)).epsilon(sgtest::tol(1e-12)));
+    CHECK((e.tail<3>() - (p - cog).cross(f) / 0.05).norm() < sgtest::tol(1e-14));
     CHECK(e.tail<3>().norm() <= f.norm() * (p - cog).norm() / 0.05 + 1e-15);
   }
   Wrench few[7];
@@ -82,15 +83,15 @@ TEST_CASE("quality: Q = 1/(1+d) + epsilon with d and epsilon computed independen
   const Vec3 cog(0.002, -0.001, 0.0);
   REQUIRE(evaluate_grasp(g, cog, 0.042, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
   // Grasp centre: centroid of the four contacts = (0, 0, 0.01) by symmetry.
-  CHECK((q.grasp_centre - Vec3(0, 0, 0.01)).norm() < 1e-15);
+  CHECK((q.grasp_centre - Vec3(0, 0, 0.01)).norm() < sgtest::tol(1e-15, 0.1));  // m
   const Real d = (Vec3(0, 0, 0.01) - cog).norm() / 0.042;
   CHECK(q.d == doctest::Approx(d).epsilon(1e-14));
   const sgtest::QhullAnswer ref = sgtest::qhull_wrench_hull(wrenches_of(g, cog, 0.042, qp.friction));
   REQUIRE(ref.ok);
   REQUIRE(ref.force_closure);
   CHECK(q.force_closure);
-  CHECK(q.epsilon == doctest::Approx(ref.min_distance).epsilon(1e-9));
-  CHECK(q.q == doctest::Approx(1 / (1 + d) + ref.min_distance).epsilon(1e-9));
+  CHECK(q.epsilon == doctest::Approx(ref.min_distance).epsilon(sgtest::tol(1e-9)));
+  CHECK(q.q == doctest::Approx(1 / (1 + d) + ref.min_distance).epsilon(sgtest::tol(1e-9)));
   CHECK(q.found == (ref.min_distance >= qp.epsilon_threshold));
   CHECK_FALSE(q.volume_valid);
 
@@ -98,9 +99,9 @@ TEST_CASE("quality: Q = 1/(1+d) + epsilon with d and epsilon computed independen
     qp.metric = QualityMetric::kVolume;
     REQUIRE(evaluate_grasp(g, cog, 0.042, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &q) == Status::kOk);
     CHECK(q.volume_valid);
-    CHECK(q.volume == doctest::Approx(ref.volume).epsilon(1e-9));
-    CHECK(kWrenchVolumeRef == doctest::Approx(4 * std::pow(sgtest::kPi, 3) / 3).epsilon(1e-15));
-    CHECK(q.q == doctest::Approx(1 / (1 + d) + ref.volume / kWrenchVolumeRef).epsilon(1e-9));
+    CHECK(q.volume == doctest::Approx(ref.volume).epsilon(sgtest::tol(1e-9)));
+    CHECK(kWrenchVolumeRef == doctest::Approx(4 * std::pow(sgtest::kPi, 3) / 3).epsilon(sgtest::tol(1e-15)));
+    CHECK(q.q == doctest::Approx(1 / (1 + d) + ref.volume / kWrenchVolumeRef).epsilon(sgtest::tol(1e-9)));
   }
 }
 
@@ -112,7 +113,7 @@ TEST_CASE("quality: the same grasp far from the centre of gravity scores lower")
   GraspQuality centred, offset;
   REQUIRE(evaluate_grasp(g, Vec3(0, 0, 0.01), 0.06, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &centred) == Status::kOk);
   REQUIRE(evaluate_grasp(g, Vec3(0.03, 0, 0.01), 0.06, qp, *hull, Span<Wrench>(scratch.data(), scratch.size()), &offset) == Status::kOk);
-  CHECK(centred.d == doctest::Approx(0).epsilon(1e-12));
+  CHECK(centred.d == doctest::Approx(0).epsilon(sgtest::tol(1e-12)));
   CHECK(offset.d == doctest::Approx(0.5));
   CHECK(offset.q < centred.q);
 }

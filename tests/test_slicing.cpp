@@ -5,9 +5,10 @@
 #include <memory>
 
 #include "slicegrasp/slicing.hpp"
+#include "support/precision.hpp"
 #include "support/seed.hpp"
-#include "support/slicing_ref.hpp"
 #include "support/shapes.hpp"
+#include "support/slicing_ref.hpp"
 
 using namespace slicegrasp;
 using sgtest::Cloud;
@@ -122,8 +123,8 @@ TEST_CASE("slicing: closing on a cylinder equals the closed-form tangent angles"
     for (std::size_t k = 0; k < res.num_contacts; ++k) {
       const Contact& ct = res.contacts[k];
       const Vec3 q = pose.to_gripper(ct.position);
-      CHECK(std::abs(std::hypot(q.x(), q.z() - zc) - R) < 1e-9);
-      CHECK((pose.R.transpose() * ct.normal - Vec3(q.x(), 0, q.z() - zc) / R).norm() < 1e-9);
+      CHECK(std::abs(std::hypot(q.x(), q.z() - zc) - R) < sgtest::tol(1e-9, 0.1));  // m
+      CHECK((pose.R.transpose() * ct.normal - Vec3(q.x(), 0, q.z() - zc) / R).norm() < sgtest::tol(1e-9));
       CHECK(ct.link != Link::kPalm);
     }
   }
@@ -138,7 +139,7 @@ TEST_CASE("slicing: a box is approached until the palm touches, then the fingers
   run(r, box, Pose{}, false, 0.5);
   const GraspContacts& res = r.res;
   // The palm face (not the knuckles at |x| >= 27 mm, nor the open fingers) meets the bottom face.
-  CHECK(res.advance == doctest::Approx(z0).epsilon(1e-12));
+  CHECK(res.advance == doctest::Approx(z0).epsilon(sgtest::tol(1e-12)));
   CHECK(res.palm_contact);
   // The proximal link (joint at (-35, 20) mm) first meets the top corner (-25, 60): atan2(10, 40),
   // before the straight fingers' tips would meet at the mid-plane (asin(35 / 90) = 22.9 deg).
@@ -148,9 +149,9 @@ TEST_CASE("slicing: a box is approached until the palm touches, then the fingers
   const Real j2x = -0.035 + 0.050 * std::sin(t1);
   const Real t2 = std::asin(-j2x / 0.040) - t1;
   for (int f = 0; f < 2; ++f) {
-    CHECK(std::abs(res.theta[f][0] - t1) < 1e-9);
+    CHECK(std::abs(res.theta[f][0] - t1) < sgtest::tol(1e-9));
     CHECK(res.stop[f][0] == JointStop::kTouched);
-    CHECK(std::abs(res.theta[f][1] - t2) < 1e-9);
+    CHECK(std::abs(res.theta[f][1] - t2) < sgtest::tol(1e-9));
     CHECK(res.stop[f][1] == JointStop::kMetOtherFinger);
   }
   CHECK(res.type == GraspType::kEnveloping);
@@ -165,7 +166,7 @@ TEST_CASE("slicing: a box is approached until the palm touches, then the fingers
       ++prox;
       CHECK(std::abs(std::abs(q.x()) - 0.025) < 0.001);
       // Within the 0.5 mm tolerance of a link crossing the side face at t1 from vertical.
-      CHECK(q.z() <= 0.060 + 1e-12);
+      CHECK(q.z() <= 0.060 + sgtest::tol(1e-12, 0.1));  // m
       CHECK(0.060 - q.z() <= 0.0005 / std::sin(t1) + 1e-9);
       CHECK(std::abs(q.y()) <= g.finger.link_width / 2);
     } else {
@@ -393,11 +394,11 @@ GraspContacts expect_reference(const OctreeBase& tree, const Cloud& cloud, const
   const sgtest::RefResult want = sgtest::slicing_reference(cloud.view(true), g, c, sp);
   REQUIRE(got.outcome == want.outcome);
   if (want.outcome == Outcome::kStartCollision) return got;
-  CHECK(got.advance == doctest::Approx(want.advance).epsilon(1e-12));
+  CHECK(got.advance == doctest::Approx(want.advance).epsilon(sgtest::tol(1e-12)));
   for (int fi = 0; fi < 2; ++fi) {
     for (int j = 0; j < 2; ++j) {
       CHECK(got.stop[fi][j] == want.stop[fi][j]);
-      CHECK(std::abs(got.theta[fi][j] - want.theta[fi][j]) < 1e-9);
+      CHECK(std::abs(got.theta[fi][j] - want.theta[fi][j]) < sgtest::tol_grazing(1e-9));
     }
   }
   if (want.outcome == Outcome::kEmptySlice) return got;
