@@ -22,6 +22,15 @@ if(CMAKE_CROSSCOMPILING)
   # Host-only parts (tools with assimp, tests that run on the host) are skipped.
   set(SLICEGRASP_BUILD_TOOLS OFF)
 endif()
+# Real = float on a host (the float preset: the core's suites in single
+# precision, as the Cortex-M4F runs them): the core, the tests and the
+# benchmarks build; the host tools do not. They load meshes and clouds into
+# double arrays that the core reads in place (no copy of the user's cloud), so
+# they need Real = double, and so do the tests that run them.
+if(SLICEGRASP_REAL_FLOAT AND NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" AND SLICEGRASP_BUILD_TOOLS)
+  message(STATUS "slicegrasp: SLICEGRASP_REAL_FLOAT=ON on a host: host_tools need Real = double; skipped")
+  set(SLICEGRASP_BUILD_TOOLS OFF)
+endif()
 # Bare metal (toolchains/cortex-m*.cmake): no OS to run tests or benchmarks on;
 # the on-board images under firmware/ are built instead.
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic")

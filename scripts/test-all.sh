@@ -3,8 +3,8 @@
 # release configuration (with the on-board images under QEMU and the CAN
 # hardware-in-the-loop tests hil.tests and hil.bench: scripts/hil.sh runs them
 # on vcan, booting User-Mode Linux when this kernel has no CAN, about 2.5
-# minutes), the AddressSanitizer + UBSan configuration and the aarch64 cross
-# build.
+# minutes), the AddressSanitizer + UBSan configuration, the core's suites with
+# Real = float (as the Cortex-M4F runs them) and the aarch64 cross build.
 # Exit status is non-zero when anything fails. Used verbatim by .ci/run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,9 +13,10 @@ jobs=$(nproc 2>/dev/null || echo 2)
 ./scripts/install-deps.sh
 
 # release also builds the Cortex-M7 and M4F on-board images and runs them
-# under qemu-system-arm (firmware/onboard_plan); aarch64 runs the core's suites
-# under qemu-aarch64.
-for preset in release sanitize aarch64; do
+# under qemu-system-arm (firmware/onboard_plan); float runs the core's suites
+# and benchmarks with Real = float (no host tools); aarch64 runs the core's
+# suites under qemu-aarch64.
+for preset in release sanitize float aarch64; do
   echo "==== ${preset}: configure, build, test"
   cmake --preset "${preset}" >/dev/null
   cmake --build --preset "${preset}" -j "${jobs}"

@@ -79,11 +79,16 @@ slicegrasp_onboard_image(cortex-m4f cortex-m4f)
 
 set(_run ${CMAKE_CURRENT_SOURCE_DIR}/RunOnboard.cmake)
 set(_check ${CMAKE_CURRENT_SOURCE_DIR}/CheckImageSymbols.cmake)
-# The Cortex-M7 (double FPU) must plan what the host plans.
+# The Cortex-M7 (double FPU) must plan what the host plans: exactly, unless
+# this host build has Real = float (then to float's accuracy, as below).
+set(_m7_tolerance "")
+if(SLICEGRASP_REAL_FLOAT)
+  set(_m7_tolerance -DTOLERANCE=1e-4)
+endif()
 add_test(NAME onboard.cortex_m7.plan_matches_host
   COMMAND ${CMAKE_COMMAND} -DQEMU=${SLICEGRASP_QEMU_SYSTEM_ARM} -DMACHINE=mps2-an500 -DCPU=cortex-m7
           -DIMAGE=${cortex-m7_IMAGE} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cortex-m7.report.txt
-          -DREFERENCE=$<TARGET_FILE:onboard_plan_reference> -P ${_run})
+          -DREFERENCE=$<TARGET_FILE:onboard_plan_reference> ${_m7_tolerance} -P ${_run})
 add_test(NAME onboard.cortex_m7.no_heap_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${SLICEGRASP_ARM_NM} -DIMAGE=${cortex-m7_IMAGE} -P ${_check})
 # The Cortex-M4F (single FPU, Real = float) must plan what the host plans in
