@@ -90,7 +90,7 @@ TEST_CASE("pool: 1-D, cylinder sampling around the major axis") {
   for (const GraspCandidate& c : b.pool) {
     CHECK(c.sampler == Sampler::kCylinder);
     CHECK(std::abs(c.start.R.col(1).dot(e1)) == doctest::Approx(1));  // finger plane normal = major axis
-    CHECK(std::abs(c.start.R.col(2).dot(e1)) < sgtest::tol(1e-12));                // radial approach
+    CHECK(std::abs(c.start.R.col(2).dot(e1)) < sgtest::tol(1e-12));  // radial approach
     // approach line passes through the axis
     const Vec3 d = c.start.t - b.frame.centroid;
     const Vec3 radial = d - d.dot(e1) * e1;
