@@ -10,6 +10,13 @@
 
 namespace sgtest {
 
+/// True in a build with Real = float.
+constexpr bool kRealIsFloat = sizeof(slicegrasp::Real) < sizeof(double);
+
+/// `t_double` with Real = double, `t_float` with Real = float: for checks
+/// whose float error was measured (say where) rather than derived.
+inline double tol_float(double t_double, double t_float) { return kRealIsFloat ? t_float : t_double; }
+
 /// A check's tolerance `t`, for a quantity of magnitude about `scale` (1 for
 /// unit vectors, rotations, angles in rad and relative errors; metres for
 /// positions). With Real = double it is `t` unchanged. With Real = float it
@@ -18,14 +25,7 @@ namespace sgtest {
 /// computed in double.
 inline double tol(double t, double scale = 1.0) {
   constexpr double kUlps = 64.0;
-  if (sizeof(slicegrasp::Real) >= sizeof(double)) return t;
-  return std::max(t, kUlps * static_cast<double>(std::numeric_limits<float>::epsilon()) * scale);
-}
-
-/// `t_double` with Real = double, `t_float` with Real = float: for checks
-/// whose float error was measured (say where) rather than derived.
-inline double tol_float(double t_double, double t_float) {
-  return sizeof(slicegrasp::Real) >= sizeof(double) ? t_double : t_float;
+  return tol_float(t, std::max(t, kUlps * static_cast<double>(std::numeric_limits<float>::epsilon()) * scale));
 }
 
 /// The tolerance `t` (rad) of a joint angle compared with a reference. With
@@ -33,8 +33,7 @@ inline double tol_float(double t_double, double t_float) {
 /// link only grazes the mid-plane or a point, the first-touch angle is an
 /// arcsine near 1, whose error is the square root of its argument's.
 inline double tol_grazing(double t) {
-  if (sizeof(slicegrasp::Real) >= sizeof(double)) return t;
-  return std::max(t, 2.0 * std::sqrt(static_cast<double>(std::numeric_limits<float>::epsilon())));
+  return tol_float(t, std::max(t, 2.0 * std::sqrt(static_cast<double>(std::numeric_limits<float>::epsilon()))));
 }
 
 }  // namespace sgtest

@@ -310,8 +310,9 @@ inline RefResult slicing_reference(const PointSet& pts, const GripperModel& g,
     return (q.x() - p.x()) * (r.y() - p.y()) - (q.y() - p.y()) * (r.x() - p.x());
   };
   auto cross = [&](const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1) {
-    const Real da[2] = {orient(b0, b1, a0) / (b1 - b0).norm(), orient(b0, b1, a1) / (b1 - b0).norm()};
-    const Real db[2] = {orient(a0, a1, b0) / (a1 - a0).norm(), orient(a0, a1, b1) / (a1 - a0).norm()};
+    const Real la = (a1 - a0).norm(), lb = (b1 - b0).norm();
+    const Real da[2] = {orient(b0, b1, a0) / lb, orient(b0, b1, a1) / lb};
+    const Real db[2] = {orient(a0, a1, b0) / la, orient(a0, a1, b1) / la};
     const Real s = Real(1e-6);  // m
     auto apart = [s](const Real* d) { return (d[0] > s && d[1] < -s) || (d[0] < -s && d[1] > s); };
     return apart(da) && apart(db);
