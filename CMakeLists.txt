@@ -26,8 +26,9 @@ endif()
 # precision, as the Cortex-M4F runs them): the core, the tests and the
 # benchmarks build; the host tools do not. They load meshes and clouds into
 # double arrays that the core reads in place (no copy of the user's cloud), so
-# they need Real = double, and so do the tests that run them.
-if(SLICEGRASP_REAL_FLOAT AND NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" AND SLICEGRASP_BUILD_TOOLS)
+# they need Real = double, and so do the tests that run them. (A cross build
+# has no host tools already: see above.)
+if(SLICEGRASP_REAL_FLOAT AND SLICEGRASP_BUILD_TOOLS)
   message(STATUS "slicegrasp: SLICEGRASP_REAL_FLOAT=ON on a host: host_tools need Real = double; skipped")
   set(SLICEGRASP_BUILD_TOOLS OFF)
 endif()
