@@ -58,27 +58,40 @@ inline std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
 }
 
 // A (Morton code, point index) pair as one 64-bit key, code in the high
-// half. The sort's first buffer is the octree's permutation-and-codes array
+// half. One of the sort's buffers is the octree's permutation-and-codes array
 // (32-bit elements), so its packed view may alias them.
 typedef std::uint64_t __attribute__((__may_alias__)) PackedKey;
 
-inline std::uint32_t digit(PackedKey k, int shift) noexcept {
-  return static_cast<std::uint32_t>(k >> shift) & 0x3FFu;
-}
+// The radix sort. Below kWideSortPoints it sorts the 30-bit codes fully, in
+// three 10-bit passes with a 4 KiB histogram (what a Cortex-M's stack
+// affords). From kWideSortPoints on it sorts code bits [kWideLowBits, 30) only,
+// in two 11-bit passes with an 8 KiB histogram: the third pass over the low
+// bits cost a quarter of the build at 100k points, and only nodes at depth
+// kWideLowDepth or deeper split on them (none in a 100k-point surface cloud
+// with bucket 16, whose leaves end by depth 7). Such a node partitions its
+// own slots by its digit (Builder::partition) instead.
+constexpr std::size_t kWideSortPoints = 65536;
+constexpr int kWideLowBits = 8;
+// A node at depth d splits on code bits [27 - 3d, 30 - 3d).
+constexpr int kWideLowDepth = (27 - kWideLowBits) / 3 + 1;  // 7
 
-// Stable LSD radix sort of packed keys by the three 10-bit digits of their
-// 30-bit Morton codes, between `a` (the input) and `b`; returns the buffer
-// that holds the result. One key per element moves as a unit: one write
-// stream per bucket instead of two (keys and values apart took 1.2-1.5x as
-// long at 100k points). Each pass counts its own digit into one 4 KiB
-// histogram (all three at once took 12 KiB of a Cortex-M's stack); a digit
-// that is the same for every key is skipped (all-identical or planar clouds).
-PackedKey* radix_sort(PackedKey* a, PackedKey* b, std::size_t n) noexcept {
-  constexpr int kDigits = 3;
-  constexpr std::uint32_t kRadix = 1024;
+// Stable LSD radix sort of packed keys by code bits [kFrom, kFrom + kPasses *
+// kBits), between `a` (the input) and `b`; returns the buffer that holds the
+// result. One key per element moves as a unit: one write stream per bucket
+// instead of two (keys and values apart took 1.2-1.5x as long at 100k
+// points). Each pass counts its own digit into one histogram on the stack
+// (counting all digits at once took 12 KiB of a Cortex-M's stack); a digit
+// that is the same for every key is skipped (all-identical or planar
+// clouds). Not inlined, so that only the variant that runs takes its stack.
+template <int kBits, int kPasses, int kFrom>
+__attribute__((noinline)) PackedKey* radix_sort(PackedKey* a, PackedKey* b, std::size_t n) noexcept {
+  constexpr std::uint32_t kRadix = 1u << kBits;
+  auto digit = [](PackedKey k, int shift) {
+    return static_cast<std::uint32_t>(k >> shift) & (kRadix - 1u);
+  };
   std::uint32_t h[kRadix];
-  for (int pass = 0; pass < kDigits; ++pass) {
-    const int shift = 32 + pass * 10;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    const int shift = 32 + kFrom + pass * kBits;
     std::fill(h, h + kRadix, 0u);
     for (std::size_t i = 0; i < n; ++i) ++h[digit(a[i], shift)];
     if (h[digit(a[0], shift)] == n) continue;  // stable no-op pass
@@ -120,13 +133,60 @@ struct Builder {
   OctreeNode* nodes;
   std::size_t max_nodes;
   std::size_t used;
-  const std::uint32_t* codes;
-  const PointIndex* perm;
+  std::uint32_t* codes;
+  PointIndex* perm;
+  PackedKey* tmp;  // the sort's scratch, free once the keys are unpacked: partition()'s buffer
   const PointSet* pts;
   std::uint32_t bucket;
   PointIndex num_points;
   int depth_limit;
+  int low_depth;  // from this depth a split partitions its slots (the sort left its bits)
   OctreeStats* stats;
+
+  // True when every code in [b, e) is the same (all points in one finest
+  // cell: a leaf whatever its count). The slots are ordered by the code bits
+  // above the node's digit, so the first and the last differ unless those
+  // bits agree throughout; the bits below need a look at every slot.
+  bool same_cell(PointIndex b, PointIndex e) const noexcept {
+    const std::uint32_t c = codes[b];
+    if (codes[e - 1] != c) return false;
+    for (PointIndex s = b + 1; s + 1 < e; ++s) {
+      if (codes[s] != c) return false;
+    }
+    return true;
+  }
+
+  // A node at depth >= low_depth: a stable counting sort of slots [b, e) by
+  // the 3-bit digit at `shift` (through tmp). The non-empty buckets are the
+  // children, in digit order as the scan below finds them; their slots come
+  // out ordered by the digits down to this one, then as they came in.
+  int partition(PointIndex b, PointIndex e, int shift, PointIndex* child_begin) noexcept {
+    PointIndex cnt[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (PointIndex s = b; s < e; ++s) {
+      tmp[s - b] = (static_cast<std::uint64_t>(codes[s]) << 32) | perm[s];
+      ++cnt[(codes[s] >> shift) & 7u];
+    }
+    PointIndex at[8];
+    PointIndex sum = b;
+    int nc = 0;
+    for (int d = 0; d < 8; ++d) {
+      at[d] = sum;
+      if (cnt[d] > 0) child_begin[nc++] = sum;
+      sum += cnt[d];
+    }
+    for (PointIndex k = 0; k < e - b; ++k) {
+      const std::uint32_t c = static_cast<std::uint32_t>(tmp[k] >> 32);
+      const PointIndex o = at[(c >> shift) & 7u]++;
+      codes[o] = c;
+      perm[o] = static_cast<PointIndex>(tmp[k]);
+      // The children's leaves read these points next, and the leaf-box loop's
+      // own prefetch, ahead of the slots, reaches into ranges that are not
+      // partitioned yet (the wrong points): fetch them now (1M-point sphere:
+      // 47.0 -> 43.2 ms, best of 10).
+      __builtin_prefetch(pts->xyz + static_cast<std::size_t>(perm[o]) * pts->stride);
+    }
+    return nc;
+  }
 
   // Fills nodes[ni] (range already set) and its subtree. false on pool exhaustion.
   bool split(NodeIndex ni, int depth) noexcept {
@@ -135,8 +195,7 @@ struct Builder {
     if (depth > stats->max_depth) stats->max_depth = depth;
     const PointIndex b = nd.begin;
     const PointIndex e = nd.begin + nd.count;
-    const bool same_cell = codes[b] == codes[e - 1];
-    if (nd.count <= bucket || depth >= depth_limit || same_cell) {
+    if (nd.count <= bucket || depth >= depth_limit || same_cell(b, e)) {
       Aabb box;
       box.lo = box.hi = pts->point(perm[b]);
       for (PointIndex s = b + 1; s < e; ++s) {
@@ -157,22 +216,26 @@ struct Builder {
     const int shift = 3 * (kOctreeMaxDepth - 1 - depth);
     PointIndex child_begin[9];
     int nc = 0;
-    PointIndex s = b;
-    while (s < e) {
-      // Codes are sorted and share the parent's prefix, so the child of slot s
-      // ends at the first code whose (prefix, digit) exceeds that of codes[s].
-      // A short range is scanned (sequential reads), a long one bisected.
-      const std::uint32_t bound = (codes[s] >> shift) + 1u;
-      child_begin[nc++] = s;
-      if (e - s <= kScanRange) {
-        PointIndex t = s + 1;
-        while (t < e && (codes[t] >> shift) < bound) ++t;
-        s = t;
-      } else {
-        const std::uint32_t* it = std::lower_bound(
-            codes + s, codes + e, bound,
-            [shift](std::uint32_t c, std::uint32_t v) { return (c >> shift) < v; });
-        s = static_cast<PointIndex>(it - codes);
+    if (depth >= low_depth) {
+      nc = partition(b, e, shift, child_begin);
+    } else {
+      PointIndex s = b;
+      while (s < e) {
+        // Codes are sorted and share the parent's prefix, so the child of slot s
+        // ends at the first code whose (prefix, digit) exceeds that of codes[s].
+        // A short range is scanned (sequential reads), a long one bisected.
+        const std::uint32_t bound = (codes[s] >> shift) + 1u;
+        child_begin[nc++] = s;
+        if (e - s <= kScanRange) {
+          PointIndex t = s + 1;
+          while (t < e && (codes[t] >> shift) < bound) ++t;
+          s = t;
+        } else {
+          const std::uint32_t* it = std::lower_bound(
+              codes + s, codes + e, bound,
+              [shift](std::uint32_t c, std::uint32_t v) { return (c >> shift) < v; });
+          s = static_cast<PointIndex>(it - codes);
+        }
       }
     }
     child_begin[nc] = e;
@@ -231,19 +294,24 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   const Real edge = (hi - lo).maxCoeff();
   const Real inv_edge = edge > Real(0) ? Real(1) / edge : Real(0);
 
-  // Packed keys start in the permutation-and-codes array (8-byte aligned, 2
-  // entries per point of capacity); three passes leave them in the scratch,
-  // from which the permutation and the sorted codes are taken.
+  // Packed keys start where an odd number of passes (three, or one when the
+  // others are skipped) leaves them in the scratch, or an even number (two)
+  // in the permutation-and-codes array (8-byte aligned, 2 entries per point
+  // of capacity); the permutation and the sorted codes are unpacked from the
+  // scratch into that array.
   PackedKey* const work = static_cast<PackedKey*>(static_cast<void*>(perm_));
   PackedKey* const tmp = static_cast<PackedKey*>(static_cast<void*>(scratch_));
+  const bool wide = n >= kWideSortPoints;
+  PackedKey* const keys = wide ? tmp : work;
   for (std::size_t i = 0; i < n; ++i) {
     const auto p = points.point(i);
     const std::uint32_t code = spread3(quantize(p.x(), lo.x(), inv_edge)) |
                                (spread3(quantize(p.y(), lo.y(), inv_edge)) << 1) |
                                (spread3(quantize(p.z(), lo.z(), inv_edge)) << 2);
-    work[i] = (static_cast<std::uint64_t>(code) << 32) | static_cast<std::uint64_t>(i);
+    keys[i] = (static_cast<std::uint64_t>(code) << 32) | static_cast<std::uint64_t>(i);
   }
-  const PackedKey* sorted = radix_sort(work, tmp, n);
+  const PackedKey* sorted = wide ? radix_sort<11, 2, kWideLowBits>(tmp, work, n)
+                                 : radix_sort<10, 3, 0>(work, tmp, n);
   if (sorted == work) {  // a pass was skipped
     std::copy(work, work + n, tmp);
     sorted = tmp;
@@ -269,8 +337,9 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   nodes_[0].num_children = 0;
   nodes_[0].begin = 0;
   nodes_[0].count = static_cast<PointIndex>(n);
-  Builder bld{nodes_, max_nodes_, 1, codes_, perm_, &points_, params.bucket_size,
-              static_cast<PointIndex>(n), depth_limit, &stats_};
+  Builder bld{nodes_, max_nodes_, 1, codes_, perm_, tmp, &points_, params.bucket_size,
+              static_cast<PointIndex>(n), depth_limit, wide ? kWideLowDepth : kOctreeMaxDepth,
+              &stats_};
   if (!bld.split(0, 0)) {
     points_ = PointSet{};
     stats_ = OctreeStats{};

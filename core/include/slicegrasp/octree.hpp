@@ -9,14 +9,20 @@
 // a big enough stack). The points themselves are never copied: nodes hold index
 // ranges [begin, begin+count) into the permutation, which is in Morton order, so
 // a node's points are contiguous (unibn/nanoflann style, without their heap).
+// The nodes and their slot ranges follow the full 30-bit codes; the order of
+// the points inside a leaf is deterministic but not otherwise specified.
 //
 // Build: Morton codes (10 bits per axis over the cloud's bounding cube), an LSD
-// radix sort, then a top-down split of the sorted codes. O(n) time plus O(nodes)
-// for the tight node boxes. A node becomes a leaf when it holds at most
-// `bucket_size` points, when its cell edge would fall below `min_extent`, or at
-// depth kOctreeMaxDepth; so all-identical points make one leaf, never a loop.
-// build() uses about 4.5 KiB of stack (a radix histogram) and recurses at most
-// kOctreeMaxDepth levels.
+// radix sort, then a top-down split of the sorted codes. Below 65,536 points
+// the sort orders the whole 30-bit codes (three passes); from 65,536 on only
+// their upper 22 bits (two passes), and a node at depth 7 or deeper that
+// splits partitions its own slots by its digit first. O(n) time plus
+// O(nodes) for the tight node boxes. A node becomes a leaf when it holds at
+// most `bucket_size` points, when its cell edge would fall below
+// `min_extent`, or at depth kOctreeMaxDepth; so all-identical points make one
+// leaf, never a loop. build() uses about 4.5 KiB of stack below 65,536 points
+// (a 4 KiB radix histogram) and 8.5 KiB from 65,536 on (8 KiB), and recurses
+// at most kOctreeMaxDepth levels.
 //
 // Queries read the points through the PointSet given to build() and write into
 // caller buffers. When a buffer is too small they write what fits, set *count to
@@ -100,7 +106,7 @@ class OctreeBase {
   std::size_t num_nodes() const noexcept { return num_nodes_; }
   const OctreeNode& node(NodeIndex i) const noexcept { return nodes_[i]; }
   /// The permutation: slot s holds a point index; a node owns slots
-  /// [begin, begin + count).
+  /// [begin, begin + count). Within a leaf the order is not specified.
   PointIndex slot(PointIndex s) const noexcept { return perm_[s]; }
   std::size_t capacity_points() const noexcept { return max_points_; }
   std::size_t capacity_nodes() const noexcept { return max_nodes_; }
