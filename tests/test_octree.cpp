@@ -93,6 +93,115 @@ TEST_CASE("octree: structure invariants on every distribution") {
   }
 }
 
+namespace {
+
+// Clouds whose trees go deep: tight clusters (down to the finest cells) with
+// repeated points, beside a sparse background that sets a large cube. The
+// first has more than 65,536 points, where the build sorts only the codes'
+// upper bits and deep nodes partition their own slots; the second fewer.
+std::vector<Cloud> deep_clouds(Rng& rng) {
+  std::vector<Cloud> v;
+  for (std::size_t size : {70000u, 6000u}) {
+    Cloud c;
+    for (std::size_t i = 0; i < size / 20; ++i) c.add(rng.in_box(Vec3::Constant(-0.1), Vec3::Constant(0.1)));
+    while (c.size() < size) {
+      // A cluster of 1-4 copies of points within 20 um of its centre.
+      const Vec3 centre = rng.in_box(Vec3::Constant(-0.1), Vec3::Constant(0.1));
+      for (int i = 0; i < 200; ++i) {
+        const Vec3 p = centre + rng.in_box(Vec3::Constant(-2e-5), Vec3::Constant(2e-5));
+        const int copies = 1 + static_cast<int>(rng.uniform(0, Real(3.999)));
+        for (int r = 0; r < copies; ++r) c.add(p);
+      }
+    }
+    v.push_back(c);
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("octree: nodes are the Morton cells of the bounding cube") {
+  // An independent statement of the tree: the cube has the bounding box's low
+  // corner and its longest edge; a point's cell at depth d is its
+  // 10-bit-per-axis coordinate q = floor((p - lo) / edge * 1024), clamped to
+  // 1023, shifted right by 10 - d. Every node's points share one cell at its
+  // depth; an inner node's children are the non-empty cells one level down,
+  // in Morton order (x the lowest bit, then y, then z), each with exactly its
+  // points; a node is a leaf exactly when it holds at most bucket_size points,
+  // is at the depth limit, or all its points share a finest cell.
+  Rng rng(sgtest::g_seed + 11);
+  auto tree = std::make_unique<Octree<80000, 200000>>();  // bucket 1 needs ~2 nodes per point
+  std::vector<Cloud> all = clouds(rng);
+  for (Cloud& c : deep_clouds(rng)) all.push_back(std::move(c));
+  for (std::uint32_t bucket : {1u, 4u, 16u}) {
+    for (const Cloud& c : all) {
+      CAPTURE(bucket);
+      CAPTURE(c.size());
+      REQUIRE(tree->build(c.view(), OctreeParams{bucket, 0}) == Status::kOk);
+      Vec3 lo = c.point(0), hi = lo;
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        lo = lo.cwiseMin(c.point(i));
+        hi = hi.cwiseMax(c.point(i));
+      }
+      const Real edge = (hi - lo).maxCoeff();
+      const Real inv = edge > Real(0) ? Real(1) / edge : Real(0);
+      auto q = [&](PointIndex i, int axis) {
+        const Real v = (c.point(i)(axis) - lo(axis)) * inv * Real(1024);
+        return static_cast<std::uint32_t>(std::min(std::max(v, Real(0)), Real(1023)));
+      };
+      // The cell of point i at depth d, as a Morton digit sequence.
+      auto cell = [&](PointIndex i, int d) {
+        std::uint64_t m = 0;
+        for (int l = 0; l < d; ++l) {
+          const int sh = kOctreeMaxDepth - 1 - l;
+          const std::uint64_t dig = ((q(i, 0) >> sh) & 1u) | (((q(i, 1) >> sh) & 1u) << 1) |
+                                    (((q(i, 2) >> sh) & 1u) << 2);
+          m = (m << 3) | dig;
+        }
+        return m;
+      };
+      int deepest = 0;
+      std::size_t bad = 0;
+      for (NodeIndex ni = 0; ni < tree->num_nodes(); ++ni) {
+        const OctreeNode& nd = tree->node(ni);
+        deepest = std::max(deepest, static_cast<int>(nd.depth));
+        const PointIndex first = tree->slot(nd.begin);
+        bool same_finest = true;
+        for (PointIndex s = nd.begin; s < nd.begin + nd.count; ++s) {
+          if (cell(tree->slot(s), nd.depth) != cell(first, nd.depth)) ++bad;
+          same_finest = same_finest && cell(tree->slot(s), kOctreeMaxDepth) == cell(first, kOctreeMaxDepth);
+        }
+        const bool leaf = nd.count <= bucket || nd.depth >= kOctreeMaxDepth || same_finest;
+        CHECK((nd.num_children == 0) == leaf);
+        if (nd.num_children == 0) continue;
+        // The children: the distinct cells one level down, in increasing order.
+        std::vector<std::uint64_t> want;
+        for (PointIndex s = nd.begin; s < nd.begin + nd.count; ++s) want.push_back(cell(tree->slot(s), nd.depth + 1));
+        std::sort(want.begin(), want.end());
+        want.erase(std::unique(want.begin(), want.end()), want.end());
+        REQUIRE(static_cast<std::size_t>(nd.num_children) == want.size());
+        for (int k = 0; k < nd.num_children; ++k) {
+          const OctreeNode& ch = tree->node(nd.first_child + static_cast<NodeIndex>(k));
+          for (PointIndex s = ch.begin; s < ch.begin + ch.count; ++s) {
+            if (cell(tree->slot(s), nd.depth + 1) != want[static_cast<std::size_t>(k)]) ++bad;
+          }
+        }
+      }
+      CHECK(bad == 0);
+      CHECK(deepest == tree->stats().max_depth);
+    }
+  }
+  // The deep clouds do reach below depth 7, where the large one's nodes
+  // partition their own slots.
+  std::vector<Cloud> deep = deep_clouds(rng);
+  CHECK(deep[0].size() > 65536);
+  CHECK(deep[1].size() < 65536);
+  for (const Cloud& c : deep) {
+    REQUIRE(tree->build(c.view(), OctreeParams{16, 0}) == Status::kOk);
+    CHECK(tree->stats().max_depth >= 9);
+  }
+}
+
 TEST_CASE("octree: every node's oriented frame holds all of its points") {
   // compute_frames(): each point of a node, written in the frame's axes, lies
   // within the half-extents (up to rounding); the axes are orthogonal; and a
