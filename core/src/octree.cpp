@@ -66,10 +66,11 @@ typedef std::uint64_t __attribute__((__may_alias__)) PackedKey;
 // three 10-bit passes with a 4 KiB histogram (what a Cortex-M's stack
 // affords). From kWideSortPoints on it sorts code bits [kWideLowBits, 30) only,
 // in two 11-bit passes with an 8 KiB histogram: the third pass over the low
-// bits cost a quarter of the build at 100k points, and only nodes at depth
-// kWideLowDepth or deeper split on them (none in a 100k-point surface cloud
-// with bucket 16, whose leaves end by depth 7). Such a node partitions its
-// own slots by its digit (Builder::partition) instead.
+// bits cost about 200 us of a 2.3 ms build at 100k points, and only nodes at
+// depth kWideLowDepth or deeper split on them (none in the benchmark's
+// 100k-point sphere and box with bucket 16, whose leaves end by depth 7; a
+// thin box's reach depth 8). Such a node partitions its own slots by its
+// digit (Builder::partition) instead.
 constexpr std::size_t kWideSortPoints = 65536;
 constexpr int kWideLowBits = 8;
 // A node at depth d splits on code bits [27 - 3d, 30 - 3d).
@@ -81,8 +82,10 @@ constexpr int kWideLowDepth = (27 - kWideLowBits) / 3 + 1;  // 7
 // instead of two (keys and values apart took 1.2-1.5x as long at 100k
 // points). Each pass counts its own digit into one histogram on the stack
 // (counting all digits at once took 12 KiB of a Cortex-M's stack); a digit
-// that is the same for every key is skipped (all-identical or planar
-// clouds). Not inlined, so that only the variant that runs takes its stack.
+// that is the same for every key is skipped (in practice only when all points
+// are identical: every digit holds bits of all three axes, and the longest
+// axis spans cells 0 to 1023). Not inlined, so that only the variant that
+// runs takes its stack.
 template <int kBits, int kPasses, int kFrom>
 __attribute__((noinline)) PackedKey* radix_sort(PackedKey* a, PackedKey* b, std::size_t n) noexcept {
   constexpr std::uint32_t kRadix = 1u << kBits;
@@ -294,11 +297,11 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   const Real edge = (hi - lo).maxCoeff();
   const Real inv_edge = edge > Real(0) ? Real(1) / edge : Real(0);
 
-  // Packed keys start where an odd number of passes (three, or one when the
-  // others are skipped) leaves them in the scratch, or an even number (two)
-  // in the permutation-and-codes array (8-byte aligned, 2 entries per point
-  // of capacity); the permutation and the sorted codes are unpacked from the
-  // scratch into that array.
+  // The permutation and the sorted codes are unpacked from the scratch into
+  // the permutation-and-codes array (8-byte aligned, 2 entries per point of
+  // capacity), so the keys start where the sort's passes, three or two, end
+  // in the scratch. When passes are skipped they may end in that array
+  // instead, and are copied first.
   PackedKey* const work = static_cast<PackedKey*>(static_cast<void*>(perm_));
   PackedKey* const tmp = static_cast<PackedKey*>(static_cast<void*>(scratch_));
   const bool wide = n >= kWideSortPoints;
@@ -312,7 +315,7 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   }
   const PackedKey* sorted = wide ? radix_sort<11, 2, kWideLowBits>(tmp, work, n)
                                  : radix_sort<10, 3, 0>(work, tmp, n);
-  if (sorted == work) {  // a pass was skipped
+  if (sorted == work) {  // an odd number of passes was skipped
     std::copy(work, work + n, tmp);
     sorted = tmp;
   }
