@@ -158,6 +158,34 @@ TEST_CASE("zero heap: octree, classification, pool, contact search and normals a
   }
 }
 
+namespace {
+Octree<100000, 50000> g_big_tree;
+}  // namespace
+
+TEST_CASE("zero heap: octree builds of 65,536 points and more allocate nothing") {
+  // From 65,536 points the build sorts the codes' upper bits only, in two
+  // passes, and nodes at depth 7 or deeper partition their own slots: a
+  // 100k-point sphere, and a dense clump in a sparse cube that reaches depth
+  // 10 (the clump spans about 5 finest cells, of 0.1 mm, per axis).
+  sgtest::Rng rng(13);
+  sgtest::Cloud clump;
+  for (int i = 0; i < 60000; ++i) clump.add(rng.in_box(Vec3::Constant(0.01), Vec3::Constant(Real(0.0105))));
+  for (int i = 0; i < 10000; ++i) clump.add(rng.in_box(Vec3::Constant(-0.05), Vec3::Constant(0.05)));
+  const sgtest::Cloud clouds[] = {sgtest::fibonacci_sphere(100000, Real(0.05)), clump};
+  for (const auto& c : clouds) {
+    long allocs = -1;
+    Status s;
+    {
+      Region r;
+      s = g_big_tree.build(c.view());
+      allocs = r.count();
+    }
+    REQUIRE(s == Status::kOk);
+    CHECK(allocs == 0);
+  }
+  CHECK(g_big_tree.stats().max_depth == kOctreeMaxDepth);  // the clump
+}
+
 TEST_CASE("zero heap: plan() with quality (epsilon and volume metrics, one and two passes) allocates nothing") {
   sgtest::Rng rng(12);
   const sgtest::Cloud objects[] = {
