@@ -69,7 +69,7 @@ typedef std::uint64_t __attribute__((__may_alias__)) PackedKey;
 // bits cost about 200 us of a 2.3 ms build at 100k points, and only nodes at
 // depth kWideLowDepth or deeper split on them (none in the benchmark's
 // 100k-point sphere and box with bucket 16, whose leaves end by depth 7; a
-// thin box's reach depth 8). Such a node partitions its own slots by its
+// thin box's leaves reach depth 8). Such a node partitions its own slots by its
 // digit (Builder::partition) instead.
 constexpr std::size_t kWideSortPoints = 65536;
 constexpr int kWideLowBits = 8;
@@ -224,8 +224,9 @@ struct Builder {
     } else {
       PointIndex s = b;
       while (s < e) {
-        // Codes are sorted and share the parent's prefix, so the child of slot s
-        // ends at the first code whose (prefix, digit) exceeds that of codes[s].
+        // Codes are sorted down to this node's digit at least and share the
+        // parent's prefix, so the child of slot s ends at the first code whose
+        // (prefix, digit) exceeds that of codes[s].
         // A short range is scanned (sequential reads), a long one bisected.
         const std::uint32_t bound = (codes[s] >> shift) + 1u;
         child_begin[nc++] = s;

@@ -25,10 +25,11 @@
 // at most kOctreeMaxDepth levels.
 //
 // Queries read the points through the PointSet given to build() and write into
-// caller buffers. When a buffer is too small they write what fits, set *count to
-// the number written and return kCapacityExceeded. Every query is re-entrant
-// (const, no hidden state); the traversal stack is bounded by
-// 8 * kOctreeMaxDepth entries on the call stack.
+// caller buffers, in slot order (so in no specified order within a leaf). When
+// a buffer is too small they write what fits (which points, then, is not
+// specified either), set *count to the number written and return
+// kCapacityExceeded. Every query is re-entrant (const, no hidden state); the
+// traversal stack is bounded by 8 * kOctreeMaxDepth entries on the call stack.
 #pragma once
 
 #include <array>
