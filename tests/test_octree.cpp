@@ -132,12 +132,21 @@ TEST_CASE("octree: nodes are the Morton cells of the bounding cube") {
   Rng rng(sgtest::g_seed + 11);
   auto tree = std::make_unique<Octree<80000, 200000>>();  // bucket 1 needs ~2 nodes per point
   std::vector<Cloud> all = clouds(rng);
+  const std::size_t first_deep = all.size();
   for (Cloud& c : deep_clouds(rng)) all.push_back(std::move(c));
+  // One deep cloud on each side of the build's 65,536-point switch.
+  REQUIRE(all.size() == first_deep + 2);
+  CHECK(all[first_deep].size() > 65536);
+  CHECK(all[first_deep + 1].size() < 65536);
   for (std::uint32_t bucket : {1u, 4u, 16u}) {
-    for (const Cloud& c : all) {
+    for (std::size_t ci = 0; ci < all.size(); ++ci) {
+      const Cloud& c = all[ci];
       CAPTURE(bucket);
       CAPTURE(c.size());
       REQUIRE(tree->build(c.view(), OctreeParams{bucket, 0}) == Status::kOk);
+      // The deep clouds do reach below depth 7, even with bucket 16: there
+      // the large one's nodes partition their own slots.
+      if (ci >= first_deep) CHECK(tree->stats().max_depth >= 9);
       Vec3 lo = c.point(0), hi = lo;
       for (std::size_t i = 0; i < c.size(); ++i) {
         lo = lo.cwiseMin(c.point(i));
@@ -190,15 +199,6 @@ TEST_CASE("octree: nodes are the Morton cells of the bounding cube") {
       CHECK(bad == 0);
       CHECK(deepest == tree->stats().max_depth);
     }
-  }
-  // The deep clouds do reach below depth 7, where the large one's nodes
-  // partition their own slots.
-  std::vector<Cloud> deep = deep_clouds(rng);
-  CHECK(deep[0].size() > 65536);
-  CHECK(deep[1].size() < 65536);
-  for (const Cloud& c : deep) {
-    REQUIRE(tree->build(c.view(), OctreeParams{16, 0}) == Status::kOk);
-    CHECK(tree->stats().max_depth >= 9);
   }
 }
 
