@@ -457,6 +457,12 @@ void check_finite(const std::string& path, const aiScene& scene) {
         s << "non-finite coordinate at vertex " << v << " of mesh " << m << ": ("
           << static_cast<double>(p.x) << ", " << static_cast<double>(p.y) << ", "
           << static_cast<double>(p.z) << ")";
+        if (std::isinf(p.x) || std::isinf(p.y) || std::isinf(p.z)) {
+          // A finite number in the file can be the cause: assimp stores
+          // coordinates as 32-bit floats, so 1e39 reads as inf.
+          s << "; assimp reads coordinates as 32-bit floats, so a value beyond +-3.4e38 in the "
+               "file is infinite too";
+        }
         throw LoadError(path, s.str());
       }
     }
