@@ -120,6 +120,26 @@ std::vector<Cloud> deep_clouds(Rng& rng) {
 
 }  // namespace
 
+TEST_CASE("octree: all-identical clouds filling the tree, on both sides of 65,536 points") {
+  // Every digit of every key is the same, so the sort skips all its passes
+  // and unpacks the keys from where they started. From 65,536 points they
+  // start in the permutation-and-codes array itself; at full capacity an
+  // unpack in place would overwrite keys before reading them. One leaf, and
+  // every point in it exactly once.
+  auto tree = std::make_unique<Octree<70000, 4>>();
+  for (std::size_t n : {std::size_t{65535}, std::size_t{70000}}) {
+    CAPTURE(n);
+    Cloud c;
+    for (std::size_t i = 0; i < n; ++i) c.add(Vec3(-0.2, 0.1, 0.3));
+    REQUIRE(tree->build(c.view()) == Status::kOk);
+    REQUIRE(tree->num_nodes() == 1);
+    CHECK(tree->node(0).count == n);
+    std::vector<int> seen(n, 0);
+    for (PointIndex s = 0; s < n; ++s) ++seen[tree->slot(s)];
+    CHECK(std::all_of(seen.begin(), seen.end(), [](int k) { return k == 1; }));
+  }
+}
+
 TEST_CASE("octree: nodes are the Morton cells of the bounding cube") {
   // An independent statement of the tree: the cube has the bounding box's low
   // corner and its longest edge; a point's cell at depth d is its
