@@ -76,25 +76,57 @@ constexpr int kWideLowBits = 8;
 // A node at depth d splits on code bits [27 - 3d, 30 - 3d).
 constexpr int kWideLowDepth = (27 - kWideLowBits) / 3 + 1;  // 7
 
+// The sort's last pass when it reads the scratch: each key's digit at code bit
+// kShift takes its slot from the running offsets h[], and the key lands
+// unpacked in perm and codes. Apart from radix_sort() so that a 32-bit core
+// keeps the two output pointers in registers (inside it they were reloaded
+// from the stack for every key).
+template <int kBits, int kShift>
+__attribute__((noinline)) void scatter_unpacked(const PackedKey* a, std::size_t n,
+                                                std::uint32_t* h, PointIndex* perm,
+                                                std::uint32_t* codes) noexcept {
+  constexpr std::uint32_t kMask = (1u << kBits) - 1u;
+  for (std::size_t i = 0; i < n; ++i) {
+    const PackedKey k = a[i];
+    const std::uint32_t c = static_cast<std::uint32_t>(k >> 32);
+    const std::uint32_t o = h[(c >> kShift) & kMask]++;
+    perm[o] = static_cast<PointIndex>(k);
+    codes[o] = c;
+  }
+}
+
 // Stable LSD radix sort of packed keys by code bits [kFrom, kFrom + kPasses *
-// kBits), between `a` (the input) and `b`; returns the buffer that holds the
-// result. One key per element moves as a unit: one write stream per bucket
-// instead of two (keys and values apart took 1.2-1.5x as long at 100k
-// points). Each pass counts its own digit into one histogram on the stack
-// (counting all digits at once took 12 KiB of a Cortex-M's stack); a digit
-// that is the same for every key is skipped (in practice only when all points
-// are identical: every digit holds bits of all three axes, and the longest
-// axis spans cells 0 to 1023). Not inlined, so that only the variant that
-// runs takes its stack.
+// kBits) between the buffers `a` (the input) and `b`, one of which is
+// `scratch` and the other the packed view of perm[] and codes[]; the result
+// ends unpacked in perm and codes. One key per element moves as a unit: one
+// write stream per bucket instead of two (keys and values apart took 1.2-1.5x
+// as long at 100k points). The last pass is the exception: when it reads the
+// scratch, it scatters straight into perm and codes, which saves a pass over
+// the keys (callgrind: 19.4 -> 18.6 M instructions per 100k build, 2.15 ->
+// 2.04 M at 10k; builds alternated in one process, best of 100: 10k 8-11 %
+// faster, 100k sphere 5 %, 100k box the same, 1M 5-9 %; the Cortex-M7 plan,
+// with the digit from the code word alone, 31,685,920 -> 31,622,080). Each
+// pass counts its own digit into one histogram on the stack (counting all
+// digits at once took 12 KiB of a Cortex-M's stack). A digit that is the same
+// for every key is skipped (in practice only when all points are identical:
+// every digit holds bits of all three axes, and the longest axis spans cells 0
+// to 1023); the keys are then unpacked from wherever they are. Not inlined,
+// so that only the variant that runs takes its stack.
 template <int kBits, int kPasses, int kFrom>
-__attribute__((noinline)) PackedKey* radix_sort(PackedKey* a, PackedKey* b, std::size_t n) noexcept {
+__attribute__((noinline)) void radix_sort(PackedKey* a, PackedKey* b, const PackedKey* scratch,
+                                          std::size_t n, PointIndex* perm,
+                                          std::uint32_t* codes) noexcept {
   constexpr std::uint32_t kRadix = 1u << kBits;
+  // The digit at code bit `shift`: one 64-bit shift on a 64-bit core; a
+  // 32-bit core shifts the key's high (code) word alone instead of a pair
+  // (the same value).
   auto digit = [](PackedKey k, int shift) {
-    return static_cast<std::uint32_t>(k >> shift) & (kRadix - 1u);
+    if (sizeof(void*) >= 8) return static_cast<std::uint32_t>(k >> (32 + shift)) & (kRadix - 1u);
+    return (static_cast<std::uint32_t>(k >> 32) >> shift) & (kRadix - 1u);
   };
   std::uint32_t h[kRadix];
   for (int pass = 0; pass < kPasses; ++pass) {
-    const int shift = 32 + kFrom + pass * kBits;
+    const int shift = kFrom + pass * kBits;
     std::fill(h, h + kRadix, 0u);
     for (std::size_t i = 0; i < n; ++i) ++h[digit(a[i], shift)];
     if (h[digit(a[0], shift)] == n) continue;  // stable no-op pass
@@ -104,13 +136,26 @@ __attribute__((noinline)) PackedKey* radix_sort(PackedKey* a, PackedKey* b, std:
       h[d] = sum;
       sum += c;
     }
+    if (pass == kPasses - 1 && a == scratch) {
+      scatter_unpacked<kBits, kFrom + (kPasses - 1) * kBits>(a, n, h, perm, codes);
+      return;
+    }
     for (std::size_t i = 0; i < n; ++i) {
       const PackedKey k = a[i];
       b[h[digit(k, shift)]++] = k;
     }
     std::swap(a, b);
   }
-  return a;
+  // Passes were skipped. Keys that end in the packed view of perm and codes
+  // go to the scratch first: the unpack would overwrite them as it reads.
+  if (a != scratch) {
+    std::copy(a, a + n, b);
+    a = b;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    perm[i] = static_cast<PointIndex>(a[i]);
+    codes[i] = static_cast<std::uint32_t>(a[i] >> 32);
+  }
 }
 
 Real box_dist2(const Aabb& b, const Vec3& q) noexcept {
@@ -298,15 +343,15 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   const Real edge = (hi - lo).maxCoeff();
   const Real inv_edge = edge > Real(0) ? Real(1) / edge : Real(0);
 
-  // The permutation and the sorted codes are unpacked from the scratch into
-  // the permutation-and-codes array (8-byte aligned, 2 entries per point of
-  // capacity), so the keys start where the sort's passes, three or two, end
-  // in the scratch. When passes are skipped they may end in that array
-  // instead, and are copied first.
+  // The sort's last pass reads the scratch and writes the permutation and the
+  // sorted codes (the permutation-and-codes array, 8-byte aligned, 2 entries
+  // per point of capacity, whose packed view is the sort's other buffer), so
+  // the keys start where that pass, the third or the second, finds them in
+  // the scratch: three passes start in the scratch, two in the array.
   PackedKey* const work = static_cast<PackedKey*>(static_cast<void*>(perm_));
   PackedKey* const tmp = static_cast<PackedKey*>(static_cast<void*>(scratch_));
   const bool wide = n >= kWideSortPoints;
-  PackedKey* const keys = wide ? tmp : work;
+  PackedKey* const keys = wide ? work : tmp;
   for (std::size_t i = 0; i < n; ++i) {
     const auto p = points.point(i);
     const std::uint32_t code = spread3(quantize(p.x(), lo.x(), inv_edge)) |
@@ -314,15 +359,10 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
                                (spread3(quantize(p.z(), lo.z(), inv_edge)) << 2);
     keys[i] = (static_cast<std::uint64_t>(code) << 32) | static_cast<std::uint64_t>(i);
   }
-  const PackedKey* sorted = wide ? radix_sort<11, 2, kWideLowBits>(tmp, work, n)
-                                 : radix_sort<10, 3, 0>(work, tmp, n);
-  if (sorted == work) {  // an odd number of passes was skipped
-    std::copy(work, work + n, tmp);
-    sorted = tmp;
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    perm_[i] = static_cast<PointIndex>(sorted[i]);
-    codes_[i] = static_cast<std::uint32_t>(sorted[i] >> 32);
+  if (wide) {
+    radix_sort<11, 2, kWideLowBits>(work, tmp, tmp, n, perm_, codes_);
+  } else {
+    radix_sort<10, 3, 0>(tmp, work, tmp, n, perm_, codes_);
   }
 
   // Depth limit from min_extent: the cell edge at depth d is edge / 2^d.
