@@ -35,7 +35,9 @@ Status estimate_normal_at(const OctreeBase& tree, const Vec3& q, std::uint32_t k
 /// to out[3*i + 0..2]. Precondition: out.size >= 3 * points.count, else
 /// kCapacityExceeded (nothing written). A point whose neighbourhood is
 /// degenerate gets the orientation direction itself (unit, or +z when that is
-/// zero) and is counted in *degenerate when not null. O(n k log n).
+/// zero) and is counted in *degenerate when not null. O(n k log n). The
+/// points are visited in the tree's slot order (spatially coherent queries);
+/// each result depends only on its point.
 Status estimate_normals(const OctreeBase& tree, const NormalParams& params, Span<Real> out,
                         std::size_t* degenerate = nullptr) noexcept;
 
