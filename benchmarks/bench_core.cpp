@@ -719,6 +719,51 @@ void bench_knn(const Config& cfg, const Cloud& c) {
                              c.n, per, t, "brute-force scan, top-12 insertion", per_b, b));
 }
 
+// estimate_normals() on a larger cloud, against the same normals computed in
+// the cloud's own (input) order: estimate_normals visits the points in the
+// tree's slot order, and this row shows what that order buys (the two must
+// agree bit for bit).
+void bench_normals_order(const Config& cfg, const Cloud& c) {
+  progress("estimate_normals k=12, slot vs input order: " + c.name + ", " + fmt_count(c.n));
+  const sg::PointSet ps = c.view(false);
+  sg::OctreeBase& tree = tree_for(c.n);
+  check(tree.build(ps), "Octree::build");
+  std::vector<Real> out(3 * c.n), out_b(3 * c.n);
+  sg::NormalParams np;
+  np.k = 12;
+  np.orientation = sg::NormalOrientation::kAwayFromCentroid;
+  np.reference = Vec3::Zero();
+  Config cc = cfg;
+  if (!cfg.quick) cc.runs = 3;  // 0.2-0.5 s per call
+  const Timing t = measure(cc, [&] {
+    check(sg::estimate_normals(tree, np, sg::Span<Real>(out.data(), out.size())), "estimate_normals");
+    keep(out[0]);
+  });
+  // The same rule as estimate_normals(), one point after another in input order.
+  const Timing b = measure(cc, [&] {
+    for (std::size_t i = 0; i < c.n; ++i) {
+      const Vec3 p = ps.point(i);
+      const Vec3 dir = p - np.reference;
+      Vec3 n;
+      if (!sg::ok(sg::estimate_normal_at(tree, p, np.k, &n))) {
+        const Real len = dir.norm();
+        n = len > Real(0) ? Vec3(dir / len) : Vec3(Vec3::UnitZ());
+      } else if (n.dot(dir) < Real(0)) {
+        n = -n;
+      }
+      out_b[3 * i + 0] = n.x();
+      out_b[3 * i + 1] = n.y();
+      out_b[3 * i + 2] = n.z();
+    }
+    keep(out_b[0]);
+  });
+  const bool same = out == out_b;
+  g_rows.push_back(timed_row("estimate_normals k=12, all points in slot order, " + c.name +
+                                 (same ? " (identical to input order)" : " (MISMATCH vs input order)"),
+                             c.n, t.median, t, "the same normals in input order (estimate_normal_at per point)",
+                             b.median, b));
+}
+
 void bench_normals(const Config& cfg, const Cloud& c) {
   progress("estimate_normals k=12: " + c.name + ", " + fmt_count(c.n));
   const sg::PointSet ps = c.view(false);
@@ -940,12 +985,12 @@ int main(int argc, char** argv) {
   std::printf("# slicegrasp_bench\n\n");
   print_machine(cfg);
 
-  // Clouds shared by the build, slab and kNN sections.
+  // Clouds shared by the build, slab, kNN and normals sections.
   const Shape sphere{true, 1000}, box{false, 2000};
   const std::size_t sizes[3] = {10000, 100000, 1000000};
   std::vector<Cloud> spheres;
   Cloud box100k;
-  if (cfg.section("build") || cfg.section("slab") || cfg.section("knn")) {
+  if (cfg.section("build") || cfg.section("slab") || cfg.section("knn") || cfg.section("normals")) {
     for (std::size_t n : sizes) spheres.push_back(make_build_cloud(sphere, n));
     box100k = make_build_cloud(box, 100000);
   }
@@ -990,7 +1035,10 @@ int main(int argc, char** argv) {
 
   // 3. kNN and normals.
   if (cfg.section("knn")) bench_knn(cfg, spheres[1]);
-  if (cfg.section("normals")) bench_normals(cfg, sphere_surface(10000, 0.050, 77, false));
+  if (cfg.section("normals")) {
+    bench_normals(cfg, sphere_surface(10000, 0.050, 77, false));
+    bench_normals_order(cfg, spheres[1]);
+  }
 
   // 4. Contact search on 10k-point objects.
   if (cfg.section("contacts")) {
