@@ -50,11 +50,13 @@ constexpr SpreadTable kSpread{};
 
 inline std::uint32_t spread3(std::uint32_t v) noexcept { return kSpread.v[v]; }
 
-// Cell of a coordinate, clamped without branches (a NaN cannot reach here:
-// build() rejects non-finite points first).
+// Cell of a coordinate, clamped without branches. build() rejects non-finite
+// points, but finite ones can still give a NaN here: an extent that overflows
+// (inv_edge 0 times an infinite v - lo) or a subnormal one (inv_edge infinite
+// times 0). std::max(0, q) takes 0 for it, so the cast below stays defined.
 inline std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
   const Real q = (v - lo) * inv_edge * Real(kCells);
-  return static_cast<std::uint32_t>(std::min(std::max(q, Real(0)), Real(kCells - 1)));
+  return static_cast<std::uint32_t>(std::min(std::max(Real(0), q), Real(kCells - 1)));
 }
 
 // A (Morton code, point index) pair as one 64-bit key, code in the high
@@ -104,7 +106,7 @@ __attribute__((noinline)) void scatter_unpacked(const PackedKey* a, std::size_t 
 // scratch, it scatters straight into perm and codes, which saves a pass over
 // the keys (callgrind: 19.4 -> 18.6 M instructions per 100k build, 2.15 ->
 // 2.04 M at 10k; builds alternated in one process, best of 100: 10k 8-11 %
-// faster, 100k sphere 5 %, 100k box the same, 1M 5-9 %; the Cortex-M7 plan,
+// faster, 100k sphere 5-6 %, 100k box the same, 1M 5-9 %; the Cortex-M7 plan,
 // with the digit from the code word alone, 31,685,920 -> 31,622,080). Each
 // pass counts its own digit into one histogram on the stack (counting all
 // digits at once took 12 KiB of a Cortex-M's stack). A digit that is the same
