@@ -457,11 +457,13 @@ void check_finite(const std::string& path, const aiScene& scene) {
         s << "non-finite coordinate at vertex " << v << " of mesh " << m << ": ("
           << static_cast<double>(p.x) << ", " << static_cast<double>(p.y) << ", "
           << static_cast<double>(p.z) << ")";
-        if (std::isinf(p.x) || std::isinf(p.y) || std::isinf(p.z)) {
-          // A finite number in the file can be the cause: assimp stores
-          // coordinates as 32-bit floats, so 1e39 reads as inf.
-          s << "; assimp reads coordinates as 32-bit floats, so a value beyond +-3.4e38 in the "
-               "file is infinite too";
+        if (sizeof(ai_real) == sizeof(float) &&
+            (std::isinf(p.x) || std::isinf(p.y) || std::isinf(p.z))) {
+          // A finite number in the file can be the cause: this assimp stores
+          // coordinates as 32-bit floats and scales by powers of ten in
+          // float, so 1e39 and 0.001e40 both read as inf.
+          s << "; assimp reads coordinates as 32-bit floats, so a value beyond +-3.4e38, or one "
+               "written with an exponent above 38 (such as 0.001e40), reads as infinite";
         }
         throw LoadError(path, s.str());
       }
