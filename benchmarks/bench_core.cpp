@@ -757,7 +757,7 @@ void bench_normals_order(const Config& cfg, const Cloud& c) {
     }
     keep(out_b[0]);
   });
-  const bool same = out == out_b;
+  const bool same = std::memcmp(out.data(), out_b.data(), out.size() * sizeof(Real)) == 0;
   g_rows.push_back(timed_row("estimate_normals k=12, all points in slot order, " + c.name +
                                  (same ? " (identical to input order)" : " (MISMATCH vs input order)"),
                              c.n, t.median, t, "the same normals in input order (estimate_normal_at per point)",
@@ -985,12 +985,13 @@ int main(int argc, char** argv) {
   std::printf("# slicegrasp_bench\n\n");
   print_machine(cfg);
 
-  // Clouds shared by the build, slab, kNN and normals sections.
+  // Clouds shared by the build, slab and kNN sections (and the normals
+  // section's 100k sphere).
   const Shape sphere{true, 1000}, box{false, 2000};
   const std::size_t sizes[3] = {10000, 100000, 1000000};
   std::vector<Cloud> spheres;
   Cloud box100k;
-  if (cfg.section("build") || cfg.section("slab") || cfg.section("knn") || cfg.section("normals")) {
+  if (cfg.section("build") || cfg.section("slab") || cfg.section("knn")) {
     for (std::size_t n : sizes) spheres.push_back(make_build_cloud(sphere, n));
     box100k = make_build_cloud(box, 100000);
   }
@@ -1037,7 +1038,7 @@ int main(int argc, char** argv) {
   if (cfg.section("knn")) bench_knn(cfg, spheres[1]);
   if (cfg.section("normals")) {
     bench_normals(cfg, sphere_surface(10000, 0.050, 77, false));
-    bench_normals_order(cfg, spheres[1]);
+    bench_normals_order(cfg, spheres.empty() ? make_build_cloud(sphere, sizes[1]) : spheres[1]);
   }
 
   // 4. Contact search on 10k-point objects.
