@@ -2,6 +2,8 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
 
 #include "slicegrasp/octree.hpp"
@@ -343,6 +345,64 @@ TEST_CASE("octree: k nearest neighbours equal brute force (ties by index)") {
       std::size_t n = 0;
       REQUIRE(tree->knn(x, Span<PointIndex>(idx, k), Span<Real>(d2, k), &n) == Status::kOk);
       REQUIRE(n == std::min(k, c.size()));
+      for (std::size_t j = 0; j < n; ++j) {
+        CHECK(idx[j] == all[j].second);
+        CHECK(d2[j] == all[j].first);
+      }
+    }
+  }
+}
+
+TEST_CASE("octree: extents with no usable cell size give one leaf, and the queries stay exact") {
+  // Finite points whose extent overflows (hi - lo beyond the largest Real),
+  // and points whose extent is so small that its inverse overflows: the build
+  // has no cell size, puts every point in cell 0 (one leaf) and must not
+  // quantize through an infinite or NaN product.
+  Rng rng(sgtest::g_seed + 12);
+  const Real big = std::numeric_limits<Real>::max() * Real(0.75);
+  Cloud wide = sgtest::uniform_cube(rng, 300, Real(0.1));
+  wide.add(Vec3(-big, 0, 0));
+  wide.add(Vec3(big, Real(0.01), 0));
+  Cloud tiny;
+  for (int i = 0; i < 300; ++i) {
+    const Vec3 k = rng.in_box(Vec3::Zero(), Vec3::Constant(1000));
+    tiny.add(Vec3(std::floor(k.x()), std::floor(k.y()), std::floor(k.z())) *
+             std::numeric_limits<Real>::denorm_min());
+  }
+  auto tree = std::make_unique<Tree>();
+  for (const Cloud* c : {&wide, &tiny}) {
+    CAPTURE(c->size());
+    REQUIRE(tree->build(c->view(), OctreeParams{8, 0}) == Status::kOk);
+    CHECK(tree->num_nodes() == 1);
+    CHECK(tree->node(0).count == c->size());
+    std::vector<PointIndex> out(c->size());
+    for (int q = 0; q < 20; ++q) {
+      // Queries around the cloud's own points, at its own scale.
+      const Vec3 p = c->point(static_cast<std::size_t>(q * 13) % c->size());
+      const Vec3 h = c->point(static_cast<std::size_t>(q * 7 + 1) % c->size()).cwiseAbs();
+      const Aabb box{p - h, p + h};
+      Slab s;
+      s.normal = rng.unit();
+      s.offset = s.normal.dot(p);
+      s.half_thickness = h.maxCoeff();
+      std::vector<PointIndex> want, want_box;
+      for (std::size_t i = 0; i < c->size(); ++i) {
+        const Vec3 x = c->point(i);
+        if (std::abs(s.normal.dot(x) - s.offset) <= s.half_thickness) want.push_back(static_cast<PointIndex>(i));
+        if (box.contains(x)) want_box.push_back(static_cast<PointIndex>(i));
+      }
+      std::size_t n = 0;
+      REQUIRE(tree->slab_points(s, nullptr, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
+      CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want);
+      REQUIRE(tree->box_points(box, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
+      CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want_box);
+      std::vector<std::pair<Real, PointIndex>> all;
+      for (std::size_t i = 0; i < c->size(); ++i) all.emplace_back((c->point(i) - p).squaredNorm(), static_cast<PointIndex>(i));
+      std::sort(all.begin(), all.end());
+      PointIndex idx[8];
+      Real d2[8];
+      REQUIRE(tree->knn(p, Span<PointIndex>(idx, 8), Span<Real>(d2, 8), &n) == Status::kOk);
+      REQUIRE(n == 8);
       for (std::size_t j = 0; j < n; ++j) {
         CHECK(idx[j] == all[j].second);
         CHECK(d2[j] == all[j].first);

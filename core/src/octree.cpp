@@ -50,13 +50,19 @@ constexpr SpreadTable kSpread{};
 
 inline std::uint32_t spread3(std::uint32_t v) noexcept { return kSpread.v[v]; }
 
-// Cell of a coordinate, clamped without branches. build() rejects non-finite
-// points, but finite ones can still give a NaN here: an extent that overflows
-// (inv_edge 0 times an infinite v - lo) or a subnormal one (inv_edge infinite
-// times 0). std::max(0, q) takes 0 for it, so the cast below stays defined.
+// Cell of a coordinate. build() calls it only with a finite extent and a
+// finite inv_edge, and every v - lo of a point lies in [0, edge], so the
+// product lies in [0, kCells] (up to rounding in the last bit) and the cast is
+// defined. kCells itself comes only at (or a rounding away from) the far end,
+// and takes the top cell: c >> kBitsPerAxis is 1 there, 0 elsewhere. Integer
+// arithmetic instead of a clamp in Real: GCC turns std::min / std::max there
+// into two branches per coordinate, which a box's faces mispredict (a face at
+// lo gives 0, the far face kCells, at random from point to point): the 100k
+// box built in 2.09 ms against the sphere's 1.34, and in 1.13 ms with this
+// (one process, best of 30 alternated builds).
 inline std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
-  const Real q = (v - lo) * inv_edge * Real(kCells);
-  return static_cast<std::uint32_t>(std::min(std::max(Real(0), q), Real(kCells - 1)));
+  const std::uint32_t c = static_cast<std::uint32_t>((v - lo) * inv_edge * Real(kCells));
+  return c - (c >> kBitsPerAxis);
 }
 
 // A (Morton code, point index) pair as one 64-bit key, code in the high
@@ -354,12 +360,23 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
   PackedKey* const tmp = static_cast<PackedKey*>(static_cast<void*>(scratch_));
   const bool wide = n >= kWideSortPoints;
   PackedKey* const keys = wide ? work : tmp;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto p = points.point(i);
-    const std::uint32_t code = spread3(quantize(p.x(), lo.x(), inv_edge)) |
-                               (spread3(quantize(p.y(), lo.y(), inv_edge)) << 1) |
-                               (spread3(quantize(p.z(), lo.z(), inv_edge)) << 2);
-    keys[i] = (static_cast<std::uint64_t>(code) << 32) | static_cast<std::uint64_t>(i);
+  auto key = [](std::uint32_t code, std::size_t i) {
+    return (static_cast<std::uint64_t>(code) << 32) | static_cast<std::uint64_t>(i);
+  };
+  if (std::isfinite(edge) && std::isfinite(inv_edge)) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto p = points.point(i);
+      keys[i] = key(spread3(quantize(p.x(), lo.x(), inv_edge)) |
+                        (spread3(quantize(p.y(), lo.y(), inv_edge)) << 1) |
+                        (spread3(quantize(p.z(), lo.z(), inv_edge)) << 2),
+                    i);
+    }
+  } else {
+    // No usable cell size: an extent beyond the largest finite Real (points
+    // at -1e308 and +1e308 in double), or one whose inverse overflows (under
+    // about 5.6e-309 in double, 2.9e-39 in float). Every point takes cell 0: the tree is
+    // one leaf, whatever its count, and the queries stay exact.
+    for (std::size_t i = 0; i < n; ++i) keys[i] = key(0u, i);
   }
   if (wide) {
     radix_sort<11, 2, kWideLowBits>(work, tmp, tmp, n, perm_, codes_);
