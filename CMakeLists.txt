@@ -13,7 +13,7 @@ option(SLICEGRASP_BUILD_TESTS "Build the doctest suites and register them with C
 option(SLICEGRASP_BUILD_TOOLS "Build host_tools (the slicegrasp command line)" ON)
 option(SLICEGRASP_BUILD_BENCHMARKS "Build the benchmark executables" ON)
 option(SLICEGRASP_WERROR "Treat warnings as errors in slicegrasp's own code" ON)
-set(SLICEGRASP_SANITIZE "" CACHE STRING "Sanitizers for every target: '', 'address', 'undefined' or 'address,undefined'")
+set(SLICEGRASP_SANITIZE "" CACHE STRING "Sanitizers for every target, as for -fsanitize= (the sanitize preset: 'address,undefined,float-cast-overflow')")
 set(SLICEGRASP_ONBOARD AUTO CACHE STRING
     "Build the Cortex-M on-board images (firmware/) and run them under QEMU in CTest: AUTO (when arm-none-eabi-g++ and qemu-system-arm are found), ON or OFF")
 option(SLICEGRASP_REAL_FLOAT "Real = float in the core (single-precision FPUs such as the Cortex-M4F)" OFF)
