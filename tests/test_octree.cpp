@@ -353,16 +353,39 @@ TEST_CASE("octree: k nearest neighbours equal brute force (ties by index)") {
   }
 }
 
-TEST_CASE("octree: extents with no usable cell size give one leaf, and the queries stay exact") {
+namespace {
+// Half of an extent whose inverse is subnormal and whose product at the far
+// end, (hi - lo) * (1 / edge) * 1024, is 1024.0000000000005 in double and
+// 1024.00024 in float.
+template <typename R>
+struct FarEnd;
+template <>
+struct FarEnd<double> {
+  static constexpr double half = 0x1.c4d9b6f8cd01dp+1022;
+};
+template <>
+struct FarEnd<float> {
+  static constexpr float half = 0x1.800ddcp+126f;
+};
+}  // namespace
+
+TEST_CASE("octree: extents at the ends of the Real range build, and the queries stay exact") {
   // Finite points whose extent overflows (hi - lo beyond the largest Real),
   // and points whose extent is so small that its inverse overflows: the build
   // has no cell size, puts every point in cell 0 (one leaf) and must not
-  // quantize through an infinite or NaN product.
+  // quantize through an infinite or NaN product. An extent near the largest
+  // Real has a finite but subnormal inverse; for this one (found by search)
+  // the far end's product is 1024 plus an ulp or two, and it must still take
+  // the top cell (an index past it would read outside the spread table).
   Rng rng(sgtest::g_seed + 12);
   const Real big = std::numeric_limits<Real>::max() * Real(0.75);
+  const Real far = FarEnd<Real>::half;
   Cloud wide = sgtest::uniform_cube(rng, 300, Real(0.1));
   wide.add(Vec3(-big, 0, 0));
   wide.add(Vec3(big, Real(0.01), 0));
+  Cloud near = sgtest::uniform_cube(rng, 300, Real(0.1));
+  near.add(Vec3(-far, 0, 0));
+  near.add(Vec3(far, Real(0.01), 0));
   Cloud tiny;
   for (int i = 0; i < 300; ++i) {
     const Vec3 k = rng.in_box(Vec3::Zero(), Vec3::Constant(1000));
@@ -370,15 +393,20 @@ TEST_CASE("octree: extents with no usable cell size give one leaf, and the queri
              std::numeric_limits<Real>::denorm_min());
   }
   auto tree = std::make_unique<Tree>();
-  for (const Cloud* c : {&wide, &tiny}) {
+  for (const Cloud* c : {&wide, &near, &tiny}) {
     CAPTURE(c->size());
+    CAPTURE(c->point(c->size() - 1).x());
     REQUIRE(tree->build(c->view(), OctreeParams{8, 0}) == Status::kOk);
-    CHECK(tree->num_nodes() == 1);
-    CHECK(tree->node(0).count == c->size());
+    if (c != &near) {
+      CHECK(tree->num_nodes() == 1);
+      CHECK(tree->node(0).count == c->size());
+    }
     std::vector<PointIndex> out(c->size());
-    for (int q = 0; q < 20; ++q) {
-      // Queries around the cloud's own points, at its own scale.
-      const Vec3 p = c->point(static_cast<std::size_t>(q * 13) % c->size());
+    for (int q = 0; q <= 20; ++q) {
+      // Queries around the cloud's own points, at its own scale; the last one
+      // at the extreme point (slab and box only: distances from it overflow).
+      const bool extreme = q == 20;
+      const Vec3 p = c->point(extreme ? c->size() - 1 : static_cast<std::size_t>(q * 13) % c->size());
       const Vec3 h = c->point(static_cast<std::size_t>(q * 7 + 1) % c->size()).cwiseAbs();
       const Aabb box{p - h, p + h};
       Slab s;
@@ -391,11 +419,13 @@ TEST_CASE("octree: extents with no usable cell size give one leaf, and the queri
         if (std::abs(s.normal.dot(x) - s.offset) <= s.half_thickness) want.push_back(static_cast<PointIndex>(i));
         if (box.contains(x)) want_box.push_back(static_cast<PointIndex>(i));
       }
+      if (extreme) CHECK(want_box.size() >= 1);
       std::size_t n = 0;
       REQUIRE(tree->slab_points(s, nullptr, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
       CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want);
       REQUIRE(tree->box_points(box, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
       CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want_box);
+      if (extreme) continue;
       std::vector<std::pair<Real, PointIndex>> all;
       for (std::size_t i = 0; i < c->size(); ++i) all.emplace_back((c->point(i) - p).squaredNorm(), static_cast<PointIndex>(i));
       std::sort(all.begin(), all.end());

@@ -52,14 +52,17 @@ inline std::uint32_t spread3(std::uint32_t v) noexcept { return kSpread.v[v]; }
 
 // Cell of a coordinate. build() calls it only with a finite extent and a
 // finite inv_edge, and every v - lo of a point lies in [0, edge], so the
-// product lies in [0, kCells] (up to rounding in the last bit) and the cast is
-// defined. kCells itself comes only at (or a rounding away from) the far end,
-// and takes the top cell: c >> kBitsPerAxis is 1 there, 0 elsewhere. Integer
-// arithmetic instead of a clamp in Real: GCC turns std::min / std::max there
-// into two branches per coordinate, which a box's faces mispredict (a face at
-// lo gives 0, the far face kCells, at random from point to point): the 100k
-// box built in 2.09 ms against the sphere's 1.34, and in 1.13 ms with this
-// (one process, best of 30 alternated builds).
+// product lies in [0, kCells + 1) and the cast is defined: at most kCells
+// when inv_edge is a normal number, an ulp or two above it when inv_edge is
+// subnormal (an extent above half the largest Real). kCells comes only at (or
+// a rounding away from) the far end of the longest axis and takes the top
+// cell: c >> kBitsPerAxis is 1 there, 0 elsewhere. Integer arithmetic instead
+// of a clamp in Real: GCC turns std::min(std::max(0, q), kCells - 1) into two
+// branches per coordinate, on q <= 0 and on q > kCells - 1, which a box's
+// faces mispredict (a face at lo gives 0, the longest axis's far face kCells,
+// at random from point to point): the 100k box built in 2.09 ms against the
+// sphere's 1.34, and in 1.13 ms with this (one process, best of 30 alternated
+// builds).
 inline std::uint32_t quantize(Real v, Real lo, Real inv_edge) noexcept {
   const std::uint32_t c = static_cast<std::uint32_t>((v - lo) * inv_edge * Real(kCells));
   return c - (c >> kBitsPerAxis);
