@@ -59,6 +59,44 @@ Aabb random_box(Rng& rng) {
   return b;
 }
 
+// The points of slab `s` (clipped to `clip` when given) and of `box`, from the
+// tree, equal a scan of every point of `c`; returns the slab's points, sorted.
+// `out` must hold c.size() indices.
+std::vector<PointIndex> check_slab_and_box(const Tree& tree, const Cloud& c, const Slab& s, const Aabb* clip,
+                                           const Aabb& box, std::vector<PointIndex>& out) {
+  std::vector<PointIndex> want, want_box;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Vec3 p = c.point(i);
+    if (std::abs(s.normal.dot(p) - s.offset) <= s.half_thickness && (clip == nullptr || clip->contains(p)))
+      want.push_back(static_cast<PointIndex>(i));
+    if (box.contains(p)) want_box.push_back(static_cast<PointIndex>(i));
+  }
+  std::size_t n = 0;
+  REQUIRE(tree.slab_points(s, clip, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
+  CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want);
+  REQUIRE(tree.box_points(box, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
+  CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want_box);
+  return want;
+}
+
+// The k nearest neighbours of `x` from the tree equal a sorted scan of every
+// point of `c`, indices and squared distances, ties broken by index.
+void check_knn(const Tree& tree, const Cloud& c, const Vec3& x, std::size_t k) {
+  REQUIRE(k <= kMaxKnn);
+  std::vector<std::pair<Real, PointIndex>> all;
+  for (std::size_t i = 0; i < c.size(); ++i) all.emplace_back((c.point(i) - x).squaredNorm(), static_cast<PointIndex>(i));
+  std::sort(all.begin(), all.end());
+  PointIndex idx[kMaxKnn];
+  Real d2[kMaxKnn];
+  std::size_t n = 0;
+  REQUIRE(tree.knn(x, Span<PointIndex>(idx, k), Span<Real>(d2, k), &n) == Status::kOk);
+  REQUIRE(n == std::min(k, c.size()));
+  for (std::size_t j = 0; j < n; ++j) {
+    CHECK(idx[j] == all[j].second);
+    CHECK(d2[j] == all[j].first);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("octree: structure invariants on every distribution") {
@@ -297,19 +335,7 @@ TEST_CASE("octree: slab, box and leaf queries equal brute force") {
       const Slab s = random_slab(rng, c);
       const Aabb box = random_box(rng);
       const bool clipped = q % 2 == 1;
-      std::vector<PointIndex> want, want_box;
-      for (std::size_t i = 0; i < c.size(); ++i) {
-        const Vec3 p = c.point(i);
-        const Real d = s.normal.dot(p) - s.offset;
-        if (std::abs(d) <= s.half_thickness && (!clipped || box.contains(p))) want.push_back(static_cast<PointIndex>(i));
-        if (box.contains(p)) want_box.push_back(static_cast<PointIndex>(i));
-      }
-      std::size_t n = 0;
-      REQUIRE(tree->slab_points(s, clipped ? &box : nullptr, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
-      CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want);
-
-      REQUIRE(tree->box_points(box, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
-      CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want_box);
+      const std::vector<PointIndex> want = check_slab_and_box(*tree, c, s, clipped ? &box : nullptr, box, out);
 
       // (a) leaves: each returned leaf's box meets the slab; every slab point is in one.
       std::size_t nl = 0;
@@ -336,19 +362,7 @@ TEST_CASE("octree: k nearest neighbours equal brute force (ties by index)") {
     for (int q = 0; q < 30; ++q) {
       const Vec3 x = q % 3 == 0 ? c.point(static_cast<std::size_t>(q) % c.size())
                                 : rng.in_box(Vec3::Constant(-0.12), Vec3::Constant(0.12));
-      const std::size_t k = 1 + static_cast<std::size_t>(q) % kMaxKnn;
-      std::vector<std::pair<Real, PointIndex>> all;
-      for (std::size_t i = 0; i < c.size(); ++i) all.emplace_back((c.point(i) - x).squaredNorm(), static_cast<PointIndex>(i));
-      std::sort(all.begin(), all.end());
-      PointIndex idx[kMaxKnn];
-      Real d2[kMaxKnn];
-      std::size_t n = 0;
-      REQUIRE(tree->knn(x, Span<PointIndex>(idx, k), Span<Real>(d2, k), &n) == Status::kOk);
-      REQUIRE(n == std::min(k, c.size()));
-      for (std::size_t j = 0; j < n; ++j) {
-        CHECK(idx[j] == all[j].second);
-        CHECK(d2[j] == all[j].first);
-      }
+      check_knn(*tree, c, x, 1 + static_cast<std::size_t>(q) % kMaxKnn);
     }
   }
 }
@@ -413,30 +427,14 @@ TEST_CASE("octree: extents at the ends of the Real range build, and the queries 
       s.normal = rng.unit();
       s.offset = s.normal.dot(p);
       s.half_thickness = h.maxCoeff();
-      std::vector<PointIndex> want, want_box;
-      for (std::size_t i = 0; i < c->size(); ++i) {
-        const Vec3 x = c->point(i);
-        if (std::abs(s.normal.dot(x) - s.offset) <= s.half_thickness) want.push_back(static_cast<PointIndex>(i));
-        if (box.contains(x)) want_box.push_back(static_cast<PointIndex>(i));
+      const std::vector<PointIndex> want = check_slab_and_box(*tree, *c, s, nullptr, box, out);
+      if (extreme) {
+        // Both answers hold the extreme point, so neither comparison is of empty sets.
+        CHECK(box.contains(p));
+        CHECK(std::find(want.begin(), want.end(), static_cast<PointIndex>(c->size() - 1)) != want.end());
+        continue;
       }
-      if (extreme) CHECK(want_box.size() >= 1);
-      std::size_t n = 0;
-      REQUIRE(tree->slab_points(s, nullptr, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
-      CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want);
-      REQUIRE(tree->box_points(box, Span<PointIndex>(out.data(), out.size()), &n) == Status::kOk);
-      CHECK(sorted({out.begin(), out.begin() + static_cast<long>(n)}) == want_box);
-      if (extreme) continue;
-      std::vector<std::pair<Real, PointIndex>> all;
-      for (std::size_t i = 0; i < c->size(); ++i) all.emplace_back((c->point(i) - p).squaredNorm(), static_cast<PointIndex>(i));
-      std::sort(all.begin(), all.end());
-      PointIndex idx[8];
-      Real d2[8];
-      REQUIRE(tree->knn(p, Span<PointIndex>(idx, 8), Span<Real>(d2, 8), &n) == Status::kOk);
-      REQUIRE(n == 8);
-      for (std::size_t j = 0; j < n; ++j) {
-        CHECK(idx[j] == all[j].second);
-        CHECK(d2[j] == all[j].first);
-      }
+      check_knn(*tree, *c, p, 8);
     }
   }
 }
