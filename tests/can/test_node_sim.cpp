@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "slicegrasp/gripper/gripper_client.hpp"
@@ -225,4 +226,70 @@ TEST_CASE("encoder magnet-low for N reads latches a sensor fault") {
   CHECK(x.code == SGP_EMCY_SENSOR);
   CHECK(x.source == 2);
   CHECK(x.detail == (2 << 8 | SGP_ENC_MAGNET_LOW));
+}
+
+namespace {
+// Makes the node's PARAM_RESP frames vanish: all of them, or the first `n`.
+void lose_param_answers(sgtest::SimWorld& w, int n, int* lost) {
+  w.node_end.on_send = [n, lost](hal::CanFrame& f) {
+    std::uint8_t node = 0, cmd = 0;
+    if (!sgp_split_id(static_cast<std::uint16_t>(f.id), &node, &cmd) || cmd != SGP_CMD_PARAM_RESP) return true;
+    if (n >= 0 && *lost >= n) return true;
+    ++*lost;
+    return false;
+  };
+}
+}  // namespace
+
+TEST_CASE("connect: a lost parameter answer is retried; no step waits past the deadline") {
+  gripper::ClientConfig cfg;  // retries 3, request timeout 0.3 s
+  const double request_s = static_cast<double>(cfg.request_timeout_ns) * 1e-9;
+  SUBCASE("the first three answers lost: the fourth attempt of the first zero read succeeds") {
+    sgtest::SimWorld w(default_gripper());
+    int lost = 0;
+    lose_param_answers(w, cfg.retries, &lost);
+    gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+    const std::int64_t t0 = w.clock.now_ns();
+    REQUIRE(client.connect(5000000000) == gripper::ClientError::kOk);
+    const double took = static_cast<double>(w.clock.now_ns() - t0) * 1e-9;
+    CHECK(lost == cfg.retries);
+    CHECK(client.counters().retries == static_cast<std::uint64_t>(cfg.retries));
+    CHECK(w.node.state() == SGP_NODE_ENABLED);
+    CHECK(took >= cfg.retries * request_s);  // three request timeouts ran out
+  }
+  SUBCASE("no answer at all, plenty of time: the retries run out, then the step fails") {
+    sgtest::SimWorld w(default_gripper());
+    int lost = 0;
+    lose_param_answers(w, -1, &lost);
+    gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+    const std::int64_t t0 = w.clock.now_ns();
+    CHECK(client.connect(10000000000) == gripper::ClientError::kTimeout);
+    const double took = static_cast<double>(w.clock.now_ns() - t0) * 1e-9;
+    CHECK(std::string(client.failure()) == "no answer to the encoder zero reads");
+    CHECK(lost == cfg.retries + 1);
+    CHECK(took >= (cfg.retries + 1) * request_s);
+    CHECK(took < (cfg.retries + 1) * request_s + 0.5);
+  }
+  SUBCASE("no answer at all, less time than the retries take: connect returns at its deadline") {
+    for (const std::int64_t timeout : {std::int64_t(0), std::int64_t(150000000), std::int64_t(500000000),
+                                       std::int64_t(1000000000)}) {
+      CAPTURE(timeout);
+      sgtest::SimWorld w(default_gripper());
+      int lost = 0;
+      lose_param_answers(w, -1, &lost);
+      gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+      const std::int64_t t0 = w.clock.now_ns();
+      CHECK(client.connect(timeout) == gripper::ClientError::kTimeout);
+      const std::int64_t took = w.clock.now_ns() - t0;
+      CHECK(took <= timeout + 2000000);  // the simulated bus moves in 1 ms steps
+      // Nothing answers in no time; given some, the zero reads wait out the rest.
+      if (timeout == 0) {
+        CHECK(std::string(client.failure()) == "no VERSION answer");
+      } else {
+        CHECK(took >= timeout);
+        CHECK(std::string(client.failure()) == "no answer to the encoder zero reads");
+      }
+      CHECK(w.node.state() != SGP_NODE_ENABLED);
+    }
+  }
 }

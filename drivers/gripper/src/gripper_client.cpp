@@ -225,14 +225,20 @@ bool GripperClient::wait_for(Pred pred, std::int64_t timeout_ns) noexcept {
   return true;
 }
 
+std::int64_t GripperClient::bounded(std::int64_t wait_ns) noexcept {
+  const std::int64_t left = request_deadline_ns_ - clock_.now_ns();
+  return wait_ns < left ? wait_ns : left;
+}
+
 bool GripperClient::request_state(std::uint8_t command, std::uint8_t want) noexcept {
   for (int attempt = 0; attempt <= cfg_.retries; ++attempt) {
+    const std::int64_t wait = bounded(cfg_.request_timeout_ns);
+    if (wait <= 0) break;
     if (attempt > 0) ++c_.retries;
     const std::uint64_t seq = hb_seq_;
     send_state(command);
     // the state must be seen in a heartbeat sent after the command
-    if (wait_for([&] { return hb_seq_ > seq + 1 || (hb_seq_ > seq && node_state_ == want); },
-                 cfg_.request_timeout_ns) &&
+    if (wait_for([&] { return hb_seq_ > seq + 1 || (hb_seq_ > seq && node_state_ == want); }, wait) &&
         node_state_ == want)
       return true;
   }
@@ -242,6 +248,8 @@ bool GripperClient::request_state(std::uint8_t command, std::uint8_t want) noexc
 
 bool GripperClient::read_param(std::uint16_t index, float* value) noexcept {
   for (int attempt = 0; attempt <= cfg_.retries; ++attempt) {
+    const std::int64_t wait = bounded(cfg_.request_timeout_ns);
+    if (wait <= 0) break;
     if (attempt > 0) ++c_.retries;
     param_pending_ = true;
     param_done_ = false;
@@ -250,7 +258,7 @@ bool GripperClient::read_param(std::uint16_t index, float* value) noexcept {
     sgp_frame f;
     if (sgp_pack_param_read(cfg_.node_id, &m, &f) != SGP_OK) return false;
     send(f);
-    if (wait_for([&] { return param_done_; }, cfg_.request_timeout_ns)) {
+    if (wait_for([&] { return param_done_; }, wait)) {
       param_pending_ = false;
       if (param_resp_.status != SGP_PARAM_OK) return false;
       *value = param_resp_.value;
@@ -263,7 +271,15 @@ bool GripperClient::read_param(std::uint16_t index, float* value) noexcept {
 }
 
 ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
-  const std::int64_t deadline = clock_.now_ns() + timeout_ns;
+  const std::int64_t now = clock_.now_ns();
+  const std::int64_t t = timeout_ns > 0 ? timeout_ns : 0;
+  request_deadline_ns_ = t < kNoDeadline - now ? now + t : kNoDeadline;
+  const ClientError e = connect_steps(request_deadline_ns_);
+  request_deadline_ns_ = kNoDeadline;
+  return e;
+}
+
+ClientError GripperClient::connect_steps(std::int64_t deadline) noexcept {
   state_ = ClientState::kDiscovering;
   have_version_ = false;
   bool found = false;
@@ -271,7 +287,7 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
     sgp_frame f;
     sgp_pack_version_req(cfg_.node_id, &f);
     send(f);
-    found = wait_for([&] { return have_version_; }, cfg_.request_timeout_ns);
+    found = wait_for([&] { return have_version_; }, bounded(cfg_.request_timeout_ns));
     if (!found) ++c_.retries;
   }
   if (!found) {
@@ -287,7 +303,7 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
   }
   state_ = ClientState::kConfiguring;
   next_heartbeat_ns_ = 0;
-  if (!wait_for([&] { return have_hb_; }, cfg_.node_timeout_ns)) {
+  if (!wait_for([&] { return have_hb_; }, bounded(cfg_.node_timeout_ns))) {
     failure_ = "no node heartbeat";
     return ClientError::kNodeLost;
   }
@@ -302,11 +318,12 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
   // HOME has no state change to observe: the zero counts read back must match
   // the encoders of the resting, open fingers (a lost HOME frame leaves old zeros)
   bool homed = false;
-  for (int attempt = 0; attempt <= cfg_.retries && !homed; ++attempt) {
+  for (int attempt = 0; attempt <= cfg_.retries && !homed && clock_.now_ns() < deadline; ++attempt) {
     if (attempt > 0) ++c_.retries;
     const std::uint8_t rejected_before = rejected_;
     send_state(SGP_STATE_CMD_HOME);
-    service(50000000);
+    const std::int64_t settle = bounded(50000000);
+    service(settle > 0 ? settle : 0);
     if (rejected_ != rejected_before) {
       failure_ = "HOME rejected";
       return ClientError::kRejected;
@@ -324,7 +341,8 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
     }
   }
   if (!homed) {
-    failure_ = "encoder zeros after HOME do not match the open fingers";
+    failure_ = clock_.now_ns() >= deadline ? "connect timeout before the zeros after HOME matched the open fingers"
+                                           : "encoder zeros after HOME do not match the open fingers";
     return ClientError::kTimeout;
   }
   state_ = ClientState::kEnabling;

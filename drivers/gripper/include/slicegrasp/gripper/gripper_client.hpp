@@ -11,7 +11,11 @@
 //   --> kEnabling --heartbeat ENABLED--> kReady --execute()--> kExecuting
 //   --> kReady (result) ; any --node heartbeat lost / node FAULT--> kFault ;
 //   quick_stop() --> kStopped. Every request (VERSION_REQ, a state command, a
-//   parameter read) is retried at most `retries` times, `request_timeout` each.
+//   parameter read) is retried at most `retries` times, `request_timeout` each,
+//   and inside connect() never past its deadline. On a lossy bus raise
+//   `retries`: with a fraction q of the frames lost each way, one attempt of a
+//   parameter read fails with p = 1 - (1 - q)^2, all of them with p^(retries+1)
+//   (q = 0.1: 1.3e-3 at the default 3).
 //
 // Heartbeat supervision: the node's heartbeat (10 Hz) must arrive within
 // node_timeout (default 0.6 s) or the client enters kFault (node lost).
@@ -101,6 +105,11 @@ class GripperClient {
                 hal::Clock& clock) noexcept;
 
   /// Discovery, version check, FAULT_RESET / DISABLE, HOME, zeros, ENABLE.
+  /// Returns by `timeout_ns` (ns from the call; <= 0: no time) plus about
+  /// 1 ms (the client's polling slice): every wait and every retry of its steps stops
+  /// at that deadline, and the step still unanswered then fails (failure()
+  /// names it). VERSION_REQ is repeated until the deadline; the other requests
+  /// are also bounded by `retries`.
   /// Precondition: the fingers are open (HOME takes this pose as the reference).
   ClientError connect(std::int64_t timeout_ns) noexcept;
   /// Closes to the planned angles `theta[finger][joint]` and waits until both
@@ -142,6 +151,9 @@ class GripperClient {
   void handle(const hal::CanFrame& f) noexcept;
   template <typename Pred>
   bool wait_for(Pred pred, std::int64_t timeout_ns) noexcept;
+  // `wait_ns`, cut to what is left before request_deadline_ns_ (<= 0: none left).
+  std::int64_t bounded(std::int64_t wait_ns) noexcept;
+  ClientError connect_steps(std::int64_t deadline) noexcept;
   bool request_state(std::uint8_t command, std::uint8_t want_state) noexcept;
   bool read_param(std::uint16_t index, float* value) noexcept;
   ClientError supervise(std::int64_t now) noexcept;
@@ -170,6 +182,9 @@ class GripperClient {
   std::uint16_t param_index_ = 0;
   sgp_param_resp param_resp_{};
   const char* failure_ = "";
+  static constexpr std::int64_t kNoDeadline = INT64_MAX;
+  // Set by connect() for its duration: no request waits or retries past it.
+  std::int64_t request_deadline_ns_ = kNoDeadline;
 };
 
 }  // namespace gripper
