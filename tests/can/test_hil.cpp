@@ -87,6 +87,24 @@ struct Host {
   }
 };
 
+// A client configuration for a bus on which each frame the node sends is lost
+// with probability q (and, when `both_ways`, each frame the host sends too):
+// enough retries that every attempt of a request fails, and enough node
+// heartbeat periods that all of the supervision window's heartbeats are lost,
+// each with probability below 1e-10. The defaults (3 retries, 0.6 s) are for
+// a sound bus: at 10 % loss each way one encoder zero read of connect() fails
+// in 1.3e-3 of the runs (0.19^4), which a CI run met once.
+gripper::ClientConfig lossy_config(double q, bool both_ways) {
+  constexpr double kChance = 1e-10;
+  const double attempt = both_ways ? 1 - (1 - q) * (1 - q) : q;
+  gripper::ClientConfig c;
+  c.retries = static_cast<int>(std::ceil(std::log(kChance) / std::log(attempt))) - 1;
+  const double period_s = 1.0 / static_cast<double>(node::NodeParams{}.heartbeat_rate_hz);
+  const double periods = std::ceil(std::log(kChance) / std::log(q)) + 1;
+  c.node_timeout_ns = static_cast<std::int64_t>(periods * period_s * 1e9);
+  return c;
+}
+
 void check_angles(const gripper::ExecuteResult& r, const gripper::PlannedGrasp& p) {
   for (int f = 0; f < 2; ++f)
     for (int j = 0; j < 2; ++j) {
@@ -161,7 +179,8 @@ TEST_CASE("a corrupted-CRC stream is detected and counted") {
   o.faults.seed = 11;
   o.encoder_rate_hz = 200;
   MockThread m(o, false);
-  Host h;
+  // Corrupted heartbeats count as missing; requests answered by heartbeats too.
+  Host h(lossy_config(o.faults.corrupt_crc, false));
   const auto ce = h.client.connect(10000000000);
   CAPTURE(std::string(h.client.failure()));
   REQUIRE(ce == gripper::ClientError::kOk);
@@ -182,7 +201,9 @@ TEST_CASE("10% frame loss: the grasp still completes, the loss is counted") {
   o.faults.drop = 0.10;
   o.faults.seed = 5;
   MockThread m(o, true);
-  Host h;
+  const gripper::ClientConfig cfg = lossy_config(o.faults.drop, true);
+  CHECK(cfg.retries == 13);  // 0.19^14 < 1e-10
+  Host h(cfg);
   const auto ce = h.client.connect(10000000000);
   CAPTURE(std::string(h.client.failure()));
   REQUIRE(ce == gripper::ClientError::kOk);
