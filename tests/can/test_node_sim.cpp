@@ -293,3 +293,47 @@ TEST_CASE("connect: a lost parameter answer is retried; no step waits past the d
     }
   }
 }
+
+TEST_CASE("a wait whose time ran out reads the queue first: an answer behind other frames counts") {
+  // The host thread is not scheduled for longer than its request timeout
+  // right after it asks for a parameter; meanwhile the node streams encoder
+  // frames for 5 ms, answers, and streams on. When the host runs again the
+  // answer sits in its queue behind those frames.
+  sgtest::SimWorld w(default_gripper());
+  gripper::ClientConfig cfg;
+  gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+  bool armed = false, starved = false;
+  w.host_end.on_send = [&](hal::CanFrame& f) {
+    std::uint8_t node = 0, cmd = 0;
+    if (!starved && sgp_split_id(static_cast<std::uint16_t>(f.id), &node, &cmd) && cmd == SGP_CMD_PARAM_READ)
+      armed = true;
+    return true;
+  };
+  std::size_t ahead = 0;
+  w.host_end.tick = [&] {
+    if (!armed) {
+      w.advance(1000000);
+      return;
+    }
+    armed = false;
+    starved = true;
+    auto& in = w.node_end.inbox;
+    auto req = in.end();
+    for (auto it = in.begin(); it != in.end(); ++it) {
+      std::uint8_t node = 0, cmd = 0;
+      if (sgp_split_id(static_cast<std::uint16_t>(it->id), &node, &cmd) && cmd == SGP_CMD_PARAM_READ) req = it;
+    }
+    REQUIRE(req != in.end());
+    const hal::CanFrame r = *req;
+    in.erase(req);
+    w.advance(5000000);
+    ahead = w.host_end.inbox.size();
+    in.push_back(r);
+    w.advance(cfg.request_timeout_ns + 100000000 - 5000000);
+  };
+  REQUIRE(client.connect(5000000000) == gripper::ClientError::kOk);
+  CHECK(starved);
+  CHECK(ahead >= 5);  // frames queued before the answer
+  CHECK(client.counters().retries == 0);  // the answer was used, not asked for again
+  CHECK(w.node.state() == SGP_NODE_ENABLED);
+}

@@ -219,7 +219,18 @@ template <typename Pred>
 bool GripperClient::wait_for(Pred pred, std::int64_t timeout_ns) noexcept {
   const std::int64_t deadline = clock_.now_ns() + timeout_ns;
   while (!pred()) {
-    if (clock_.now_ns() >= deadline) return false;
+    if (clock_.now_ns() >= deadline) {
+      // Judge only after reading what is queued already: a thread that was not
+      // scheduled for a while (a loaded host) finds the answer it waits for
+      // behind the frames that came meanwhile, not missing. Bounded, so a bus
+      // that fills the queue faster than it is read cannot hold the call.
+      for (int n = 0; n < kDrainFrames && !pred(); ++n) {
+        hal::CanFrame f;
+        if (can_.receive(&f, 0) != hal::Status::kOk) break;
+        handle(f);
+      }
+      return pred();
+    }
     if (service(1000000) != ClientError::kOk && state_ == ClientState::kFault) return pred();
   }
   return true;

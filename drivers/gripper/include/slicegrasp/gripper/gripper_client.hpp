@@ -33,7 +33,9 @@
 // finger press on the object (it stops at contact, pulling at most max tension).
 //
 // Host code: no heap; not thread-safe (one thread calls everything); all
-// waits are bounded by the caller's timeouts.
+// waits are bounded by the caller's timeouts. A wait whose time is up first
+// reads the frames already queued (at most 4,096), so an answer that arrived
+// while the calling thread was not scheduled is not mistaken for a lost one.
 #pragma once
 #include <cstdint>
 
@@ -183,6 +185,9 @@ class GripperClient {
   sgp_param_resp param_resp_{};
   const char* failure_ = "";
   static constexpr std::int64_t kNoDeadline = INT64_MAX;
+  // Frames a wait reads from the queue, without waiting, once its time is up
+  // (4,096: 2 s of the node's 2 x 1 kHz encoder stream).
+  static constexpr int kDrainFrames = 4096;
   // Set by connect() for its duration: no request waits or retries past it.
   std::int64_t request_deadline_ns_ = kNoDeadline;
 };
