@@ -294,46 +294,85 @@ TEST_CASE("connect: a lost parameter answer is retried; no step waits past the d
   }
 }
 
-TEST_CASE("a wait whose time ran out reads the queue first: an answer behind other frames counts") {
-  // The host thread is not scheduled for longer than its request timeout
-  // right after it asks for a parameter; meanwhile the node streams encoder
-  // frames for 5 ms, answers, and streams on. When the host runs again the
-  // answer sits in its queue behind those frames.
-  sgtest::SimWorld w(default_gripper());
+TEST_CASE("a host thread not scheduled for a while: queued answers and heartbeats count") {
+  // The host thread is not scheduled right after it asks for a parameter,
+  // for longer than its request timeout (0.3 s), or than its node timeout
+  // (0.6 s) too; meanwhile the node streams encoder frames for 5 ms,
+  // answers, and streams on with its heartbeats. When the host runs again
+  // the answer sits in its queue behind those frames, and the heartbeats
+  // behind hundreds more.
   gripper::ClientConfig cfg;
-  gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
-  bool armed = false, starved = false;
-  w.host_end.on_send = [&](hal::CanFrame& f) {
-    std::uint8_t node = 0, cmd = 0;
-    if (!starved && sgp_split_id(static_cast<std::uint16_t>(f.id), &node, &cmd) && cmd == SGP_CMD_PARAM_READ)
-      armed = true;
-    return true;
-  };
-  std::size_t ahead = 0;
-  w.host_end.tick = [&] {
-    if (!armed) {
-      w.advance(1000000);
-      return;
-    }
-    armed = false;
-    starved = true;
-    auto& in = w.node_end.inbox;
-    auto req = in.end();
-    for (auto it = in.begin(); it != in.end(); ++it) {
+  for (const std::int64_t pause : {cfg.request_timeout_ns + 100000000, cfg.node_timeout_ns + 200000000}) {
+    CAPTURE(pause);
+    sgtest::SimWorld w(default_gripper());
+    gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+    bool armed = false, starved = false;
+    w.host_end.on_send = [&](hal::CanFrame& f) {
       std::uint8_t node = 0, cmd = 0;
-      if (sgp_split_id(static_cast<std::uint16_t>(it->id), &node, &cmd) && cmd == SGP_CMD_PARAM_READ) req = it;
-    }
-    REQUIRE(req != in.end());
-    const hal::CanFrame r = *req;
-    in.erase(req);
-    w.advance(5000000);
-    ahead = w.host_end.inbox.size();
-    in.push_back(r);
-    w.advance(cfg.request_timeout_ns + 100000000 - 5000000);
-  };
-  REQUIRE(client.connect(5000000000) == gripper::ClientError::kOk);
-  CHECK(starved);
-  CHECK(ahead >= 5);  // frames queued before the answer
-  CHECK(client.counters().retries == 0);  // the answer was used, not asked for again
-  CHECK(w.node.state() == SGP_NODE_ENABLED);
+      if (!starved && sgp_split_id(static_cast<std::uint16_t>(f.id), &node, &cmd) && cmd == SGP_CMD_PARAM_READ)
+        armed = true;
+      return true;
+    };
+    std::size_t ahead = 0;
+    w.host_end.tick = [&] {
+      if (!armed) {
+        w.advance(1000000);
+        return;
+      }
+      armed = false;
+      starved = true;
+      auto& in = w.node_end.inbox;
+      auto req = in.end();
+      for (auto it = in.begin(); it != in.end(); ++it) {
+        std::uint8_t node = 0, cmd = 0;
+        if (sgp_split_id(static_cast<std::uint16_t>(it->id), &node, &cmd) && cmd == SGP_CMD_PARAM_READ) req = it;
+      }
+      REQUIRE(req != in.end());
+      const hal::CanFrame r = *req;
+      in.erase(req);
+      w.advance(5000000);
+      ahead = w.host_end.inbox.size();
+      in.push_back(r);
+      w.advance(pause - 5000000);
+    };
+    const gripper::ClientError e = client.connect(5000000000);
+    CAPTURE(std::string(client.failure()));
+    REQUIRE(e == gripper::ClientError::kOk);
+    CHECK(starved);
+    CHECK(ahead >= 5);                      // frames queued before the answer
+    CHECK(client.counters().retries == 0);  // the answer was used, not asked for again
+    CHECK(client.counters().node_lost == 0);
+    CHECK(w.node.state() == SGP_NODE_ENABLED);
+  }
+}
+
+TEST_CASE("node heartbeats stop: the client calls the node lost after node_timeout, other frames or none") {
+  gripper::ClientConfig cfg;  // node timeout 0.6 s; the node beats at 10 Hz
+  for (const bool others_flow : {false, true}) {
+    CAPTURE(others_flow);
+    sgtest::SimWorld w(default_gripper());
+    gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+    REQUIRE(client.connect(2000000000) == gripper::ClientError::kOk);
+    REQUIRE(client.service(300000000) == gripper::ClientError::kOk);
+    // From now on the node's heartbeats (or all its frames) vanish; its
+    // encoder stream goes on at 2 x 1 kHz when others_flow.
+    const std::int64_t silenced_at = w.clock.now_ns();
+    w.node_end.on_send = [&](hal::CanFrame& f) {
+      std::uint8_t node = 0, cmd = 0;
+      const bool hb = sgp_split_id(static_cast<std::uint16_t>(f.id), &node, &cmd) && cmd == SGP_CMD_NODE_HEARTBEAT;
+      if (!hb && others_flow) return true;
+      return false;
+    };
+    const std::int64_t t0 = w.clock.now_ns();
+    gripper::ClientError e = gripper::ClientError::kOk;
+    while (e == gripper::ClientError::kOk && w.clock.now_ns() - t0 < 2000000000) e = client.service(10000000);
+    const double after = static_cast<double>(w.clock.now_ns() - silenced_at) * 1e-9;
+    CHECK(e == gripper::ClientError::kNodeLost);
+    CHECK(client.state() == gripper::ClientState::kFault);
+    CHECK(client.counters().node_lost == 1);
+    const double timeout_s = static_cast<double>(cfg.node_timeout_ns) * 1e-9;
+    // the last heartbeat read left at most one period before silenced_at; one service slice late at most
+    CHECK(after > timeout_s - 0.1 - 0.011);
+    CHECK(after <= timeout_s + 0.011);
+  }
 }

@@ -176,6 +176,15 @@ void GripperClient::handle(const hal::CanFrame& hf) noexcept {
   }
 }
 
+template <typename Stop>
+void GripperClient::read_queued(Stop stop) noexcept {
+  for (int n = 0; n < kDrainFrames && !stop(); ++n) {
+    hal::CanFrame f;
+    if (can_.receive(&f, 0) != hal::Status::kOk) return;
+    handle(f);
+  }
+}
+
 ClientError GripperClient::supervise(std::int64_t now) noexcept {
   if (heartbeat_on_ && state_ != ClientState::kDisconnected && now >= next_heartbeat_ns_) {
     next_heartbeat_ns_ = now + cfg_.heartbeat_period_ns;
@@ -185,9 +194,15 @@ ClientError GripperClient::supervise(std::int64_t now) noexcept {
   }
   if (have_hb_ && now - last_node_hb_ns_ > cfg_.node_timeout_ns && state_ != ClientState::kDisconnected &&
       state_ != ClientState::kDiscovering) {
-    if (state_ != ClientState::kFault) ++c_.node_lost;
-    state_ = ClientState::kFault;
-    return ClientError::kNodeLost;
+    // The heartbeat may be queued behind frames that came while this thread
+    // was not scheduled: read what is queued before calling the node lost.
+    const std::uint64_t seq = hb_seq_;
+    if (state_ != ClientState::kFault) read_queued([&] { return hb_seq_ != seq; });
+    if (hb_seq_ == seq) {
+      if (state_ != ClientState::kFault) ++c_.node_lost;
+      state_ = ClientState::kFault;
+      return ClientError::kNodeLost;
+    }
   }
   if (have_hb_ && node_state_ == SGP_NODE_FAULT &&
       (state_ == ClientState::kReady || state_ == ClientState::kExecuting || state_ == ClientState::kEnabling)) {
@@ -220,15 +235,7 @@ bool GripperClient::wait_for(Pred pred, std::int64_t timeout_ns) noexcept {
   const std::int64_t deadline = clock_.now_ns() + timeout_ns;
   while (!pred()) {
     if (clock_.now_ns() >= deadline) {
-      // Judge only after reading what is queued already: a thread that was not
-      // scheduled for a while (a loaded host) finds the answer it waits for
-      // behind the frames that came meanwhile, not missing. Bounded, so a bus
-      // that fills the queue faster than it is read cannot hold the call.
-      for (int n = 0; n < kDrainFrames && !pred(); ++n) {
-        hal::CanFrame f;
-        if (can_.receive(&f, 0) != hal::Status::kOk) break;
-        handle(f);
-      }
+      read_queued(pred);
       return pred();
     }
     if (service(1000000) != ClientError::kOk && state_ == ClientState::kFault) return pred();

@@ -33,9 +33,10 @@
 // finger press on the object (it stops at contact, pulling at most max tension).
 //
 // Host code: no heap; not thread-safe (one thread calls everything); all
-// waits are bounded by the caller's timeouts. A wait whose time is up first
-// reads the frames already queued (at most 4,096), so an answer that arrived
-// while the calling thread was not scheduled is not mistaken for a lost one.
+// waits are bounded by the caller's timeouts. A wait whose time is up, and the
+// supervision before it calls the node lost, first read the frames already
+// queued (at most 4,096), so an answer or a heartbeat that arrived while the
+// calling thread was not scheduled is not mistaken for a lost one.
 #pragma once
 #include <cstdint>
 
@@ -153,6 +154,9 @@ class GripperClient {
   void handle(const hal::CanFrame& f) noexcept;
   template <typename Pred>
   bool wait_for(Pred pred, std::int64_t timeout_ns) noexcept;
+  // Handles the frames already queued, without waiting, until stop() (at most kDrainFrames).
+  template <typename Stop>
+  void read_queued(Stop stop) noexcept;
   // `wait_ns`, cut to what is left before request_deadline_ns_ (<= 0: none left).
   std::int64_t bounded(std::int64_t wait_ns) noexcept;
   ClientError connect_steps(std::int64_t deadline) noexcept;
