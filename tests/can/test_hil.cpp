@@ -88,20 +88,24 @@ struct Host {
 };
 
 // A client configuration for a bus on which each frame the node sends is lost
-// with probability q (and, when `both_ways`, each frame the host sends too):
-// enough retries that every attempt of a request fails, and enough node
-// heartbeat periods that all of the supervision window's heartbeats are lost,
-// each with probability below 1e-10. The defaults (3 retries, 0.6 s) are for
-// a sound bus: at 10 % loss each way one encoder zero read of connect() fails
-// in 1.3e-3 of the runs (0.19^4), which a CI run met once.
-gripper::ClientConfig lossy_config(double q, bool both_ways) {
-  constexpr double kChance = 1e-10;
-  const double attempt = both_ways ? 1 - (1 - q) * (1 - q) : q;
+// with probability q (and, when `both_ways`, each frame the host sends too),
+// so that by chance, with probability below 1e-10 each: every attempt of a
+// given request fails; every node heartbeat of one supervision window is
+// lost; and (both ways) every host heartbeat of one window of the node's
+// watchdog (`watchdog_s`) is lost. A run has many such windows (about ten a
+// second), so this bounds each, not the run. The defaults (3 retries, 0.6 s,
+// a host heartbeat every 0.1 s) are for a sound bus: at 10 % loss each way a
+// given encoder zero read of connect() fails in 1.3e-3 of the runs (0.19^4),
+// one of its four in about 0.5 %, which a CI run met once.
+gripper::ClientConfig lossy_config(double q, bool both_ways, double watchdog_s) {
+  // the smallest k with p^k < 1e-10
+  auto needed = [](double p) { return static_cast<int>(std::floor(std::log(1e-10) / std::log(p))) + 1; };
   gripper::ClientConfig c;
-  c.retries = static_cast<int>(std::ceil(std::log(kChance) / std::log(attempt))) - 1;
+  c.retries = needed(both_ways ? 1 - (1 - q) * (1 - q) : q) - 1;
+  // a window of k + 1 periods holds at least k heartbeats
   const double period_s = 1.0 / static_cast<double>(node::NodeParams{}.heartbeat_rate_hz);
-  const double periods = std::ceil(std::log(kChance) / std::log(q)) + 1;
-  c.node_timeout_ns = static_cast<std::int64_t>(periods * period_s * 1e9);
+  c.node_timeout_ns = static_cast<std::int64_t>(std::llround((needed(q) + 1) * period_s * 1e9));
+  if (both_ways) c.heartbeat_period_ns = static_cast<std::int64_t>(std::llround(watchdog_s / (needed(q) + 1) * 1e9));
   return c;
 }
 
@@ -180,7 +184,7 @@ TEST_CASE("a corrupted-CRC stream is detected and counted") {
   o.encoder_rate_hz = 200;
   MockThread m(o, false);
   // Corrupted heartbeats count as missing; requests answered by heartbeats too.
-  Host h(lossy_config(o.faults.corrupt_crc, false));
+  Host h(lossy_config(o.faults.corrupt_crc, false, o.watchdog_s));
   const auto ce = h.client.connect(10000000000);
   CAPTURE(std::string(h.client.failure()));
   REQUIRE(ce == gripper::ClientError::kOk);
@@ -201,8 +205,10 @@ TEST_CASE("10% frame loss: the grasp still completes, the loss is counted") {
   o.faults.drop = 0.10;
   o.faults.seed = 5;
   MockThread m(o, true);
-  const gripper::ClientConfig cfg = lossy_config(o.faults.drop, true);
-  CHECK(cfg.retries == 13);  // 0.19^14 < 1e-10
+  const gripper::ClientConfig cfg = lossy_config(o.faults.drop, true, o.watchdog_s);
+  CHECK(cfg.retries == 13);                     // 0.19^14 < 1e-10 < 0.19^13
+  CHECK(cfg.node_timeout_ns == 1200000000);     // 12 periods: at least 11 heartbeats, 0.1^11
+  CHECK(cfg.heartbeat_period_ns == 20833333);   // 0.25 s / 12
   Host h(cfg);
   const auto ce = h.client.connect(10000000000);
   CAPTURE(std::string(h.client.failure()));

@@ -284,10 +284,10 @@ TEST_CASE("connect: a lost parameter answer is retried; no step waits past the d
       CHECK(took <= timeout + 2000000);  // the simulated bus moves in 1 ms steps
       // Nothing answers in no time; given some, the zero reads wait out the rest.
       if (timeout == 0) {
-        CHECK(std::string(client.failure()) == "no VERSION answer");
+        CHECK(std::string(client.failure()) == "no VERSION answer (connect timeout)");
       } else {
         CHECK(took >= timeout);
-        CHECK(std::string(client.failure()) == "no answer to the encoder zero reads");
+        CHECK(std::string(client.failure()) == "no answer to the encoder zero reads (connect timeout)");
       }
       CHECK(w.node.state() != SGP_NODE_ENABLED);
     }
@@ -375,4 +375,15 @@ TEST_CASE("node heartbeats stop: the client calls the node lost after node_timeo
     CHECK(after > timeout_s - 0.1 - 0.011);
     CHECK(after <= timeout_s + 0.011);
   }
+}
+
+TEST_CASE("disable with no time still sends DISABLE (outside connect() there is no deadline)") {
+  sgtest::SimWorld w(default_gripper());
+  gripper::ClientConfig cfg;
+  gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+  REQUIRE(client.connect(2000000000) == gripper::ClientError::kOk);
+  REQUIRE(w.node.state() == SGP_NODE_ENABLED);
+  CHECK(client.disable(0) == gripper::ClientError::kTimeout);  // no time to see it
+  w.advance(5000000);
+  CHECK(w.node.state() == SGP_NODE_DISABLED);
 }

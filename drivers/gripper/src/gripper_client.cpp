@@ -2,6 +2,7 @@
 #include "slicegrasp/gripper/gripper_client.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include "slicegrasp/tendon.hpp"
 
@@ -178,10 +179,12 @@ void GripperClient::handle(const hal::CanFrame& hf) noexcept {
 
 template <typename Stop>
 void GripperClient::read_queued(Stop stop) noexcept {
+  const std::int64_t until = clock_.now_ns() + kDrainNs;
   for (int n = 0; n < kDrainFrames && !stop(); ++n) {
     hal::CanFrame f;
     if (can_.receive(&f, 0) != hal::Status::kOk) return;
     handle(f);
+    if ((n & 63) == 63 && clock_.now_ns() >= until) return;
   }
 }
 
@@ -248,10 +251,12 @@ std::int64_t GripperClient::bounded(std::int64_t wait_ns) noexcept {
   return wait_ns < left ? wait_ns : left;
 }
 
+bool GripperClient::past_deadline() noexcept { return clock_.now_ns() >= request_deadline_ns_; }
+
 bool GripperClient::request_state(std::uint8_t command, std::uint8_t want) noexcept {
   for (int attempt = 0; attempt <= cfg_.retries; ++attempt) {
+    if (past_deadline()) break;
     const std::int64_t wait = bounded(cfg_.request_timeout_ns);
-    if (wait <= 0) break;
     if (attempt > 0) ++c_.retries;
     const std::uint64_t seq = hb_seq_;
     send_state(command);
@@ -266,8 +271,8 @@ bool GripperClient::request_state(std::uint8_t command, std::uint8_t want) noexc
 
 bool GripperClient::read_param(std::uint16_t index, float* value) noexcept {
   for (int attempt = 0; attempt <= cfg_.retries; ++attempt) {
+    if (past_deadline()) break;
     const std::int64_t wait = bounded(cfg_.request_timeout_ns);
-    if (wait <= 0) break;
     if (attempt > 0) ++c_.retries;
     param_pending_ = true;
     param_done_ = false;
@@ -293,6 +298,10 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
   const std::int64_t t = timeout_ns > 0 ? timeout_ns : 0;
   request_deadline_ns_ = t < kNoDeadline - now ? now + t : kNoDeadline;
   const ClientError e = connect_steps(request_deadline_ns_);
+  if (e != ClientError::kOk && past_deadline()) {
+    std::snprintf(failure_buf_, sizeof failure_buf_, "%s (connect timeout)", failure_);
+    failure_ = failure_buf_;
+  }
   request_deadline_ns_ = kNoDeadline;
   return e;
 }
@@ -359,8 +368,7 @@ ClientError GripperClient::connect_steps(std::int64_t deadline) noexcept {
     }
   }
   if (!homed) {
-    failure_ = clock_.now_ns() >= deadline ? "connect timeout before the zeros after HOME matched the open fingers"
-                                           : "encoder zeros after HOME do not match the open fingers";
+    failure_ = "encoder zeros after HOME do not match the open fingers";
     return ClientError::kTimeout;
   }
   state_ = ClientState::kEnabling;

@@ -10,12 +10,12 @@
 //   (FAULT_RESET if needed, DISABLE, HOME, read the four encoder zeros)
 //   --> kEnabling --heartbeat ENABLED--> kReady --execute()--> kExecuting
 //   --> kReady (result) ; any --node heartbeat lost / node FAULT--> kFault ;
-//   quick_stop() --> kStopped. Every request (VERSION_REQ, a state command, a
-//   parameter read) is retried at most `retries` times, `request_timeout` each,
-//   and inside connect() never past its deadline. On a lossy bus raise
-//   `retries`: with a fraction q of the frames lost each way, one attempt of a
-//   parameter read fails with p = 1 - (1 - q)^2, all of them with p^(retries+1)
-//   (q = 0.1: 1.3e-3 at the default 3).
+//   quick_stop() --> kStopped. A state command or a parameter read is retried
+//   at most `retries` times, `request_timeout` each; VERSION_REQ is repeated
+//   until connect()'s deadline, and nothing in connect() waits past it. On a
+//   lossy bus raise `retries`: with a fraction q of the frames lost each way,
+//   one attempt of a parameter read fails with p = 1 - (1 - q)^2, a given read
+//   with p^(retries+1) (q = 0.1: 1.3e-3 at the default 3).
 //
 // Heartbeat supervision: the node's heartbeat (10 Hz) must arrive within
 // node_timeout (default 0.6 s) or the client enters kFault (node lost).
@@ -35,8 +35,11 @@
 // Host code: no heap; not thread-safe (one thread calls everything); all
 // waits are bounded by the caller's timeouts. A wait whose time is up, and the
 // supervision before it calls the node lost, first read the frames already
-// queued (at most 4,096), so an answer or a heartbeat that arrived while the
-// calling thread was not scheduled is not mistaken for a lost one.
+// queued (at most 4,096 of them, or 20 ms), so an answer or a heartbeat that
+// arrived while the calling thread was not scheduled is not mistaken for a
+// lost one. Limit: a heartbeat read from the queue counts as of its reading
+// time (frames carry no timestamp on this clock), and a host that stays
+// slower than the bus is not cured by it.
 #pragma once
 #include <cstdint>
 
@@ -109,10 +112,11 @@ class GripperClient {
 
   /// Discovery, version check, FAULT_RESET / DISABLE, HOME, zeros, ENABLE.
   /// Returns by `timeout_ns` (ns from the call; <= 0: no time) plus about
-  /// 1 ms (the client's polling slice): every wait and every retry of its steps stops
-  /// at that deadline, and the step still unanswered then fails (failure()
-  /// names it). VERSION_REQ is repeated until the deadline; the other requests
-  /// are also bounded by `retries`.
+  /// 1 ms (the client's polling slice) and at most one read of the queue
+  /// (20 ms): every wait and every retry of its steps stops at that deadline,
+  /// and the step still unanswered then fails (failure() names it, with
+  /// " (connect timeout)" when the deadline cut it). VERSION_REQ is repeated
+  /// until the deadline; the other requests are also bounded by `retries`.
   /// Precondition: the fingers are open (HOME takes this pose as the reference).
   ClientError connect(std::int64_t timeout_ns) noexcept;
   /// Closes to the planned angles `theta[finger][joint]` and waits until both
@@ -159,6 +163,7 @@ class GripperClient {
   void read_queued(Stop stop) noexcept;
   // `wait_ns`, cut to what is left before request_deadline_ns_ (<= 0: none left).
   std::int64_t bounded(std::int64_t wait_ns) noexcept;
+  bool past_deadline() noexcept;
   ClientError connect_steps(std::int64_t deadline) noexcept;
   bool request_state(std::uint8_t command, std::uint8_t want_state) noexcept;
   bool read_param(std::uint16_t index, float* value) noexcept;
@@ -189,9 +194,12 @@ class GripperClient {
   sgp_param_resp param_resp_{};
   const char* failure_ = "";
   static constexpr std::int64_t kNoDeadline = INT64_MAX;
-  // Frames a wait reads from the queue, without waiting, once its time is up
-  // (4,096: 2 s of the node's 2 x 1 kHz encoder stream).
+  // Frames a wait reads from the queue, without waiting, once its time is up:
+  // 4,096 (about 1.6 s of the node's traffic at its default rates), for at
+  // most 20 ms (the node's watchdog, 0.25 s, must not miss a host heartbeat).
   static constexpr int kDrainFrames = 4096;
+  static constexpr std::int64_t kDrainNs = 20000000;
+  char failure_buf_[96] = {};
   // Set by connect() for its duration: no request waits or retries past it.
   std::int64_t request_deadline_ns_ = kNoDeadline;
 };
