@@ -109,6 +109,9 @@ class GripperClient {
  public:
   GripperClient(const GripperModel& g, const ClientConfig& c, hal::CanTransceiver& can,
                 hal::Clock& clock) noexcept;
+  // One client per node connection (failure() may point into this object).
+  GripperClient(const GripperClient&) = delete;
+  GripperClient& operator=(const GripperClient&) = delete;
 
   /// Discovery, version check, FAULT_RESET / DISABLE, HOME, zeros, ENABLE.
   /// Returns by `timeout_ns` (ns from the call; <= 0: no time) plus about
