@@ -300,10 +300,18 @@ TEST_CASE("a host thread not scheduled for a while: queued answers and heartbeat
   // (0.6 s) too; meanwhile the node streams encoder frames for 5 ms,
   // answers, and streams on with its heartbeats. When the host runs again
   // the answer sits in its queue behind those frames, and the heartbeats
-  // behind hundreds more.
+  // behind hundreds more. Last, a host that also reads slowly (0.2 ms per
+  // frame, half the rate the node sends at): its first queued heartbeat
+  // takes it tens of ms to reach.
   gripper::ClientConfig cfg;
-  for (const std::int64_t pause : {cfg.request_timeout_ns + 100000000, cfg.node_timeout_ns + 200000000}) {
+  struct Case {
+    std::int64_t pause, read_cost;
+  };
+  for (const Case k : {Case{cfg.request_timeout_ns + 100000000, 0}, Case{cfg.node_timeout_ns + 200000000, 0},
+                       Case{cfg.node_timeout_ns + 200000000, 200000}}) {
+    const std::int64_t pause = k.pause;
     CAPTURE(pause);
+    CAPTURE(k.read_cost);
     sgtest::SimWorld w(default_gripper());
     gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
     bool armed = false, starved = false;
@@ -314,6 +322,7 @@ TEST_CASE("a host thread not scheduled for a while: queued answers and heartbeat
       return true;
     };
     std::size_t ahead = 0;
+    std::int64_t spent = 0;
     w.host_end.tick = [&] {
       if (!armed) {
         w.advance(1000000);
@@ -334,6 +343,13 @@ TEST_CASE("a host thread not scheduled for a while: queued answers and heartbeat
       ahead = w.host_end.inbox.size();
       in.push_back(r);
       w.advance(pause - 5000000);
+      if (k.read_cost > 0) {
+        // from now on each frame read takes read_cost; the world steps on meanwhile
+        w.host_end.on_read = [&w, &spent, cost = k.read_cost] {
+          spent += cost;
+          for (; spent >= 1000000; spent -= 1000000) w.advance(1000000);
+        };
+      }
     };
     const gripper::ClientError e = client.connect(5000000000);
     CAPTURE(std::string(client.failure()));

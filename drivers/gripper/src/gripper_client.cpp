@@ -179,22 +179,26 @@ void GripperClient::handle(const hal::CanFrame& hf) noexcept {
 
 template <typename Stop>
 void GripperClient::read_queued(Stop stop) noexcept {
-  const std::int64_t until = clock_.now_ns() + kDrainNs;
   for (int n = 0; n < kDrainFrames && !stop(); ++n) {
     hal::CanFrame f;
     if (can_.receive(&f, 0) != hal::Status::kOk) return;
     handle(f);
-    if ((n & 63) == 63 && clock_.now_ns() >= until) return;
+    // a slow host may read for a while: the node's watchdog still gets its heartbeat
+    if ((n & 63) == 63) send_heartbeat_if_due(clock_.now_ns());
   }
 }
 
-ClientError GripperClient::supervise(std::int64_t now) noexcept {
+void GripperClient::send_heartbeat_if_due(std::int64_t now) noexcept {
   if (heartbeat_on_ && state_ != ClientState::kDisconnected && now >= next_heartbeat_ns_) {
     next_heartbeat_ns_ = now + cfg_.heartbeat_period_ns;
     sgp_host_heartbeat h{sgp_e2e_next(&tx_hb_), 1};
     sgp_frame f;
     if (sgp_pack_host_heartbeat(cfg_.node_id, &h, &f) == SGP_OK) (void)send(f);
   }
+}
+
+ClientError GripperClient::supervise(std::int64_t now) noexcept {
+  send_heartbeat_if_due(now);
   if (have_hb_ && now - last_node_hb_ns_ > cfg_.node_timeout_ns && state_ != ClientState::kDisconnected &&
       state_ != ClientState::kDiscovering) {
     // The heartbeat may be queued behind frames that came while this thread
@@ -298,7 +302,7 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
   const std::int64_t t = timeout_ns > 0 ? timeout_ns : 0;
   request_deadline_ns_ = t < kNoDeadline - now ? now + t : kNoDeadline;
   const ClientError e = connect_steps(request_deadline_ns_);
-  if (e != ClientError::kOk && past_deadline()) {
+  if ((e == ClientError::kTimeout || e == ClientError::kNodeLost) && past_deadline()) {
     std::snprintf(failure_buf_, sizeof failure_buf_, "%s (connect timeout)", failure_);
     failure_ = failure_buf_;
   }

@@ -30,6 +30,7 @@ class SimEndpoint final : public slicegrasp::hal::CanTransceiver {
   std::function<bool(slicegrasp::hal::CanFrame&)> on_send;  // false: drop (fault injection)
   SimClock* clock = nullptr;
   std::size_t sent = 0;
+  std::function<void()> on_read;  // after each frame read (e.g. time a slow host spends)
 
  private:
   using Status = slicegrasp::hal::Status;
@@ -48,6 +49,7 @@ class SimEndpoint final : public slicegrasp::hal::CanTransceiver {
     }
     *out = inbox.front();
     inbox.pop_front();
+    if (on_read) on_read();
     return Status::kOk;
   }
   Status driver_set_filters(const slicegrasp::hal::CanFilter*, std::size_t) noexcept override {

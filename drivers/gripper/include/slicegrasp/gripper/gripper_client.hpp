@@ -35,11 +35,11 @@
 // Host code: no heap; not thread-safe (one thread calls everything); all
 // waits are bounded by the caller's timeouts. A wait whose time is up, and the
 // supervision before it calls the node lost, first read the frames already
-// queued (at most 4,096 of them, or 20 ms), so an answer or a heartbeat that
-// arrived while the calling thread was not scheduled is not mistaken for a
-// lost one. Limit: a heartbeat read from the queue counts as of its reading
-// time (frames carry no timestamp on this clock), and a host that stays
-// slower than the bus is not cured by it.
+// queued (at most 4,096 of them, sending the host heartbeat meanwhile), so an
+// answer or a heartbeat that arrived while the calling thread was not
+// scheduled is not mistaken for a lost one. Limits: a heartbeat read from the
+// queue counts as of its reading time (frames carry no timestamp on this
+// clock), and a host that stays slower than the bus is not cured by it.
 #pragma once
 #include <cstdint>
 
@@ -115,10 +115,11 @@ class GripperClient {
 
   /// Discovery, version check, FAULT_RESET / DISABLE, HOME, zeros, ENABLE.
   /// Returns by `timeout_ns` (ns from the call; <= 0: no time) plus about
-  /// 1 ms (the client's polling slice) and at most one read of the queue
-  /// (20 ms): every wait and every retry of its steps stops at that deadline,
-  /// and the step still unanswered then fails (failure() names it, with
-  /// " (connect timeout)" when the deadline cut it). VERSION_REQ is repeated
+  /// 1 ms (the client's polling slice) and the reading of what is queued then
+  /// (at most two reads of 4,096 frames; microseconds on an idle host): no
+  /// wait and no retry of its steps starts past that deadline, and the step
+  /// still unanswered then fails (failure() names it, with " (connect
+  /// timeout)" when it timed out at the deadline). VERSION_REQ is repeated
   /// until the deadline; the other requests are also bounded by `retries`.
   /// Precondition: the fingers are open (HOME takes this pose as the reference).
   ClientError connect(std::int64_t timeout_ns) noexcept;
@@ -129,7 +130,10 @@ class GripperClient {
   ClientError open_fingers(std::int64_t timeout_ns) noexcept;
   /// Sends QUICK_STOP (three times, no waiting for an answer): always possible.
   ClientError quick_stop() noexcept;
-  /// Sends DISABLE and waits for the node to report DISABLED.
+  /// Sends DISABLE and waits for the node to report DISABLED: up to
+  /// retries + 1 times, timeout_ns / (retries + 1) each. timeout_ns <= 0: sends
+  /// it retries + 1 times without waiting (kTimeout, unless frames already
+  /// queued show the node DISABLED).
   ClientError disable(std::int64_t timeout_ns) noexcept;
 
   /// Receives and handles frames for `wait_ns`, sends due heartbeats; returns
@@ -151,7 +155,8 @@ class GripperClient {
   double joint(int finger, int j) const noexcept;
   std::uint16_t raw(int finger, int j) const noexcept { return raw_[finger & 1][j & 1]; }
   std::int64_t node_heartbeat_age_ns() const noexcept;
-  /// Which step of the last failed connect() failed ("" after a success).
+  /// Which step of the last failed connect() failed ("" after a success);
+  /// valid until the next connect() or the client's end.
   const char* failure() const noexcept { return failure_; }
 
  private:
@@ -164,6 +169,7 @@ class GripperClient {
   // Handles the frames already queued, without waiting, until stop() (at most kDrainFrames).
   template <typename Stop>
   void read_queued(Stop stop) noexcept;
+  void send_heartbeat_if_due(std::int64_t now) noexcept;
   // `wait_ns`, cut to what is left before request_deadline_ns_ (<= 0: none left).
   std::int64_t bounded(std::int64_t wait_ns) noexcept;
   bool past_deadline() noexcept;
@@ -198,10 +204,10 @@ class GripperClient {
   const char* failure_ = "";
   static constexpr std::int64_t kNoDeadline = INT64_MAX;
   // Frames a wait reads from the queue, without waiting, once its time is up:
-  // 4,096 (about 1.6 s of the node's traffic at its default rates), for at
-  // most 20 ms (the node's watchdog, 0.25 s, must not miss a host heartbeat).
+  // 4,096, about 1.7 s of the node's traffic at its default rates (2 x 1 kHz
+  // encoders, 2 x 200 Hz motor, 50 Hz grasp, 10 Hz heartbeat). The host
+  // heartbeat goes out meanwhile when due, for the node's watchdog.
   static constexpr int kDrainFrames = 4096;
-  static constexpr std::int64_t kDrainNs = 20000000;
   char failure_buf_[96] = {};
   // Set by connect() for its duration: no request waits or retries past it.
   std::int64_t request_deadline_ns_ = kNoDeadline;
