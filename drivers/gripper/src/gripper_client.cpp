@@ -301,7 +301,7 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
   const std::int64_t now = clock_.now_ns();
   const std::int64_t t = timeout_ns > 0 ? timeout_ns : 0;
   request_deadline_ns_ = t < kNoDeadline - now ? now + t : kNoDeadline;
-  const ClientError e = connect_steps(request_deadline_ns_);
+  const ClientError e = connect_steps();
   if ((e == ClientError::kTimeout || e == ClientError::kNodeLost) && past_deadline()) {
     std::snprintf(failure_buf_, sizeof failure_buf_, "%s (connect timeout)", failure_);
     failure_ = failure_buf_;
@@ -310,11 +310,11 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
   return e;
 }
 
-ClientError GripperClient::connect_steps(std::int64_t deadline) noexcept {
+ClientError GripperClient::connect_steps() noexcept {
   state_ = ClientState::kDiscovering;
   have_version_ = false;
   bool found = false;
-  while (!found && clock_.now_ns() < deadline) {
+  while (!found && !past_deadline()) {
     sgp_frame f;
     sgp_pack_version_req(cfg_.node_id, &f);
     send(f);
@@ -349,7 +349,7 @@ ClientError GripperClient::connect_steps(std::int64_t deadline) noexcept {
   // HOME has no state change to observe: the zero counts read back must match
   // the encoders of the resting, open fingers (a lost HOME frame leaves old zeros)
   bool homed = false;
-  for (int attempt = 0; attempt <= cfg_.retries && !homed && clock_.now_ns() < deadline; ++attempt) {
+  for (int attempt = 0; attempt <= cfg_.retries && !homed && !past_deadline(); ++attempt) {
     if (attempt > 0) ++c_.retries;
     const std::uint8_t rejected_before = rejected_;
     send_state(SGP_STATE_CMD_HOME);

@@ -173,7 +173,8 @@ class GripperClient {
   // `wait_ns`, cut to what is left before request_deadline_ns_ (<= 0: none left).
   std::int64_t bounded(std::int64_t wait_ns) noexcept;
   bool past_deadline() noexcept;
-  ClientError connect_steps(std::int64_t deadline) noexcept;
+  // connect()'s steps, against request_deadline_ns_.
+  ClientError connect_steps() noexcept;
   bool request_state(std::uint8_t command, std::uint8_t want_state) noexcept;
   bool read_param(std::uint16_t index, float* value) noexcept;
   ClientError supervise(std::int64_t now) noexcept;
