@@ -103,9 +103,10 @@ gripper::ClientConfig lossy_config(double q, bool both_ways, double watchdog_s) 
   gripper::ClientConfig c;
   c.retries = needed(both_ways ? 1 - (1 - q) * (1 - q) : q) - 1;
   // a window of k + 1 periods holds at least k heartbeats
+  const int window = needed(q) + 1;
   const double period_s = 1.0 / static_cast<double>(node::NodeParams{}.heartbeat_rate_hz);
-  c.node_timeout_ns = static_cast<std::int64_t>(std::llround((needed(q) + 1) * period_s * 1e9));
-  if (both_ways) c.heartbeat_period_ns = static_cast<std::int64_t>(std::llround(watchdog_s / (needed(q) + 1) * 1e9));
+  c.node_timeout_ns = static_cast<std::int64_t>(std::llround(window * period_s * 1e9));
+  if (both_ways) c.heartbeat_period_ns = static_cast<std::int64_t>(std::llround(watchdog_s / window * 1e9));
   return c;
 }
 

@@ -19,12 +19,17 @@ namespace {
 
 constexpr double kLsb = 2 * 3.14159265358979323846 / 16384;
 
+// Whether the frame carries protocol command `cmd` (any node id).
+bool is_cmd(const hal::CanFrame& f, std::uint8_t cmd) {
+  std::uint8_t n = 0, c = 0;
+  return sgp_split_id(static_cast<std::uint16_t>(f.id), &n, &c) && c == cmd;
+}
+
 // Frames the node sent, decoded by command.
 std::vector<sgp_frame> drain(sgtest::SimEndpoint& host, std::uint8_t cmd) {
   std::vector<sgp_frame> out;
   for (const auto& f : host.inbox) {
-    std::uint8_t n = 0, c = 0;
-    if (sgp_split_id(static_cast<std::uint16_t>(f.id), &n, &c) && c == cmd) {
+    if (is_cmd(f, cmd)) {
       sgp_frame s;
       s.id = static_cast<std::uint16_t>(f.id);
       s.len = f.len;
@@ -232,8 +237,7 @@ namespace {
 // Makes the node's PARAM_RESP frames vanish: all of them, or the first `n`.
 void lose_param_answers(sgtest::SimWorld& w, int n, int* lost) {
   w.node_end.on_send = [n, lost](hal::CanFrame& f) {
-    std::uint8_t node = 0, cmd = 0;
-    if (!sgp_split_id(static_cast<std::uint16_t>(f.id), &node, &cmd) || cmd != SGP_CMD_PARAM_RESP) return true;
+    if (!is_cmd(f, SGP_CMD_PARAM_RESP)) return true;
     if (n >= 0 && *lost >= n) return true;
     ++*lost;
     return false;
@@ -309,16 +313,13 @@ TEST_CASE("a host thread not scheduled for a while: queued answers and heartbeat
   };
   for (const Case k : {Case{cfg.request_timeout_ns + 100000000, 0}, Case{cfg.node_timeout_ns + 200000000, 0},
                        Case{cfg.node_timeout_ns + 200000000, 200000}}) {
-    const std::int64_t pause = k.pause;
-    CAPTURE(pause);
+    CAPTURE(k.pause);
     CAPTURE(k.read_cost);
     sgtest::SimWorld w(default_gripper());
     gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
     bool armed = false, starved = false;
     w.host_end.on_send = [&](hal::CanFrame& f) {
-      std::uint8_t node = 0, cmd = 0;
-      if (!starved && sgp_split_id(static_cast<std::uint16_t>(f.id), &node, &cmd) && cmd == SGP_CMD_PARAM_READ)
-        armed = true;
+      if (!starved && is_cmd(f, SGP_CMD_PARAM_READ)) armed = true;
       return true;
     };
     std::size_t ahead = 0;
@@ -333,8 +334,7 @@ TEST_CASE("a host thread not scheduled for a while: queued answers and heartbeat
       auto& in = w.node_end.inbox;
       auto req = in.end();
       for (auto it = in.begin(); it != in.end(); ++it) {
-        std::uint8_t node = 0, cmd = 0;
-        if (sgp_split_id(static_cast<std::uint16_t>(it->id), &node, &cmd) && cmd == SGP_CMD_PARAM_READ) req = it;
+        if (is_cmd(*it, SGP_CMD_PARAM_READ)) req = it;
       }
       REQUIRE(req != in.end());
       const hal::CanFrame r = *req;
@@ -342,7 +342,7 @@ TEST_CASE("a host thread not scheduled for a while: queued answers and heartbeat
       w.advance(5000000);
       ahead = w.host_end.inbox.size();
       in.push_back(r);
-      w.advance(pause - 5000000);
+      w.advance(k.pause - 5000000);
       if (k.read_cost > 0) {
         // from now on each frame read takes read_cost; the world steps on meanwhile
         w.host_end.on_read = [&w, &spent, cost = k.read_cost] {
@@ -373,12 +373,7 @@ TEST_CASE("node heartbeats stop: the client calls the node lost after node_timeo
     // From now on the node's heartbeats (or all its frames) vanish; its
     // encoder stream goes on at 2 x 1 kHz when others_flow.
     const std::int64_t silenced_at = w.clock.now_ns();
-    w.node_end.on_send = [&](hal::CanFrame& f) {
-      std::uint8_t node = 0, cmd = 0;
-      const bool hb = sgp_split_id(static_cast<std::uint16_t>(f.id), &node, &cmd) && cmd == SGP_CMD_NODE_HEARTBEAT;
-      if (!hb && others_flow) return true;
-      return false;
-    };
+    w.node_end.on_send = [&](hal::CanFrame& f) { return others_flow && !is_cmd(f, SGP_CMD_NODE_HEARTBEAT); };
     const std::int64_t t0 = w.clock.now_ns();
     gripper::ClientError e = gripper::ClientError::kOk;
     while (e == gripper::ClientError::kOk && w.clock.now_ns() - t0 < 2000000000) e = client.service(10000000);
