@@ -17,6 +17,26 @@ sgp_frame to_sgp(const LogFrame& f) noexcept {
   return s;
 }
 
+// The 8-bit sample counter's continuity of one stream (see the header).
+void account(SampleStream& st, const sgp_encoder& e, double t) noexcept {
+  if (st.frames == 0) st.first_s = t;
+  st.last_s = t;
+  ++st.frames;
+  if (st.have_last) {
+    const std::uint8_t delta = static_cast<std::uint8_t>(e.sample - st.last);
+    if (delta == 0) {
+      ++st.repeated;
+    } else if (delta > 1) {
+      ++st.gaps;
+      st.missing += static_cast<std::uint64_t>(delta - 1);
+    }
+  }
+  st.have_last = true;
+  st.last = e.sample;
+  for (int j = 0; j < 2; ++j)
+    if (e.flags[j] != 0) ++st.flagged[j];
+}
+
 }  // namespace
 
 int wrap_counts(int d) noexcept {
@@ -77,12 +97,21 @@ Decoded LogStats::add(const LogFrame& f) {
       it = e2e_.emplace(s.id, r).first;
     }
     d.e2e = sgp_e2e_check(&it->second, &s);
-    if (d.e2e == SGP_E2E_NOT_PROTECTED) ++decode_errors_;
+    if (d.e2e == SGP_E2E_NOT_PROTECTED) {  // the right id with the wrong DLC: one decode error
+      ++decode_errors_;
+      return d;
+    }
+    // The protocol's rule: a frame the E2E check refuses (wrong CRC, repeated,
+    // out of sequence) is not used. It is still decoded for the CSV, which
+    // marks its class, but it feeds no calibration, no counter continuity and
+    // no plot.
+    d.usable = sgp_e2e_accepted(d.e2e) != 0;
   }
   switch (cmd) {
     case SGP_CMD_VERSION: {
       sgp_version v{};
       if (sgp_unpack_version(&s, &v) == SGP_OK) {
+        if (!d.usable) break;
         ni.have_version = true;
         ni.version = v;
       } else {
@@ -96,7 +125,7 @@ Decoded LogStats::add(const LogFrame& f) {
         ++decode_errors_;
         break;
       }
-      if (r.status == SGP_PARAM_OK && r.index >= SGP_PARAM_ZERO_RAW_F0P && r.index <= SGP_PARAM_ZERO_RAW_F1D &&
+      if (d.usable && r.status == SGP_PARAM_OK && r.index >= SGP_PARAM_ZERO_RAW_F0P && r.index <= SGP_PARAM_ZERO_RAW_F1D &&
           r.value >= 0.0f && r.value < 16384.0f) {
         const int k = r.index - SGP_PARAM_ZERO_RAW_F0P;
         ni.have_zero[k / 2][k % 2] = true;
@@ -112,26 +141,10 @@ Decoded LogStats::add(const LogFrame& f) {
         ++decode_errors_;
         break;
       }
-      SampleStream& st = streams_[node * 2 + finger];
-      if (st.frames == 0) st.first_s = t;
-      st.last_s = t;
-      ++st.frames;
-      if (st.have_last) {
-        const std::uint8_t delta = static_cast<std::uint8_t>(e.sample - st.last);
-        if (delta == 0) {
-          ++st.repeated;
-        } else if (delta > 1) {
-          ++st.gaps;
-          st.missing += static_cast<std::uint64_t>(delta - 1);
-        }
-      }
-      st.have_last = true;
-      st.last = e.sample;
-      for (int j = 0; j < 2; ++j)
-        if (e.flags[j] != 0) ++st.flagged[j];
       d.kind = Decoded::kEncoder;
       d.finger = finger;
       d.encoder = e;
+      if (d.usable) account(streams_[node * 2 + finger], e, t);
       d.joint_valid = ni.calibrated();
       static const GripperModel g = default_gripper();
       const double open[2] = {static_cast<double>(g.finger.open_proximal), static_cast<double>(g.finger.open_distal)};

@@ -14,7 +14,8 @@
 //  * E2E-protected commands: one sgp_e2e_receiver per id (max delta 3, the
 //    node's default) classifies the frame (ok / some lost / wrong CRC /
 //    repeated / wrong sequence); frames of the right id but wrong DLC are
-//    counted as decode errors;
+//    counted as decode errors (once) and not decoded; frames the check
+//    refuses are decoded (Decoded::usable false) but feed nothing below;
 //  * ENCODER_F0/F1: the 8-bit sample counter per (node, finger): a step of 1 is
 //    contiguous, 0 a repeat, k > 1 a gap of k - 1 missing samples (a loss of
 //    256 samples or more in a row aliases: it is then undercounted by a
@@ -76,6 +77,10 @@ struct Decoded {
   sgp_encoder encoder{};
   sgp_motor motor{};
   sgp_e2e_class e2e = SGP_E2E_NOT_PROTECTED;
+  /// false when the E2E check refused the frame (wrong CRC, repeated, out of
+  /// sequence): the protocol says not to use it, so LogStats and the plot skip
+  /// it; the CSV still lists it with its class.
+  bool usable = true;
   bool joint_valid = false;     ///< node calibrated: joint_rad is meaningful
   double sensor_rad[2] = {0, 0};
   double joint_rad[2] = {0, 0};

@@ -56,7 +56,8 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
   try {
     for_each_frame(o.log_path, [&](const LogFrame& f) {
       const Decoded d = stats.add(f);
-      const bool plot = !o.plot_path.empty();  // the series are kept in memory only for a plot
+      // The series are kept in memory only for a plot, and only with frames the E2E check accepted.
+      const bool plot = !o.plot_path.empty() && d.usable;
       if (d.kind == Decoded::kEncoder) {
         if (plot)
           for (int j = 0; j < 2; ++j) angles[d.node * 4 + d.finger * 2 + j].push_back({f.time_s(), d.encoder.raw[j]});

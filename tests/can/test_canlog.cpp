@@ -186,13 +186,22 @@ TEST_CASE("LogStats: sample-counter gaps and repeats per finger, E2E classes per
     sgp_frame f{};
     REQUIRE(sgp_pack_encoder(1, 1, &e, &f) == SGP_OK);
     if (k == 2) f.data[0] ^= 0x5A;
-    s.add(from_sgp(f, t += 1000));
+    const Decoded d = s.add(from_sgp(f, t += 1000));
+    CHECK(d.kind == Decoded::kEncoder);  // decoded for the CSV either way
+    CHECK(d.usable == (k != 2 && k != 4));
   }
   const SampleStream& f0 = s.streams().at(1 * 2 + 0);
   CHECK(f0.frames == 6);
   CHECK(f0.gaps == 1);
   CHECK(f0.missing == 2);
   CHECK(f0.repeated == 1);
+  // finger 1's frames the E2E check refuses (sample 2: wrong CRC; sample 4: a
+  // repeated alive counter) are not used: samples 0, 1, 3 remain, one missing
+  const SampleStream& f1 = s.streams().at(1 * 2 + 1);
+  CHECK(f1.frames == 3);
+  CHECK(f1.gaps == 1);
+  CHECK(f1.missing == 1);
+  CHECK(f1.repeated == 0);
   const sgp_e2e_receiver& r0 = s.e2e().at(0x024);
   CHECK(r0.ok == 6);  // the repeated sample counter still had a new alive counter
   const sgp_e2e_receiver& r1 = s.e2e().at(0x025);
@@ -209,10 +218,13 @@ TEST_CASE("LogStats: sample-counter gaps and repeats per finger, E2E classes per
   s.add(frame(0x123, {1, 2}));
   s.add(frame(kErrFlag | 0x4u, {0, 0, 0, 0, 0, 0, 0, 0}));
   s.add(frame(0x024 | kRtrFlag, {}));
-  s.add(frame(0x024, {1, 2, 3}));
+  const Decoded short_frame = s.add(frame(0x024, {1, 2, 3}));
+  CHECK(short_frame.kind == Decoded::kNone);
   CHECK(s.error_frames() == 1);
   CHECK(s.rtr_frames() == 1);
-  CHECK(s.decode_errors() >= 1);
+  CHECK(s.decode_errors() == 1);  // the wrong-length frame, counted once
+  CHECK(s.e2e().at(0x024).not_protected == 1);
+  CHECK(s.streams().at(1 * 2 + 0).frames == 6);
   CHECK(s.by_id().count("err:0x00000004") == 1);
   CHECK(s.by_id().count("rtr:0x024") == 1);
 }
