@@ -94,7 +94,8 @@ bool parse_line(std::string_view s, LogFrame* out, ParseError* err) {
   const std::size_t sec_start = i;
   std::int64_t sec = 0;
   while (i < s.size() && s[i] >= '0' && s[i] <= '9') {
-    if (i - sec_start >= 18) return fail(err, i, "timestamp seconds too long (more than 18 digits)");
+    if (i - sec_start >= kMaxSecondsDigits)
+      return fail(err, i, "timestamp seconds too long (more than 12 digits: past the year 33658)");
     sec = sec * 10 + (s[i] - '0');
     ++i;
   }

@@ -19,7 +19,9 @@
 // Timestamps come from the kernel (SO_TIMESTAMPNS truncated to microseconds:
 // the same value SO_TIMESTAMP, which candump uses, reports).
 //
-// Limits: interface names of 1..15 characters (IFNAMSIZ - 1); classic frames
+// Limits: seconds of at most 12 digits (kMaxSecondsDigits: up to the year
+// 33658, so a time in microseconds fits an int64); interface names of 1..15
+// characters (IFNAMSIZ - 1); classic frames
 // 0..8 bytes, FD frames one of 0..8, 12, 16, 20, 24, 32, 48, 64 bytes. The
 // parser accepts upper or lower case hex and nothing else: no trailing text,
 // no comments (python-can and canplayer would trip on them too).
@@ -40,10 +42,11 @@ inline constexpr std::uint32_t kErrFlag = 0x20000000u;  ///< CAN_ERR_FLAG: error
 inline constexpr std::uint32_t kSffMask = 0x000007FFu;
 inline constexpr std::uint32_t kEffMask = 0x1FFFFFFFu;
 inline constexpr std::size_t kMaxIfaceLen = 15;
+inline constexpr std::size_t kMaxSecondsDigits = 12;
 
 /// One logged frame.
 struct LogFrame {
-  std::int64_t sec = 0;      ///< receive time, seconds since 1970-01-01 UTC (>= 0)
+  std::int64_t sec = 0;      ///< receive time, seconds since 1970-01-01 UTC (0 .. 10^12 - 1)
   std::int32_t usec = 0;     ///< microseconds, 0..999999
   std::string iface;         ///< interface name, 1..15 characters, no white space
   std::uint32_t can_id = 0;  ///< id with the kEffFlag / kRtrFlag / kErrFlag bits, as struct can_frame
@@ -60,6 +63,8 @@ struct LogFrame {
     return is_error() ? (can_id & kEffMask) : is_extended() ? (can_id & kEffMask) : (can_id & kSffMask);
   }
   double time_s() const noexcept { return static_cast<double>(sec) + static_cast<double>(usec) * 1e-6; }
+  /// The receive time in microseconds since the epoch (exact: below 10^18 for sec < 10^12).
+  std::int64_t time_us() const noexcept { return sec * 1000000 + usec; }
 };
 
 /// Longest line format_line() writes, newline and terminating NUL included:

@@ -26,22 +26,33 @@ int append_csv_rows(const LogFrame& f, const Decoded& d, std::string* out) {
   return 2;
 }
 
-std::string iso_utc(double epoch_s) {
-  const auto sec = static_cast<std::time_t>(std::floor(epoch_s));
-  const auto usec = static_cast<long>(std::lround((epoch_s - static_cast<double>(sec)) * 1e6));
+std::string iso_utc_us(std::int64_t epoch_us) {
+  std::int64_t s = epoch_us / 1000000, us = epoch_us % 1000000;
+  if (us < 0) {
+    us += 1000000;
+    --s;
+  }
+  const auto sec = static_cast<std::time_t>(s);
   std::tm tm{};
-  gmtime_r(&sec, &tm);
-  char b[64];
-  std::snprintf(b, sizeof b, "%04d-%02d-%02dT%02d:%02d:%02d.%06ldZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
-                tm.tm_hour, tm.tm_min, tm.tm_sec, usec > 999999 ? 999999L : usec);
+  char b[80];
+  if (gmtime_r(&sec, &tm) == nullptr || tm.tm_year > 9999 - 1900 || tm.tm_year < -1900) {
+    std::snprintf(b, sizeof b, "%" PRId64 ".%06" PRId64 " s since the epoch", s, us);
+  } else {
+    std::snprintf(b, sizeof b, "%04d-%02d-%02dT%02d:%02d:%02d.%06" PRId64 "Z", tm.tm_year + 1900, tm.tm_mon + 1,
+                  tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, us);
+  }
   return b;
+}
+
+std::string iso_utc(double epoch_s) {
+  return iso_utc_us(std::isfinite(epoch_s) && std::abs(epoch_s) < 9e12 ? std::llround(epoch_s * 1e6) : 0);
 }
 
 namespace {
 
 double rate(const IdCount& c) {
-  const double span = c.last_s - c.first_s;
-  return c.frames > 1 && span > 0 ? static_cast<double>(c.frames - 1) / span : 0.0;
+  const std::int64_t span_us = c.last_us - c.first_us;
+  return c.frames > 1 && span_us > 0 ? static_cast<double>(c.frames - 1) / (static_cast<double>(span_us) * 1e-6) : 0.0;
 }
 
 std::string id_name(const std::string& key) {
@@ -72,7 +83,7 @@ nlohmann::json stats_json(const LogStats& s) {
   }
   j["frames"] = {{"total", s.total()},     {"data", s.data_frames()}, {"remote", s.rtr_frames()},
                  {"error", s.error_frames()}, {"fd", s.fd_frames()},   {"decode_errors", s.decode_errors()},
-                 {"by_id", by_id}};
+                 {"out_of_order", s.out_of_order()}, {"by_id", by_id}};
   json nodes = json::array(), versions = json::object(), zeros = json::object();
   for (const auto& [id, n] : s.nodes()) {
     nodes.push_back(id);
@@ -119,11 +130,17 @@ nlohmann::json stats_json(const LogStats& s) {
 }
 
 void print_summary(const LogStats& s, std::FILE* out) {
-  const double span = s.last_s() - s.first_s();
+  const double span = static_cast<double>(s.last_us() - s.first_us()) * 1e-6;
   std::fprintf(out, "frames %" PRIu64 " (data %" PRIu64 ", remote %" PRIu64 ", error %" PRIu64 ", fd %" PRIu64
                "), decode errors %" PRIu64 ", span %.3f s\n",
                s.total(), s.data_frames(), s.rtr_frames(), s.error_frames(), s.fd_frames(), s.decode_errors(), span);
-  if (s.total() > 0) std::fprintf(out, "from %s to %s\n", iso_utc(s.first_s()).c_str(), iso_utc(s.last_s()).c_str());
+  if (s.total() > 0)
+    std::fprintf(out, "from %s to %s\n", iso_utc_us(s.first_us()).c_str(), iso_utc_us(s.last_us()).c_str());
+  if (s.out_of_order() > 0)
+    std::fprintf(out,
+                 "warning: %" PRIu64 " frames are stamped earlier than the frame before them (the span and the rates "
+                 "run from the earliest stamp to the latest)\n",
+                 s.out_of_order());
   for (const auto& [k, c] : s.by_id()) {
     const std::string n = id_name(k);
     std::fprintf(out, "id %-14s %-24s %10" PRIu64 " frames %9.1f Hz\n", k.c_str(), n.c_str(), c.frames, rate(c));

@@ -51,7 +51,10 @@ void print_summary(const LogStats& s, std::FILE* out);
 /// Writes `text` to `path` with every call checked; false and `err` on failure.
 bool write_text_file(const std::string& path, const std::string& text, std::string* err);
 
-/// "2026-12-13T13:15:00.123456Z"
+/// "2026-12-13T13:15:00.123456Z" for a time in microseconds since the epoch;
+/// a time gmtime() cannot represent is written as "SECONDS.MICROSECONDS s since the epoch".
+std::string iso_utc_us(std::int64_t epoch_us);
+/// The same for seconds (the recorder's clock readings), rounded to microseconds.
 std::string iso_utc(double epoch_s);
 
 }  // namespace canlog

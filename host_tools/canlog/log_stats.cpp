@@ -1,6 +1,7 @@
 // canlog/log_stats.cpp — frame accounting and decoding through firmware_proto.
 #include "log_stats.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "slicegrasp/gripper.hpp"
@@ -18,9 +19,7 @@ sgp_frame to_sgp(const LogFrame& f) noexcept {
 }
 
 // The 8-bit sample counter's continuity of one stream (see the header).
-void account(SampleStream& st, const sgp_encoder& e, double t) noexcept {
-  if (st.frames == 0) st.first_s = t;
-  st.last_s = t;
+void account(SampleStream& st, const sgp_encoder& e) noexcept {
   ++st.frames;
   if (st.have_last) {
     const std::uint8_t delta = static_cast<std::uint8_t>(e.sample - st.last);
@@ -62,13 +61,23 @@ std::string LogStats::id_key(const LogFrame& f) {
 
 Decoded LogStats::add(const LogFrame& f) {
   Decoded d;
-  const double t = f.time_s();
-  if (total_ == 0) first_s_ = t;
-  last_s_ = t;
+  const std::int64_t t = f.time_us();
+  if (total_ == 0) {
+    first_us_ = last_us_ = t;
+  } else {
+    if (t < prev_us_) ++out_of_order_;
+    first_us_ = std::min(first_us_, t);
+    last_us_ = std::max(last_us_, t);
+  }
+  prev_us_ = t;
   ++total_;
   IdCount& c = by_id_[id_key(f)];
-  if (c.frames == 0) c.first_s = t;
-  c.last_s = t;
+  if (c.frames == 0) {
+    c.first_us = c.last_us = t;
+  } else {
+    c.first_us = std::min(c.first_us, t);
+    c.last_us = std::max(c.last_us, t);
+  }
   ++c.frames;
   if (f.is_error()) {
     ++err_;
@@ -144,7 +153,7 @@ Decoded LogStats::add(const LogFrame& f) {
       d.kind = Decoded::kEncoder;
       d.finger = finger;
       d.encoder = e;
-      if (d.usable) account(streams_[node * 2 + finger], e, t);
+      if (d.usable) account(streams_[node * 2 + finger], e);
       d.joint_valid = ni.calibrated();
       static const GripperModel g = default_gripper();
       const double open[2] = {static_cast<double>(g.finger.open_proximal), static_cast<double>(g.finger.open_distal)};

@@ -7,7 +7,8 @@
 //
 // Per frame, add():
 //  * counts frames per CAN id (data, remote, error and FD frames counted apart),
-//    first and last receive time per id (rates);
+//    earliest and latest receive time per id (rates), in integer microseconds;
+//    frames stamped earlier than the one before are counted (out_of_order());
 //  * protocol frames (ids 0x020..0x07F, node 1..3): node ids seen; VERSION
 //    frames (protocol and firmware version per node); PARAM_RESP of the
 //    read-only encoder zeros (parameters 9..12, set by HOME) as calibration;
@@ -45,7 +46,7 @@ int wrap_counts(int d) noexcept;
 
 struct IdCount {
   std::uint64_t frames = 0;
-  double first_s = 0, last_s = 0;
+  std::int64_t first_us = 0, last_us = 0;  ///< earliest and latest receive time (us since the epoch)
 };
 
 /// Sample-counter continuity of one finger's encoder stream.
@@ -57,7 +58,6 @@ struct SampleStream {
   std::uint64_t flagged[2] = {0, 0};  ///< frames with any sensor flag set, per joint
   bool have_last = false;
   std::uint8_t last = 0;
-  double first_s = 0, last_s = 0;
 };
 
 struct NodeInfo {
@@ -105,20 +105,26 @@ class LogStats {
   /// Sample streams keyed node * 2 + finger.
   const std::map<int, SampleStream>& streams() const noexcept { return streams_; }
   const std::map<int, NodeInfo>& nodes() const noexcept { return nodes_; }
-  double first_s() const noexcept { return first_s_; }
-  double last_s() const noexcept { return last_s_; }
+  /// Earliest and latest receive time of all frames (us since the epoch; 0 before the first).
+  std::int64_t first_us() const noexcept { return first_us_; }
+  std::int64_t last_us() const noexcept { return last_us_; }
+  double first_s() const noexcept { return static_cast<double>(first_us_) * 1e-6; }
+  /// Frames stamped earlier than the frame before them (a log put together
+  /// from several, or a clock step): the span still runs from the earliest
+  /// to the latest stamp.
+  std::uint64_t out_of_order() const noexcept { return out_of_order_; }
 
   /// "0x024" (standard), "0x12345678x" (extended), "err:0x00000004" (error
   /// class), with "rtr:" / "fd:" prefixes for remote and FD frames.
   static std::string id_key(const LogFrame& f);
 
  private:
-  std::uint64_t total_ = 0, data_ = 0, rtr_ = 0, err_ = 0, fd_ = 0, decode_errors_ = 0;
+  std::uint64_t total_ = 0, data_ = 0, rtr_ = 0, err_ = 0, fd_ = 0, decode_errors_ = 0, out_of_order_ = 0;
   std::map<std::string, IdCount> by_id_;
   std::map<std::uint16_t, sgp_e2e_receiver> e2e_;
   std::map<int, SampleStream> streams_;
   std::map<int, NodeInfo> nodes_;
-  double first_s_ = 0, last_s_ = 0;
+  std::int64_t first_us_ = 0, last_us_ = 0, prev_us_ = 0;
 };
 
 }  // namespace canlog

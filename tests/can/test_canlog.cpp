@@ -148,6 +148,7 @@ TEST_CASE("candump -l lines: bad input is refused with the column and the reason
       {"(1700000000.123456) vcan0 123#00 # comment", 33, "expected a hex digit"},
       {"(1700000000.123456) vcan0 C0000000#00", 27, "above 1FFFFFFF"},
       {"(1700000000.123456) vcan0 E0000000#00", 27, "EFF/RTR"},
+      {"(1000000000000.000000) vcan0 123#00", 14, "more than 12 digits"},
   };
   for (const Bad& b : bad) {
     LogFrame f;
@@ -227,6 +228,43 @@ TEST_CASE("LogStats: sample-counter gaps and repeats per finger, E2E classes per
   CHECK(s.streams().at(1 * 2 + 0).frames == 6);
   CHECK(s.by_id().count("err:0x00000004") == 1);
   CHECK(s.by_id().count("rtr:0x024") == 1);
+}
+
+TEST_CASE("LogStats: spans and rates in whole microseconds; stamps out of order are counted, not trusted") {
+  // 1 us apart at today's epoch: a double of the seconds would give 1048576 Hz
+  LogStats a;
+  a.add(frame(0x123, {}, 1700000000, 0));
+  a.add(frame(0x123, {}, 1700000000, 1));
+  CHECK(a.by_id().at("0x123").last_us - a.by_id().at("0x123").first_us == 1);
+  CHECK(stats_json(a)["frames"]["by_id"]["0x123"]["rate_hz"].get<double>() == 1e6);
+  CHECK(a.out_of_order() == 0);
+  // 12-digit seconds keep their microseconds
+  LogStats b;
+  b.add(frame(0x123, {}, 999999999998, 999999));
+  b.add(frame(0x123, {}, 999999999999, 0));
+  CHECK(b.last_us() - b.first_us() == 1);
+  // a stamp that steps back: the span runs from the earliest to the latest
+  LogStats c;
+  c.add(frame(0x123, {}, 1700000000, 100));
+  c.add(frame(0x123, {}, 1600000000, 0));
+  c.add(frame(0x123, {}, 1700000000, 200));
+  CHECK(c.out_of_order() == 1);
+  CHECK(c.first_us() == 1600000000000000);
+  CHECK(c.last_us() == 1700000000000200);
+  CHECK(stats_json(c)["frames"]["out_of_order"].get<std::uint64_t>() == 1);
+  char buf[4096] = {};
+  std::FILE* mem = fmemopen(buf, sizeof buf - 1, "w");
+  REQUIRE(mem != nullptr);
+  print_summary(c, mem);
+  std::fclose(mem);
+  const std::string text = buf;
+  CHECK_MESSAGE(text.find("span 100000000.000 s") != std::string::npos, text);
+  CHECK_MESSAGE(text.find("from 2020-09-13T12:26:40.000000Z to 2023-11-14T22:13:20.000200Z") != std::string::npos, text);
+  CHECK_MESSAGE(text.find("warning: 1 frames are stamped earlier") != std::string::npos, text);
+  // times gmtime() cannot give a four-digit year for are written as seconds
+  CHECK(iso_utc_us(999999999999000001) == "999999999999.000001 s since the epoch");
+  CHECK(iso_utc_us(0) == "1970-01-01T00:00:00.000000Z");
+  CHECK(iso_utc(1.5) == "1970-01-01T00:00:01.500000Z");
 }
 
 TEST_CASE("LogStats: home zeros from PARAM_RESP give joint angles; CSV rows carry them") {
