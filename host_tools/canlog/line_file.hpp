@@ -22,6 +22,13 @@
 namespace slicegrasp {
 namespace canlog {
 
+/// Whether two paths name the same regular file, existing or to be created
+/// (the same inode, or the same absolute path after resolving symbolic links
+/// and "..", as far as they exist). Devices and pipes (/dev/null, /dev/stdout)
+/// never collide: writing one twice loses nothing. Used so that no output of
+/// a command overwrites its input or another of its outputs.
+bool same_file(const std::string& a, const std::string& b);
+
 class LineFile {
  public:
   static constexpr std::size_t kCapacity = 64 * 1024;

@@ -39,6 +39,25 @@ std::uint64_t for_each_frame(const std::string& path, const std::function<void(c
 }
 
 int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
+  // No output may overwrite the log or another output (the CSV is created
+  // before the log is read: `--csv LOG` would have emptied the log).
+  const std::pair<const char*, const std::string*> outputs[] = {
+      {"--csv", &o.csv_path}, {"--json", &o.json_path}, {"--plot", &o.plot_path}};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::string& p = *outputs[i].second;
+    if (p.empty()) continue;
+    if (same_file(p, o.log_path)) {
+      std::fprintf(err, "slicegrasp log decode: error: %s %s is the log being decoded\n", outputs[i].first, p.c_str());
+      return 2;
+    }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (!outputs[k].second->empty() && same_file(p, *outputs[k].second)) {
+        std::fprintf(err, "slicegrasp log decode: error: %s and %s name the same file %s\n", outputs[k].first,
+                     outputs[i].first, p.c_str());
+        return 2;
+      }
+    }
+  }
   LogStats stats;
   LineFile csv;
   if (!o.csv_path.empty() && (!csv.open(o.csv_path) || !csv.append(kCsvHeader, std::strlen(kCsvHeader)))) {
@@ -73,6 +92,9 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
     });
   } catch (const LogError& e) {
     std::fprintf(err, "slicegrasp log decode: error: %s\n", e.what());
+    if (csv.is_open() && csv.close() && !csv_failed)
+      std::fprintf(err, "slicegrasp log decode: %s holds only the %" PRIu64 " CSV rows of the frames before that line\n",
+                   o.csv_path.c_str(), csv.written_lines() - 1);
     return 2;
   }
   int rc = 0;

@@ -3,6 +3,7 @@
 
 #include <cinttypes>
 #include <ctime>
+#include <filesystem>
 #include <vector>
 
 #include "line_file.hpp"
@@ -42,6 +43,7 @@ class Run {
   int go(const std::atomic<bool>& stop, std::FILE* out);
 
  private:
+  bool csv_collides() const;
   bool open_next_log();
   bool close_log();
   bool handle(const LogFrame& f);
@@ -192,23 +194,48 @@ int Run::finish(int rc, const char* reason, std::FILE* out) {
   return rc;
 }
 
+bool Run::csv_collides() const {
+  const std::string side = paths_.stem + ".json";
+  const char* what = nullptr;
+  if (same_file(o_.csv_path, side)) {
+    what = "the sidecar";
+  } else if (!rotating_ && same_file(o_.csv_path, o_.log_path)) {
+    what = "the log";
+  } else if (rotating_) {
+    // a rotated log's name: STEM_ + digits + the log's extension
+    namespace fs = std::filesystem;
+    const std::string c = fs::absolute(o_.csv_path).lexically_normal().string();
+    const std::string s = fs::absolute(paths_.stem).lexically_normal().string() + "_";
+    const std::string& e = paths_.ext;
+    if (c.size() > s.size() + e.size() && c.compare(0, s.size(), s) == 0 &&
+        c.compare(c.size() - e.size(), e.size(), e) == 0 &&
+        c.find_first_not_of("0123456789", s.size()) == c.size() - e.size()) {
+      what = "one of the rotated logs";
+    }
+  }
+  if (what == nullptr) return false;
+  std::fprintf(err_, "slicegrasp log: error: --csv %s is %s\n", o_.csv_path.c_str(), what);
+  return true;
+}
+
 int Run::go(const std::atomic<bool>& stop, std::FILE* out) {
   if (o_.log_path.empty()) o_.log_path = default_log_name();
   paths_ = split(o_.log_path);
   rotating_ = o_.rotate_bytes > 0 || o_.rotate_s > 0;
+  if (!o_.csv_path.empty() && csv_collides()) return 2;
   if (!sock_.open(o_.iface)) {
     std::fprintf(err_, "slicegrasp log: error: %s\n", sock_.error().c_str());
     return 1;
   }
   start_s_ = now_realtime();
-  if (!open_next_log()) return 1;
+  // The CSV first: a CSV that cannot be created must not cost an existing log its contents.
   if (!o_.csv_path.empty()) {
     if (!csv_.open(o_.csv_path) || !csv_.append(kCsvHeader, std::char_traits<char>::length(kCsvHeader))) {
       std::fprintf(err_, "slicegrasp log: error: %s\n", csv_.error().c_str());
-      log_.close();
       return 1;
     }
   }
+  if (!open_next_log()) return 1;
   std::fprintf(out, "slicegrasp log: recording %s to %s%s%s (SIGINT / SIGTERM stops)\n", o_.iface.c_str(),
                log_.path().c_str(), o_.csv_path.empty() ? "" : " and ", o_.csv_path.c_str());
   std::fflush(out);

@@ -373,6 +373,66 @@ TEST_CASE("decode: a malformed line names the file, the line and the column") {
   unlink(path.c_str());
 }
 
+TEST_CASE("decode: no output overwrites the log or another output") {
+  const std::string log = tmp_path("in.log"), link = tmp_path("in-link.log"), csv = tmp_path("out.csv");
+  const std::string text = "(1700000000.000001) vcan0 123#00\n(1700000000.000002) vcan0 123#01\n";
+  {
+    std::ofstream o(log);
+    o << text;
+  }
+  REQUIRE(symlink(log.c_str(), link.c_str()) == 0);
+  CHECK(same_file(log, log));
+  CHECK(same_file(log, link));
+  CHECK(same_file(csv, "/tmp/../tmp/" + csv.substr(5)));  // neither exists yet: the same name
+  CHECK_FALSE(same_file(log, csv));
+  CHECK_FALSE(same_file("/dev/null", "/dev/null"));  // a device is written twice without loss
+  auto run = [](const DecodeOptions& o, std::string* msg) {
+    char buf[1024] = {};
+    std::FILE* mem = fmemopen(buf, sizeof buf - 1, "w");
+    std::FILE* devnull = std::fopen("/dev/null", "w");
+    const int rc = decode(o, devnull, mem);
+    std::fclose(mem);
+    std::fclose(devnull);
+    *msg = buf;
+    return rc;
+  };
+  std::string msg;
+  DecodeOptions o;
+  o.log_path = log;
+  for (const std::string& target : {log, link}) {
+    o.csv_path = target;
+    CHECK(run(o, &msg) == 2);
+    CHECK_MESSAGE(msg.find("--csv " + target + " is the log being decoded") != std::string::npos, msg);
+    o.csv_path.clear();
+    o.plot_path = target;
+    CHECK(run(o, &msg) == 2);
+    CHECK_MESSAGE(msg.find("--plot " + target + " is the log being decoded") != std::string::npos, msg);
+    o.plot_path.clear();
+  }
+  o.csv_path = csv;
+  o.json_path = csv;
+  CHECK(run(o, &msg) == 2);
+  CHECK_MESSAGE(msg.find("--csv and --json name the same file") != std::string::npos, msg);
+  char back[256] = {};
+  std::FILE* in = std::fopen(log.c_str(), "r");
+  REQUIRE(in != nullptr);
+  const std::size_t got = std::fread(back, 1, sizeof back - 1, in);
+  std::fclose(in);
+  CHECK(std::string(back, got) == text);  // the log is untouched
+  // a malformed line after one good frame: the CSV says how far it got
+  {
+    std::ofstream b(log, std::ios::app);
+    b << "(1700000000.000003) vcan0 123#0\n";
+  }
+  o.json_path.clear();
+  CHECK(run(o, &msg) == 2);
+  CHECK_MESSAGE(msg.find(":3:32: data: odd number") != std::string::npos, msg);
+  CHECK_MESSAGE(msg.find(csv + " holds only the 0 CSV rows of the frames before that line") != std::string::npos, msg);
+  unlink(link.c_str());
+  unlink(log.c_str());
+  unlink(csv.c_str());
+}
+
 TEST_CASE("SVG plot: axes, ticks, legend, one polyline per series, envelope reduction") {
   CHECK(nice_ticks(0, 10, 5) == std::vector<double>{0, 2, 4, 6, 8, 10});
   CHECK(nice_ticks(-0.3, 0.3, 6).front() == doctest::Approx(-0.3));
