@@ -41,6 +41,10 @@ RefineOutput refine_best(const std::vector<double>& triangles, const OctreeBase&
                          PlannerScratch& storage, const RefineOptions& options) {
   RefineOutput out;
   if (!options.enabled || result.num_best == 0) return out;
+  const char* why = nullptr;
+  if (!ok(check_refine(gripper, options.params, &why)) && why != nullptr) {
+    throw std::runtime_error(std::string(why) + " (or plan with --no-refine)");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   static std::vector<Real> soup;      // the triangle corners, outliving the object
   static std::vector<std::uint32_t> idx;

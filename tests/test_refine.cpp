@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "slicegrasp/plan.hpp"
@@ -317,6 +318,72 @@ TEST_CASE("refine: bad arguments and capacity are errors") {
   CullStorage<8> tiny;
   CHECK(refine_grasp(g_object, g, slice_at(Pose{}), RefineParams{}, tiny, &r, &rep) ==
         Status::kCapacityExceeded);
+}
+
+TEST_CASE("refine: every sweep ends: check_refine() refuses what would not, and bisection stops at rounding") {
+  const GripperModel g = default_gripper();
+  const char* why = nullptr;
+  CHECK(check_refine(g, RefineParams{}, &why) == Status::kOk);
+  CHECK(why == nullptr);
+  auto refused = [&](const GripperModel& gm, const RefineParams& p, const char* says) {
+    why = nullptr;
+    CHECK(check_refine(gm, p, &why) == Status::kInvalidArgument);
+    REQUIRE(why != nullptr);
+    CHECK_MESSAGE(std::string(why).find(says) != std::string::npos, why);
+  };
+  // zero-thickness links (valid for the slice model) have no body to close on a mesh
+  GripperModel flat = g;
+  flat.finger.distal_thickness = 0;
+  REQUIRE(flat.validate() == Status::kOk);
+  refused(flat, RefineParams{}, "thickness > 0");
+  // steps so small that a sweep would take more than kMaxSweepSteps
+  GripperModel hair = g;
+  hair.finger.proximal_thickness = Real(1e-30);
+  refused(hair, RefineParams{}, "kMaxSweepSteps coarse steps");
+  RefineParams fine_steps;
+  fine_steps.coarse_step = Real(1e-9);
+  refused(g, fine_steps, "kMaxSweepSteps coarse steps");
+  RefineParams far_back;
+  far_back.max_backoff = Real(kMaxSweepSteps) * far_back.coarse_step * 2;
+  refused(g, far_back, "max_backoff / coarse_step");
+  RefineParams p;
+  p.normal_k = 2;
+  refused(g, p, "normal_k");
+  const GripperModel bad_gripper = [&] {
+    GripperModel b = g;
+    b.palm_width = -1;
+    return b;
+  }();
+  refused(bad_gripper, RefineParams{}, "palm_width");
+  const sgtest::Mesh m = sgtest::cylinder_y(Real(0.025), Real(0.06), Vec3(0, 0, 0.05), 360, 4);
+  REQUIRE(g_object.build_mesh(m.view()) == Status::kOk);
+  GraspContacts r;
+  RefineReport rep;
+  CHECK(refine_grasp(g_object, flat, slice_at(Pose{}), RefineParams{}, g_cull, &r, &rep) ==
+        Status::kInvalidArgument);
+  // A contact tolerance far below the rounding step of the joint angles: the
+  // bisection stops where no Real lies between its ends (it used to loop
+  // forever), and the angle is the one the default tolerance finds, to it.
+  GraspContacts ref;
+  RefineReport ref_rep;
+  REQUIRE(refine_grasp(g_object, g, slice_at(Pose{}), RefineParams{}, g_cull, &ref, &ref_rep) == Status::kOk);
+  RefineParams tiny;
+  tiny.contact_tolerance = Real(1e-30);
+  REQUIRE(check_refine(g, tiny) == Status::kOk);
+  REQUIRE(refine_grasp(g_object, g, slice_at(Pose{}), tiny, g_cull, &r, &rep) == Status::kOk);
+  const Real reach = g.finger.proximal_length + g.finger.distal_length;
+  for (int f = 0; f < 2; ++f) {
+    for (int j = 0; j < 2; ++j) {
+      CHECK(r.stop[f][j] == ref.stop[f][j]);
+      CHECK(std::abs(r.theta[f][j] - ref.theta[f][j]) <= RefineParams{}.contact_tolerance / Real(0.01));
+    }
+  }
+  // each bisection halves a bracket of at most one coarse step: at most the
+  // Real's mantissa bits per joint more than the default's
+  const int mantissa = std::numeric_limits<Real>::digits;
+  MESSAGE("poses tested: default tolerance " << ref_rep.steps << ", 1e-30 m " << rep.steps << " (reach "
+                                             << reach << " m)");
+  CHECK(rep.steps <= ref_rep.steps + 4 * (mantissa + 2));
 }
 
 TEST_CASE("refine: refine_plan refines the best grasps, re-evaluates quality and gives the tendon command") {

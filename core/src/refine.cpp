@@ -370,8 +370,11 @@ Solid first_hit(Ctx& c, const Solids& s, Real grow) noexcept {
 
 // Sweeps x from `from` toward `to` in steps of `step`, evaluating test(x) (0:
 // go on). At the first x with a non-zero result it bisects between the last
-// zero and that x until they are at most `fine` apart. Returns the last zero
-// (lo), the first non-zero (hi) and hi's result; {to, to, 0} when none.
+// zero and that x until they are at most `fine` apart, or no Real lies between
+// them (a `fine` below the rounding step of x). Returns the last zero (lo),
+// the first non-zero (hi) and hi's result; {to, to, 0} when none. A step that
+// rounds away (lo + step == lo) goes to `to` at once and bisects from there:
+// the loop always ends (check_refine() bounds the number of coarse steps).
 struct Sweep {
   Real lo, hi;
   int result;
@@ -381,7 +384,8 @@ template <typename Test>
 Sweep sweep(Real from, Real to, Real step, Real fine, Test&& test) noexcept {
   Real lo = from;
   while (lo < to) {
-    const Real up = std::min(lo + step, to);
+    Real up = std::min(lo + step, to);
+    if (!(up > lo)) up = to;
     int r = test(up);
     if (r == 0) {
       lo = up;
@@ -390,6 +394,7 @@ Sweep sweep(Real from, Real to, Real step, Real fine, Test&& test) noexcept {
     Real top = up;
     while (top - lo > fine) {
       const Real mid = (lo + top) * Real(0.5);
+      if (!(mid > lo && mid < top)) break;
       const int rm = test(mid);
       if (rm == 0) {
         lo = mid;
@@ -572,11 +577,6 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
   out->type = fingers == 2 ? (envelop ? GraspType::kEnveloping : GraspType::kFingertip) : GraspType::kNone;
 }
 
-bool params_ok(const RefineParams& p) noexcept {
-  auto pos = [](Real v) { return std::isfinite(v) && v > Real(0); };
-  return pos(p.contact_tolerance) && pos(p.coarse_step) && std::isfinite(p.max_backoff) &&
-         p.max_backoff >= Real(0) && p.normal_k >= 3 && p.normal_k <= kMaxKnn && p.max_ccd_iterations > 0;
-}
 
 // Culls the elements the gripper can reach with its palm anywhere in
 // z in [z_lo, z_hi] of G0 (plus the fingers' full swing).
@@ -608,7 +608,7 @@ void close_fingers(Ctx& c, Real th[2][2], Real dz, GraspContacts* out) noexcept 
 
 Status check_args(const CollisionObjectBase& object, const GripperModel& g, const RefineParams& p,
                   const Pose& pose, const GraspContacts* out, const RefineReport* rep) noexcept {
-  if (out == nullptr || rep == nullptr || !object.built() || !params_ok(p) || !ok(g.validate()) ||
+  if (out == nullptr || rep == nullptr || !object.built() || !ok(check_refine(g, p)) ||
       !pose.R.allFinite() || !pose.t.allFinite()) {
     return Status::kInvalidArgument;
   }
@@ -622,6 +622,43 @@ void start_result(const GraspContacts& from, GraspContacts* out) noexcept {
 }
 
 }  // namespace
+
+Status check_refine(const GripperModel& g, const RefineParams& p, const char** why) noexcept {
+  const char* bad = nullptr;
+  auto pos = [](Real v) { return std::isfinite(v) && v > Real(0); };
+  const FingerModel& fm = g.finger;
+  const Real thin = std::min(fm.proximal_thickness, fm.distal_thickness);
+  // Coarse steps of one joint's sweep: the joint's range x the reach of its
+  // moving solids / the largest motion per step (close_joint()).
+  auto steps = [&](const JointLimits& lim, Real open, Real reach) {
+    return (lim.hi - open) * reach / std::min(p.coarse_step, thin);
+  };
+  const Real reach1 = fm.proximal_length + fm.distal_length + fm.distal_thickness + fm.proximal_thickness;
+  const Real reach2 = fm.distal_length + fm.distal_thickness;
+  const Real max_steps = Real(kMaxSweepSteps);
+  if (!ok(g.validate(&bad))) {
+  } else if (!pos(p.contact_tolerance)) {
+    bad = "refine: contact_tolerance must be > 0";
+  } else if (!pos(p.coarse_step)) {
+    bad = "refine: coarse_step must be > 0";
+  } else if (!(std::isfinite(p.max_backoff) && p.max_backoff >= Real(0))) {
+    bad = "refine: max_backoff must be >= 0";
+  } else if (!(p.normal_k >= 3 && p.normal_k <= kMaxKnn)) {
+    bad = "refine: normal_k must lie in 3..kMaxKnn";
+  } else if (p.max_ccd_iterations == 0) {
+    bad = "refine: max_ccd_iterations must be > 0";
+  } else if (!(thin > Real(0))) {
+    bad = "refine: the links must have a thickness > 0 (the solids closed on the mesh)";
+  } else if (!(steps(fm.proximal_limits, fm.open_proximal, reach1) <= max_steps &&
+               steps(fm.distal_limits, fm.open_distal, reach2) <= max_steps)) {
+    bad = "refine: a joint's sweep needs more than kMaxSweepSteps coarse steps (min(coarse_step, the thinnest "
+          "link) too small for the reach and the joint range)";
+  } else if (!(p.max_backoff / p.coarse_step <= max_steps)) {
+    bad = "refine: max_backoff / coarse_step exceeds kMaxSweepSteps";
+  }
+  if (why != nullptr) *why = bad;
+  return bad == nullptr ? Status::kOk : Status::kInvalidArgument;
+}
 
 Status refine_grasp(const CollisionObjectBase& object, const GripperModel& gripper,
                     const GraspContacts& slice, const RefineParams& params, CullScratch& scratch,
@@ -685,7 +722,10 @@ Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& grip
                      GraspContacts* out, RefineReport* report) noexcept {
   const Status a = check_args(object, gripper, params, candidate.start, out, report);
   if (!ok(a)) return a;
-  if (!std::isfinite(candidate.max_advance) || candidate.max_advance < Real(0)) return Status::kInvalidArgument;
+  if (!std::isfinite(candidate.max_advance) || candidate.max_advance < Real(0) ||
+      candidate.max_advance / params.coarse_step > Real(kMaxSweepSteps)) {
+    return Status::kInvalidArgument;
+  }
   *report = RefineReport{};
   Ctx c(object, gripper, params, scratch, candidate.start, report);
   const Real max_adv = candidate.fixed_standoff ? Real(0) : candidate.max_advance;

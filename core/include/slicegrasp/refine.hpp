@@ -88,6 +88,22 @@ struct RefineParams {
   std::uint32_t max_ccd_iterations = 200;
 };
 
+/// The most coarse steps one sweep may take (a joint from its open angle to
+/// its upper limit, the back-off, close_on_mesh()'s advance). The default
+/// gripper and params need about 150 per joint; a bound so that a thin link or
+/// a tiny coarse_step is an error, not a run of hours.
+inline constexpr std::uint32_t kMaxSweepSteps = 65536;
+
+/// Whether refine_grasp() / close_on_mesh() / refine_plan() accept this gripper
+/// and these params: gripper.validate(); contact_tolerance, coarse_step > 0;
+/// max_backoff >= 0; normal_k in 3..kMaxKnn; max_ccd_iterations > 0; both link
+/// thicknesses > 0 (the solids need a body: a link of zero thickness passes
+/// through a surface between two poses); each joint's range x the reach of its
+/// moving solids / min(coarse_step, thinnest link) <= kMaxSweepSteps, and
+/// max_backoff / coarse_step <= kMaxSweepSteps. kOk, or kInvalidArgument with
+/// *why (when not null) naming the first problem (a static string).
+Status check_refine(const GripperModel& gripper, const RefineParams& params, const char** why = nullptr) noexcept;
+
 /// What refine_grasp() found at the slice model's start pose.
 enum class StartPose : std::uint8_t {
   kClear = 0,      ///< no solid inside the object: touching within the tolerance (for
@@ -225,8 +241,8 @@ class CollisionObject final : private detail::CollisionArrays<MaxTriangles, MaxN
 /// *out (pose, advance, theta, stop, contacts, outcome, type: as slicing.hpp
 /// defines them; Contact::point is the contact triangle's vertex nearest the
 /// contact, or the sphere's point). A rejected start gives outcome
-/// kStartCollision and no contacts. Errors: kInvalidArgument (bad gripper or
-/// params, object not built, non-finite pose, null out/report),
+/// kStartCollision and no contacts. Errors: kInvalidArgument (check_refine()
+/// refuses the gripper or params, object not built, non-finite pose, null out/report),
 /// kCapacityExceeded (more elements near the gripper than scratch holds).
 /// Cost: O(elements near the gripper) per tested pose; about
 /// (reach x angle range / step + log2(step / tolerance)) poses per joint.
@@ -239,7 +255,9 @@ Status refine_grasp(const CollisionObjectBase& object, const GripperModel& gripp
 /// search replaces: from the candidate's start pose, a start pose inside the
 /// object is kStartCollision; otherwise the gripper advances along +z (not for
 /// fixed_standoff) until a solid touches or max_advance, then closes as
-/// refine_grasp() does. Same errors and output as refine_grasp().
+/// refine_grasp() does. Same errors and output as refine_grasp(), and
+/// kInvalidArgument for a max_advance < 0, not finite, or above
+/// kMaxSweepSteps coarse steps.
 Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& gripper,
                      const GraspCandidate& candidate, const RefineParams& params,
                      CullScratch& scratch, GraspContacts* out, RefineReport* report) noexcept;
