@@ -90,9 +90,11 @@
 // Recomputing a grasp's quality needs only its contacts and `evaluation`:
 // host_tools/JSON_SCHEMA.md gives the formulas.
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -121,6 +123,7 @@
 #include "scan.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "slicegrasp/plan.hpp"
+#include "slicegrasp/refine.hpp"
 #include "slicegrasp/wrench.hpp"
 
 #ifndef SLICEGRASP_VERSION
@@ -986,11 +989,15 @@ int cmd_gripper(bool print_default, const std::string& check) {
     const sg::GripperModel g = hostio::load_gripper(check);
     std::cout << hostio::gripper_to_json(g, true).dump(2) << "\n";
     std::cerr << "slicegrasp gripper: " << check << ": valid\n";
+    const char* why = nullptr;
+    if (!sg::ok(sg::check_refine(g, sg::RefineParams{}, &why)) && why != nullptr)
+      std::cerr << "slicegrasp gripper: " << check << ": note: the refinement on the mesh (on by default in plan) "
+                << "refuses it: " << why << "; plan it with --no-refine\n";
     return 0;
   }
   if (!print_default) throw std::invalid_argument("gripper: give --print-default or --check FILE");
   std::cout << hostio::gripper_to_json(sg::default_gripper(), true).dump(2) << "\n";
-  return std::cout ? 0 : 1;
+  return 0;
 }
 
 }  // namespace
@@ -1185,13 +1192,22 @@ int main(int argc, char** argv) {
                           : gripper->parsed() ? "gripper"
                           : scan->parsed()    ? "scan"
                                               : "plan";
+  // A summary or table that did not reach standard output (a full disk, a
+  // closed pipe) is a failure, not a success with the output lost.
+  auto stdout_checked = [&cmd](int rc) {
+    errno = 0;
+    if (std::cout.flush() && std::fflush(stdout) == 0) return rc;
+    std::cerr << "slicegrasp " << cmd << ": error: writing standard output failed"
+              << (errno != 0 ? std::string(": ") + std::strerror(errno) : std::string()) << "\n";
+    return rc == 0 ? 1 : rc;
+  };
   try {
     if (plan->parsed()) {
-      return cmd_plan(pa, scale_opt->count() > 0, units_opt->count() > 0);
+      return stdout_checked(cmd_plan(pa, scale_opt->count() > 0, units_opt->count() > 0));
     }
-    if (report->parsed()) return cmd_report(ra_plan, ra, r_scale->count() > 0, r_units->count() > 0);
-    if (gripper->parsed()) return cmd_gripper(print_default, gripper_check);
-    if (scan->parsed()) return cmd_scan(sa, s_scale->count() > 0, s_units->count() > 0);
+    if (report->parsed()) return stdout_checked(cmd_report(ra_plan, ra, r_scale->count() > 0, r_units->count() > 0));
+    if (gripper->parsed()) return stdout_checked(cmd_gripper(print_default, gripper_check));
+    if (scan->parsed()) return stdout_checked(cmd_scan(sa, s_scale->count() > 0, s_units->count() > 0));
   } catch (const hostio::LoadError& e) {
     std::cerr << "slicegrasp " << cmd << ": error: " << e.what() << "\n";
     return kExitInput;

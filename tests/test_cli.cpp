@@ -434,6 +434,37 @@ TEST_CASE("usage errors exit 2 with a message") {
   }
 }
 
+TEST_CASE("a gripper the refinement cannot close is refused by name, and --no-refine plans it") {
+  // zero-thickness links: valid for the slice model, no body for the mesh
+  // refinement (whose sweep used to step by zero and never end)
+  const fs::path g = fs::temp_directory_path() / ("slicegrasp_flat_" + std::to_string(::getpid()) + ".json");
+  {
+    std::ofstream o(g);
+    o << R"({"finger": {"distal_thickness_m": 0}})";
+  }
+  Run r = slicegrasp_test::run_cli(kCli, {"plan", kBottle, "--gripper", g.string()}, "timeout 120 ");
+  CHECK(r.code == 2);
+  CHECK_MESSAGE(contains(r.err, "the links must have a thickness > 0"), r.err);
+  CHECK_MESSAGE(contains(r.err, "--no-refine"), r.err);
+  r = slicegrasp_test::run_cli(kCli, {"plan", kBottle, "--gripper", g.string(), "--no-refine"}, "timeout 120 ");
+  CHECK(r.code == 0);
+  r = run({"gripper", "--check", g.string()});
+  CHECK(r.code == 0);
+  CHECK_MESSAGE(contains(r.err, "valid"), r.err);
+  CHECK_MESSAGE(contains(r.err, "note: the refinement on the mesh"), r.err);
+  fs::remove(g);
+}
+
+TEST_CASE("output that cannot reach standard output is a failure (exit 1), not a silent loss") {
+  for (const char* args : {"gripper --print-default", "plan '" SLICEGRASP_SOURCE_DIR "/data/bottle.obj' --no-refine"}) {
+    CAPTURE(args);
+    const std::string cmd = "'" + kCli + "' " + args + " >/dev/full 2>/dev/null";
+    const int status = std::system(cmd.c_str());
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 1);
+  }
+}
+
 TEST_CASE("a missing input file exits 2 naming the file") {
   const std::string missing = std::string(SLICEGRASP_SOURCE_DIR) + "/data/no_such_object.obj";
   const Run r = run({"plan", missing, "--json", "-"});
