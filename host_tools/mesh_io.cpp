@@ -181,6 +181,8 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
     double elem_tokens = 0;
     std::string elem_name;
     std::ostringstream declared;
+    int vertex_blocks = 0;
+    bool has_xyz[3] = {false, false, false};  // of the vertex element
     const auto close_element = [&]() {
       needed += elem_count * elem_min;
       tokens_needed += elem_count * elem_tokens;
@@ -211,15 +213,24 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         std::string f;
         ls >> f;
         ascii = f == "ascii";
+        if (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian")
+          throw LoadError(path, "PLY format '" + f + "' is not ascii, binary_little_endian or binary_big_endian");
       } else if (kw == "element") {
         close_element();
         double n = 0;
         if (!(ls >> elem_name >> n)) return;
         if (n < 0) throw LoadError(path, "the header declares a negative count of " + elem_name);
         elem_count = n;
+        if (elem_name == "vertex" && ++vertex_blocks > 1)
+          throw LoadError(path, "the PLY header declares 'element vertex' twice (assimp would read only one)");
       } else if (kw == "property") {
         std::string t;
         ls >> t;
+        if (elem_name == "vertex" && t != "list") {
+          std::string name;
+          ls >> name;
+          for (int a = 0; a < 3; ++a) has_xyz[a] = has_xyz[a] || name == std::string(1, char('x' + a));
+        }
         // Lists are not counted: assimp reads a list its data lines lack
         // (models/PLY/issue623.ply declares one per vertex) as empty.
         if (t != "list") elem_tokens += 1;
@@ -234,7 +245,13 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         }
       }
     }
-    if (!ended) return;
+    if (!ended)
+      throw LoadError(path, "the PLY header has no end_header line (a truncated file, or not a PLY file)");
+    for (int a = 0; a < 3 && vertex_blocks > 0; ++a) {
+      if (!has_xyz[a])
+        throw LoadError(path, std::string("the PLY vertex element has no property ") + char('x' + a) +
+                                  " (assimp would read it as 0)");
+    }
     close_element();
     if (needed > static_cast<double>(size)) too_big(declared.str());
     // ASCII: a file padded with blank space passes the size check, and
@@ -446,7 +463,7 @@ void add_triangles(const aiMesh& mesh, const aiMatrix4x4& transform, double scal
 
 // Throws for the first vertex of the scene with a non-finite coordinate, as the
 // file has it (before any node transform or post-processing).
-void check_finite(const std::string& path, const aiScene& scene) {
+void check_finite(const std::string& path, const aiScene& scene) {  // and the face indices
   for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
     const aiMesh* mesh = scene.mMeshes[m];
     if (mesh == nullptr || mesh->mVertices == nullptr) continue;
@@ -466,6 +483,20 @@ void check_finite(const std::string& path, const aiScene& scene) {
                "written with an exponent above 38 (such as 0.001e40), reads as infinite";
         }
         throw LoadError(path, s.str());
+      }
+    }
+    // Faces that index past the vertices (a damaged PLY or a negative index
+    // read as unsigned): assimp's own post-processing would read out of bounds.
+    for (unsigned f = 0; f < mesh->mNumFaces && mesh->mFaces != nullptr; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      for (unsigned k = 0; k < face.mNumIndices && face.mIndices != nullptr; ++k) {
+        if (face.mIndices[k] >= mesh->mNumVertices) {
+          std::ostringstream s;
+          s << "face " << f << " of mesh " << m << " refers to vertex " << face.mIndices[k]
+            << " (as unsigned: a negative index shows as a large one), but the mesh has "
+            << mesh->mNumVertices << " vertices";
+          throw LoadError(path, s.str());
+        }
       }
     }
   }

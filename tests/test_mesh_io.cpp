@@ -296,6 +296,36 @@ TEST_CASE("generated broken files") {
     bin += std::string(24, '\0');
     CHECK(contains(load_error(t.write("short_bin.ply", bin)), "header declares"));
   }
+  SUBCASE("PLY: bad face indices, no end_header, no z, an unknown format, two vertex blocks") {
+    const std::string head =
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
+    const std::string verts = "0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n";
+    const std::string faces = "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+    // a negative index (read as unsigned) and one past the end: assimp's
+    // vertex joining read out of bounds and crashed before the check
+    std::string e = load_error(t.write("neg.ply", head + faces + verts + "3 0 1 2\n3 0 1 -7\n"));
+    CHECK_MESSAGE(contains(e, "face 1 of mesh 0 refers to vertex 4294967289"), e);
+    CHECK(contains(e, "has 4 vertices"));
+    e = load_error(t.write("past.ply", head + faces + verts + "3 0 1 2\n3 0 1 4\n"));
+    CHECK_MESSAGE(contains(e, "refers to vertex 4"), e);
+    // assimp looped forever on a header without end_header
+    e = load_error(t.write("noend.ply", "ply\nformat ascii 1.0\n"));
+    CHECK_MESSAGE(contains(e, "no end_header"), e);
+    e = load_error(t.write("noend2.ply", head));
+    CHECK_MESSAGE(contains(e, "no end_header"), e);
+    e = load_error(t.write("noz.ply",
+                           "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                           "end_header\n0 0\n1 0\n0 1\n"));
+    CHECK_MESSAGE(contains(e, "has no property z"), e);
+    e = load_error(t.write("middle.ply", "ply\nformat binary_middle_endian 1.0\nelement vertex 1\nproperty float x\n"
+                                         "property float y\nproperty float z\nend_header\n" +
+                                             std::string(12, '\0')));
+    CHECK_MESSAGE(contains(e, "binary_middle_endian"), e);
+    e = load_error(t.write("twice.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                                        "property float z\nelement vertex 2\nproperty float x\nproperty float y\n"
+                                        "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"));
+    CHECK_MESSAGE(contains(e, "'element vertex' twice"), e);
+  }
   SUBCASE("an OFF point cloud (no faces) loads through the loader's own reader") {
     const std::string p = t.write("cloud.off", "OFF\n# a comment\n4 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
     const LoadedPoints L = load_points(p);
