@@ -1,6 +1,10 @@
 // test_pool.cpp — pool sizes per class (counted by hand) and the geometry of each candidate.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <limits>
+#include <vector>
+
 #include "slicegrasp/pool.hpp"
 #include "support/precision.hpp"
 #include "support/seed.hpp"
@@ -153,4 +157,51 @@ TEST_CASE("pool: capacity and argument errors") {
   CHECK(gb.validate(&why) == Status::kInvalidArgument);
   CHECK(std::string(why).find("k2/k1") != std::string::npos);
   CHECK(generate_pool(f, gb, PoolParams{}, Span<GraspCandidate>(out.data(), out.size()), &n) == Status::kInvalidArgument);
+}
+
+TEST_CASE("pool: a pool far beyond any capacity is sized in closed form, never looped or cast past range") {
+  // These used to loop over the would-be pool (1e11 candidates: minutes) or
+  // cast a Real above SIZE_MAX to size_t (undefined; in practice 0 stations).
+  const GripperModel g = default_gripper();
+  std::vector<GraspCandidate> out(16);
+  const Span<GraspCandidate> buf(out.data(), out.size());
+  std::size_t n = 0;
+  ObjectFrame big;
+  big.rho = Real(0.05);
+  big.cls = ObjectClass::k3DLarge;
+  PoolParams p;
+  p.sphere_step = Real(1e-5);
+  p.sphere_rolls = 1;
+  CHECK(generate_pool(big, g, p, buf, &n) == Status::kCapacityExceeded);
+  // samples a step apart on the unit sphere: about its area / step^2
+  const double area_count = 4 * 3.141592653589793 / (1e-5 * 1e-5);
+  CHECK(static_cast<double>(n) == doctest::Approx(area_count).epsilon(0.01));
+  p.sphere_step = Real(1e-30);
+  CHECK(generate_pool(big, g, p, buf, &n) == Status::kCapacityExceeded);
+  CHECK(n == std::numeric_limits<std::size_t>::max());
+  p = PoolParams{};
+  p.sphere_rolls = 4000000000u;
+  CHECK(generate_pool(big, g, p, buf, &n) == Status::kCapacityExceeded);
+  CHECK(n > std::size_t(4000000000u));
+  // a bar 2,000 km long (a units mistake): 12 azimuths x floor((L - w) / axial) + 1 stations
+  ObjectFrame bar;
+  bar.rho = Real(1e6);
+  bar.cls = ObjectClass::k1D;
+  bar.extent_lo.x() = Real(-1e6);
+  bar.extent_hi.x() = Real(1e6);
+  p = PoolParams{};
+  p.cylinder_step = Real(2 * 3.141592653589793 / 12);
+  p.cylinder_axial_step = Real(0.02);
+  CHECK(generate_pool(bar, g, p, buf, &n) == Status::kCapacityExceeded);
+  const long double stations =
+      std::floor((2e6L - static_cast<long double>(g.finger.link_width)) / 0.02L) + 1;
+  CHECK(static_cast<long double>(n) == doctest::Approx(static_cast<double>(12 * stations)).epsilon(1e-6));  // float: Real rounding
+  bar.extent_lo.x() = Real(-1e150);
+  bar.extent_hi.x() = Real(1e150);
+  CHECK(generate_pool(bar, g, p, buf, &n) == Status::kCapacityExceeded);
+  CHECK(n == std::numeric_limits<std::size_t>::max());
+  // a class outside the enum is an argument error, not an empty pool
+  ObjectFrame odd = big;
+  odd.cls = static_cast<ObjectClass>(7);
+  CHECK(generate_pool(odd, g, PoolParams{}, buf, &n) == Status::kInvalidArgument);
 }

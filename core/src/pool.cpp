@@ -2,6 +2,7 @@
 #include "slicegrasp/pool.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace slicegrasp {
 namespace {
@@ -60,6 +61,37 @@ Vec3 least_aligned_perp(const Mat3& axes, const Vec3& z) noexcept {
   return (a - a.dot(z) * z).normalized();
 }
 
+// The samplers' candidate counts in closed form (in Real, so a pool of 1e150
+// candidates is a number, not a loop of that length or an overflowing cast).
+// They repeat the loops' own expressions, so they agree with em.n exactly.
+Real real_count(Real v) noexcept {
+  const Real r = std::round(v);
+  return r < Real(1) ? Real(1) : r;
+}
+constexpr Real kRingLimit = Real(1u << 20);  // more latitude rings than this: no pool fits anyway
+
+Real sphere_count(Real step, std::uint32_t rolls) noexcept {
+  const Real N = real_count(kPi / step);
+  if (!(N <= kRingLimit)) return std::numeric_limits<Real>::infinity();
+  const std::size_t n = static_cast<std::size_t>(N);
+  Real total = 0;
+  for (std::size_t i = 0; i <= n; ++i) {
+    const Real phi = kPi * static_cast<Real>(i) / static_cast<Real>(n);
+    total += real_count(Real(2) * kPi * std::sin(phi) / step);
+  }
+  return total * static_cast<Real>(rolls);
+}
+
+Real cylinder_stations(const ObjectFrame& o, const GripperModel& g, Real axial_step) noexcept {
+  const Real margin = g.finger.link_width * Real(0.5);
+  const Real usable = o.extent_hi.x() - o.extent_lo.x() - Real(2) * margin;
+  return usable > Real(0) ? std::floor(usable / axial_step + Real(1e-6)) + 1 : Real(1);
+}
+
+Real cylinder_count(const ObjectFrame& o, const GripperModel& g, Real step, Real axial_step) noexcept {
+  return real_count(Real(2) * kPi / step) * cylinder_stations(o, g, axial_step);
+}
+
 void sphere(Emitter& em, const ObjectFrame& o, Real step, std::uint32_t rolls, Real dist,
             bool fixed, Real max_adv) noexcept {
   const std::size_t N = round_count(kPi / step);
@@ -83,12 +115,9 @@ void sphere(Emitter& em, const ObjectFrame& o, Real step, std::uint32_t rolls, R
 void cylinder(Emitter& em, const ObjectFrame& o, Real step, Real axial_step, Real dist,
               bool fixed, Real max_adv) noexcept {
   const std::size_t A = round_count(Real(2) * kPi / step);
-  const Real margin = em.g->finger.link_width * Real(0.5);
-  const Real usable = o.extent_hi.x() - o.extent_lo.x() - Real(2) * margin;
-  // The 1e-6 keeps a length that is a whole number of steps (220 mm stored as
+  // The 1e-6 (in cylinder_stations()) keeps a length that is a whole number of steps (220 mm stored as
   // 0.21999999 m) from losing its last station to rounding.
-  const std::size_t S =
-      usable > Real(0) ? static_cast<std::size_t>(std::floor(usable / axial_step + Real(1e-6))) + 1 : 1;
+  const std::size_t S = static_cast<std::size_t>(cylinder_stations(o, *em.g, axial_step));
   const Real mid = Real(0.5) * (o.extent_hi.x() + o.extent_lo.x());
   const Vec3 e1 = o.axes.col(0), e2 = o.axes.col(1), e3 = o.axes.col(2);
   for (std::size_t k = 0; k < S; ++k) {
@@ -152,6 +181,26 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
       std::max(f.knuckle_height, std::max(open.distal_joint.y(), open.tip.y()));
   Emitter em{out, 0, &gripper, open_height};
   const Real back = p.clearance + open_height;
+  const Real k = p.small_rate_factor;
+  const Real small_sphere = std::min(kPi, p.sphere_step * k), small_cyl = std::min(kPi, p.cylinder_step * k);
+  // The size first: the samplers run only for a pool that fits.
+  Real need = 0;
+  switch (object.cls) {
+    case ObjectClass::k3DLarge: need = sphere_count(p.sphere_step, p.sphere_rolls); break;
+    case ObjectClass::k1D: need = cylinder_count(object, gripper, p.cylinder_step, p.cylinder_axial_step); break;
+    case ObjectClass::k2D: need = real_count(Real(2) * kPi / p.circle_step); break;
+    case ObjectClass::k3DSmall:
+      need = sphere_count(small_sphere, p.sphere_rolls) +
+             cylinder_count(object, gripper, small_cyl, p.cylinder_axial_step * k);
+      break;
+    default: return Status::kInvalidArgument;
+  }
+  if (!(need <= static_cast<Real>(out.size)) || !(need <= Real(0xFFFFu))) {
+    if (count != nullptr) {
+      *count = need < Real(1e18) ? static_cast<std::size_t>(need) : std::numeric_limits<std::size_t>::max();
+    }
+    return Status::kCapacityExceeded;
+  }
 
   switch (object.cls) {
     case ObjectClass::k3DLarge: {
@@ -171,10 +220,8 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
     }
     case ObjectClass::k3DSmall: {
       const Real d = p.standoff > Real(0) ? p.standoff : f.knuckle_height + f.proximal_length;
-      const Real k = p.small_rate_factor;
-      sphere(em, object, std::min(kPi, p.sphere_step * k), p.sphere_rolls, d, true, 0);
-      cylinder(em, object, std::min(kPi, p.cylinder_step * k), p.cylinder_axial_step * k, d,
-               true, 0);
+      sphere(em, object, small_sphere, p.sphere_rolls, d, true, 0);
+      cylinder(em, object, small_cyl, p.cylinder_axial_step * k, d, true, 0);
       break;
     }
   }

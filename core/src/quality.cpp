@@ -18,7 +18,7 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
                       GraspQuality* out) noexcept {
   if (out == nullptr || !(rho > Real(0)) || !std::isfinite(rho) || !cog.allFinite() ||
       !(params.epsilon_threshold >= Real(0)) || !std::isfinite(params.epsilon_threshold) ||
-      std::isnan(params.rank_above)) {
+      std::isnan(params.rank_above) || grasp.num_contacts > kMaxContactsPerGrasp) {
     return Status::kInvalidArgument;
   }
   *out = GraspQuality{};

@@ -758,7 +758,7 @@ Status refine_plan(const CollisionObjectBase& object, const GripperModel& grippe
                    const RefineParams& refine, const EncoderCalibration& calibration,
                    PlannerScratch& storage, CullScratch& scratch, Span<RefinedGrasp> out,
                    std::size_t* refined) noexcept {
-  if (refined == nullptr) return Status::kInvalidArgument;
+  if (refined == nullptr || plan_result.num_best > kMaxBest) return Status::kInvalidArgument;
   *refined = 0;
   const std::size_t n = std::min<std::size_t>(out.size, plan_result.num_best);
   QualityParams qp = params.quality;

@@ -65,8 +65,11 @@ struct PoolParams {
 
 /// Fills `out` with the pool for `object`. Errors: kInvalidArgument (a step
 /// <= 0 or > pi, rolls = 0, factor < 1, bad gripper), kCapacityExceeded (the
-/// pool does not fit; *count then holds the size it needs and nothing is
-/// meaningful in out). O(pool size).
+/// pool does not fit, or needs more than 65,535 candidates; *count then holds
+/// the size it needs, SIZE_MAX when above 1e18, and nothing is meaningful in
+/// out; the size is found in closed form first, so a huge pool costs no
+/// loop), kInvalidArgument also for an ObjectFrame class outside the enum.
+/// O(pool size).
 Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
                      const PoolParams& params, Span<GraspCandidate> out,
                      std::size_t* count) noexcept;

@@ -280,7 +280,8 @@ struct RefinedGrasp {
 /// Refines plan->best[0 .. count) (count = min(out.size, plan.num_best)) with
 /// refine_grasp(), evaluates each refined grasp's quality with `params.quality`
 /// (ranking shortcut off) on `storage`'s hull and wrench pools, and computes
-/// its tendon command for `calibration`. *refined = count. The same errors as
+/// its tendon command for `calibration`. *refined = count. kInvalidArgument for a
+/// plan_result.num_best above kMaxBest (a damaged result), else the same errors as
 /// refine_grasp(); a hull failure of one grasp is its quality_status, not an
 /// error.
 Status refine_plan(const CollisionObjectBase& object, const GripperModel& gripper,
