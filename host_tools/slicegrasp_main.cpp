@@ -249,6 +249,24 @@ CLI::Validator real_at_least(double lo, bool open, const std::string& what) {
       desc, "");
 }
 
+// A number <= hi (chained after real_at_least for a range).
+CLI::Validator real_at_most(double hi, const std::string& what) {
+  std::ostringstream ds;
+  ds << "<= " << hi;
+  return CLI::Validator(
+      [hi, what](std::string& v) -> std::string {
+        double d = 0;
+        if (!parse_double(v, &d)) return "must be a finite number (" + what + "), got '" + v + "'";
+        if (!(d <= hi)) {
+          std::ostringstream s;
+          s << "must be <= " << hi << " (" << what << "), got " << v;
+          return s.str();
+        }
+        return std::string();
+      },
+      ds.str(), "");
+}
+
 // An integer in [lo, hi].
 CLI::Validator integer_in(long long lo, long long hi, const std::string& what) {
   return CLI::Validator(
@@ -1061,6 +1079,7 @@ int main(int argc, char** argv) {
       ->type_name("METRIC");
   plan->add_option("--mu", pa.mu, "Coulomb friction coefficient, > 0 (default 0.5)")
       ->check(real_at_least(0.0, true, "friction coefficient"))
+      ->check(real_at_most(static_cast<double>(sg::kMaxFriction), "friction coefficient, kMaxFriction"))
       ->type_name("MU");
   plan->add_option("--cone-edges", pa.cone_edges,
                    "Edges of each linearised friction cone, 3..32 (default 8)")
@@ -1161,7 +1180,8 @@ int main(int argc, char** argv) {
   scan->add_option("--fov", sa.fov, "Vertical field of view, degrees (default 45)")
       ->check(CLI::Range(1.0, 169.0))->type_name("DEG");
   scan->add_option("--noise", sa.noise, "Range noise sigma, metres (default 0.0005)")
-      ->check(real_at_least(0.0, false, "range noise"))->type_name("M");
+      ->check(real_at_least(0.0, false, "range noise"))
+      ->check(real_at_most(1.0, "range noise, metres"))->type_name("M");
   scan->add_option("--seed", sa.seed, "Seed of the noise (default 1)")->type_name("N");
   CLI::Option* s_scale = scan->add_option("--scale", sa.scale, "Mesh units to metres")
                              ->check(real_at_least(0.0, true, "file units to metres"))->type_name("S");

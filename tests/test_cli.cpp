@@ -408,6 +408,7 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"plan", kBottle, "--best", "17"}, "--best"},
       {{"plan", kBottle, "--mu", "-1"}, "--mu"},
       {{"plan", kBottle, "--mu", "nan"}, "--mu"},
+      {{"plan", kBottle, "--mu", "1e155"}, "kMaxFriction"},
       {{"plan", kBottle, "--cone-edges", "2"}, "--cone-edges"},
       {{"plan", kBottle, "--metric", "area"}, "--metric"},
       {{"plan", kBottle, "--contact-model", "hard"}, "--contact-model"},

@@ -66,6 +66,17 @@ TEST_CASE("quality: friction cone edges have unit length and half-angle atan(mu)
   CHECK(contact_wrenches(p, n, cog, 0.05, fp, Span<Wrench>(few, 7)) == Status::kCapacityExceeded);
   CHECK(contact_wrenches(p, Vec3::Zero(), cog, 0.05, fp, Span<Wrench>(w, 8)) == Status::kInvalidArgument);
   CHECK(contact_wrenches(p, n, cog, 0, fp, Span<Wrench>(w, 8)) == Status::kInvalidArgument);
+  // A normal of any finite length gives the unit normal's wrenches (|n| of 1e300 overflowed: NaN wrenches)
+  Wrench w_big[8];
+  REQUIRE(contact_wrenches(p, n * Real(1e30), cog, 0.05, fp, Span<Wrench>(w_big, 8)) == Status::kOk);
+  for (int j = 0; j < 8; ++j) CHECK((w_big[j] - w[j]).norm() < sgtest::tol(1e-14));
+  // mu above kMaxFriction (1 + mu^2 overflowed: zero cone edges, kOk)
+  FrictionParams slick = fp;
+  slick.mu = kMaxFriction * 2;
+  CHECK(contact_wrenches(p, n, cog, 0.05, slick, Span<Wrench>(w, 8)) == Status::kInvalidArgument);
+  slick.mu = kMaxFriction;
+  REQUIRE(contact_wrenches(p, n, cog, 0.05, slick, Span<Wrench>(w, 8)) == Status::kOk);
+  for (const Wrench& e : w) CHECK(e.head<3>().norm() == doctest::Approx(1).epsilon(sgtest::tol(1e-12)));
   // More edges than the configured cone (kMaxConeEdges) would overrun the planner's buffers.
   Wrench many[kMaxConeEdges + 1];
   fp.cone_edges = static_cast<std::uint32_t>(kMaxConeEdges);
@@ -145,4 +156,8 @@ TEST_CASE("quality: errors") {
   auto tiny = std::make_unique<Hull6<kMaxWrenchesPerGrasp, 20>>();
   std::vector<Wrench> big(kMaxWrenchesPerGrasp);
   CHECK(evaluate_grasp(tripod(), Vec3::Zero(), 0.04, QualityParams{}, *tiny, Span<Wrench>(big.data(), big.size()), &q) == Status::kCapacityExceeded);
+  // a count above the contacts array (it is a uint8_t: up to 255) is refused, not read past the array
+  GraspContacts over = tripod();
+  over.num_contacts = static_cast<std::uint8_t>(kMaxContactsPerGrasp + 1);
+  CHECK(evaluate_grasp(over, Vec3::Zero(), 0.04, QualityParams{}, *hull, Span<Wrench>(big.data(), big.size()), &q) == Status::kInvalidArgument);
 }

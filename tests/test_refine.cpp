@@ -318,6 +318,14 @@ TEST_CASE("refine: bad arguments and capacity are errors") {
   CullStorage<8> tiny;
   CHECK(refine_grasp(g_object, g, slice_at(Pose{}), RefineParams{}, tiny, &r, &rep) ==
         Status::kCapacityExceeded);
+  // a damaged plan result: more best grasps than PlanResult::best holds
+  static PlanResult damaged;
+  damaged = PlanResult{};
+  damaged.num_best = static_cast<std::uint32_t>(kMaxBest + 1);
+  static RefinedGrasp refined[kMaxBest + 1];
+  std::size_t n = 0;
+  CHECK(refine_plan(g_object, g, PlanParams{}, damaged, RefineParams{}, EncoderCalibration{}, g_planner, g_cull,
+                    Span<RefinedGrasp>(refined, kMaxBest + 1), &n) == Status::kInvalidArgument);
 }
 
 TEST_CASE("refine: every sweep ends: check_refine() refuses what would not, and bisection stops at rounding") {

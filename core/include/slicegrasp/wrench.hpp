@@ -37,8 +37,13 @@ enum class ContactModel : std::uint8_t {
 };
 const char* to_string(ContactModel m) noexcept;
 
+/// The largest friction coefficient accepted: far above any real pair of
+/// materials (rubber on rubber is about 1-2), and small enough that 1 + mu^2
+/// and mu * torsion_radius stay finite in float.
+inline constexpr Real kMaxFriction = Real(1e6);
+
 struct FrictionParams {
-  Real mu = Real(0.5);             ///< Coulomb friction coefficient, > 0
+  Real mu = Real(0.5);             ///< Coulomb friction coefficient, in (0, kMaxFriction]
   std::uint32_t cone_edges = 8;    ///< m, 3..kMaxConeEdges (32 unless configured lower)
   ContactModel model = ContactModel::kPointWithFriction;
   Real torsion_radius = Real(0.005);  ///< m; gamma = mu * torsion_radius (soft finger)
@@ -51,8 +56,10 @@ constexpr std::size_t wrenches_per_contact(const FrictionParams& p) noexcept {
 
 /// Writes the wrenches of one contact at `position` with outward unit `normal`
 /// (object frame) into out[0 .. wrenches_per_contact(p)). `cog` and `rho` as in
-/// the header comment. Errors: kInvalidArgument (mu <= 0, edges outside 3..kMaxConeEdges,
-/// rho <= 0, a non-finite or zero normal), kCapacityExceeded (out too small).
+/// the header comment. The normal need not be unit length (it is normalized,
+/// safely for any finite size). Errors: kInvalidArgument (mu outside
+/// (0, kMaxFriction], edges outside 3..kMaxConeEdges, rho <= 0, a non-finite or
+/// zero normal), kCapacityExceeded (out too small).
 Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
                         const FrictionParams& p, Span<Wrench> out) noexcept;
 
