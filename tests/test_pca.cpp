@@ -91,4 +91,35 @@ TEST_CASE("pca: errors") {
   bad.elongation_ratio = 1;
   CHECK(analyse_object(sgtest::fibonacci_sphere(100, 1).view(), g, bad, &f) == Status::kInvalidArgument);
   CHECK(analyse_object(same.view(), g, ClassifierParams{}, nullptr) == Status::kInvalidArgument);
+  // identical points whose mean does not round exactly: the spread is rounding noise, still degenerate
+  sgtest::Cloud same_inexact;
+  for (int i = 0; i < 100; ++i) same_inexact.add(Vec3(Real(0.1), Real(0.7), Real(0.3)));
+  CHECK(analyse_object(same_inexact.view(), g, ClassifierParams{}, &f) == Status::kDegenerate);
+  // a real object far from the origin is not noise: 1 mm across at 1 km (double)
+  sgtest::Cloud far = sgtest::fibonacci_sphere(200, Real(0.0005));
+  far.transform(Mat3::Identity(), Vec3(sizeof(Real) == 8 ? 1000 : 1, 0, 0));  // float: 1 m (its rounding at 1 km is 0.1 mm)
+  CHECK(analyse_object(far.view(), g, ClassifierParams{}, &f) == Status::kOk);
+  // coordinates whose squares overflow: no covariance (was kOk with eigenvalues 0 and rho = inf)
+  const Real huge = std::numeric_limits<Real>::max() / 2;
+  sgtest::Cloud wide;
+  wide.add(Vec3(-huge, 0, 0));
+  wide.add(Vec3(huge, 0, 0));
+  wide.add(Vec3(0, huge, 0));
+  CHECK(analyse_object(wide.view(), g, ClassifierParams{}, &f) == Status::kInvalidArgument);
+  // a bad gripper (the class depends on its reach)
+  GripperModel gn = g;
+  gn.finger.proximal_length = std::numeric_limits<Real>::quiet_NaN();
+  CHECK(analyse_object(sgtest::fibonacci_sphere(100, 1).view(), gn, ClassifierParams{}, &f) ==
+        Status::kInvalidArgument);
+  // normals, when given, must be finite and non-zero (they become the wrenches' normals)
+  sgtest::Cloud with_n;
+  for (int i = 0; i < 50; ++i) {
+    const Vec3 p = Vec3(std::cos(i), std::sin(i), Real(0.1) * i).normalized();
+    with_n.add(p, p);
+  }
+  CHECK(analyse_object(with_n.view(true), g, ClassifierParams{}, &f) == Status::kOk);
+  with_n.nrm[30] = std::numeric_limits<Real>::quiet_NaN();
+  CHECK(analyse_object(with_n.view(true), g, ClassifierParams{}, &f) == Status::kInvalidArgument);
+  with_n.nrm[30] = with_n.nrm[31] = with_n.nrm[32] = 0;
+  CHECK(analyse_object(with_n.view(true), g, ClassifierParams{}, &f) == Status::kInvalidArgument);
 }

@@ -138,6 +138,11 @@ TEST_CASE("plan: errors and limits") {
   CHECK(res->pool_size == 184);
   auto few_points = std::make_unique<PlannerStorage<1000, 1000, 1024, 1000>>();
   CHECK(plan(s.view(), default_gripper(), p, *few_points, res.get()) == Status::kCapacityExceeded);
+  // a centre of gravity so far away that rho overflows (was kOk with rho = inf)
+  PlanParams far = p;
+  far.use_cog_override = true;
+  far.cog_override = Vec3(std::numeric_limits<Real>::max(), 0, 0);
+  CHECK(plan(s.view(), default_gripper(), far, *st, res.get()) == Status::kInvalidArgument);
   SUBCASE("a candidate's error names that candidate, and the pool is back in pool order") {
     // Candidates are evaluated nearest the centre of gravity first; an error
     // in the contact search (here a bad normal_k) must name the pool index of

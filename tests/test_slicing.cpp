@@ -337,6 +337,17 @@ TEST_CASE("slicing: outcomes, stop reasons and errors") {
     at_limits.theta1_open = g.finger.proximal_limits.hi;
     at_limits.theta2_open = g.finger.distal_limits.lo;
     CHECK(find_contacts(*tree, g, at_limits, SliceParams{}, &out) == Status::kOk);
+    // the caller's normals are passed to the wrenches: NaN or zero ones at a contact are refused
+    // (they used to come back as kOk with NaN contact normals)
+    CHECK(find_contacts(*tree, g, cand, SliceParams{}, &out) == Status::kOk);
+    REQUIRE(out.num_contacts > 0);
+    for (int bad_kind = 0; bad_kind < 2; ++bad_kind) {
+      Cloud broken = c;
+      for (Real& v : broken.nrm) v = bad_kind == 0 ? std::numeric_limits<Real>::quiet_NaN() : Real(0);
+      auto t2 = std::make_unique<Tree>();
+      REQUIRE(t2->build(broken.view(true)) == Status::kOk);
+      CHECK(find_contacts(*t2, g, cand, SliceParams{}, &out) == Status::kInvalidArgument);
+    }
   }
 }
 

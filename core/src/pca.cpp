@@ -39,18 +39,30 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
       !std::isfinite(params.flatness_ratio) || !std::isfinite(params.small_extent_ratio)) {
     return Status::kInvalidArgument;
   }
+  if (!ok(gripper.validate())) return Status::kInvalidArgument;
   const std::size_t n = points.count;
   if (n == 0) return Status::kEmptyInput;
 
+  Real scale = 0;  // the largest |coordinate|: what rounding of the points is relative to
   for (std::size_t i = 0; i < n; ++i) {
-    if (!points.point(i).allFinite()) return Status::kInvalidArgument;
+    const Vec3 p = points.point(i);
+    if (!p.allFinite()) return Status::kInvalidArgument;
+    scale = std::max(scale, p.cwiseAbs().maxCoeff());
+    if (points.has_normals()) {
+      const Vec3 nv = points.normal(i);
+      if (!nv.allFinite() || nv.cwiseAbs().maxCoeff() == Real(0)) return Status::kInvalidArgument;
+    }
   }
   Vec3 mean;
   Mat3 cov;
   detail::mean_and_scatter(n, [&](std::size_t i) { return points.point(i); }, Vec3::Zero(), &mean,
                            &cov);
   cov /= static_cast<Real>(n);
-  if (!(cov.trace() > Real(0))) return Status::kDegenerate;
+  // Coordinates whose squares overflow have no covariance to classify.
+  if (!cov.allFinite() || !mean.allFinite()) return Status::kInvalidArgument;
+  // Identical points give a spread of rounding noise only (about (eps |x|)^2), not 0.
+  const Real noise = Real(64) * std::numeric_limits<Real>::epsilon() * scale;
+  if (!(cov.trace() > noise * noise)) return Status::kDegenerate;
 
   Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
   if (es.info() != Eigen::Success) return Status::kDegenerate;

@@ -174,6 +174,7 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
     out->rho = std::max(out->rho, (points.point(i) - out->cog).norm());
   }
   if (!(out->rho > Real(0))) return Status::kDegenerate;
+  if (!std::isfinite(out->rho)) return Status::kInvalidArgument;  // a cog_override far from the points
   ObjectFrame about_cog = out->object;
   about_cog.centroid = out->cog;
   s = generate_pool(about_cog, gripper, params.pool, st.pool, &out->pool_size);

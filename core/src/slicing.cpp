@@ -1311,6 +1311,8 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
       ct.along = patch[l].along[e];
       if (pts.has_normals()) {
         ct.normal = pts.normal(p);
+        // the caller's normal is passed on to the wrenches: a NaN or zero one is bad input
+        if (!ct.normal.allFinite() || ct.normal.cwiseAbs().maxCoeff() == Real(0)) return Status::kInvalidArgument;
       } else {
         Vec3 nrm;
         if (!ok(estimate_normal_at(tree, ct.position, prm.normal_k, &nrm))) nrm = -motion;

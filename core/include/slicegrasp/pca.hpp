@@ -65,8 +65,12 @@ struct ObjectFrame {
 /// The centre of gravity is taken as the centroid of the points (uniform
 /// density over the sampled surface); callers with a known CoG may overwrite
 /// `centroid` before generating the pool.
-/// Errors: kInvalidArgument (bad view, non-finite point or param, param <= 0),
-/// kEmptyInput (no points), kDegenerate (all points identical).
+/// Errors: kInvalidArgument (bad view, non-finite point or param, param <= 0,
+/// gripper.validate() fails, a normal that is not finite or is zero when the
+/// set has normals, coordinates so large that their covariance overflows:
+/// above about 1e150 m in double, 1e18 m in float), kEmptyInput (no points),
+/// kDegenerate (all points identical: a spread no larger than the rounding of
+/// the coordinates, (64 eps max|x|)^2).
 Status analyse_object(const PointSet& points, const GripperModel& gripper,
                       const ClassifierParams& params, ObjectFrame* out) noexcept;
 

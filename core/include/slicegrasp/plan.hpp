@@ -166,7 +166,9 @@ class PlannerStorage final
 
 /// Plans grasps on `points` for `gripper`. Errors: those of the stages
 /// (kInvalidArgument, kEmptyInput, kDegenerate, kCapacityExceeded for the
-/// octree or the pool); out->... holds what was computed up to the error.
+/// octree or the pool; analyse_object() checks the points and their normals
+/// first), kInvalidArgument for a cog_override so far away that rho is not
+/// finite; out->... holds what was computed up to the error.
 /// A hull that exceeds its facet pool is counted in hull_capacity_errors, one
 /// that breaks down numerically in hull_failures; either grasp is skipped
 /// (never ranked), the plan goes on.
