@@ -138,6 +138,10 @@ TEST_CASE("plan: errors and limits") {
   CHECK(res->pool_size == 184);
   auto few_points = std::make_unique<PlannerStorage<1000, 1000, 1024, 1000>>();
   CHECK(plan(s.view(), default_gripper(), p, *few_points, res.get()) == Status::kCapacityExceeded);
+  // a caller's own ranking bound would make one pass, two passes and exact mode disagree
+  PlanParams ranked = p;
+  ranked.quality.rank_above = Real(1.3);
+  CHECK(plan(s.view(), default_gripper(), ranked, *st, res.get()) == Status::kInvalidArgument);
   // a centre of gravity so far away that rho overflows (was kOk with rho = inf)
   PlanParams far = p;
   far.use_cog_override = true;

@@ -161,6 +161,9 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   if (params.best_k < 1 || params.best_k > kMaxBest) return Status::kInvalidArgument;
   if (!ok(gripper.validate())) return Status::kInvalidArgument;
   if (params.use_cog_override && !params.cog_override.allFinite()) return Status::kInvalidArgument;
+  // plan() sets the ranking shortcut itself; a caller's own bound would drop
+  // grasps from the best K differently in one pass, two passes and exact mode.
+  if (params.quality.rank_above != -std::numeric_limits<Real>::infinity()) return Status::kInvalidArgument;
 
   Status s = analyse_object(points, gripper, params.classifier, &out->object);
   if (!ok(s)) return s;

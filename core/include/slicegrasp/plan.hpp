@@ -67,6 +67,8 @@ struct PlanParams {
   ClassifierParams classifier;
   PoolParams pool;
   SliceParams slice;
+  /// quality.rank_above must stay at its default (-infinity): plan() sets the
+  /// ranking shortcut itself (kInvalidArgument otherwise).
   QualityParams quality;
   std::uint32_t best_k = 5;   ///< 1..kMaxBest
   /// Compute every evaluated grasp's epsilon exactly, in one pass. Off
