@@ -100,6 +100,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <new>
 #include <sstream>
 #include <stdexcept>
@@ -115,6 +116,7 @@
 #include "canlog/commands.hpp"
 #include "gripper_io.hpp"
 #include "io/pointcloud.hpp"
+#include "io/same_file.hpp"
 #include "mesh_io.hpp"
 #include "prepare.hpp"
 #include "refine_cli.hpp"
@@ -810,6 +812,25 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
   }
 }
 
+// No output may be an input or another output: they are opened (truncated)
+// before anything is read, so `plan v.xyz --json v.xyz` emptied its input.
+// "" (none) and "-" (stdout) are skipped. Throws std::invalid_argument (exit 2).
+void check_outputs(const std::vector<std::string>& inputs,
+                   const std::vector<std::pair<const char*, std::string>>& outputs) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [flag, path] = outputs[i];
+    if (path.empty() || path == "-") continue;
+    for (const std::string& in : inputs) {
+      if (hostio::same_file(path, in)) throw std::invalid_argument(std::string(flag) + " " + path + " is an input file");
+    }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (outputs[k].second != "-" && hostio::same_file(path, outputs[k].second)) {
+        throw std::invalid_argument(std::string(outputs[k].first) + " and " + flag + " name the same file " + path);
+      }
+    }
+  }
+}
+
 // Opens `path` for writing (truncating) before any work, so an unwritable
 // path fails first; "-" and "" leave `f` closed.
 void open_output(std::ofstream& f, const std::string& path, const char* what) {
@@ -820,12 +841,17 @@ void open_output(std::ofstream& f, const std::string& path, const char* what) {
 
 // plan --render DIR: DIR/STEM.slice.svg (the best grasp's slice) and
 // DIR/STEM.view.html (the 3-D view); render/render.hpp.
-void write_pictures(const std::string& dir, const std::string& file, const Plan& plan, std::ostream& o) {
+// Files of the same stem (a/x.obj, b/x.obj, x.xyz) get STEM_2, STEM_3, ... in
+// `used` order, so one run never overwrites its own pictures.
+void write_pictures(const std::string& dir, const std::string& file, const Plan& plan, std::ostream& o,
+                    std::map<std::string, int>& used) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create the pictures' directory: " + ec.message());
-  const std::string stem = fs::path(file).stem().string();
+  const std::string base = fs::path(file).stem().string();
+  const int seen = used[base]++;
+  const std::string stem = seen == 0 ? base : base + "_" + std::to_string(seen + 1);
   sg::render::RenderInput in;
   in.points = plan.points;
   in.gripper = plan.gripper;
@@ -864,6 +890,10 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
               << " files: nothing to plan\n";
   }
   const sg::GripperModel gripper = gripper_of(a);
+  std::vector<std::string> inputs = a.files;
+  if (!a.gripper_file.empty()) inputs.push_back(a.gripper_file);
+  check_outputs(inputs, {{"--json", a.json_out}, {"--jsonl", a.jsonl_out}});
+  std::map<std::string, int> picture_stems;
   std::ofstream json_file, jsonl_file;
   open_output(json_file, a.json_out, "JSON output");
   open_output(jsonl_file, a.jsonl_out, "JSON Lines output");
@@ -890,7 +920,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
     }
     print_summary(human, plan);
     sg::cli::print_refined(human, plan.refined);
-    if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human);
+    if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human, picture_stems);
     if (!a.json_out.empty()) write_json(to_json(plan), json_file, a.json_out == "-" ? "stdout" : a.json_out);
     if (!a.jsonl_out.empty()) {
       jsonl << to_json(plan).dump() << "\n";
@@ -914,6 +944,9 @@ int cmd_report(const PlanArgs& args, const ReportArgs& ra, bool scale_given, boo
   a.no_refine = true;
   const std::vector<std::string> files = files_of(a);
   const sg::GripperModel gripper = gripper_of(a);
+  std::vector<std::string> inputs = a.files;
+  if (!a.gripper_file.empty()) inputs.push_back(a.gripper_file);
+  check_outputs(inputs, {{"--csv", ra.csv_out}, {"--markdown", ra.markdown_out}, {"--jsonl", a.jsonl_out}});
   std::ofstream csv_file, md_file, jsonl_file;
   open_output(csv_file, ra.csv_out, "CSV table");
   open_output(md_file, ra.markdown_out, "Markdown table");
@@ -988,6 +1021,7 @@ int cmd_scan(const ScanArgs& a, bool scale_given, bool units_given) {
   v.seed = a.seed;
   hostio::LoadOptions opt;
   opt.scale = units_given ? hostio::unit_scale(a.units) : (scale_given ? a.scale : 1.0);
+  check_outputs({a.mesh}, {{"--out", a.out}});
   const hostio::LoadedPoints L = hostio::load_object(a.mesh, opt);
   if (L.triangles.empty()) throw hostio::LoadError(a.mesh, "scan needs a mesh with faces (this file has no triangles)");
   const hostio::ScanResult r = hostio::simulate_scan(L.triangles, v);
@@ -1047,7 +1081,8 @@ int main(int argc, char** argv) {
       ->type_name("FILE.json");
   plan->add_option("--render", pa.render_dir,
                    "Write pictures to DIR: STEM.slice.svg (the best grasp's slice in the finger "
-                   "plane) and STEM.view.html (a 3-D view to rotate, offline)")
+                   "plane) and STEM.view.html (a 3-D view to rotate, offline); a stem seen again in "
+                   "the same run becomes STEM_2, STEM_3, ...")
       ->type_name("DIR");
   plan->add_option("--jsonl", pa.jsonl_out,
                    "Write each file's plan as one line of JSON (JSON Lines) to OUT ('-': stdout); "

@@ -466,6 +466,46 @@ TEST_CASE("output that cannot reach standard output is a failure (exit 1), not a
   }
 }
 
+TEST_CASE("no output overwrites an input or another output; pictures of one stem do not overwrite each other") {
+  const fs::path dir = fs::temp_directory_path() / ("slicegrasp_outs_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "a");
+  fs::create_directories(dir / "b");
+  const fs::path in = dir / "a" / "bottle.obj";
+  fs::copy_file(kBottle, in, fs::copy_options::overwrite_existing);
+  fs::copy_file(kBottle, dir / "b" / "bottle.obj", fs::copy_options::overwrite_existing);
+  const auto size = fs::file_size(in);
+  struct Case {
+    std::vector<std::string> args;
+    const char* says;
+  };
+  const Case cases[] = {
+      {{"plan", in.string(), "--json", in.string()}, "--json"},
+      {{"plan", in.string(), "--jsonl", (dir / "a" / "." / "bottle.obj").string()}, "--jsonl"},
+      {{"report", in.string(), "--csv", in.string()}, "--csv"},
+      {{"scan", in.string(), "--view", "1,0,0", "--out", in.string()}, "--out"},
+  };
+  for (const Case& c : cases) {
+    const Run r = slicegrasp_test::run_cli(kCli, c.args, "timeout 120 ");
+    CAPTURE(c.says);
+    CHECK(r.code == 2);
+    CHECK_MESSAGE(contains(r.err, std::string(c.says) + " "), r.err);
+    CHECK_MESSAGE(contains(r.err, "is an input file"), r.err);
+    CHECK(fs::file_size(in) == size);  // untouched
+  }
+  const std::string same = (dir / "o.json").string();
+  Run r = slicegrasp_test::run_cli(kCli, {"plan", in.string(), "--json", same, "--jsonl", same}, "timeout 120 ");
+  CHECK(r.code == 2);
+  CHECK_MESSAGE(contains(r.err, "--json and --jsonl name the same file"), r.err);
+  r = slicegrasp_test::run_cli(
+      kCli, {"plan", in.string(), (dir / "b" / "bottle.obj").string(), "--no-refine", "--render", (dir / "pics").string()},
+      "timeout 300 ");
+  CHECK(r.code == 0);
+  for (const char* name : {"bottle.slice.svg", "bottle.view.html", "bottle_2.slice.svg", "bottle_2.view.html"}) {
+    CHECK_MESSAGE(fs::exists(dir / "pics" / name), name);
+  }
+  fs::remove_all(dir);
+}
+
 TEST_CASE("a missing input file exits 2 naming the file") {
   const std::string missing = std::string(SLICEGRASP_SOURCE_DIR) + "/data/no_such_object.obj";
   const Run r = run({"plan", missing, "--json", "-"});

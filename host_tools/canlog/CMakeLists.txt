@@ -7,7 +7,8 @@ find_package(CLI11 CONFIG REQUIRED)
 add_library(slicegrasp_canlog STATIC
   candump_line.cpp log_stats.cpp line_file.cpp log_report.cpp svg_plot.cpp raw_socket.cpp recorder.cpp offline.cpp)
 add_library(slicegrasp::canlog ALIAS slicegrasp_canlog)
-target_include_directories(slicegrasp_canlog PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(slicegrasp_canlog PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                               ${CMAKE_CURRENT_SOURCE_DIR}/..)  # io/same_file.hpp (header only)
 target_link_libraries(slicegrasp_canlog PUBLIC slicegrasp::proto slicegrasp::core nlohmann_json::nlohmann_json)
 target_compile_features(slicegrasp_canlog PUBLIC cxx_std_17)
 slicegrasp_strict(slicegrasp_canlog)

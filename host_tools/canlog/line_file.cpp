@@ -4,25 +4,11 @@
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
-#include <filesystem>
-#include <sys/stat.h>
 #include <unistd.h>
 
 namespace slicegrasp {
 namespace canlog {
 
-bool same_file(const std::string& a, const std::string& b) {
-  namespace fs = std::filesystem;
-  struct stat sa {}, sb {};
-  const bool ea = ::stat(a.c_str(), &sa) == 0, eb = ::stat(b.c_str(), &sb) == 0;
-  if ((ea && !S_ISREG(sa.st_mode)) || (eb && !S_ISREG(sb.st_mode))) return false;
-  if (ea && eb) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-  if (ea != eb) return false;  // one exists, the other does not: different names
-  std::error_code e1, e2;
-  const fs::path ca = fs::weakly_canonical(fs::absolute(a, e1), e1);
-  const fs::path cb = fs::weakly_canonical(fs::absolute(b, e2), e2);
-  return !e1 && !e2 && ca == cb;
-}
 
 LineFile::~LineFile() {
   if (fd_ >= 0) ::close(fd_);

@@ -19,15 +19,13 @@
 #include <string>
 #include <vector>
 
+#include "io/same_file.hpp"
+
 namespace slicegrasp {
 namespace canlog {
 
-/// Whether two paths name the same regular file, existing or to be created
-/// (the same inode, or the same absolute path after resolving symbolic links
-/// and "..", as far as they exist). Devices and pipes (/dev/null, /dev/stdout)
-/// never collide: writing one twice loses nothing. Used so that no output of
-/// a command overwrites its input or another of its outputs.
-bool same_file(const std::string& a, const std::string& b);
+/// io/same_file.hpp's check, used so no output overwrites the log or another output.
+using hostio::same_file;
 
 class LineFile {
  public:
