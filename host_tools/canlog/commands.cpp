@@ -3,10 +3,14 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cerrno>
 #include <cinttypes>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
+#include <net/if.h>
 
 #include "offline.hpp"
 #include "recorder.hpp"
@@ -18,6 +22,42 @@
 namespace slicegrasp {
 namespace cli {
 namespace {
+
+// A finite number in [lo, hi] ((lo, hi] when lo_open), with a message that
+// names the option's meaning and the range (CLI11's own checks let NaN
+// through and print DBL_MAX in 300 digits).
+CLI::Validator number_in(double lo, double hi, bool lo_open, const std::string& what) {
+  char range[64];
+  std::snprintf(range, sizeof range, "%s%g, %g]", lo_open ? "(" : "[", lo, hi);
+  const std::string desc = range;
+  return CLI::Validator(
+      [=](std::string& v) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double d = std::strtod(v.c_str(), &end);
+        if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(d) || errno == ERANGE)
+          return "'" + v + "' is not a finite number (" + what + ")";
+        if ((lo_open ? !(d > lo) : !(d >= lo)) || !(d <= hi)) return v + " is outside " + desc + " (" + what + ")";
+        return std::string();
+      },
+      desc, "");
+}
+
+// A whole number of bytes in [lo, hi]: no sign, no fraction (a '-1' read into
+// an unsigned option would wrap round to 2^64 - 1).
+CLI::Validator bytes_in(unsigned long long lo, unsigned long long hi, const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& v) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const unsigned long long n = v.empty() || v[0] < '0' || v[0] > '9' ? 0 : std::strtoull(v.c_str(), &end, 10);
+        if (end != v.c_str() + v.size() || errno == ERANGE || n < lo || n > hi)
+          return "'" + v + "' is not a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                 " (" + what + ")";
+        return std::string();
+      },
+      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "");
+}
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
@@ -142,11 +182,19 @@ int run_ctl(const CtlArgs& a) {
     std::fprintf(stderr, "slicegrasp ctl: error: only 'execute' takes a plan file, not '%s'\n", a.command.c_str());
     return 2;
   }
+  if (a.iface.empty() || a.iface.size() > 15) {
+    std::fprintf(stderr, "slicegrasp ctl: error: interface name '%.40s%s' must have 1 to 15 characters (IFNAMSIZ)\n",
+                 a.iface.c_str(), a.iface.size() > 40 ? "..." : "");
+    return 2;
+  }
   drivers::SocketCan can;
   drivers::SocketCanOptions so;
   so.interface = a.iface.c_str();
   if (const hal::Status s = can.open(so); s != hal::Status::kOk) {
-    std::fprintf(stderr, "slicegrasp ctl: error: cannot open %s: %s\n", a.iface.c_str(), hal::to_string(s));
+    // the driver reports a missing interface as down (it may appear later); ctl says which
+    const bool missing = s == hal::Status::kNetworkDown && if_nametoindex(a.iface.c_str()) == 0;
+    std::fprintf(stderr, "slicegrasp ctl: error: cannot open %s: %s\n", a.iface.c_str(),
+                 missing ? "no such network interface" : hal::to_string(s));
     return 1;
   }
   install_stop_handlers();
@@ -179,11 +227,11 @@ int run_ctl(const CtlArgs& a) {
       print_status(client, tap, a, false);
       return client.node_heartbeat_age_ns() < 0 ? 1 : 0;
     }
-    while (!g_stop.load() && (a.duration <= 0 || static_cast<double>(clock.now_ns() - t0) * 1e-9 < a.duration)) {
+    do {  // at least one view, however short --duration is
       print_status(client, tap, a, true);
       client.service(200000000);
-    }
-    return 0;
+    } while (!g_stop.load() && (a.duration <= 0 || static_cast<double>(clock.now_ns() - t0) * 1e-9 < a.duration));
+    return client.node_heartbeat_age_ns() < 0 ? 1 : 0;  // as plain status: 1 when no node answered
   }
   if (cmd == "disable") {
     const gripper::ClientError e = client.disable(ns);
@@ -257,13 +305,14 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
   m.log->add_option("--csv", m.rec.csv_path, "Also write the decoded encoder samples as CSV")->type_name("FILE.csv");
   auto* rs = m.log->add_option("--rotate-size", m.rec.rotate_bytes,
                                "Start a new file (STEM_000.log, STEM_001.log, ...) before one exceeds BYTES (>= 4096)")
+                 ->check(bytes_in(4096, 1ull << 50, "rotation size in bytes"))
                  ->type_name("BYTES");
   auto* rt = m.log->add_option("--rotate-time", m.rec.rotate_s, "Start a new file every S seconds of frames")
-                 ->check(CLI::PositiveNumber)
+                 ->check(number_in(0, 1e9, true, "rotation period in seconds"))
                  ->type_name("S");
   rs->excludes(rt);
   m.log->add_option("--duration", m.rec.duration_s, "Stop after S seconds (default: at SIGINT / SIGTERM)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(number_in(0, 1e9, false, "recording time in seconds; 0: until stopped"))
       ->type_name("S");
   m.log->footer("Exit status: 0 success, 1 runtime failure (socket, write error), 2 bad arguments.");
 
@@ -279,7 +328,7 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
   m.replay->add_option("FILE", m.rep.log_path, "candump -l log file")->required();
   m.replay->add_option("IFACE", m.rep.iface, "CAN interface to send on")->required();
   m.replay->add_option("--speed", m.rep.speed, "Time factor: 2 plays twice as fast (default 1)")
-      ->check(CLI::PositiveNumber)
+      ->check(number_in(1e-6, 1e9, false, "replay speed factor"))
       ->type_name("X");
   m.replay->footer("Exit status: 0 all frames sent, 1 socket error or dropped frames, 2 bad input.");
 
@@ -293,12 +342,13 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
       ->check(CLI::IsMember({"enable", "disable", "home", "open", "close", "stop", "execute", "status"}));
   m.ctl->add_option("PLAN", c.plan, "slicegrasp plan --json file (execute only)");
   m.ctl->add_option("--node-id", c.node_id, "Node id 1..3 (default 1)")->check(CLI::Range(1, 3));
-  m.ctl->add_option("--rank", c.rank, "Grasp rank in the plan (default 1)")->check(CLI::PositiveNumber);
+  m.ctl->add_option("--rank", c.rank, "Grasp rank in the plan (default 1)")->check(CLI::Range(1, 1000000));
   m.ctl->add_option("--timeout", c.timeout, "Seconds for connect and for each motion (default 10)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(0, 1e6, true, "timeout in seconds"));
   m.ctl->add_flag("--hold", c.hold, "Keep the node enabled (host heartbeat) until SIGINT / --duration, then disable");
   m.ctl->add_flag("--watch", c.watch, "Live status view refreshing 5 times a second (implies --hold after a command)");
-  m.ctl->add_option("--duration", c.duration, "End --hold / --watch after S seconds")->check(CLI::NonNegativeNumber);
+  m.ctl->add_option("--duration", c.duration, "End --hold / --watch after S seconds")
+      ->check(number_in(0, 1e9, false, "--hold / --watch time in seconds; 0: until stopped"));
   m.ctl->footer(
       "Commands that move the fingers first connect: version check, HOME with the fingers open, ENABLE.\n"
       "Without --hold the node is disabled again when the command is done.\n"

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <sys/stat.h>
 #include <map>
 #include <vector>
 
@@ -20,21 +21,46 @@ namespace slicegrasp {
 namespace canlog {
 
 std::uint64_t for_each_frame(const std::string& path, const std::function<void(const LogFrame&)>& fn) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LogError(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw LogError(path + ": is a directory, not a log");
+  std::FILE* fp = std::fopen(path.c_str(), "rb");
+  if (fp == nullptr) throw LogError(path + ": cannot open: " + std::strerror(errno));
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { std::fclose(f); }
+  } closer{fp};
+  // A valid line is at most about 190 characters: a longer one (a file with no
+  // newline, /dev/zero) is an error at once, not a read into all of memory.
+  constexpr std::size_t kLimit = 1024;
   std::string line;
+  line.reserve(kLimit);
   std::uint64_t lineno = 0, frames = 0;
   LogFrame f;
   ParseError pe;
-  while (std::getline(in, line)) {
+  for (;;) {
+    line.clear();
+    int c = EOF;
+    bool any = false;
+    while ((c = getc_unlocked(fp)) != EOF) {
+      any = true;
+      if (c == '\n') break;
+      if (line.size() == kLimit) {
+        throw LogError(path + ":" + std::to_string(lineno + 1) + ": line longer than " + std::to_string(kLimit) +
+                       " characters (not a candump -l log?)");
+      }
+      line.push_back(static_cast<char>(c));
+    }
+    if (!any) break;
     ++lineno;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    if (!parse_line(line, &f, &pe))
-      throw LogError(path + ":" + std::to_string(lineno) + ":" + std::to_string(pe.column) + ": " + pe.message);
-    ++frames;
-    fn(f);
+    if (line.find_first_not_of(" \t\r") != std::string::npos) {
+      if (!parse_line(line, &f, &pe))
+        throw LogError(path + ":" + std::to_string(lineno) + ":" + std::to_string(pe.column) + ": " + pe.message);
+      ++frames;
+      fn(f);
+    }
+    if (c == EOF) break;
   }
-  if (in.bad()) throw LogError(path + ": read error after line " + std::to_string(lineno));
+  if (std::ferror(fp)) throw LogError(path + ": read error after line " + std::to_string(lineno) + ": " + std::strerror(errno));
   return frames;
 }
 
@@ -175,11 +201,25 @@ void sleep_until_ns(std::int64_t t) {
   }
 }
 
+// Sleeps until t, in slices of at most 100 ms, and returns false as soon as
+// `stop` is set (a signal also cuts the slice short): a gap of hours in a log
+// must not outlast Ctrl-C.
+bool sleep_until_or_stop(std::int64_t t, const std::atomic<bool>& stop) {
+  for (;;) {
+    if (stop.load()) return false;
+    const std::int64_t now = mono_ns();
+    if (now >= t) return true;
+    const std::int64_t slice_end = t - now > 100000000 ? now + 100000000 : t;
+    timespec ts{static_cast<time_t>(slice_end / 1000000000), static_cast<long>(slice_end % 1000000000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  }
+}
+
 }  // namespace
 
 int replay(const ReplayOptions& o, const std::atomic<bool>& stop, std::FILE* out, std::FILE* err) {
-  if (!(o.speed > 0)) {
-    std::fprintf(err, "slicegrasp log replay: error: --speed must be > 0\n");
+  if (!(o.speed >= 1e-6 && o.speed <= 1e9)) {
+    std::fprintf(err, "slicegrasp log replay: error: --speed must lie in [1e-06, 1e+09]\n");
     return 2;
   }
   std::vector<LogFrame> frames;
@@ -194,18 +234,24 @@ int replay(const ReplayOptions& o, const std::atomic<bool>& stop, std::FILE* out
     std::fprintf(err, "slicegrasp log replay: error: %s\n", sock.error().c_str());
     return 1;
   }
-  std::uint64_t sent = 0, skipped_error = 0, dropped = 0;
+  std::uint64_t sent = 0, skipped_error = 0, dropped = 0, early = 0;
   int rc = 0;
   const std::int64_t start = mono_ns();
-  const std::int64_t first_us = frames.empty() ? 0 : frames[0].sec * 1000000 + frames[0].usec;
+  const std::int64_t first_us = frames.empty() ? 0 : frames[0].time_us();
+  std::int64_t prev_us = first_us;
+  // Stamps are below 10^18 us (12-digit seconds), so differences fit an
+  // int64; the wait is clamped to 10^17 ns (3 years) before it becomes one.
   for (const LogFrame& f : frames) {
     if (stop.load()) break;
     if (f.is_error()) {
       ++skipped_error;
       continue;
     }
-    const std::int64_t rel_us = f.sec * 1000000 + f.usec - first_us;
-    sleep_until_ns(start + static_cast<std::int64_t>(static_cast<double>(rel_us) * 1000.0 / o.speed));
+    if (f.time_us() < prev_us) ++early;  // sent at once, counted
+    prev_us = f.time_us();
+    const double wait_ns = static_cast<double>(f.time_us() - first_us) * 1000.0 / o.speed;
+    const std::int64_t at = start + static_cast<std::int64_t>(std::min(std::max(wait_ns, 0.0), 1e17));
+    if (!sleep_until_or_stop(at, stop)) break;
     const std::int64_t deadline = mono_ns() + 1000000000;
     RawCanSocket::Result r;
     while ((r = sock.send(f)) == RawCanSocket::Result::kTxFull || r == RawCanSocket::Result::kInterrupted) {
@@ -227,8 +273,12 @@ int replay(const ReplayOptions& o, const std::atomic<bool>& stop, std::FILE* out
   const double secs = static_cast<double>(mono_ns() - start) * 1e-9;
   std::fprintf(out,
                "slicegrasp log replay: %s -> %s: %" PRIu64 " of %zu frames sent in %.3f s (speed %g), %" PRIu64
-               " error frames not sent, %" PRIu64 " dropped (transmit queue full or interface down)\n",
-               o.log_path.c_str(), o.iface.c_str(), sent, frames.size(), secs, o.speed, skipped_error, dropped);
+               " error frames not sent, %" PRIu64 " dropped (transmit queue full or interface down)%s\n",
+               o.log_path.c_str(), o.iface.c_str(), sent, frames.size(), secs, o.speed, skipped_error, dropped,
+               stop.load() ? ", stopped" : "");
+  if (early > 0)
+    std::fprintf(err, "slicegrasp log replay: warning: %" PRIu64 " frames were stamped earlier than the frame before "
+                 "them and were sent at once\n", early);
   if (dropped > 0) rc = 1;
   return rc;
 }

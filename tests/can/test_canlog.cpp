@@ -370,6 +370,37 @@ TEST_CASE("decode: a malformed line names the file, the line and the column") {
   o.log_path = tmp_path("missing.log");
   CHECK(decode(o, devnull, devnull) == 2);
   std::fclose(devnull);
+  // a line far longer than any frame's (a file with no newline, /dev/zero) is
+  // refused at once instead of being read into memory whole
+  {
+    std::ofstream l(path);
+    l << "(1700000000.000001) vcan0 024#00\n" << std::string(5000, '0');
+  }
+  try {
+    for_each_frame(path, [](const LogFrame&) {});
+    FAIL("no error");
+  } catch (const LogError& e) {
+    CHECK(std::string(e.what()) == path + ":2: line longer than 1024 characters (not a candump -l log?)");
+  }
+  try {
+    for_each_frame("/tmp", [](const LogFrame&) {});
+    FAIL("no error");
+  } catch (const LogError& e) {
+    CHECK(std::string(e.what()) == "/tmp: is a directory, not a log");
+  }
+  // the last line may lack its newline; a NUL byte inside a line is refused, not a line end
+  {
+    std::ofstream l(path, std::ios::binary);
+    l << "(1700000000.000001) vcan0 024#00\r\n\n(1700000000.000002) vcan0 024#01";
+  }
+  n = 0;
+  CHECK(for_each_frame(path, [&](const LogFrame& f) { n += f.data[0] + 1u; }) == 2);
+  CHECK(n == 3);
+  {
+    std::ofstream l(path, std::ios::binary);
+    l << "(1700000000.000001) vcan0 024#00" << '\0' << "\n";
+  }
+  CHECK_THROWS_AS(for_each_frame(path, [](const LogFrame&) {}), LogError);
   unlink(path.c_str());
 }
 
