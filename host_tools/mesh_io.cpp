@@ -17,6 +17,9 @@
 #include <utility>
 #include <vector>
 
+#include <sys/stat.h>
+
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/Importer.hpp>
 #include <assimp/importerdesc.h>
 #include <assimp/postprocess.h>
@@ -504,6 +507,25 @@ void check_finite(const std::string& path, const aiScene& scene) {  // and the f
 
 }  // namespace
 
+namespace {
+
+// Files a model refers to (an OBJ's mtllib, a glTF's buffers) are opened by
+// assimp itself: only regular files, so a FIFO or a device named there cannot
+// hang or flood the loader (the main file is checked by check_readable()).
+class RegularFilesOnly : public Assimp::DefaultIOSystem {
+ public:
+  static bool regular(const char* file) {
+    struct stat st {};
+    return file != nullptr && ::stat(file, &st) == 0 && S_ISREG(st.st_mode);
+  }
+  bool Exists(const char* file) const override { return regular(file); }
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    return regular(file) ? Assimp::DefaultIOSystem::Open(file, mode) : nullptr;
+  }
+};
+
+}  // namespace
+
 // An OBJ face statement needs at least three vertex references; assimp skips
 // an empty or short 'f' line silently, which would hide a damaged file (such
 // as assimp-testmodels' invalid/malformed2.obj). Throws LoadError naming the line.
@@ -542,6 +564,7 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
   std::vector<double> xyz;
 
   Assimp::Importer importer;
+  importer.SetIOHandler(new RegularFilesOnly);  // the importer owns it
   const aiScene* scene = nullptr;
   try {
     // No triangulation or validation step: meshes of points or lines are kept

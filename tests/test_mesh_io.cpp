@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "mesh_io.hpp"
@@ -325,6 +326,14 @@ TEST_CASE("generated broken files") {
                                         "property float z\nelement vertex 2\nproperty float x\nproperty float y\n"
                                         "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"));
     CHECK_MESSAGE(contains(e, "'element vertex' twice"), e);
+  }
+  SUBCASE("a FIFO named by the model (an OBJ's mtllib) is not opened: no hang") {
+    REQUIRE(::mkfifo((t.dir / "f.mtl").c_str(), 0600) == 0);
+    const std::string p = t.write("fifo_mtl.obj", "mtllib f.mtl\nv 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\n"
+                                                  "f 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n");
+    const LoadedPoints L = load_points(p);  // assimp would block reading the FIFO for ever
+    check_loaded(L, p);
+    CHECK(L.count == 4);
   }
   SUBCASE("an OFF point cloud (no faces) loads through the loader's own reader") {
     const std::string p = t.write("cloud.off", "OFF\n# a comment\n4 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n");

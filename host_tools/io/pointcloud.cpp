@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -676,11 +677,23 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
     }
     const auto h0 = static_cast<unsigned char>(head[0]), h1 = static_cast<unsigned char>(head[1]);
     if ((h0 == 0xFE && h1 == 0xFF) || (h0 == 0xFF && h1 == 0xFE)) {
-      // Through a UTF-8 copy next to the system's temporary files.
+      // Through a UTF-8 copy in a private directory of its own (mkdtemp: a
+      // fresh name, mode 0700), so runs in parallel never share the copy and
+      // no link planted in /tmp can redirect the write.
       namespace fs = std::filesystem;
-      const fs::path tmp = fs::temp_directory_path() /
-                           ("slicegrasp_utf8_" + std::to_string(std::hash<std::string>{}(path)) + "_" +
-                            fs::path(path).filename().string());
+      std::string dir_name = (fs::temp_directory_path() / "slicegrasp_utf8_XXXXXX").string();
+      if (::mkdtemp(&dir_name[0]) == nullptr) {
+        throw LoadError(path, std::string("UTF-16 text: cannot create a directory for its UTF-8 copy: ") +
+                                  std::strerror(errno));
+      }
+      struct RemoveDir {
+        fs::path dir;
+        ~RemoveDir() {
+          std::error_code ec;
+          fs::remove_all(dir, ec);
+        }
+      } cleanup{dir_name};
+      const fs::path tmp = fs::path(dir_name) / fs::path(path).filename();
       {
         std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
         o << utf16_to_utf8(read_all(path));
@@ -693,12 +706,8 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
       try {
         out = ext == ".xyz" ? read_xyz(tmp.string(), o) : load_points(tmp.string(), o);
       } catch (const LoadError& e) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
         throw LoadError(path, "(UTF-16 text, read as UTF-8) " + e.problem());
       }
-      std::error_code ec;
-      fs::remove(tmp, ec);
       out.path = path;
       out.notes.push_back("UTF-16 text converted to UTF-8 before reading");
       return out;
