@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "mesh_io.hpp"
@@ -185,9 +187,21 @@ GripperModel load_gripper(const std::string& path) {
   check_readable(path);
   std::ifstream in(path, std::ios::binary);
   nlohmann::json j;
+  // A key given twice in one object: JSON leaves it open, nlohmann keeps the
+  // last one, so {"palm_width_m": -1, "palm_width_m": 0.1} would pass without
+  // a word. The parser's callback sees every key and refuses a repeat.
+  std::vector<std::set<std::string>> keys;
+  const nlohmann::json::parser_callback_t once = [&](int, nlohmann::json::parse_event_t ev, nlohmann::json& v) {
+    using E = nlohmann::json::parse_event_t;
+    if (ev == E::object_start) keys.emplace_back();
+    if (ev == E::object_end && !keys.empty()) keys.pop_back();
+    if (ev == E::key && !keys.empty() && !keys.back().insert(v.get<std::string>()).second)
+      throw LoadError(path, "key \"" + v.get<std::string>() + "\" appears twice in one object");
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+    j = nlohmann::json::parse(in, once);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e400
     std::string what = e.what();
     const std::size_t at = what.find("] ");
     throw LoadError(path, "not valid JSON: " + (at == std::string::npos ? what : what.substr(at + 2)));

@@ -124,6 +124,9 @@ TEST_CASE("invalid gripper files: the field, the limit, exit 2") {
       {R"({"schema": "other/2"})", "field schema: expected \"slicegrasp.gripper/1\""},
       {"{\n  \"palm_width_m\": 0.1,\n  oops\n}", "not valid JSON: parse error at line 3"},
       {"[1, 2]", "field (top level): expected an object, got array"},
+      {R"({"palm_width_m": -1, "palm_width_m": 0.1})", "key \"palm_width_m\" appears twice in one object"},
+      {R"({"finger": {"link_width_m": 0.02, "link_width_m": 0.03}})", "key \"link_width_m\" appears twice"},
+      {R"({"palm_width_m": 1e400})", "not valid JSON: number overflow parsing '1e400'"},
   };
   for (const Bad& b : bad) {
     INFO(b.text);
