@@ -273,6 +273,14 @@ TEST_CASE("PCD: malformed headers and truncated data name the line or the field"
       {"few_lines.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 3, "ascii") + body + "\n\n\n\n", "file ends after 2"},
       {"short_bin.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 100, "binary") + std::string(120, '\0'), "only 120 bytes follow the header"},
       {"zero.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 0, "ascii"), "POINTS is 0"},
+      // WIDTH * HEIGHT wrapped round to 2 in size_t; HEIGHT 0 switched the check off
+      {"wrap.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 9223372036854775809\nHEIGHT 2\nDATA ascii\n" + body,
+       "WIDTH * HEIGHT = 9223372036854775809 * 2 overflows"},
+      {"h0.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 7\nHEIGHT 0\nPOINTS 500\nDATA ascii\n" + body,
+       "HEIGHT is 0"},
+      // more lines than POINTS: the extra points were dropped without a word
+      {"extra.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "ascii") + body + "0 1 0\n",
+       "declares 2 points, but more data follows them (line 14)"},
   };
   for (const Bad& b : bad) {
     INFO(b.name);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -271,8 +272,15 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
     }
   }
   if (!have_width) throw LoadError(path, hdr + "no WIDTH line");
+  // WIDTH * HEIGHT in size_t wraps round (WIDTH 2^63 + 1, HEIGHT 2 gave 2);
+  // HEIGHT 0 is no image at all (PCL writes 1 for an unorganized cloud).
+  if (height == 0) throw LoadError(path, hdr + "HEIGHT is 0 (an unorganized cloud has HEIGHT 1)");
+  if (width > std::numeric_limits<std::size_t>::max() / height) {
+    throw LoadError(path, hdr + "WIDTH * HEIGHT = " + std::to_string(width) + " * " + std::to_string(height) +
+                              " overflows");
+  }
   if (!have_points) points = width * height;
-  if (height != 0 && width * height != points) {
+  if (width * height != points) {
     throw LoadError(path, hdr + "WIDTH * HEIGHT = " + std::to_string(width * height) +
                               " but POINTS = " + std::to_string(points));
   }
@@ -348,6 +356,11 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       for (int k = 0; k < 6; ++k) v6[k] = want[k] >= 0 ? vals[value_index[static_cast<std::size_t>(want[k])]] : 0.0;
       take(v6);
       ++got;
+    }
+    // More data than POINTS says: a wrong header, whose extra points would be lost without a word.
+    if (data.find_first_not_of(" \t\r\n", std::min(pos, data.size())) != std::string::npos) {
+      throw LoadError(path, "PCD data: the header declares " + std::to_string(points) +
+                                " points, but more data follows them (line " + std::to_string(line_no + 1) + ")");
     }
   } else {
     const unsigned char* base = reinterpret_cast<const unsigned char*>(data.data()) + pos;
