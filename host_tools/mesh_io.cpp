@@ -540,7 +540,28 @@ void check_obj_faces(const std::string& path) {
     ++lineno;
     std::istringstream ls(line);
     std::string tok;
-    if (!(ls >> tok) || tok != "f") continue;
+    if (!(ls >> tok) || (tok != "f" && tok != "v")) continue;
+    if (tok == "v") {
+      // assimp reads a word as 0 and later calls the file's faces out of range,
+      // naming no line. It reads a number's leading part (3.1+e2 is 3.1, as in
+      // assimp-testmodels' number_formats.obj): only a value with no number at
+      // its start is refused.
+      std::size_t k = 0;
+      while (ls >> tok) {
+        ++k;
+        char* end = nullptr;
+        std::strtod(tok.c_str(), &end);
+        if (end == tok.c_str()) {
+          throw LoadError(path, "line " + std::to_string(lineno) + ": vertex 'v' value " + std::to_string(k) + " '" +
+                                    tok.substr(0, 40) + (tok.size() > 40 ? "...'" : "'") + " is not a number");
+        }
+      }
+      if (k < 3) {
+        throw LoadError(path, "line " + std::to_string(lineno) + ": vertex 'v' with " + std::to_string(k) +
+                                  " values (x y z needed)");
+      }
+      continue;
+    }
     std::size_t refs = 0;
     while (ls >> tok) ++refs;
     if (refs < 3) {

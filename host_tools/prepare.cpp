@@ -231,6 +231,12 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
   bounds(obj.xyz, lo, hi);
   rep.longest_extent_m = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
   const double L = rep.longest_extent_m;
+  if (!(L <= kMaxExtent)) {
+    std::ostringstream s;
+    s << "the points span " << std::setprecision(4) << L << " m, more than " << kMaxExtent
+      << " m: not a graspable object in any units (a stray point far away? check the file's coordinates)";
+    throw LoadError(obj.path, s.str());
+  }
   if (obj.count > 1 && L > kPlausibleMax) {
     rep.unit_warning = true;
     std::ostringstream s;

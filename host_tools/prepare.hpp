@@ -69,10 +69,15 @@ constexpr double kSingleViewFlatnessRatio = 8.0;
 /// Most points the up-sampler adds when PrepareOptions::capacity is 0.
 constexpr std::size_t kMaxUpsampled = 2'000'000;
 constexpr double kPlausibleMax = 2.0;
+/// An object wider than this (1,000 km) is refused (LoadError): no units
+/// mistake explains it, and its covariance or pool would overflow (a stray
+/// point at 1e160 m made plan() fail with a bare 'invalid argument').
+constexpr double kMaxExtent = 1e6;
 
 /// Up-samples (meshes), then down-samples, in place: obj.xyz, obj.normals,
 /// obj.count and obj.notes change. Precondition: obj.count > 0 and
-/// obj.xyz.size() == 3 * obj.count. Throws std::invalid_argument for bad options.
+/// obj.xyz.size() == 3 * obj.count. Throws std::invalid_argument for bad options,
+/// LoadError for an object wider than kMaxExtent.
 PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& options);
 
 /// Voxel-grid down-sampling: the centroid (and mean normal) of the points of

@@ -100,6 +100,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <new>
 #include <sstream>
@@ -351,7 +352,8 @@ std::string plan_failure(sg::Status s, const Plan& p, sg::PlannerScratch& st,
                " nodes)";
       }
       return "grasp pool: the " + std::string(sg::to_string(r.object.cls)) + " pool needs " +
-             std::to_string(r.pool_size) +
+             (r.pool_size == std::numeric_limits<std::size_t>::max() ? std::string("more than 10^18")
+                                                                      : std::to_string(r.pool_size)) +
              " candidates, more than the command line's capacity of " + std::to_string(kMaxPool) +
              " (kMaxPool in host_tools/slicegrasp_main.cpp)" + units_hint(r.object);
     }

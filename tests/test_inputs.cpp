@@ -505,6 +505,15 @@ TEST_CASE("units: an object metres long or sub-millimetre gets a warning naming 
   given.units_given = true;
   CHECK(hio::prepare(tiny, given).unit_warning);
   CHECK(contains(tiny.notes.front(), "only 0.22 mm across"));
+  // wider than kMaxExtent (a stray point at 1e160 m): refused, naming the span
+  hio::LoadedPoints stray = hio::load_object(kSource + "/data/bottle.obj");
+  stray.xyz[0] = 1e160;
+  try {
+    hio::prepare(stray, hio::PrepareOptions{});
+    FAIL("no error");
+  } catch (const hio::LoadError& e) {
+    CHECK_MESSAGE(contains(e.what(), "the points span 1e+160 m, more than 1e+06 m"), e.what());
+  }
 }
 
 }  // TEST_SUITE

@@ -327,6 +327,12 @@ TEST_CASE("generated broken files") {
                                         "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"));
     CHECK_MESSAGE(contains(e, "'element vertex' twice"), e);
   }
+  SUBCASE("OBJ: a vertex with a word or too few values names its line") {
+    std::string e = load_error(t.write("word.obj", "v 0 0 0\nv a b c\nv 1 0 0\nv 0 1 0\nf 1 3 4\n"));
+    CHECK_MESSAGE(contains(e, "line 2: vertex 'v' value 1 'a' is not a number"), e);
+    e = load_error(t.write("two.obj", "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    CHECK_MESSAGE(contains(e, "line 1: vertex 'v' with 2 values"), e);
+  }
   SUBCASE("a FIFO named by the model (an OBJ's mtllib) is not opened: no hang") {
     REQUIRE(::mkfifo((t.dir / "f.mtl").c_str(), 0600) == 0);
     const std::string p = t.write("fifo_mtl.obj", "mtllib f.mtl\nv 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\n"
