@@ -442,6 +442,30 @@ TEST_CASE("octree: extents at the ends of the Real range build, and the queries 
 TEST_CASE("octree: capacity limits are errors, never overflows") {
   Rng rng(sgtest::g_seed + 3);
   const Cloud c = sgtest::uniform_cube(rng, 1000, Real(0.1));
+  SUBCASE("a bad slab is an argument error, not an empty or a full answer") {
+    auto tree = std::make_unique<Octree<1000, 1000>>();
+    REQUIRE(tree->build(c.view()) == Status::kOk);
+    PointIndex out[1000];
+    NodeIndex leaves[1000];
+    std::size_t n = 0;
+    const Real nan = std::numeric_limits<Real>::quiet_NaN();
+    Slab good;
+    good.normal = Vec3(1, 2, 2).normalized();
+    good.half_thickness = Real(0.01);
+    REQUIRE(tree->slab_points(good, nullptr, Span<PointIndex>(out, 1000), &n) == Status::kOk);
+    REQUIRE(n > 0);
+    Slab bad[6] = {good, good, good, good, good, good};
+    bad[0].half_thickness = -1;
+    bad[1].half_thickness = nan;
+    bad[2].normal = Vec3::Zero();  // held every point
+    bad[3].normal = Vec3(1e300, 0, 0);
+    bad[4].offset = std::numeric_limits<Real>::infinity();
+    bad[5].half_thickness = std::numeric_limits<Real>::infinity();
+    for (const Slab& s : bad) {
+      CHECK(tree->slab_points(s, nullptr, Span<PointIndex>(out, 1000), &n) == Status::kInvalidArgument);
+      CHECK(tree->slab_leaves(s, nullptr, Span<NodeIndex>(leaves, 1000), &n) == Status::kInvalidArgument);
+    }
+  }
   SUBCASE("more points than the pool") {
     auto small = std::make_unique<Octree<999, 1000>>();
     CHECK(small->build(c.view()) == Status::kCapacityExceeded);

@@ -200,6 +200,10 @@ TEST_CASE("pool: a pool far beyond any capacity is sized in closed form, never l
   bar.extent_hi.x() = Real(1e150);
   CHECK(generate_pool(bar, g, p, buf, &n) == Status::kCapacityExceeded);
   CHECK(n == std::numeric_limits<std::size_t>::max());
+  // a frame with a NaN part gave NaN poses as kOk
+  ObjectFrame nan_frame = big;
+  nan_frame.centroid.x() = std::numeric_limits<Real>::quiet_NaN();
+  CHECK(generate_pool(nan_frame, g, PoolParams{}, buf, &n) == Status::kInvalidArgument);
   // a class outside the enum is an argument error, not an empty pool
   ObjectFrame odd = big;
   odd.cls = static_cast<ObjectClass>(7);

@@ -316,6 +316,12 @@ TEST_CASE("slicing: outcomes, stop reasons and errors") {
     GraspCandidate nan_pose = cand;
     nan_pose.start.t.x() = std::numeric_limits<Real>::quiet_NaN();
     CHECK(find_contacts(*tree, g, nan_pose, SliceParams{}, &out) == Status::kInvalidArgument);
+    // R must be a rotation: scaled, singular or mirrored ones are refused
+    for (const Real k : {Real(2), Real(0), Real(-1)}) {
+      GraspCandidate warped = cand;
+      warped.start.R = k * Mat3::Identity();
+      CHECK(find_contacts(*tree, g, warped, SliceParams{}, &out) == Status::kInvalidArgument);
+    }
     GraspCandidate inf_adv = cand;
     inf_adv.max_advance = std::numeric_limits<Real>::infinity();
     CHECK(find_contacts(*tree, g, inf_adv, SliceParams{}, &out) == Status::kInvalidArgument);

@@ -419,6 +419,13 @@ Status OctreeBase::build(const PointSet& points, const OctreeParams& params) noe
 template <typename Visit>
 Status OctreeBase::collect(const Slab* slab, const Aabb* clip, Visit&& visit) const noexcept {
   if (!built()) return Status::kEmptyInput;
+  // A slab of NaN or negative thickness held nothing and a zero normal held
+  // everything, both reported as kOk: bad queries are errors.
+  if (slab != nullptr &&
+      (!slab->normal.allFinite() || !(std::abs(slab->normal.squaredNorm() - Real(1)) <= Real(1e-4)) ||
+       !std::isfinite(slab->offset) || !(slab->half_thickness >= Real(0)) || !std::isfinite(slab->half_thickness))) {
+    return Status::kInvalidArgument;
+  }
   NodeIndex stack[kStackSize];
   std::size_t top = 0;
   stack[top++] = 0;

@@ -174,6 +174,12 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
       !std::isfinite(p.clearance) || !(p.standoff >= Real(0)) || !std::isfinite(p.standoff)) {
     return Status::kInvalidArgument;
   }
+  // A frame with NaN or infinite parts (not one analyse_object() returns) gave kOk with NaN poses.
+  if (!object.centroid.allFinite() || !object.axes.allFinite() || !object.extent_lo.allFinite() ||
+      !object.extent_hi.allFinite() || !(object.rho >= Real(0)) || !std::isfinite(object.rho) ||
+      !std::isfinite(object.radius_about_e1) || !std::isfinite(object.radius_about_e3)) {
+    return Status::kInvalidArgument;
+  }
   const FingerModel& f = gripper.finger;
   // Height of the open fingers ahead of the palm face (the furthest z of J1, J2, tip).
   const FingerPoints open = finger_points(gripper, 0, f.open_proximal, f.open_distal);

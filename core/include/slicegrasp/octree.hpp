@@ -113,6 +113,10 @@ class OctreeBase {
   std::size_t capacity_nodes() const noexcept { return max_nodes_; }
 
   /// (a) Leaves whose box intersects `slab` (and `clip`, when not null).
+  /// (a), (b): kInvalidArgument for a slab whose normal is not unit length
+  /// (|n|^2 within 1e-4 of 1) or not finite, or whose offset or half_thickness
+  /// is not finite, or half_thickness < 0; kEmptyInput when not built;
+  /// kCapacityExceeded when `out` is full (exactly out.size written).
   Status slab_leaves(const Slab& slab, const Aabb* clip, Span<NodeIndex> out,
                      std::size_t* count) const noexcept;
   /// (b) Points exactly inside `slab` (and inside `clip`, when not null).

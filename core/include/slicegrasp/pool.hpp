@@ -68,7 +68,8 @@ struct PoolParams {
 /// pool does not fit, or needs more than 65,535 candidates; *count then holds
 /// the size it needs, SIZE_MAX when above 1e18, and nothing is meaningful in
 /// out; the size is found in closed form first, so a huge pool costs no
-/// loop), kInvalidArgument also for an ObjectFrame class outside the enum.
+/// loop), kInvalidArgument also for an ObjectFrame class outside the enum or
+/// with a part that is not finite.
 /// O(pool size).
 Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
                      const PoolParams& params, Span<GraspCandidate> out,
