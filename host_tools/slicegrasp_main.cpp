@@ -889,7 +889,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   }
   if (files.empty()) {
     std::cerr << "slicegrasp plan: shard " << a.shard << " holds none of the " << a.files.size()
-              << " files: nothing to plan\n";
+              << " files: nothing to plan" << (a.json_out.empty() ? "" : " (no --json file written)") << "\n";
   }
   const sg::GripperModel gripper = gripper_of(a);
   std::vector<std::string> inputs = a.files;
@@ -897,7 +897,8 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   check_outputs(inputs, {{"--json", a.json_out}, {"--jsonl", a.jsonl_out}});
   std::map<std::string, int> picture_stems;
   std::ofstream json_file, jsonl_file;
-  open_output(json_file, a.json_out, "JSON output");
+  // An empty shard writes no --json (0 bytes is not JSON); its --jsonl is a valid empty file.
+  if (!files.empty()) open_output(json_file, a.json_out, "JSON output");
   open_output(jsonl_file, a.jsonl_out, "JSON Lines output");
   std::ostream& jsonl = a.jsonl_out == "-" ? std::cout : static_cast<std::ostream&>(jsonl_file);
   const bool json_stdout = a.json_out == "-" || a.jsonl_out == "-";

@@ -506,6 +506,26 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
   fs::remove_all(dir);
 }
 
+TEST_CASE("ctl execute refuses a plan's joint angle outside the limits before it opens the bus") {
+  const fs::path dir = fs::temp_directory_path() / ("slicegrasp_ctlplan_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string plan = (dir / "plan.json").string(), bad = (dir / "bad.json").string();
+  REQUIRE(slicegrasp_test::run_cli(kCli, {"plan", kBottle, "--no-refine", "--json", plan}, "timeout 120 ").code == 0);
+  std::ifstream in(plan);
+  Json j = Json::parse(in);
+  REQUIRE(j["grasps"].is_array());
+  j["grasps"][0]["joints_rad"][0][0] = 1e9;
+  {
+    std::ofstream o(bad);
+    o << j.dump();
+  }
+  // no such interface: only a check made before opening it can give exit 2 and this message
+  const Run r = run({"ctl", "nosuch0", "execute", bad});
+  CHECK(r.code == 2);
+  CHECK_MESSAGE(contains(r.err, "finger 0 proximal joint 1e+09 rad is outside the gripper's limits"), r.err);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("a missing input file exits 2 naming the file") {
   const std::string missing = std::string(SLICEGRASP_SOURCE_DIR) + "/data/no_such_object.obj";
   const Run r = run({"plan", missing, "--json", "-"});

@@ -178,6 +178,26 @@ int run_ctl(const CtlArgs& a) {
       std::fprintf(stderr, "slicegrasp ctl: error: %s\n", e.what());
       return 2;
     }
+    // Checked before the bus is touched: execute() would refuse these only
+    // after connect, home and enable (and then send a quick stop).
+    const FingerModel& fm = default_gripper().finger;
+    for (int f = 0; f < 2; ++f) {
+      for (int j = 0; j < 2; ++j) {
+        const JointLimits& lim = j == 0 ? fm.proximal_limits : fm.distal_limits;
+        const double t = plan.theta[f][j];
+        if (!(t >= static_cast<double>(lim.lo) && t <= static_cast<double>(lim.hi))) {
+          std::fprintf(stderr,
+                       "slicegrasp ctl: error: %s: grasp %d: finger %d %s joint %g rad is outside the gripper's "
+                       "limits [%g, %g] rad\n",
+                       a.plan.c_str(), a.rank, f, j == 0 ? "proximal" : "distal", t, static_cast<double>(lim.lo),
+                       static_cast<double>(lim.hi));
+          return 2;
+        }
+      }
+    }
+    if (!plan.found)
+      std::fprintf(stderr, "slicegrasp ctl: warning: %s: grasp %d was not found by the planner (below the epsilon "
+                   "threshold or not force closure)\n", a.plan.c_str(), a.rank);
   } else if (!a.plan.empty()) {
     std::fprintf(stderr, "slicegrasp ctl: error: only 'execute' takes a plan file, not '%s'\n", a.command.c_str());
     return 2;

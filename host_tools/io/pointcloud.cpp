@@ -128,6 +128,12 @@ void finish(const std::string& path, LoadedPoints& out) {
 
 std::string line_prefix(std::size_t line) { return "line " + std::to_string(line) + ": "; }
 
+// A token as an error message shows it: at most 40 characters (a 10 MB word
+// made a 10 MB message).
+std::string shown(const std::string& token) {
+  return token.size() <= 40 ? token : token.substr(0, 40) + "... (" + std::to_string(token.size()) + " characters)";
+}
+
 }  // namespace
 
 std::vector<unsigned char> lzf_decompress(const unsigned char* in, std::size_t in_size,
@@ -204,7 +210,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       for (std::size_t i = 1; i < t.size(); ++i) {
         std::size_t n = 0;
         if (!to_count(t[i], &n) || n == 0 || n > 1u << 20) {
-          throw LoadError(path, at + what + " entry " + std::to_string(i) + " '" + t[i] +
+          throw LoadError(path, at + what + " entry " + std::to_string(i) + " '" + shown(t[i]) +
                                     "' is not a positive integer");
         }
         v.push_back(static_cast<int>(n));
@@ -222,7 +228,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       types.clear();
       for (std::size_t i = 1; i < t.size(); ++i) {
         if (t[i].size() != 1 || std::string("FIU").find(t[i][0]) == std::string::npos) {
-          throw LoadError(path, at + "TYPE entry " + std::to_string(i) + " '" + t[i] +
+          throw LoadError(path, at + "TYPE entry " + std::to_string(i) + " '" + shown(t[i]) +
                                     "' is not F, I or U");
         }
         types.push_back(t[i][0]);
@@ -350,7 +356,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       for (std::size_t i = 0; i < t.size(); ++i) {
         if (!to_double(t[i], &vals[i])) {
           throw LoadError(path, line_prefix(line_no) + "value " + std::to_string(i + 1) + " '" +
-                                    t[i] + "' is not a number");
+                                    shown(t[i]) + "' is not a number");
         }
       }
       for (int k = 0; k < 6; ++k) v6[k] = want[k] >= 0 ? vals[value_index[static_cast<std::size_t>(want[k])]] : 0.0;
@@ -456,10 +462,10 @@ LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
     double v[6];
     for (std::size_t i = 0; i < t.size(); ++i) {
       if (!to_double(t[i], &v[i])) {
-        throw LoadError(path, at + "field " + kNames[i] + " '" + t[i] + "' is not a number");
+        throw LoadError(path, at + "field " + kNames[i] + " '" + shown(t[i]) + "' is not a number");
       }
       if (!std::isfinite(v[i])) {
-        throw LoadError(path, at + "field " + kNames[i] + " is not finite ('" + t[i] + "')");
+        throw LoadError(path, at + "field " + kNames[i] + " is not finite ('" + shown(t[i]) + "')");
       }
     }
     push_point(options, v, columns == 6 ? v + 3 : nullptr, out);
@@ -593,7 +599,7 @@ bool read_ply_vertices(const std::string& path, const LoadOptions& options, Load
       }
       for (std::size_t k = 0; k < t.size(); ++k) {
         if (!to_double(t[k], &vals[k])) {
-          throw LoadError(path, line_prefix(line_no) + "property " + props[k].name + " '" + t[k] +
+          throw LoadError(path, line_prefix(line_no) + "property " + props[k].name + " '" + shown(t[k]) +
                                     "' is not a number");
         }
       }
@@ -653,15 +659,28 @@ std::string utf16_to_utf8(const std::string& d) {
 // one may too: then the size decides).
 void check_stl_size(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  char head[84] = {};
-  in.read(head, 84);
+  char head[512] = {};
+  in.read(head, sizeof head);
   const auto got = static_cast<std::size_t>(in.gcount());
   const std::uintmax_t size = std::filesystem::file_size(path);
   std::uint32_t n = 0;
-  if (got == 84) std::memcpy(&n, head + 80, 4);
-  const bool fits = got == 84 && 84.0 + 50.0 * n == static_cast<double>(size);
+  if (got >= 84) std::memcpy(&n, head + 80, 4);
+  const double need = 84.0 + 50.0 * n;
+  const bool fits = got >= 84 && need == static_cast<double>(size);
   std::string start(head, std::min<std::size_t>(got, 5));
-  if (lower(start) == "solid" || fits) return;
+  if (lower(start) == "solid") {
+    // Binary exporters often begin the 80-byte header with "solid" too; ASCII
+    // STL is text, so a control byte in the first 512 bytes means binary, and
+    // then the declared triangles must be there (assimp said only 'no vertices').
+    bool text = true;
+    for (std::size_t i = 0; i < got && text; ++i) {
+      const auto c = static_cast<unsigned char>(head[i]);
+      text = c >= 0x20 || c == '\n' || c == '\r' || c == '\t' || c == '\f' || c == '\v';
+    }
+    if (text) return;
+    if (got >= 84 && static_cast<double>(size) >= need) return;
+  }
+  if (fits) return;
   if (got < 84) {
     throw LoadError(path, "binary STL: " + std::to_string(size) +
                               " bytes, shorter than the 84-byte header and triangle count "
