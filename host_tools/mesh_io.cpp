@@ -548,6 +548,7 @@ void check_obj_faces(const std::string& path) {
       // its start is refused.
       std::size_t k = 0;
       while (ls >> tok) {
+        if (tok[0] == '#') break;  // a comment after the values
         ++k;
         char* end = nullptr;
         std::strtod(tok.c_str(), &end);

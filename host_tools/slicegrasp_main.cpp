@@ -102,6 +102,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <set>
 #include <new>
 #include <sstream>
 #include <stdexcept>
@@ -843,17 +844,18 @@ void open_output(std::ofstream& f, const std::string& path, const char* what) {
 
 // plan --render DIR: DIR/STEM.slice.svg (the best grasp's slice) and
 // DIR/STEM.view.html (the 3-D view); render/render.hpp.
-// Files of the same stem (a/x.obj, b/x.obj, x.xyz) get STEM_2, STEM_3, ... in
-// `used` order, so one run never overwrites its own pictures.
+// Files of the same stem (a/x.obj, b/x.obj, x.xyz) get STEM_2, STEM_3, ...:
+// the first suffix no earlier picture of this run took (x_2.obj after two
+// x.obj files becomes x_2_2), so one run never overwrites its own pictures.
 void write_pictures(const std::string& dir, const std::string& file, const Plan& plan, std::ostream& o,
-                    std::map<std::string, int>& used) {
+                    std::set<std::string>& used) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create the pictures' directory: " + ec.message());
   const std::string base = fs::path(file).stem().string();
-  const int seen = used[base]++;
-  const std::string stem = seen == 0 ? base : base + "_" + std::to_string(seen + 1);
+  std::string stem = base;
+  for (int k = 2; !used.insert(stem).second; ++k) stem = base + "_" + std::to_string(k);
   sg::render::RenderInput in;
   in.points = plan.points;
   in.gripper = plan.gripper;
@@ -895,7 +897,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   std::vector<std::string> inputs = a.files;
   if (!a.gripper_file.empty()) inputs.push_back(a.gripper_file);
   check_outputs(inputs, {{"--json", a.json_out}, {"--jsonl", a.jsonl_out}});
-  std::map<std::string, int> picture_stems;
+  std::set<std::string> picture_stems;
   std::ofstream json_file, jsonl_file;
   // An empty shard writes no --json (0 bytes is not JSON); its --jsonl is a valid empty file.
   if (!files.empty()) open_output(json_file, a.json_out, "JSON output");

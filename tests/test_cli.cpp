@@ -473,6 +473,7 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
   const fs::path in = dir / "a" / "bottle.obj";
   fs::copy_file(kBottle, in, fs::copy_options::overwrite_existing);
   fs::copy_file(kBottle, dir / "b" / "bottle.obj", fs::copy_options::overwrite_existing);
+  fs::copy_file(kBottle, dir / "b" / "bottle_2.obj", fs::copy_options::overwrite_existing);
   const auto size = fs::file_size(in);
   struct Case {
     std::vector<std::string> args;
@@ -497,10 +498,13 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
   CHECK(r.code == 2);
   CHECK_MESSAGE(contains(r.err, "--json and --jsonl name the same file"), r.err);
   r = slicegrasp_test::run_cli(
-      kCli, {"plan", in.string(), (dir / "b" / "bottle.obj").string(), "--no-refine", "--render", (dir / "pics").string()},
+      kCli,
+      {"plan", in.string(), (dir / "b" / "bottle.obj").string(), (dir / "b" / "bottle_2.obj").string(), "--no-refine",
+       "--render", (dir / "pics").string()},
       "timeout 300 ");
   CHECK(r.code == 0);
-  for (const char* name : {"bottle.slice.svg", "bottle.view.html", "bottle_2.slice.svg", "bottle_2.view.html"}) {
+  for (const char* name : {"bottle.slice.svg", "bottle.view.html", "bottle_2.slice.svg", "bottle_2.view.html",
+                           "bottle_2_2.slice.svg", "bottle_2_2.view.html"}) {
     CHECK_MESSAGE(fs::exists(dir / "pics" / name), name);
   }
   fs::remove_all(dir);

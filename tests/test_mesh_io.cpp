@@ -332,6 +332,10 @@ TEST_CASE("generated broken files") {
     CHECK_MESSAGE(contains(e, "line 2: vertex 'v' value 1 'a' is not a number"), e);
     e = load_error(t.write("two.obj", "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
     CHECK_MESSAGE(contains(e, "line 1: vertex 'v' with 2 values"), e);
+    // a comment after the values is not a value (assimp reads the line)
+    const std::string ok = t.write("comment.obj", "v 0 0 0 # origin\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05 #top\n"
+                                                  "f 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n");
+    CHECK(load_points(ok).count == 4);
   }
   SUBCASE("a FIFO named by the model (an OBJ's mtllib) is not opened: no hang") {
     REQUIRE(::mkfifo((t.dir / "f.mtl").c_str(), 0600) == 0);

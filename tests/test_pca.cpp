@@ -92,9 +92,12 @@ TEST_CASE("pca: errors") {
   CHECK(analyse_object(sgtest::fibonacci_sphere(100, 1).view(), g, bad, &f) == Status::kInvalidArgument);
   CHECK(analyse_object(same.view(), g, ClassifierParams{}, nullptr) == Status::kInvalidArgument);
   // identical points whose mean does not round exactly: the spread is rounding noise, still degenerate
-  sgtest::Cloud same_inexact;
-  for (int i = 0; i < 100; ++i) same_inexact.add(Vec3(Real(0.1), Real(0.7), Real(0.3)));
-  CHECK(analyse_object(same_inexact.view(), g, ClassifierParams{}, &f) == Status::kDegenerate);
+  for (const int copies : {100, 2000, 100000}) {  // the mean's rounding grows with the count
+    CAPTURE(copies);
+    sgtest::Cloud same_inexact;
+    for (int i = 0; i < copies; ++i) same_inexact.add(Vec3(Real(0.1), Real(0.7), Real(0.3)));
+    CHECK(analyse_object(same_inexact.view(), g, ClassifierParams{}, &f) == Status::kDegenerate);
+  }
   // a real object far from the origin is not noise: 1 mm across at 1 km (double)
   sgtest::Cloud far = sgtest::fibonacci_sphere(200, Real(0.0005));
   far.transform(Mat3::Identity(), Vec3(sizeof(Real) == 8 ? 1000 : 1, 0, 0));  // float: 1 m (its rounding at 1 km is 0.1 mm)

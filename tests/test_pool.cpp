@@ -200,6 +200,13 @@ TEST_CASE("pool: a pool far beyond any capacity is sized in closed form, never l
   bar.extent_hi.x() = Real(1e150);
   CHECK(generate_pool(bar, g, p, buf, &n) == Status::kCapacityExceeded);
   CHECK(n == std::numeric_limits<std::size_t>::max());
+  // a 3-D small pool's axial step times the rate factor must stay finite (it gave NaN poses)
+  ObjectFrame small = big;
+  small.cls = ObjectClass::k3DSmall;
+  PoolParams overflow;
+  overflow.cylinder_axial_step = Real(2);
+  overflow.small_rate_factor = std::numeric_limits<Real>::max();
+  CHECK(generate_pool(small, g, overflow, buf, &n) == Status::kInvalidArgument);
   // a frame with a NaN part gave NaN poses as kOk
   ObjectFrame nan_frame = big;
   nan_frame.centroid.x() = std::numeric_limits<Real>::quiet_NaN();

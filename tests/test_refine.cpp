@@ -369,6 +369,13 @@ TEST_CASE("refine: every sweep ends: check_refine() refuses what would not, and 
   RefineReport rep;
   CHECK(refine_grasp(g_object, flat, slice_at(Pose{}), RefineParams{}, g_cull, &r, &rep) ==
         Status::kInvalidArgument);
+  // close_on_mesh() sweeps from the candidate's open angles: outside the limits they are refused
+  GraspCandidate outside = fixed_candidate(g, Pose{});
+  outside.theta1_open = g.finger.proximal_limits.lo - Real(0.5);
+  CHECK(close_on_mesh(g_object, g, outside, RefineParams{}, g_cull, &r, &rep) == Status::kInvalidArgument);
+  outside = fixed_candidate(g, Pose{});
+  outside.theta2_open = g.finger.distal_limits.hi + Real(0.1);
+  CHECK(close_on_mesh(g_object, g, outside, RefineParams{}, g_cull, &r, &rep) == Status::kInvalidArgument);
   // A contact tolerance far below the rounding step of the joint angles: the
   // bisection stops where no Real lies between its ends (it used to loop
   // forever), and the angle is the one the default tolerance finds, to it.

@@ -44,10 +44,13 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   if (n == 0) return Status::kEmptyInput;
 
   Real scale = 0;  // the largest |coordinate|: what rounding of the points is relative to
+  bool all_same = true;  // exactly: the mean's rounding grows with n, so the spread test alone misses copies
+  const Vec3 p0 = points.point(0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 p = points.point(i);
     if (!p.allFinite()) return Status::kInvalidArgument;
     scale = std::max(scale, p.cwiseAbs().maxCoeff());
+    all_same = all_same && p == p0;
     if (points.has_normals()) {
       const Vec3 nv = points.normal(i);
       if (!nv.allFinite() || nv.cwiseAbs().maxCoeff() == Real(0)) return Status::kInvalidArgument;
@@ -62,7 +65,7 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   if (!cov.allFinite() || !mean.allFinite()) return Status::kInvalidArgument;
   // Identical points give a spread of rounding noise only (about (eps |x|)^2), not 0.
   const Real noise = Real(64) * std::numeric_limits<Real>::epsilon() * scale;
-  if (!(cov.trace() > noise * noise)) return Status::kDegenerate;
+  if (all_same || !(cov.trace() > noise * noise)) return Status::kDegenerate;
 
   Eigen::SelfAdjointEigenSolver<Mat3> es(cov);
   if (es.info() != Eigen::Success) return Status::kDegenerate;

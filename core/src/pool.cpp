@@ -63,16 +63,22 @@ Vec3 least_aligned_perp(const Mat3& axes, const Vec3& z) noexcept {
 
 // The samplers' candidate counts in closed form (in Real, so a pool of 1e150
 // candidates is a number, not a loop of that length or an overflowing cast).
-// They repeat the loops' own expressions, so they agree with em.n exactly.
+// They repeat the loops' own expressions, so they agree with em.n exactly for
+// every pool that can fit.
 Real real_count(Real v) noexcept {
   const Real r = std::round(v);
   return r < Real(1) ? Real(1) : r;
 }
-constexpr Real kRingLimit = Real(1u << 20);  // more latitude rings than this: no pool fits anyway
+// More latitude rings than this (each holds >= 1 candidate) cannot fit the
+// 65,535 a pool may hold: the count is then the sphere's area over step^2 (an
+// estimate, for the message), with no loop of a million sin() calls.
+constexpr Real kRingLimit = Real(65536);
 
 Real sphere_count(Real step, std::uint32_t rolls) noexcept {
   const Real N = real_count(kPi / step);
-  if (!(N <= kRingLimit)) return std::numeric_limits<Real>::infinity();
+  if (!(N <= kRingLimit)) {
+    return std::max(N + 1, Real(4) * kPi / step / step) * static_cast<Real>(rolls);
+  }
   const std::size_t n = static_cast<std::size_t>(N);
   Real total = 0;
   for (std::size_t i = 0; i <= n; ++i) {
@@ -171,7 +177,8 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
       p.sphere_rolls < 1 || !(p.small_rate_factor >= Real(1)) ||
       !std::isfinite(p.small_rate_factor) || !(p.cylinder_axial_step > Real(0)) ||
       !std::isfinite(p.cylinder_axial_step) || !(p.clearance >= Real(0)) ||
-      !std::isfinite(p.clearance) || !(p.standoff >= Real(0)) || !std::isfinite(p.standoff)) {
+      !std::isfinite(p.clearance) || !(p.standoff >= Real(0)) || !std::isfinite(p.standoff) ||
+      !std::isfinite(p.cylinder_axial_step * p.small_rate_factor)) {
     return Status::kInvalidArgument;
   }
   // A frame with NaN or infinite parts (not one analyse_object() returns) gave kOk with NaN poses.
@@ -203,7 +210,9 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
   }
   if (!(need <= static_cast<Real>(out.size)) || !(need <= Real(0xFFFFu))) {
     if (count != nullptr) {
-      *count = need < Real(1e18) ? static_cast<std::size_t>(need) : std::numeric_limits<std::size_t>::max();
+      // saturated where size_t (32 bits on a Cortex-M) cannot hold it, and above 1e18
+      const Real cap = std::min(Real(1e18), static_cast<Real>(std::numeric_limits<std::size_t>::max()) * Real(0.5));
+      *count = need < cap ? static_cast<std::size_t>(need) : std::numeric_limits<std::size_t>::max();
     }
     return Status::kCapacityExceeded;
   }

@@ -628,10 +628,11 @@ Status check_refine(const GripperModel& g, const RefineParams& p, const char** w
   auto pos = [](Real v) { return std::isfinite(v) && v > Real(0); };
   const FingerModel& fm = g.finger;
   const Real thin = std::min(fm.proximal_thickness, fm.distal_thickness);
-  // Coarse steps of one joint's sweep: the joint's range x the reach of its
-  // moving solids / the largest motion per step (close_joint()).
-  auto steps = [&](const JointLimits& lim, Real open, Real reach) {
-    return (lim.hi - open) * reach / std::min(p.coarse_step, thin);
+  // Coarse steps of one joint's sweep: the joint's whole range (close_on_mesh()
+  // starts from a candidate's open angles, anywhere in the limits) x the reach
+  // of its moving solids / the largest motion per step (close_joint()).
+  auto steps = [&](const JointLimits& lim, Real reach) {
+    return (lim.hi - lim.lo) * reach / std::min(p.coarse_step, thin);
   };
   const Real reach1 = fm.proximal_length + fm.distal_length + fm.distal_thickness + fm.proximal_thickness;
   const Real reach2 = fm.distal_length + fm.distal_thickness;
@@ -649,8 +650,7 @@ Status check_refine(const GripperModel& g, const RefineParams& p, const char** w
     bad = "refine: max_ccd_iterations must be > 0";
   } else if (!(thin > Real(0))) {
     bad = "refine: the links must have a thickness > 0 (the solids closed on the mesh)";
-  } else if (!(steps(fm.proximal_limits, fm.open_proximal, reach1) <= max_steps &&
-               steps(fm.distal_limits, fm.open_distal, reach2) <= max_steps)) {
+  } else if (!(steps(fm.proximal_limits, reach1) <= max_steps && steps(fm.distal_limits, reach2) <= max_steps)) {
     bad = "refine: a joint's sweep needs more than kMaxSweepSteps coarse steps (min(coarse_step, the thinnest "
           "link) too small for the reach and the joint range)";
   } else if (!(p.max_backoff / p.coarse_step <= max_steps)) {
@@ -722,8 +722,11 @@ Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& grip
                      GraspContacts* out, RefineReport* report) noexcept {
   const Status a = check_args(object, gripper, params, candidate.start, out, report);
   if (!ok(a)) return a;
+  const FingerModel& lim = gripper.finger;
   if (!std::isfinite(candidate.max_advance) || candidate.max_advance < Real(0) ||
-      candidate.max_advance / params.coarse_step > Real(kMaxSweepSteps)) {
+      candidate.max_advance / params.coarse_step > Real(kMaxSweepSteps) ||
+      !(candidate.theta1_open >= lim.proximal_limits.lo && candidate.theta1_open <= lim.proximal_limits.hi) ||
+      !(candidate.theta2_open >= lim.distal_limits.lo && candidate.theta2_open <= lim.distal_limits.hi)) {
     return Status::kInvalidArgument;
   }
   *report = RefineReport{};

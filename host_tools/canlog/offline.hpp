@@ -7,17 +7,25 @@
 // line that parse_line() refuses is an error "FILE:LINE:COLUMN: message"
 // (LogError). The callback sees each frame in file order.
 //
+// for_each_frame() reads lines of at most 1,024 characters (a frame line is
+// at most about 190: a longer one is an error at once, not a read into all of
+// memory) and names a directory as one.
+//
 // decode(): LogStats over every frame; CSV (log_report.hpp's columns) when
 // csv_path is set; the summary to `out`; an SVG (svg_plot.hpp) when plot_path
 // is set: panel 1 the four joint angles per node (rad; from the node's home
 // zeros when the log has them, else the sensor angles raw * 2 pi / 16384),
-// panel 2 the motor current per finger (A). Exit status 0, 2 for a malformed
-// or unreadable log, 1 when an output cannot be written. Memory: O(ids seen)
-// without a plot; with one, every encoder and motor sample is kept until the
-// end (16 bytes each: about 0.3 GB for an hour at the default rates).
+// panel 2 the motor current per finger (A); frames the E2E check refuses are
+// not plotted. Exit status 0, 2 for a malformed or unreadable log or for an
+// output that is the log or another output (checked before anything is
+// written), 1 when an output cannot be written. Memory: O(ids seen) without a
+// plot; with one, every usable encoder and motor sample is kept until the end
+// (16 bytes each: about 0.3 GB for an hour at the default rates).
 //
 // replay(): sends every data / remote / FD frame on IFACE at its original
-// spacing divided by `speed` (> 0), measured from the first frame; error
+// spacing divided by `speed` (1e-6 .. 1e9), measured from the first frame
+// (frames stamped earlier than the one before are sent at once and counted in
+// a warning; waits are cut to 100 ms slices so `stop` ends one at once); error
 // frames are not sent (a controller makes those, not a sender) and are
 // counted. Whole file parsed before the first frame is sent (a malformed line
 // sends nothing: exit 2). A full transmit queue is retried for up to 1 s per

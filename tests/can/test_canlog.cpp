@@ -450,15 +450,23 @@ TEST_CASE("decode: no output overwrites the log or another output") {
   const std::size_t got = std::fread(back, 1, sizeof back - 1, in);
   std::fclose(in);
   CHECK(std::string(back, got) == text);  // the log is untouched
-  // a malformed line after one good frame: the CSV says how far it got
+  // a malformed line after three encoder frames (two CSV rows each): the CSV says how far it got
   {
-    std::ofstream b(log, std::ios::app);
-    b << "(1700000000.000003) vcan0 123#0\n";
+    std::ofstream b(log);
+    for (int k = 0; k < 3; ++k) {
+      sgp_encoder e{};
+      e.alive = static_cast<std::uint8_t>(k);
+      e.sample = static_cast<std::uint8_t>(k);
+      sgp_frame f{};
+      REQUIRE(sgp_pack_encoder(1, 0, &e, &f) == SGP_OK);
+      b << format_line(from_sgp(f, 1700000000000000 + 1000 * k));
+    }
+    b << "(1700000000.005000) vcan0 123#0\n";
   }
   o.json_path.clear();
   CHECK(run(o, &msg) == 2);
-  CHECK_MESSAGE(msg.find(":3:32: data: odd number") != std::string::npos, msg);
-  CHECK_MESSAGE(msg.find(csv + " holds only the 0 CSV rows of the frames before that line") != std::string::npos, msg);
+  CHECK_MESSAGE(msg.find(":4:32: data: odd number") != std::string::npos, msg);
+  CHECK_MESSAGE(msg.find(csv + " holds only the 6 CSV rows of the frames before that line") != std::string::npos, msg);
   unlink(link.c_str());
   unlink(log.c_str());
   unlink(csv.c_str());

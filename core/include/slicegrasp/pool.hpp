@@ -66,7 +66,9 @@ struct PoolParams {
 /// Fills `out` with the pool for `object`. Errors: kInvalidArgument (a step
 /// <= 0 or > pi, rolls = 0, factor < 1, bad gripper), kCapacityExceeded (the
 /// pool does not fit, or needs more than 65,535 candidates; *count then holds
-/// the size it needs, SIZE_MAX when above 1e18, and nothing is meaningful in
+/// the size it needs (above 65,536 latitude rings the sphere's area over
+/// step^2: an estimate), SIZE_MAX when above 1e18 or what size_t holds, and
+/// nothing is meaningful in
 /// out; the size is found in closed form first, so a huge pool costs no
 /// loop), kInvalidArgument also for an ObjectFrame class outside the enum or
 /// with a part that is not finite.

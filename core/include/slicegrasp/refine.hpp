@@ -88,7 +88,7 @@ struct RefineParams {
   std::uint32_t max_ccd_iterations = 200;
 };
 
-/// The most coarse steps one sweep may take (a joint from its open angle to
+/// The most coarse steps one sweep may take (a joint across its range to
 /// its upper limit, the back-off, close_on_mesh()'s advance). The default
 /// gripper and params need about 150 per joint; a bound so that a thin link or
 /// a tiny coarse_step is an error, not a run of hours.
@@ -99,7 +99,8 @@ inline constexpr std::uint32_t kMaxSweepSteps = 65536;
 /// max_backoff >= 0; normal_k in 3..kMaxKnn; max_ccd_iterations > 0; both link
 /// thicknesses > 0 (the solids need a body: a link of zero thickness passes
 /// through a surface between two poses); each joint's range x the reach of its
-/// moving solids / min(coarse_step, thinnest link) <= kMaxSweepSteps, and
+/// moving solids / min(coarse_step, thinnest link) <= kMaxSweepSteps (the
+/// whole range, hi - lo: close_on_mesh() may start anywhere in it), and
 /// max_backoff / coarse_step <= kMaxSweepSteps. kOk, or kInvalidArgument with
 /// *why (when not null) naming the first problem (a static string).
 Status check_refine(const GripperModel& gripper, const RefineParams& params, const char** why = nullptr) noexcept;
@@ -257,7 +258,7 @@ Status refine_grasp(const CollisionObjectBase& object, const GripperModel& gripp
 /// fixed_standoff) until a solid touches or max_advance, then closes as
 /// refine_grasp() does. Same errors and output as refine_grasp(), and
 /// kInvalidArgument for a max_advance < 0, not finite, or above
-/// kMaxSweepSteps coarse steps.
+/// kMaxSweepSteps coarse steps, and for open angles outside the joint limits.
 Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& gripper,
                      const GraspCandidate& candidate, const RefineParams& params,
                      CullScratch& scratch, GraspContacts* out, RefineReport* report) noexcept;
