@@ -196,8 +196,9 @@ TEST_CASE("pool: a pool far beyond any capacity is sized in closed form, never l
   const long double stations =
       std::floor((2e6L - static_cast<long double>(g.finger.link_width)) / 0.02L) + 1;
   CHECK(static_cast<long double>(n) == doctest::Approx(static_cast<double>(12 * stations)).epsilon(1e-6));  // float: Real rounding
-  bar.extent_lo.x() = Real(-1e150);
-  bar.extent_hi.x() = Real(1e150);
+  // (1e30 m: finite in float too; its 1.2e33 candidates saturate)
+  bar.extent_lo.x() = Real(-1e30);
+  bar.extent_hi.x() = Real(1e30);
   CHECK(generate_pool(bar, g, p, buf, &n) == Status::kCapacityExceeded);
   CHECK(n == std::numeric_limits<std::size_t>::max());
   // a 3-D small pool's axial step times the rate factor must stay finite (it gave NaN poses)
