@@ -820,18 +820,8 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
 // "" (none) and "-" (stdout) are skipped. Throws std::invalid_argument (exit 2).
 void check_outputs(const std::vector<std::string>& inputs,
                    const std::vector<std::pair<const char*, std::string>>& outputs) {
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    const auto& [flag, path] = outputs[i];
-    if (path.empty() || path == "-") continue;
-    for (const std::string& in : inputs) {
-      if (hostio::same_file(path, in)) throw std::invalid_argument(std::string(flag) + " " + path + " is an input file");
-    }
-    for (std::size_t k = 0; k < i; ++k) {
-      if (outputs[k].second != "-" && hostio::same_file(path, outputs[k].second)) {
-        throw std::invalid_argument(std::string(outputs[k].first) + " and " + flag + " name the same file " + path);
-      }
-    }
-  }
+  const std::string clash = hostio::output_clash(inputs, "an input file", outputs, /*dash_is_stdout=*/true);
+  if (!clash.empty()) throw std::invalid_argument(clash);
 }
 
 // Opens `path` for writing (truncating) before any work, so an unwritable

@@ -67,22 +67,12 @@ std::uint64_t for_each_frame(const std::string& path, const std::function<void(c
 int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
   // No output may overwrite the log or another output (the CSV is created
   // before the log is read: `--csv LOG` would have emptied the log).
-  const std::pair<const char*, const std::string*> outputs[] = {
-      {"--csv", &o.csv_path}, {"--json", &o.json_path}, {"--plot", &o.plot_path}};
-  for (std::size_t i = 0; i < 3; ++i) {
-    const std::string& p = *outputs[i].second;
-    if (p.empty()) continue;
-    if (same_file(p, o.log_path)) {
-      std::fprintf(err, "slicegrasp log decode: error: %s %s is the log being decoded\n", outputs[i].first, p.c_str());
-      return 2;
-    }
-    for (std::size_t k = 0; k < i; ++k) {
-      if (!outputs[k].second->empty() && same_file(p, *outputs[k].second)) {
-        std::fprintf(err, "slicegrasp log decode: error: %s and %s name the same file %s\n", outputs[k].first,
-                     outputs[i].first, p.c_str());
-        return 2;
-      }
-    }
+  const std::string clash = hostio::output_clash(
+      {o.log_path}, "the log being decoded",
+      {{"--csv", o.csv_path}, {"--json", o.json_path}, {"--plot", o.plot_path}}, /*dash_is_stdout=*/false);
+  if (!clash.empty()) {
+    std::fprintf(err, "slicegrasp log decode: error: %s\n", clash.c_str());
+    return 2;
   }
   LogStats stats;
   LineFile csv;

@@ -7,10 +7,17 @@
 // resolved as far as they exist). Devices and pipes (/dev/null, /dev/stdout)
 // never match: writing one twice loses nothing. One path existing and the
 // other not: different files. Host code (std::filesystem); thread-safe.
+//
+// output_clash(inputs, role, outputs, dash_is_stdout): the check every
+// command runs before it opens (truncates) an output: the first output that
+// names an input or an earlier output, as a message, or "" when none does.
 #pragma once
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 #include <sys/stat.h>
 
@@ -28,6 +35,31 @@ inline bool same_file(const std::string& a, const std::string& b) {
   const fs::path ca = fs::weakly_canonical(fs::absolute(a, e1), e1);
   const fs::path cb = fs::weakly_canonical(fs::absolute(b, e2), e2);
   return !e1 && !e2 && ca == cb;
+}
+
+/// Outputs as (flag, path) pairs in the order the command names them, e.g.
+/// {"--csv", "a.csv"}. A path "" is no output; with `dash_is_stdout`, "-"
+/// is stdout and not a file. Returns "FLAG PATH is ROLE" for the first output
+/// that names an input (`input_role` says what the inputs are, e.g. "an input
+/// file"), "FLAG1 and FLAG2 name the same file PATH" for two outputs that name
+/// one file, and "" when every output is its own file.
+inline std::string output_clash(const std::vector<std::string>& inputs, const char* input_role,
+                                const std::vector<std::pair<const char*, std::string>>& outputs,
+                                bool dash_is_stdout) {
+  const auto is_file = [&](const std::string& p) { return !p.empty() && !(dash_is_stdout && p == "-"); };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [flag, path] = outputs[i];
+    if (!is_file(path)) continue;
+    for (const std::string& in : inputs) {
+      if (same_file(path, in)) return std::string(flag) + " " + path + " is " + input_role;
+    }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (is_file(outputs[k].second) && same_file(path, outputs[k].second)) {
+        return std::string(outputs[k].first) + " and " + flag + " name the same file " + path;
+      }
+    }
+  }
+  return "";
 }
 
 }  // namespace hostio
