@@ -70,3 +70,17 @@ TEST_CASE("tendon: angles outside the limits and bad calibration are rejected") 
   CHECK(tendon_command(g, th, cal, nullptr) == Status::kInvalidArgument);
   CHECK(tendon_command(g, th, cal, &c) == Status::kOk);
 }
+
+TEST_CASE("joint limits: contains() is the closed interval, in the caller's precision") {
+  const JointLimits l{Real(-0.25), Real(1.5)};
+  CHECK(l.contains(Real(-0.25)));
+  CHECK(l.contains(Real(1.5)));
+  CHECK(l.contains(Real(0)));
+  CHECK_FALSE(l.contains(std::nextafter(Real(1.5), Real(2))));
+  CHECK_FALSE(l.contains(std::nextafter(Real(-0.25), Real(-1))));
+  CHECK_FALSE(l.contains(std::nan("")));
+  CHECK_FALSE(l.contains(static_cast<Real>(std::nan(""))));
+  // A double just past hi is outside, whatever Real is (1.5 is exact in float and double).
+  CHECK_FALSE(l.contains(std::nextafter(1.5, 2.0)));
+  CHECK(l.contains(1.5));
+}

@@ -63,9 +63,9 @@ Status GripperModel::validate(const char** why) const noexcept {
   else if (!nonneg(f.distal_thickness)) bad = "finger.distal_thickness must be >= 0";
   else if (!limits_ok(f.proximal_limits)) bad = "finger.proximal_limits: need lo <= hi, hi - lo <= pi";
   else if (!limits_ok(f.distal_limits)) bad = "finger.distal_limits: need lo <= hi, hi - lo <= pi";
-  else if (!(f.open_proximal >= f.proximal_limits.lo && f.open_proximal <= f.proximal_limits.hi))
+  else if (!f.proximal_limits.contains(f.open_proximal))
     bad = "finger.open_proximal must lie inside proximal_limits";
-  else if (!(f.open_distal >= f.distal_limits.lo && f.open_distal <= f.distal_limits.hi))
+  else if (!f.distal_limits.contains(f.open_distal))
     bad = "finger.open_distal must lie inside distal_limits";
   else if (palm_width < finger_spacing + f.knuckle_width)
     bad = "palm_width must be >= finger_spacing + knuckle_width";

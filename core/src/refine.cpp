@@ -725,8 +725,8 @@ Status close_on_mesh(const CollisionObjectBase& object, const GripperModel& grip
   const FingerModel& lim = gripper.finger;
   if (!std::isfinite(candidate.max_advance) || candidate.max_advance < Real(0) ||
       candidate.max_advance / params.coarse_step > Real(kMaxSweepSteps) ||
-      !(candidate.theta1_open >= lim.proximal_limits.lo && candidate.theta1_open <= lim.proximal_limits.hi) ||
-      !(candidate.theta2_open >= lim.distal_limits.lo && candidate.theta2_open <= lim.distal_limits.hi)) {
+      !lim.proximal_limits.contains(candidate.theta1_open) ||
+      !lim.distal_limits.contains(candidate.theta2_open)) {
     return Status::kInvalidArgument;
   }
   *report = RefineReport{};

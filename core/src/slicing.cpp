@@ -924,11 +924,6 @@ const char* to_string(Outcome o) noexcept {
   return "unknown";
 }
 
-namespace {
-// lo <= theta <= hi (false for NaN).
-bool within(Real theta, const JointLimits& l) noexcept { return theta >= l.lo && theta <= l.hi; }
-}  // namespace
-
 Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspCandidate& cand,
                      const SliceParams& prm, GraspContacts* out) noexcept {
   if (out == nullptr) return Status::kInvalidArgument;
@@ -938,8 +933,8 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
       !(prm.patch_tolerance <= prm.contact_tolerance) || prm.normal_k < 3 || prm.normal_k > kMaxKnn ||
       !cand.start.R.allFinite() || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0)) ||
       !std::isfinite(cand.max_advance) ||
-      !within(cand.theta1_open, g.finger.proximal_limits) ||
-      !within(cand.theta2_open, g.finger.distal_limits)) {
+      !g.finger.proximal_limits.contains(cand.theta1_open) ||
+      !g.finger.distal_limits.contains(cand.theta2_open)) {
     // The joints close from the open angles toward their upper limits; an
     // open angle outside its limits has no closing span (and NaN none at all).
     return Status::kInvalidArgument;

@@ -185,7 +185,7 @@ int run_ctl(const CtlArgs& a) {
       for (int j = 0; j < 2; ++j) {
         const JointLimits& lim = j == 0 ? fm.proximal_limits : fm.distal_limits;
         const double t = plan.theta[f][j];
-        if (!(t >= static_cast<double>(lim.lo) && t <= static_cast<double>(lim.hi))) {
+        if (!lim.contains(t)) {
           std::fprintf(stderr,
                        "slicegrasp ctl: error: %s: grasp %d: finger %d %s joint %g rad is outside the gripper's "
                        "limits [%g, %g] rad\n",

@@ -25,6 +25,13 @@ namespace slicegrasp {
 struct JointLimits {
   Real lo = Real(0);
   Real hi = Real(0);
+  /// lo <= theta <= hi, radians; false for NaN. T is Real, or double for host
+  /// code that holds angles in double (compared in T, so a double just past
+  /// hi is outside even when Real is float).
+  template <class T>
+  constexpr bool contains(T theta) const noexcept {
+    return theta >= static_cast<T>(lo) && theta <= static_cast<T>(hi);
+  }
 };
 
 /// One finger (both fingers are identical, mirrored about x = 0).

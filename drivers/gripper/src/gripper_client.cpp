@@ -449,9 +449,7 @@ ClientError GripperClient::execute(const double theta[2][2], std::int64_t timeou
   double target[2];
   for (int k = 0; k < 2; ++k) {
     const double t1 = theta[k][0], t2 = theta[k][1];
-    if (!(t1 >= static_cast<double>(fm.proximal_limits.lo) && t1 <= static_cast<double>(fm.proximal_limits.hi) &&
-          t2 >= static_cast<double>(fm.distal_limits.lo) && t2 <= static_cast<double>(fm.distal_limits.hi)))
-      return ClientError::kInvalidArgument;
+    if (!fm.proximal_limits.contains(t1) || !fm.distal_limits.contains(t2)) return ClientError::kInvalidArgument;
     target[k] = static_cast<double>(tendon_displacement(g_, static_cast<Real>(t1), static_cast<Real>(t2))) +
                 cfg_.margin_m;
   }
