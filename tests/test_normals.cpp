@@ -1,6 +1,7 @@
 // test_normals.cpp — PCA normals against the analytic normals of a sphere.
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <memory>
 
 #include "slicegrasp/normals.hpp"
@@ -58,4 +59,15 @@ TEST_CASE("normals: errors and degenerate neighbourhoods") {
   CHECK(degenerate == line.size());
   auto empty = std::make_unique<Octree<10, 10>>();
   CHECK(estimate_normal_at(*empty, Vec3::Zero(), 12, &n) == Status::kEmptyInput);
+}
+
+TEST_CASE("has_direction: finite and not zero, with no norm to overflow") {
+  CHECK(has_direction(Vec3(0, 0, 1)));
+  CHECK(has_direction(Vec3(Real(-1e-30), 0, 0)));
+  const Real big = std::numeric_limits<Real>::max();
+  CHECK(has_direction(Vec3(big, big, big)));  // its norm is inf; the direction is (1,1,1)
+  CHECK_FALSE(has_direction(Vec3::Zero()));
+  CHECK_FALSE(has_direction(Vec3(0, Real(-0.0), 0)));
+  CHECK_FALSE(has_direction(Vec3(std::numeric_limits<Real>::quiet_NaN(), 0, 1)));
+  CHECK_FALSE(has_direction(Vec3(std::numeric_limits<Real>::infinity(), 0, 0)));
 }

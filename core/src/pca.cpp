@@ -53,7 +53,7 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
     all_same = all_same && p == p0;
     if (points.has_normals()) {
       const Vec3 nv = points.normal(i);
-      if (!nv.allFinite() || nv.cwiseAbs().maxCoeff() == Real(0)) return Status::kInvalidArgument;
+      if (!has_direction(nv)) return Status::kInvalidArgument;
     }
   }
   Vec3 mean;

@@ -1313,7 +1313,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
       if (pts.has_normals()) {
         ct.normal = pts.normal(p);
         // the caller's normal is passed on to the wrenches: a NaN or zero one is bad input
-        if (!ct.normal.allFinite() || ct.normal.cwiseAbs().maxCoeff() == Real(0)) return Status::kInvalidArgument;
+        if (!has_direction(ct.normal)) return Status::kInvalidArgument;
       } else {
         Vec3 nrm;
         if (!ok(estimate_normal_at(tree, ct.position, prm.normal_k, &nrm))) nrm = -motion;

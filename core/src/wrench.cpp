@@ -16,14 +16,12 @@ const char* to_string(ContactModel m) noexcept {
 Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
                         const FrictionParams& p, Span<Wrench> out) noexcept {
   if (!(p.mu > Real(0)) || !(p.mu <= kMaxFriction) || p.cone_edges < 3 || p.cone_edges > kMaxConeEdges ||
-      !(rho > Real(0)) || !std::isfinite(rho) || !position.allFinite() || !normal.allFinite() ||
+      !(rho > Real(0)) || !std::isfinite(rho) || !position.allFinite() || !has_direction(normal) ||
       !cog.allFinite() || !(p.torsion_radius >= Real(0)) || !std::isfinite(p.torsion_radius)) {
     return Status::kInvalidArgument;
   }
   // Scaled by its largest component first: |n| of a normal of 1e300 would overflow.
-  const Real big = normal.cwiseAbs().maxCoeff();
-  if (!(big > Real(0))) return Status::kInvalidArgument;
-  const Vec3 n_scaled = normal / big;
+  const Vec3 n_scaled = normal / normal.cwiseAbs().maxCoeff();
   const std::size_t need = wrenches_per_contact(p);
   if (out.size < need) return Status::kCapacityExceeded;
   const Vec3 n_in = -n_scaled / n_scaled.norm();

@@ -50,6 +50,12 @@ const char* to_string(Status s) noexcept;
 /// True for kOk.
 constexpr bool ok(Status s) noexcept { return s == Status::kOk; }
 
+/// True when `v` is finite and not zero, so it has a direction (a surface
+/// normal, an axis). Tests the largest component, so no norm can overflow.
+inline bool has_direction(const Vec3& v) noexcept {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() > Real(0);
+}
+
 /// A non-owning view of `size` contiguous T (C++17 has no std::span).
 /// Precondition: `data` points at `size` valid objects, or size == 0.
 template <typename T>
