@@ -9,10 +9,21 @@ namespace {
 
 constexpr Real kPi = Real(3.14159265358979323846);
 
-std::size_t round_count(Real v) noexcept {
+// v rounded to a whole count of at least 1, as a Real (so a pool of 1e150
+// candidates is a number, not an overflowing cast) and as a size_t (for the
+// samplers' loops, which run only once the count is known to fit).
+Real real_count(Real v) noexcept {
   const Real r = std::round(v);
-  return r < Real(1) ? 1u : static_cast<std::size_t>(r);
+  return r < Real(1) ? Real(1) : r;
 }
+std::size_t round_count(Real v) noexcept { return static_cast<std::size_t>(real_count(v)); }
+
+// The sphere sampler's latitude rings: ring i of 0..n sits at the polar angle
+// ring_phi(i, n) and holds ring_size(phi, step) approaches per roll.
+Real ring_phi(std::size_t i, std::size_t n) noexcept {
+  return kPi * static_cast<Real>(i) / static_cast<Real>(n);
+}
+Real ring_size(Real phi, Real step) noexcept { return real_count(Real(2) * kPi * std::sin(phi) / step); }
 
 struct Emitter {
   Span<GraspCandidate> out;
@@ -62,13 +73,8 @@ Vec3 least_aligned_perp(const Mat3& axes, const Vec3& z) noexcept {
 }
 
 // The samplers' candidate counts in closed form (in Real, so a pool of 1e150
-// candidates is a number, not a loop of that length or an overflowing cast).
-// They repeat the loops' own expressions, so they agree with em.n exactly for
-// every pool that can fit.
-Real real_count(Real v) noexcept {
-  const Real r = std::round(v);
-  return r < Real(1) ? Real(1) : r;
-}
+// candidates is a number, not a loop of that length). They share the loops'
+// own expressions, so they agree with em.n exactly for every pool that fits.
 // More latitude rings than this (each holds >= 1 candidate) cannot fit the
 // 65,535 a pool may hold: the count is then the sphere's area over step^2 (an
 // estimate, for the message), with no loop of a million sin() calls.
@@ -81,10 +87,7 @@ Real sphere_count(Real step, std::uint32_t rolls) noexcept {
   }
   const std::size_t n = static_cast<std::size_t>(N);
   Real total = 0;
-  for (std::size_t i = 0; i <= n; ++i) {
-    const Real phi = kPi * static_cast<Real>(i) / static_cast<Real>(n);
-    total += real_count(Real(2) * kPi * std::sin(phi) / step);
-  }
+  for (std::size_t i = 0; i <= n; ++i) total += ring_size(ring_phi(i, n), step);
   return total * static_cast<Real>(rolls);
 }
 
@@ -102,8 +105,8 @@ void sphere(Emitter& em, const ObjectFrame& o, Real step, std::uint32_t rolls, R
             bool fixed, Real max_adv) noexcept {
   const std::size_t N = round_count(kPi / step);
   for (std::size_t i = 0; i <= N; ++i) {
-    const Real phi = kPi * static_cast<Real>(i) / static_cast<Real>(N);
-    const std::size_t M = round_count(Real(2) * kPi * std::sin(phi) / step);
+    const Real phi = ring_phi(i, N);
+    const std::size_t M = static_cast<std::size_t>(ring_size(phi, step));
     for (std::size_t j = 0; j < M; ++j) {
       const Real a = Real(2) * kPi * static_cast<Real>(j) / static_cast<Real>(M);
       const Vec3 u = o.axes * Vec3(std::sin(phi) * std::cos(a), std::sin(phi) * std::sin(a),
