@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -107,6 +108,140 @@ std::uintmax_t count_tokens(const std::string& path, std::uintmax_t offset, std:
   return tokens > skip ? tokens - skip : 0;
 }
 
+// An ASCII OFF's vertex and face lines, read the way assimp's OFF reader
+// reads them, for what it would change silently: it clamps a face index past
+// the vertices to the last vertex, drops faces that declare 0 or more than 9
+// indices, reads a missing index or coordinate as 0, and keeps faces of one or
+// two indices (which no surface has). Throws LoadError naming the line; files
+// it cannot follow (no OFF keyword, "4OFF", "nOFF", BINARY, no faces) are left
+// to assimp and the other checks.
+void check_off_lines(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::streamoff bytes = in.tellg();
+  if (bytes <= 0) return;
+  std::string buf(static_cast<std::size_t>(bytes), '\0');
+  in.seekg(0);
+  in.read(&buf[0], static_cast<std::streamsize>(bytes));
+  buf.resize(static_cast<std::size_t>(in.gcount()));
+  std::size_t c = 0, line = 1;
+  const std::size_t end = buf.size();
+  const auto at = [&](std::size_t i) { return i < end ? buf[i] : '\0'; };
+  const auto line_end = [](char ch) { return ch == '\r' || ch == '\n' || ch == '\0' || ch == '\f'; };
+  const auto step = [&]() {
+    if (buf[c] == '\n') ++line;
+    ++c;
+  };
+  // assimp's NextToken(): blanks, line ends and '#' comment lines.
+  const auto next_token = [&]() {
+    for (;;) {
+      while (c < end && (buf[c] == ' ' || buf[c] == '\t' || buf[c] == '\r' || buf[c] == '\n' || buf[c] == '\f')) step();
+      if (c >= end || buf[c] != '#') return;
+      while (c < end && buf[c] != '\n' && buf[c] != '\r') step();
+    }
+  };
+  const auto digits = [&](std::uint64_t* v) {  // strtoul10(), saturating; false when no digit
+    const std::size_t from = c;
+    *v = 0;
+    while (c < end && buf[c] >= '0' && buf[c] <= '9') {
+      *v = *v > (UINT64_MAX - 9) / 10 ? UINT64_MAX : *v * 10 + static_cast<std::uint64_t>(buf[c] - '0');
+      ++c;
+    }
+    return c > from;
+  };
+  next_token();
+  std::size_t k = c;
+  while (k < end && (buf[k] == 'S' || buf[k] == 'T' || buf[k] == 'C' || buf[k] == 'N')) ++k;
+  if (buf.compare(k, 3, "OFF") != 0) return;
+  c = k + 3;
+  next_token();
+  std::uint64_t nv = 0, nf = 0, ne = 0;
+  if (!digits(&nv)) return;
+  next_token();
+  if (!digits(&nf)) return;
+  const std::size_t counts_line = line;
+  next_token();
+  if (nv == 0 || nf == 0) return;
+  if (line != counts_line) {
+    // assimp takes the next number it finds as the edge count: the first
+    // vertex's leading digits, so "1.5 2 3" becomes the vertex (0.5, 2, 3).
+    throw LoadError(path, "line " + std::to_string(counts_line) + ": the counts '" + std::to_string(nv) + " " +
+                              std::to_string(nf) + "' have no edge count; assimp would read the first vertex's "
+                              "leading digits as it (write '" + std::to_string(nv) + " " + std::to_string(nf) +
+                              " 0')");
+  }
+  if (!digits(&ne)) return;
+  next_token();
+  // assimp's GetNextLine(): the text up to a line end; empty lines are skipped.
+  std::size_t from = 0, upto = 0, lineno = 0;
+  const auto next_line = [&]() {
+    if (c >= end || buf[c] == '\0') return false;
+    from = c;
+    lineno = line;
+    while (!line_end(at(c))) ++c;
+    upto = c;
+    while (c < end && line_end(buf[c]) && buf[c] != '\0') step();
+    return true;
+  };
+  const auto where = [&]() { return "line " + std::to_string(lineno) + ": "; };
+  for (std::uint64_t v = 0; v < nv; ++v) {
+    if (!next_line()) return;  // fewer vertex lines than declared: check_declared_counts and assimp say so
+    const std::string text = buf.substr(from, upto - from);
+    const std::size_t hash = text.find('#');
+    std::istringstream ls(hash == std::string::npos ? text : text.substr(0, hash));
+    int numbers = 0;
+    for (std::string tok; numbers < 3 && ls >> tok; ++numbers) {
+      char* stop = nullptr;
+      std::strtod(tok.c_str(), &stop);
+      if (stop == tok.c_str()) break;
+    }
+    if (numbers < 3) {
+      throw LoadError(path, where() + "vertex " + std::to_string(v) + " has " + std::to_string(numbers) +
+                                " numbers before anything else, x y z needed (assimp would read the rest as 0)");
+    }
+  }
+  for (std::uint64_t f = 0; f < nf; ++f) {
+    if (!next_line()) {
+      throw LoadError(path, "the header declares " + std::to_string(nf) + " faces, but the file ends after " +
+                                std::to_string(f));
+    }
+    const std::string face = "face " + std::to_string(f);
+    const std::size_t after = c;  // the next line (next_line() counted its line ends)
+    c = from;
+    const auto blanks = [&]() {
+      while (c < upto && (buf[c] == ' ' || buf[c] == '\t')) ++c;
+    };
+    blanks();
+    std::uint64_t n = 0;
+    if (!digits(&n) || n == 0) {
+      throw LoadError(path, where() + face + " has no vertex count (assimp drops it)");
+    }
+    if (n < 3) {
+      throw LoadError(path, where() + face + " has " + std::to_string(n) +
+                                " vertex indices (a face needs at least 3)");
+    }
+    if (n > 9) {
+      throw LoadError(path, where() + face + " has " + std::to_string(n) +
+                                " vertex indices; assimp's OFF reader drops faces of more than 9 (triangulate the file)");
+    }
+    for (std::uint64_t m = 0; m < n; ++m) {
+      blanks();
+      std::uint64_t idx = 0;
+      if (at(c) == '-') {
+        throw LoadError(path, where() + face + ": vertex index " + std::to_string(m + 1) + " is negative");
+      }
+      if (c >= upto || !digits(&idx)) {
+        throw LoadError(path, where() + face + " lists " + std::to_string(m) + " of its " + std::to_string(n) +
+                                  " vertex indices");
+      }
+      if (idx >= nv) {
+        throw LoadError(path, where() + face + " refers to vertex " + std::to_string(idx) + ", but the file has " +
+                                  std::to_string(nv) + " vertices (0 to " + std::to_string(nv - 1) + ")");
+      }
+    }
+    c = after;
+  }
+}
+
 // Element counts that a file's header declares must fit in the file: assimp's
 // OFF and PLY readers trust them and reserve (and touch) memory for them first,
 // so a corrupt count (invalid/OutOfMemory.off declares 353,535,235,358
@@ -168,6 +303,7 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         << " numbers), but the file holds only " << have << " numbers after it (truncated file?)";
       throw LoadError(path, w.str());
     }
+    check_off_lines(path);
     return;
   }
 

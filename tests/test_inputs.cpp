@@ -537,7 +537,8 @@ TEST_CASE("the CLI plans every OBJ, PLY, STL and OFF model of assimp-testmodels"
   CHECK(files.size() >= 35);
   // Files that are broken on purpose or by accident, and what the tool must say.
   const std::vector<std::pair<std::string, std::string>> refused = {
-      {"OFF/invalid.off", "degenerate object (its 1 point has no extent)"},  // one vertex
+      // "3 4" without an edge count, then faces of 0 and 220 indices (assimp drops both)
+      {"OFF/invalid.off", "line 2: the counts '3 4' have no edge count"},
       {"PLY/pond.0.ply", "truncated file"},  // 70051 vertices declared, 70048.8 present
   };
   std::size_t planned = 0;

@@ -297,6 +297,41 @@ TEST_CASE("generated broken files") {
     bin += std::string(24, '\0');
     CHECK(contains(load_error(t.write("short_bin.ply", bin)), "header declares"));
   }
+  SUBCASE("OFF: faces and vertex lines assimp would change silently") {
+    // Four vertices on lines 3-6; face 0 on line 7 is good, face 1 (line 8) varies.
+    const std::string head = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n";
+    const std::pair<const char*, const char*> bad[] = {
+        {"3 0 1 7\n", "line 8: face 1 refers to vertex 7, but the file has 4 vertices (0 to 3)"},  // clamped to 3
+        {"3 0 1 4294967296\n", "face 1 refers to vertex 4294967296"},   // wraps to 0 in 32 bits
+        {"2000000000 0 1 2\n", "line 8: face 1 has 2000000000 vertex indices; assimp's OFF reader drops"},
+        {"10 0 1 2 3 0 1 2 3 0 1\n", "face 1 has 10 vertex indices"},   // dropped too
+        {"0\n", "line 8: face 1 has no vertex count"},                   // dropped
+        {"3 0 1\n", "line 8: face 1 lists 2 of its 3 vertex indices"},  // the third read as 0
+        {"3 0 1 # 3\n", "face 1 lists 2 of its 3 vertex indices"},
+        {"2 0 1\n", "line 8: face 1 has 2 vertex indices (a face needs at least 3)"},
+        {"3 0 -1 3\n", "line 8: face 1: vertex index 2 is negative"},
+        {"", "the header declares 2 faces, but the file ends after 1"},
+    };
+    for (const auto& [face, want] : bad) {
+      INFO(face);
+      const std::string e = load_error(t.write("bad_face.off", head + face));
+      CHECK_MESSAGE(contains(e, want), e);
+    }
+    // A vertex line with fewer than three numbers (a comment line among the
+    // vertices is read as one), and counts without the edge count: assimp reads
+    // the first vertex's leading digits as it, so "1.5 2 3" became (0.5, 2, 3).
+    CHECK(contains(load_error(t.write("v.off", "OFF\n4 1 0\n0 0 0\n# c\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n")),
+                   "line 4: vertex 1 has 0 numbers"));
+    CHECK(contains(load_error(t.write("e.off", "OFF\n3 1\n1.5 2 3\n1 0 0\n0 1 0\n3 0 1 2\n")),
+                   "line 2: the counts '3 1' have no edge count"));
+    // Comments, blank lines, CRLF, a face colour and counts on the keyword line all load.
+    const std::string ok = t.write("ok.off",
+                                   "OFF 4 2 0\r\n# a comment\r\n0 0 0\r\n\r\n1 0 0 # x\r\n0 1 0\r\n0 0 1\r\n"
+                                   "3 0 1 2 255 0 0\r\n3 0 1 3 # last\r\n");
+    const LoadedPoints lp = load_points(ok);
+    CHECK(lp.faces == 2);
+    CHECK(lp.raw_vertices == 4);
+  }
   SUBCASE("PLY: bad face indices, no end_header, no z, an unknown format, two vertex blocks") {
     const std::string head =
         "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
