@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -242,6 +243,95 @@ void check_off_lines(const std::string& path) {
   }
 }
 
+// An ASCII PLY's layout: its elements in header order, each with its count
+// and its properties (a list or a scalar, and its name).
+struct PlyProperty {
+  bool list;
+  std::string name;
+};
+struct PlyElement {
+  std::string name;
+  double count;
+  std::vector<PlyProperty> props;
+};
+
+// An ASCII PLY's data lines, one element instance per line, against the
+// header's layout: assimp reads a face list shorter than its count from the
+// next line, and keeps faces of 0, 1 or 2 indices. Every instance must hold
+// exactly its properties' numbers (a list's count, then that many values); a
+// list the line lacks altogether is read as empty by assimp and allowed
+// (models/PLY/issue623.ply), except a face's vertex list, which needs at least
+// 3 indices. Throws LoadError naming the line; `first_line` is the number of
+// the line before the data (the header's last).
+void check_ply_lines(const std::string& path, std::uintmax_t offset, std::size_t first_line,
+                     const std::vector<PlyElement>& layout) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  std::string line;
+  std::size_t lineno = first_line;
+  std::vector<std::pair<std::size_t, std::size_t>> tok;  // the line's tokens as (start, length): no copies
+  std::size_t ntok = 0;
+  const auto word = [&](std::size_t k) { return line.substr(tok[k].first, tok[k].second); };
+  const auto next_line = [&]() {
+    while (std::getline(in, line)) {
+      ++lineno;
+      ntok = 0;
+      for (std::size_t c = 0; c < line.size();) {
+        while (c < line.size() && std::isspace(static_cast<unsigned char>(line[c]))) ++c;
+        const std::size_t from = c;
+        while (c < line.size() && !std::isspace(static_cast<unsigned char>(line[c]))) ++c;
+        if (c == from) break;
+        if (ntok == tok.size()) tok.emplace_back();
+        tok[ntok++] = {from, c - from};
+      }
+      if (ntok > 0) return true;
+    }
+    return false;
+  };
+  for (const PlyElement& e : layout) {
+    for (double i = 0; i < e.count; ++i) {
+      if (!next_line()) return;  // fewer lines than declared: the token count above says so
+      const auto what = [&]() {  // built only for a message
+        std::ostringstream w;
+        w << std::fixed << std::setprecision(0) << "line " << lineno << ": " << e.name << " " << i;
+        return w.str();
+      };
+      std::size_t k = 0;
+      for (const PlyProperty& p : e.props) {
+        const bool face_list = p.list && e.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
+        if (p.list && k == ntok && !face_list) continue;  // absent: read as empty
+        if (k >= ntok) {
+          throw LoadError(path, what() + " has " + std::to_string(ntok) + " numbers; its property '" +
+                                    p.name + "' is missing");
+        }
+        if (!p.list) {
+          ++k;
+          continue;
+        }
+        const std::string count = word(k);
+        char* stop = nullptr;
+        const double n = std::strtod(count.c_str(), &stop);
+        if (stop == count.c_str() || *stop != '\0' || !(n >= 0) || n != std::floor(n)) {
+          throw LoadError(path, what() + ": the count of list '" + p.name + "' is '" + count.substr(0, 40) +
+                                    "', not a whole number >= 0");
+        }
+        if (face_list && n < 3) {
+          throw LoadError(path, what() + " has " + count + " vertex indices (a face needs at least 3)");
+        }
+        if (n > static_cast<double>(ntok - k - 1)) {
+          throw LoadError(path, what() + " lists " + std::to_string(ntok - k - 1) + " of the " + count +
+                                    " values of its list '" + p.name + "'");
+        }
+        k += 1 + static_cast<std::size_t>(n);
+      }
+      if (k < ntok) {
+        throw LoadError(path, what() + " has " + std::to_string(ntok) + " numbers, " +
+                                  std::to_string(ntok - k) + " more than its properties take");
+      }
+    }
+  }
+}
+
 // Element counts that a file's header declares must fit in the file: assimp's
 // OFF and PLY readers trust them and reserve (and touch) memory for them first,
 // so a corrupt count (invalid/OutOfMemory.off declares 353,535,235,358
@@ -322,6 +412,7 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
     std::ostringstream declared;
     int vertex_blocks = 0;
     bool has_xyz[3] = {false, false, false};  // of the vertex element
+    std::vector<PlyElement> layout;           // for the ASCII line check
     const auto close_element = [&]() {
       needed += elem_count * elem_min;
       tokens_needed += elem_count * elem_tokens;
@@ -360,11 +451,18 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         if (!(ls >> elem_name >> n)) return;
         if (n < 0) throw LoadError(path, "the header declares a negative count of " + elem_name);
         elem_count = n;
+        layout.push_back({elem_name, n, {}});
         if (elem_name == "vertex" && ++vertex_blocks > 1)
           throw LoadError(path, "the PLY header declares 'element vertex' twice (assimp would read only one)");
       } else if (kw == "property") {
         std::string t;
         ls >> t;
+        if (!layout.empty()) {  // "property TYPE NAME" or "property list COUNT_TYPE TYPE NAME"
+          std::istringstream ps(line);
+          std::string w[5];
+          for (std::string& x : w) ps >> x;
+          layout.back().props.push_back({t == "list", t == "list" ? w[4] : w[2]});
+        }
         if (elem_name == "vertex" && t != "list") {
           std::string name;
           ls >> name;
@@ -408,6 +506,9 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         << " numbers after the header (truncated file?)";
       throw LoadError(path, w.str());
     }
+    const std::size_t header_lines =
+        static_cast<std::size_t>(std::count(head.begin(), head.begin() + data, '\n'));
+    check_ply_lines(path, static_cast<std::uintmax_t>(data), header_lines, layout);
   }
 }
 

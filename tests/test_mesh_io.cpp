@@ -362,6 +362,40 @@ TEST_CASE("generated broken files") {
                                         "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"));
     CHECK_MESSAGE(contains(e, "'element vertex' twice"), e);
   }
+  SUBCASE("ASCII PLY: data lines that do not match the header's layout") {
+    // 9 header lines; vertices on lines 10-13, face 0 on line 14 (good), face 1 on line 15.
+    const std::string head =
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 2\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n3 0 1 2\n";
+    const std::pair<const char*, const char*> bad[] = {
+        {"3 1 2\n", "line 15: face 1 lists 2 of the 3 values of its list 'vertex_indices'"},
+        {"2 1 2\n", "line 15: face 1 has 2 vertex indices (a face needs at least 3)"},
+        {"0\n", "line 15: face 1 has 0 vertex indices"},
+        {"3 1 2 3 0\n", "line 15: face 1 has 5 numbers, 1 more than its properties take"},
+        {"x 1 2 3\n", "line 15: face 1: the count of list 'vertex_indices' is 'x', not a whole number"},
+        {"2.5 1 2 3\n", "the count of list 'vertex_indices' is '2.5'"},
+    };
+    for (const auto& [face, want] : bad) {
+      INFO(face);
+      const std::string e = load_error(t.write("bad_face.ply", head + face));
+      CHECK_MESSAGE(contains(e, want), e);
+    }
+    // A vertex line with a fourth number, and one with two.
+    std::string e = load_error(t.write("v4.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                                 "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0 7\n0 1 0\n"));
+    CHECK_MESSAGE(contains(e, "line 9: vertex 1 has 4 numbers, 1 more than its properties take"), e);
+    e = load_error(t.write("v2.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                     "property float y\nproperty float z\nend_header\n0 0 0\n1 0\n0 1 0\n0\n"));
+    CHECK_MESSAGE(contains(e, "line 9: vertex 1 has 2 numbers; its property 'z' is missing"), e);
+    // Blank lines between instances, a list absent from a vertex line (read
+    // as empty, as in assimp-testmodels' issue623.ply) and a quad all load.
+    const LoadedPoints lp = load_points(t.write(
+        "ok.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                  "property list uchar float extra\nelement face 2\nproperty list uchar int vertex_indices\n"
+                  "end_header\n0 0 0\n\n0.05 0 0 2 1 1\n0 0.05 0\n0 0 0.05\n3 0 1 2\n4 0 1 2 3\n"));
+    CHECK(lp.faces == 2);
+  }
   SUBCASE("OBJ: a vertex with a word or too few values names its line") {
     std::string e = load_error(t.write("word.obj", "v 0 0 0\nv a b c\nv 1 0 0\nv 0 1 0\nf 1 3 4\n"));
     CHECK_MESSAGE(contains(e, "line 2: vertex 'v' value 1 'a' is not a number"), e);
