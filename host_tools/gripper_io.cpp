@@ -184,7 +184,7 @@ GripperModel gripper_from_json(const nlohmann::json& j, const std::string& file)
 }
 
 GripperModel load_gripper(const std::string& path) {
-  check_readable(path);
+  check_readable(path, "gripper file");
   std::ifstream in(path, std::ios::binary);
   nlohmann::json j;
   // A key given twice in one object: JSON leaves it open, nlohmann keeps the

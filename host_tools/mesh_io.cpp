@@ -47,7 +47,7 @@ void check_declared_counts(const std::string& path, std::uintmax_t size);
 }  // namespace
 
 // Checks the file itself before assimp sees it, for errors assimp words poorly.
-void check_readable(const std::string& path) {
+void check_readable(const std::string& path, const char* kind) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
@@ -57,7 +57,7 @@ void check_readable(const std::string& path) {
     }
     throw LoadError(path, "no such file");
   }
-  if (fs::is_directory(st)) throw LoadError(path, "is a directory, not a mesh file");
+  if (fs::is_directory(st)) throw LoadError(path, std::string("is a directory, not a ") + kind);
   // A FIFO or a device would block or never end; assimp needs a real file anyway.
   if (!fs::is_regular_file(st)) throw LoadError(path, "is not a regular file");
   std::ifstream in(path, std::ios::binary);

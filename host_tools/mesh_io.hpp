@@ -102,7 +102,8 @@ std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals =
 
 /// Throws LoadError unless `path` is an existing, readable, non-empty regular
 /// file whose header (OFF, PLY) declares no more elements than its size holds.
-void check_readable(const std::string& path);
+/// `kind` names what the file should be in the message for a directory.
+void check_readable(const std::string& path, const char* kind = "mesh file");
 
 /// Scale of a unit name: "m" 1, "cm" 0.01, "mm" 0.001 (also "metre(s)",
 /// "meter(s)"). Throws std::invalid_argument for any other name.

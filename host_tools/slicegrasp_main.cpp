@@ -1151,6 +1151,8 @@ int main(int argc, char** argv) {
   plan->add_option("--spacing", pa.spacing,
                    "Target spacing of the up-sampled points in metres (default: finger width / 4)")
       ->check(real_at_least(0.0, true, "up-sampling spacing"))
+      // no wider than the widest object prepare accepts: 1e308 squared was inf (0 points "at inf mm")
+      ->check(real_at_most(hostio::kMaxExtent, "up-sampling spacing, metres, the widest object accepted"))
       ->type_name("M");
   plan->add_option("--json", pa.json_out,
                    std::string("Also write the plan as JSON (schema ") + kSchema +
@@ -1212,7 +1214,9 @@ int main(int argc, char** argv) {
   scan->add_option("--noise", sa.noise, "Range noise sigma, metres (default 0.0005)")
       ->check(real_at_least(0.0, false, "range noise"))
       ->check(real_at_most(1.0, "range noise, metres"))->type_name("M");
-  scan->add_option("--seed", sa.seed, "Seed of the noise (default 1)")->type_name("N");
+  scan->add_option("--seed", sa.seed, "Seed of the noise, 0..2^63-1 (default 1)")
+      ->check(integer_in(0, std::numeric_limits<long long>::max(), "noise seed"))  // -1 wrapped to 2^64-1
+      ->type_name("N");
   CLI::Option* s_scale = scan->add_option("--scale", sa.scale, "Mesh units to metres")
                              ->check(real_at_least(0.0, true, "file units to metres"))->type_name("S");
   CLI::Option* s_units = scan->add_option("--units", sa.units, "Units of the mesh (default m)")

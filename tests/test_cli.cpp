@@ -414,6 +414,9 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"plan", kBottle, "--contact-model", "hard"}, "--contact-model"},
       {{"plan", kBottle, "--epsilon-threshold", "-0.5"}, "--epsilon-threshold"},
       {{"plan", kBottle, "--scale", "0"}, "--scale"},
+      {{"plan", kBottle, "--spacing", "1e308"}, "--spacing: must be <= 1e+06"},  // was 0 points "at inf mm"
+      {{"plan", kBottle, "--gripper", fs::temp_directory_path().string()}, "is a directory, not a gripper file"},
+      {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "-1"}, "--seed: must be an integer from 0"},  // wrapped
       {{"plan"}, "FILE"},
       {{"frobnicate"}, "unknown command"},
   };
@@ -427,6 +430,7 @@ TEST_CASE("usage errors exit 2 with a message") {
       case 1: r = run({b.args[0]}); break;
       case 3: r = run({b.args[0], b.args[1], b.args[2]}); break;
       case 4: r = run({b.args[0], b.args[1], b.args[2], b.args[3]}); break;
+      case 6: r = run({b.args[0], b.args[1], b.args[2], b.args[3], b.args[4], b.args[5]}); break;
       default: FAIL("unexpected arity");
     }
     CHECK(r.code == 2);

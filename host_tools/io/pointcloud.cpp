@@ -176,7 +176,7 @@ std::vector<unsigned char> lzf_decompress(const unsigned char* in, std::size_t i
 }
 
 LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
-  check_readable(path);
+  check_readable(path, "point cloud file");
   const std::string data = read_all(path);
   LoadedPoints out;
   out.path = path;
@@ -431,7 +431,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
 }
 
 LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
-  check_readable(path);
+  check_readable(path, "point cloud file");
   std::ifstream in(path, std::ios::binary);
   LoadedPoints out;
   out.path = path;
@@ -476,7 +476,7 @@ LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
 }
 
 bool read_ply_vertices(const std::string& path, const LoadOptions& options, LoadedPoints* result) {
-  check_readable(path);
+  check_readable(path, "point cloud file");
   const std::string data = read_all(path);
   std::size_t pos = 0, line_no = 0;
   std::string format;
@@ -701,7 +701,7 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
   }
   const std::string ext = lower(std::filesystem::path(path).extension().string());
   if (ext == ".obj" || ext == ".off" || ext == ".stl" || ext == ".xyz") {
-    check_readable(path);
+    check_readable(path, "mesh or point cloud file");
     std::string head(2, '\0');
     {
       std::ifstream in(path, std::ios::binary);
@@ -746,7 +746,7 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
     }
   }
   if (ext == ".stl") {
-    check_readable(path);
+    check_readable(path, "mesh or point cloud file");
     check_stl_size(path);
   }
   if (ext == ".pcd") return read_pcd(path, options);
