@@ -417,6 +417,11 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"plan", kBottle, "--spacing", "1e308"}, "--spacing: must be <= 1e+06"},  // was 0 points "at inf mm"
       {{"plan", kBottle, "--gripper", fs::temp_directory_path().string()}, "is a directory, not a gripper file"},
       {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "-1"}, "--seed: must be an integer from 0"},  // wrapped
+      // interface names are checked at parsing (exit 2), before any socket: 'log' exited 1
+      {{"log", "abcdefghijklmnop"}, "interface name 'abcdefghijklmnop' must have 1 to 15 characters"},
+      {{"log", "replay", kBottle, "abcdefghijklmnop"}, "must have 1 to 15 characters"},
+      {{"ctl", "abcdefghijklmnop", "status"}, "must have 1 to 15 characters"},
+      {{"ctl", "can/0", "status"}, "may not hold white space, '/', ':'"},
       {{"plan"}, "FILE"},
       {{"frobnicate"}, "unknown command"},
   };
@@ -428,6 +433,7 @@ TEST_CASE("usage errors exit 2 with a message") {
     Run r;
     switch (b.args.size()) {
       case 1: r = run({b.args[0]}); break;
+      case 2: r = run({b.args[0], b.args[1]}); break;
       case 3: r = run({b.args[0], b.args[1], b.args[2]}); break;
       case 4: r = run({b.args[0], b.args[1], b.args[2], b.args[3]}); break;
       case 6: r = run({b.args[0], b.args[1], b.args[2], b.args[3], b.args[4], b.args[5]}); break;

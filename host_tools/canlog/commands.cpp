@@ -59,6 +59,26 @@ CLI::Validator bytes_in(unsigned long long lo, unsigned long long hi, const std:
       "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "");
 }
 
+// A Linux interface name: 1 to 15 characters (IFNAMSIZ - 1), no white
+// space, '/' or ':', not "." or ".." (the kernel's dev_valid_name()). Checked
+// at parsing, so a bad name exits 2 before any socket is opened.
+CLI::Validator iface_name() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        const std::string shown = "'" + v.substr(0, 40) + (v.size() > 40 ? "...'" : "'");
+        if (v.empty() || v.size() > canlog::kMaxIfaceLen)
+          return "interface name " + shown + " must have 1 to 15 characters (IFNAMSIZ)";
+        if (v == "." || v == "..") return "interface name " + shown + " is not a valid name";
+        for (const char ch : v) {
+          const auto u = static_cast<unsigned char>(ch);
+          if (u <= 0x20 || u >= 0x7F || ch == '/' || ch == ':')
+            return "interface name " + shown + " may not hold white space, '/', ':' or control characters";
+        }
+        return std::string();
+      },
+      "NAME", "");
+}
+
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
@@ -202,11 +222,6 @@ int run_ctl(const CtlArgs& a) {
     std::fprintf(stderr, "slicegrasp ctl: error: only 'execute' takes a plan file, not '%s'\n", a.command.c_str());
     return 2;
   }
-  if (a.iface.empty() || a.iface.size() > 15) {
-    std::fprintf(stderr, "slicegrasp ctl: error: interface name '%.40s%s' must have 1 to 15 characters (IFNAMSIZ)\n",
-                 a.iface.c_str(), a.iface.size() > 40 ? "..." : "");
-    return 2;
-  }
   drivers::SocketCan can;
   drivers::SocketCanOptions so;
   so.interface = a.iface.c_str();
@@ -318,7 +333,7 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
                              "Record every CAN frame of IFACE to a candump -l compatible log (kernel timestamps), "
                              "with a sidecar JSON of counts, drops, sample-counter gaps and E2E faults; "
                              "or decode / replay a log (see 'log decode --help', 'log replay --help')");
-  m.log->add_option("IFACE", m.rec.iface, "CAN interface to record (e.g. vcan0, can0)");
+  m.log->add_option("IFACE", m.rec.iface, "CAN interface to record (e.g. vcan0, can0)")->check(iface_name());
   m.log->add_option("-o,--output", m.rec.log_path,
                     "Log file (default candump-YYYY-MM-DD_HHMMSS.log); the sidecar is its name with .json")
       ->type_name("FILE.log");
@@ -346,7 +361,7 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
 
   m.replay = m.log->add_subcommand("replay", "Send a recorded log's frames on IFACE with their original timing");
   m.replay->add_option("FILE", m.rep.log_path, "candump -l log file")->required();
-  m.replay->add_option("IFACE", m.rep.iface, "CAN interface to send on")->required();
+  m.replay->add_option("IFACE", m.rep.iface, "CAN interface to send on")->required()->check(iface_name());
   m.replay->add_option("--speed", m.rep.speed, "Time factor: 2 plays twice as fast (default 1)")
       ->check(number_in(1e-6, 1e9, false, "replay speed factor"))
       ->type_name("X");
@@ -354,7 +369,7 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
 
   CtlArgs& c = m.ctl_args;
   m.ctl = app.add_subcommand("ctl", "Command a gripper node over CAN with the host driver (GripperClient)");
-  m.ctl->add_option("IFACE", c.iface, "CAN interface")->required();
+  m.ctl->add_option("IFACE", c.iface, "CAN interface")->required()->check(iface_name());
   m.ctl->add_option("COMMAND", c.command,
                     "enable (discover, home, enable), disable, home, open, close (to contact or the joint "
                     "limits), stop (quick stop), execute PLAN.json, status")
