@@ -37,7 +37,24 @@ std::string shown(char c) {
   return b;
 }
 
+// At '_' (s[*i]) after a classic frame of f->len bytes: the raw DLC digit 9..F
+// (can-utils' CC_DLC_DELIM). Advances *i past it.
+bool parse_raw_dlc(std::string_view s, std::size_t* i, LogFrame* f, ParseError* err) {
+  if (f->is_error()) return fail(err, *i, "frame: an error frame has no raw DLC ('_')");
+  if (f->len != 8)
+    return fail(err, *i, "raw DLC '_': only a frame of 8 data bytes has one (this has " + std::to_string(f->len) + ")");
+  const int d = *i + 1 < s.size() ? hex_value(s[*i + 1]) : -1;
+  if (d < 9) return fail(err, *i + 1, "raw DLC: expected one hex digit 9..F after '_'");
+  f->len8_dlc = static_cast<std::uint8_t>(d);
+  *i += 2;
+  return true;
+}
+
 }  // namespace
+
+bool has_raw_dlc(const LogFrame& f) noexcept {
+  return !f.fd && !f.is_error() && f.len == 8 && f.len8_dlc >= 9 && f.len8_dlc <= 15;
+}
 
 bool valid_fd_length(std::size_t len) noexcept {
   return len <= 8 || len == 12 || len == 16 || len == 20 || len == 24 || len == 32 || len == 48 || len == 64;
@@ -72,6 +89,10 @@ std::size_t format_line(const LogFrame& f, char* out) noexcept {
   for (std::size_t i = 0; i < len; ++i) {
     *p++ = kHex[f.data[i] >> 4];
     *p++ = kHex[f.data[i] & 0xFu];
+  }
+  if (has_raw_dlc(f)) {
+    *p++ = '_';
+    *p++ = kHex[f.len8_dlc];
   }
   *p++ = '\n';
   *p = '\0';
@@ -173,6 +194,7 @@ bool parse_line(std::string_view s, LogFrame* out, ParseError* err) {
       f.len = static_cast<std::uint8_t>(d);
       ++i;
     }
+    if (i < s.size() && s[i] == '_' && !parse_raw_dlc(s, &i, &f, err)) return false;
     if (i != s.size()) return fail(err, i, "remote frame: unexpected " + shown(s[i]) + " after the DLC");
     *out = std::move(f);
     out->sec = sec;
@@ -181,6 +203,12 @@ bool parse_line(std::string_view s, LogFrame* out, ParseError* err) {
   }
   std::size_t n = 0;
   while (i < s.size()) {
+    if (s[i] == '_' && !f.fd) {
+      f.len = static_cast<std::uint8_t>(n);
+      if (!parse_raw_dlc(s, &i, &f, err)) return false;
+      if (i != s.size()) return fail(err, i, "data: unexpected " + shown(s[i]) + " after the raw DLC");
+      break;
+    }
     const int hi = hex_value(s[i]);
     if (hi < 0) return fail(err, i, "data: expected a hex digit, found " + shown(s[i]));
     if (i + 1 >= s.size()) return fail(err, i + 1, "data: odd number of hex digits (half a byte)");

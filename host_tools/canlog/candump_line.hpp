@@ -16,6 +16,8 @@
 //     remote (RTR)      123#R  or 123#R4     the requested DLC when not zero
 //     error frame       20000004#0000...     8 digits: CAN_ERR_FLAG | error class, 8 bytes
 //     CAN FD            123##1AABB           '##', one digit of FD flags (BRS 1, ESI 2), 0..64 bytes
+//     raw DLC           123#0011223344556677_C   8 data bytes sent with a DLC of 9..15 (candump -8,
+//                                          can-utils 2021.08 on; remote frames too: 123#R8_9)
 // Timestamps come from the kernel (SO_TIMESTAMPNS truncated to microseconds:
 // the same value SO_TIMESTAMP, which candump uses, reports).
 //
@@ -53,6 +55,9 @@ struct LogFrame {
   bool fd = false;           ///< CAN FD frame (then can_id has no RTR bit)
   std::uint8_t fd_flags = 0; ///< CANFD_BRS 0x1, CANFD_ESI 0x2 (0..15)
   std::uint8_t len = 0;      ///< data bytes (RTR: the requested DLC, 0..8)
+  /// Classic frames of len 8 only: the DLC on the wire when it was 9..15
+  /// (struct can_frame's len8_dlc, CAN_CTRLMODE_CC_LEN8_DLC); otherwise 0.
+  std::uint8_t len8_dlc = 0;
   std::uint8_t data[64] = {};
 
   bool is_error() const noexcept { return (can_id & kErrFlag) != 0; }
@@ -88,6 +93,9 @@ struct ParseError {
 /// Returns true and fills `out`, or false and fills `err`. Never throws on
 /// malformed input (only std::bad_alloc can escape).
 bool parse_line(std::string_view line, LogFrame* out, ParseError* err);
+
+/// A classic frame of 8 bytes that carries a raw DLC of 9..15 (written "_X").
+bool has_raw_dlc(const LogFrame& f) noexcept;
 
 /// Data lengths a CAN FD frame may have (0..8, 12, 16, 20, 24, 32, 48, 64).
 bool valid_fd_length(std::size_t len) noexcept;

@@ -116,6 +116,13 @@ RawCanSocket::Result RawCanSocket::receive(LogFrame* out) noexcept {
   out->len = static_cast<std::uint8_t>(fr.len > cap ? cap : fr.len);
   std::memcpy(out->data, fr.data, out->len);
   if (out->len < 64) std::memset(out->data + out->len, 0, 64 - out->len);
+  out->len8_dlc = 0;
+  if (!out->fd) {  // a classic frame read into a canfd_frame: its len8_dlc is the same byte as __res1
+    can_frame cc{};
+    std::memcpy(&cc, &fr, sizeof cc);
+    out->len8_dlc = cc.len8_dlc;
+    if (!has_raw_dlc(*out)) out->len8_dlc = 0;
+  }
   return Result::kOk;
 }
 
@@ -133,6 +140,12 @@ RawCanSocket::Result RawCanSocket::send(const LogFrame& f) noexcept {
     return Result::kInvalid;
   }
   if (!f.is_rtr()) std::memcpy(fr.data, f.data, f.len);
+  if (has_raw_dlc(f)) {  // struct can_frame's len8_dlc: the byte canfd_frame calls __res1
+    can_frame cc{};
+    std::memcpy(&cc, &fr, sizeof cc);
+    cc.len8_dlc = f.len8_dlc;
+    std::memcpy(&fr, &cc, sizeof cc);
+  }
   const ssize_t n = ::write(fd_, &fr, mtu);
   if (n == static_cast<ssize_t>(mtu)) return Result::kOk;
   errno_ = n < 0 ? errno : EIO;

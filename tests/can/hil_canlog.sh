@@ -128,6 +128,17 @@ wait_for "$tmp/l3.out" recording
 sleep 0.2
 kill -INT $logger; wait $logger
 $CHECK replay "$tmp/part.log" "$tmp/replayed.log" 2 || bad "slicegrasp log replay timing or frames"
+# a raw DLC of 9..15 (candump -8's "_X"): replayed with its len8_dlc and recorded back
+printf '(1700000000.000001) vcan0 123#0011223344556677_C\n(1700000000.001001) vcan0 12345678#R8_9\n(1700000000.002001) vcan0 123#0011223344556677\n' > "$tmp/rawdlc.log"
+"$S" log vcan0 -o "$tmp/rawdlc_rec.log" > "$tmp/l4.out" 2>&1 &
+logger=$!
+wait_for "$tmp/l4.out" recording
+"$S" log replay "$tmp/rawdlc.log" vcan0 || bad "log replay of raw-DLC frames"
+sleep 0.2
+kill -INT $logger; wait $logger
+got=$(cut -d' ' -f3 "$tmp/rawdlc_rec.log" | tr '\n' ' ')
+[ "$got" = "123#0011223344556677_C 12345678#R8_9 123#0011223344556677 " ] \
+  && note "raw DLC: replayed and recorded back as $got" || bad "raw DLC round trip: recorded '$got'"
 
 # 3. write failure: a full 64 KiB tmpfs while the mock streams at 2 kHz (about 90 KB/s)
 mkdir -p "$tmp/small"

@@ -72,6 +72,16 @@ TEST_CASE("candump -l lines: the forms can-utils writes") {
   fd.fd = true;
   fd.fd_flags = 1;
   CHECK(format_line(fd) == "(1700000000.123456) vcan0 123##1112233\n");
+  // candump -8 (can-utils 2021.08 on): 8 bytes sent with a raw DLC of 9..15, "_X"
+  LogFrame raw = frame(0x123, {0, 0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77});
+  raw.len8_dlc = 0xC;
+  CHECK(format_line(raw) == "(1700000000.123456) vcan0 123#0011223344556677_C\n");
+  LogFrame rr = frame(0x123 | kRtrFlag, {});
+  rr.len = 8;
+  rr.len8_dlc = 9;
+  CHECK(format_line(rr) == "(1700000000.123456) vcan0 123#R8_9\n");
+  rr.len = 7;  // no raw DLC below 8 bytes: not written
+  CHECK(format_line(rr) == "(1700000000.123456) vcan0 123#R7\n");
   // small seconds are zero padded to 10 digits, microseconds to 6
   CHECK(format_line(frame(0x7FF, {0xab}, 12, 7)) == "(0000000012.000007) vcan0 7FF#AB\n");
 }
@@ -98,6 +108,7 @@ TEST_CASE("candump -l lines: parse what the formatter writes, randomized round t
     f.len = static_cast<std::uint8_t>(pick);
     if (kind != 2)
       for (int i = 0; i < f.len; ++i) f.data[i] = static_cast<std::uint8_t>(rng());
+    if (kind <= 2 && f.len == 8 && (rng() & 1)) f.len8_dlc = static_cast<std::uint8_t>(9 + rng() % 7);
     const std::string line = format_line(f);
     REQUIRE(line.back() == '\n');
     LogFrame g;
@@ -109,6 +120,7 @@ TEST_CASE("candump -l lines: parse what the formatter writes, randomized round t
     CHECK(g.can_id == f.can_id);
     CHECK(g.fd == f.fd);
     CHECK(g.len == f.len);
+    CHECK(g.len8_dlc == f.len8_dlc);
     CHECK(format_line(g) == line);
   }
   // lower-case hex and a trailing CR (a file written on Windows) are read too
@@ -149,6 +161,13 @@ TEST_CASE("candump -l lines: bad input is refused with the column and the reason
       {"(1700000000.123456) vcan0 C0000000#00", 27, "above 1FFFFFFF"},
       {"(1700000000.123456) vcan0 E0000000#00", 27, "EFF/RTR"},
       {"(1000000000000.000000) vcan0 123#00", 14, "more than 12 digits"},
+      {"(1700000000.123456) vcan0 123#0011_9", 35, "only a frame of 8 data bytes has one (this has 2)"},
+      {"(1700000000.123456) vcan0 123#0011223344556677_8", 48, "one hex digit 9..F after '_'"},
+      {"(1700000000.123456) vcan0 123#0011223344556677_", 48, "one hex digit 9..F after '_'"},
+      {"(1700000000.123456) vcan0 123#0011223344556677_9A", 49, "after the raw DLC"},
+      {"(1700000000.123456) vcan0 123#R7_9", 33, "only a frame of 8 data bytes"},
+      {"(1700000000.123456) vcan0 20000040#0000000000000000_9", 52, "an error frame has no raw DLC"},
+      {"(1700000000.123456) vcan0 123##10011223344556677_9", 49, "expected a hex digit"},
   };
   for (const Bad& b : bad) {
     LogFrame f;
