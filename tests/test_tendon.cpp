@@ -2,6 +2,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 
 #include "slicegrasp/tendon.hpp"
 
@@ -83,4 +85,27 @@ TEST_CASE("joint limits: contains() is the closed interval, in the caller's prec
   // A double just past hi is outside, whatever Real is (1.5 is exact in float and double).
   CHECK_FALSE(l.contains(std::nextafter(1.5, 2.0)));
   CHECK(l.contains(1.5));
+}
+
+TEST_CASE("tendon: encoder_target() is defined for every angle: whole turns wrap") {
+  // Ten whole turns more or less give the same count (to one count: 2 pi of
+  // rounding at 63 rad is far below a count, 0.38 mrad, in float and double).
+  const auto near = [](int a, int b) {
+    const int d = std::abs(a - b);
+    return d <= 1 || d >= 16383;  // 16383 and 0 are neighbours
+  };
+  for (const Real theta : {Real(0.3), Real(-1.2), Real(0.0001)}) {
+    const int base = encoder_target(theta, Real(0.1), 1000);
+    CHECK(near(encoder_target(theta + 10 * 2 * kPi, Real(0.1), 1000), base));
+    CHECK(near(encoder_target(theta - 10 * 2 * kPi, Real(0.1), 1000), base));
+  }
+  // Huge angles (lround of 1e300 rad in counts overflowed long): a count in range.
+  const Real huge = std::numeric_limits<Real>::max();
+  for (const Real theta : {huge, -huge, Real(1e30), Real(-1e30)}) {
+    INFO(theta);
+    CHECK(encoder_target(theta, 0, 5) < 16384);
+  }
+  // No angle at all: the zero.
+  CHECK(encoder_target(std::numeric_limits<Real>::quiet_NaN(), 0, 5) == 5);
+  CHECK(encoder_target(std::numeric_limits<Real>::infinity(), 0, 5) == 5);
 }

@@ -12,7 +12,10 @@ Real tendon_displacement(const GripperModel& g, Real theta1, Real theta2) noexce
 
 std::uint16_t encoder_target(Real theta, Real theta_open, std::uint16_t zero_raw) noexcept {
   constexpr Real kTwoPi = Real(6.283185307179586);
-  const long steps = std::lround((theta - theta_open) * Real(kEncoderCountsPerRev) / kTwoPi);
+  // One turn at most (fmod is exact): lround of 1e300 rad in counts would overflow long.
+  const Real turn = std::fmod(theta - theta_open, kTwoPi);
+  if (!std::isfinite(turn)) return static_cast<std::uint16_t>(zero_raw % kEncoderCountsPerRev);
+  const long steps = std::lround(turn * Real(kEncoderCountsPerRev) / kTwoPi);
   const long n = static_cast<long>(kEncoderCountsPerRev);
   long raw = (static_cast<long>(zero_raw) + steps) % n;
   if (raw < 0) raw += n;
@@ -27,7 +30,7 @@ Status tendon_command(const GripperModel& g, const Real theta[2][2],
   for (int f = 0; f < 2; ++f)
     for (int j = 0; j < 2; ++j) {
       const Real t = theta[f][j];
-      if (!std::isfinite(t) || t < lim[j].lo || t > lim[j].hi) return Status::kInvalidArgument;
+      if (!lim[j].contains(t)) return Status::kInvalidArgument;  // NaN too
     }
   for (std::uint16_t z : cal.zero_raw)
     if (z >= kEncoderCountsPerRev) return Status::kInvalidArgument;

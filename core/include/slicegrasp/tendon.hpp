@@ -53,7 +53,9 @@ struct TendonCommand {
 Real tendon_displacement(const GripperModel& g, Real theta1, Real theta2) noexcept;
 
 /// Raw encoder count of angle `theta` for an encoder reading `zero_raw` at
-/// `theta_open` (the formula above). Precondition: theta finite.
+/// `theta_open` (the formula above), for any theta: whole turns wrap (so
+/// 1e300 rad is a defined count); a NaN or infinite theta - theta_open gives
+/// zero_raw mod kEncoderCountsPerRev.
 std::uint16_t encoder_target(Real theta, Real theta_open, std::uint16_t zero_raw) noexcept;
 
 /// The command for joint angles theta[f][j]. Errors: kInvalidArgument when the
