@@ -57,6 +57,9 @@ TEST_CASE("normals: errors and degenerate neighbourhoods") {
   CHECK(estimate_normals(*tree, NormalParams{}, Span<Real>(out.data(), out.size() - 1)) == Status::kCapacityExceeded);
   REQUIRE(estimate_normals(*tree, NormalParams{}, Span<Real>(out.data(), out.size()), &degenerate) == Status::kOk);
   CHECK(degenerate == line.size());
+  NormalParams bad_orientation;
+  bad_orientation.orientation = static_cast<NormalOrientation>(2);  // no such orientation: refused, not "toward"
+  CHECK(estimate_normals(*tree, bad_orientation, Span<Real>(out.data(), out.size())) == Status::kInvalidArgument);
   auto empty = std::make_unique<Octree<10, 10>>();
   CHECK(estimate_normal_at(*empty, Vec3::Zero(), 12, &n) == Status::kEmptyInput);
 }

@@ -160,4 +160,14 @@ TEST_CASE("quality: errors") {
   GraspContacts over = tripod();
   over.num_contacts = static_cast<std::uint8_t>(kMaxContactsPerGrasp + 1);
   CHECK(evaluate_grasp(over, Vec3::Zero(), 0.04, QualityParams{}, *hull, Span<Wrench>(big.data(), big.size()), &q) == Status::kInvalidArgument);
+  // enum values no enumerator names (a value read from a file or over a bus): refused, not taken for epsilon
+  QualityParams bad_metric;
+  bad_metric.metric = static_cast<QualityMetric>(2);
+  CHECK(evaluate_grasp(tripod(), Vec3::Zero(), 0.04, bad_metric, *hull, Span<Wrench>(big.data(), big.size()), &q) == Status::kInvalidArgument);
+  QualityParams bad_model;
+  bad_model.friction.model = static_cast<ContactModel>(7);
+  CHECK(evaluate_grasp(tripod(), Vec3::Zero(), 0.04, bad_model, *hull, Span<Wrench>(big.data(), big.size()), &q) == Status::kInvalidArgument);
+  Wrench w[8];
+  CHECK(contact_wrenches(Vec3::Zero(), Vec3::UnitZ(), Vec3::Zero(), 0.04, bad_model.friction, Span<Wrench>(w, 8)) ==
+        Status::kInvalidArgument);
 }

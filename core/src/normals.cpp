@@ -37,7 +37,9 @@ Status estimate_normals(const OctreeBase& tree, const NormalParams& params, Span
                         std::size_t* degenerate) noexcept {
   if (degenerate != nullptr) *degenerate = 0;
   if (!tree.built()) return Status::kEmptyInput;
-  if (params.k < 3 || params.k > kMaxKnn || !params.reference.allFinite()) {
+  if (params.k < 3 || params.k > kMaxKnn || !params.reference.allFinite() ||
+      (params.orientation != NormalOrientation::kAwayFromCentroid &&
+       params.orientation != NormalOrientation::kTowardViewpoint)) {
     return Status::kInvalidArgument;
   }
   const PointSet& pts = tree.points();

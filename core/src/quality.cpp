@@ -18,7 +18,8 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
                       GraspQuality* out) noexcept {
   if (out == nullptr || !(rho > Real(0)) || !std::isfinite(rho) || !cog.allFinite() ||
       !(params.epsilon_threshold >= Real(0)) || !std::isfinite(params.epsilon_threshold) ||
-      std::isnan(params.rank_above) || grasp.num_contacts > kMaxContactsPerGrasp) {
+      std::isnan(params.rank_above) || grasp.num_contacts > kMaxContactsPerGrasp ||
+      (params.metric != QualityMetric::kEpsilon && params.metric != QualityMetric::kVolume)) {
     return Status::kInvalidArgument;
   }
   *out = GraspQuality{};

@@ -37,7 +37,9 @@ Status estimate_normal_at(const OctreeBase& tree, const Vec3& q, std::uint32_t k
 /// degenerate gets the orientation direction itself (unit, or +z when that is
 /// zero) and is counted in *degenerate when not null. O(n k log n). The
 /// points are visited in the tree's slot order (spatially coherent queries);
-/// each result depends only on its point.
+/// each result depends only on its point. Errors: kInvalidArgument (k outside
+/// 3..kMaxKnn, a non-finite reference, an orientation that is no
+/// NormalOrientation value), kEmptyInput (tree not built).
 Status estimate_normals(const OctreeBase& tree, const NormalParams& params, Span<Real> out,
                         std::size_t* degenerate = nullptr) noexcept;
 

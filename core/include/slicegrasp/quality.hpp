@@ -77,7 +77,7 @@ constexpr std::size_t kMaxWrenchesPerGrasp = kMaxContactsPerGrasp * (kMaxConeEdg
 
 /// Quality of `grasp` (its contacts; nothing else is read). `scratch` holds the
 /// wrenches (>= contacts * wrenches_per_contact). Errors: kInvalidArgument
-/// (bad params, rho <= 0, num_contacts > kMaxContactsPerGrasp), kCapacityExceeded (scratch or the hull's pools too
+/// (bad params, a metric that is no QualityMetric value, rho <= 0, num_contacts > kMaxContactsPerGrasp), kCapacityExceeded (scratch or the hull's pools too
 /// small: the answer is undefined). A grasp with no contact is a defined answer
 /// (rank 0, Q = 1/(1+d) with d = |cog - cog| = 0 -> not found).
 Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,

@@ -59,7 +59,7 @@ constexpr std::size_t wrenches_per_contact(const FrictionParams& p) noexcept {
 /// the header comment. The normal need not be unit length (it is normalized,
 /// safely for any finite size). Errors: kInvalidArgument (mu outside
 /// (0, kMaxFriction], edges outside 3..kMaxConeEdges, rho <= 0, a non-finite or
-/// zero normal), kCapacityExceeded (out too small).
+/// zero normal, a model that is no ContactModel value), kCapacityExceeded (out too small).
 Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
                         const FrictionParams& p, Span<Wrench> out) noexcept;
 
