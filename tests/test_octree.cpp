@@ -81,7 +81,7 @@ std::vector<PointIndex> check_slab_and_box(const Tree& tree, const Cloud& c, con
 
 // The k nearest neighbours of `x` from the tree equal a sorted scan of every
 // point of `c`, indices and squared distances, ties broken by index.
-void check_knn(const Tree& tree, const Cloud& c, const Vec3& x, std::size_t k) {
+void check_knn(const OctreeBase& tree, const Cloud& c, const Vec3& x, std::size_t k) {
   REQUIRE(k <= kMaxKnn);
   std::vector<std::pair<Real, PointIndex>> all;
   for (std::size_t i = 0; i < c.size(); ++i) all.emplace_back((c.point(i) - x).squaredNorm(), static_cast<PointIndex>(i));
@@ -491,6 +491,16 @@ TEST_CASE("octree: capacity limits are errors, never overflows") {
     for (std::size_t i = 0; i < 9; ++i) CHECK(out[i] < 1000);
     PointIndex k[kMaxKnn + 1];
     CHECK(tree->knn(Vec3::Zero(), Span<PointIndex>(k, kMaxKnn + 1), Span<Real>(), &n) == Status::kInvalidArgument);
+    // A query so far away that the squared distances overflow: every one
+    // would be inf and the "nearest" the lowest indices. Refused.
+    const Real far = 2 * std::sqrt(std::numeric_limits<Real>::max());  // (far - x)^2 is inf for |x| <= 1
+    CHECK(tree->knn(Vec3(far, 0, 0), Span<PointIndex>(k, 4), Span<Real>(), &n) == Status::kInvalidArgument);
+    CHECK(tree->knn(Vec3(0, 0, -std::numeric_limits<Real>::max()), Span<PointIndex>(k, 4), Span<Real>(), &n) ==
+          Status::kInvalidArgument);
+    // Far, but measurable: the brute-force nearest (far enough to test the
+    // pruning, near enough that the distances still differ in the last bits).
+    const Real measurable = sizeof(Real) == 8 ? Real(1e6) : Real(1e2);
+    check_knn(*tree, c, Vec3(measurable, 0, 0), 4);
   }
   SUBCASE("bad input") {
     auto tree = std::make_unique<Octree<1000, 1000>>();

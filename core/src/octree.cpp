@@ -569,6 +569,10 @@ Status OctreeBase::knn(const Vec3& q, Span<PointIndex> out, Span<Real> dist2,
       stack[top++] = ch[c];
     }
   }
+  // A squared distance that overflowed ties with every other at inf, and ties
+  // go by index: the "nearest" would be arbitrary (a query at 1e200 m). With
+  // the k-th finite, every answer is exact (a box's distance is at most its points').
+  if (m > 0 && !std::isfinite(best_d2[m - 1])) return Status::kInvalidArgument;
   for (std::size_t j = 0; j < m; ++j) {
     out[j] = best_i[j];
     if (!dist2.empty()) dist2[j] = best_d2[j];

@@ -126,7 +126,10 @@ class OctreeBase {
   Status box_points(const Aabb& box, Span<PointIndex> out, std::size_t* count) const noexcept;
   /// (d) The k nearest points to q, nearest first, with squared distances
   /// (dist2 may be empty). k = min(out.size, number of points); k <= kMaxKnn
-  /// else kInvalidArgument. Ties are broken by smaller point index.
+  /// else kInvalidArgument. Ties are broken by smaller point index. When the
+  /// squared distance to one of the k overflows (points about 1e154 m away in
+  /// double, 1e19 m in float) the answer would be arbitrary: kInvalidArgument,
+  /// nothing written; so is a non-finite q.
   Status knn(const Vec3& q, Span<PointIndex> out, Span<Real> dist2,
              std::size_t* count) const noexcept;
 
