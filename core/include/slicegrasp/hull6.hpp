@@ -49,6 +49,12 @@
 // idea; a recovered answer is exact to about that move, which it reports in
 // HullResult::joggle; coplanar contact patches need it, random input rarely). After an error
 // the answer is undefined and must not be used; the pools stay valid.
+// Range: the volume grows as S^6 and the distances are found through squared
+// norms, so S should stay within about 1e-50..1e50 in double (1e-6..1e6 in
+// float) for S^6 to be representable; far outside it (S = 1e155 or 1e-160)
+// rounding can leave a kDegenerate hull or a volume of 0 or inf. The input is
+// not rescaled: the planner's wrenches (unit contact forces, torques over rho)
+// have S of about 1; scale other input to about 1 before calling.
 // Cost: O(n f) with f hull facets; memory: see Hull6::kBytes.
 #pragma once
 
