@@ -111,9 +111,9 @@ std::uintmax_t count_tokens(const std::string& path, std::uintmax_t offset, std:
 
 // An ASCII OFF's vertex and face lines, read the way assimp's OFF reader
 // reads them, for what it would change silently: it clamps a face index past
-// the vertices to the last vertex, drops faces that declare 0 or more than 9
-// indices, reads a missing index or coordinate as 0, and keeps faces of one or
-// two indices (which no surface has). Throws LoadError naming the line; files
+// the vertices to the last vertex, drops faces that declare more than 9
+// indices, reads a missing index, count or coordinate as 0, and takes a
+// missing edge count from the first vertex. Throws LoadError naming the line; files
 // it cannot follow (no OFF keyword, "4OFF", "nOFF", BINARY, no faces) are left
 // to assimp and the other checks.
 void check_off_lines(const std::string& path) {
@@ -128,8 +128,8 @@ void check_off_lines(const std::string& path) {
   const std::size_t end = buf.size();
   const auto at = [&](std::size_t i) { return i < end ? buf[i] : '\0'; };
   const auto line_end = [](char ch) { return ch == '\r' || ch == '\n' || ch == '\0' || ch == '\f'; };
-  const auto step = [&]() {
-    if (buf[c] == '\n') ++line;
+  const auto step = [&]() {  // a line ends at '\n', or at a '\r' that no '\n' follows (old Mac files)
+    if (buf[c] == '\n' || (buf[c] == '\r' && at(c + 1) != '\n')) ++line;
     ++c;
   };
   // assimp's NextToken(): blanks, line ends and '#' comment lines.
@@ -162,15 +162,25 @@ void check_off_lines(const std::string& path) {
   const std::size_t counts_line = line;
   next_token();
   if (nv == 0 || nf == 0) return;
-  if (line != counts_line) {
-    // assimp takes the next number it finds as the edge count: the first
-    // vertex's leading digits, so "1.5 2 3" becomes the vertex (0.5, 2, 3).
+  // assimp takes the next number it finds as the edge count, on this line or
+  // a later one. A file without one gives it the first vertex's leading
+  // digits ("1.5 2 3" becomes the vertex (0.5, 2, 3)): an edge count that is
+  // not a whole token, or that shares a later line with more numbers, is that.
+  const std::size_t edge_line = line;
+  const bool edge_digits = digits(&ne);
+  const char next = at(c);
+  bool whole = edge_digits && (next == ' ' || next == '\t' || line_end(next) || next == '#');
+  if (whole && edge_line != counts_line) {
+    std::size_t k2 = c;
+    while (k2 < end && (buf[k2] == ' ' || buf[k2] == '\t')) ++k2;
+    whole = line_end(at(k2)) || at(k2) == '#';  // nothing else on the edge count's own line
+  }
+  if (!whole) {
     throw LoadError(path, "line " + std::to_string(counts_line) + ": the counts '" + std::to_string(nv) + " " +
                               std::to_string(nf) + "' have no edge count; assimp would read the first vertex's "
                               "leading digits as it (write '" + std::to_string(nv) + " " + std::to_string(nf) +
                               " 0')");
   }
-  if (!digits(&ne)) return;
   next_token();
   // assimp's GetNextLine(): the text up to a line end; empty lines are skipped.
   std::size_t from = 0, upto = 0, lineno = 0;
@@ -213,13 +223,11 @@ void check_off_lines(const std::string& path) {
     };
     blanks();
     std::uint64_t n = 0;
-    if (!digits(&n) || n == 0) {
-      throw LoadError(path, where() + face + " has no vertex count (assimp drops it)");
+    if (!digits(&n)) {
+      throw LoadError(path, where() + face + " does not start with its vertex count (assimp would read 0 and drop it)");
     }
-    if (n < 3) {
-      throw LoadError(path, where() + face + " has " + std::to_string(n) +
-                                " vertex indices (a face needs at least 3)");
-    }
+    // A face of 0 indices (assimp drops it) or of 1 or 2 (no surface; the
+    // loader skips it) loses nothing: only what would change is refused.
     if (n > 9) {
       throw LoadError(path, where() + face + " has " + std::to_string(n) +
                                 " vertex indices; assimp's OFF reader drops faces of more than 9 (triangulate the file)");
@@ -244,10 +252,12 @@ void check_off_lines(const std::string& path) {
 }
 
 // An ASCII PLY's layout: its elements in header order, each with its count
-// and its properties (a list or a scalar, and its name).
+// and its properties (a list or a scalar, its name, and whether its values
+// are integers: char, uchar, short, ushort, int, uint and the sized names).
 struct PlyProperty {
   bool list;
   std::string name;
+  bool integer;
 };
 struct PlyElement {
   std::string name;
@@ -255,39 +265,107 @@ struct PlyElement {
   std::vector<PlyProperty> props;
 };
 
-// An ASCII PLY's data lines, one element instance per line, against the
-// header's layout: assimp reads a face list shorter than its count from the
-// next line, and keeps faces of 0, 1 or 2 indices. Every instance must hold
-// exactly its properties' numbers (a list's count, then that many values); a
-// list the line lacks altogether is read as empty by assimp and allowed
-// (models/PLY/issue623.ply), except a face's vertex list, which needs at least
-// 3 indices. Throws LoadError naming the line; `first_line` is the number of
-// the line before the data (the header's last).
-void check_ply_lines(const std::string& path, std::uintmax_t offset, std::size_t first_line,
+bool ply_integer_type(const std::string& t) {
+  static const char* const kInts[] = {"char",  "uchar", "short", "ushort", "int",    "uint",
+                                      "int8",  "uint8", "int16", "uint16", "int32",  "uint32"};
+  for (const char* k : kInts)
+    if (t == k) return true;
+  return false;
+}
+
+// Whole tokens as assimp's PLY reader reads them whole: an unsigned count
+// (digits only: "+3" reads as 0, "3.0" as 3 then 0), a signed integer, or a
+// real number ([+-]digits[.digits][e[+-]digits], or nan / inf).
+bool ply_digits(const std::string& s, std::size_t from, std::size_t len) {
+  if (len == 0) return false;
+  for (std::size_t i = from; i < from + len; ++i)
+    if (s[i] < '0' || s[i] > '9') return false;
+  return true;
+}
+bool ply_integer(const std::string& s, std::size_t from, std::size_t len) {
+  const bool sign = len > 0 && (s[from] == '-' || s[from] == '+');
+  return ply_digits(s, from + (sign ? 1 : 0), len - (sign ? 1 : 0));
+}
+bool ply_real(const std::string& s, std::size_t from, std::size_t len) {
+  std::size_t i = from;
+  const std::size_t e = from + len;
+  if (i < e && (s[i] == '-' || s[i] == '+')) ++i;
+  if (i < e && (s[i] == 'n' || s[i] == 'N' || s[i] == 'i' || s[i] == 'I')) {
+    std::string word = s.substr(i, e - i);
+    for (char& ch : word) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return word == "nan" || word == "inf" || word == "infinity";
+  }
+  std::size_t mantissa = 0;
+  while (i < e && s[i] >= '0' && s[i] <= '9') ++i, ++mantissa;
+  if (i < e && s[i] == '.') {
+    ++i;
+    while (i < e && s[i] >= '0' && s[i] <= '9') ++i, ++mantissa;
+  }
+  if (mantissa == 0) return false;
+  if (i < e && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < e && (s[i] == '-' || s[i] == '+')) ++i;
+    const std::size_t exp_from = i;
+    while (i < e && s[i] >= '0' && s[i] <= '9') ++i;
+    if (i == exp_from) return false;
+  }
+  return i == e;
+}
+
+// An ASCII PLY's data lines against the header's layout, read the way
+// assimp's PLY reader reads them (IOStreamBuffer::getNextLine: a line end
+// at the start of a read is skipped once; a second blank line, or a blank
+// CRLF line, is an empty instance). assimp reads a face list shorter than its
+// count on from the next line, takes an empty line for an instance (then
+// loses the last), and reads a word as 0. Every instance must hold exactly
+// its properties' numbers (a list's count, then that many values), each a
+// number of its type; a list the line lacks altogether is read as empty by
+// assimp and allowed (models/PLY/issue623.ply). Faces of fewer than 3
+// indices carry no surface and are allowed (the loader skips them). Throws
+// LoadError naming the line; `data` is the offset of the first data byte,
+// `data_line` its line number.
+void check_ply_lines(const std::string& path, std::uintmax_t data, std::size_t data_line,
                      const std::vector<PlyElement>& layout) {
   std::ifstream in(path, std::ios::binary);
-  in.seekg(static_cast<std::streamoff>(offset));
+  in.seekg(static_cast<std::streamoff>(data));
+  std::streambuf* sb = in.rdbuf();
+  using Traits = std::char_traits<char>;
+  const int eof = Traits::eof();
+  const auto line_end = [](int ch) { return ch == '\r' || ch == '\n' || ch == '\0' || ch == '\f'; };
   std::string line;
-  std::size_t lineno = first_line;
+  std::size_t phys = data_line, lineno = data_line;
   std::vector<std::pair<std::size_t, std::size_t>> tok;  // the line's tokens as (start, length): no copies
   std::size_t ntok = 0;
-  const auto word = [&](std::size_t k) { return line.substr(tok[k].first, tok[k].second); };
   const auto next_line = [&]() {
-    while (std::getline(in, line)) {
-      ++lineno;
-      ntok = 0;
-      for (std::size_t c = 0; c < line.size();) {
-        while (c < line.size() && std::isspace(static_cast<unsigned char>(line[c]))) ++c;
-        const std::size_t from = c;
-        while (c < line.size() && !std::isspace(static_cast<unsigned char>(line[c]))) ++c;
-        if (c == from) break;
-        if (ntok == tok.size()) tok.emplace_back();
-        tok[ntok++] = {from, c - from};
-      }
-      if (ntok > 0) return true;
+    int ch = sb->sgetc();
+    if (ch == eof) return false;
+    if (line_end(ch)) {  // skip to after the next '\n', once
+      while (ch != eof && ch != '\n') ch = sb->snextc();
+      if (ch == eof) return false;
+      ++phys;
+      ch = sb->snextc();
+      if (ch == eof) return false;
     }
-    return false;
+    lineno = phys;
+    line.clear();
+    while (ch != eof && !line_end(ch)) {
+      line.push_back(Traits::to_char_type(ch));
+      ch = sb->snextc();
+    }
+    if (ch == '\n') ++phys;
+    if (ch != eof) sb->sbumpc();  // one line-end character
+    ntok = 0;
+    for (std::size_t c = 0; c < line.size();) {
+      while (c < line.size() && (line[c] == ' ' || line[c] == '\t')) ++c;
+      const std::size_t from = c;
+      while (c < line.size() && line[c] != ' ' && line[c] != '\t') ++c;
+      if (c == from) break;
+      if (ntok == tok.size()) tok.emplace_back();
+      tok[ntok++] = {from, c - from};
+    }
+    return true;
   };
+  const auto word = [&](std::size_t k) { return line.substr(tok[k].first, std::min<std::size_t>(tok[k].second, 40)); };
   for (const PlyElement& e : layout) {
     for (double i = 0; i < e.count; ++i) {
       if (!next_line()) return;  // fewer lines than declared: the token count above says so
@@ -296,33 +374,41 @@ void check_ply_lines(const std::string& path, std::uintmax_t offset, std::size_t
         w << std::fixed << std::setprecision(0) << "line " << lineno << ": " << e.name << " " << i;
         return w.str();
       };
+      if (ntok == 0 && !e.props.empty()) {
+        throw LoadError(path, what() + " is a blank line (assimp would read an empty " + e.name +
+                                  " there and lose the last one)");
+      }
+      const auto bad_value = [&](std::size_t k, const PlyProperty& p) {
+        return LoadError(path, what() + ": '" + word(k) + "' is not " + (p.integer ? "an integer" : "a number") +
+                                   " (property '" + p.name + "')");
+      };
       std::size_t k = 0;
       for (const PlyProperty& p : e.props) {
-        const bool face_list = p.list && e.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
-        if (p.list && k == ntok && !face_list) continue;  // absent: read as empty
+        if (p.list && k == ntok) continue;  // absent: read as empty
         if (k >= ntok) {
           throw LoadError(path, what() + " has " + std::to_string(ntok) + " numbers; its property '" +
                                     p.name + "' is missing");
         }
         if (!p.list) {
+          if (!(p.integer ? ply_integer(line, tok[k].first, tok[k].second) : ply_real(line, tok[k].first, tok[k].second)))
+            throw bad_value(k, p);
           ++k;
           continue;
         }
-        const std::string count = word(k);
-        char* stop = nullptr;
-        const double n = std::strtod(count.c_str(), &stop);
-        if (stop == count.c_str() || *stop != '\0' || !(n >= 0) || n != std::floor(n)) {
-          throw LoadError(path, what() + ": the count of list '" + p.name + "' is '" + count.substr(0, 40) +
-                                    "', not a whole number >= 0");
+        if (!ply_digits(line, tok[k].first, tok[k].second) || tok[k].second > 9) {
+          throw LoadError(path, what() + ": the count of list '" + p.name + "' is '" + word(k) +
+                                    "', not a whole number");
         }
-        if (face_list && n < 3) {
-          throw LoadError(path, what() + " has " + count + " vertex indices (a face needs at least 3)");
-        }
-        if (n > static_cast<double>(ntok - k - 1)) {
-          throw LoadError(path, what() + " lists " + std::to_string(ntok - k - 1) + " of the " + count +
+        const std::size_t n = static_cast<std::size_t>(std::stoul(line.substr(tok[k].first, tok[k].second)));
+        if (n > ntok - k - 1) {
+          throw LoadError(path, what() + " lists " + std::to_string(ntok - k - 1) + " of the " + std::to_string(n) +
                                     " values of its list '" + p.name + "'");
         }
-        k += 1 + static_cast<std::size_t>(n);
+        for (std::size_t v = k + 1; v <= k + n; ++v) {
+          if (!(p.integer ? ply_integer(line, tok[v].first, tok[v].second) : ply_real(line, tok[v].first, tok[v].second)))
+            throw bad_value(v, p);
+        }
+        k += 1 + n;
       }
       if (k < ntok) {
         throw LoadError(path, what() + " has " + std::to_string(ntok) + " numbers, " +
@@ -461,7 +547,8 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
           std::istringstream ps(line);
           std::string w[5];
           for (std::string& x : w) ps >> x;
-          layout.back().props.push_back({t == "list", t == "list" ? w[4] : w[2]});
+          layout.back().props.push_back(
+              {t == "list", t == "list" ? w[4] : w[2], ply_integer_type(t == "list" ? w[3] : w[1])});
         }
         if (elem_name == "vertex" && t != "list") {
           std::string name;
@@ -506,9 +593,13 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         << " numbers after the header (truncated file?)";
       throw LoadError(path, w.str());
     }
-    const std::size_t header_lines =
-        static_cast<std::size_t>(std::count(head.begin(), head.begin() + data, '\n'));
-    check_ply_lines(path, static_cast<std::uintmax_t>(data), header_lines, layout);
+    // assimp's reader took "end_header" and one line-end character: after a
+    // CRLF header, its next read starts at the '\n' (which it skips once).
+    std::streamoff from = data;
+    if (from >= 2 && head[static_cast<std::size_t>(from - 2)] == '\r') --from;
+    const std::size_t from_line =
+        static_cast<std::size_t>(std::count(head.begin(), head.begin() + from, '\n')) + 1;
+    check_ply_lines(path, static_cast<std::uintmax_t>(from), from_line, layout);
   }
 }
 

@@ -305,10 +305,9 @@ TEST_CASE("generated broken files") {
         {"3 0 1 4294967296\n", "face 1 refers to vertex 4294967296"},   // wraps to 0 in 32 bits
         {"2000000000 0 1 2\n", "line 8: face 1 has 2000000000 vertex indices; assimp's OFF reader drops"},
         {"10 0 1 2 3 0 1 2 3 0 1\n", "face 1 has 10 vertex indices"},   // dropped too
-        {"0\n", "line 8: face 1 has no vertex count"},                   // dropped
+        {"# c\n", "line 8: face 1 does not start with its vertex count"},  // read as 0 and dropped: one face lost
         {"3 0 1\n", "line 8: face 1 lists 2 of its 3 vertex indices"},  // the third read as 0
         {"3 0 1 # 3\n", "face 1 lists 2 of its 3 vertex indices"},
-        {"2 0 1\n", "line 8: face 1 has 2 vertex indices (a face needs at least 3)"},
         {"3 0 -1 3\n", "line 8: face 1: vertex index 2 is negative"},
         {"", "the header declares 2 faces, but the file ends after 1"},
     };
@@ -324,6 +323,20 @@ TEST_CASE("generated broken files") {
                    "line 4: vertex 1 has 0 numbers"));
     CHECK(contains(load_error(t.write("e.off", "OFF\n3 1\n1.5 2 3\n1 0 0\n0 1 0\n3 0 1 2\n")),
                    "line 2: the counts '3 1' have no edge count"));
+    CHECK(contains(load_error(t.write("e2.off", "OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")),
+                   "line 2: the counts '3 1' have no edge count"));  // a whole "0", but the vertex's
+    // The edge count on a line of its own, or each count on its own line:
+    // assimp reads them (its tokens cross lines), and so does the loader.
+    for (const char* counts : {"4 2\n0\n", "4\n2\n0\n"}) {
+      INFO(counts);
+      const LoadedPoints lp = load_points(t.write("split.off", std::string("OFF\n") + counts +
+                                                                  "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n"));
+      CHECK(lp.faces == 2);
+    }
+    // Faces of 0, 1 or 2 indices lose nothing (no surface; assimp drops the
+    // first, the loader skips the others): they load.
+    CHECK(load_points(t.write("short_faces.off", head + "2 0 1\n")).faces == 2);
+    CHECK(load_points(t.write("zero_face.off", head + "0\n")).faces == 1);
     // Comments, blank lines, CRLF, a face colour and counts on the keyword line all load.
     const std::string ok = t.write("ok.off",
                                    "OFF 4 2 0\r\n# a comment\r\n0 0 0\r\n\r\n1 0 0 # x\r\n0 1 0\r\n0 0 1\r\n"
@@ -370,11 +383,16 @@ TEST_CASE("generated broken files") {
         "0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n3 0 1 2\n";
     const std::pair<const char*, const char*> bad[] = {
         {"3 1 2\n", "line 15: face 1 lists 2 of the 3 values of its list 'vertex_indices'"},
-        {"2 1 2\n", "line 15: face 1 has 2 vertex indices (a face needs at least 3)"},
-        {"0\n", "line 15: face 1 has 0 vertex indices"},
         {"3 1 2 3 0\n", "line 15: face 1 has 5 numbers, 1 more than its properties take"},
         {"x 1 2 3\n", "line 15: face 1: the count of list 'vertex_indices' is 'x', not a whole number"},
-        {"2.5 1 2 3\n", "the count of list 'vertex_indices' is '2.5'"},
+        {"3.0 1 2 3\n", "the count of list 'vertex_indices' is '3.0'"},  // assimp: 3, then 0 1 2
+        {"+3 1 2 3\n", "the count of list 'vertex_indices' is '+3'"},    // assimp: 0
+        {"3 1 2 x\n", "line 15: face 1: 'x' is not an integer (property 'vertex_indices')"},  // read as 0
+        {"3 1 2 1.5\n", "'1.5' is not an integer"},
+        // assimp skips one line end at the start of a read: a second blank
+        // line is an empty face, and the last face is lost
+        {"\n\n3 1 2 3\n", "line 16: face 1 is a blank line (assimp would read an empty face there"},
+        {"  \n3 1 2 3\n", "line 15: face 1 is a blank line"},
     };
     for (const auto& [face, want] : bad) {
       INFO(face);
@@ -388,8 +406,23 @@ TEST_CASE("generated broken files") {
     e = load_error(t.write("v2.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
                                      "property float y\nproperty float z\nend_header\n0 0 0\n1 0\n0 1 0\n0\n"));
     CHECK_MESSAGE(contains(e, "line 9: vertex 1 has 2 numbers; its property 'z' is missing"), e);
-    // Blank lines between instances, a list absent from a vertex line (read
-    // as empty, as in assimp-testmodels' issue623.ply) and a quad all load.
+    e = load_error(t.write("vw.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                     "property float y\nproperty float z\nend_header\n0 0 0\n1 abc 0\n0 1 0\n"));
+    CHECK_MESSAGE(contains(e, "line 9: vertex 1: 'abc' is not a number (property 'y')"), e);
+    // CRLF: a blank line is already a second line end, so an empty vertex
+    e = load_error(t.write("crlf_blank.ply", "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\nproperty float x\r\n"
+                                             "property float y\r\nproperty float z\r\nend_header\r\n"
+                                             "0 0 0\r\n\r\n1 0 0\r\n0 1 0\r\n"));
+    CHECK_MESSAGE(contains(e, "line 9: vertex 1 is a blank line"), e);
+    // One blank line between instances (assimp skips it), a list absent from
+    // a vertex line (read as empty, as in assimp-testmodels' issue623.ply), a
+    // quad, a face of 2 indices (no surface: skipped), CRLF, nan, 1e-3 and
+    // -.5 all load.
+    const LoadedPoints crlf = load_points(t.write(
+        "crlf.ply", "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\nproperty float x\r\nproperty float y\r\n"
+                    "property float z\r\nend_header\r\n0 0 0\r\n1e-3 -.5 0\r\n0 1 +2\r\n"));
+    CHECK(crlf.raw_vertices == 3);
+    CHECK(load_points(t.write("two.ply", head + "2 1 2\n")).faces == 2);
     const LoadedPoints lp = load_points(t.write(
         "ok.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
                   "property list uchar float extra\nelement face 2\nproperty list uchar int vertex_indices\n"

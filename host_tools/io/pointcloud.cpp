@@ -476,7 +476,7 @@ LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
 }
 
 bool read_ply_vertices(const std::string& path, const LoadOptions& options, LoadedPoints* result) {
-  check_readable(path, "point cloud file");
+  check_readable(path, "mesh or point cloud file");  // most .ply inputs are meshes
   const std::string data = read_all(path);
   std::size_t pos = 0, line_no = 0;
   std::string format;
