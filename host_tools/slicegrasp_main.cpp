@@ -94,6 +94,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -1214,8 +1215,18 @@ int main(int argc, char** argv) {
   scan->add_option("--noise", sa.noise, "Range noise sigma, metres (default 0.0005)")
       ->check(real_at_least(0.0, false, "range noise"))
       ->check(real_at_most(1.0, "range noise, metres"))->type_name("M");
-  scan->add_option("--seed", sa.seed, "Seed of the noise, 0..2^63-1 (default 1)")
-      ->check(integer_in(0, std::numeric_limits<long long>::max(), "noise seed"))  // -1 wrapped to 2^64-1
+  scan->add_option("--seed", sa.seed, "Seed of the noise, 0..2^64-1 (default 1)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {  // digits only: CLI11 read -1 as 2^64-1
+            errno = 0;
+            char* end = nullptr;
+            const bool digits = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos;
+            if (digits) std::strtoull(v.c_str(), &end, 10);
+            if (!digits || errno == ERANGE)
+              return "must be a whole number from 0 to 18446744073709551615 (noise seed), got '" + v + "'";
+            return std::string();
+          },
+          "0..2^64-1", ""))
       ->type_name("N");
   CLI::Option* s_scale = scan->add_option("--scale", sa.scale, "Mesh units to metres")
                              ->check(real_at_least(0.0, true, "file units to metres"))->type_name("S");

@@ -416,12 +416,13 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"plan", kBottle, "--scale", "0"}, "--scale"},
       {{"plan", kBottle, "--spacing", "1e308"}, "--spacing: must be <= 1e+06"},  // was 0 points "at inf mm"
       {{"plan", kBottle, "--gripper", fs::temp_directory_path().string()}, "is a directory, not a gripper file"},
-      {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "-1"}, "--seed: must be an integer from 0"},  // wrapped
+      {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "-1"}, "--seed: must be a whole number from 0"},  // wrapped
+      {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "18446744073709551616"}, "--seed: must be a whole number"},
       // interface names are checked at parsing (exit 2), before any socket: 'log' exited 1
       {{"log", "abcdefghijklmnop"}, "interface name 'abcdefghijklmnop' must have 1 to 15 characters"},
       {{"log", "replay", kBottle, "abcdefghijklmnop"}, "must have 1 to 15 characters"},
       {{"ctl", "abcdefghijklmnop", "status"}, "must have 1 to 15 characters"},
-      {{"ctl", "can/0", "status"}, "may not hold white space, '/', ':'"},
+      {{"ctl", "can/0", "status"}, "may not hold white space, '/' or ':'"},
       {{"plan"}, "FILE"},
       {{"frobnicate"}, "unknown command"},
   };

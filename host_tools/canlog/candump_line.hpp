@@ -16,7 +16,7 @@
 //     remote (RTR)      123#R  or 123#R4     the requested DLC when not zero
 //     error frame       20000004#0000...     8 digits: CAN_ERR_FLAG | error class, 8 bytes
 //     CAN FD            123##1AABB           '##', one digit of FD flags (BRS 1, ESI 2), 0..64 bytes
-//     raw DLC           123#0011223344556677_C   8 data bytes sent with a DLC of 9..15 (candump -8,
+//     raw DLC           123#0011223344556677_C   8 data bytes sent with a DLC of 9..15 (len8_dlc;
 //                                          can-utils 2021.08 on; remote frames too: 123#R8_9)
 // Timestamps come from the kernel (SO_TIMESTAMPNS truncated to microseconds:
 // the same value SO_TIMESTAMP, which candump uses, reports).

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cinttypes>
 #include <cmath>
@@ -59,9 +60,10 @@ CLI::Validator bytes_in(unsigned long long lo, unsigned long long hi, const std:
       "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "");
 }
 
-// A Linux interface name: 1 to 15 characters (IFNAMSIZ - 1), no white
-// space, '/' or ':', not "." or ".." (the kernel's dev_valid_name()). Checked
-// at parsing, so a bad name exits 2 before any socket is opened.
+// A Linux interface name as the kernel's dev_valid_name() takes it: 1 to 15
+// bytes (IFNAMSIZ - 1), no white space, '/' or ':', not "." or ".." (other
+// bytes, UTF-8 too, are allowed). Checked at parsing, so a bad name exits 2
+// before any socket is opened.
 CLI::Validator iface_name() {
   return CLI::Validator(
       [](std::string& v) -> std::string {
@@ -70,9 +72,8 @@ CLI::Validator iface_name() {
           return "interface name " + shown + " must have 1 to 15 characters (IFNAMSIZ)";
         if (v == "." || v == "..") return "interface name " + shown + " is not a valid name";
         for (const char ch : v) {
-          const auto u = static_cast<unsigned char>(ch);
-          if (u <= 0x20 || u >= 0x7F || ch == '/' || ch == ':')
-            return "interface name " + shown + " may not hold white space, '/', ':' or control characters";
+          if (std::isspace(static_cast<unsigned char>(ch)) || ch == '/' || ch == ':')
+            return "interface name " + shown + " may not hold white space, '/' or ':'";
         }
         return std::string();
       },
