@@ -99,11 +99,18 @@ TEST_CASE("tendon: encoder_target() is defined for every angle: whole turns wrap
     CHECK(near(encoder_target(theta + 10 * 2 * kPi, Real(0.1), 1000), base));
     CHECK(near(encoder_target(theta - 10 * 2 * kPi, Real(0.1), 1000), base));
   }
-  // Huge angles (lround of 1e300 rad in counts overflowed long): a count in range.
+  // Huge angles (lround of 1e30 rad in counts overflowed long, giving one
+  // fixed count for every angle): the count of the angle's remainder after
+  // whole turns of the encoder's 2 pi, found here in long double (fmod is
+  // exact in any precision, so both take the same remainder).
+  const Real two_pi = Real(6.283185307179586);
   const Real huge = std::numeric_limits<Real>::max();
-  for (const Real theta : {huge, -huge, Real(1e30), Real(-1e30)}) {
+  for (const Real theta : {huge, -huge, Real(1e30), Real(-1e30), Real(3e20), Real(7.5e12)}) {
     INFO(theta);
-    CHECK(encoder_target(theta, 0, 5) < 16384);
+    const long double rem = std::fmod(static_cast<long double>(theta), static_cast<long double>(two_pi));
+    long want = (5 + std::lround(rem * 16384.0L / static_cast<long double>(two_pi))) % 16384;
+    if (want < 0) want += 16384;
+    CHECK(near(encoder_target(theta, 0, 5), static_cast<int>(want)));
   }
   // No angle at all: the zero.
   CHECK(encoder_target(std::numeric_limits<Real>::quiet_NaN(), 0, 5) == 5);

@@ -17,6 +17,8 @@
 // Units: metres, radians, newton-metres per radian, newtons.
 #pragma once
 
+#include <type_traits>
+
 #include "slicegrasp/types.hpp"
 
 namespace slicegrasp {
@@ -30,6 +32,7 @@ struct JointLimits {
   /// hi is outside even when Real is float).
   template <class T>
   constexpr bool contains(T theta) const noexcept {
+    static_assert(std::is_floating_point<T>::value, "an angle in radians: float or double");
     return theta >= static_cast<T>(lo) && theta <= static_cast<T>(hi);
   }
 };
