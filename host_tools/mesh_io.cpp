@@ -21,6 +21,8 @@
 
 #include <sys/stat.h>
 
+#include "io/shown.hpp"
+
 #include <assimp/DefaultIOSystem.h>
 #include <assimp/Importer.hpp>
 #include <assimp/importerdesc.h>
@@ -365,7 +367,9 @@ void check_ply_lines(const std::string& path, std::uintmax_t data, std::size_t d
     }
     return true;
   };
-  const auto word = [&](std::size_t k) { return line.substr(tok[k].first, std::min<std::size_t>(tok[k].second, 40)); };
+  const auto word = [&](std::size_t k) {
+    return shown_token(std::string_view(line).substr(tok[k].first, tok[k].second));
+  };
   for (const PlyElement& e : layout) {
     for (double i = 0; i < e.count; ++i) {
       if (!next_line()) return;  // fewer lines than declared: the token count above says so
@@ -882,7 +886,7 @@ void check_obj_faces(const std::string& path) {
         std::strtod(tok.c_str(), &end);
         if (end == tok.c_str()) {
           throw LoadError(path, "line " + std::to_string(lineno) + ": vertex 'v' value " + std::to_string(k) + " '" +
-                                    tok.substr(0, 40) + (tok.size() > 40 ? "...'" : "'") + " is not a number");
+                                    shown_token(tok) + "' is not a number");
         }
       }
       if (k < 3) {

@@ -423,6 +423,7 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"log", "replay", kBottle, "abcdefghijklmnop"}, "must have 1 to 15 characters"},
       {{"ctl", "abcdefghijklmnop", "status"}, "must have 1 to 15 characters"},
       {{"ctl", "can/0", "status"}, "may not hold white space, '/' or ':'"},
+      {{"ctl", std::string(50, 'c'), "status"}, "'cccccccccccccccccccccccccccccccccccccccc... (50 characters)' must have 1 to 15"},
       {{"plan"}, "FILE"},
       {{"frobnicate"}, "unknown command"},
   };

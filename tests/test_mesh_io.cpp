@@ -389,6 +389,8 @@ TEST_CASE("generated broken files") {
         {"+3 1 2 3\n", "the count of list 'vertex_indices' is '+3'"},    // assimp: 0
         {"3 1 2 x\n", "line 15: face 1: 'x' is not an integer (property 'vertex_indices')"},  // read as 0
         {"3 1 2 1.5\n", "'1.5' is not an integer"},
+        {"3 1 2 1234567890123456789012345678901234567890x12\n",  // a word of 43 characters, shown to 40
+         "'1234567890123456789012345678901234567890... (43 characters)' is not an integer"},
         // assimp skips one line end at the start of a read: a second blank
         // line is an empty face, and the last face is lost
         {"\n\n3 1 2 3\n", "line 16: face 1 is a blank line (assimp would read an empty face there"},
@@ -434,6 +436,9 @@ TEST_CASE("generated broken files") {
     CHECK_MESSAGE(contains(e, "line 2: vertex 'v' value 1 'a' is not a number"), e);
     e = load_error(t.write("two.obj", "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
     CHECK_MESSAGE(contains(e, "line 1: vertex 'v' with 2 values"), e);
+    // a long word is shown as its first 40 characters and its length (io/shown.hpp)
+    e = load_error(t.write("long.obj", "v 0 0 0\nv " + std::string(100, 'w') + " 0 0\nv 1 0 0\nf 1 2 3\n"));
+    CHECK_MESSAGE(contains(e, "value 1 '" + std::string(40, 'w') + "... (100 characters)' is not a number"), e);
     // a comment after the values is not a value (assimp reads the line)
     const std::string ok = t.write("comment.obj", "v 0 0 0 # origin\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05 #top\n"
                                                   "f 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n");

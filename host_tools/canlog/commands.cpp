@@ -13,6 +13,7 @@
 #include <ctime>
 #include <net/if.h>
 
+#include "io/shown.hpp"
 #include "offline.hpp"
 #include "recorder.hpp"
 #include "slicegrasp/drivers/posix_clock.hpp"
@@ -67,7 +68,7 @@ CLI::Validator bytes_in(unsigned long long lo, unsigned long long hi, const std:
 CLI::Validator iface_name() {
   return CLI::Validator(
       [](std::string& v) -> std::string {
-        const std::string shown = "'" + v.substr(0, 40) + (v.size() > 40 ? "...'" : "'");
+        const std::string shown = "'" + hostio::shown_token(v) + "'";
         if (v.empty() || v.size() > canlog::kMaxIfaceLen)
           return "interface name " + shown + " must have 1 to 15 characters (IFNAMSIZ)";
         if (v == "." || v == "..") return "interface name " + shown + " is not a valid name";

@@ -16,6 +16,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "io/shown.hpp"
+
 namespace slicegrasp {
 namespace hostio {
 namespace {
@@ -128,12 +130,6 @@ void finish(const std::string& path, LoadedPoints& out) {
 
 std::string line_prefix(std::size_t line) { return "line " + std::to_string(line) + ": "; }
 
-// A token as an error message shows it: at most 40 characters (a 10 MB word
-// made a 10 MB message).
-std::string shown(const std::string& token) {
-  return token.size() <= 40 ? token : token.substr(0, 40) + "... (" + std::to_string(token.size()) + " characters)";
-}
-
 }  // namespace
 
 std::vector<unsigned char> lzf_decompress(const unsigned char* in, std::size_t in_size,
@@ -210,7 +206,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       for (std::size_t i = 1; i < t.size(); ++i) {
         std::size_t n = 0;
         if (!to_count(t[i], &n) || n == 0 || n > 1u << 20) {
-          throw LoadError(path, at + what + " entry " + std::to_string(i) + " '" + shown(t[i]) +
+          throw LoadError(path, at + what + " entry " + std::to_string(i) + " '" + shown_token(t[i]) +
                                     "' is not a positive integer");
         }
         v.push_back(static_cast<int>(n));
@@ -228,7 +224,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       types.clear();
       for (std::size_t i = 1; i < t.size(); ++i) {
         if (t[i].size() != 1 || std::string("FIU").find(t[i][0]) == std::string::npos) {
-          throw LoadError(path, at + "TYPE entry " + std::to_string(i) + " '" + shown(t[i]) +
+          throw LoadError(path, at + "TYPE entry " + std::to_string(i) + " '" + shown_token(t[i]) +
                                     "' is not F, I or U");
         }
         types.push_back(t[i][0]);
@@ -356,7 +352,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       for (std::size_t i = 0; i < t.size(); ++i) {
         if (!to_double(t[i], &vals[i])) {
           throw LoadError(path, line_prefix(line_no) + "value " + std::to_string(i + 1) + " '" +
-                                    shown(t[i]) + "' is not a number");
+                                    shown_token(t[i]) + "' is not a number");
         }
       }
       for (int k = 0; k < 6; ++k) v6[k] = want[k] >= 0 ? vals[value_index[static_cast<std::size_t>(want[k])]] : 0.0;
@@ -462,10 +458,10 @@ LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
     double v[6];
     for (std::size_t i = 0; i < t.size(); ++i) {
       if (!to_double(t[i], &v[i])) {
-        throw LoadError(path, at + "field " + kNames[i] + " '" + shown(t[i]) + "' is not a number");
+        throw LoadError(path, at + "field " + kNames[i] + " '" + shown_token(t[i]) + "' is not a number");
       }
       if (!std::isfinite(v[i])) {
-        throw LoadError(path, at + "field " + kNames[i] + " is not finite ('" + shown(t[i]) + "')");
+        throw LoadError(path, at + "field " + kNames[i] + " is not finite ('" + shown_token(t[i]) + "')");
       }
     }
     push_point(options, v, columns == 6 ? v + 3 : nullptr, out);
@@ -599,7 +595,7 @@ bool read_ply_vertices(const std::string& path, const LoadOptions& options, Load
       }
       for (std::size_t k = 0; k < t.size(); ++k) {
         if (!to_double(t[k], &vals[k])) {
-          throw LoadError(path, line_prefix(line_no) + "property " + props[k].name + " '" + shown(t[k]) +
+          throw LoadError(path, line_prefix(line_no) + "property " + props[k].name + " '" + shown_token(t[k]) +
                                     "' is not a number");
         }
       }
