@@ -545,31 +545,22 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         if (elem_name == "vertex" && ++vertex_blocks > 1)
           throw LoadError(path, "the PLY header declares 'element vertex' twice (assimp would read only one)");
       } else if (kw == "property") {
-        std::string t;
-        ls >> t;
-        if (!layout.empty()) {  // "property TYPE NAME" or "property list COUNT_TYPE TYPE NAME"
-          std::istringstream ps(line);
-          std::string w[5];
-          for (std::string& x : w) ps >> x;
-          layout.back().props.push_back(
-              {t == "list", t == "list" ? w[4] : w[2], ply_integer_type(t == "list" ? w[3] : w[1])});
-        }
-        if (elem_name == "vertex" && t != "list") {
-          std::string name;
-          ls >> name;
-          for (int a = 0; a < 3; ++a) has_xyz[a] = has_xyz[a] || name == std::string(1, char('x' + a));
+        // "property TYPE NAME" or "property list COUNT_TYPE TYPE NAME"
+        std::string w[4];
+        for (std::string& x : w) ls >> x;
+        const bool list = w[0] == "list";
+        const PlyProperty prop{list, list ? w[3] : w[1], ply_integer_type(list ? w[2] : w[0])};
+        if (!layout.empty()) layout.back().props.push_back(prop);
+        if (elem_name == "vertex" && !list) {
+          for (int a = 0; a < 3; ++a) has_xyz[a] = has_xyz[a] || prop.name == std::string(1, char('x' + a));
         }
         // Lists are not counted: assimp reads a list its data lines lack
         // (models/PLY/issue623.ply declares one per vertex) as empty.
-        if (t != "list") elem_tokens += 1;
+        if (!list) elem_tokens += 1;
         if (ascii) {
           elem_min += 2;
-        } else if (t == "list") {
-          std::string count_type;
-          ls >> count_type;
-          elem_min += scalar_size(count_type);
         } else {
-          elem_min += scalar_size(t);
+          elem_min += scalar_size(w[list ? 1 : 0]);  // a list: at least its count
         }
       }
     }
