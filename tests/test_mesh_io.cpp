@@ -94,6 +94,18 @@ struct TempDir : sgtest::TempDir {
   TempDir() : sgtest::TempDir("slicegrasp_mesh_io") {}
 };
 
+// For each (tail, message): the file `name` holding head + tail is refused,
+// and the message contains `message`.
+template <std::size_t N>
+void check_refused_tails(TempDir& t, const char* name, const std::string& head,
+                         const std::pair<const char*, const char*> (&cases)[N]) {
+  for (const auto& [tail, want] : cases) {
+    INFO(tail);
+    const std::string e = load_error(t.write(name, head + tail));
+    CHECK_MESSAGE(contains(e, want), e);
+  }
+}
+
 }  // namespace
 
 TEST_SUITE("host.mesh_io") {
@@ -311,11 +323,7 @@ TEST_CASE("generated broken files") {
         {"3 0 -1 3\n", "line 8: face 1: vertex index 2 is negative"},
         {"", "the header declares 2 faces, but the file ends after 1"},
     };
-    for (const auto& [face, want] : bad) {
-      INFO(face);
-      const std::string e = load_error(t.write("bad_face.off", head + face));
-      CHECK_MESSAGE(contains(e, want), e);
-    }
+    check_refused_tails(t, "bad_face.off", head, bad);
     // A vertex line with fewer than three numbers (a comment line among the
     // vertices is read as one), and counts without the edge count: assimp reads
     // the first vertex's leading digits as it, so "1.5 2 3" became (0.5, 2, 3).
@@ -396,11 +404,7 @@ TEST_CASE("generated broken files") {
         {"\n\n3 1 2 3\n", "line 16: face 1 is a blank line (assimp would read an empty face there"},
         {"  \n3 1 2 3\n", "line 15: face 1 is a blank line"},
     };
-    for (const auto& [face, want] : bad) {
-      INFO(face);
-      const std::string e = load_error(t.write("bad_face.ply", head + face));
-      CHECK_MESSAGE(contains(e, want), e);
-    }
+    check_refused_tails(t, "bad_face.ply", head, bad);
     // A vertex line with a fourth number, and one with two.
     std::string e = load_error(t.write("v4.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
                                                  "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0 7\n0 1 0\n"));
