@@ -318,6 +318,20 @@ TEST_CASE("refine: bad arguments and capacity are errors") {
   CullStorage<8> tiny;
   CHECK(refine_grasp(g_object, g, slice_at(Pose{}), RefineParams{}, tiny, &r, &rep) ==
         Status::kCapacityExceeded);
+  // The start pose's R must be a rotation, as find_contacts() requires: a
+  // scaled, singular or mirrored R used to be closed on in a distorted frame.
+  REQUIRE(refine_grasp(g_object, g, slice_at(Pose{}), RefineParams{}, g_cull, &r, &rep) == Status::kOk);
+  REQUIRE(close_on_mesh(g_object, g, fixed_candidate(g, Pose{}), RefineParams{}, g_cull, &r, &rep) ==
+          Status::kOk);
+  for (const Real k : {Real(2), Real(0.5), Real(0), Real(-1)}) {
+    Pose warped;
+    warped.R = k * Mat3::Identity();
+    CAPTURE(k);
+    CHECK(refine_grasp(g_object, g, slice_at(warped), RefineParams{}, g_cull, &r, &rep) ==
+          Status::kInvalidArgument);
+    CHECK(close_on_mesh(g_object, g, fixed_candidate(g, warped), RefineParams{}, g_cull, &r, &rep) ==
+          Status::kInvalidArgument);
+  }
   // a damaged plan result: more best grasps than PlanResult::best holds
   static PlanResult damaged;
   damaged = PlanResult{};

@@ -240,6 +240,36 @@ TEST_CASE("slicing: first-touch angles equal brute-force stepping on random poin
   CHECK(compared >= 8);
 }
 
+TEST_CASE("is_rotation: proper rotations to within 1e-4, nothing else") {
+  sgtest::Rng rng(sgtest::g_seed + 41);
+  for (int i = 0; i < 200; ++i) {
+    const Mat3 R = Eigen::AngleAxis<Real>(rng.uniform(-kPi, kPi), rng.unit()).toRotationMatrix();
+    CAPTURE(i);
+    CHECK(is_rotation(R));
+    CHECK_FALSE(is_rotation(-R));                 // det -1: a rotation times a point mirror
+    CHECK_FALSE(is_rotation(Real(1.01) * R));     // R^T R = 1.0201 I
+    Mat3 near = R;
+    near(i % 3, (i / 3) % 3) += Real(1e-6);       // within rounding of a rotation
+    CHECK(is_rotation(near));
+    Mat3 off = R;
+    off(i % 3, (i / 3) % 3) += Real(1e-2);        // |R^T R - I| of about 1e-2
+    CHECK_FALSE(is_rotation(off));
+  }
+  Mat3 cyc;  // the cyclic permutation x -> y -> z -> x: a rotation by 120 degrees
+  cyc << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  CHECK(is_rotation(cyc));
+  Mat3 swap;  // x <-> y: a mirror, orthogonal but det -1
+  swap << 0, 1, 0, 1, 0, 0, 0, 0, 1;
+  CHECK_FALSE(is_rotation(swap));
+  CHECK_FALSE(is_rotation(Mat3::Zero()));
+  Mat3 nan = Mat3::Identity();
+  nan(1, 2) = std::numeric_limits<Real>::quiet_NaN();
+  CHECK_FALSE(is_rotation(nan));
+  Mat3 inf = Mat3::Identity();
+  inf(0, 0) = std::numeric_limits<Real>::infinity();
+  CHECK_FALSE(is_rotation(inf));
+}
+
 TEST_CASE("slicing: outcomes, stop reasons and errors") {
   const GripperModel g = default_gripper();
   SUBCASE("nothing in the slab") {

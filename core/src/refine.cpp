@@ -609,7 +609,7 @@ void close_fingers(Ctx& c, Real th[2][2], Real dz, GraspContacts* out) noexcept 
 Status check_args(const CollisionObjectBase& object, const GripperModel& g, const RefineParams& p,
                   const Pose& pose, const GraspContacts* out, const RefineReport* rep) noexcept {
   if (out == nullptr || rep == nullptr || !object.built() || !ok(check_refine(g, p)) ||
-      !pose.R.allFinite() || !pose.t.allFinite()) {
+      !is_rotation(pose.R) || !pose.t.allFinite()) {
     return Status::kInvalidArgument;
   }
   return Status::kOk;

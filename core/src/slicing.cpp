@@ -941,10 +941,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   }
   // The pose maps the gripper frame to the object's: a rotation (a scaled or
   // singular R used to give outcomes computed in a distorted frame, as kOk).
-  const Mat3& Rs = cand.start.R;
-  if (!((Rs.transpose() * Rs - Mat3::Identity()).cwiseAbs().maxCoeff() <= Real(1e-4)) || !(Rs.determinant() > Real(0))) {
-    return Status::kInvalidArgument;
-  }
+  if (!is_rotation(cand.start.R)) return Status::kInvalidArgument;
   GraspContacts& res = *out;
   res = GraspContacts{};
   res.pose = cand.start;

@@ -243,7 +243,8 @@ class CollisionObject final : private detail::CollisionArrays<MaxTriangles, MaxN
 /// defines them; Contact::point is the contact triangle's vertex nearest the
 /// contact, or the sphere's point). A rejected start gives outcome
 /// kStartCollision and no contacts. Errors: kInvalidArgument (check_refine()
-/// refuses the gripper or params, object not built, non-finite pose, null out/report),
+/// refuses the gripper or params, object not built, non-finite pose, a pose
+/// rotation that is not one (is_rotation() in types.hpp), null out/report),
 /// kCapacityExceeded (more elements near the gripper than scratch holds).
 /// Cost: O(elements near the gripper) per tested pose; about
 /// (reach x angle range / step + log2(step / tolerance)) poses per joint.

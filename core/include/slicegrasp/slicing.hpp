@@ -144,8 +144,8 @@ struct GraspContacts {
 
 /// Runs steps 1-4 for one candidate on the octree's points.
 /// Errors: kInvalidArgument (bad gripper or params, non-finite pose or
-/// max_advance, a pose rotation that is not one (|R^T R - I| > 1e-4 or
-/// det R <= 0), an open angle outside its joint's limits, out null, a contact
+/// max_advance, a pose rotation that is not one (is_rotation(): |R^T R - I| >
+/// 1e-4 or det R <= 0), an open angle outside its joint's limits, out null, a contact
 /// point whose given normal is not finite or is zero),
 /// kEmptyInput (octree not built). Geometric failures are not errors: they are
 /// out->outcome. Needs no scratch: the searches run on the octree with a

@@ -56,6 +56,15 @@ inline bool has_direction(const Vec3& v) noexcept {
   return v.allFinite() && v.cwiseAbs().maxCoeff() > Real(0);
 }
 
+/// True when `R` is a proper rotation to within rounding: every entry of
+/// R^T R - I at most 1e-4 in magnitude, det(R) > 0, all entries finite. A pose
+/// (gripper frame to object frame) must hold one; a scaled, singular or
+/// mirrored R would give contacts computed in a distorted frame.
+inline bool is_rotation(const Mat3& R) noexcept {
+  return R.allFinite() && (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() <= Real(1e-4) &&
+         R.determinant() > Real(0);
+}
+
 /// A non-owning view of `size` contiguous T (C++17 has no std::span).
 /// Precondition: `data` points at `size` valid objects, or size == 0.
 template <typename T>
