@@ -120,6 +120,7 @@
 #include "gripper_io.hpp"
 #include "io/pointcloud.hpp"
 #include "io/same_file.hpp"
+#include "io/shown.hpp"
 #include "mesh_io.hpp"
 #include "prepare.hpp"
 #include "refine_cli.hpp"
@@ -243,10 +244,10 @@ CLI::Validator real_at_least(double lo, bool open, const std::string& what) {
   return CLI::Validator(
       [lo, open, what](std::string& v) -> std::string {
         double d = 0;
-        if (!parse_double(v, &d)) return "must be a finite number (" + what + "), got '" + v + "'";
+        if (!parse_double(v, &d)) return "must be a finite number (" + what + "), got '" + hostio::shown_token(v) + "'";
         if (open ? !(d > lo) : !(d >= lo)) {
           std::ostringstream s;
-          s << "must be " << (open ? "> " : ">= ") << lo << " (" << what << "), got " << v;
+          s << "must be " << (open ? "> " : ">= ") << lo << " (" << what << "), got " << hostio::shown_token(v);
           return s.str();
         }
         return std::string();
@@ -261,10 +262,10 @@ CLI::Validator real_at_most(double hi, const std::string& what) {
   return CLI::Validator(
       [hi, what](std::string& v) -> std::string {
         double d = 0;
-        if (!parse_double(v, &d)) return "must be a finite number (" + what + "), got '" + v + "'";
+        if (!parse_double(v, &d)) return "must be a finite number (" + what + "), got '" + hostio::shown_token(v) + "'";
         if (!(d <= hi)) {
           std::ostringstream s;
-          s << "must be <= " << hi << " (" << what << "), got " << v;
+          s << "must be <= " << hi << " (" << what << "), got " << hostio::shown_token(v);
           return s.str();
         }
         return std::string();
@@ -279,7 +280,7 @@ CLI::Validator integer_in(long long lo, long long hi, const std::string& what) {
         long long n = 0;
         if (!parse_integer(v, &n) || n < lo || n > hi) {
           return "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                 " (" + what + "), got '" + v + "'";
+                 " (" + what + "), got '" + hostio::shown_token(v) + "'";
         }
         return std::string();
       },
@@ -297,7 +298,7 @@ CLI::Validator xyz_validator() {
         std::string rest;
         if (!(s >> x[0] >> x[1] >> x[2]) || (s >> rest) || !std::isfinite(x[0]) ||
             !std::isfinite(x[1]) || !std::isfinite(x[2])) {
-          return "must be three finite numbers x,y,z (metres), got '" + v + "'";
+          return "must be three finite numbers x,y,z (metres), got '" + hostio::shown_token(v) + "'";
         }
         return std::string();
       },
@@ -1223,7 +1224,8 @@ int main(int argc, char** argv) {
             const bool digits = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos;
             if (digits) std::strtoull(v.c_str(), &end, 10);
             if (!digits || errno == ERANGE)
-              return "must be a whole number from 0 to 18446744073709551615 (noise seed), got '" + v + "'";
+              return "must be a whole number from 0 to 18446744073709551615 (noise seed), got '" +
+                     hostio::shown_token(v) + "'";
             return std::string();
           },
           "0..2^64-1", ""))

@@ -424,6 +424,16 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"ctl", "abcdefghijklmnop", "status"}, "must have 1 to 15 characters"},
       {{"ctl", "can/0", "status"}, "may not hold white space, '/' or ':'"},
       {{"ctl", std::string(50, 'c'), "status"}, "'cccccccccccccccccccccccccccccccccccccccc... (50 characters)' must have 1 to 15"},
+      // the user's token is shown cut to 40 characters and its length (shown_token)
+      {{"plan", kBottle, "--mu", std::string(50, 'x')},
+       "got 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx... (50 characters)'"},
+      {{"plan", kBottle, "--spacing", "1" + std::string(60, '0')},
+       "must be <= 1e+06 (up-sampling spacing, metres, the widest object accepted), got "
+       "1000000000000000000000000000000000000000... (61 characters)"},
+      {{"log", "vcan0", "--rotate-time", std::string(50, 'z')},
+       "'zzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzz... (50 characters)' is not a finite number (rotation period"},
+      {{"log", "vcan0", "--rotate-time", "1e10"}, "1e10 is outside (0, 1e+09] (rotation period in seconds)"},
+      {{"log", "vcan0", "--rotate-size", "-1"}, "'-1' is not a whole number from 4096 to"},
       {{"plan"}, "FILE"},
       {{"frobnicate"}, "unknown command"},
   };

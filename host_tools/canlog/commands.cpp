@@ -38,8 +38,9 @@ CLI::Validator number_in(double lo, double hi, bool lo_open, const std::string& 
         errno = 0;
         const double d = std::strtod(v.c_str(), &end);
         if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(d) || errno == ERANGE)
-          return "'" + v + "' is not a finite number (" + what + ")";
-        if ((lo_open ? !(d > lo) : !(d >= lo)) || !(d <= hi)) return v + " is outside " + desc + " (" + what + ")";
+          return "'" + hostio::shown_token(v) + "' is not a finite number (" + what + ")";
+        if ((lo_open ? !(d > lo) : !(d >= lo)) || !(d <= hi))
+          return hostio::shown_token(v) + " is outside " + desc + " (" + what + ")";
         return std::string();
       },
       desc, "");
@@ -54,8 +55,8 @@ CLI::Validator bytes_in(unsigned long long lo, unsigned long long hi, const std:
         errno = 0;
         const unsigned long long n = v.empty() || v[0] < '0' || v[0] > '9' ? 0 : std::strtoull(v.c_str(), &end, 10);
         if (end != v.c_str() + v.size() || errno == ERANGE || n < lo || n > hi)
-          return "'" + v + "' is not a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                 " (" + what + ")";
+          return "'" + hostio::shown_token(v) + "' is not a whole number from " + std::to_string(lo) + " to " +
+                 std::to_string(hi) + " (" + what + ")";
         return std::string();
       },
       "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "");
