@@ -1,6 +1,7 @@
 // test_normals.cpp — PCA normals against the analytic normals of a sphere.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <limits>
 #include <memory>
 
@@ -57,6 +58,26 @@ TEST_CASE("normals: errors and degenerate neighbourhoods") {
   CHECK(estimate_normals(*tree, NormalParams{}, Span<Real>(out.data(), out.size() - 1)) == Status::kCapacityExceeded);
   REQUIRE(estimate_normals(*tree, NormalParams{}, Span<Real>(out.data(), out.size()), &degenerate) == Status::kOk);
   CHECK(degenerate == line.size());
+  // A degenerate point gets the unit direction from the reference, however far
+  // it is: |dir| overflowed past about sqrt(max) (1e154 double, 1e19 float)
+  // and gave zero normals as kOk.
+  const Real far = std::sqrt(std::numeric_limits<Real>::max()) * Real(4);
+  for (const NormalOrientation o : {NormalOrientation::kAwayFromCentroid, NormalOrientation::kTowardViewpoint}) {
+    NormalParams far_ref;
+    far_ref.reference = Vec3(far, far, 0);
+    far_ref.orientation = o;
+    CAPTURE(static_cast<int>(o));
+    REQUIRE(estimate_normals(*tree, far_ref, Span<Real>(out.data(), out.size()), &degenerate) == Status::kOk);
+    CHECK(degenerate == line.size());
+    const Real sign = o == NormalOrientation::kAwayFromCentroid ? Real(-1) : Real(1);
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const Vec3 got(out[3 * i], out[3 * i + 1], out[3 * i + 2]);
+      // the points lie within 5 cm of the origin: the direction is +-(1, 1, 0) / sqrt 2
+      CHECK(got.x() == doctest::Approx(sign * std::sqrt(0.5)).epsilon(1e-6));
+      CHECK(got.y() == doctest::Approx(sign * std::sqrt(0.5)).epsilon(1e-6));
+      CHECK(got.z() == 0);
+    }
+  }
   NormalParams bad_orientation;
   bad_orientation.orientation = static_cast<NormalOrientation>(2);  // no such orientation: refused, not "toward"
   CHECK(estimate_normals(*tree, bad_orientation, Span<Real>(out.data(), out.size())) == Status::kInvalidArgument);

@@ -465,6 +465,23 @@ TEST_CASE("octree: capacity limits are errors, never overflows") {
       CHECK(tree->slab_points(s, nullptr, Span<PointIndex>(out, 1000), &n) == Status::kInvalidArgument);
       CHECK(tree->slab_leaves(s, nullptr, Span<NodeIndex>(leaves, 1000), &n) == Status::kInvalidArgument);
     }
+    // A box or clip with a NaN bound held nothing, as kOk
+    const Real inf = std::numeric_limits<Real>::infinity();
+    for (int k = 0; k < 6; ++k) {
+      Aabb b{Vec3::Constant(-inf), Vec3::Constant(inf)};
+      (k < 3 ? b.lo : b.hi)(k % 3) = nan;
+      CAPTURE(k);
+      CHECK(tree->box_points(b, Span<PointIndex>(out, 1000), &n) == Status::kInvalidArgument);
+      CHECK(tree->slab_points(good, &b, Span<PointIndex>(out, 1000), &n) == Status::kInvalidArgument);
+      CHECK(tree->slab_leaves(good, &b, Span<NodeIndex>(leaves, 1000), &n) == Status::kInvalidArgument);
+    }
+    // infinite bounds are an unbounded box, lo > hi an empty one: answers, not errors
+    CHECK(tree->box_points(Aabb{Vec3::Constant(-inf), Vec3::Constant(inf)}, Span<PointIndex>(out, 1000), &n) ==
+          Status::kOk);
+    CHECK(n == c.size());
+    CHECK(tree->box_points(Aabb{Vec3::Constant(1), Vec3::Constant(-1)}, Span<PointIndex>(out, 1000), &n) ==
+          Status::kOk);
+    CHECK(n == 0);
   }
   SUBCASE("more points than the pool") {
     auto small = std::make_unique<Octree<999, 1000>>();

@@ -147,6 +147,13 @@ TEST_CASE("plan: errors and limits") {
   far.use_cog_override = true;
   far.cog_override = Vec3(std::numeric_limits<Real>::max(), 0, 0);
   CHECK(plan(s.view(), default_gripper(), far, *st, res.get()) == Status::kInvalidArgument);
+  // quality params are checked before any work: with no candidate on both
+  // fingers evaluate_grasp() never ran, and a NaN mu gave kOk
+  PlanParams nan_mu = p;
+  nan_mu.quality.friction.mu = std::numeric_limits<Real>::quiet_NaN();
+  CHECK(plan(s.view(), default_gripper(), nan_mu, *st, res.get()) == Status::kInvalidArgument);
+  CHECK(res->pool_size == 0);
+  CHECK(res->tested == 0);
   SUBCASE("a candidate's error names that candidate, and the pool is back in pool order") {
     // Candidates are evaluated nearest the centre of gravity first; an error
     // in the contact search (here a bad normal_k) must name the pool index of

@@ -212,6 +212,24 @@ TEST_CASE("pool: a pool far beyond any capacity is sized in closed form, never l
   ObjectFrame nan_frame = big;
   nan_frame.centroid.x() = std::numeric_limits<Real>::quiet_NaN();
   CHECK(generate_pool(nan_frame, g, PoolParams{}, buf, &n) == Status::kInvalidArgument);
+  // axes that are no rotation were copied into every candidate's R (2 I gave
+  // det R = 8 per pose, 0 gave all-zero poses, both as kOk)
+  for (const ObjectClass cls : {ObjectClass::k1D, ObjectClass::k2D, ObjectClass::k3DLarge, ObjectClass::k3DSmall}) {
+    ObjectFrame turned = big;  // a proper rotation is a frame like any other
+    turned.cls = cls;
+    turned.axes = Eigen::AngleAxis<Real>(Real(0.7), Vec3(1, 2, 3).normalized()).toRotationMatrix();
+    CAPTURE(static_cast<int>(cls));
+    const Status s = generate_pool(turned, g, PoolParams{}, buf, &n);
+    CHECK((s == Status::kOk || s == Status::kCapacityExceeded));  // 16 entries may be short
+    Mat3 mirror = Mat3::Identity();
+    mirror(2, 2) = -1;
+    for (const Mat3& axes : {Mat3(Real(2) * Mat3::Identity()), Mat3(Mat3::Zero()), mirror}) {
+      ObjectFrame warped = big;
+      warped.cls = cls;
+      warped.axes = axes;
+      CHECK(generate_pool(warped, g, PoolParams{}, buf, &n) == Status::kInvalidArgument);
+    }
+  }
   // a class outside the enum is an argument error, not an empty pool
   ObjectFrame odd = big;
   odd.cls = static_cast<ObjectClass>(7);

@@ -1,6 +1,7 @@
 // test_quality.cpp — eq. (4): Q = 1/(1+d) + x, against hand values and qhull.
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <memory>
 
 #include "slicegrasp/quality.hpp"
@@ -170,4 +171,30 @@ TEST_CASE("quality: errors") {
   Wrench w[8];
   CHECK(contact_wrenches(Vec3::Zero(), Vec3::UnitZ(), Vec3::Zero(), 0.04, bad_model.friction, Span<Wrench>(w, 8)) ==
         Status::kInvalidArgument);
+  // Friction is checked whatever the grasp: with no contact, contact_wrenches()
+  // never ran and a NaN mu or 0 cone edges gave kOk.
+  GraspContacts none;
+  REQUIRE(evaluate_grasp(none, Vec3::Zero(), 0.04, QualityParams{}, *hull, Span<Wrench>(big.data(), big.size()), &q) ==
+          Status::kOk);
+  QualityParams nan_mu;
+  nan_mu.friction.mu = std::numeric_limits<Real>::quiet_NaN();
+  QualityParams no_edges;
+  no_edges.friction.cone_edges = 0;
+  QualityParams neg_torsion;
+  neg_torsion.friction.torsion_radius = Real(-0.001);
+  for (const QualityParams& p : {nan_mu, no_edges, neg_torsion, bad_model, bad_metric}) {
+    CHECK_FALSE(valid_quality(p));
+    CHECK(evaluate_grasp(none, Vec3::Zero(), 0.04, p, *hull, Span<Wrench>(big.data(), big.size()), &q) ==
+          Status::kInvalidArgument);
+  }
+  CHECK(valid_quality(QualityParams{}));
+  CHECK_FALSE(valid_friction(nan_mu.friction));
+  FrictionParams edge;  // the limits themselves are allowed
+  edge.mu = kMaxFriction;
+  edge.cone_edges = static_cast<std::uint32_t>(kMaxConeEdges);
+  edge.torsion_radius = 0;
+  edge.model = ContactModel::kSoftFinger;
+  CHECK(valid_friction(edge));
+  edge.cone_edges = static_cast<std::uint32_t>(kMaxConeEdges + 1);
+  CHECK_FALSE(valid_friction(edge));
 }

@@ -426,6 +426,9 @@ Status OctreeBase::collect(const Slab* slab, const Aabb* clip, Visit&& visit) co
        !std::isfinite(slab->offset) || !(slab->half_thickness >= Real(0)) || !std::isfinite(slab->half_thickness))) {
     return Status::kInvalidArgument;
   }
+  // A box with a NaN bound held nothing, reported as kOk (infinite bounds are
+  // an unbounded box, and lo > hi an empty one: both are answers).
+  if (clip != nullptr && (clip->lo.hasNaN() || clip->hi.hasNaN())) return Status::kInvalidArgument;
   NodeIndex stack[kStackSize];
   std::size_t top = 0;
   stack[top++] = 0;

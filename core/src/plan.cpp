@@ -164,6 +164,9 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   // plan() sets the ranking shortcut itself; a caller's own bound would drop
   // grasps from the best K differently in one pass, two passes and exact mode.
   if (params.quality.rank_above != -std::numeric_limits<Real>::infinity()) return Status::kInvalidArgument;
+  // Checked here too: with no candidate on both fingers evaluate_grasp() never
+  // ran, so a NaN mu or an unknown metric gave kOk.
+  if (!valid_quality(params.quality)) return Status::kInvalidArgument;
 
   Status s = analyse_object(points, gripper, params.classifier, &out->object);
   if (!ok(s)) return s;

@@ -185,7 +185,9 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
     return Status::kInvalidArgument;
   }
   // A frame with NaN or infinite parts (not one analyse_object() returns) gave kOk with NaN poses.
-  if (!object.centroid.allFinite() || !object.axes.allFinite() || !object.extent_lo.allFinite() ||
+  // Axes that are no rotation (scaled, singular, mirrored) were copied into
+  // every candidate's R: kOk with poses find_contacts() then refused.
+  if (!object.centroid.allFinite() || !is_rotation(object.axes) || !object.extent_lo.allFinite() ||
       !object.extent_hi.allFinite() || !(object.rho >= Real(0)) || !std::isfinite(object.rho) ||
       !std::isfinite(object.radius_about_e1) || !std::isfinite(object.radius_about_e3)) {
     return Status::kInvalidArgument;

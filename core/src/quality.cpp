@@ -13,13 +13,18 @@ const char* to_string(QualityMetric m) noexcept {
   return "unknown";
 }
 
+bool valid_quality(const QualityParams& p) noexcept {
+  return valid_friction(p.friction) && p.epsilon_threshold >= Real(0) && std::isfinite(p.epsilon_threshold) &&
+         !std::isnan(p.rank_above) && (p.metric == QualityMetric::kEpsilon || p.metric == QualityMetric::kVolume);
+}
+
 Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
                       const QualityParams& params, HullBase& hull, Span<Wrench> scratch,
                       GraspQuality* out) noexcept {
-  if (out == nullptr || !(rho > Real(0)) || !std::isfinite(rho) || !cog.allFinite() ||
-      !(params.epsilon_threshold >= Real(0)) || !std::isfinite(params.epsilon_threshold) ||
-      std::isnan(params.rank_above) || grasp.num_contacts > kMaxContactsPerGrasp ||
-      (params.metric != QualityMetric::kEpsilon && params.metric != QualityMetric::kVolume)) {
+  // The friction too, before the contacts: a grasp with none never reached
+  // contact_wrenches(), so a NaN mu gave kOk.
+  if (out == nullptr || !valid_quality(params) || !(rho > Real(0)) || !std::isfinite(rho) || !cog.allFinite() ||
+      grasp.num_contacts > kMaxContactsPerGrasp) {
     return Status::kInvalidArgument;
   }
   *out = GraspQuality{};

@@ -13,12 +13,16 @@ const char* to_string(ContactModel m) noexcept {
   return "unknown";
 }
 
+bool valid_friction(const FrictionParams& p) noexcept {
+  return p.mu > Real(0) && p.mu <= kMaxFriction && p.cone_edges >= 3 && p.cone_edges <= kMaxConeEdges &&
+         p.torsion_radius >= Real(0) && std::isfinite(p.torsion_radius) &&
+         (p.model == ContactModel::kPointWithFriction || p.model == ContactModel::kSoftFinger);
+}
+
 Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
                         const FrictionParams& p, Span<Wrench> out) noexcept {
-  if (!(p.mu > Real(0)) || !(p.mu <= kMaxFriction) || p.cone_edges < 3 || p.cone_edges > kMaxConeEdges ||
-      !(rho > Real(0)) || !std::isfinite(rho) || !position.allFinite() || !has_direction(normal) ||
-      !cog.allFinite() || !(p.torsion_radius >= Real(0)) || !std::isfinite(p.torsion_radius) ||
-      (p.model != ContactModel::kPointWithFriction && p.model != ContactModel::kSoftFinger)) {
+  if (!valid_friction(p) || !(rho > Real(0)) || !std::isfinite(rho) || !position.allFinite() ||
+      !has_direction(normal) || !cog.allFinite()) {
     return Status::kInvalidArgument;
   }
   // Scaled by its largest component first: |n| of a normal of 1e300 would overflow.

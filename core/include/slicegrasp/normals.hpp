@@ -34,10 +34,11 @@ Status estimate_normal_at(const OctreeBase& tree, const Vec3& q, std::uint32_t k
 /// Normals of every point of the tree's PointSet, oriented by `params`, written
 /// to out[3*i + 0..2]. Precondition: out.size >= 3 * points.count, else
 /// kCapacityExceeded (nothing written). A point whose neighbourhood is
-/// degenerate gets the orientation direction itself (unit, or +z when that is
-/// zero) and is counted in *degenerate when not null. O(n k log n). The
-/// points are visited in the tree's slot order (spatially coherent queries);
-/// each result depends only on its point. Errors: kInvalidArgument (k outside
+/// degenerate gets the orientation direction itself (unit, however far the
+/// reference; +z when it is zero or its difference overflowed) and is counted
+/// in *degenerate when not null. O(n k log n). The points are visited in the
+/// tree's slot order (spatially coherent queries); each result depends only on
+/// its point. Errors: kInvalidArgument (k outside
 /// 3..kMaxKnn, a non-finite reference, an orientation that is no
 /// NormalOrientation value), kEmptyInput (tree not built).
 Status estimate_normals(const OctreeBase& tree, const NormalParams& params, Span<Real> out,

@@ -115,14 +115,17 @@ class OctreeBase {
   /// (a) Leaves whose box intersects `slab` (and `clip`, when not null).
   /// (a), (b): kInvalidArgument for a slab whose normal is not unit length
   /// (|n|^2 within 1e-4 of 1) or not finite, or whose offset or half_thickness
-  /// is not finite, or half_thickness < 0; kEmptyInput when not built;
-  /// kCapacityExceeded when `out` is full (exactly out.size written).
+  /// is not finite, or half_thickness < 0, and for a `clip` with a NaN bound
+  /// (infinite bounds are allowed; lo > hi on an axis is an empty box);
+  /// kEmptyInput when not built; kCapacityExceeded when `out` is full (exactly
+  /// out.size written).
   Status slab_leaves(const Slab& slab, const Aabb* clip, Span<NodeIndex> out,
                      std::size_t* count) const noexcept;
   /// (b) Points exactly inside `slab` (and inside `clip`, when not null).
   Status slab_points(const Slab& slab, const Aabb* clip, Span<PointIndex> out,
                      std::size_t* count) const noexcept;
-  /// (c) Points inside the closed box.
+  /// (c) Points inside the closed box. Errors as for (a) and (b): a box with a
+  /// NaN bound, not built, `out` full.
   Status box_points(const Aabb& box, Span<PointIndex> out, std::size_t* count) const noexcept;
   /// (d) The k nearest points to q, nearest first, with squared distances
   /// (dist2 may be empty). k = min(out.size, number of points); k <= kMaxKnn

@@ -48,7 +48,7 @@ struct ClassifierParams {
 /// Everything the planner knows of the object's shape.
 struct ObjectFrame {
   Vec3 centroid = Vec3::Zero();      ///< mean of the points, object frame, m
-  Mat3 axes = Mat3::Identity();      ///< columns e1, e2, e3
+  Mat3 axes = Mat3::Identity();      ///< columns e1, e2, e3 (a rotation: e3 = e1 x e2)
   Vec3 eigenvalues = Vec3::Zero();   ///< l1 >= l2 >= l3 >= 0, m^2
   Vec3 extent_lo = Vec3::Zero();     ///< min of (p - centroid).e_i, m
   Vec3 extent_hi = Vec3::Zero();     ///< max of (p - centroid).e_i, m

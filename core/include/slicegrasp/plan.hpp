@@ -170,7 +170,9 @@ class PlannerStorage final
 /// (kInvalidArgument, kEmptyInput, kDegenerate, kCapacityExceeded for the
 /// octree or the pool; analyse_object() checks the points and their normals
 /// first), kInvalidArgument for a cog_override so far away that rho is not
-/// finite; out->... holds what was computed up to the error.
+/// finite and for quality params that valid_quality() refuses (checked before
+/// any work, found grasps or not); out->... holds what was computed up to the
+/// error.
 /// A hull that exceeds its facet pool is counted in hull_capacity_errors, one
 /// that breaks down numerically in hull_failures; either grasp is skipped
 /// (never ranked), the plan goes on.

@@ -70,8 +70,9 @@ struct PoolParams {
 /// step^2: an estimate), SIZE_MAX when above 1e18 or what size_t holds, and
 /// nothing is meaningful in
 /// out; the size is found in closed form first, so a huge pool costs no
-/// loop), kInvalidArgument also for an ObjectFrame class outside the enum or
-/// with a part that is not finite.
+/// loop), kInvalidArgument also for an ObjectFrame class outside the enum,
+/// with a part that is not finite, or with axes that are no rotation
+/// (is_rotation(); analyse_object() gives a right-handed orthonormal frame).
 /// O(pool size).
 Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
                      const PoolParams& params, Span<GraspCandidate> out,

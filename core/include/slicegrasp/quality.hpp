@@ -75,9 +75,17 @@ struct GraspQuality {
 /// edges and the two soft-finger edges.
 constexpr std::size_t kMaxWrenchesPerGrasp = kMaxContactsPerGrasp * (kMaxConeEdges + 2);
 
+/// True when evaluate_grasp() accepts `p`, whatever the grasp:
+/// valid_friction(p.friction), epsilon_threshold finite and >= 0, rank_above
+/// not NaN, and a metric that is a QualityMetric value (p.hull is checked by
+/// the hull when it runs).
+bool valid_quality(const QualityParams& p) noexcept;
+
 /// Quality of `grasp` (its contacts; nothing else is read). `scratch` holds the
 /// wrenches (>= contacts * wrenches_per_contact). Errors: kInvalidArgument
-/// (bad params, a metric that is no QualityMetric value, rho <= 0, num_contacts > kMaxContactsPerGrasp), kCapacityExceeded (scratch or the hull's pools too
+/// (params that valid_quality() refuses, also for a grasp with no contact;
+/// rho <= 0 or not finite, cog not finite, num_contacts >
+/// kMaxContactsPerGrasp), kCapacityExceeded (scratch or the hull's pools too
 /// small: the answer is undefined). A grasp with no contact is a defined answer
 /// (rank 0, Q = 1/(1+d) with d = |cog - cog| = 0 -> not found).
 Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,

@@ -54,6 +54,11 @@ constexpr std::size_t wrenches_per_contact(const FrictionParams& p) noexcept {
   return p.cone_edges + (p.model == ContactModel::kSoftFinger ? 2u : 0u);
 }
 
+/// True when contact_wrenches() accepts `p`: mu in (0, kMaxFriction],
+/// cone_edges in 3..kMaxConeEdges, torsion_radius finite and >= 0, and a model
+/// that is a ContactModel value.
+bool valid_friction(const FrictionParams& p) noexcept;
+
 /// Writes the wrenches of one contact at `position` with outward unit `normal`
 /// (object frame) into out[0 .. wrenches_per_contact(p)). `cog` and `rho` as in
 /// the header comment. The normal need not be unit length (it is normalized,
