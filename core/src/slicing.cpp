@@ -931,17 +931,16 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   if (!ok(g.validate()) || !(prm.contact_tolerance > Real(0)) ||
       !std::isfinite(prm.contact_tolerance) || !(prm.patch_tolerance >= Real(0)) ||
       !(prm.patch_tolerance <= prm.contact_tolerance) || prm.normal_k < 3 || prm.normal_k > kMaxKnn ||
-      !cand.start.R.allFinite() || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0)) ||
+      !is_rotation(cand.start.R) || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0)) ||
       !std::isfinite(cand.max_advance) ||
       !g.finger.proximal_limits.contains(cand.theta1_open) ||
       !g.finger.distal_limits.contains(cand.theta2_open)) {
+    // The pose maps the gripper frame to the object's: a rotation (a scaled or
+    // singular R used to give outcomes computed in a distorted frame, as kOk).
     // The joints close from the open angles toward their upper limits; an
     // open angle outside its limits has no closing span (and NaN none at all).
     return Status::kInvalidArgument;
   }
-  // The pose maps the gripper frame to the object's: a rotation (a scaled or
-  // singular R used to give outcomes computed in a distorted frame, as kOk).
-  if (!is_rotation(cand.start.R)) return Status::kInvalidArgument;
   GraspContacts& res = *out;
   res = GraspContacts{};
   res.pose = cand.start;
