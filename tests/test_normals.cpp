@@ -95,3 +95,17 @@ TEST_CASE("has_direction: finite and not zero, with no norm to overflow") {
   CHECK_FALSE(has_direction(Vec3(std::numeric_limits<Real>::quiet_NaN(), 0, 1)));
   CHECK_FALSE(has_direction(Vec3(std::numeric_limits<Real>::infinity(), 0, 0)));
 }
+
+TEST_CASE("unit_direction: a unit vector at both ends of the Real range") {
+  const Real big = std::numeric_limits<Real>::max();
+  const Real tiny = std::numeric_limits<Real>::denorm_min();
+  const Real third = std::sqrt(Real(1) / Real(3));
+  for (const Real s : {big, Real(1), tiny, -big, -tiny}) {
+    CAPTURE(s);
+    const Vec3 u = unit_direction(Vec3(s, s, s));  // |v| overflows at max and underflows to 0 at denorm_min
+    const Real sign = s > 0 ? Real(1) : Real(-1);
+    for (int k = 0; k < 3; ++k) CHECK(u(k) == doctest::Approx(sign * third).epsilon(1e-6));
+  }
+  CHECK(unit_direction(Vec3(0, -tiny, 0)) == Vec3(0, -1, 0));
+  CHECK(unit_direction(Vec3(big, 0, 0)) == Vec3(1, 0, 0));
+}

@@ -58,9 +58,9 @@ Status estimate_normals(const OctreeBase& tree, const NormalParams& params, Span
     Vec3 n;
     if (!ok(estimate_normal_at(tree, p, params.k, &n))) {
       ++bad;
-      // Scaled by its largest component first: |dir| of a reference near
-      // 1e154 (double) or 1e19 (float) overflowed and gave a zero normal.
-      n = has_direction(dir) ? Vec3((dir / dir.cwiseAbs().maxCoeff()).normalized()) : Vec3(Vec3::UnitZ());
+      // unit_direction(): |dir| of a reference near 1e154 (double) or 1e19
+      // (float) overflowed and gave a zero normal.
+      n = has_direction(dir) ? unit_direction(dir) : Vec3(Vec3::UnitZ());
     } else if (n.dot(dir) < Real(0)) {
       n = -n;
     }

@@ -25,11 +25,9 @@ Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& co
       !has_direction(normal) || !cog.allFinite()) {
     return Status::kInvalidArgument;
   }
-  // Scaled by its largest component first: |n| of a normal of 1e300 would overflow.
-  const Vec3 n_scaled = normal / normal.cwiseAbs().maxCoeff();
   const std::size_t need = wrenches_per_contact(p);
   if (out.size < need) return Status::kCapacityExceeded;
-  const Vec3 n_in = -n_scaled / n_scaled.norm();
+  const Vec3 n_in = -unit_direction(normal);  // |n| of a normal of 1e300 would overflow
   const Vec3 u = n_in.unitOrthogonal();
   const Vec3 v = n_in.cross(u);
   const Vec3 d = position - cog;

@@ -56,6 +56,13 @@ inline bool has_direction(const Vec3& v) noexcept {
   return v.allFinite() && v.cwiseAbs().maxCoeff() > Real(0);
 }
 
+/// `v` as a unit vector, scaled by its largest component before it is
+/// normalized, so no norm overflows or underflows (1e300 or 1e-300 entries).
+/// Precondition: has_direction(v).
+inline Vec3 unit_direction(const Vec3& v) noexcept {
+  return (v / v.cwiseAbs().maxCoeff()).normalized();
+}
+
 /// True when `R` is a proper rotation to within rounding: every entry of
 /// R^T R - I at most 1e-4 in magnitude, det(R) > 0, all entries finite. A pose
 /// (gripper frame to object frame) must hold one; a scaled, singular or
