@@ -213,7 +213,7 @@ TEST_CASE("pool: a pool far beyond any capacity is sized in closed form, never l
   nan_frame.centroid.x() = std::numeric_limits<Real>::quiet_NaN();
   CHECK(generate_pool(nan_frame, g, PoolParams{}, buf, &n) == Status::kInvalidArgument);
   // axes that are no rotation were copied into every candidate's R (2 I gave
-  // det R = 8 per pose, 0 gave all-zero poses, both as kOk)
+  // scaled poses, 0 all-zero ones, both as kOk)
   for (const ObjectClass cls : {ObjectClass::k1D, ObjectClass::k2D, ObjectClass::k3DLarge, ObjectClass::k3DSmall}) {
     ObjectFrame turned = big;  // a proper rotation is a frame like any other
     turned.cls = cls;
