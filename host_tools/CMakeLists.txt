@@ -9,6 +9,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # slicegrasp_hostio: mesh / point-cloud loading through assimp, so the tests can
 # link the same loader as the command line.
 add_library(slicegrasp_hostio STATIC mesh_io.cpp mesh_io.hpp io/pointcloud.cpp io/pointcloud.hpp xml_text.hpp
+                                     io/output_file.cpp io/output_file.hpp
                                      prepare.cpp prepare.hpp gripper_io.cpp gripper_io.hpp
                                      report.cpp report.hpp render/render.cpp render/render.hpp
                                      scan.cpp scan.hpp)

@@ -843,8 +843,12 @@ class RegularFilesOnly : public Assimp::DefaultIOSystem {
   }
   bool Exists(const char* file) const override { return regular(file); }
   Assimp::IOStream* Open(const char* file, const char* mode) override {
-    return regular(file) ? Assimp::DefaultIOSystem::Open(file, mode) : nullptr;
+    Assimp::IOStream* s = regular(file) ? Assimp::DefaultIOSystem::Open(file, mode) : nullptr;
+    if (s != nullptr && opened != nullptr) opened->push_back(file);
+    return s;
   }
+  /// Where the names of the files opened go (LoadedPoints::opened); may be null.
+  std::vector<std::string>* opened = nullptr;
 };
 
 }  // namespace
@@ -909,7 +913,9 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
   std::vector<double> xyz;
 
   Assimp::Importer importer;
-  importer.SetIOHandler(new RegularFilesOnly);  // the importer owns it
+  auto* io = new RegularFilesOnly;
+  io->opened = &out.opened;
+  importer.SetIOHandler(io);  // the importer owns it
   const aiScene* scene = nullptr;
   try {
     // No triangulation or validation step: meshes of points or lines are kept

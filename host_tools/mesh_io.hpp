@@ -90,6 +90,12 @@ struct LoadedPoints {
   /// What was repaired or changed on the way (dropped invalid points,
   /// down-sampling, up-sampling, unit warnings), one sentence each.
   std::vector<std::string> notes;
+  /// Every file the mesh importer opened, as assimp named it: the object file
+  /// and the files it refers to (an OBJ's mtllib, a glTF's buffers). Empty for
+  /// the point-cloud readers, which read only the object file. Commands check
+  /// their outputs against these (an output must not replace a file the model
+  /// reads).
+  std::vector<std::string> opened;
   /// Distinct points as loaded, before prepare() (prepare.hpp) changed them;
   /// 0 = not prepared (then it is `count`).
   std::size_t loaded = 0;

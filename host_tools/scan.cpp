@@ -1,6 +1,8 @@
 // host_tools/scan.cpp — see scan.hpp.
 #include "scan.hpp"
 
+#include "io/output_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -111,8 +113,9 @@ ScanResult simulate_scan(const std::vector<double>& tri, const ScanView& v) {
 }
 
 void write_pcd(const std::string& path, const std::vector<double>& xyz, const double eye[3]) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw std::runtime_error(path + ": cannot open for writing the scan");
+  OutputFile out;
+  out.open(path, "scan");
+  std::ostream& f = out.stream();
   const std::size_t n = xyz.size() / 3;
   f << "# .PCD v0.7 - Point Cloud Data file format (slicegrasp scan)\nVERSION 0.7\nFIELDS x y z\n"
        "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH "
@@ -122,8 +125,7 @@ void write_pcd(const std::string& path, const std::vector<double>& xyz, const do
     const float v = static_cast<float>(c);
     f.write(reinterpret_cast<const char*>(&v), sizeof v);
   }
-  f.close();
-  if (!f) throw std::runtime_error(path + ": error while writing the scan");
+  out.commit();
 }
 
 }  // namespace hostio

@@ -44,7 +44,8 @@ struct ScanResult {
 ScanResult simulate_scan(const std::vector<double>& triangles, const ScanView& view);
 
 /// Writes `xyz` as a binary PCD (FIELDS x y z, float) with VIEWPOINT at
-/// `eye`. Throws std::runtime_error when the file cannot be written.
+/// `eye`, replacing `path` only once the whole file is written
+/// (io/output_file.hpp). Throws std::runtime_error when it cannot be written.
 void write_pcd(const std::string& path, const std::vector<double>& xyz, const double eye[3]);
 
 }  // namespace hostio

@@ -118,6 +118,7 @@
 
 #include "canlog/commands.hpp"
 #include "gripper_io.hpp"
+#include "io/output_file.hpp"
 #include "io/pointcloud.hpp"
 #include "io/same_file.hpp"
 #include "io/shown.hpp"
@@ -711,13 +712,17 @@ Json to_json(const Plan& p) {
   return j;
 }
 
-// Writes to `f` when it is open (a file), else to standard output.
-void write_json(const Json& j, std::ofstream& f, const std::string& out) {
-  std::ostream& o = f.is_open() ? static_cast<std::ostream&>(f) : std::cout;
-  o << j.dump(2) << "\n";
-  o.flush();
-  if (f.is_open()) f.close();
-  if (!o) throw std::runtime_error(out + ": error while writing the JSON output");
+// Writes to `f` and moves it into place when it is open (a file), else to
+// standard output.
+void write_json(const Json& j, hostio::OutputFile& f) {
+  if (f.is_open()) {
+    f.stream() << j.dump(2) << "\n";
+    f.commit();
+    return;
+  }
+  std::cout << j.dump(2) << "\n";
+  std::cout.flush();
+  if (!std::cout) throw std::runtime_error("stdout: error while writing the JSON output");
 }
 
 // "x,y,z" (metres) into v; false for an empty string. The option's validator
@@ -817,8 +822,8 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
   }
 }
 
-// No output may be an input or another output: they are opened (truncated)
-// before anything is read, so `plan v.xyz --json v.xyz` emptied its input.
+// No output may be an input or another output (`plan v.xyz --json v.xyz`
+// would replace its input with the plan; two outputs of one file, one of them).
 // "" (none) and "-" (stdout) are skipped. Throws std::invalid_argument (exit 2).
 void check_outputs(const std::vector<std::string>& inputs,
                    const std::vector<std::pair<const char*, std::string>>& outputs) {
@@ -826,12 +831,22 @@ void check_outputs(const std::vector<std::string>& inputs,
   if (!clash.empty()) throw std::invalid_argument(clash);
 }
 
-// Opens `path` for writing (truncating) before any work, so an unwritable
-// path fails first; "-" and "" leave `f` closed.
-void open_output(std::ofstream& f, const std::string& path, const char* what) {
+// Opens `path` for writing before any work, so an unwritable path fails
+// first; the destination is replaced only by f.commit() (io/output_file.hpp),
+// after the inputs were read. "-" and "" leave `f` closed.
+void open_output(hostio::OutputFile& f, const std::string& path, const char* what) {
   if (path.empty() || path == "-") return;
-  f.open(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw std::runtime_error(path + ": cannot open for writing the " + what);
+  f.open(path, what);
+}
+
+// The files a model refers to (an OBJ's mtllib) are known only once the
+// importer has opened them: no output may replace one of them either.
+// Throws std::invalid_argument (exit 2) naming the output and the model.
+void check_outputs_read(const hostio::LoadedPoints& loaded, const std::string& file,
+                        const std::vector<std::pair<const char*, std::string>>& outputs) {
+  const std::string role = "a file " + file + " reads";
+  const std::string clash = hostio::output_clash(loaded.opened, role.c_str(), outputs, /*dash_is_stdout=*/true);
+  if (!clash.empty()) throw std::invalid_argument(clash);
 }
 
 // plan --render DIR: DIR/STEM.slice.svg (the best grasp's slice) and
@@ -857,10 +872,10 @@ void write_pictures(const std::string& dir, const std::string& file, const Plan&
   in.mu = plan.params.quality.friction.mu;
   in.title = fs::path(file).filename().string();
   const auto put = [&](const std::string& path, const std::string& text) {
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.close();
-    if (!f) throw std::runtime_error(path + ": error while writing");
+    hostio::OutputFile f;
+    f.open(path, "picture");
+    f.stream() << text;
+    f.commit();
     o << "picture     " << path << "\n";
   };
   if (result().num_best > 0) put((fs::path(dir) / (stem + ".slice.svg")).string(), sg::render::slice_svg(in, 0));
@@ -888,13 +903,15 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
   const sg::GripperModel gripper = gripper_of(a);
   std::vector<std::string> inputs = a.files;
   if (!a.gripper_file.empty()) inputs.push_back(a.gripper_file);
-  check_outputs(inputs, {{"--json", a.json_out}, {"--jsonl", a.jsonl_out}});
+  const std::vector<std::pair<const char*, std::string>> outputs = {{"--json", a.json_out},
+                                                                     {"--jsonl", a.jsonl_out}};
+  check_outputs(inputs, outputs);
   std::set<std::string> picture_stems;
-  std::ofstream json_file, jsonl_file;
+  hostio::OutputFile json_file, jsonl_file;
   // An empty shard writes no --json (0 bytes is not JSON); its --jsonl is a valid empty file.
   if (!files.empty()) open_output(json_file, a.json_out, "JSON output");
   open_output(jsonl_file, a.jsonl_out, "JSON Lines output");
-  std::ostream& jsonl = a.jsonl_out == "-" ? std::cout : static_cast<std::ostream&>(jsonl_file);
+  std::ostream& jsonl = a.jsonl_out == "-" ? std::cout : jsonl_file.stream();
   const bool json_stdout = a.json_out == "-" || a.jsonl_out == "-";
   // With JSON on stdout the human summary goes to stderr, so stdout parses.
   std::ostream& human = json_stdout ? std::cerr : std::cout;
@@ -906,6 +923,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
     if (files.size() > 1) human << (k > 0 ? "\n" : "") << "== " << file << "\n";
     try {
       plan_file(a, file, scale_given || units_given, plan, "plan", std::cerr);
+      check_outputs_read(plan.loaded, file, outputs);
     } catch (const hostio::LoadError& e) {
       if (files.size() == 1 && a.jsonl_out.empty()) throw;
       std::cerr << "slicegrasp plan: error: " << e.what() << "\n";
@@ -918,13 +936,14 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
     print_summary(human, plan);
     sg::cli::print_refined(human, plan.refined);
     if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human, picture_stems);
-    if (!a.json_out.empty()) write_json(to_json(plan), json_file, a.json_out == "-" ? "stdout" : a.json_out);
+    if (!a.json_out.empty()) write_json(to_json(plan), json_file);
     if (!a.jsonl_out.empty()) {
       jsonl << to_json(plan).dump() << "\n";
       jsonl.flush();
       if (!jsonl) throw std::runtime_error(a.jsonl_out + ": error while writing the JSON Lines output");
     }
   }
+  jsonl_file.commit();
   if (failed > 0 && files.size() > 1) {
     std::cerr << "slicegrasp plan: " << failed << " of " << files.size() << " files failed\n";
   }
@@ -943,8 +962,10 @@ int cmd_report(const PlanArgs& args, const ReportArgs& ra, bool scale_given, boo
   const sg::GripperModel gripper = gripper_of(a);
   std::vector<std::string> inputs = a.files;
   if (!a.gripper_file.empty()) inputs.push_back(a.gripper_file);
-  check_outputs(inputs, {{"--csv", ra.csv_out}, {"--markdown", ra.markdown_out}, {"--jsonl", a.jsonl_out}});
-  std::ofstream csv_file, md_file, jsonl_file;
+  const std::vector<std::pair<const char*, std::string>> outputs = {
+      {"--csv", ra.csv_out}, {"--markdown", ra.markdown_out}, {"--jsonl", a.jsonl_out}};
+  check_outputs(inputs, outputs);
+  hostio::OutputFile csv_file, md_file, jsonl_file;
   open_output(csv_file, ra.csv_out, "CSV table");
   open_output(md_file, ra.markdown_out, "Markdown table");
   open_output(jsonl_file, a.jsonl_out, "JSON Lines output");
@@ -959,6 +980,7 @@ int cmd_report(const PlanArgs& args, const ReportArgs& ra, bool scale_given, boo
     row.file = files[k];
     try {
       plan_file(a, files[k], scale_given || units_given, plan, "report", notes);
+      check_outputs_read(plan.loaded, files[k], outputs);
       const sg::PlanResult& r = result();
       row.ok = true;
       row.points = plan.loaded.count;
@@ -967,12 +989,12 @@ int cmd_report(const PlanArgs& args, const ReportArgs& ra, bool scale_given, boo
       row.found = r.found;
       row.plan_s = plan.t_plan;
       row.load_s = plan.t_load;
-      if (!a.jsonl_out.empty()) jsonl_file << to_json(plan).dump() << "\n";
+      if (jsonl_file.is_open()) jsonl_file.stream() << to_json(plan).dump() << "\n";
     } catch (const hostio::LoadError& e) {
       row.error = e.problem();
       notes << "slicegrasp report: error: " << e.what() << "\n";
-      if (!a.jsonl_out.empty()) {
-        jsonl_file << Json{{"schema", kSchema}, {"file", files[k]}, {"error", e.problem()}}.dump() << "\n";
+      if (jsonl_file.is_open()) {
+        jsonl_file.stream() << Json{{"schema", kSchema}, {"file", files[k]}, {"error", e.problem()}}.dump() << "\n";
       }
     }
     rows.push_back(row);
@@ -982,14 +1004,9 @@ int cmd_report(const PlanArgs& args, const ReportArgs& ra, bool scale_given, boo
   hostio::write_markdown(std::cout, rows);
   std::cout << "\n";
   hostio::write_csv(std::cout, rows);
-  if (csv_file.is_open()) hostio::write_csv(csv_file, rows);
-  if (md_file.is_open()) hostio::write_markdown(md_file, rows);
-  for (std::ofstream* f : {&csv_file, &md_file, &jsonl_file}) {
-    if (f->is_open()) {
-      f->close();
-      if (!*f) throw std::runtime_error("error while writing the report's output files");
-    }
-  }
+  if (csv_file.is_open()) hostio::write_csv(csv_file.stream(), rows);
+  if (md_file.is_open()) hostio::write_markdown(md_file.stream(), rows);
+  for (hostio::OutputFile* f : {&csv_file, &md_file, &jsonl_file}) f->commit();
   std::size_t failed = 0;
   for (const hostio::ReportRow& r : rows) failed += r.ok ? 0 : 1;
   return failed > 0 ? kExitInput : 0;
@@ -1020,6 +1037,7 @@ int cmd_scan(const ScanArgs& a, bool scale_given, bool units_given) {
   opt.scale = units_given ? hostio::unit_scale(a.units) : (scale_given ? a.scale : 1.0);
   check_outputs({a.mesh}, {{"--out", a.out}});
   const hostio::LoadedPoints L = hostio::load_object(a.mesh, opt);
+  check_outputs_read(L, a.mesh, {{"--out", a.out}});
   if (L.triangles.empty()) throw hostio::LoadError(a.mesh, "scan needs a mesh with faces (this file has no triangles)");
   const hostio::ScanResult r = hostio::simulate_scan(L.triangles, v);
   if (r.xyz.empty()) {

@@ -488,6 +488,32 @@ TEST_CASE("output that cannot reach standard output is a failure (exit 1), not a
   }
 }
 
+namespace {
+
+// One command with an output that names a file it must not replace: `says`
+// is the output's flag, `role` what the file is. Each case runs
+// `plan`/`report`/`scan` with the options as given.
+struct OutputClash {
+  std::vector<std::string> args;
+  const char* says;
+};
+
+// Runs each case; each must exit 2 naming the flag and `role`, and leave
+// `kept` holding `content`.
+void check_clashes(std::initializer_list<OutputClash> cases, const std::string& role, const fs::path& kept,
+                   const std::string& content) {
+  for (const OutputClash& c : cases) {
+    const Run r = slicegrasp_test::run_cli(kCli, c.args, "timeout 120 ");
+    CAPTURE(c.says);
+    CHECK(r.code == 2);
+    CHECK_MESSAGE(contains(r.err, std::string(c.says) + " "), r.err);
+    CHECK_MESSAGE(contains(r.err, role), r.err);
+    CHECK(slurp(kept) == content);  // untouched
+  }
+}
+
+}  // namespace
+
 TEST_CASE("no output overwrites an input or another output; pictures of one stem do not overwrite each other") {
   const fs::path dir = fs::temp_directory_path() / ("slicegrasp_outs_" + std::to_string(::getpid()));
   fs::create_directories(dir / "a");
@@ -496,25 +522,11 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
   fs::copy_file(kBottle, in, fs::copy_options::overwrite_existing);
   fs::copy_file(kBottle, dir / "b" / "bottle.obj", fs::copy_options::overwrite_existing);
   fs::copy_file(kBottle, dir / "b" / "bottle_2.obj", fs::copy_options::overwrite_existing);
-  const auto size = fs::file_size(in);
-  struct Case {
-    std::vector<std::string> args;
-    const char* says;
-  };
-  const Case cases[] = {
-      {{"plan", in.string(), "--json", in.string()}, "--json"},
-      {{"plan", in.string(), "--jsonl", (dir / "a" / "." / "bottle.obj").string()}, "--jsonl"},
-      {{"report", in.string(), "--csv", in.string()}, "--csv"},
-      {{"scan", in.string(), "--view", "1,0,0", "--out", in.string()}, "--out"},
-  };
-  for (const Case& c : cases) {
-    const Run r = slicegrasp_test::run_cli(kCli, c.args, "timeout 120 ");
-    CAPTURE(c.says);
-    CHECK(r.code == 2);
-    CHECK_MESSAGE(contains(r.err, std::string(c.says) + " "), r.err);
-    CHECK_MESSAGE(contains(r.err, "is an input file"), r.err);
-    CHECK(fs::file_size(in) == size);  // untouched
-  }
+  check_clashes({{{"plan", in.string(), "--json", in.string()}, "--json"},
+                 {{"plan", in.string(), "--jsonl", (dir / "a" / "." / "bottle.obj").string()}, "--jsonl"},
+                 {{"report", in.string(), "--csv", in.string()}, "--csv"},
+                 {{"scan", in.string(), "--view", "1,0,0", "--out", in.string()}, "--out"}},
+                "is an input file", in, slurp(kBottle));
   const std::string same = (dir / "o.json").string();
   Run r = slicegrasp_test::run_cli(kCli, {"plan", in.string(), "--json", same, "--jsonl", same}, "timeout 120 ");
   CHECK(r.code == 2);
@@ -529,6 +541,69 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
                            "bottle_2_2.slice.svg", "bottle_2_2.view.html"}) {
     CHECK_MESSAGE(fs::exists(dir / "pics" / name), name);
   }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("no output replaces a file the model refers to; an output is replaced only when it is complete") {
+  const fs::path dir = fs::temp_directory_path() / ("slicegrasp_refs_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path obj = dir / "bottle.obj", mtl = dir / "bottle.mtl";
+  {
+    std::ofstream o(obj, std::ios::binary);
+    o << "mtllib bottle.mtl\nusemtl glass\n" << slurp(kBottle);
+  }
+  const std::string material = "newmtl glass\nKd 0.2 0.6 0.9\nd 0.5\n";
+  {
+    std::ofstream o(mtl, std::ios::binary);
+    o << material;
+  }
+  // The material file is named only inside the OBJ: before, the output was
+  // truncated before assimp read it, and the run exited 0 with the material lost.
+  check_clashes({{{"plan", obj.string(), "--no-refine", "--json", mtl.string()}, "--json"},
+                 {{"plan", obj.string(), "--no-refine", "--jsonl", (dir / "." / "bottle.mtl").string()}, "--jsonl"},
+                 {{"report", obj.string(), "--markdown", mtl.string()}, "--markdown"},
+                 {{"scan", obj.string(), "--view", "1,0,0", "--out", mtl.string()}, "--out"}},
+                "is a file " + obj.string() + " reads", mtl, material);
+
+  // A run that fails leaves an existing output as it was (it truncated it
+  // before), and no temporary file behind.
+  const fs::path kept = dir / "kept.json", broken = dir / "broken.obj";
+  {
+    std::ofstream(kept, std::ios::binary) << "earlier output\n";
+    std::ofstream(broken, std::ios::binary) << "v 0 0 0\nv 1 0 0\nf 1 2\n";
+  }
+  Run r = slicegrasp_test::run_cli(kCli, {"plan", broken.string(), "--json", kept.string()}, "timeout 120 ");
+  CHECK(r.code == 2);
+  CHECK(slurp(kept.string()) == "earlier output\n");
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    CHECK_MESSAGE(e.path().filename().string()[0] != '.', e.path().string());
+    ++entries;
+  }
+  CHECK(entries == 4);
+
+  // A complete output goes through a symbolic link to its target, keeps the
+  // target's mode, and reaches every hard link of it.
+  const fs::path link = dir / "link.json", other = dir / "other_name.json";
+  const fs::perms mode = fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read;
+  fs::create_symlink(kept.filename(), link);
+  fs::permissions(kept, mode);
+  r = slicegrasp_test::run_cli(kCli, {"plan", kBottle, "--no-refine", "--json", link.string()}, "timeout 120 ");
+  CHECK(r.code == 0);
+  CHECK(fs::is_symlink(link));
+  CHECK(Json::parse(slurp(kept.string()))["file"] == kBottle);
+  CHECK(fs::status(kept).permissions() == mode);
+  fs::create_hard_link(kept, other);
+  r = slicegrasp_test::run_cli(kCli, {"plan", kApple, "--no-refine", "--json", other.string()}, "timeout 120 ");
+  CHECK(r.code == 0);
+  CHECK(fs::hard_link_count(kept) == 2);
+  CHECK(Json::parse(slurp(kept.string()))["file"] == kApple);
+  CHECK(fs::status(other).permissions() == mode);
+  // A device is written, not replaced.
+  r = slicegrasp_test::run_cli(kCli, {"plan", kBottle, "--no-refine", "--json", "/dev/null"}, "timeout 120 ");
+  CHECK(r.code == 0);
+  CHECK(fs::is_character_file("/dev/null"));
   fs::remove_all(dir);
 }
 

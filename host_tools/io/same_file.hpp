@@ -9,7 +9,7 @@
 // other not: different files. Host code (std::filesystem); thread-safe.
 //
 // output_clash(inputs, role, outputs, dash_is_stdout): the check every
-// command runs before it opens (truncates) an output: the first output that
+// command runs before it opens an output: the first output that
 // names an input or an earlier output, as a message, or "" when none does.
 #pragma once
 #include <cstddef>

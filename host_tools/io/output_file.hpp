@@ -1,0 +1,58 @@
+// io/output_file.hpp — an output file that replaces its destination only when
+// it is complete, so no command loses a file it has not finished reading or
+// leaves half an output behind.
+//
+// open(path, what) creates a temporary file beside the destination (the same
+// directory after symbolic links are followed, named ".NAME.XXXXXX", with the
+// destination's mode, or 0666 less the umask for a new file), so an unwritable
+// directory fails before any work. Everything written goes there. commit()
+// flushes it and renames it over the destination in one step; an OutputFile
+// destroyed without commit() (an error, an exception) removes its temporary
+// file and leaves the destination as it was.
+//
+// A destination that exists and is not a regular file (a device such as
+// /dev/null, a FIFO) is written directly: it cannot be renamed over. So is a
+// dangling symbolic link (its target is created, as before).
+//
+// Errors: std::runtime_error "PATH: cannot open for writing the WHAT: REASON"
+// and "PATH: error while writing the WHAT". Host code; one object per thread.
+// A process killed between open() and commit() leaves its ".NAME.XXXXXX".
+#pragma once
+#include <fstream>
+#include <ostream>
+#include <string>
+
+namespace slicegrasp {
+namespace hostio {
+
+class OutputFile {
+ public:
+  OutputFile() = default;
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  ~OutputFile();
+
+  /// Opens `path` (not "" and not "-": the caller handles none and stdout).
+  /// `what` names the output in messages, e.g. "JSON output".
+  void open(const std::string& path, const char* what);
+  bool is_open() const { return open_; }
+  /// The stream to write; only while is_open().
+  std::ostream& stream() { return file_; }
+  /// Flushes, closes and moves the output into place; the object is then
+  /// closed. Throws std::runtime_error on a write or rename failure (the
+  /// destination then keeps its old content).
+  void commit();
+
+ private:
+  void discard();
+
+  std::string path_;  // as the user named it, for messages
+  std::string dest_;  // where the rename goes (symbolic links followed)
+  std::string temp_;  // "" when writing the destination directly
+  std::string what_;
+  std::ofstream file_;
+  bool open_ = false;
+};
+
+}  // namespace hostio
+}  // namespace slicegrasp
