@@ -1,9 +1,11 @@
 // The tendon command against hand-computed values and the driver's inverse.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <string>
 
 #include "slicegrasp/tendon.hpp"
 
@@ -71,6 +73,62 @@ TEST_CASE("tendon: angles outside the limits and bad calibration are rejected") 
   cal.zero_raw[3] = 0;
   CHECK(tendon_command(g, th, cal, nullptr) == Status::kInvalidArgument);
   CHECK(tendon_command(g, th, cal, &c) == Status::kOk);
+}
+
+TEST_CASE("tendon: a gripper whose command would overflow does not validate; one just inside does") {
+  // The closed form of the largest command, in long double (it holds every
+  // value here finitely): the motor angle at the joint limits and the holding
+  // tension of each joint there.
+  const auto worst = [](const GripperModel& g) {
+    const auto L = [](Real v) { return static_cast<long double>(v); };
+    const TendonModel& t = g.tendon;
+    const long double s1 = L(g.finger.proximal_limits.hi) - L(g.finger.proximal_limits.lo);
+    const long double s2 = L(g.finger.distal_limits.hi) - L(g.finger.distal_limits.lo);
+    const long double motor = (L(t.proximal_pulley_radius) * s1 + L(t.distal_pulley_radius) * s2) / L(t.spool_radius);
+    const long double h1 = (L(t.proximal_preload) + L(t.proximal_stiffness) * s1) / L(t.proximal_pulley_radius);
+    const long double h2 = (L(t.distal_preload) + L(t.distal_stiffness) * s2) / L(t.distal_pulley_radius);
+    return std::max({motor, h1, h2});
+  };
+  const long double top = std::numeric_limits<Real>::max();
+  const Real big = std::numeric_limits<Real>::max() / 4;
+  const GripperModel d = default_gripper();
+  struct Case {
+    const char* what;
+    GripperModel g;
+  };
+  Case cases[4] = {{"k2 near max", d}, {"k1, k2 near max", d}, {"preload near max", d}, {"spool denormal", d}};
+  cases[0].g.tendon.distal_stiffness = big;  // (0.01 + big 1.75) / 0.005
+  cases[1].g.tendon.proximal_stiffness = big / 2;
+  cases[1].g.tendon.distal_stiffness = big;
+  cases[2].g.tendon.proximal_preload = big;  // big / 0.008
+  cases[3].g.tendon.spool_radius = std::numeric_limits<Real>::denorm_min();  // 0.0227 / denorm_min
+  const Real th[2][2] = {{d.finger.proximal_limits.hi, d.finger.distal_limits.hi}, {0, 0}};
+  TendonCommand c;
+  for (const Case& k : cases) {
+    CAPTURE(k.what);
+    REQUIRE(worst(k.g) > top);  // the command is beyond the type: it overflowed to inf before
+    const char* why = nullptr;
+    CHECK(k.g.validate(&why) == Status::kInvalidArgument);
+    REQUIRE(why != nullptr);
+    CHECK(std::string(why).find("overflows") != std::string::npos);
+    CHECK(tendon_command(k.g, th, EncoderCalibration{}, &c) == Status::kInvalidArgument);
+  }
+  // Large but representable: validates, and the command at the limits equals the closed form.
+  GripperModel g = d;
+  g.tendon.distal_stiffness = std::numeric_limits<Real>::max() / Real(1000);
+  g.tendon.spool_radius = std::numeric_limits<Real>::min();
+  REQUIRE(worst(g) < top);
+  CHECK(g.validate() == Status::kOk);
+  REQUIRE(tendon_command(g, th, EncoderCalibration{}, &c) == Status::kOk);
+  CHECK(std::isfinite(c.motor_rad[0]));
+  CHECK(std::isfinite(c.holding_tension_n[0]));
+  // finger 0 at both upper limits: r1 (hi1 - open1) + r2 (hi2 - open2) over the spool radius
+  const long double x = static_cast<long double>(d.tendon.proximal_pulley_radius) *
+                            (static_cast<long double>(d.finger.proximal_limits.hi) - d.finger.open_proximal) +
+                        static_cast<long double>(d.tendon.distal_pulley_radius) *
+                            (static_cast<long double>(d.finger.distal_limits.hi) - d.finger.open_distal);
+  const long double motor = x / static_cast<long double>(std::numeric_limits<Real>::min());
+  CHECK(std::abs(static_cast<long double>(c.motor_rad[0]) / motor - 1) < 1e-5L);
 }
 
 TEST_CASE("joint limits: contains() is the closed interval, in the caller's precision") {

@@ -15,6 +15,20 @@ bool limits_ok(const JointLimits& l) {
   return std::isfinite(l.lo) && std::isfinite(l.hi) && l.lo <= l.hi && l.hi - l.lo <= kPi;
 }
 
+// The largest tendon command an angle inside the limits can give (tendon.hpp's
+// formulas with |theta - open| and theta - lo at their bound hi - lo), finite.
+// Rounding is monotonic, so every command is then finite too (a stiffness of
+// 1e308 or a spool radius of 1e-320 gave an infinite holding tension or motor
+// angle from a gripper that validated).
+bool tendon_bounded(const FingerModel& f, const TendonModel& t) {
+  const Real s1 = f.proximal_limits.hi - f.proximal_limits.lo;
+  const Real s2 = f.distal_limits.hi - f.distal_limits.lo;
+  const Real x = t.proximal_pulley_radius * s1 + t.distal_pulley_radius * s2;
+  const Real hold1 = (t.proximal_preload + t.proximal_stiffness * s1) / t.proximal_pulley_radius;
+  const Real hold2 = (t.distal_preload + t.distal_stiffness * s2) / t.distal_pulley_radius;
+  return std::isfinite(x / t.spool_radius) && std::isfinite(hold1) && std::isfinite(hold2);
+}
+
 }  // namespace
 
 GripperModel default_gripper() noexcept {
@@ -78,6 +92,9 @@ Status GripperModel::validate(const char** why) const noexcept {
   else if (!nonneg(t.proximal_preload) || !nonneg(t.distal_preload))
     bad = "tendon preloads must be >= 0";
   else if (!pos(t.spool_radius)) bad = "tendon.spool_radius must be > 0";
+  else if (!tendon_bounded(f, t))
+    bad = "tendon: the command at the joint limits overflows (a stiffness or preload too large, or a radius "
+          "too small)";
   if (why != nullptr) *why = bad;
   return bad == nullptr ? Status::kOk : Status::kInvalidArgument;
 }

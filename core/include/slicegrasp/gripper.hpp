@@ -75,9 +75,12 @@ struct GripperModel {
   TendonModel tendon;              ///< both tendons
 
   /// kOk when every length is positive and finite, limits are ordered, the
-  /// open pose lies inside the limits, r1 > r2 > 0, k2 > k1 > 0, and the palm
-  /// is at least as wide as the knuckles. Otherwise kInvalidArgument and, if
-  /// `why` is not null, *why names the offending field.
+  /// open pose lies inside the limits, r1 > r2 > 0, k2 > k1 > 0, the palm
+  /// is at least as wide as the knuckles, and the tendon command at the joint
+  /// limits is finite (tendon.hpp: r1 s1 + r2 s2 over the spool radius, and
+  /// (preload_j + k_j s_j) / r_j, with s_j = hi_j - lo_j), so tendon_command()
+  /// gives finite values for every angle inside the limits. Otherwise
+  /// kInvalidArgument and, if `why` is not null, *why names the offending field.
   Status validate(const char** why = nullptr) const noexcept;
 
   /// Largest distance from the proximal joint that a finger can reach, m.
