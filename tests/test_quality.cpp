@@ -1,6 +1,7 @@
 // test_quality.cpp — eq. (4): Q = 1/(1+d) + x, against hand values and qhull.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <limits>
 #include <memory>
 
@@ -128,6 +129,59 @@ TEST_CASE("quality: the same grasp far from the centre of gravity scores lower")
   CHECK(centred.d == doctest::Approx(0).epsilon(sgtest::tol(1e-12)));
   CHECK(offset.d == doctest::Approx(0.5));
   CHECK(offset.q < centred.q);
+}
+
+TEST_CASE("quality: wrenches and d beyond the type are refused; a far grasp that fits is scored as the near one") {
+  const Real M = std::numeric_limits<Real>::max();
+  Wrench w[kMaxConeEdges + 2];
+  const Span<Wrench> out(w, kMaxConeEdges + 2);
+  FrictionParams fp;
+  FrictionParams soft;
+  soft.model = ContactModel::kSoftFinger;
+  soft.mu = Real(4);
+  w[0].setConstant(7);
+  // Finite inputs whose wrenches are not (each gave kOk with inf or NaN before):
+  // |position - cog| = 1.5 M; 1 / rho for the smallest subnormal rho; gamma = mu M / 2 = 2 M.
+  CHECK(contact_wrenches(Vec3(M * Real(0.75), 0, 0), Vec3::UnitX(), Vec3(-M * Real(0.75), 0, 0), 1, fp, out) ==
+        Status::kInvalidArgument);
+  CHECK(contact_wrenches(Vec3(Real(0.04), 0, 0), Vec3::UnitX(), Vec3::Zero(), std::numeric_limits<Real>::denorm_min(),
+                         fp, out) == Status::kInvalidArgument);
+  soft.torsion_radius = M / 2;
+  CHECK(valid_friction(soft));
+  CHECK(contact_wrenches(Vec3(Real(0.04), 0, 0), Vec3::UnitX(), Vec3::Zero(), 1, soft, out) == Status::kInvalidArgument);
+  CHECK(w[0] == Wrench::Constant(7));  // untouched
+  // Just inside: gamma = M / 8 over rho = M is 1/8, the torsion edges' torque along n_in.
+  soft.torsion_radius = M / 32;
+  REQUIRE(contact_wrenches(Vec3::Zero(), Vec3::UnitX(), Vec3::Zero(), M, soft, out) == Status::kOk);
+  CHECK(w[soft.cone_edges].tail<3>().isApprox(Vec3(Real(-0.125), 0, 0)));
+  CHECK(w[soft.cone_edges + 1].tail<3>().isApprox(Vec3(Real(0.125), 0, 0)));
+
+  auto hull = std::make_unique<Hull>();
+  std::vector<Wrench> scratch(kMaxWrenchesPerGrasp);
+  const Span<Wrench> sw(scratch.data(), scratch.size());
+  QualityParams qp;
+  // The tripod grasp scaled by s, with cog (-s, 0, 0) and rho 2 s, is the same
+  // grasp at every s: the wrenches do not change, and d = |(1, 0, 0.01)| / 2.
+  // At s = 4 sqrt(max) the squares in norm() overflowed and d was inf.
+  const auto scaled = [](Real s) {
+    GraspContacts g = tripod();
+    for (std::size_t i = 0; i < g.num_contacts; ++i) g.contacts[i].position *= s;
+    return g;
+  };
+  const Real far = 4 * std::sqrt(M);
+  GraspQuality near_q, far_q;
+  REQUIRE(evaluate_grasp(scaled(1), Vec3(-1, 0, 0), 2, qp, *hull, sw, &near_q) == Status::kOk);
+  REQUIRE(evaluate_grasp(scaled(far), Vec3(-far, 0, 0), 2 * far, qp, *hull, sw, &far_q) == Status::kOk);
+  const double d_closed = std::sqrt(1.0 + 1e-4) / 2;
+  CHECK(near_q.d == doctest::Approx(d_closed).epsilon(sgtest::tol(1e-12)));
+  CHECK(far_q.d == doctest::Approx(d_closed).epsilon(sgtest::tol(1e-12)));
+  CHECK(far_q.epsilon == doctest::Approx(near_q.epsilon).epsilon(sgtest::tol(1e-9)));
+  CHECK(far_q.found == near_q.found);
+  // Two contacts whose mean overflows (0.75 M each): d is not finite, refused.
+  const GraspContacts huge = grasp_of({{Vec3(M * Real(0.75), 0, 0), Vec3::UnitX()},
+                                       {Vec3(M * Real(0.75), 0, 0), -Vec3::UnitX()}});
+  GraspQuality q;
+  CHECK(evaluate_grasp(huge, Vec3(M * Real(0.75), 0, 0), 1, qp, *hull, sw, &q) == Status::kInvalidArgument);
 }
 
 TEST_CASE("quality: two point contacts give epsilon 0; soft fingers give more") {

@@ -42,7 +42,14 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
   }
   centre = grasp.num_contacts > 0 ? Vec3(centre / Real(grasp.num_contacts)) : cog;
   out->grasp_centre = centre;
-  out->d = (centre - cog).norm() / rho;
+  // norm() squares the coordinates: contacts near 1e200 overflowed it to inf
+  // although d itself is small for a large rho. stableNorm() scales first;
+  // it runs only then, so the usual answer keeps norm()'s rounding.
+  const Vec3 off = centre - cog;
+  Real dist = off.norm();
+  if (!std::isfinite(dist)) dist = off.stableNorm();
+  out->d = dist / rho;
+  if (!std::isfinite(out->d)) return Status::kInvalidArgument;  // the contacts' mean itself overflowed
   out->wrenches = static_cast<std::uint32_t>(nw);
   HullResult h;
   // Epsilon alone needs only the support-point inner hull; the volume needs all of it.

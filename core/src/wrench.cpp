@@ -32,6 +32,15 @@ Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& co
   const Vec3 v = n_in.cross(u);
   const Vec3 d = position - cog;
   const Real inv_rho = Real(1) / rho;
+  const Real gamma = p.model == ContactModel::kSoftFinger ? p.mu * p.torsion_radius : Real(0);
+  // Finite inputs can still give a wrench beyond the type: position - cog of
+  // two coordinates near the maximum, 1 / rho of a subnormal rho, or
+  // mu * torsion_radius for a radius near the maximum (the hull would take
+  // the inf as a point). A torque coordinate is at most (2 |d|max |f|max +
+  // gamma) / rho with |f|max = 1; the factor 4 covers the rounding, so this
+  // bound finite keeps every wrench finite (0 * inf, a subnormal rho with
+  // d = 0, is NaN and refused too).
+  if (!std::isfinite((Real(4) * d.cwiseAbs().maxCoeff() + gamma) * inv_rho)) return Status::kInvalidArgument;
   const Real scale = Real(1) / std::sqrt(Real(1) + p.mu * p.mu);
   constexpr Real kTwoPi = Real(6.283185307179586476925);
   for (std::uint32_t j = 0; j < p.cone_edges; ++j) {
@@ -41,7 +50,6 @@ Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& co
     out[j].tail<3>() = d.cross(f) * inv_rho;
   }
   if (p.model == ContactModel::kSoftFinger) {
-    const Real gamma = p.mu * p.torsion_radius;
     for (int s = 0; s < 2; ++s) {
       Wrench& w = out[p.cone_edges + static_cast<std::size_t>(s)];
       w.head<3>() = n_in;

@@ -64,7 +64,11 @@ bool valid_friction(const FrictionParams& p) noexcept;
 /// the header comment. The normal need not be unit length (it is normalized,
 /// safely for any finite size). Errors: kInvalidArgument (mu outside
 /// (0, kMaxFriction], edges outside 3..kMaxConeEdges, rho <= 0, a non-finite or
-/// zero normal, a model that is no ContactModel value), kCapacityExceeded (out too small).
+/// zero normal, a model that is no ContactModel value; or finite inputs whose
+/// wrenches could leave the type: (4 |position - cog|max + mu torsion_radius)
+/// / rho not finite, e.g. position - cog beyond it, a subnormal rho whose
+/// inverse overflows, mu * torsion_radius overflowing), kCapacityExceeded (out
+/// too small). On an error out is untouched.
 Status contact_wrenches(const Vec3& position, const Vec3& normal, const Vec3& cog, Real rho,
                         const FrictionParams& p, Span<Wrench> out) noexcept;
 
