@@ -50,12 +50,12 @@ if(TARGET slicegrasp_hostio)
 
   add_executable(slicegrasp-mock mock/src/mock_main.cpp)
   target_link_libraries(slicegrasp-mock PRIVATE slicegrasp::mock slicegrasp_planjson slicegrasp::hostio
-                                                CLI11::CLI11 Threads::Threads)
+                                                slicegrasp_cliopts Threads::Threads)
   slicegrasp_strict(slicegrasp-mock)
 
   add_executable(slicegrasp-gripper gripper/src/gripper_main.cpp)
   target_link_libraries(slicegrasp-gripper PRIVATE slicegrasp::gripper slicegrasp::socketcan
-                                                   slicegrasp_planjson CLI11::CLI11)
+                                                   slicegrasp_planjson slicegrasp_cliopts)
   slicegrasp_strict(slicegrasp-gripper)
   install(TARGETS slicegrasp-mock slicegrasp-gripper RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

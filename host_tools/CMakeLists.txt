@@ -19,12 +19,19 @@ target_link_libraries(slicegrasp_hostio PRIVATE assimp::assimp PUBLIC slicegrasp
 target_compile_features(slicegrasp_hostio PUBLIC cxx_std_17)
 slicegrasp_strict(slicegrasp_hostio)
 
+# slicegrasp_cliopts: the checks of option values (io/options.hpp, header only),
+# shared by every command line: slicegrasp, its log and ctl commands, and
+# drivers/' slicegrasp-mock and slicegrasp-gripper.
+add_library(slicegrasp_cliopts INTERFACE)
+target_include_directories(slicegrasp_cliopts INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(slicegrasp_cliopts INTERFACE CLI11::CLI11)
+
 # `slicegrasp log` and `slicegrasp ctl` (issue #8).
 add_subdirectory(canlog)
 
 # slicegrasp: the command line.
 add_executable(slicegrasp slicegrasp_main.cpp refine_cli.cpp refine_cli.hpp)
-target_link_libraries(slicegrasp PRIVATE slicegrasp::core slicegrasp::refine slicegrasp::hostio CLI11::CLI11
+target_link_libraries(slicegrasp PRIVATE slicegrasp::core slicegrasp::refine slicegrasp::hostio slicegrasp_cliopts
                                          nlohmann_json::nlohmann_json slicegrasp_canlog_cli)
 target_compile_definitions(slicegrasp PRIVATE SLICEGRASP_VERSION="${PROJECT_VERSION}")
 slicegrasp_strict(slicegrasp)

@@ -118,6 +118,7 @@
 
 #include "canlog/commands.hpp"
 #include "gripper_io.hpp"
+#include "io/options.hpp"
 #include "io/output_file.hpp"
 #include "io/pointcloud.hpp"
 #include "io/same_file.hpp"
@@ -212,81 +213,6 @@ struct PlanArgs {
   double refine_tolerance = 0.1e-3;
   double point_radius = 0.5e-3;
 };
-
-// Parses all of `v` as a finite double; false when anything is left over.
-bool parse_double(const std::string& v, double* d) {
-  if (v.empty() || std::isspace(static_cast<unsigned char>(v.front())) != 0) return false;
-  std::size_t used = 0;
-  try {
-    *d = std::stod(v, &used);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return used == v.size() && std::isfinite(*d);
-}
-
-// Parses all of `v` as a decimal integer.
-bool parse_integer(const std::string& v, long long* n) {
-  if (v.empty() || std::isspace(static_cast<unsigned char>(v.front())) != 0) return false;
-  std::size_t used = 0;
-  try {
-    *n = std::stoll(v, &used, 10);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return used == v.size();
-}
-
-// A number in (lo, inf) (open) or [lo, inf) (closed).
-CLI::Validator real_at_least(double lo, bool open, const std::string& what) {
-  std::ostringstream ds;
-  ds << (open ? "> " : ">= ") << lo;
-  const std::string desc = ds.str();
-  return CLI::Validator(
-      [lo, open, what](std::string& v) -> std::string {
-        double d = 0;
-        if (!parse_double(v, &d)) return "must be a finite number (" + what + "), got '" + hostio::shown_token(v) + "'";
-        if (open ? !(d > lo) : !(d >= lo)) {
-          std::ostringstream s;
-          s << "must be " << (open ? "> " : ">= ") << lo << " (" << what << "), got " << hostio::shown_token(v);
-          return s.str();
-        }
-        return std::string();
-      },
-      desc, "");
-}
-
-// A number <= hi (chained after real_at_least for a range).
-CLI::Validator real_at_most(double hi, const std::string& what) {
-  std::ostringstream ds;
-  ds << "<= " << hi;
-  return CLI::Validator(
-      [hi, what](std::string& v) -> std::string {
-        double d = 0;
-        if (!parse_double(v, &d)) return "must be a finite number (" + what + "), got '" + hostio::shown_token(v) + "'";
-        if (!(d <= hi)) {
-          std::ostringstream s;
-          s << "must be <= " << hi << " (" << what << "), got " << hostio::shown_token(v);
-          return s.str();
-        }
-        return std::string();
-      },
-      ds.str(), "");
-}
-
-// An integer in [lo, hi].
-CLI::Validator integer_in(long long lo, long long hi, const std::string& what) {
-  return CLI::Validator(
-      [lo, hi, what](std::string& v) -> std::string {
-        long long n = 0;
-        if (!parse_integer(v, &n) || n < lo || n > hi) {
-          return "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                 " (" + what + "), got '" + hostio::shown_token(v) + "'";
-        }
-        return std::string();
-      },
-      std::to_string(lo) + ".." + std::to_string(hi), "");
-}
 
 // Three finite numbers "x,y,z" (metres).
 CLI::Validator xyz_validator() {
@@ -1110,7 +1036,7 @@ int main(int argc, char** argv) {
   CLI::Option* scale_opt =
       plan->add_option("--scale", pa.scale,
                        "Multiply every coordinate by S to get metres (default 1: file in metres)")
-          ->check(real_at_least(0.0, true, "file units to metres"))
+          ->check(hostio::number_in(0.0, std::numeric_limits<double>::infinity(), true, "file units to metres"))
           ->type_name("S");
   CLI::Option* units_opt =
       plan->add_option("--units", pa.units, "Units of the file's coordinates (default m)")
@@ -1120,7 +1046,7 @@ int main(int argc, char** argv) {
   plan->add_option("--best", pa.best,
                    "Keep and print the best K grasps, K = 1.." + std::to_string(sg::kMaxBest) +
                        " (default 5)")
-      ->check(integer_in(1, static_cast<long long>(sg::kMaxBest), "number of grasps"))
+      ->check(hostio::whole_in(1, sg::kMaxBest, "number of grasps"))
       ->type_name("K");
   plan->add_option("--metric", pa.metric,
                    "Wrench-space term x of Q: 'epsilon' (Ferrari-Canny, default) or 'volume' "
@@ -1128,12 +1054,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"epsilon", "volume"}))
       ->type_name("METRIC");
   plan->add_option("--mu", pa.mu, "Coulomb friction coefficient, > 0 (default 0.5)")
-      ->check(real_at_least(0.0, true, "friction coefficient"))
-      ->check(real_at_most(static_cast<double>(sg::kMaxFriction), "friction coefficient, kMaxFriction"))
+      ->check(hostio::number_in(0.0, static_cast<double>(sg::kMaxFriction), true, "friction coefficient, kMaxFriction"))
       ->type_name("MU");
   plan->add_option("--cone-edges", pa.cone_edges,
                    "Edges of each linearised friction cone, 3..32 (default 8)")
-      ->check(integer_in(3, 32, "friction-cone edges"))
+      ->check(hostio::whole_in(3, 32, "friction-cone edges"))
       ->type_name("M");
   plan->add_option("--contact-model", pa.contact_model,
                    "'point' (point contact with friction, default) or 'soft' (soft finger: "
@@ -1142,18 +1067,18 @@ int main(int argc, char** argv) {
       ->type_name("MODEL");
   plan->add_option("--epsilon-threshold", pa.epsilon_threshold,
                    "A force-closure grasp is 'found' when epsilon >= E, E >= 0 (default 0.01)")
-      ->check(real_at_least(0.0, false, "epsilon a found grasp needs"))
+      ->check(hostio::number_in(0.0, std::numeric_limits<double>::infinity(), false, "epsilon a found grasp needs"))
       ->type_name("E");
   plan->add_flag("--no-refine", pa.no_refine,
                  "Skip the refinement of the best grasps on the mesh (libccd; section III-D)");
   plan->add_option("--refine-tolerance", pa.refine_tolerance,
                    "Contact tolerance of the refinement in metres (default 0.0001)")
-      ->check(real_at_least(0.0, true, "refinement contact tolerance"))
+      ->check(hostio::number_in(0.0, std::numeric_limits<double>::infinity(), true, "refinement contact tolerance"))
       ->type_name("M");
   plan->add_option("--point-radius", pa.point_radius,
                    "Radius in metres of the spheres the refinement puts around a point cloud's points "
                    "(default 0.0005)")
-      ->check(real_at_least(0.0, true, "sphere radius around cloud points"))
+      ->check(hostio::number_in(0.0, std::numeric_limits<double>::infinity(), true, "sphere radius around cloud points"))
       ->type_name("M");
   plan->add_flag("--exact-quality", pa.exact_quality,
                  "Compute every grasp's epsilon exactly, also those that cannot enter the best K "
@@ -1170,9 +1095,8 @@ int main(int argc, char** argv) {
       ->type_name("MODE");
   plan->add_option("--spacing", pa.spacing,
                    "Target spacing of the up-sampled points in metres (default: finger width / 4)")
-      ->check(real_at_least(0.0, true, "up-sampling spacing"))
       // no wider than the widest object prepare accepts: 1e308 squared was inf (0 points "at inf mm")
-      ->check(real_at_most(hostio::kMaxExtent, "up-sampling spacing, metres, the widest object accepted"))
+      ->check(hostio::number_in(0.0, hostio::kMaxExtent, true, "up-sampling spacing, metres, the widest object accepted"))
       ->type_name("M");
   plan->add_option("--json", pa.json_out,
                    std::string("Also write the plan as JSON (schema ") + kSchema +
@@ -1195,7 +1119,7 @@ int main(int argc, char** argv) {
                 "grasps, found grasps, total time, time per found grasp) as Markdown and CSV");
   report->add_option("FILES", ra_plan.files, "Object files (as for plan)")->required();
   CLI::Option* r_scale = report->add_option("--scale", ra_plan.scale, "File units to metres")
-                             ->check(real_at_least(0.0, true, "file units to metres"))
+                             ->check(hostio::number_in(0.0, std::numeric_limits<double>::infinity(), true, "file units to metres"))
                              ->type_name("S");
   CLI::Option* r_units = report->add_option("--units", ra_plan.units, "Units of the files (default m)")
                              ->check(CLI::IsMember({"m", "cm", "mm"}))
@@ -1230,26 +1154,14 @@ int main(int argc, char** argv) {
   scan->add_option("--up", sa.up, "Image up direction (default 0,0,1)")->check(xyz_validator())->type_name("X,Y,Z");
   scan->add_option("--resolution", sa.resolution, "Pixels WxH, each 1..4096 (default 320x240)")->type_name("WxH");
   scan->add_option("--fov", sa.fov, "Vertical field of view, degrees (default 45)")
-      ->check(CLI::Range(1.0, 169.0))->type_name("DEG");
+      ->check(hostio::number_in(1.0, 169.0, false, "vertical field of view, degrees"))->type_name("DEG");
   scan->add_option("--noise", sa.noise, "Range noise sigma, metres (default 0.0005)")
-      ->check(real_at_least(0.0, false, "range noise"))
-      ->check(real_at_most(1.0, "range noise, metres"))->type_name("M");
+      ->check(hostio::number_in(0.0, 1.0, false, "range noise, metres"))->type_name("M");
   scan->add_option("--seed", sa.seed, "Seed of the noise, 0..2^64-1 (default 1)")
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {  // digits only: CLI11 read -1 as 2^64-1
-            errno = 0;
-            char* end = nullptr;
-            const bool digits = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos;
-            if (digits) std::strtoull(v.c_str(), &end, 10);
-            if (!digits || errno == ERANGE)
-              return "must be a whole number from 0 to 18446744073709551615 (noise seed), got '" +
-                     hostio::shown_token(v) + "'";
-            return std::string();
-          },
-          "0..2^64-1", ""))
+      ->check(hostio::whole_in(0, std::numeric_limits<unsigned long long>::max(), "noise seed"))
       ->type_name("N");
   CLI::Option* s_scale = scan->add_option("--scale", sa.scale, "Mesh units to metres")
-                             ->check(real_at_least(0.0, true, "file units to metres"))->type_name("S");
+                             ->check(hostio::number_in(0.0, std::numeric_limits<double>::infinity(), true, "file units to metres"))->type_name("S");
   CLI::Option* s_units = scan->add_option("--units", sa.units, "Units of the mesh (default m)")
                              ->check(CLI::IsMember({"m", "cm", "mm"}))->type_name("UNIT");
   s_scale->excludes(s_units);

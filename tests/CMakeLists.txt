@@ -106,6 +106,11 @@ if(TARGET slicegrasp_hostio)
     target_link_libraries(test_host.cli PRIVATE slicegrasp_planjson)
     target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_HAVE_PLANJSON=1)
   endif()
+  if(TARGET slicegrasp-mock AND TARGET slicegrasp-gripper)  # their option checks (no bus needed)
+    target_compile_definitions(test_host.cli PRIVATE SLICEGRASP_MOCK="$<TARGET_FILE:slicegrasp-mock>"
+                                                     SLICEGRASP_GRIPPER="$<TARGET_FILE:slicegrasp-gripper>")
+    add_dependencies(test_host.cli slicegrasp-mock slicegrasp-gripper)
+  endif()
 
   # slicegrasp_cli_suites(EXE SOURCE PREFIX SUITES...): a doctest executable that
   # runs the command line; one CTest entry PREFIX.SUITE per doctest suite of it.

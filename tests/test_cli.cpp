@@ -414,10 +414,17 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"plan", kBottle, "--contact-model", "hard"}, "--contact-model"},
       {{"plan", kBottle, "--epsilon-threshold", "-0.5"}, "--epsilon-threshold"},
       {{"plan", kBottle, "--scale", "0"}, "--scale"},
-      {{"plan", kBottle, "--spacing", "1e308"}, "--spacing: must be <= 1e+06"},  // was 0 points "at inf mm"
+      {{"plan", kBottle, "--spacing", "1e308"}, "--spacing: 1e308 is outside (0, 1e+06]"},  // was 0 points "at inf mm"
       {{"plan", kBottle, "--gripper", fs::temp_directory_path().string()}, "is a directory, not a gripper file"},
-      {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "-1"}, "--seed: must be a whole number from 0"},  // wrapped
-      {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "18446744073709551616"}, "--seed: must be a whole number"},
+      {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "-1"}, "--seed: '-1' is not a whole number from 0"},  // wrapped
+      {{"scan", kBottle, "--view", "0.3,0,0", "--seed", "18446744073709551616"}, "is not a whole number from 0 to"},
+      // one message style for every numeric option (io/options.hpp): CLI11's Range printed
+      // "Value 200 not in range 1.000000 to 169.000000"
+      {{"scan", kBottle, "--view", "0.3,0,0", "--fov", "200"}, "--fov: 200 is outside [1, 169] (vertical field of view"},
+      {{"plan", kBottle, "--best", "+3"}, "--best: '+3' is not a whole number from 1 to 16 (number of grasps)"},
+      {{"plan", kBottle, "--mu", "1e7"}, "--mu: 1e7 is outside (0, 1e+06] (friction coefficient, kMaxFriction)"},
+      {{"plan", kBottle, "--scale", "1e-400"}, "--scale: '1e-400' is too small for a double, it underflows"},
+      {{"plan", kBottle, "--mu", " 0.5"}, "--mu: ' 0.5' is not a finite number"},
       // interface names are checked at parsing (exit 2), before any socket: 'log' exited 1
       {{"log", "abcdefghijklmnop"}, "interface name 'abcdefghijklmnop' must have 1 to 15 characters"},
       {{"log", "replay", kBottle, "abcdefghijklmnop"}, "must have 1 to 15 characters"},
@@ -426,10 +433,10 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"ctl", std::string(50, 'c'), "status"}, "'cccccccccccccccccccccccccccccccccccccccc... (50 characters)' must have 1 to 15"},
       // the user's token is shown cut to 40 characters and its length (shown_token)
       {{"plan", kBottle, "--mu", std::string(50, 'x')},
-       "got 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx... (50 characters)'"},
+       "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx... (50 characters)' is not a finite number"},
       {{"plan", kBottle, "--spacing", "1" + std::string(60, '0')},
-       "must be <= 1e+06 (up-sampling spacing, metres, the widest object accepted), got "
-       "1000000000000000000000000000000000000000... (61 characters)"},
+       "1000000000000000000000000000000000000000... (61 characters) is outside (0, 1e+06] (up-sampling spacing, "
+       "metres, the widest object accepted)"},
       {{"log", "vcan0", "--rotate-time", std::string(50, 'z')},
        "'zzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzz... (50 characters)' is not a finite number (rotation period"},
       {{"log", "vcan0", "--rotate-time", "1e10"}, "1e10 is outside (0, 1e+09] (rotation period in seconds)"},
@@ -477,6 +484,43 @@ TEST_CASE("a gripper the refinement cannot close is refused by name, and --no-re
   CHECK_MESSAGE(contains(r.err, "note: the refinement on the mesh"), r.err);
   fs::remove(g);
 }
+
+#if defined(SLICEGRASP_MOCK) && defined(SLICEGRASP_GRIPPER)
+TEST_CASE("slicegrasp-mock and slicegrasp-gripper check every value at parsing: exit 2, no bus opened") {
+  // CLI11's Range and PositiveNumber let NaN (and inf) through, and the
+  // mock's times had no check: each of these reached the node logic or the
+  // client, or exited 3 failing to open the bus, instead of a usage error.
+  struct Bad {
+    const char* exe;
+    std::vector<std::string> args;
+    const char* says;
+  };
+  const Bad cases[] = {
+      {SLICEGRASP_MOCK, {"--watchdog", "nan"}, "--watchdog: 'nan' is not a finite number (command watchdog"},
+      {SLICEGRASP_MOCK, {"--drop", "nan"}, "--drop: 'nan' is not a finite number"},
+      {SLICEGRASP_MOCK, {"--encoder-rate", "inf"}, "--encoder-rate: 'inf' is not a finite number"},
+      {SLICEGRASP_MOCK, {"--delay-ms", "-5"}, "--delay-ms: -5 is outside [0, 10000]"},
+      {SLICEGRASP_MOCK, {"--duration", "nan"}, "--duration: 'nan' is not a finite number"},
+      {SLICEGRASP_MOCK, {"--silence-after", "inf"}, "--silence-after: 'inf' is not a finite number"},
+      {SLICEGRASP_MOCK, {"--bus-off-for", "-1"}, "--bus-off-for: -1 is outside [0, 1e+09]"},
+      {SLICEGRASP_MOCK, {"--fault-at", "1e400"}, "--fault-at: '1e400' is not a finite number"},
+      {SLICEGRASP_MOCK, {"--scale", "0"}, "--scale: 0 is outside (0, inf)"},
+      {SLICEGRASP_MOCK, {"--stuck-encoder", "4"}, "--stuck-encoder: '4' is not a whole number from 0 to 3"},
+      {SLICEGRASP_MOCK, {"--seed", "-1"}, "--seed: '-1' is not a whole number from 0"},
+      {SLICEGRASP_MOCK, {"--if", "can/0"}, "--if: interface name 'can/0' may not hold white space"},
+      {SLICEGRASP_GRIPPER, {"--plan", "p.json", "--timeout", "nan"}, "--timeout: 'nan' is not a finite number"},
+      {SLICEGRASP_GRIPPER, {"--plan", "p.json", "--timeout", "inf"}, "--timeout: 'inf' is not a finite number"},
+      {SLICEGRASP_GRIPPER, {"--plan", "p.json", "--rank", "0"}, "--rank: '0' is not a whole number from 1"},
+      {SLICEGRASP_GRIPPER, {"--plan", "p.json", "--if", std::string(16, 'c')}, "must have 1 to 15 characters"},
+  };
+  for (const Bad& b : cases) {
+    CAPTURE(b.says);
+    const Run r = slicegrasp_test::run_cli(b.exe, b.args, "timeout 20 ");
+    CHECK(r.code == 2);
+    CHECK_MESSAGE(contains(r.err, b.says), r.err);
+  }
+}
+#endif
 
 TEST_CASE("output that cannot reach standard output is a failure (exit 1), not a silent loss") {
   for (const char* args : {"gripper --print-default", "plan '" SLICEGRASP_SOURCE_DIR "/data/bottle.obj' --no-refine"}) {

@@ -16,6 +16,6 @@ slicegrasp_strict(slicegrasp_canlog)
 # drivers/ is configured after host_tools/: its targets are named directly (resolved at generate time).
 add_library(slicegrasp_canlog_cli STATIC commands.cpp)
 target_include_directories(slicegrasp_canlog_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(slicegrasp_canlog_cli PUBLIC slicegrasp_canlog CLI11::CLI11
+target_link_libraries(slicegrasp_canlog_cli PUBLIC slicegrasp_canlog CLI11::CLI11 slicegrasp_cliopts
                       PRIVATE slicegrasp_gripper slicegrasp_socketcan slicegrasp_planjson)
 slicegrasp_strict(slicegrasp_canlog_cli)

@@ -13,6 +13,7 @@
 #include <ctime>
 #include <net/if.h>
 
+#include "io/options.hpp"
 #include "io/shown.hpp"
 #include "offline.hpp"
 #include "recorder.hpp"
@@ -25,62 +26,8 @@ namespace slicegrasp {
 namespace cli {
 namespace {
 
-// A finite number in [lo, hi] ((lo, hi] when lo_open), with a message that
-// names the option's meaning and the range (CLI11's own checks let NaN
-// through and print DBL_MAX in 300 digits).
-CLI::Validator number_in(double lo, double hi, bool lo_open, const std::string& what) {
-  char range[64];
-  std::snprintf(range, sizeof range, "%s%g, %g]", lo_open ? "(" : "[", lo, hi);
-  const std::string desc = range;
-  return CLI::Validator(
-      [=](std::string& v) -> std::string {
-        char* end = nullptr;
-        errno = 0;
-        const double d = std::strtod(v.c_str(), &end);
-        if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(d) || errno == ERANGE)
-          return "'" + hostio::shown_token(v) + "' is not a finite number (" + what + ")";
-        if ((lo_open ? !(d > lo) : !(d >= lo)) || !(d <= hi))
-          return hostio::shown_token(v) + " is outside " + desc + " (" + what + ")";
-        return std::string();
-      },
-      desc, "");
-}
-
-// A whole number of bytes in [lo, hi]: no sign, no fraction (a '-1' read into
-// an unsigned option would wrap round to 2^64 - 1).
-CLI::Validator bytes_in(unsigned long long lo, unsigned long long hi, const std::string& what) {
-  return CLI::Validator(
-      [=](std::string& v) -> std::string {
-        char* end = nullptr;
-        errno = 0;
-        const unsigned long long n = v.empty() || v[0] < '0' || v[0] > '9' ? 0 : std::strtoull(v.c_str(), &end, 10);
-        if (end != v.c_str() + v.size() || errno == ERANGE || n < lo || n > hi)
-          return "'" + hostio::shown_token(v) + "' is not a whole number from " + std::to_string(lo) + " to " +
-                 std::to_string(hi) + " (" + what + ")";
-        return std::string();
-      },
-      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "");
-}
-
-// A Linux interface name as the kernel's dev_valid_name() takes it: 1 to 15
-// bytes (IFNAMSIZ - 1), no white space, '/' or ':', not "." or ".." (other
-// bytes, UTF-8 too, are allowed). Checked at parsing, so a bad name exits 2
-// before any socket is opened.
-CLI::Validator iface_name() {
-  return CLI::Validator(
-      [](std::string& v) -> std::string {
-        const std::string shown = "'" + hostio::shown_token(v) + "'";
-        if (v.empty() || v.size() > canlog::kMaxIfaceLen)
-          return "interface name " + shown + " must have 1 to 15 characters (IFNAMSIZ)";
-        if (v == "." || v == "..") return "interface name " + shown + " is not a valid name";
-        for (const char ch : v) {
-          if (std::isspace(static_cast<unsigned char>(ch)) || ch == '/' || ch == ':')
-            return "interface name " + shown + " may not hold white space, '/' or ':'";
-        }
-        return std::string();
-      },
-      "NAME", "");
-}
+static_assert(hostio::kMaxInterfaceName == canlog::kMaxIfaceLen, "one interface-name limit");
+using hostio::iface_name;
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
@@ -343,14 +290,14 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
   m.log->add_option("--csv", m.rec.csv_path, "Also write the decoded encoder samples as CSV")->type_name("FILE.csv");
   auto* rs = m.log->add_option("--rotate-size", m.rec.rotate_bytes,
                                "Start a new file (STEM_000.log, STEM_001.log, ...) before one exceeds BYTES (>= 4096)")
-                 ->check(bytes_in(4096, 1ull << 50, "rotation size in bytes"))
+                 ->check(hostio::whole_in(4096, 1ull << 50, "rotation size in bytes"))
                  ->type_name("BYTES");
   auto* rt = m.log->add_option("--rotate-time", m.rec.rotate_s, "Start a new file every S seconds of frames")
-                 ->check(number_in(0, 1e9, true, "rotation period in seconds"))
+                 ->check(hostio::number_in(0, 1e9, true, "rotation period in seconds"))
                  ->type_name("S");
   rs->excludes(rt);
   m.log->add_option("--duration", m.rec.duration_s, "Stop after S seconds (default: at SIGINT / SIGTERM)")
-      ->check(number_in(0, 1e9, false, "recording time in seconds; 0: until stopped"))
+      ->check(hostio::number_in(0, 1e9, false, "recording time in seconds; 0: until stopped"))
       ->type_name("S");
   m.log->footer("Exit status: 0 success, 1 runtime failure (socket, write error), 2 bad arguments.");
 
@@ -366,7 +313,7 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
   m.replay->add_option("FILE", m.rep.log_path, "candump -l log file")->required();
   m.replay->add_option("IFACE", m.rep.iface, "CAN interface to send on")->required()->check(iface_name());
   m.replay->add_option("--speed", m.rep.speed, "Time factor: 2 plays twice as fast (default 1)")
-      ->check(number_in(1e-6, 1e9, false, "replay speed factor"))
+      ->check(hostio::number_in(1e-6, 1e9, false, "replay speed factor"))
       ->type_name("X");
   m.replay->footer("Exit status: 0 all frames sent, 1 socket error or dropped frames, 2 bad input.");
 
@@ -379,14 +326,14 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
       ->required()
       ->check(CLI::IsMember({"enable", "disable", "home", "open", "close", "stop", "execute", "status"}));
   m.ctl->add_option("PLAN", c.plan, "slicegrasp plan --json file (execute only)");
-  m.ctl->add_option("--node-id", c.node_id, "Node id 1..3 (default 1)")->check(CLI::Range(1, 3));
-  m.ctl->add_option("--rank", c.rank, "Grasp rank in the plan (default 1)")->check(CLI::Range(1, 1000000));
+  m.ctl->add_option("--node-id", c.node_id, "Node id 1..3 (default 1)")->check(hostio::whole_in(1, 3, "node id"));
+  m.ctl->add_option("--rank", c.rank, "Grasp rank in the plan (default 1)")->check(hostio::whole_in(1, 1000000, "grasp rank in the plan"));
   m.ctl->add_option("--timeout", c.timeout, "Seconds for connect and for each motion (default 10)")
-      ->check(number_in(0, 1e6, true, "timeout in seconds"));
+      ->check(hostio::number_in(0, 1e6, true, "timeout in seconds"));
   m.ctl->add_flag("--hold", c.hold, "Keep the node enabled (host heartbeat) until SIGINT / --duration, then disable");
   m.ctl->add_flag("--watch", c.watch, "Live status view refreshing 5 times a second (implies --hold after a command)");
   m.ctl->add_option("--duration", c.duration, "End --hold / --watch after S seconds")
-      ->check(number_in(0, 1e9, false, "--hold / --watch time in seconds; 0: until stopped"));
+      ->check(hostio::number_in(0, 1e9, false, "--hold / --watch time in seconds; 0: until stopped"));
   m.ctl->footer(
       "Commands that move the fingers first connect: version check, HOME with the fingers open, ENABLE.\n"
       "Without --hold the node is disabled again when the command is done.\n"

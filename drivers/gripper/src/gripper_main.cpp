@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "io/options.hpp"
 #include "slicegrasp/drivers/posix_clock.hpp"
 #include "slicegrasp/drivers/socketcan.hpp"
 #include "slicegrasp/gripper/gripper_client.hpp"
@@ -22,11 +23,16 @@ int main(int argc, char** argv) {
   int rank = 1, node_id = 1;
   double timeout = 10;
   bool open_after = false;
-  app.add_option("--if", ifname, "CAN interface")->capture_default_str();
-  app.add_option("--node-id", node_id, "node id 1..3")->check(CLI::Range(1, 3))->capture_default_str();
+  app.add_option("--if", ifname, "CAN interface")->check(hostio::iface_name())->capture_default_str();
+  app.add_option("--node-id", node_id, "node id 1..3")->check(hostio::whole_in(1, 3, "node id"))->capture_default_str();
   app.add_option("--plan", plan_file, "slicegrasp plan --json file")->required();
-  app.add_option("--rank", rank, "grasp rank")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--timeout", timeout, "seconds for connect and for the grasp")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--rank", rank, "grasp rank")
+      ->check(hostio::whole_in(1, 1000000, "grasp rank in the plan"))
+      ->capture_default_str();
+  // CLI11's PositiveNumber let NaN and inf through
+  app.add_option("--timeout", timeout, "seconds for connect and for the grasp")
+      ->check(hostio::number_in(0, 1e6, true, "timeout in seconds"))
+      ->capture_default_str();
   app.add_flag("--open", open_after, "open the fingers again after reporting");
   std::string joints = "refined";
   app.add_option("--joints", joints,

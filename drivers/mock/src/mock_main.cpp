@@ -12,8 +12,11 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 
+#include "io/options.hpp"
 #include "mesh_io.hpp"
 #include "slicegrasp/gripper/plan_json.hpp"
 #include "slicegrasp/mock/mock_gripper.hpp"
@@ -26,31 +29,55 @@ void on_signal(int) { g_stop.store(true); }
 int main(int argc, char** argv) {
   using namespace slicegrasp;
   CLI::App app{"slicegrasp-mock: a simulated tendon gripper node on a CAN interface"};
+  // Every value is checked at parsing (exit 2): CLI11's Range let NaN through,
+  // and the times had no check at all.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr double kMaxTime = 1e9;  // seconds: 31 years
   mock::MockOptions o;
   std::string plan_file, object_file;
   int rank = 1, node_id = 1;
   double scale = 0, duration = 0;
-  app.add_option("--if", o.interface, "CAN interface")->capture_default_str();
-  app.add_option("--node-id", node_id, "node id 1..3")->check(CLI::Range(1, 3))->capture_default_str();
+  app.add_option("--if", o.interface, "CAN interface")->check(hostio::iface_name())->capture_default_str();
+  app.add_option("--node-id", node_id, "node id 1..3")->check(hostio::whole_in(1, 3, "node id"))->capture_default_str();
   app.add_option("--plan", plan_file, "slicegrasp plan --json file: object and pose of a grasp");
-  app.add_option("--rank", rank, "grasp rank in the plan file")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--rank", rank, "grasp rank in the plan file")
+      ->check(hostio::whole_in(1, 1000000, "grasp rank in the plan"))
+      ->capture_default_str();
   app.add_option("--object", object_file, "object file (default: the plan's)");
-  app.add_option("--scale", scale, "object file units to metres (default: the plan's)");
-  app.add_option("--encoder-rate", o.encoder_rate_hz, "encoder frames per finger, Hz")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
-  app.add_option("--watchdog", o.watchdog_s, "command watchdog, s")->check(CLI::Range(0.01, 10.0))->capture_default_str();
-  app.add_option("--noise", o.plant.noise_probability, "encoder noise probability (+-1 count)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  app.add_option("--drop", o.faults.drop, "drop this fraction of frames (both directions)")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--scale", scale, "object file units to metres (default: the plan's)")
+      ->check(hostio::number_in(0, kInf, true, "object file units to metres"));
+  app.add_option("--encoder-rate", o.encoder_rate_hz, "encoder frames per finger, Hz")
+      ->check(hostio::number_in(1, 1000, false, "encoder frames per finger, Hz"))
+      ->capture_default_str();
+  app.add_option("--watchdog", o.watchdog_s, "command watchdog, s")
+      ->check(hostio::number_in(0.01, 10, false, "command watchdog, seconds"))
+      ->capture_default_str();
+  app.add_option("--noise", o.plant.noise_probability, "encoder noise probability (+-1 count)")
+      ->check(hostio::number_in(0, 1, false, "encoder noise probability"))
+      ->capture_default_str();
+  app.add_option("--drop", o.faults.drop, "drop this fraction of frames (both directions)")
+      ->check(hostio::number_in(0, 1, false, "fraction of frames dropped"));
   double delay_ms = 0;
-  app.add_option("--delay-ms", delay_ms, "delay every frame the node sends")->check(CLI::Range(0.0, 10000.0));
-  app.add_option("--corrupt-crc", o.faults.corrupt_crc, "corrupt this fraction of E2E CRCs")->check(CLI::Range(0.0, 1.0));
-  app.add_option("--silence-after", o.faults.silence_after_s, "stop sending after this many s");
-  app.add_option("--bus-off-at", o.faults.bus_off_at_s, "inject a bus-off error frame at this time, s");
-  app.add_option("--bus-off-for", o.faults.bus_off_duration_s, "then CAN_ERR_RESTARTED this much later, s");
-  app.add_option("--stuck-encoder", o.faults.stuck_encoder, "freeze sensor 0..3 (finger*2+joint)")->check(CLI::Range(0, 3));
-  app.add_option("--magnet-low", o.faults.magnet_low, "flag sensor 0..3 magnet-low")->check(CLI::Range(0, 3));
-  app.add_option("--fault-at", o.faults.stuck_at_s, "time of --stuck-encoder / --magnet-low, s");
-  app.add_option("--seed", o.faults.seed, "seed of the fault injection and the encoder noise");
-  app.add_option("--duration", duration, "run this long, s (0: until a signal)");
+  app.add_option("--delay-ms", delay_ms, "delay every frame the node sends")
+      ->check(hostio::number_in(0, 10000, false, "frame delay, milliseconds"));
+  app.add_option("--corrupt-crc", o.faults.corrupt_crc, "corrupt this fraction of E2E CRCs")
+      ->check(hostio::number_in(0, 1, false, "fraction of E2E CRCs corrupted"));
+  app.add_option("--silence-after", o.faults.silence_after_s, "stop sending after this many s")
+      ->check(hostio::number_in(0, kMaxTime, false, "time before the node falls silent, seconds"));
+  app.add_option("--bus-off-at", o.faults.bus_off_at_s, "inject a bus-off error frame at this time, s")
+      ->check(hostio::number_in(0, kMaxTime, false, "time of the bus-off, seconds"));
+  app.add_option("--bus-off-for", o.faults.bus_off_duration_s, "then CAN_ERR_RESTARTED this much later, s")
+      ->check(hostio::number_in(0, kMaxTime, false, "bus-off duration, seconds"));
+  app.add_option("--stuck-encoder", o.faults.stuck_encoder, "freeze sensor 0..3 (finger*2+joint)")
+      ->check(hostio::whole_in(0, 3, "sensor index, finger * 2 + joint"));
+  app.add_option("--magnet-low", o.faults.magnet_low, "flag sensor 0..3 magnet-low")
+      ->check(hostio::whole_in(0, 3, "sensor index, finger * 2 + joint"));
+  app.add_option("--fault-at", o.faults.stuck_at_s, "time of --stuck-encoder / --magnet-low, s")
+      ->check(hostio::number_in(0, kMaxTime, false, "time of the sensor fault, seconds"));
+  app.add_option("--seed", o.faults.seed, "seed of the fault injection and the encoder noise")
+      ->check(hostio::whole_in(0, std::numeric_limits<std::uint64_t>::max(), "seed"));
+  app.add_option("--duration", duration, "run this long, s (0: until a signal)")
+      ->check(hostio::number_in(0, kMaxTime, false, "run time in seconds; 0: until a signal"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
