@@ -844,14 +844,19 @@ class RegularFilesOnly : public Assimp::DefaultIOSystem {
   bool Exists(const char* file) const override { return regular(file); }
   Assimp::IOStream* Open(const char* file, const char* mode) override {
     Assimp::IOStream* s = regular(file) ? Assimp::DefaultIOSystem::Open(file, mode) : nullptr;
-    if (s != nullptr && opened != nullptr) opened->push_back(file);
+    if (s != nullptr) opened_files().push_back(ImporterOpen{model, file});
     return s;
   }
-  /// Where the names of the files opened go (LoadedPoints::opened); may be null.
-  std::vector<std::string>* opened = nullptr;
+  static std::vector<ImporterOpen>& opened_files() {
+    static std::vector<ImporterOpen> files;
+    return files;
+  }
+  std::string model;  ///< the file being loaded
 };
 
 }  // namespace
+
+const std::vector<ImporterOpen>& importer_opened_files() { return RegularFilesOnly::opened_files(); }
 
 // An OBJ face statement needs at least three vertex references; assimp skips
 // an empty or short 'f' line silently, which would hide a damaged file (such
@@ -914,7 +919,7 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
 
   Assimp::Importer importer;
   auto* io = new RegularFilesOnly;
-  io->opened = &out.opened;
+  io->model = path;
   importer.SetIOHandler(io);  // the importer owns it
   const aiScene* scene = nullptr;
   try {

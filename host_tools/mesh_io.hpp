@@ -90,16 +90,25 @@ struct LoadedPoints {
   /// What was repaired or changed on the way (dropped invalid points,
   /// down-sampling, up-sampling, unit warnings), one sentence each.
   std::vector<std::string> notes;
-  /// Every file the mesh importer opened, as assimp named it: the object file
-  /// and the files it refers to (an OBJ's mtllib, a glTF's buffers). Empty for
-  /// the point-cloud readers, which read only the object file. Commands check
-  /// their outputs against these (an output must not replace a file the model
-  /// reads).
-  std::vector<std::string> opened;
   /// Distinct points as loaded, before prepare() (prepare.hpp) changed them;
   /// 0 = not prepared (then it is `count`).
   std::size_t loaded = 0;
 };
+
+/// One file the mesh importer opened: `file` as assimp named it, while
+/// loading `model` (the model itself, or a file it refers to such as an OBJ's
+/// mtllib or a glTF's buffers).
+struct ImporterOpen {
+  std::string model;
+  std::string file;
+};
+
+/// Every file the mesh importer opened in this process, in order, whether the
+/// model then loaded or not (the point-cloud readers read only the file they
+/// are given, and are not listed). Commands check their outputs against it
+/// before they replace them: no output may replace a file a model reads.
+/// Not thread-safe (the command line loads one file at a time).
+const std::vector<ImporterOpen>& importer_opened_files();
 
 /// Keeps the first of every set of exactly-equal points (-0 == +0), in file
 /// order; `normals` (3 per point, or null / empty) follows the points. Returns

@@ -766,13 +766,16 @@ void open_output(hostio::OutputFile& f, const std::string& path, const char* wha
 }
 
 // The files a model refers to (an OBJ's mtllib) are known only once the
-// importer has opened them: no output may replace one of them either.
-// Throws std::invalid_argument (exit 2) naming the output and the model.
-void check_outputs_read(const hostio::LoadedPoints& loaded, const std::string& file,
-                        const std::vector<std::pair<const char*, std::string>>& outputs) {
-  const std::string role = "a file " + file + " reads";
-  const std::string clash = hostio::output_clash(loaded.opened, role.c_str(), outputs, /*dash_is_stdout=*/true);
-  if (!clash.empty()) throw std::invalid_argument(clash);
+// importer has opened them, whether the model then loads or not: no output
+// may replace one of them either (mesh_io.hpp: importer_opened_files()).
+// Run after each file, and before the outputs are committed. Throws
+// std::invalid_argument (exit 2) naming the output and the model.
+void check_outputs_read(const std::vector<std::pair<const char*, std::string>>& outputs) {
+  for (const hostio::ImporterOpen& o : hostio::importer_opened_files()) {
+    const std::string role = "a file " + o.model + " reads";
+    const std::string clash = hostio::output_clash({o.file}, role.c_str(), outputs, /*dash_is_stdout=*/true);
+    if (!clash.empty()) throw std::invalid_argument(clash);
+  }
 }
 
 // plan --render DIR: DIR/STEM.slice.svg (the best grasp's slice) and
@@ -849,8 +852,9 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
     if (files.size() > 1) human << (k > 0 ? "\n" : "") << "== " << file << "\n";
     try {
       plan_file(a, file, scale_given || units_given, plan, "plan", std::cerr);
-      check_outputs_read(plan.loaded, file, outputs);
+      check_outputs_read(outputs);
     } catch (const hostio::LoadError& e) {
+      check_outputs_read(outputs);  // the importer may have opened files before it failed
       if (files.size() == 1 && a.jsonl_out.empty()) throw;
       std::cerr << "slicegrasp plan: error: " << e.what() << "\n";
       ++failed;
@@ -869,6 +873,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
       if (!jsonl) throw std::runtime_error(a.jsonl_out + ": error while writing the JSON Lines output");
     }
   }
+  check_outputs_read(outputs);
   jsonl_file.commit();
   if (failed > 0 && files.size() > 1) {
     std::cerr << "slicegrasp plan: " << failed << " of " << files.size() << " files failed\n";
@@ -906,7 +911,7 @@ int cmd_report(const PlanArgs& args, const ReportArgs& ra, bool scale_given, boo
     row.file = files[k];
     try {
       plan_file(a, files[k], scale_given || units_given, plan, "report", notes);
-      check_outputs_read(plan.loaded, files[k], outputs);
+      check_outputs_read(outputs);
       const sg::PlanResult& r = result();
       row.ok = true;
       row.points = plan.loaded.count;
@@ -932,6 +937,7 @@ int cmd_report(const PlanArgs& args, const ReportArgs& ra, bool scale_given, boo
   hostio::write_csv(std::cout, rows);
   if (csv_file.is_open()) hostio::write_csv(csv_file.stream(), rows);
   if (md_file.is_open()) hostio::write_markdown(md_file.stream(), rows);
+  check_outputs_read(outputs);  // also the files of models that failed to load
   for (hostio::OutputFile* f : {&csv_file, &md_file, &jsonl_file}) f->commit();
   std::size_t failed = 0;
   for (const hostio::ReportRow& r : rows) failed += r.ok ? 0 : 1;
@@ -963,7 +969,7 @@ int cmd_scan(const ScanArgs& a, bool scale_given, bool units_given) {
   opt.scale = units_given ? hostio::unit_scale(a.units) : (scale_given ? a.scale : 1.0);
   check_outputs({a.mesh}, {{"--out", a.out}});
   const hostio::LoadedPoints L = hostio::load_object(a.mesh, opt);
-  check_outputs_read(L, a.mesh, {{"--out", a.out}});
+  check_outputs_read({{"--out", a.out}});
   if (L.triangles.empty()) throw hostio::LoadError(a.mesh, "scan needs a mesh with faces (this file has no triangles)");
   const hostio::ScanResult r = hostio::simulate_scan(L.triangles, v);
   if (r.xyz.empty()) {

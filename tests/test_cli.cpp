@@ -610,6 +610,19 @@ TEST_CASE("no output replaces a file the model refers to; an output is replaced 
                  {{"scan", obj.string(), "--view", "1,0,0", "--out", mtl.string()}, "--out"}},
                 "is a file " + obj.string() + " reads", mtl, material);
 
+  // The importer opens the material file before the model fails to load (three
+  // copies of one point: a degenerate object). The check ran only after a
+  // successful load, and --jsonl / --markdown then replaced the material.
+  const fs::path bad = dir / "bad.obj";
+  {
+    std::ofstream o(bad, std::ios::binary);
+    o << "mtllib bottle.mtl\nusemtl glass\nv 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 3\n";
+  }
+  check_clashes({{{"plan", bad.string(), "--no-refine", "--jsonl", mtl.string()}, "--jsonl"},
+                 {{"report", bad.string(), "--markdown", mtl.string()}, "--markdown"}},
+                "is a file " + bad.string() + " reads", mtl, material);
+  fs::remove(bad);
+
   // A run that fails leaves an existing output as it was (it truncated it
   // before), and no temporary file behind.
   const fs::path kept = dir / "kept.json", broken = dir / "broken.obj";
@@ -648,6 +661,26 @@ TEST_CASE("no output replaces a file the model refers to; an output is replaced 
   r = slicegrasp_test::run_cli(kCli, {"plan", kBottle, "--no-refine", "--json", "/dev/null"}, "timeout 120 ");
   CHECK(r.code == 0);
   CHECK(fs::is_character_file("/dev/null"));
+  // So is /dev/stdout when the shell appends it to a file: the earlier lines stay.
+  const fs::path log = dir / "log.txt";
+  std::ofstream(log, std::ios::binary) << "earlier line\n";
+  const std::string cmd = "'" + kCli + "' plan '" + kBottle + "' --no-refine --json /dev/stdout >> '" + log.string() +
+                          "' 2>/dev/null";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string appended = slurp(log.string());
+  REQUIRE(appended.rfind("earlier line\n", 0) == 0);
+  // then the JSON, and the summary the tool prints on the same stdout after it
+  const std::size_t json_end = appended.find("\n}\n");
+  REQUIRE(json_end != std::string::npos);
+  const std::size_t json_begin = std::string("earlier line\n").size();
+  CHECK(Json::parse(appended.substr(json_begin, json_end + 3 - json_begin))["file"] == kBottle);
+  CHECK(contains(appended.substr(json_end), "file        " + kBottle));
+  // A name of 250 characters (NAME_MAX is 255): its temporary file is named
+  // so it fits (".NAME.XXXXXX" would not).
+  const fs::path long_name = dir / (std::string(245, 'n') + ".json");
+  r = slicegrasp_test::run_cli(kCli, {"plan", kBottle, "--no-refine", "--json", long_name.string()}, "timeout 120 ");
+  CHECK_MESSAGE(r.code == 0, r.err);
+  CHECK(Json::parse(slurp(long_name.string()))["file"] == kBottle);
   fs::remove_all(dir);
 }
 

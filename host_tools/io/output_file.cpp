@@ -3,11 +3,13 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <system_error>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -16,11 +18,68 @@ namespace hostio {
 
 namespace {
 
-// The process's umask, without changing it (umask() can only be read by setting it).
-mode_t current_umask() {
-  const mode_t m = ::umask(022);
-  ::umask(m);
+// The process's umask, read once (umask() can only be read by setting it).
+mode_t process_umask() {
+  static const mode_t m = [] {
+    const mode_t old = ::umask(022);
+    ::umask(old);
+    return old;
+  }();
   return m;
+}
+
+// A temporary file in `dir` for `name`: ".NAME.XXXXXX", or ".slicegrasp.XXXXXX"
+// for a name so long that the suffix would pass NAME_MAX. Returns the fd (or
+// -1, errno set) and the path in *temp.
+int make_temp(const std::filesystem::path& dir, const std::string& name, std::string* temp) {
+  const std::string base = name.size() <= 200 ? "." + name + ".XXXXXX" : std::string(".slicegrasp.XXXXXX");
+  *temp = (dir / base).string();
+  return ::mkstemp(&(*temp)[0]);
+}
+
+// Copies all of `from` into `to` (truncated, its inode and links kept).
+// Returns 0 or the errno of the failure.
+int copy_into(const std::string& from, const std::string& to) {
+  const int in = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
+  if (in < 0) return errno;
+  const int out = ::open(to.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+  if (out < 0) {
+    const int e = errno;
+    ::close(in);
+    return e;
+  }
+  int err = 0;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(in, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      err = errno;
+      break;
+    }
+    if (n == 0) break;
+    for (ssize_t done = 0; done < n;) {
+      const ssize_t w = ::write(out, buf + done, static_cast<std::size_t>(n - done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        err = w < 0 ? errno : EIO;
+        break;
+      }
+      done += w;
+    }
+    if (err != 0) break;
+  }
+  if (::close(out) != 0 && err == 0) err = errno;
+  ::close(in);
+  return err;
+}
+
+// Under /dev or /proc (/dev/stdout, /proc/self/fd/1): the name stands for an
+// open stream, whatever the link resolves to, so it is written, not replaced.
+bool names_a_stream(const std::string& path) {
+  std::error_code ec;
+  const std::string abs = std::filesystem::absolute(path, ec).lexically_normal().string();
+  return !ec && (abs.rfind("/dev/", 0) == 0 || abs.rfind("/proc/", 0) == 0);
 }
 
 }  // namespace
@@ -39,47 +98,65 @@ void OutputFile::open(const std::string& path, const char* what) {
   discard();
   path_ = path;
   what_ = what;
-  const auto fail = [&](const std::string& reason) {
-    throw std::runtime_error(path + ": cannot open for writing the " + what_ + ": " + reason);
+  copy_ = false;
+  const auto fail = [&](int err) {
+    throw std::runtime_error(path + ": cannot open for writing the " + what_ + ": " + std::strerror(err));
   };
   struct stat st {}, lst {};
   const bool exists = ::stat(path.c_str(), &st) == 0;
   const bool dangling = !exists && ::lstat(path.c_str(), &lst) == 0 && S_ISLNK(lst.st_mode);
-  if ((exists && !S_ISREG(st.st_mode)) || dangling) {
-    // A device or a FIFO (streamed to as it is written), or a dangling link.
-    file_.open(path, std::ios::binary | std::ios::trunc);
-    if (!file_) fail(std::strerror(errno));
+  if ((exists && !S_ISREG(st.st_mode)) || dangling || names_a_stream(path)) {
+    // Appending: /dev/stdout reopened with O_TRUNC would cut the file the
+    // shell appends it to; a device or a FIFO does not mind.
+    file_.open(path, std::ios::binary | std::ios::app);
+    if (!file_) fail(errno);
     dest_ = path;
     open_ = true;
     return;
   }
   std::error_code ec;
   dest_ = exists ? fs::canonical(path, ec).string() : path;
-  if (ec) fail(ec.message());
+  if (ec) fail(ec.value());
   const fs::path dest(dest_);
   const fs::path dir = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
-  std::string name = (dir / ("." + dest.filename().string() + ".XXXXXX")).string();
-  const int fd = ::mkstemp(&name[0]);
-  if (fd < 0) fail(std::strerror(errno));
-  temp_ = name;
-  // mkstemp makes 0600: give the output the mode (and, where allowed, the
-  // owner) the destination has, or a new file's usual 0666 less the umask.
-  const mode_t mode = exists ? (st.st_mode & 07777) : (0666 & ~current_umask());
-  const bool moded = ::fchmod(fd, mode) == 0;
-  if (exists && (st.st_uid != ::geteuid() || st.st_gid != ::getegid())) {
-    if (::fchown(fd, st.st_uid, st.st_gid) != 0) { /* not root: the file becomes ours, as with any new file */ }
+  const std::string name = dest.filename().string();
+  // Renaming a new inode over the destination would part its hard links, and
+  // give someone else's file our owner: such a file gets the complete output
+  // copied into it at commit() instead.
+  copy_ = exists && (st.st_nlink > 1 || (::geteuid() != 0 && st.st_uid != ::geteuid()));
+  int fd = make_temp(dir, name, &temp_);
+  if (fd < 0 && exists) {
+    // A directory we may not write (read-only, or sticky with someone else's
+    // file) holding a file we may: the temporary goes to TMPDIR, copied in.
+    const int err = errno;
+    if (::access(dest_.c_str(), W_OK) != 0) fail(err);
+    fd = make_temp(fs::temp_directory_path(ec), name, &temp_);
+    copy_ = true;
+  }
+  if (fd < 0) {
+    const int err = errno;
+    temp_.clear();
+    fail(err);
+  }
+  // mkstemp makes 0600: give the output the destination's mode (and, as root,
+  // its owner), or a new file's usual 0666 less the umask.
+  const mode_t mode = exists ? (st.st_mode & 07777) : (0666 & ~process_umask());
+  int err = ::fchmod(fd, mode) == 0 ? 0 : errno;
+  if (err == 0 && exists && !copy_ && (st.st_uid != ::geteuid() || st.st_gid != ::getegid())) {
+    if (::fchown(fd, st.st_uid, st.st_gid) != 0) {
+      copy_ = true;  // the group could not be kept: copy into the file instead
+    }
   }
   ::close(fd);
-  if (!moded) {
-    const int err = errno;
+  if (err != 0) {
     discard();
-    fail(std::strerror(err));
+    fail(err);
   }
   file_.open(temp_, std::ios::binary | std::ios::trunc);
   if (!file_) {
-    const int err = errno;
+    err = errno;
     discard();
-    fail(std::strerror(err));
+    fail(err);
   }
   open_ = true;
 }
@@ -92,28 +169,33 @@ void OutputFile::commit() {
     discard();
     throw std::runtime_error(path_ + ": error while writing the " + what_);
   }
-  if (!temp_.empty()) {
-    struct stat st {};
-    if (::stat(dest_.c_str(), &st) == 0 && st.st_nlink > 1) {
-      // A file of several names: renaming would part them, so the complete
-      // output is copied into it (it was read intact until now).
-      std::ifstream in(temp_, std::ios::binary);
-      std::ofstream out(dest_, std::ios::binary | std::ios::trunc);
-      if (in.peek() != std::ifstream::traits_type::eof()) out << in.rdbuf();
-      out.close();
-      const bool written = static_cast<bool>(out);
-      discard();
-      if (!written) throw std::runtime_error(path_ + ": error while writing the " + what_);
+  if (temp_.empty()) {  // written directly
+    open_ = false;
+    return;
+  }
+  if (!copy_) {
+    if (std::rename(temp_.c_str(), dest_.c_str()) == 0) {
+      temp_.clear();
+      open_ = false;
       return;
     }
-    if (std::rename(temp_.c_str(), dest_.c_str()) != 0) {
-      const int err = errno;
+    const int err = errno;
+    if (err != EPERM && err != EACCES && err != EXDEV) {
       discard();
       throw std::runtime_error(path_ + ": cannot replace it with the " + what_ + ": " + std::strerror(err));
     }
-    temp_.clear();
+    // e.g. a sticky directory: the file may be written, not replaced.
   }
-  open_ = false;
+  const int err = copy_into(temp_, dest_);
+  if (err != 0) {
+    // The destination may now be cut short: keep the complete output.
+    const std::string kept = temp_;
+    temp_.clear();
+    open_ = false;
+    throw std::runtime_error(path_ + ": error while writing the " + what_ + ": " + std::strerror(err) +
+                             "; the complete output is kept in " + kept);
+  }
+  discard();
 }
 
 }  // namespace hostio

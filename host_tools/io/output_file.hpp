@@ -10,13 +10,25 @@
 // destroyed without commit() (an error, an exception) removes its temporary
 // file and leaves the destination as it was.
 //
-// A destination that exists and is not a regular file (a device such as
-// /dev/null, a FIFO) is written directly: it cannot be renamed over. So is a
-// dangling symbolic link (its target is created, as before).
+// Where a rename would change what the destination is, commit() copies the
+// complete output into the existing file instead (its inode, links, owner and
+// mode kept): a file of several hard links, someone else's file, an existing
+// file in a directory we may not write (the temporary then lives in TMPDIR),
+// and a rename the directory refuses (a sticky /tmp). The copy is not atomic:
+// if it fails, the error says so and names the temporary file, which is kept
+// and holds the complete output.
+//
+// Written directly, as a stream, appending: a destination that exists and is not a
+// regular file (a device such as /dev/null, a FIFO), any path under /dev or
+// /proc (/dev/stdout redirected to a file is that file: reopening it with
+// O_TRUNC cut what the shell had appended), and a dangling symbolic link (its
+// target is created; an existing target is appended to).
 //
 // Errors: std::runtime_error "PATH: cannot open for writing the WHAT: REASON"
-// and "PATH: error while writing the WHAT". Host code; one object per thread.
-// A process killed between open() and commit() leaves its ".NAME.XXXXXX".
+// and "PATH: error while writing the WHAT[: REASON]". Host code; not
+// thread-safe (the umask is read once, by setting it). No fsync: an output
+// is as durable as any other file write. A process killed between open() and
+// commit() leaves its ".NAME.XXXXXX" behind.
 #pragma once
 #include <fstream>
 #include <ostream>
@@ -40,7 +52,7 @@ class OutputFile {
   std::ostream& stream() { return file_; }
   /// Flushes, closes and moves the output into place; the object is then
   /// closed. Throws std::runtime_error on a write or rename failure (the
-  /// destination then keeps its old content).
+  /// destination then keeps its old content; after a failed copy, see above).
   void commit();
 
  private:
@@ -50,6 +62,7 @@ class OutputFile {
   std::string dest_;  // where the rename goes (symbolic links followed)
   std::string temp_;  // "" when writing the destination directly
   std::string what_;
+  bool copy_ = false;  // commit() copies into the destination instead of renaming
   std::ofstream file_;
   bool open_ = false;
 };

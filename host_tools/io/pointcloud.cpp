@@ -737,7 +737,6 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
         throw LoadError(path, "(UTF-16 text, read as UTF-8) " + e.problem());
       }
       out.path = path;
-      out.opened = {path};  // the copy (now removed) was read alone in its directory
       out.notes.push_back("UTF-16 text converted to UTF-8 before reading");
       return out;
     }
