@@ -177,11 +177,16 @@ TEST_CASE("quality: wrenches and d beyond the type are refused; a far grasp that
   CHECK(far_q.d == doctest::Approx(d_closed).epsilon(sgtest::tol(1e-12)));
   CHECK(far_q.epsilon == doctest::Approx(near_q.epsilon).epsilon(sgtest::tol(1e-9)));
   CHECK(far_q.found == near_q.found);
-  // Two contacts whose mean overflows (0.75 M each): d is not finite, refused.
-  const GraspContacts huge = grasp_of({{Vec3(M * Real(0.75), 0, 0), Vec3::UnitX()},
-                                       {Vec3(M * Real(0.75), 0, 0), -Vec3::UnitX()}});
+  // Two contacts at x0 = 0.75 M and x0 + M / 2^22 (their sum overflows, their mean fits),
+  // cog at the first, rho = M / 2^22: the centre is their mean, d = (M / 2^23) / rho = 0.5.
+  // Before, the sum's overflow gave d = inf with kOk.
+  const Real x0 = M * Real(0.75), step = M / Real(1 << 22);
+  const GraspContacts huge = grasp_of({{Vec3(x0, 0, 0), Vec3::UnitX()}, {Vec3(x0 + step, 0, 0), -Vec3::UnitX()}});
   GraspQuality q;
-  CHECK(evaluate_grasp(huge, Vec3(M * Real(0.75), 0, 0), 1, qp, *hull, sw, &q) == Status::kInvalidArgument);
+  REQUIRE(evaluate_grasp(huge, Vec3(x0, 0, 0), step, qp, *hull, sw, &q) == Status::kOk);
+  CHECK(q.grasp_centre.allFinite());
+  CHECK(q.grasp_centre.x() == doctest::Approx(x0 + step / 2).epsilon(sgtest::tol(1e-12)));
+  CHECK(q.d == doctest::Approx(0.5).epsilon(sgtest::tol(1e-6)));
 }
 
 TEST_CASE("quality: two point contacts give epsilon 0; soft fingers give more") {

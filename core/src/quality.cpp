@@ -41,6 +41,16 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
     centre += c.position;
   }
   centre = grasp.num_contacts > 0 ? Vec3(centre / Real(grasp.num_contacts)) : cog;
+  if (!centre.allFinite()) {
+    // The sum of positions near the maximum overflowed although their mean
+    // fits: the mean of the offsets from cog instead (each finite: the
+    // wrenches were), only then, so the usual centre keeps its rounding.
+    Vec3 mean_offset = Vec3::Zero();
+    for (std::size_t i = 0; i < grasp.num_contacts; ++i) {
+      mean_offset += (grasp.contacts[i].position - cog) / Real(grasp.num_contacts);
+    }
+    centre = cog + mean_offset;
+  }
   out->grasp_centre = centre;
   // norm() squares the coordinates: contacts near 1e200 overflowed it to inf
   // although d itself is small for a large rho. stableNorm() scales first;
@@ -49,7 +59,9 @@ Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
   Real dist = off.norm();
   if (!std::isfinite(dist)) dist = off.stableNorm();
   out->d = dist / rho;
-  if (!std::isfinite(out->d)) return Status::kInvalidArgument;  // the contacts' mean itself overflowed
+  // Not reached after the wrench checks (each |position - cog| / rho is
+  // finite, so their mean's is); kept so no caller ever reads an infinite d.
+  if (!std::isfinite(out->d) || !centre.allFinite()) return Status::kInvalidArgument;
   out->wrenches = static_cast<std::uint32_t>(nw);
   HullResult h;
   // Epsilon alone needs only the support-point inner hull; the volume needs all of it.

@@ -86,8 +86,8 @@ bool valid_quality(const QualityParams& p) noexcept;
 /// (params that valid_quality() refuses, also for a grasp with no contact;
 /// rho <= 0 or not finite, cog not finite, num_contacts >
 /// kMaxContactsPerGrasp; a contact whose wrenches are not finite, see
-/// contact_wrenches(); d not finite: the contacts' mean, or its distance to
-/// cog over rho, beyond the type), kCapacityExceeded (scratch or the hull's pools too
+/// contact_wrenches(): then d is finite too, for contacts anywhere in the
+/// type's range), kCapacityExceeded (scratch or the hull's pools too
 /// small: the answer is undefined). A grasp with no contact is a defined answer
 /// (rank 0, Q = 1/(1+d) with d = |cog - cog| = 0 -> not found).
 Status evaluate_grasp(const GraspContacts& grasp, const Vec3& cog, Real rho,
