@@ -783,8 +783,11 @@ void check_outputs_read(const std::vector<std::pair<const char*, std::string>>& 
 // Files of the same stem (a/x.obj, b/x.obj, x.xyz) get STEM_2, STEM_3, ...:
 // the first suffix no earlier picture of this run took (x_2.obj after two
 // x.obj files becomes x_2_2), so one run never overwrites its own pictures.
+// No picture may be an input, another output or a file a model reads
+// (check_outputs, check_outputs_read with the picture as --render).
 void write_pictures(const std::string& dir, const std::string& file, const Plan& plan, std::ostream& o,
-                    std::set<std::string>& used) {
+                    std::set<std::string>& used, const std::vector<std::string>& inputs,
+                    const std::vector<std::pair<const char*, std::string>>& outputs) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -801,6 +804,10 @@ void write_pictures(const std::string& dir, const std::string& file, const Plan&
   in.mu = plan.params.quality.friction.mu;
   in.title = fs::path(file).filename().string();
   const auto put = [&](const std::string& path, const std::string& text) {
+    std::vector<std::pair<const char*, std::string>> all = outputs;
+    all.emplace_back("--render", path);
+    check_outputs(inputs, all);
+    check_outputs_read(all);
     hostio::OutputFile f;
     f.open(path, "picture");
     f.stream() << text;
@@ -865,7 +872,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
     }
     print_summary(human, plan);
     sg::cli::print_refined(human, plan.refined);
-    if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human, picture_stems);
+    if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human, picture_stems, inputs, outputs);
     if (!a.json_out.empty()) write_json(to_json(plan), json_file);
     if (!a.jsonl_out.empty()) {
       jsonl << to_json(plan).dump() << "\n";
@@ -1052,7 +1059,7 @@ int main(int argc, char** argv) {
   plan->add_option("--best", pa.best,
                    "Keep and print the best K grasps, K = 1.." + std::to_string(sg::kMaxBest) +
                        " (default 5)")
-      ->check(hostio::whole_in(1, sg::kMaxBest, "number of grasps"))
+      ->transform(hostio::whole_in(1, sg::kMaxBest, "number of grasps"))
       ->type_name("K");
   plan->add_option("--metric", pa.metric,
                    "Wrench-space term x of Q: 'epsilon' (Ferrari-Canny, default) or 'volume' "
@@ -1064,7 +1071,7 @@ int main(int argc, char** argv) {
       ->type_name("MU");
   plan->add_option("--cone-edges", pa.cone_edges,
                    "Edges of each linearised friction cone, 3..32 (default 8)")
-      ->check(hostio::whole_in(3, 32, "friction-cone edges"))
+      ->transform(hostio::whole_in(3, 32, "friction-cone edges"))
       ->type_name("M");
   plan->add_option("--contact-model", pa.contact_model,
                    "'point' (point contact with friction, default) or 'soft' (soft finger: "
@@ -1158,13 +1165,15 @@ int main(int argc, char** argv) {
   scan->add_option("--target", sa.target, "Point the camera looks at (default 0,0,0)")
       ->check(xyz_validator())->type_name("X,Y,Z");
   scan->add_option("--up", sa.up, "Image up direction (default 0,0,1)")->check(xyz_validator())->type_name("X,Y,Z");
-  scan->add_option("--resolution", sa.resolution, "Pixels WxH, each 1..4096 (default 320x240)")->type_name("WxH");
+  scan->add_option("--resolution", sa.resolution, "Pixels WxH, each 1..4096 (default 320x240)")
+      ->transform(hostio::resolution_in(4096, "pixels of the simulated depth image"))
+      ->type_name("WxH");
   scan->add_option("--fov", sa.fov, "Vertical field of view, degrees (default 45)")
       ->check(hostio::number_in(1.0, 169.0, false, "vertical field of view, degrees"))->type_name("DEG");
   scan->add_option("--noise", sa.noise, "Range noise sigma, metres (default 0.0005)")
       ->check(hostio::number_in(0.0, 1.0, false, "range noise, metres"))->type_name("M");
   scan->add_option("--seed", sa.seed, "Seed of the noise, 0..2^64-1 (default 1)")
-      ->check(hostio::whole_in(0, std::numeric_limits<unsigned long long>::max(), "noise seed"))
+      ->transform(hostio::whole_in(0, std::numeric_limits<unsigned long long>::max(), "noise seed"))
       ->type_name("N");
   CLI::Option* s_scale = scan->add_option("--scale", sa.scale, "Mesh units to metres")
                              ->check(hostio::number_in(0.0, std::numeric_limits<double>::infinity(), true, "file units to metres"))->type_name("S");

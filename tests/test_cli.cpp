@@ -397,6 +397,16 @@ TEST_CASE("human output: summary lines and the ranked table") {
   }
 }
 
+TEST_CASE("whole numbers are decimal: --best 010 is ten grasps, not eight") {
+  // CLI11 converts integers in base 0: '010' was 8 and '08' an error naming no range.
+  for (const char* v : {"010", "08"}) {
+    CAPTURE(v);
+    const Run r = run({"plan", kBottle, "--no-refine", "--best", v, "--json", "-"});
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    CHECK(Json::parse(r.out)["parameters"]["best_k"] == std::stoi(v));
+  }
+}
+
 TEST_CASE("usage errors exit 2 with a message") {
   struct Bad {
     std::vector<std::string> args;
@@ -425,6 +435,11 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"plan", kBottle, "--mu", "1e7"}, "--mu: 1e7 is outside (0, 1e+06] (friction coefficient, kMaxFriction)"},
       {{"plan", kBottle, "--scale", "1e-400"}, "--scale: '1e-400' is too small for a double, it underflows"},
       {{"plan", kBottle, "--mu", " 0.5"}, "--mu: ' 0.5' is not a finite number"},
+      {{"scan", kBottle, "--view", "0.3,0,0", "--fov", "0x1p3"}, "--fov: '0x1p3' is not a finite number"},
+      // sscanf's %d wrapped 4294967616 round to 320, after the mesh had loaded
+      {{"scan", kBottle, "--view", "0.3,0,0", "--resolution", "4294967616x240"},
+       "--resolution: '4294967616x240' is not WxH with each side a whole number from 1 to 4096"},
+      {{"scan", kBottle, "--view", "0.3,0,0", "--resolution", " +320x 240"}, "is not WxH"},
       // interface names are checked at parsing (exit 2), before any socket: 'log' exited 1
       {{"log", "abcdefghijklmnop"}, "interface name 'abcdefghijklmnop' must have 1 to 15 characters"},
       {{"log", "replay", kBottle, "abcdefghijklmnop"}, "must have 1 to 15 characters"},
@@ -504,7 +519,7 @@ TEST_CASE("slicegrasp-mock and slicegrasp-gripper check every value at parsing: 
       {SLICEGRASP_MOCK, {"--silence-after", "inf"}, "--silence-after: 'inf' is not a finite number"},
       {SLICEGRASP_MOCK, {"--bus-off-for", "-1"}, "--bus-off-for: -1 is outside [0, 1e+09]"},
       {SLICEGRASP_MOCK, {"--fault-at", "1e400"}, "--fault-at: '1e400' is not a finite number"},
-      {SLICEGRASP_MOCK, {"--scale", "0"}, "--scale: 0 is outside (0, inf)"},
+      {SLICEGRASP_MOCK, {"--scale", "-1"}, "--scale: -1 is outside [0, inf)"},
       {SLICEGRASP_MOCK, {"--stuck-encoder", "4"}, "--stuck-encoder: '4' is not a whole number from 0 to 3"},
       {SLICEGRASP_MOCK, {"--seed", "-1"}, "--seed: '-1' is not a whole number from 0"},
       {SLICEGRASP_MOCK, {"--if", "can/0"}, "--if: interface name 'can/0' may not hold white space"},
@@ -519,6 +534,11 @@ TEST_CASE("slicegrasp-mock and slicegrasp-gripper check every value at parsing: 
     CHECK(r.code == 2);
     CHECK_MESSAGE(contains(r.err, b.says), r.err);
   }
+  // The documented sentinels pass the checks: "< 0: never" and "0: the plan's" (then the
+  // mock opens vcan0: 3 where the kernel has none, 0 after its 0.1 s where it has).
+  const Run r = slicegrasp_test::run_cli(SLICEGRASP_MOCK, {"--silence-after", "-1", "--bus-off-at", "-1", "--scale", "0",
+                                                           "--duration", "0.1"}, "timeout 20 ");
+  CHECK_MESSAGE((r.code == 3 || r.code == 0), r.err);
 }
 #endif
 
@@ -623,6 +643,28 @@ TEST_CASE("no output replaces a file the model refers to; an output is replaced 
                 "is a file " + bad.string() + " reads", mtl, material);
   fs::remove(bad);
 
+  // The pictures are outputs too: a model's material named like its picture, or
+  // a --json path a picture also takes, were replaced with exit 0.
+  const fs::path rdir = dir / "r";
+  fs::create_directories(rdir);
+  const fs::path robj = rdir / "m.obj", rmtl = rdir / "m.view.html";
+  {
+    std::ofstream o(robj, std::ios::binary);
+    o << "mtllib m.view.html\nusemtl glass\n" << slurp(kBottle);
+    std::ofstream(rmtl, std::ios::binary) << material;
+  }
+  check_clashes({{{"plan", robj.string(), "--no-refine", "--render", rdir.string()}, "--render"}},
+                "is a file " + robj.string() + " reads", rmtl, material);
+  const fs::path pics = dir / "pics";
+  fs::create_directories(pics);
+  Run rp = slicegrasp_test::run_cli(
+      kCli, {"plan", kBottle, "--no-refine", "--render", pics.string(), "--json", (pics / "bottle.view.html").string()},
+      "timeout 120 ");
+  CHECK(rp.code == 2);
+  CHECK_MESSAGE(contains(rp.err, "--json and --render name the same file"), rp.err);
+  fs::remove_all(rdir);
+  fs::remove_all(pics);
+
   // A run that fails leaves an existing output as it was (it truncated it
   // before), and no temporary file behind.
   const fs::path kept = dir / "kept.json", broken = dir / "broken.obj";
@@ -675,6 +717,16 @@ TEST_CASE("no output replaces a file the model refers to; an output is replaced 
   const std::size_t json_begin = std::string("earlier line\n").size();
   CHECK(Json::parse(appended.substr(json_begin, json_end + 3 - json_begin))["file"] == kBottle);
   CHECK(contains(appended.substr(json_end), "file        " + kBottle));
+  // A regular file under /dev (a tmpfs such as /dev/shm) is replaced, not appended to.
+  if (fs::is_directory("/dev/shm")) {
+    const std::string shm = "/dev/shm/slicegrasp_out_" + std::to_string(::getpid()) + ".json";
+    for (int k = 0; k < 2; ++k) {
+      r = slicegrasp_test::run_cli(kCli, {"plan", kBottle, "--no-refine", "--json", shm}, "timeout 120 ");
+      CHECK(r.code == 0);
+    }
+    CHECK(Json::parse(slurp(shm))["file"] == kBottle);  // one document
+    fs::remove(shm);
+  }
   // A name of 250 characters (NAME_MAX is 255): its temporary file is named
   // so it fits (".NAME.XXXXXX" would not).
   const fs::path long_name = dir / (std::string(245, 'n') + ".json");

@@ -290,7 +290,7 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
   m.log->add_option("--csv", m.rec.csv_path, "Also write the decoded encoder samples as CSV")->type_name("FILE.csv");
   auto* rs = m.log->add_option("--rotate-size", m.rec.rotate_bytes,
                                "Start a new file (STEM_000.log, STEM_001.log, ...) before one exceeds BYTES (>= 4096)")
-                 ->check(hostio::whole_in(4096, 1ull << 50, "rotation size in bytes"))
+                 ->transform(hostio::whole_in(4096, 1ull << 50, "rotation size in bytes"))
                  ->type_name("BYTES");
   auto* rt = m.log->add_option("--rotate-time", m.rec.rotate_s, "Start a new file every S seconds of frames")
                  ->check(hostio::number_in(0, 1e9, true, "rotation period in seconds"))
@@ -326,8 +326,8 @@ CanTools::CanTools(CLI::App& app) : impl_(new Impl) {
       ->required()
       ->check(CLI::IsMember({"enable", "disable", "home", "open", "close", "stop", "execute", "status"}));
   m.ctl->add_option("PLAN", c.plan, "slicegrasp plan --json file (execute only)");
-  m.ctl->add_option("--node-id", c.node_id, "Node id 1..3 (default 1)")->check(hostio::whole_in(1, 3, "node id"));
-  m.ctl->add_option("--rank", c.rank, "Grasp rank in the plan (default 1)")->check(hostio::whole_in(1, 1000000, "grasp rank in the plan"));
+  m.ctl->add_option("--node-id", c.node_id, "Node id 1..3 (default 1)")->transform(hostio::whole_in(1, 3, "node id"));
+  m.ctl->add_option("--rank", c.rank, "Grasp rank in the plan (default 1)")->transform(hostio::whole_in(1, 1000000, "grasp rank in the plan"));
   m.ctl->add_option("--timeout", c.timeout, "Seconds for connect and for each motion (default 10)")
       ->check(hostio::number_in(0, 1e6, true, "timeout in seconds"));
   m.ctl->add_flag("--hold", c.hold, "Keep the node enabled (host heartbeat) until SIGINT / --duration, then disable");

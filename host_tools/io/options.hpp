@@ -27,8 +27,9 @@
 namespace slicegrasp {
 namespace hostio {
 
-/// A finite decimal number (the whole token, no leading white space) in
-/// [lo, hi], or (lo, hi] when `lo_open`; hi = +inf for no upper bound.
+/// A finite decimal number (the whole token, no leading white space, no
+/// hexadecimal) in [lo, hi], or (lo, hi] when `lo_open`; hi = +inf for no
+/// upper bound.
 /// `what` says what the value is, e.g. "friction coefficient".
 inline CLI::Validator number_in(double lo, double hi, bool lo_open, const std::string& what) {
   char range[80];
@@ -40,7 +41,9 @@ inline CLI::Validator number_in(double lo, double hi, bool lo_open, const std::s
         const char* s = v.c_str();
         char* end = nullptr;
         errno = 0;
-        const double d = v.empty() || std::isspace(static_cast<unsigned char>(v[0])) != 0 ? 0 : std::strtod(s, &end);
+        const bool decimal = !v.empty() && std::isspace(static_cast<unsigned char>(v[0])) == 0 &&
+                             v.find_first_of("xX") == std::string::npos;  // strtod reads 0x1p-1 too
+        const double d = decimal ? std::strtod(s, &end) : 0;
         if (end != s + v.size() || !std::isfinite(d))
           return "'" + shown_token(v) + "' is not a finite number (" + what + ")";
         if (errno == ERANGE) return "'" + shown_token(v) + "' is too small for a double, it underflows (" + what + ")";
@@ -52,6 +55,10 @@ inline CLI::Validator number_in(double lo, double hi, bool lo_open, const std::s
 
 /// A whole number in [lo, hi]: decimal digits only (no sign, white space or
 /// fraction: '-1' read into an unsigned option would wrap round to 2^64 - 1).
+/// The token is rewritten without leading zeros: CLI11 converts integers in
+/// base 0, so '010' would have become 8 and '08' an error naming no range.
+/// It rewrites, so add it with ->transform(), not ->check() (which hands a
+/// validator a copy).
 inline CLI::Validator whole_in(unsigned long long lo, unsigned long long hi, const std::string& what) {
   return CLI::Validator(
       [=](std::string& v) -> std::string {
@@ -61,9 +68,31 @@ inline CLI::Validator whole_in(unsigned long long lo, unsigned long long hi, con
         if (end != v.c_str() + v.size() || errno == ERANGE || n < lo || n > hi)
           return "'" + shown_token(v) + "' is not a whole number from " + std::to_string(lo) + " to " +
                  std::to_string(hi) + " (" + what + ")";
+        v = std::to_string(n);
         return std::string();
       },
       "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "");
+}
+
+/// Pixels "WxH", each a whole number in 1..max_side (decimal digits), rewritten
+/// as plain "WxH" (add it with ->transform()).
+inline CLI::Validator resolution_in(unsigned max_side, const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& v) -> std::string {
+        const std::size_t x = v.find('x');
+        const auto side = [&](const std::string& t) {
+          if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) return 0ul;
+          return std::stoul(t);
+        };
+        const unsigned long w = x == std::string::npos ? 0 : side(v.substr(0, x));
+        const unsigned long h = x == std::string::npos ? 0 : side(v.substr(x + 1));
+        if (w < 1 || h < 1 || w > max_side || h > max_side)
+          return "'" + shown_token(v) + "' is not WxH with each side a whole number from 1 to " +
+                 std::to_string(max_side) + " (" + what + ")";
+        v = std::to_string(w) + "x" + std::to_string(h);
+        return std::string();
+      },
+      "WxH", "");
 }
 
 /// Longest Linux interface name: IFNAMSIZ - 1 bytes.

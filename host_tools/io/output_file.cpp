@@ -34,7 +34,9 @@ mode_t process_umask() {
 int make_temp(const std::filesystem::path& dir, const std::string& name, std::string* temp) {
   const std::string base = name.size() <= 200 ? "." + name + ".XXXXXX" : std::string(".slicegrasp.XXXXXX");
   *temp = (dir / base).string();
-  return ::mkstemp(&(*temp)[0]);
+  const int fd = ::mkstemp(&(*temp)[0]);
+  if (fd < 0) temp->clear();  // nothing of ours to remove
+  return fd;
 }
 
 // Copies all of `from` into `to` (truncated, its inode and links kept).
@@ -74,12 +76,17 @@ int copy_into(const std::string& from, const std::string& to) {
   return err;
 }
 
-// Under /dev or /proc (/dev/stdout, /proc/self/fd/1): the name stands for an
-// open stream, whatever the link resolves to, so it is written, not replaced.
+// A name of an open descriptor (/dev/stdout, /dev/stderr, /dev/fd/N,
+// /proc/PID/fd/N): it stands for the stream, whatever file the link resolves
+// to, so it is written, not replaced.
 bool names_a_stream(const std::string& path) {
   std::error_code ec;
   const std::string abs = std::filesystem::absolute(path, ec).lexically_normal().string();
-  return !ec && (abs.rfind("/dev/", 0) == 0 || abs.rfind("/proc/", 0) == 0);
+  if (ec) return false;
+  if (abs == "/dev/stdout" || abs == "/dev/stderr" || abs.rfind("/dev/fd/", 0) == 0) return true;
+  if (abs.rfind("/proc/", 0) != 0) return false;
+  const std::size_t fd = abs.find("/fd/", 6);
+  return fd != std::string::npos && abs.find('/', 6) == fd;  // /proc/PID/fd/...
 }
 
 }  // namespace
@@ -130,14 +137,12 @@ void OutputFile::open(const std::string& path, const char* what) {
     // file) holding a file we may: the temporary goes to TMPDIR, copied in.
     const int err = errno;
     if (::access(dest_.c_str(), W_OK) != 0) fail(err);
-    fd = make_temp(fs::temp_directory_path(ec), name, &temp_);
+    const fs::path tmp = fs::temp_directory_path(ec);
+    if (ec) fail(err);  // no TMPDIR either: the directory's error
+    fd = make_temp(tmp, name, &temp_);
     copy_ = true;
   }
-  if (fd < 0) {
-    const int err = errno;
-    temp_.clear();
-    fail(err);
-  }
+  if (fd < 0) fail(errno);
   // mkstemp makes 0600: give the output the destination's mode (and, as root,
   // its owner), or a new file's usual 0666 less the umask.
   const mode_t mode = exists ? (st.st_mode & 07777) : (0666 & ~process_umask());

@@ -18,14 +18,16 @@
 // if it fails, the error says so and names the temporary file, which is kept
 // and holds the complete output.
 //
-// Written directly, as a stream, appending: a destination that exists and is not a
-// regular file (a device such as /dev/null, a FIFO), any path under /dev or
-// /proc (/dev/stdout redirected to a file is that file: reopening it with
-// O_TRUNC cut what the shell had appended), and a dangling symbolic link (its
-// target is created; an existing target is appended to).
+// Written directly, as a stream, appending: a destination that exists and is
+// not a regular file (a device such as /dev/null, a FIFO), a name of an open
+// descriptor (/dev/stdout, /dev/stderr, /dev/fd/N, /proc/PID/fd/N: when the
+// shell redirects stdout to a file, /dev/stdout is that file, and reopening it
+// with O_TRUNC cut what the shell had appended), and a dangling symbolic link
+// (its target is created). A link to an existing file has that file replaced.
 //
-// Errors: std::runtime_error "PATH: cannot open for writing the WHAT: REASON"
-// and "PATH: error while writing the WHAT[: REASON]". Host code; not
+// Errors: std::runtime_error "PATH: cannot open for writing the WHAT: REASON",
+// "PATH: cannot replace it with the WHAT: REASON" and "PATH: error while
+// writing the WHAT[: REASON]". Host code; not
 // thread-safe (the umask is read once, by setting it). No fsync: an output
 // is as durable as any other file write. A process killed between open() and
 // commit() leaves its ".NAME.XXXXXX" behind.

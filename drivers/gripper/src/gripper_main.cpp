@@ -24,10 +24,10 @@ int main(int argc, char** argv) {
   double timeout = 10;
   bool open_after = false;
   app.add_option("--if", ifname, "CAN interface")->check(hostio::iface_name())->capture_default_str();
-  app.add_option("--node-id", node_id, "node id 1..3")->check(hostio::whole_in(1, 3, "node id"))->capture_default_str();
+  app.add_option("--node-id", node_id, "node id 1..3")->transform(hostio::whole_in(1, 3, "node id"))->capture_default_str();
   app.add_option("--plan", plan_file, "slicegrasp plan --json file")->required();
   app.add_option("--rank", rank, "grasp rank")
-      ->check(hostio::whole_in(1, 1000000, "grasp rank in the plan"))
+      ->transform(hostio::whole_in(1, 1000000, "grasp rank in the plan"))
       ->capture_default_str();
   // CLI11's PositiveNumber let NaN and inf through
   app.add_option("--timeout", timeout, "seconds for connect and for the grasp")

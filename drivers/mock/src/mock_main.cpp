@@ -38,14 +38,14 @@ int main(int argc, char** argv) {
   int rank = 1, node_id = 1;
   double scale = 0, duration = 0;
   app.add_option("--if", o.interface, "CAN interface")->check(hostio::iface_name())->capture_default_str();
-  app.add_option("--node-id", node_id, "node id 1..3")->check(hostio::whole_in(1, 3, "node id"))->capture_default_str();
+  app.add_option("--node-id", node_id, "node id 1..3")->transform(hostio::whole_in(1, 3, "node id"))->capture_default_str();
   app.add_option("--plan", plan_file, "slicegrasp plan --json file: object and pose of a grasp");
   app.add_option("--rank", rank, "grasp rank in the plan file")
-      ->check(hostio::whole_in(1, 1000000, "grasp rank in the plan"))
+      ->transform(hostio::whole_in(1, 1000000, "grasp rank in the plan"))
       ->capture_default_str();
   app.add_option("--object", object_file, "object file (default: the plan's)");
   app.add_option("--scale", scale, "object file units to metres (default: the plan's)")
-      ->check(hostio::number_in(0, kInf, true, "object file units to metres"));
+      ->check(hostio::number_in(0, kInf, false, "object file units to metres; 0: the plan's"));
   app.add_option("--encoder-rate", o.encoder_rate_hz, "encoder frames per finger, Hz")
       ->check(hostio::number_in(1, 1000, false, "encoder frames per finger, Hz"))
       ->capture_default_str();
@@ -63,19 +63,19 @@ int main(int argc, char** argv) {
   app.add_option("--corrupt-crc", o.faults.corrupt_crc, "corrupt this fraction of E2E CRCs")
       ->check(hostio::number_in(0, 1, false, "fraction of E2E CRCs corrupted"));
   app.add_option("--silence-after", o.faults.silence_after_s, "stop sending after this many s")
-      ->check(hostio::number_in(0, kMaxTime, false, "time before the node falls silent, seconds"));
+      ->check(hostio::number_in(-kMaxTime, kMaxTime, false, "time before the node falls silent, seconds; < 0: never"));
   app.add_option("--bus-off-at", o.faults.bus_off_at_s, "inject a bus-off error frame at this time, s")
-      ->check(hostio::number_in(0, kMaxTime, false, "time of the bus-off, seconds"));
+      ->check(hostio::number_in(-kMaxTime, kMaxTime, false, "time of the bus-off, seconds; < 0: never"));
   app.add_option("--bus-off-for", o.faults.bus_off_duration_s, "then CAN_ERR_RESTARTED this much later, s")
       ->check(hostio::number_in(0, kMaxTime, false, "bus-off duration, seconds"));
   app.add_option("--stuck-encoder", o.faults.stuck_encoder, "freeze sensor 0..3 (finger*2+joint)")
-      ->check(hostio::whole_in(0, 3, "sensor index, finger * 2 + joint"));
+      ->transform(hostio::whole_in(0, 3, "sensor index, finger * 2 + joint"));
   app.add_option("--magnet-low", o.faults.magnet_low, "flag sensor 0..3 magnet-low")
-      ->check(hostio::whole_in(0, 3, "sensor index, finger * 2 + joint"));
+      ->transform(hostio::whole_in(0, 3, "sensor index, finger * 2 + joint"));
   app.add_option("--fault-at", o.faults.stuck_at_s, "time of --stuck-encoder / --magnet-low, s")
       ->check(hostio::number_in(0, kMaxTime, false, "time of the sensor fault, seconds"));
   app.add_option("--seed", o.faults.seed, "seed of the fault injection and the encoder noise")
-      ->check(hostio::whole_in(0, std::numeric_limits<std::uint64_t>::max(), "seed"));
+      ->transform(hostio::whole_in(0, std::numeric_limits<std::uint64_t>::max(), "seed"));
   app.add_option("--duration", duration, "run this long, s (0: until a signal)")
       ->check(hostio::number_in(0, kMaxTime, false, "run time in seconds; 0: until a signal"));
   try {
