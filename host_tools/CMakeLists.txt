@@ -6,16 +6,23 @@ find_package(assimp REQUIRED)           # Debian: <libdir>/cmake/assimp-5.2/assi
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+# slicegrasp_hostfiles: io/output_file (an output replaces its destination only
+# when complete), for the loader's commands and the log tools alike.
+add_library(slicegrasp_hostfiles STATIC io/output_file.cpp io/output_file.hpp)
+target_include_directories(slicegrasp_hostfiles PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(slicegrasp_hostfiles PUBLIC cxx_std_17)
+slicegrasp_strict(slicegrasp_hostfiles)
+
 # slicegrasp_hostio: mesh / point-cloud loading through assimp, so the tests can
 # link the same loader as the command line.
 add_library(slicegrasp_hostio STATIC mesh_io.cpp mesh_io.hpp io/pointcloud.cpp io/pointcloud.hpp xml_text.hpp
-                                     io/output_file.cpp io/output_file.hpp
                                      prepare.cpp prepare.hpp gripper_io.cpp gripper_io.hpp
                                      report.cpp report.hpp render/render.cpp render/render.hpp
                                      scan.cpp scan.hpp)
 add_library(slicegrasp::hostio ALIAS slicegrasp_hostio)
 target_include_directories(slicegrasp_hostio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(slicegrasp_hostio PRIVATE assimp::assimp PUBLIC slicegrasp::core nlohmann_json::nlohmann_json)
+target_link_libraries(slicegrasp_hostio PRIVATE assimp::assimp PUBLIC slicegrasp::core nlohmann_json::nlohmann_json
+                                                                slicegrasp_hostfiles)
 target_compile_features(slicegrasp_hostio PUBLIC cxx_std_17)
 slicegrasp_strict(slicegrasp_hostio)
 

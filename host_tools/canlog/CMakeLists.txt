@@ -9,7 +9,8 @@ add_library(slicegrasp_canlog STATIC
 add_library(slicegrasp::canlog ALIAS slicegrasp_canlog)
 target_include_directories(slicegrasp_canlog PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                ${CMAKE_CURRENT_SOURCE_DIR}/..)  # io/same_file.hpp (header only)
-target_link_libraries(slicegrasp_canlog PUBLIC slicegrasp::proto slicegrasp::core nlohmann_json::nlohmann_json)
+target_link_libraries(slicegrasp_canlog PUBLIC slicegrasp::proto slicegrasp::core nlohmann_json::nlohmann_json
+                                        PRIVATE slicegrasp_hostfiles)
 target_compile_features(slicegrasp_canlog PUBLIC cxx_std_17)
 slicegrasp_strict(slicegrasp_canlog)
 

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <stdexcept>
+
+#include "io/output_file.hpp"
 
 namespace slicegrasp {
 namespace canlog {
@@ -157,23 +160,17 @@ void print_summary(const LogStats& s, std::FILE* out) {
                  r.not_protected);
 }
 
-bool write_text_file(const std::string& path, const std::string& text, std::string* err) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) {
-    *err = "cannot create " + path + ": " + std::strerror(errno);
+bool write_text_file(const std::string& path, const std::string& text, const char* what, std::string* err) {
+  try {
+    hostio::OutputFile f;
+    f.open(path, what);
+    f.stream() << text;
+    f.commit();
+    return true;
+  } catch (const std::runtime_error& e) {
+    *err = e.what();
     return false;
   }
-  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  int e = wrote ? 0 : errno;
-  const bool flushed = std::fflush(f) == 0;
-  if (wrote && !flushed) e = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (wrote && flushed && !closed) e = errno;
-  if (!(wrote && flushed && closed)) {
-    *err = "writing " + path + ": " + std::strerror(e != 0 ? e : EIO);
-    return false;
-  }
-  return true;
 }
 
 }  // namespace canlog

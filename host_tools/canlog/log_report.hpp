@@ -48,8 +48,12 @@ nlohmann::json stats_json(const LogStats& s);
 /// Human-readable summary (rates, gaps, faults per sensor), several lines.
 void print_summary(const LogStats& s, std::FILE* out);
 
-/// Writes `text` to `path` with every call checked; false and `err` on failure.
-bool write_text_file(const std::string& path, const std::string& text, std::string* err);
+/// Writes `text` to `path` through hostio::OutputFile (io/output_file.hpp: a
+/// temporary file beside it, renamed over it once complete, so a failed write
+/// leaves an earlier file as it was). `what` names the output in the message.
+/// False and `err` ("PATH: cannot open for writing the WHAT: REASON", ...)
+/// on failure.
+bool write_text_file(const std::string& path, const std::string& text, const char* what, std::string* err);
 
 /// "2026-12-13T13:15:00.123456Z" for a time in microseconds since the epoch;
 /// a time gmtime() cannot represent is written as "SECONDS.MICROSECONDS s since the epoch".

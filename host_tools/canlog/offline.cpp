@@ -126,7 +126,7 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
     nlohmann::json j = stats_json(stats);
     j["format"] = "slicegrasp-canlog-decode 1";
     j["log"] = o.log_path;
-    if (!write_text_file(o.json_path, j.dump(2) + "\n", &e)) {
+    if (!write_text_file(o.json_path, j.dump(2) + "\n", "decoded statistics (--json)", &e)) {
       std::fprintf(err, "slicegrasp log decode: error: %s\n", e.c_str());
       rc = 1;
     }
@@ -166,7 +166,7 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
     fig.panels.push_back(std::move(pa));
     fig.panels.push_back(std::move(pc));
     std::string e;
-    if (!write_text_file(o.plot_path, render_svg(fig), &e)) {
+    if (!write_text_file(o.plot_path, render_svg(fig), "plot (--plot)", &e)) {
       std::fprintf(err, "slicegrasp log decode: error: %s\n", e.c_str());
       rc = 1;
     } else {

@@ -182,8 +182,8 @@ int Run::finish(int rc, const char* reason, std::FILE* out) {
   j["files"] = files;
   const std::string side = paths_.stem + ".json";
   std::string e;
-  if (!write_text_file(side, j.dump(2) + "\n", &e)) {
-    std::fprintf(err_, "slicegrasp log: error: sidecar: %s\n", e.c_str());
+  if (!write_text_file(side, j.dump(2) + "\n", "sidecar", &e)) {
+    std::fprintf(err_, "slicegrasp log: error: %s\n", e.c_str());
     rc = 1;
   }
   std::fprintf(out, "slicegrasp log: %s: %" PRIu64 " frames received, %" PRIu64 " written to %zu file(s), %" PRIu64

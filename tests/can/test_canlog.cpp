@@ -9,13 +9,17 @@
 #include <doctest/doctest.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <nlohmann/json.hpp>
 
 #include "candump_line.hpp"
 #include "line_file.hpp"
@@ -53,6 +57,18 @@ LogFrame from_sgp(const sgp_frame& s, std::int64_t usec_total) {
 
 std::string tmp_path(const char* name) {
   return std::string("/tmp/slicegrasp-canlog-test-") + std::to_string(getpid()) + "-" + name;
+}
+
+// decode() with its summary to /dev/null and its messages into *msg.
+int decode_to(const DecodeOptions& o, std::string* msg) {
+  char buf[2048] = {};
+  std::FILE* mem = fmemopen(buf, sizeof buf - 1, "w");
+  std::FILE* devnull = std::fopen("/dev/null", "w");
+  const int rc = decode(o, devnull, mem);
+  std::fclose(mem);
+  std::fclose(devnull);
+  *msg = buf;
+  return rc;
 }
 
 }  // namespace
@@ -423,6 +439,43 @@ TEST_CASE("decode: a malformed line names the file, the line and the column") {
   unlink(path.c_str());
 }
 
+TEST_CASE("decode: --json and --plot replace their files only when complete, and name them on failure") {
+  char dir_name[] = "/tmp/slicegrasp-canlog-out-XXXXXX";
+  REQUIRE(mkdtemp(dir_name) != nullptr);
+  const std::string dir = dir_name, log = dir + "/in.log", json = dir + "/dec.json", plot = dir + "/plot.svg";
+  {
+    std::ofstream(log) << "(1700000000.000001) vcan0 123#00\n(1700000000.000002) vcan0 123#01\n";
+    std::ofstream(json) << "earlier\n";
+  }
+  std::string msg;
+  DecodeOptions o;
+  o.log_path = log;
+  o.json_path = json;
+  o.plot_path = "/dev/full";  // a device: written directly, and the write fails
+  CHECK(decode_to(o, &msg) == 1);
+  CHECK_MESSAGE(msg.find("/dev/full: error while writing the plot (--plot)") != std::string::npos, msg);
+  std::ifstream in(json);
+  std::stringstream written;
+  written << in.rdbuf();
+  CHECK(nlohmann::json::parse(written.str())["format"] == "slicegrasp-canlog-decode 1");  // replaced whole
+  o.json_path = dir + "/missing/dec.json";
+  o.plot_path = plot;
+  CHECK(decode_to(o, &msg) == 1);
+  CHECK_MESSAGE(msg.find(dir + "/missing/dec.json: cannot open for writing the decoded statistics (--json)") !=
+                    std::string::npos,
+                msg);
+  struct stat st {};
+  CHECK(stat(plot.c_str(), &st) == 0);  // the plot is still written
+  // no temporary file left beside the outputs: in.log, dec.json, plot.svg
+  std::size_t entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    CHECK_MESSAGE(e.path().filename().string()[0] != '.', e.path().string());
+    ++entries;
+  }
+  CHECK(entries == 3);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("decode: no output overwrites the log or another output") {
   const std::string log = tmp_path("in.log"), link = tmp_path("in-link.log"), csv = tmp_path("out.csv");
   const std::string text = "(1700000000.000001) vcan0 123#00\n(1700000000.000002) vcan0 123#01\n";
@@ -436,32 +489,22 @@ TEST_CASE("decode: no output overwrites the log or another output") {
   CHECK(same_file(csv, "/tmp/../tmp/" + csv.substr(5)));  // neither exists yet: the same name
   CHECK_FALSE(same_file(log, csv));
   CHECK_FALSE(same_file("/dev/null", "/dev/null"));  // a device is written twice without loss
-  auto run = [](const DecodeOptions& o, std::string* msg) {
-    char buf[1024] = {};
-    std::FILE* mem = fmemopen(buf, sizeof buf - 1, "w");
-    std::FILE* devnull = std::fopen("/dev/null", "w");
-    const int rc = decode(o, devnull, mem);
-    std::fclose(mem);
-    std::fclose(devnull);
-    *msg = buf;
-    return rc;
-  };
   std::string msg;
   DecodeOptions o;
   o.log_path = log;
   for (const std::string& target : {log, link}) {
     o.csv_path = target;
-    CHECK(run(o, &msg) == 2);
+    CHECK(decode_to(o, &msg) == 2);
     CHECK_MESSAGE(msg.find("--csv " + target + " is the log being decoded") != std::string::npos, msg);
     o.csv_path.clear();
     o.plot_path = target;
-    CHECK(run(o, &msg) == 2);
+    CHECK(decode_to(o, &msg) == 2);
     CHECK_MESSAGE(msg.find("--plot " + target + " is the log being decoded") != std::string::npos, msg);
     o.plot_path.clear();
   }
   o.csv_path = csv;
   o.json_path = csv;
-  CHECK(run(o, &msg) == 2);
+  CHECK(decode_to(o, &msg) == 2);
   CHECK_MESSAGE(msg.find("--csv and --json name the same file") != std::string::npos, msg);
   char back[256] = {};
   std::FILE* in = std::fopen(log.c_str(), "r");
@@ -483,7 +526,7 @@ TEST_CASE("decode: no output overwrites the log or another output") {
     b << "(1700000000.005000) vcan0 123#0\n";
   }
   o.json_path.clear();
-  CHECK(run(o, &msg) == 2);
+  CHECK(decode_to(o, &msg) == 2);
   CHECK_MESSAGE(msg.find(":4:32: data: odd number") != std::string::npos, msg);
   CHECK_MESSAGE(msg.find(csv + " holds only the 6 CSV rows of the frames before that line") != std::string::npos, msg);
   unlink(link.c_str());
