@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <numeric>
 #include <sstream>
 #include <system_error>
@@ -843,12 +844,17 @@ class RegularFilesOnly : public Assimp::DefaultIOSystem {
   }
   bool Exists(const char* file) const override { return regular(file); }
   Assimp::IOStream* Open(const char* file, const char* mode) override {
-    Assimp::IOStream* s = regular(file) ? Assimp::DefaultIOSystem::Open(file, mode) : nullptr;
-    if (s != nullptr) opened_files().push_back(ImporterOpen{model, file});
+    struct stat st {};
+    if (file == nullptr || ::stat(file, &st) != 0 || !S_ISREG(st.st_mode)) return nullptr;
+    Assimp::IOStream* s = Assimp::DefaultIOSystem::Open(file, mode);
+    if (s != nullptr) opened_files().emplace(FileId{st.st_dev, st.st_ino}, ImporterOpen{model, file});
     return s;
   }
-  static std::vector<ImporterOpen>& opened_files() {
-    static std::vector<ImporterOpen> files;
+  /// Device and inode: the identity same_file() compares, so a lookup is one
+  /// stat whatever the number of files a batch has opened.
+  using FileId = std::pair<dev_t, ino_t>;
+  static std::map<FileId, ImporterOpen>& opened_files() {
+    static std::map<FileId, ImporterOpen> files;  // the first model that opened each file
     return files;
   }
   std::string model;  ///< the file being loaded
@@ -856,7 +862,13 @@ class RegularFilesOnly : public Assimp::DefaultIOSystem {
 
 }  // namespace
 
-const std::vector<ImporterOpen>& importer_opened_files() { return RegularFilesOnly::opened_files(); }
+const ImporterOpen* importer_opened(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return nullptr;
+  const auto& files = RegularFilesOnly::opened_files();
+  const auto it = files.find(RegularFilesOnly::FileId{st.st_dev, st.st_ino});
+  return it == files.end() ? nullptr : &it->second;
+}
 
 // An OBJ face statement needs at least three vertex references; assimp skips
 // an empty or short 'f' line silently, which would hide a damaged file (such

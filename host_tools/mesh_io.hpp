@@ -103,12 +103,15 @@ struct ImporterOpen {
   std::string file;
 };
 
-/// Every file the mesh importer opened in this process, in order, whether the
-/// model then loaded or not (the point-cloud readers read only the file they
-/// are given, and are not listed). Commands check their outputs against it
-/// before they replace them: no output may replace a file a model reads.
+/// The record of `path` when it names a file the mesh importer opened in this
+/// process (the same device and inode, as same_file() compares; the model
+/// that opened it first), whether the model then loaded or not; null for any
+/// other file, one that does not exist, or one that is not regular. The
+/// point-cloud readers read only the file they are given and are not
+/// recorded. Commands check their outputs with it before they replace them:
+/// no output may replace a file a model reads. One stat and a map lookup.
 /// Not thread-safe (the command line loads one file at a time).
-const std::vector<ImporterOpen>& importer_opened_files();
+const ImporterOpen* importer_opened(const std::string& path);
 
 /// Keeps the first of every set of exactly-equal points (-0 == +0), in file
 /// order; `normals` (3 per point, or null / empty) follows the points. Returns

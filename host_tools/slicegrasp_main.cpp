@@ -767,22 +767,18 @@ void open_output(hostio::OutputFile& f, const std::string& path, const char* wha
 
 // The files a model refers to (an OBJ's mtllib) are known only once the
 // importer has opened them, whether the model then loads or not: no output
-// may replace one of them either (mesh_io.hpp: importer_opened_files()).
-// Run after each file, and before the outputs are committed. Throws
+// may replace one of them either (mesh_io.hpp: importer_opened()). Run after
+// each file, and before the outputs are committed. Throws
 // std::invalid_argument (exit 2) naming the output and the model.
 void check_outputs_read(const std::vector<std::pair<const char*, std::string>>& outputs) {
-  for (const hostio::ImporterOpen& o : hostio::importer_opened_files()) {
-    const std::string role = "a file " + o.model + " reads";
-    const std::string clash = hostio::output_clash({o.file}, role.c_str(), outputs, /*dash_is_stdout=*/true);
-    if (!clash.empty()) throw std::invalid_argument(clash);
+  for (const auto& [flag, path] : outputs) {
+    if (path.empty() || path == "-") continue;
+    if (const hostio::ImporterOpen* o = hostio::importer_opened(path)) {
+      throw std::invalid_argument(std::string(flag) + " " + path + " is a file " + o->model + " reads");
+    }
   }
 }
 
-// plan --render DIR: DIR/STEM.slice.svg (the best grasp's slice) and
-// DIR/STEM.view.html (the 3-D view); render/render.hpp.
-// Files of the same stem (a/x.obj, b/x.obj, x.xyz) get STEM_2, STEM_3, ...:
-// the first suffix no earlier picture of this run took (x_2.obj after two
-// x.obj files becomes x_2_2), so one run never overwrites its own pictures.
 // No picture may be an input, another output or a file a model reads
 // (check_outputs, check_outputs_read with the picture as --render).
 void write_pictures(const std::string& dir, const std::string& file, const Plan& plan, std::ostream& o,
