@@ -22,6 +22,7 @@
 
 #include <sys/stat.h>
 
+#include "io/same_file.hpp"
 #include "io/shown.hpp"
 
 #include <assimp/DefaultIOSystem.h>
@@ -844,15 +845,14 @@ class RegularFilesOnly : public Assimp::DefaultIOSystem {
   }
   bool Exists(const char* file) const override { return regular(file); }
   Assimp::IOStream* Open(const char* file, const char* mode) override {
-    struct stat st {};
-    if (file == nullptr || ::stat(file, &st) != 0 || !S_ISREG(st.st_mode)) return nullptr;
+    FileId id;
+    if (file == nullptr || !file_id(file, &id)) return nullptr;
     Assimp::IOStream* s = Assimp::DefaultIOSystem::Open(file, mode);
-    if (s != nullptr) opened_files().emplace(FileId{st.st_dev, st.st_ino}, ImporterOpen{model, file});
+    if (s != nullptr) opened_files().emplace(id, ImporterOpen{model, file});
     return s;
   }
-  /// Device and inode: the identity same_file() compares, so a lookup is one
-  /// stat whatever the number of files a batch has opened.
-  using FileId = std::pair<dev_t, ino_t>;
+  /// By file_id() (io/same_file.hpp), so a lookup is one stat whatever the
+  /// number of files a batch has opened.
   static std::map<FileId, ImporterOpen>& opened_files() {
     static std::map<FileId, ImporterOpen> files;  // the first model that opened each file
     return files;
@@ -863,10 +863,10 @@ class RegularFilesOnly : public Assimp::DefaultIOSystem {
 }  // namespace
 
 const ImporterOpen* importer_opened(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return nullptr;
+  FileId id;
+  if (!file_id(path, &id)) return nullptr;
   const auto& files = RegularFilesOnly::opened_files();
-  const auto it = files.find(RegularFilesOnly::FileId{st.st_dev, st.st_ino});
+  const auto it = files.find(id);
   return it == files.end() ? nullptr : &it->second;
 }
 

@@ -779,10 +779,11 @@ void check_outputs_read(const std::vector<std::pair<const char*, std::string>>& 
   }
 }
 
-// No picture may be an input, another output or a file a model reads
-// (check_outputs, check_outputs_read with the picture as --render).
+// No picture may be an input, another output or a file a model reads (the
+// inputs as one FileSet: a batch's pictures against its every input were
+// O(files^2) stat calls).
 void write_pictures(const std::string& dir, const std::string& file, const Plan& plan, std::ostream& o,
-                    std::set<std::string>& used, const std::vector<std::string>& inputs,
+                    std::set<std::string>& used, const hostio::FileSet& inputs,
                     const std::vector<std::pair<const char*, std::string>>& outputs) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -800,9 +801,10 @@ void write_pictures(const std::string& dir, const std::string& file, const Plan&
   in.mu = plan.params.quality.friction.mu;
   in.title = fs::path(file).filename().string();
   const auto put = [&](const std::string& path, const std::string& text) {
+    if (inputs.contains(path)) throw std::invalid_argument("--render " + path + " is an input file");
     std::vector<std::pair<const char*, std::string>> all = outputs;
     all.emplace_back("--render", path);
-    check_outputs(inputs, all);
+    check_outputs({}, all);
     check_outputs_read(all);
     hostio::OutputFile f;
     f.open(path, "picture");
@@ -839,6 +841,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
                                                                      {"--jsonl", a.jsonl_out}};
   check_outputs(inputs, outputs);
   std::set<std::string> picture_stems;
+  const hostio::FileSet input_set(a.render_dir.empty() ? std::vector<std::string>{} : inputs);
   hostio::OutputFile json_file, jsonl_file;
   // An empty shard writes no --json (0 bytes is not JSON); its --jsonl is a valid empty file.
   if (!files.empty()) open_output(json_file, a.json_out, "JSON output");
@@ -868,7 +871,7 @@ int cmd_plan(const PlanArgs& a, bool scale_given, bool units_given) {
     }
     print_summary(human, plan);
     sg::cli::print_refined(human, plan.refined);
-    if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human, picture_stems, inputs, outputs);
+    if (!a.render_dir.empty()) write_pictures(a.render_dir, file, plan, human, picture_stems, input_set, outputs);
     if (!a.json_out.empty()) write_json(to_json(plan), json_file);
     if (!a.jsonl_out.empty()) {
       jsonl << to_json(plan).dump() << "\n";

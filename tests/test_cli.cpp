@@ -662,6 +662,15 @@ TEST_CASE("no output replaces a file the model refers to; an output is replaced 
       "timeout 120 ");
   CHECK(rp.code == 2);
   CHECK_MESSAGE(contains(rp.err, "--json and --render name the same file"), rp.err);
+  // an input named like a picture: the gripper file
+  const fs::path gripper_pic = pics / "bottle.view.html";
+  const Run g = slicegrasp_test::run_cli(kCli, {"gripper", "--print-default"});
+  REQUIRE(g.code == 0);
+  std::ofstream(gripper_pic, std::ios::binary) << g.out;
+  const std::string gripper_text = g.out;
+  check_clashes({{{"plan", kBottle, "--no-refine", "--gripper", gripper_pic.string(), "--render", pics.string()},
+                  "--render"}},
+                "is an input file", gripper_pic, gripper_text);
   fs::remove_all(rdir);
   fs::remove_all(pics);
 

@@ -8,12 +8,17 @@
 // never match: writing one twice loses nothing. One path existing and the
 // other not: different files. Host code (std::filesystem); thread-safe.
 //
+// file_id(path, &id): the device and inode of a regular file, the identity
+// same_file() compares, as a key; FileSet: a set of them, so asking whether a
+// path names one of many files is one stat and a lookup, not one stat each.
+//
 // output_clash(inputs, role, outputs, dash_is_stdout): the check every
 // command runs before it opens an output: the first output that
 // names an input or an earlier output, as a message, or "" when none does.
 #pragma once
 #include <cstddef>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -24,18 +29,58 @@
 namespace slicegrasp {
 namespace hostio {
 
-inline bool same_file(const std::string& a, const std::string& b) {
-  namespace fs = std::filesystem;
-  struct stat sa {}, sb {};
-  const bool ea = ::stat(a.c_str(), &sa) == 0, eb = ::stat(b.c_str(), &sb) == 0;
-  if ((ea && !S_ISREG(sa.st_mode)) || (eb && !S_ISREG(sb.st_mode))) return false;
-  if (ea && eb) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-  if (ea != eb) return false;
-  std::error_code e1, e2;
-  const fs::path ca = fs::weakly_canonical(fs::absolute(a, e1), e1);
-  const fs::path cb = fs::weakly_canonical(fs::absolute(b, e2), e2);
-  return !e1 && !e2 && ca == cb;
+/// Device and inode of a regular file.
+using FileId = std::pair<dev_t, ino_t>;
+
+/// True and *id when `path` names an existing regular file (symbolic links
+/// followed); false otherwise.
+inline bool file_id(const std::string& path, FileId* id) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
+  *id = FileId{st.st_dev, st.st_ino};
+  return true;
 }
+
+/// Files as same_file() compares them, so contains(p) is same_file(p, q) for
+/// some q of `paths`, in one stat and a lookup: existing regular files by
+/// file_id(), paths that do not exist by their absolute path with links and
+/// ".." resolved as far as they exist; other existing files (devices, pipes)
+/// never match.
+class FileSet {
+ public:
+  explicit FileSet(const std::vector<std::string>& paths) {
+    for (const std::string& p : paths) {
+      Key k;
+      if (key(p, &k)) keys_.insert(std::move(k));
+    }
+  }
+  bool contains(const std::string& path) const {
+    Key k;
+    return key(path, &k) && keys_.count(k) != 0;
+  }
+
+ private:
+  // (id, "") for an existing regular file, ({0, 0}, name) for a path that
+  // does not exist; false for any other file, or a name that cannot be resolved.
+  using Key = std::pair<FileId, std::string>;
+  static bool key(const std::string& path, Key* k) {
+    namespace fs = std::filesystem;
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0) {
+      if (!S_ISREG(st.st_mode)) return false;
+      *k = Key{FileId{st.st_dev, st.st_ino}, std::string()};
+      return true;
+    }
+    std::error_code ec;
+    const fs::path c = fs::weakly_canonical(fs::absolute(path, ec), ec);
+    if (ec) return false;
+    *k = Key{FileId{}, c.string()};
+    return true;
+  }
+  std::set<Key> keys_;
+};
+
+inline bool same_file(const std::string& a, const std::string& b) { return FileSet({b}).contains(a); }
 
 /// Outputs as (flag, path) pairs in the order the command names them, e.g.
 /// {"--csv", "a.csv"}. A path "" is no output; with `dash_is_stdout`, "-"
