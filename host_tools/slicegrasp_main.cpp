@@ -1198,10 +1198,10 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : kExitUsage;
   }
 
-  if (can_tools.parsed()) return can_tools.run();
   const std::string cmd = report->parsed()    ? "report"
                           : gripper->parsed() ? "gripper"
                           : scan->parsed()    ? "scan"
+                          : can_tools.parsed() && !app.get_subcommands().empty() ? app.get_subcommands().front()->get_name()
                                               : "plan";
   // A summary or table that did not reach standard output (a full disk, a
   // closed pipe) is a failure, not a success with the output lost.
@@ -1212,6 +1212,7 @@ int main(int argc, char** argv) {
               << (errno != 0 ? std::string(": ") + std::strerror(errno) : std::string()) << "\n";
     return rc == 0 ? 1 : rc;
   };
+  if (can_tools.parsed()) return stdout_checked(can_tools.run());
   try {
     if (plan->parsed()) {
       return stdout_checked(cmd_plan(pa, scale_opt->count() > 0, units_opt->count() > 0));

@@ -543,13 +543,19 @@ TEST_CASE("slicegrasp-mock and slicegrasp-gripper check every value at parsing: 
 #endif
 
 TEST_CASE("output that cannot reach standard output is a failure (exit 1), not a silent loss") {
-  for (const char* args : {"gripper --print-default", "plan '" SLICEGRASP_SOURCE_DIR "/data/bottle.obj' --no-refine"}) {
+  const fs::path log = fs::temp_directory_path() / ("slicegrasp-cli-stdout-" + std::to_string(getpid()) + ".log");
+  std::ofstream(log) << "(1700000000.000001) vcan0 123#00\n";
+  const std::string decode = "log decode '" + log.string() + "'";
+  for (const std::string& args :
+       {std::string("gripper --print-default"), std::string("plan '" SLICEGRASP_SOURCE_DIR "/data/bottle.obj' --no-refine"),
+        decode}) {
     CAPTURE(args);
     const std::string cmd = "'" + kCli + "' " + args + " >/dev/full 2>/dev/null";
     const int status = std::system(cmd.c_str());
     REQUIRE(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 1);
   }
+  fs::remove(log);
 }
 
 namespace {

@@ -94,6 +94,10 @@ std::size_t format_line(const LogFrame& f, char* out) noexcept {
     *p++ = '_';
     *p++ = kHex[f.len8_dlc];
   }
+  if (f.direction == 'R' || f.direction == 'T') {
+    *p++ = ' ';
+    *p++ = f.direction;
+  }
   *p++ = '\n';
   *p = '\0';
   return static_cast<std::size_t>(p - out);
@@ -111,6 +115,11 @@ bool parse_line(std::string_view s, LogFrame* out, ParseError* err) {
   std::size_t i = 0;
   if (s.empty()) return fail(err, 0, "empty line (expected '(seconds.microseconds) interface frame')");
   if (s[0] != '(') return fail(err, 0, "expected '(' starting the timestamp, found " + shown(s[0]));
+  // candump -x ends the line with " R" (received) or " T" (sent by this host).
+  if (s.size() >= 2 && s[s.size() - 2] == ' ' && (s.back() == 'R' || s.back() == 'T')) {
+    f.direction = s.back();
+    s.remove_suffix(2);
+  }
   i = 1;
   const std::size_t sec_start = i;
   std::int64_t sec = 0;
@@ -133,8 +142,10 @@ bool parse_line(std::string_view s, LogFrame* out, ParseError* err) {
   if (i - us_start != 6) return fail(err, i, "timestamp: expected exactly 6 digits of microseconds");
   if (i >= s.size() || s[i] != ')') return fail(err, i, "timestamp: expected ')' after 6 digits of microseconds");
   ++i;
-  if (i >= s.size() || s[i] != ' ') return fail(err, i, "expected one space after the timestamp");
-  ++i;
+  if (i >= s.size() || s[i] != ' ') return fail(err, i, "expected a space after the timestamp");
+  // candump right-aligns the names when it records several interfaces (%*s):
+  // the spaces before a shorter name are padding.
+  while (i < s.size() && s[i] == ' ') ++i;
   const std::size_t if_start = i;
   while (i < s.size() && s[i] != ' ' && s[i] != '\t') {
     if (static_cast<unsigned char>(s[i]) < 0x21 || static_cast<unsigned char>(s[i]) > 0x7E)

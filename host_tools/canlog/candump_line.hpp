@@ -8,8 +8,12 @@
 //
 // Line format (can-utils lib.c sprint_canframe with no separator, as
 // candump.c writes it in log-file mode):
-//   (SSSSSSSSSS.UUUUUU) IFACE FRAME\n
+//   (SSSSSSSSSS.UUUUUU) IFACE FRAME\n        or, with candump -x:  ... FRAME R\n
 //   seconds since the epoch, at least 10 digits zero padded; microseconds, 6 digits.
+//   IFACE: when candump records several interfaces it right-aligns the names
+//   to the longest, so more than one space may precede a name (read as padding;
+//   format_line() writes one space, as candump does for one interface).
+//   " R" / " T" (candump -x): received, or sent by this host (LogFrame::direction).
 //   FRAME, hex digits upper case:
 //     standard data     123#DEADBEEF         3 digits of the 11-bit id, 0..8 data bytes
 //     extended data     12345678#00          8 digits of the 29-bit id
@@ -25,8 +29,9 @@
 // 33658, so a time in microseconds fits an int64); interface names of 1..15
 // characters (IFNAMSIZ - 1); classic frames
 // 0..8 bytes, FD frames one of 0..8, 12, 16, 20, 24, 32, 48, 64 bytes. The
-// parser accepts upper or lower case hex and nothing else: no trailing text,
-// no comments (python-can and canplayer would trip on them too).
+// parser accepts upper or lower case hex and nothing else: no other trailing
+// text, no comments (python-can would trip on them). candump -d's
+// "DROPCOUNT: ..." lines are no frames: offline.hpp's reader handles them.
 // Host code (std::string); no global state; thread-safe (pure functions).
 #pragma once
 #include <cstddef>
@@ -59,6 +64,9 @@ struct LogFrame {
   /// (struct can_frame's len8_dlc, CAN_CTRLMODE_CC_LEN8_DLC); otherwise 0.
   std::uint8_t len8_dlc = 0;
   std::uint8_t data[64] = {};
+  /// candump -x's last field: 'R' received, 'T' sent from this host (the
+  /// socket's own frame, MSG_DONTROUTE); 0 when the log does not say.
+  char direction = 0;
 
   bool is_error() const noexcept { return (can_id & kErrFlag) != 0; }
   bool is_rtr() const noexcept { return !fd && (can_id & kRtrFlag) != 0; }
@@ -73,8 +81,8 @@ struct LogFrame {
 };
 
 /// Longest line format_line() writes, newline and terminating NUL included:
-/// "(" + 20-digit seconds + "." + 6 + ") " + 15 + " " + 8 + "##" + 1 + 128 + "\n".
-inline constexpr std::size_t kMaxLineChars = 1 + 20 + 1 + 6 + 2 + kMaxIfaceLen + 1 + 8 + 2 + 1 + 128 + 1 + 1;
+/// "(" + 20-digit seconds + "." + 6 + ") " + 15 + " " + 8 + "##" + 1 + 128 + " R" + "\n".
+inline constexpr std::size_t kMaxLineChars = 1 + 20 + 1 + 6 + 2 + kMaxIfaceLen + 1 + 8 + 2 + 1 + 128 + 2 + 1 + 1;
 
 /// Writes `f` as one candump -l line (with the trailing '\n') into `out`,
 /// which holds at least kMaxLineChars; returns the characters written

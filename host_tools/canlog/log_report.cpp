@@ -144,6 +144,11 @@ void print_summary(const LogStats& s, std::FILE* out) {
                  "warning: %" PRIu64 " frames are stamped earlier than the frame before them (the span and the rates "
                  "run from the earliest stamp to the latest)\n",
                  s.out_of_order());
+  if (s.drop_reports() > 0)
+    std::fprintf(out,
+                 "warning: the kernel dropped %" PRIu64 " frames before candump read them (%" PRIu64
+                 " DROPCOUNT lines): the log misses them\n",
+                 s.kernel_drops(), s.drop_reports());
   for (const auto& [k, c] : s.by_id()) {
     const std::string n = id_name(k);
     std::fprintf(out, "id %-14s %-24s %10" PRIu64 " frames %9.1f Hz\n", k.c_str(), n.c_str(), c.frames, rate(c));

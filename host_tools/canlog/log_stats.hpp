@@ -113,6 +113,12 @@ class LogStats {
   /// from several, or a clock step): the span still runs from the earliest
   /// to the latest stamp.
   std::uint64_t out_of_order() const noexcept { return out_of_order_; }
+  /// Frames the kernel dropped before the logger read them, as candump -d's
+  /// DROPCOUNT lines in the log report them (the recorder's own count of
+  /// socket drops goes to its sidecar instead).
+  void add_kernel_drops(std::uint64_t n) noexcept { kernel_drops_ += n; ++drop_reports_; }
+  std::uint64_t kernel_drops() const noexcept { return kernel_drops_; }
+  std::uint64_t drop_reports() const noexcept { return drop_reports_; }
 
   /// "0x024" (standard), "0x12345678x" (extended), "err:0x00000004" (error
   /// class), with "rtr:" / "fd:" prefixes for remote and FD frames.
@@ -125,6 +131,7 @@ class LogStats {
   std::map<int, SampleStream> streams_;
   std::map<int, NodeInfo> nodes_;
   std::int64_t first_us_ = 0, last_us_ = 0, prev_us_ = 0;
+  std::uint64_t kernel_drops_ = 0, drop_reports_ = 0;
 };
 
 }  // namespace canlog

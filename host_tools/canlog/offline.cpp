@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sys/stat.h>
 #include <map>
+#include <memory>
 #include <vector>
 
 #include "line_file.hpp"
@@ -20,48 +21,96 @@
 namespace slicegrasp {
 namespace canlog {
 
-std::uint64_t for_each_frame(const std::string& path, const std::function<void(const LogFrame&)>& fn) {
+namespace {
+
+bool take(std::string_view* s, std::string_view word) {
+  if (s->substr(0, word.size()) != word) return false;
+  s->remove_prefix(word.size());
+  return true;
+}
+
+// A run of 1..10 decimal digits (candump prints a 32-bit count).
+bool take_count(std::string_view* s, std::uint64_t* v) {
+  std::size_t n = 0;
+  *v = 0;
+  while (n < s->size() && n < 11 && (*s)[n] >= '0' && (*s)[n] <= '9') *v = *v * 10 + static_cast<unsigned>((*s)[n++] - '0');
+  if (n == 0 || n > 10) return false;
+  s->remove_prefix(n);
+  return true;
+}
+
+// candump -d's "DROPCOUNT: dropped N CAN frame[s] on 'NAME' socket (total drops M)".
+bool parse_dropcount(std::string_view s, DropReport* r) {
+  if (!s.empty() && s.back() == '\r') s.remove_suffix(1);
+  std::uint64_t total = 0;
+  if (!take(&s, "DROPCOUNT: dropped ") || !take_count(&s, &r->dropped) || !take(&s, " CAN frame")) return false;
+  (void)take(&s, "s");
+  if (!take(&s, " on '")) return false;
+  const std::size_t q = s.find("' socket (total drops ");
+  if (q == 0 || q == std::string_view::npos || q > kMaxIfaceLen) return false;
+  r->iface.assign(s.substr(0, q));
+  s.remove_prefix(q);
+  return take(&s, "' socket (total drops ") && take_count(&s, &total) && s == ")";
+}
+
+}  // namespace
+
+LogReader::LogReader(const std::string& path) : path_(path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw LogError(path + ": is a directory, not a log");
-  std::FILE* fp = std::fopen(path.c_str(), "rb");
-  if (fp == nullptr) throw LogError(path + ": cannot open: " + std::strerror(errno));
-  struct Closer {
-    std::FILE* f;
-    ~Closer() { std::fclose(f); }
-  } closer{fp};
+  fp_ = std::fopen(path.c_str(), "rb");
+  if (fp_ == nullptr) throw LogError(path + ": cannot open: " + std::strerror(errno));
+}
+
+LogReader::~LogReader() { std::fclose(fp_); }
+
+std::uint64_t LogReader::for_each_frame(const std::function<void(const LogFrame&)>& fn,
+                                        const std::function<void(const DropReport&)>& on_drop) {
   // A valid line is at most about 190 characters: a longer one (a file with no
   // newline, /dev/zero) is an error at once, not a read into all of memory.
-  constexpr std::size_t kLimit = 1024;
   std::string line;
-  line.reserve(kLimit);
+  line.reserve(kMaxLogLine);
   std::uint64_t lineno = 0, frames = 0;
   LogFrame f;
   ParseError pe;
+  DropReport drop;
   for (;;) {
     line.clear();
     int c = EOF;
     bool any = false;
-    while ((c = getc_unlocked(fp)) != EOF) {
+    while ((c = getc_unlocked(fp_)) != EOF) {
       any = true;
       if (c == '\n') break;
-      if (line.size() == kLimit) {
-        throw LogError(path + ":" + std::to_string(lineno + 1) + ": line longer than " + std::to_string(kLimit) +
-                       " characters (not a candump -l log?)");
+      if (line.size() == kMaxLogLine) {
+        throw LogError(path_ + ":" + std::to_string(lineno + 1) + ":" + std::to_string(kMaxLogLine + 1) +
+                       ": line longer than " + std::to_string(kMaxLogLine) + " characters (not a candump -l log?)");
       }
       line.push_back(static_cast<char>(c));
     }
     if (!any) break;
     ++lineno;
-    if (line.find_first_not_of(" \t\r") != std::string::npos) {
+    if (line.compare(0, 10, "DROPCOUNT:") == 0) {
+      if (!parse_dropcount(line, &drop))
+        throw LogError(path_ + ":" + std::to_string(lineno) +
+                       ":1: expected candump -d's \"DROPCOUNT: dropped N CAN frames on 'IFACE' socket (total drops M)\"");
+      if (on_drop) on_drop(drop);
+    } else if (line.find_first_not_of(" \t\r") != std::string::npos) {
       if (!parse_line(line, &f, &pe))
-        throw LogError(path + ":" + std::to_string(lineno) + ":" + std::to_string(pe.column) + ": " + pe.message);
+        throw LogError(path_ + ":" + std::to_string(lineno) + ":" + std::to_string(pe.column) + ": " + pe.message);
       ++frames;
       fn(f);
     }
     if (c == EOF) break;
   }
-  if (std::ferror(fp)) throw LogError(path + ": read error after line " + std::to_string(lineno) + ": " + std::strerror(errno));
+  if (std::ferror(fp_))
+    throw LogError(path_ + ": read error after line " + std::to_string(lineno) + ": " + std::strerror(errno));
   return frames;
+}
+
+std::uint64_t for_each_frame(const std::string& path, const std::function<void(const LogFrame&)>& fn,
+                             const std::function<void(const DropReport&)>& on_drop) {
+  LogReader r(path);
+  return r.for_each_frame(fn, on_drop);
 }
 
 int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
@@ -75,6 +124,15 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
     return 2;
   }
   LogStats stats;
+  // The log is opened first: a log that cannot be read must not cost an
+  // existing CSV its contents.
+  std::unique_ptr<LogReader> log;
+  try {
+    log = std::make_unique<LogReader>(o.log_path);
+  } catch (const LogError& e) {
+    std::fprintf(err, "slicegrasp log decode: error: %s\n", e.what());
+    return 2;
+  }
   LineFile csv;
   if (!o.csv_path.empty() && (!csv.open(o.csv_path) || !csv.append(kCsvHeader, std::strlen(kCsvHeader)))) {
     std::fprintf(err, "slicegrasp log decode: error: %s\n", csv.error().c_str());
@@ -88,35 +146,44 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
   std::map<int, std::vector<std::pair<double, double>>> currents;   // key node*2 + finger
   std::string rows;
   bool csv_failed = false;
+  const auto report_csv_failure = [&] {
+    std::fprintf(err, "slicegrasp log decode: error: %s: %" PRIu64 " of the CSV's %" PRIu64
+                 " lines (header included) not written\n",
+                 csv.error().c_str(), csv.not_written(), csv.not_written() + csv.written_lines());
+  };
   try {
-    for_each_frame(o.log_path, [&](const LogFrame& f) {
+    log->for_each_frame([&](const LogFrame& f) {
       const Decoded d = stats.add(f);
       // The series are kept in memory only for a plot, and only with frames the E2E check accepted.
       const bool plot = !o.plot_path.empty() && d.usable;
       if (d.kind == Decoded::kEncoder) {
         if (plot)
           for (int j = 0; j < 2; ++j) angles[d.node * 4 + d.finger * 2 + j].push_back({f.time_s(), d.encoder.raw[j]});
-        if (csv.is_open() && !csv_failed) {
+        if (csv.is_open()) {  // after a failure append() still counts the rows not written
           rows.clear();
           append_csv_rows(f, d, &rows);
           const std::size_t half = rows.find('\n') + 1;
-          if (!csv.append(rows.data(), half) || !csv.append(rows.data() + half, rows.size() - half)) csv_failed = true;
+          if (!csv.append(rows.data(), half)) csv_failed = true;
+          if (!csv.append(rows.data() + half, rows.size() - half)) csv_failed = true;
         }
       } else if (d.kind == Decoded::kMotor && plot) {
         currents[d.node * 2 + d.finger].push_back({f.time_s(), static_cast<double>(d.motor.current_a)});
       }
-    });
+    }, [&](const DropReport& r) { stats.add_kernel_drops(r.dropped); });
   } catch (const LogError& e) {
     std::fprintf(err, "slicegrasp log decode: error: %s\n", e.what());
-    if (csv.is_open() && csv.close() && !csv_failed)
-      std::fprintf(err, "slicegrasp log decode: %s holds only the %" PRIu64 " CSV rows of the frames before that line\n",
-                   o.csv_path.c_str(), csv.written_lines() - 1);
+    if (csv.is_open()) {
+      if (csv.close() && !csv_failed)
+        std::fprintf(err, "slicegrasp log decode: %s holds only the %" PRIu64 " CSV rows of the frames before that line\n",
+                     o.csv_path.c_str(), csv.written_lines() - 1);
+      else
+        report_csv_failure();
+    }
     return 2;
   }
   int rc = 0;
   if (csv.is_open() && (!csv.close() || csv_failed)) {
-    std::fprintf(err, "slicegrasp log decode: error: %s: %" PRIu64 " CSV rows not written\n", csv.error().c_str(),
-                 csv.not_written());
+    report_csv_failure();
     rc = 1;
   }
   std::fprintf(out, "log %s\n", o.log_path.c_str());
@@ -125,6 +192,7 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
     std::string e;
     nlohmann::json j = stats_json(stats);
     j["format"] = "slicegrasp-canlog-decode 1";
+    j["frames"]["dropped_by_kernel"] = stats.kernel_drops();  // candump -d's DROPCOUNT lines
     j["log"] = o.log_path;
     if (!write_text_file(o.json_path, j.dump(2) + "\n", "decoded statistics (--json)", &e)) {
       std::fprintf(err, "slicegrasp log decode: error: %s\n", e.c_str());

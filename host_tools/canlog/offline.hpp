@@ -3,13 +3,17 @@
 // Why it exists: `slicegrasp log decode` and `slicegrasp log replay` read the
 // files `slicegrasp log` or `candump -l` wrote, with one strict reader.
 //
-// for_each_frame(): reads FILE line by line; blank lines are skipped; any other
-// line that parse_line() refuses is an error "FILE:LINE:COLUMN: message"
-// (LogError). The callback sees each frame in file order.
+// LogReader / for_each_frame(): reads FILE line by line; blank lines are
+// skipped; candump -d's "DROPCOUNT: dropped N CAN frames on 'IFACE' socket
+// (total drops M)" lines go to `on_drop` (the kernel dropped N frames before
+// candump read them); any other line that parse_line() refuses is an error
+// "FILE:LINE:COLUMN: message" (LogError). The callback sees each frame in file
+// order.
 //
-// for_each_frame() reads lines of at most 1,024 characters (a frame line is
-// at most about 190: a longer one is an error at once, not a read into all of
-// memory) and names a directory as one.
+// Lines are at most kMaxLogLine characters (a frame line is at most about 190:
+// a longer one is an error at once, not a read into all of memory). A
+// directory or a file that cannot be opened is refused when the LogReader is
+// made, before anything is read, so decode creates no output for it.
 //
 // decode(): LogStats over every frame; CSV (log_report.hpp's columns) when
 // csv_path is set; the summary to `out`; an SVG (svg_plot.hpp) when plot_path
@@ -47,9 +51,35 @@ struct LogError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Calls `fn` per frame. Throws LogError (malformed line, unreadable file).
-/// Returns the number of frames.
-std::uint64_t for_each_frame(const std::string& path, const std::function<void(const LogFrame&)>& fn);
+inline constexpr std::size_t kMaxLogLine = 1024;
+
+/// One DROPCOUNT line of candump -d.
+struct DropReport {
+  std::uint64_t dropped = 0;  ///< frames the kernel dropped since the previous report
+  std::string iface;          ///< the socket's interface ("any" for candump any)
+};
+
+/// An open log. The constructor throws LogError for a directory or a file
+/// that cannot be opened.
+class LogReader {
+ public:
+  explicit LogReader(const std::string& path);
+  ~LogReader();
+  LogReader(const LogReader&) = delete;
+  LogReader& operator=(const LogReader&) = delete;
+  /// Calls `fn` per frame and `on_drop` (when set) per DROPCOUNT line. Throws
+  /// LogError (malformed line, read error). Returns the number of frames.
+  std::uint64_t for_each_frame(const std::function<void(const LogFrame&)>& fn,
+                               const std::function<void(const DropReport&)>& on_drop = {});
+
+ private:
+  std::string path_;
+  std::FILE* fp_ = nullptr;
+};
+
+/// LogReader(path).for_each_frame(fn, on_drop).
+std::uint64_t for_each_frame(const std::string& path, const std::function<void(const LogFrame&)>& fn,
+                             const std::function<void(const DropReport&)>& on_drop = {});
 
 struct DecodeOptions {
   std::string log_path;

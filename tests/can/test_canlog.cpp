@@ -102,6 +102,36 @@ TEST_CASE("candump -l lines: the forms can-utils writes") {
   CHECK(format_line(frame(0x7FF, {0xab}, 12, 7)) == "(0000000012.000007) vcan0 7FF#AB\n");
 }
 
+TEST_CASE("candump -l lines: candump's padding of several interfaces and its -x direction are read") {
+  // candump.c (can-utils 2020.11, Debian 12) writes a log line as
+  // "(%010lu.%06lu) %*s %s%s": the name right-aligned to the longest name it
+  // records, then the frame, then -x's " R" / " T". Lines made with that format:
+  char line[128];
+  std::snprintf(line, sizeof line, "(%010lu.%06lu) %*s %s%s", 1700000000ul, 5ul, 6, "can0", "024#AB00E803", "");
+  LogFrame f;
+  ParseError e;
+  REQUIRE_MESSAGE(parse_line(line, &f, &e), e.message);
+  CHECK(f.iface == "can0");
+  CHECK(f.id() == 0x024);
+  CHECK(f.len == 4);
+  CHECK(f.direction == 0);
+  std::snprintf(line, sizeof line, "(%010lu.%06lu) %*s %s%s", 1700000000ul, 6ul, 6, "vcan10", "123#R", " T");
+  REQUIRE_MESSAGE(parse_line(line, &f, &e), e.message);
+  CHECK(f.iface == "vcan10");
+  CHECK(f.is_rtr());
+  CHECK(f.direction == 'T');
+  CHECK(format_line(f) == std::string(line) + "\n");  // the direction is kept both ways
+  std::snprintf(line, sizeof line, "(%010lu.%06lu) %*s %s%s", 1700000000ul, 7ul, 5, "can1", "02E#", " R");
+  REQUIRE_MESSAGE(parse_line(line, &f, &e), e.message);
+  CHECK(f.len == 0);
+  CHECK(f.direction == 'R');
+  // still refused: other trailing text, and a name missing after the padding
+  CHECK_FALSE(parse_line("(1700000000.000001) vcan0 123#00 X", &f, &e));
+  CHECK(e.column == 33);
+  CHECK_FALSE(parse_line("(1700000000.000001)    ", &f, &e));
+  CHECK(e.message == "expected an interface name after the timestamp");
+}
+
 TEST_CASE("candump -l lines: parse what the formatter writes, randomized round trip") {
   std::mt19937_64 rng(sgtest::g_seed);
   const int fd_lens[] = {0, 1, 7, 8, 12, 16, 20, 24, 32, 48, 64};
@@ -160,7 +190,7 @@ TEST_CASE("candump -l lines: bad input is refused with the column and the reason
       {"(1700000000) vcan0 123#00", 12, "expected '.'"},
       {"(1700000000.12345) vcan0 123#00", 18, "6 digits"},
       {"(1700000000.1234567) vcan0 123#00", 19, "expected ')'"},
-      {"(1700000000.123456)vcan0 123#00", 20, "one space"},
+      {"(1700000000.123456)vcan0 123#00", 20, "a space after the timestamp"},
       {"(1700000000.123456) vcan0", 26, "one space and a frame"},
       {"(1700000000.123456) averyveryverylongname 123#00", 21, "longer than 15"},
       {"(1700000000.123456) vcan0 12#00", 27, "3 (standard) or 8 (extended)"},
@@ -170,7 +200,7 @@ TEST_CASE("candump -l lines: bad input is refused with the column and the reason
       {"(1700000000.123456) vcan0 123#0G", 32, "expected a hex digit"},
       {"(1700000000.123456) vcan0 123#000102030405060708", 47, "more than 8 bytes"},
       {"(1700000000.123456) vcan0 123#R9", 32, "DLC digit 0..8"},
-      {"(1700000000.123456) vcan0 123#R1 T", 33, "after the DLC"},
+      {"(1700000000.123456) vcan0 123#R1 X", 33, "after the DLC"},  // " R" / " T" are candump -x's
       {"(1700000000.123456) vcan0 123##", 32, "one hex digit of flags"},
       {"(1700000000.123456) vcan0 123##0112233445566778899", 51, "not a CAN FD length"},
       {"(1700000000.123456) vcan0 123#00 # comment", 33, "expected a hex digit"},
@@ -415,7 +445,7 @@ TEST_CASE("decode: a malformed line names the file, the line and the column") {
     for_each_frame(path, [](const LogFrame&) {});
     FAIL("no error");
   } catch (const LogError& e) {
-    CHECK(std::string(e.what()) == path + ":2: line longer than 1024 characters (not a candump -l log?)");
+    CHECK(std::string(e.what()) == path + ":2:1025: line longer than 1024 characters (not a candump -l log?)");
   }
   try {
     for_each_frame("/tmp", [](const LogFrame&) {});
@@ -437,6 +467,81 @@ TEST_CASE("decode: a malformed line names the file, the line and the column") {
   }
   CHECK_THROWS_AS(for_each_frame(path, [](const LogFrame&) {}), LogError);
   unlink(path.c_str());
+}
+
+TEST_CASE("decode: candump -d's DROPCOUNT lines are counted as the kernel's drops, not refused") {
+  const std::string log = tmp_path("drops.log"), json = tmp_path("drops.json");
+  {
+    std::ofstream o(log);
+    o << "(1700000000.000001) vcan0 123#00\n"
+      << "DROPCOUNT: dropped 3 CAN frames on 'vcan0' socket (total drops 3)\n"
+      << "(1700000000.000002) vcan0 123#01\n"
+      << "DROPCOUNT: dropped 1 CAN frame on 'vcan0' socket (total drops 4)\n";
+  }
+  std::uint64_t frames = 0, dropped = 0, reports = 0;
+  CHECK(for_each_frame(log, [&](const LogFrame&) { ++frames; },
+                       [&](const DropReport& r) {
+                         dropped += r.dropped;
+                         ++reports;
+                         CHECK(r.iface == "vcan0");
+                       }) == 2);
+  CHECK(frames == 2);
+  CHECK(dropped == 4);
+  CHECK(reports == 2);
+  DecodeOptions o;
+  o.log_path = log;
+  o.json_path = json;
+  std::string msg;
+  REQUIRE_MESSAGE(decode_to(o, &msg) == 0, msg);
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  CHECK(j["frames"]["total"] == 2);
+  CHECK(j["frames"]["dropped_by_kernel"] == 4);
+  // a DROPCOUNT line in another form is an error naming the line
+  std::ofstream(log) << "(1700000000.000001) vcan0 123#00\nDROPCOUNT: dropped many CAN frames\n";
+  try {
+    for_each_frame(log, [](const LogFrame&) {});
+    FAIL("no error");
+  } catch (const LogError& e) {
+    CHECK(std::string(e.what()).rfind(log + ":2:1: expected candump -d's", 0) == 0);
+  }
+  unlink(log.c_str());
+  unlink(json.c_str());
+}
+
+TEST_CASE("decode: a log that cannot be read leaves an existing CSV alone; a CSV that cannot be written counts every line") {
+  const std::string csv = tmp_path("keep.csv"), log = tmp_path("rows.log");
+  std::ofstream(csv) << "earlier rows\n";
+  std::string msg;
+  DecodeOptions o;
+  o.log_path = tmp_path("missing.log");
+  o.csv_path = csv;
+  CHECK(decode_to(o, &msg) == 2);
+  o.log_path = "/tmp";
+  CHECK(decode_to(o, &msg) == 2);
+  std::ifstream in(csv);
+  std::string first;
+  std::getline(in, first);
+  CHECK(first == "earlier rows");
+  // 2,000 encoder frames are 4,000 rows and the header: every one of the 4,001
+  // lines is counted when the CSV is /dev/full, not only the first buffer's
+  {
+    std::ofstream l(log);
+    for (int k = 0; k < 2000; ++k) {
+      sgp_encoder e{};
+      e.sample = static_cast<std::uint8_t>(k);
+      e.alive = static_cast<std::uint8_t>(k & 0xF);
+      sgp_frame s;
+      REQUIRE(sgp_pack_encoder(1, 0, &e, &s) == SGP_OK);
+      l << format_line(from_sgp(s, 1700000000000000 + 500 * k));
+    }
+  }
+  o.log_path = log;
+  o.csv_path = "/dev/full";
+  CHECK(decode_to(o, &msg) == 1);
+  CHECK_MESSAGE(msg.find(": 4001 of the CSV's 4001 lines (header included) not written") != std::string::npos, msg);
+  unlink(csv.c_str());
+  unlink(log.c_str());
 }
 
 TEST_CASE("decode: --json and --plot replace their files only when complete, and name them on failure") {
