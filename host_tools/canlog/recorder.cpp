@@ -1,7 +1,9 @@
 // canlog/recorder.cpp — the recording loop.
 #include "recorder.hpp"
 
+#include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <vector>
@@ -60,7 +62,8 @@ class Run {
   std::vector<FileRecord> files_;
   LogStats stats_;
   RawCanSocket sock_;
-  double file_first_s_ = -1;
+  std::int64_t file_first_us_ = -1;  // receive time of the current file's first frame (us)
+  std::int64_t rotate_us_ = 0;       // --rotate-time in whole microseconds
   std::uint64_t received_ = 0;
   std::uint64_t lost_after_error_ = 0;  // frames received after the log failed
   bool write_failed_ = false;
@@ -76,7 +79,7 @@ bool Run::open_next_log() {
     std::snprintf(b, sizeof b, "_%03d", index_++);
     path = paths_.stem + b + paths_.ext;
   }
-  file_first_s_ = -1;
+  file_first_us_ = -1;
   if (!log_.open(path)) {
     std::fprintf(err_, "slicegrasp log: error: %s\n", log_.error().c_str());
     return false;
@@ -102,9 +105,11 @@ bool Run::handle(const LogFrame& f) {
   const std::size_t n = format_line(f, line_);
   if (rotating_ && log_.written_bytes() + log_.pending_bytes() > 0) {
     const bool by_size = o_.rotate_bytes > 0 && log_.written_bytes() + log_.pending_bytes() + n > o_.rotate_bytes;
-    const bool by_time = o_.rotate_s > 0 && file_first_s_ >= 0 && f.time_s() - file_first_s_ >= o_.rotate_s;
+    // in whole microseconds, as the stamps are: a frame exactly S past the first opens the next file
+    const bool by_time = rotate_us_ > 0 && file_first_us_ >= 0 && f.time_us() - file_first_us_ >= rotate_us_;
     if (by_size || by_time) {
       if (!close_log()) {
+        ++lost_after_error_;  // this frame was never appended
         report_write_error(log_);
         return false;
       }
@@ -115,7 +120,7 @@ bool Run::handle(const LogFrame& f) {
       }
     }
   }
-  if (file_first_s_ < 0) file_first_s_ = f.time_s();
+  if (file_first_us_ < 0) file_first_us_ = f.time_us();
   const Decoded d = stats_.add(f);
   if (!log_.append(line_, n)) {
     report_write_error(log_);
@@ -160,9 +165,12 @@ int Run::finish(int rc, const char* reason, std::FILE* out) {
     }
     files_.push_back({csv_.path(), "csv", csv_.written_lines(), csv_.written_bytes(), csv_.not_written()});
   }
-  std::uint64_t not_written = lost_after_error_;
-  for (const FileRecord& fr : files_)
-    if (fr.kind == "log") not_written += fr.not_written;
+  std::uint64_t not_written = lost_after_error_, written = 0;
+  for (const FileRecord& fr : files_) {
+    if (fr.kind != "log") continue;
+    not_written += fr.not_written;
+    written += fr.lines;
+  }
   nlohmann::json j = stats_json(stats_);
   j["format"] = "slicegrasp-canlog-sidecar 1";
   j["tool"] = "slicegrasp log";
@@ -188,7 +196,7 @@ int Run::finish(int rc, const char* reason, std::FILE* out) {
   }
   std::fprintf(out, "slicegrasp log: %s: %" PRIu64 " frames received, %" PRIu64 " written to %zu file(s), %" PRIu64
                " not written, socket drops %u, stop: %s, sidecar %s\n",
-               o_.iface.c_str(), received_, received_ - not_written, files_.size() - (o_.csv_path.empty() ? 0 : 1),
+               o_.iface.c_str(), received_, written, files_.size() - (o_.csv_path.empty() ? 0 : 1),
                not_written, sock_.drops(), reason, side.c_str());
   std::fflush(out);
   return rc;
@@ -222,6 +230,7 @@ int Run::go(const std::atomic<bool>& stop, std::FILE* out) {
   if (o_.log_path.empty()) o_.log_path = default_log_name();
   paths_ = split(o_.log_path);
   rotating_ = o_.rotate_bytes > 0 || o_.rotate_s > 0;
+  if (o_.rotate_s > 0) rotate_us_ = std::max<std::int64_t>(1, std::llround(o_.rotate_s * 1e6));
   if (!o_.csv_path.empty() && csv_collides()) return 2;
   if (!sock_.open(o_.iface)) {
     std::fprintf(err_, "slicegrasp log: error: %s\n", sock_.error().c_str());
@@ -249,7 +258,8 @@ int Run::go(const std::atomic<bool>& stop, std::FILE* out) {
     for (;;) {
       const RawCanSocket::Result r = sock_.receive(&f);
       if (r == RawCanSocket::Result::kOk) {
-        if (failed) {
+        if (failed) {  // received, never written
+          ++received_;
           ++lost_after_error_;
           continue;
         }
@@ -325,6 +335,10 @@ std::string default_log_name() {
 int record(const RecordOptions& o, const std::atomic<bool>& stop, std::FILE* out, std::FILE* err) {
   if (o.iface.empty()) {
     std::fprintf(err, "slicegrasp log: error: no interface given\n");
+    return 2;
+  }
+  if (!(o.rotate_s >= 0 && o.rotate_s <= 1e9)) {
+    std::fprintf(err, "slicegrasp log: error: --rotate-time must lie in [0, 1e9] s\n");
     return 2;
   }
   if (o.rotate_bytes > 0 && o.rotate_s > 0) {

@@ -10,7 +10,8 @@
 //    flush_interval_s); optionally the decoded CSV (log_report.hpp);
 //  * rotation: with rotate_bytes > 0 (a file never exceeds it, one line at
 //    least) or rotate_s > 0 (a new file when a frame's time is rotate_s past
-//    the current file's first frame), files are STEM_000.log, STEM_001.log...;
+//    the current file's first frame, or more; compared in whole microseconds,
+//    as the stamps are), files are STEM_000.log, STEM_001.log...;
 //    without rotation the log is exactly `log_path`;
 //  * stops when `stop` becomes true (SIGINT/SIGTERM in the CLI), after
 //    duration_s > 0, or on an error; on a stop it first reads every frame still
@@ -36,7 +37,7 @@ struct RecordOptions {
   std::string log_path;           ///< "" = candump-YYYY-MM-DD_HHMMSS.log (local time, as candump)
   std::string csv_path;           ///< "" = no CSV
   std::uint64_t rotate_bytes = 0; ///< 0 = no size rotation; else >= 4096
-  double rotate_s = 0;            ///< 0 = no time rotation; else > 0
+  double rotate_s = 0;            ///< 0 = no time rotation; else (0, 1e9] s, rounded to whole us (at least 1)
   double duration_s = 0;          ///< 0 = until stopped
   double flush_interval_s = 0.25; ///< longest time a received frame waits in memory
 };

@@ -63,6 +63,9 @@ endif()
 if(TARGET slicegrasp_canlog)
   slicegrasp_test(can.canlog test_canlog.cpp)
   target_link_libraries(test_can.canlog PRIVATE slicegrasp::canlog)
+  # the recorder against a fake RawCanSocket defined in the test (raw_socket.o is then not linked)
+  slicegrasp_test(can.recorder test_recorder.cpp)
+  target_link_libraries(test_can.recorder PRIVATE slicegrasp::canlog)
   slicegrasp_headers_alone(can.canlog_headers_compile_alone slicegrasp_canlog_header_alone slicegrasp_canlog_cli
     candump_line.hpp log_stats.hpp line_file.hpp log_report.hpp svg_plot.hpp raw_socket.hpp recorder.hpp
     offline.hpp commands.hpp)
