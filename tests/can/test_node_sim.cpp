@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "slicegrasp/gripper/gripper_client.hpp"
+#include "slicegrasp/mock/mock_gripper.hpp"
 #include "support/sim_bus.hpp"
 
 using namespace slicegrasp;
@@ -40,16 +41,30 @@ std::vector<sgp_frame> drain(sgtest::SimEndpoint& host, std::uint8_t cmd) {
   return out;
 }
 
-void send_state(sgtest::SimWorld& w, sgp_e2e_sender& tx, std::uint8_t cmd) {
-  sgp_state_cmd m{sgp_e2e_next(&tx), cmd};
-  sgp_frame f;
-  REQUIRE(sgp_pack_state_cmd(1, &m, &f) == SGP_OK);
+// Sends one frame through a transceiver (the node's side of the mock).
+void push(const sgp_frame& f, hal::CanTransceiver& t) {
   hal::CanFrame c;
   c.id = f.id;
   c.len = f.len;
   for (int i = 0; i < 8; ++i) c.data[i] = f.data[i];
-  w.node_end.inbox.push_back(c);
+  REQUIRE(t.send(c, 0) == hal::Status::kOk);
 }
+
+// Queues one frame for the node.
+void push(sgtest::SimEndpoint& node_end, const sgp_frame& f) {
+  hal::CanFrame c;
+  c.id = f.id;
+  c.len = f.len;
+  for (int i = 0; i < 8; ++i) c.data[i] = f.data[i];
+  node_end.inbox.push_back(c);
+}
+void push_state(sgtest::SimEndpoint& to, sgp_e2e_sender& tx, std::uint8_t cmd) {
+  sgp_state_cmd m{sgp_e2e_next(&tx), cmd};
+  sgp_frame f;
+  REQUIRE(sgp_pack_state_cmd(1, &m, &f) == SGP_OK);
+  push(to, f);
+}
+void send_state(sgtest::SimWorld& w, sgp_e2e_sender& tx, std::uint8_t cmd) { push_state(w.node_end, tx, cmd); }
 
 // Points of a cylinder with axis along y, in the gripper frame (identity pose).
 std::vector<double> cylinder(double cx, double cz, double r) {
@@ -397,4 +412,350 @@ TEST_CASE("disable with no time still sends DISABLE (outside connect() there is 
   CHECK(client.disable(0) == gripper::ClientError::kTimeout);  // no time to see it
   w.advance(5000000);
   CHECK(w.node.state() == SGP_NODE_DISABLED);
+}
+
+// ---- faults that must stay faults (from a review of the node and the client) ----
+
+namespace {
+
+void push_tendon(sgtest::SimEndpoint& to, sgp_e2e_sender& tx, int finger, std::uint8_t mode, float setpoint) {
+  sgp_tendon_cmd t{sgp_e2e_next(&tx), mode, setpoint, 0.05f, 20.0f};
+  sgp_frame f;
+  REQUIRE(sgp_pack_tendon_cmd(1, static_cast<std::uint8_t>(finger), &t, &f) == SGP_OK);
+  push(to, f);
+}
+void push_heartbeat(sgtest::SimEndpoint& to, sgp_e2e_sender& tx) {
+  sgp_host_heartbeat h{sgp_e2e_next(&tx), 1};
+  sgp_frame f;
+  REQUIRE(sgp_pack_host_heartbeat(1, &h, &f) == SGP_OK);
+  push(to, f);
+}
+
+// Encoders whose bus can fail (kIo), a motor whose reading can turn NaN or
+// whose driver can refuse a current, in front of the plant's.
+struct FlakyEncoders final : public hal::JointEncoders {
+  explicit FlakyEncoders(hal::JointEncoders& in) : inner(in) {}
+  hal::JointEncoders& inner;
+  bool io = false;
+  hal::Status driver_read(hal::EncoderSample* out) noexcept override {
+    return io ? hal::Status::kIo : inner.read(out);
+  }
+};
+struct FlakyMotor final : public hal::TendonMotor {
+  explicit FlakyMotor(hal::TendonMotor& in) : inner(in) {}
+  hal::TendonMotor& inner;
+  bool nan = false, refuse = false;
+  hal::Status driver_set_current(float a) noexcept override {
+    return refuse ? hal::Status::kIo : inner.set_current(a);  // a dead driver: 0 A refused too
+  }
+  hal::Status driver_read(hal::MotorReading* out) noexcept override {
+    const hal::Status s = inner.read(out);
+    if (nan) out->spool_angle_rad = std::nanf("");
+    return s;
+  }
+  float driver_current_limit_a() noexcept override { return inner.current_limit_a(); }
+  float driver_torque_constant() noexcept override { return inner.torque_constant_nm_per_a(); }
+};
+struct FlakyWorld {
+  sgtest::SimClock clock;
+  sgtest::SimEndpoint node_end, host_end;
+  mock::GripperPlant plant;
+  mock::PlantMotor pm0, pm1;
+  mock::PlantEncoders penc;
+  FlakyMotor m0;
+  FlakyEncoders enc;
+  node::GripperNode node;
+  explicit FlakyWorld(const GripperModel& g)
+      : plant(g, mock::PlantConfig{}), pm0(plant, 0), pm1(plant, 1), penc(plant), m0(pm0), enc(penc),
+        node(node::NodeConfig{1, static_cast<float>(g.tendon.spool_radius)}, node_end, m0, pm1, enc, clock) {
+    node_end.peer = &host_end;
+    host_end.peer = &node_end;
+    node_end.clock = host_end.clock = &clock;
+  }
+  void advance(std::int64_t ns) {
+    for (std::int64_t d = 0; d < ns; d += 1000000) {
+      clock.t += 1000000;
+      plant.step(0.001);
+      node.step();
+    }
+  }
+};
+
+}  // namespace
+
+TEST_CASE("FAULT_RESET is refused while the cause persists; REBOOT keeps the faults latched") {
+  sgtest::SimWorld w(default_gripper());
+  sgp_e2e_sender st{0}, tt{0}, hb{0};
+  w.advance(2000000);
+  w.enc.magnet_low(0, true);
+  w.advance(20000000);  // N = 10 bad reads latch the fault
+  REQUIRE(w.node.state() == SGP_NODE_FAULT);
+  // the magnet is still low: FAULT_RESET is refused with FAULT_ACTIVE, named in the next heartbeat
+  w.host_end.inbox.clear();
+  push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
+  w.advance(150000000);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  auto hbs = drain(w.host_end, SGP_CMD_NODE_HEARTBEAT);
+  REQUIRE(!hbs.empty());
+  sgp_node_heartbeat h{};
+  REQUIRE(sgp_unpack_node_heartbeat(&hbs.back(), &h) == SGP_OK);
+  CHECK(h.state == SGP_NODE_FAULT);
+  CHECK(h.last_reject == SGP_REJECT_FAULT_ACTIVE);
+  CHECK((h.faults & SGP_FAULT_ENCODER_F0) != 0);
+  // and the batch that used to drive the motor (FAULT_RESET, ENABLE, a command) leaves it at 0 A
+  push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
+  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+  push_tendon(w.node_end, tt, 0, SGP_MODE_VELOCITY, 0.05f);
+  double max_current = 0;
+  for (int i = 0; i < 30; ++i) {
+    if (i % 5 == 0) push_heartbeat(w.node_end, hb);
+    w.advance(1000000);
+    CHECK(w.node.state() == SGP_NODE_FAULT);
+    max_current = std::max(max_current, std::abs(w.plant.current(0)));
+  }
+  CHECK(max_current == 0.0);
+  // REBOOT: VERSION again, but the latched fault brings it back to FAULT, not DISABLED
+  w.host_end.inbox.clear();
+  push_state(w.node_end, st, SGP_STATE_CMD_REBOOT);
+  w.advance(2000000);
+  CHECK(drain(w.host_end, SGP_CMD_VERSION).size() == 1);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  CHECK((w.node.faults() & SGP_FAULT_ENCODER_F0) != 0);
+  st = sgp_e2e_sender{0};  // the node's receivers restart with REBOOT
+  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+  w.advance(2000000);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  // the magnet back: FAULT_RESET now clears it, and ENABLE works
+  w.enc.magnet_low(0, false);
+  w.advance(2000000);
+  push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_DISABLED);
+  CHECK(w.node.faults() == 0);
+  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_ENABLED);
+}
+
+TEST_CASE("REBOOT after a watchdog fault: VERSION, then FAULT until FAULT_RESET; ENABLE is refused") {
+  sgtest::SimWorld w(default_gripper());
+  sgp_e2e_sender st{0};
+  w.advance(2000000);
+  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+  w.advance(1000000);
+  REQUIRE(w.node.state() == SGP_NODE_ENABLED);
+  w.advance(400000000);  // no heartbeat: the watchdog trips
+  REQUIRE(w.node.state() == SGP_NODE_FAULT);
+  push_state(w.node_end, st, SGP_STATE_CMD_REBOOT);
+  w.advance(2000000);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  CHECK((w.node.faults() & SGP_FAULT_WATCHDOG) != 0);
+  st = sgp_e2e_sender{0};
+  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);  // the watchdog's cause is gone with this command
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_DISABLED);
+}
+
+TEST_CASE("an encoder read that fails (kIo): the angles sent are flagged STALE and N failures latch a fault") {
+  FlakyWorld w(default_gripper());
+  w.advance(5000000);
+  w.enc.io = true;
+  w.host_end.inbox.clear();
+  w.advance(20000000);  // 20 failed reads, N = 10
+  int frames = 0, stale = 0;
+  for (const sgp_frame& s : drain(w.host_end, SGP_CMD_ENCODER_F0)) {
+    sgp_encoder e{};
+    REQUIRE(sgp_unpack_encoder(&s, nullptr, &e) == SGP_OK);
+    ++frames;
+    if ((e.flags[0] & SGP_ENC_STALE) && (e.flags[1] & SGP_ENC_STALE)) ++stale;
+  }
+  CHECK(frames > 10);
+  CHECK(stale == frames);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  CHECK((w.node.faults() & SGP_FAULT_ENCODER_F0) != 0);
+  CHECK((w.node.faults() & SGP_FAULT_ENCODER_F1) != 0);
+  CHECK(w.node.counters().encoder_read_failures >= 20);
+  // FAULT_RESET while the reads still fail is refused; once they work again it is accepted
+  sgp_e2e_sender st{0};
+  push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  w.enc.io = false;
+  w.advance(2000000);
+  push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
+  w.advance(1000000);
+  CHECK(w.node.state() == SGP_NODE_DISABLED);
+}
+
+TEST_CASE("a motor reading of NaN, or a current the driver refuses, unpowers the motor and latches a motor fault") {
+  for (const bool nan : {true, false}) {
+    CAPTURE(nan);
+    FlakyWorld w(default_gripper());
+    sgp_e2e_sender st{0}, tt{0}, hb{0};
+    w.advance(2000000);
+    push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+    w.advance(1000000);
+    REQUIRE(w.node.state() == SGP_NODE_ENABLED);
+    push_tendon(w.node_end, tt, 0, SGP_MODE_POSITION, 0.020f);
+    push_heartbeat(w.node_end, hb);
+    w.advance(3000000);
+    REQUIRE(std::abs(w.plant.current(0)) > 0.1);  // closing
+    w.host_end.inbox.clear();
+    (nan ? w.m0.nan : w.m0.refuse) = true;
+    for (int k = 0; k < 4; ++k) {
+      push_heartbeat(w.node_end, hb);
+      w.advance(50000000);
+    }
+    CHECK(w.node.state() == SGP_NODE_FAULT);
+    CHECK((w.node.faults() & SGP_FAULT_MOTOR) != 0);
+    // (a driver that refuses every command keeps its last current: only the fault can be raised)
+    if (nan) CHECK(w.plant.current(0) == 0.0);
+    CHECK(w.plant.current(1) == 0.0);
+    CHECK(drain(w.host_end, SGP_CMD_FAULT).size() == 1);  // one EMCY for the fault
+    // still failing: FAULT_RESET is refused
+    push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
+    w.advance(2000000);
+    CHECK(w.node.state() == SGP_NODE_FAULT);
+    (nan ? w.m0.nan : w.m0.refuse) = false;
+    w.advance(2000000);
+    push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
+    w.advance(2000000);
+    CHECK(w.node.state() == SGP_NODE_DISABLED);
+  }
+}
+
+TEST_CASE("execute(): a tendon command the protocol cannot carry is an error, with nothing sent") {
+  sgtest::SimWorld w(default_gripper());
+  gripper::ClientConfig cfg;
+  cfg.margin_m = 0.010;  // 24.1 mm at the joint limits + 10 mm: beyond the field's 32.767 mm
+  gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+  REQUIRE(client.connect(2000000000) == gripper::ClientError::kOk);
+  std::size_t tendon_frames = 0;
+  w.host_end.on_send = [&](hal::CanFrame& f) {
+    if (is_cmd(f, SGP_CMD_TENDON_F0) || is_cmd(f, SGP_CMD_TENDON_F1)) ++tendon_frames;
+    return true;
+  };
+  const GripperModel g = default_gripper();
+  const double hi[2] = {static_cast<double>(g.finger.proximal_limits.hi), static_cast<double>(g.finger.distal_limits.hi)};
+  const double theta[2][2] = {{hi[0], hi[1]}, {hi[0], hi[1]}};
+  gripper::ExecuteResult r;
+  CHECK(client.execute(theta, 5000000000, &r) == gripper::ClientError::kInvalidArgument);
+  CHECK(tendon_frames == 0);
+  CHECK(std::string(client.failure()).find("tendon command outside the protocol") != std::string::npos);
+  CHECK(client.state() == gripper::ClientState::kReady);
+  // the same client still executes a reachable grasp
+  const double ok[2][2] = {{0.3, 0.2}, {0.3, 0.2}};
+  CHECK(client.execute(ok, 5000000000, &r) == gripper::ClientError::kOk);
+  CHECK(tendon_frames > 0);
+}
+
+TEST_CASE("execute(): a node fault mid-grasp is kNodeFault even when the heartbeats after it are lost") {
+  const GripperModel g = default_gripper();
+  for (const bool lose_emcy : {false, true}) {
+    CAPTURE(lose_emcy);
+    sgtest::SimWorld w(g);
+    gripper::GripperClient client(g, gripper::ClientConfig{}, w.host_end, w.clock);
+    REQUIRE(client.connect(2000000000) == gripper::ClientError::kOk);
+    // finger 0's encoder fails 50 ms into the grasp; the first two node
+    // heartbeats after the fault are lost (and, in the second run, the EMCY)
+    const std::int64_t t0 = w.clock.now_ns();
+    int dropped = 0;
+    w.node_end.on_send = [&](hal::CanFrame& f) {
+      if (w.clock.now_ns() - t0 >= 50000000) w.enc.magnet_low(0, true);
+      if (w.node.state() != SGP_NODE_FAULT) return true;
+      if (lose_emcy && is_cmd(f, SGP_CMD_FAULT)) return false;
+      if (dropped < 2 && is_cmd(f, SGP_CMD_NODE_HEARTBEAT)) {
+        ++dropped;
+        return false;
+      }
+      return true;
+    };
+    const double theta[2][2] = {{0.6, 0.5}, {0.6, 0.5}};
+    gripper::ExecuteResult r;
+    CHECK(client.execute(theta, 5000000000, &r) == gripper::ClientError::kNodeFault);
+    CHECK(w.node.state() == SGP_NODE_FAULT);
+    CHECK(client.state() == gripper::ClientState::kFault);
+  }
+}
+
+TEST_CASE("connect() again after the node was lost asks the node afresh (no stale heartbeat)") {
+  sgtest::SimWorld w(default_gripper());
+  gripper::ClientConfig cfg;
+  gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+  REQUIRE(client.connect(2000000000) == gripper::ClientError::kOk);
+  bool blocked = true;
+  const std::int64_t t_block = w.clock.now_ns();
+  w.node_end.on_send = [&](hal::CanFrame& f) {
+    if (!blocked) return true;
+    if (is_cmd(f, SGP_CMD_NODE_HEARTBEAT) && w.clock.now_ns() - t_block > 1000000000) blocked = false;
+    return false;
+  };
+  gripper::ClientError e = gripper::ClientError::kOk;
+  while (e == gripper::ClientError::kOk) e = client.service(10000000);
+  REQUIRE(e == gripper::ClientError::kNodeLost);
+  while (blocked) w.advance(1000000);  // the link comes back just after a node heartbeat
+  w.host_end.inbox.clear();
+  REQUIRE(w.node.state() == SGP_NODE_FAULT);  // its watchdog tripped meanwhile
+  CHECK_MESSAGE(client.connect(5000000000) == gripper::ClientError::kOk, client.failure());
+  CHECK(w.node.state() == SGP_NODE_ENABLED);
+  CHECK(client.counters().node_lost == 1);
+}
+
+namespace {
+// A socket that takes every frame written (for the mock's FaultyCan in front of it).
+int written_frames = 0;
+int k_socket(int, int, int) { return 42; }
+int k_bind(int, const void*, unsigned) { return 0; }
+int k_setsockopt(int, int, int, const void*, unsigned) { return 0; }
+int k_close(int) { return 0; }
+int k_poll(pollfd*, unsigned long, int) { return 0; }
+long k_recvmsg(int, msghdr*, int) {
+  errno = EAGAIN;
+  return -1;
+}
+long k_write(int, const void*, unsigned long n) {
+  ++written_frames;
+  return static_cast<long>(n);
+}
+int k_ifindex(const char*, bool* up) {
+  *up = true;
+  return 3;
+}
+std::int64_t k_now() { return 0; }
+void k_sleep(std::int64_t) {}
+const drivers::SysCalls kTakeAll{k_socket, k_bind, k_setsockopt, k_close, k_poll,
+                                 k_recvmsg, k_write, k_ifindex, k_now, k_sleep};
+}  // namespace
+
+TEST_CASE("mock --delay-ms: delayed frames count as sent when they go out, and not during silence") {
+  for (const bool silence : {false, true}) {
+    CAPTURE(silence);
+    drivers::SocketCan sock(kTakeAll);
+    REQUIRE(sock.open(drivers::SocketCanOptions{}) == hal::Status::kOk);
+    sgtest::SimClock clk;
+    mock::FaultOptions fo;
+    fo.delay_s = 0.005;
+    if (silence) fo.silence_after_s = 0.002;  // silent before the delayed frames are due
+    mock::FaultyCan fc(sock, clk, fo);
+    fc.set_start(clk.t);
+    written_frames = 0;
+    for (int i = 0; i < 10; ++i) {  // every frame skips one sample: 9 gaps
+      sgp_encoder e{static_cast<std::uint8_t>(i & 15), {100, 200}, {0, 0}, static_cast<std::uint8_t>(2 * i)};
+      sgp_frame f;
+      REQUIRE(sgp_pack_encoder(1, 0, &e, &f) == SGP_OK);
+      push(f, fc);
+    }
+    clk.t += 10000000;
+    fc.pump();
+    const mock::InjectionCounters& c = fc.counters();
+    CHECK(c.delayed == 10);
+    CHECK(written_frames == (silence ? 0 : 10));
+    CHECK(c.silenced == (silence ? 10u : 0u));
+    CHECK(c.sent_by_cmd[SGP_CMD_ENCODER_F0] == (silence ? 0u : 10u));
+    CHECK(c.sent_bytes == (silence ? 0u : 10u * SGP_LEN_ENCODER));
+    CHECK(c.sent_sample_gaps[0] == (silence ? 0u : 9u));
+  }
 }

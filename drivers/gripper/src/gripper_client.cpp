@@ -9,6 +9,11 @@
 namespace slicegrasp {
 namespace gripper {
 namespace {
+
+// now + timeout, saturated at the largest time (a timeout of INT64_MAX must not wrap to the past).
+std::int64_t deadline_after(std::int64_t now, std::int64_t timeout_ns) noexcept {
+  return timeout_ns > INT64_MAX - now ? INT64_MAX : now + timeout_ns;
+}
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLsb = 2 * kPi / SGP_ENCODER_COUNTS;
 constexpr int kHomeToleranceCounts = 4;  // resting open finger: noise and quantisation only
@@ -91,11 +96,19 @@ bool GripperClient::send_state(std::uint8_t command) noexcept {
   return sgp_pack_state_cmd(cfg_.node_id, &m, &f) == SGP_OK && send(f);
 }
 
+bool GripperClient::pack_tendon(int finger, std::uint8_t mode, double setpoint, sgp_frame* f) noexcept {
+  // the alive counter is taken only when sent: a check must not skip one
+  sgp_e2e_sender tx = tx_tendon_[finger];
+  sgp_tendon_cmd m{sgp_e2e_next(&tx), mode, static_cast<float>(setpoint), static_cast<float>(cfg_.max_velocity_mps),
+                   static_cast<float>(cfg_.max_tension_n)};
+  return sgp_pack_tendon_cmd(cfg_.node_id, static_cast<std::uint8_t>(finger), &m, f) == SGP_OK;
+}
+
 bool GripperClient::send_tendon(int finger, std::uint8_t mode, double setpoint) noexcept {
-  sgp_tendon_cmd m{sgp_e2e_next(&tx_tendon_[finger]), mode, static_cast<float>(setpoint),
-                   static_cast<float>(cfg_.max_velocity_mps), static_cast<float>(cfg_.max_tension_n)};
   sgp_frame f;
-  return sgp_pack_tendon_cmd(cfg_.node_id, static_cast<std::uint8_t>(finger), &m, &f) == SGP_OK && send(f);
+  if (!pack_tendon(finger, mode, setpoint, &f)) return false;
+  (void)sgp_e2e_next(&tx_tendon_[finger]);
+  return send(f);
 }
 
 void GripperClient::handle(const hal::CanFrame& hf) noexcept {
@@ -239,7 +252,7 @@ ClientError GripperClient::service(std::int64_t wait_ns) noexcept {
 
 template <typename Pred>
 bool GripperClient::wait_for(Pred pred, std::int64_t timeout_ns) noexcept {
-  const std::int64_t deadline = clock_.now_ns() + timeout_ns;
+  const std::int64_t deadline = deadline_after(clock_.now_ns(), timeout_ns);
   while (!pred()) {
     if (clock_.now_ns() >= deadline) {
       read_queued(pred);
@@ -313,6 +326,10 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
 ClientError GripperClient::connect_steps() noexcept {
   state_ = ClientState::kDiscovering;
   have_version_ = false;
+  // what the node said before (perhaps before it was lost) is no answer now
+  have_hb_ = false;
+  node_state_ = SGP_NODE_BOOT;
+  node_faults_ = 0;
   bool found = false;
   while (!found && !past_deadline()) {
     sgp_frame f;
@@ -366,6 +383,10 @@ ClientError GripperClient::connect_steps() noexcept {
         failure_ = "no answer to the encoder zero reads";
         return ClientError::kTimeout;
       }
+      if (!(v >= 0.0f && v < static_cast<float>(SGP_ENCODER_COUNTS))) {  // NaN too
+        failure_ = "an encoder zero read back is not a count 0..16383";
+        return ClientError::kRejected;
+      }
       zero_[i / 2][i % 2] = static_cast<std::uint16_t>(v);
       if (std::abs(wrap_counts(int(raw_[i / 2][i % 2]) - int(zero_[i / 2][i % 2]))) > kHomeToleranceCounts)
         homed = false;
@@ -387,12 +408,22 @@ ClientError GripperClient::connect_steps() noexcept {
 
 ClientError GripperClient::run_tendons(const double target[2], std::int64_t timeout_ns,
                                        ExecuteResult* out) noexcept {
+  for (int k = 0; k < 2; ++k) {
+    sgp_frame f;
+    if (!pack_tendon(k, SGP_MODE_POSITION, target[k], &f)) {
+      // never "done" with commands the node cannot have received
+      failure_ = "tendon command outside the protocol's fields (setpoint +-32.767 mm, max velocity 0.65535 m/s, "
+                 "max tension 655.35 N)";
+      return ClientError::kInvalidArgument;
+    }
+  }
   const std::int64_t t0 = clock_.now_ns();
-  const std::int64_t deadline = t0 + timeout_ns;
+  const std::int64_t deadline = deadline_after(t0, timeout_ns);
   state_ = ClientState::kExecuting;
   const std::uint16_t start_raw[2] = {raw_[0][0], raw_[1][0]};
   std::int64_t next_cmd = 0, settled_since = -1;
-  const std::uint64_t grasp_start = grasp_seq_;
+  std::uint64_t hb_at_settle = 0;
+  const std::uint64_t grasp_start = grasp_seq_, faults_start = c_.fault_frames;
   std::uint8_t rejected_before = rejected_;
   while (clock_.now_ns() < deadline) {
     if (rejected_ != rejected_before) {
@@ -413,6 +444,11 @@ ClientError GripperClient::run_tendons(const double target[2], std::int64_t time
     const ClientError e = service(1000000);
     if (e != ClientError::kOk) return e;
     if (state_ == ClientState::kStopped) return ClientError::kStopped;
+    if (c_.fault_frames != faults_start && last_fault_code_ != SGP_EMCY_NONE) {
+      // an EMCY: the node is in FAULT, whether or not a heartbeat said so yet
+      state_ = ClientState::kFault;
+      return ClientError::kNodeFault;
+    }
     if (out && out->first_motion_latency_s < 0)
       for (int k = 0; k < 2; ++k)
         if (std::abs(wrap_counts(int(raw_[k][0]) - int(start_raw[k]))) >= 2)
@@ -420,9 +456,18 @@ ClientError GripperClient::run_tendons(const double target[2], std::int64_t time
     // settled: grasp frames sent after the command (5 of them) say nobody is MOVING
     const bool fresh = grasp_seq_ > grasp_start + 5;
     const bool still = fresh && grasp_[0] != SGP_GRASP_MOVING && grasp_[1] != SGP_GRASP_MOVING;
-    if (!still) settled_since = -1;
-    else if (settled_since < 0) settled_since = clock_.now_ns();
-    if (settled_since >= 0 && clock_.now_ns() - settled_since >= cfg_.settle_ns) {
+    if (!still) {
+      settled_since = -1;
+    } else if (settled_since < 0) {
+      settled_since = clock_.now_ns();
+      hb_at_settle = hb_seq_;
+    }
+    // Outside ENABLED the node reports every finger AT_TARGET: only a node
+    // heartbeat sent after the settling began, saying ENABLED with no fault,
+    // makes "not MOVING" mean "settled" (a fault with its heartbeats lost
+    // must not look like a finished grasp).
+    const bool node_ok = hb_seq_ > hb_at_settle && node_state_ == SGP_NODE_ENABLED && node_faults_ == 0;
+    if (settled_since >= 0 && clock_.now_ns() - settled_since >= cfg_.settle_ns && node_ok) {
       state_ = ClientState::kReady;
       if (out) {
         for (int k = 0; k < 2; ++k) {

@@ -12,10 +12,32 @@ namespace mock {
 FaultyCan::FaultyCan(drivers::SocketCan& inner, hal::Clock& clock, const FaultOptions& f)
     : inner_(inner), clock_(clock), f_(f), rng_(f.seed) {}
 
+bool FaultyCan::silent() {
+  return (f_.silence_after_s >= 0 && elapsed() >= f_.silence_after_s) || bus_off_phase_ == 1;
+}
+
+hal::Status FaultyCan::put_on_bus(const hal::CanFrame& out, std::int64_t timeout_ns) {
+  const hal::Status s = inner_.send(out, timeout_ns);
+  if (s != hal::Status::kOk) return s;
+  std::uint8_t node = 0, cmd = 0;
+  if (sgp_split_id(static_cast<std::uint16_t>(out.id), &node, &cmd) && cmd < SGP_CMD_COUNT) ++c_.sent_by_cmd[cmd];
+  if ((cmd == SGP_CMD_ENCODER_F0 || cmd == SGP_CMD_ENCODER_F1) && out.len == SGP_LEN_ENCODER) {
+    const int k = cmd - SGP_CMD_ENCODER_F0;
+    if (c_.have_sent_sample[k] && static_cast<std::uint8_t>(out.data[7] - c_.last_sent_sample[k]) != 1)
+      ++c_.sent_sample_gaps[k];
+    c_.have_sent_sample[k] = true;
+    c_.last_sent_sample[k] = out.data[7];
+  }
+  c_.sent_bytes += out.len;
+  return s;
+}
+
 void FaultyCan::pump() {
   const std::int64_t now = delayed_.empty() ? 0 : clock_.now_ns();
   while (!delayed_.empty() && delayed_.front().first <= now) {
-    (void)inner_.send(delayed_.front().second, 0);
+    // a frame due while the node is silenced (or bus-off) is lost like any other then
+    if (silent()) ++c_.silenced;
+    else (void)put_on_bus(delayed_.front().second, 0);  // counted as sent only when it was
     delayed_.pop_front();
   }
   if (f_.bus_off_at_s >= 0) {
@@ -33,7 +55,7 @@ void FaultyCan::pump() {
 }
 
 hal::Status FaultyCan::driver_send(const hal::CanFrame& f, std::int64_t timeout_ns) noexcept {
-  if ((f_.silence_after_s >= 0 && elapsed() >= f_.silence_after_s) || bus_off_phase_ == 1) {
+  if (silent()) {
     ++c_.silenced;
     return hal::Status::kOk;  // the node believes it sent: that is what silence looks like
   }
@@ -53,19 +75,7 @@ hal::Status FaultyCan::driver_send(const hal::CanFrame& f, std::int64_t timeout_
     ++c_.delayed;
     return hal::Status::kOk;
   }
-  const hal::Status s = inner_.send(out, timeout_ns);
-  if (s == hal::Status::kOk) {
-    if (cmd < SGP_CMD_COUNT) ++c_.sent_by_cmd[cmd];
-    if ((cmd == SGP_CMD_ENCODER_F0 || cmd == SGP_CMD_ENCODER_F1) && out.len == SGP_LEN_ENCODER) {
-      const int k = cmd - SGP_CMD_ENCODER_F0;
-      if (c_.have_sent_sample[k] && static_cast<std::uint8_t>(out.data[7] - c_.last_sent_sample[k]) != 1)
-        ++c_.sent_sample_gaps[k];
-      c_.have_sent_sample[k] = true;
-      c_.last_sent_sample[k] = out.data[7];
-    }
-    c_.sent_bytes += out.len;
-  }
-  return s;
+  return put_on_bus(out, timeout_ns);
 }
 
 hal::Status FaultyCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_ns) noexcept {

@@ -15,6 +15,15 @@ float clampf(float v, float lo, float hi) noexcept { return v < lo ? lo : (v > h
 float absf(float v) noexcept { return v < 0 ? -v : v; }
 std::int64_t period_ns(float hz) noexcept { return static_cast<std::int64_t>(1e9f / hz); }
 
+bool finite(float v) noexcept { return v - v == 0.0f; }  // false for NaN and +-inf
+
+bool finite_reading(const hal::MotorReading& r) noexcept {
+  return finite(r.spool_angle_rad) && finite(r.spool_velocity_rad_s) && finite(r.current_a) &&
+         finite(r.temperature_c) && finite(r.supply_v);
+}
+
+constexpr std::uint8_t kBadEncoderFlags = SGP_ENC_PARITY | SGP_ENC_MAGNET_LOW | SGP_ENC_MAGNET_HIGH | SGP_ENC_STALE;
+
 sgp_frame to_sgp(const hal::CanFrame& f) noexcept {
   sgp_frame s;
   s.id = static_cast<std::uint16_t>(f.id);
@@ -69,7 +78,8 @@ void GripperNode::step() noexcept {
   const std::int64_t now = clock_.now_ns();
   if (state_ == SGP_NODE_BOOT) {
     send_version(boot_reason_);
-    state_ = SGP_NODE_DISABLED;
+    // faults stay latched through REBOOT: only FAULT_RESET clears them
+    state_ = faults_ != 0 ? SGP_NODE_FAULT : SGP_NODE_DISABLED;
     next_heartbeat_ns_ = now;
   }
   hal::CanFrame f;
@@ -147,8 +157,8 @@ void GripperNode::handle_state(const sgp_frame& f) noexcept {
   }
   switch (m.command) {
     case SGP_STATE_CMD_ENABLE:
-      if (state_ == SGP_NODE_DISABLED) enter(SGP_NODE_ENABLED, 0);
-      else if (state_ != SGP_NODE_ENABLED) reject(SGP_REJECT_WRONG_STATE);
+      if (state_ == SGP_NODE_DISABLED && faults_ == 0) enter(SGP_NODE_ENABLED, 0);
+      else if (state_ != SGP_NODE_ENABLED) reject(faults_ != 0 ? SGP_REJECT_FAULT_ACTIVE : SGP_REJECT_WRONG_STATE);
       break;
     case SGP_STATE_CMD_DISABLE:
       if (state_ == SGP_NODE_ENABLED || state_ == SGP_NODE_QUICK_STOP || state_ == SGP_NODE_DISABLED)
@@ -162,6 +172,8 @@ void GripperNode::handle_state(const sgp_frame& f) noexcept {
     case SGP_STATE_CMD_FAULT_RESET:
       if (state_ != SGP_NODE_FAULT) {
         reject(SGP_REJECT_WRONG_STATE);
+      } else if (cause_persists()) {
+        reject(SGP_REJECT_FAULT_ACTIVE);  // stays in FAULT, faults latched
       } else {
         faults_ = 0;
         fingers_[0].bad_reads[0] = fingers_[0].bad_reads[1] = 0;
@@ -298,11 +310,21 @@ void GripperNode::send_version(std::uint8_t reason) noexcept {
   if (sgp_pack_version(cfg_.node_id, &v, &out) == SGP_OK) send(out);
 }
 
+bool GripperNode::cause_persists() const noexcept {
+  // Judged on the latest control cycle's readings (control() runs in FAULT too).
+  if (!encoder_read_ok_ || !motor_read_ok_[0] || !motor_read_ok_[1]) return true;
+  for (int i = 0; i < hal::kEncoderCount; ++i)
+    if (last_sample_.flags[i] & kBadEncoderFlags) return true;
+  return false;  // the watchdog's cause ends with the command that asks for the reset
+}
+
 void GripperNode::raise_fault(std::uint16_t bit, std::uint16_t emcy, std::uint8_t errreg,
                               std::uint8_t source, std::uint16_t detail) noexcept {
   const bool fresh = (faults_ & bit) == 0;
   faults_ = static_cast<std::uint16_t>(faults_ | bit);
-  if (state_ != SGP_NODE_FAULT) enter(SGP_NODE_FAULT, 0);
+  // in BOOT (motors unpowered) the node still sends VERSION first; the next
+  // step then goes to FAULT because a fault is latched
+  if (state_ != SGP_NODE_FAULT && state_ != SGP_NODE_BOOT) enter(SGP_NODE_FAULT, 0);
   if (!fresh) return;
   sgp_fault m{sgp_e2e_next(&tx_fault_), emcy, errreg, source, detail};
   sgp_frame out;
@@ -321,14 +343,22 @@ void GripperNode::control(std::int64_t now, float dt) noexcept {
   ++counters_.control_cycles;
   // sensors
   hal::EncoderSample s;
-  if (enc_.read(&s) == hal::Status::kOk) {
+  encoder_read_ok_ = enc_.read(&s) == hal::Status::kOk;
+  if (encoder_read_ok_) {
     last_sample_ = s;
     ++sample_counter_;
-    const auto bad_mask = static_cast<std::uint8_t>(SGP_ENC_PARITY | SGP_ENC_MAGNET_LOW |
-                                                    SGP_ENC_MAGNET_HIGH | SGP_ENC_STALE);
+  } else {
+    // no fresh reading: the angles sent are the last ones, flagged STALE, and
+    // the read counts as a bad read of every sensor (N in a row latch a fault)
+    ++counters_.encoder_read_failures;
+    for (int i = 0; i < hal::kEncoderCount; ++i)
+      last_sample_.flags[i] = static_cast<std::uint8_t>(last_sample_.flags[i] | SGP_ENC_STALE);
+    s = last_sample_;
+  }
+  {
     for (int i = 0; i < hal::kEncoderCount; ++i) {
       std::uint16_t& bad = fingers_[i / 2].bad_reads[i % 2];
-      if (s.flags[i] & bad_mask) {
+      if (s.flags[i] & kBadEncoderFlags) {
         ++counters_.encoder_bad_reads;
         if (bad < 65535u) ++bad;
         if (bad >= static_cast<std::uint16_t>(params_.encoder_fault_reads))
@@ -339,14 +369,15 @@ void GripperNode::control(std::int64_t now, float dt) noexcept {
         bad = 0;
       }
     }
-  } else {
-    ++counters_.encoder_bad_reads;
   }
   for (int k = 0; k < 2; ++k) {
     Finger& fi = fingers_[k];
     FingerStatus& st = finger_[k];
     hal::MotorReading& rd = reading_[k];
-    if (motor_[k]->read(&rd) != hal::Status::kOk) {
+    motor_read_ok_[k] = motor_[k]->read(&rd) == hal::Status::kOk && finite_reading(rd);
+    if (!motor_read_ok_[k]) {
+      // a failed read, or NaN / inf in it (which would pass every clamp below)
+      (void)motor_[k]->set_current(0.0f);
       raise_fault(SGP_FAULT_MOTOR, SGP_EMCY_SOFTWARE, SGP_ERRREG_GENERIC, static_cast<std::uint8_t>(1 + k), 0);
       continue;
     }
@@ -380,7 +411,12 @@ void GripperNode::control(std::int64_t now, float dt) noexcept {
       amps = clampf(amps, -ilim, ilim);
     }
     if (mode == SGP_MODE_IDLE) fi.integral = 0.0f;
-    (void)motor_[k]->set_current(amps);
+    if (motor_[k]->set_current(amps) != hal::Status::kOk) {
+      // the driver keeps its previous current: nothing may keep driving on it
+      motor_read_ok_[k] = false;
+      (void)motor_[k]->set_current(0.0f);
+      raise_fault(SGP_FAULT_MOTOR, SGP_EMCY_SOFTWARE, SGP_ERRREG_GENERIC, static_cast<std::uint8_t>(1 + k), 1);
+    }
 
     // grasp state (Robotiq gOBJ semantics) and stall
     const bool moving = absf(v) > cfg_.moving_threshold_mps;

@@ -125,6 +125,14 @@ class GripperClient {
   ClientError connect(std::int64_t timeout_ns) noexcept;
   /// Closes to the planned angles `theta[finger][joint]` and waits until both
   /// fingers have settled (or timeout). Precondition: state kReady.
+  /// Settled: GRASP frames sent after the command say no finger is MOVING for
+  /// settle_ns, and a node heartbeat sent after that began says ENABLED with
+  /// no fault (outside ENABLED the node reports AT_TARGET). An EMCY (FAULT
+  /// frame) during the run ends it with kNodeFault at once. kInvalidArgument,
+  /// with nothing sent, for angles outside the joint limits or a tendon
+  /// command the protocol cannot carry (setpoint beyond +-32.767 mm,
+  /// max_velocity_mps above 0.65535, max_tension_n above 655.35; failure()
+  /// says so). `timeout_ns` up to INT64_MAX (no limit).
   ClientError execute(const double theta[2][2], std::int64_t timeout_ns, ExecuteResult* out) noexcept;
   /// Opens both fingers (tendon position 0) and waits until settled.
   ClientError open_fingers(std::int64_t timeout_ns) noexcept;
@@ -162,6 +170,7 @@ class GripperClient {
  private:
   bool send(const sgp_frame& f) noexcept;
   bool send_state(std::uint8_t command) noexcept;
+  bool pack_tendon(int finger, std::uint8_t mode, double setpoint, sgp_frame* f) noexcept;
   bool send_tendon(int finger, std::uint8_t mode, double setpoint) noexcept;
   void handle(const hal::CanFrame& f) noexcept;
   template <typename Pred>

@@ -57,7 +57,7 @@ struct MockOptions {
 struct InjectionCounters {
   std::uint64_t tx_dropped = 0, rx_dropped = 0, corrupted = 0, delayed = 0, silenced = 0;
   std::uint64_t error_frames = 0, overruns = 0, cycles = 0;
-  std::uint64_t sent_by_cmd[SGP_CMD_COUNT] = {};  ///< frames put on the bus, per command
+  std::uint64_t sent_by_cmd[SGP_CMD_COUNT] = {};  ///< frames put on the bus, per command (delayed ones when sent)
   std::uint64_t sent_bytes = 0;                   ///< their payload bytes
   /// Encoder frames sent per finger whose sample counter did not follow the previous sent
   /// one by 1: samples the node took but did not send (its loop ran late), so a
@@ -85,6 +85,8 @@ class FaultyCan final : public hal::CanTransceiver {
   }
   hal::BusState driver_bus_state() noexcept override { return inner_.bus_state(); }
   bool chance(double p) { return p > 0 && u_(rng_) < p; }
+  bool silent();  // --silence-after has passed, or the bus is off
+  hal::Status put_on_bus(const hal::CanFrame& out, std::int64_t timeout_ns);  // sends and counts
   double elapsed() { return static_cast<double>(clock_.now_ns() - t0_) * 1e-9; }
 
   drivers::SocketCan& inner_;

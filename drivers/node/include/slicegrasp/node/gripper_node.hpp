@@ -16,6 +16,12 @@
 //        ENABLED/QUICK_STOP --DISABLE--> DISABLED;  any --fault--> FAULT
 //        FAULT --FAULT_RESET (no cause left)--> DISABLED;  any --REBOOT--> BOOT
 //        HOME only in DISABLED; parameter writes only in DISABLED or BOOT.
+//    Faults stay latched until FAULT_RESET, through REBOOT too: BOOT with a
+//    latched fault goes to FAULT, not DISABLED, and ENABLE is refused
+//    (SGP_REJECT_FAULT_ACTIVE) while any fault is latched. FAULT_RESET is
+//    refused with SGP_REJECT_FAULT_ACTIVE while a cause persists in the latest
+//    readings: an encoder flag (parity, magnet, stale), a failed encoder read,
+//    a failed or non-finite motor reading;
 //    ENABLE puts both fingers in IDLE with setpoint 0 (no kick from a stale command);
 //  * the command watchdog: in ENABLED and QUICK_STOP, when neither an accepted
 //    tendon command nor an accepted host heartbeat arrived for the watchdog time
@@ -28,7 +34,11 @@
 //    i = T* r_spool / kt, but the velocity is limited by the same max velocity;
 //  * encoder streaming at the configured rate (default 1 kHz per finger), motor
 //    telemetry (200 Hz), grasp state (50 Hz), heartbeat (10 Hz); an encoder whose
-//    parity / magnet / stale flag is set for N reads in a row latches a fault.
+//    parity / magnet / stale flag is set for N reads in a row latches a fault
+//    (N: parameter 14). A failed encoder read repeats the last angles with the
+//    STALE flag set and counts as a bad read of all four sensors;
+//  * a motor whose read fails or returns NaN / inf, or whose driver refuses a
+//    current command, gets 0 A and latches SGP_FAULT_MOTOR (EMCY sent).
 //
 // Memory: one GripperNode object, about 700 bytes; no other storage.
 // Not thread-safe: one thread calls step().
@@ -84,7 +94,8 @@ struct NodeCounters {
   std::uint32_t tx_frames = 0;
   std::uint32_t tx_failed = 0;        ///< send() returned an error (frame dropped)
   std::uint32_t watchdog_trips = 0;
-  std::uint32_t encoder_bad_reads = 0;
+  std::uint32_t encoder_bad_reads = 0;     ///< sensor readings with a PARITY / MAGNET / STALE flag
+  std::uint32_t encoder_read_failures = 0; ///< reads the encoder driver failed (angles repeated, STALE)
   std::uint32_t control_cycles = 0;
 };
 
@@ -146,6 +157,7 @@ class GripperNode {
   bool param_value(std::uint16_t index, float* value) const noexcept;
   std::uint8_t set_param(std::uint16_t index, float value) noexcept;
   float current_limit(int f) noexcept;
+  bool cause_persists() const noexcept;
   sgp_e2e_receiver* receiver(std::uint8_t cmd) noexcept;
 
   NodeConfig cfg_;
@@ -164,6 +176,7 @@ class GripperNode {
   FingerStatus finger_[2];
   hal::EncoderSample last_sample_;
   hal::MotorReading reading_[2];
+  bool encoder_read_ok_ = true, motor_read_ok_[2] = {true, true};  // the latest control cycle's reads
   std::uint8_t sample_counter_ = 0;
   std::int64_t last_valid_rx_ns_ = 0, last_control_ns_ = 0, quick_stop_ns_ = 0;
   std::int64_t next_encoder_ns_ = 0, next_motor_ns_ = 0, next_heartbeat_ns_ = 0, next_grasp_ns_ = 0;
