@@ -14,6 +14,7 @@
 
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <vector>
 
 #include "slicegrasp/drivers/socketcan.hpp"
@@ -39,6 +40,8 @@ struct Fake {
   std::vector<can_frame> written;
   std::vector<can_filter> filters;
   bool filters_set = false;
+  int polls = 0;
+  int frame_at_poll = -1;  // >= 0: a data frame arrives during that poll (a wait that ends)
 } g;
 
 int f_socket(int, int, int) { ++g.sockets; return 42; }
@@ -51,7 +54,10 @@ int f_setsockopt(int, int level, int name, const void* v, unsigned len) {
   return 0;
 }
 int f_close(int) { ++g.closes; return 0; }
+RxItem data_frame(std::uint32_t id, std::uint8_t len);
+
 int f_poll(pollfd* p, unsigned long, int timeout_ms) {
+  if (g.polls++ == g.frame_at_poll) g.rx.push_back(data_frame(0x123, 2));
   if (!g.rx.empty()) {
     p->revents = POLLIN;
     return 1;
@@ -339,4 +345,20 @@ TEST_CASE("filters and frames: limits are errors") {
   CHECK(fx.can.send_error_frame(CAN_ERR_BUSOFF, d) == hal::Status::kOk);
   CHECK(g.written.back().can_id == (CAN_ERR_FLAG | CAN_ERR_BUSOFF));
   CHECK(fx.can.send_error_frame(CAN_ERR_FLAG, d) == hal::Status::kInvalidArgument);
+}
+
+TEST_CASE("a timeout of INT64_MAX waits for the frame or the free queue (the deadline does not wrap)") {
+  Fixture fx;
+  g.frame_at_poll = 3;  // after three empty polls of the longest slice
+  hal::CanFrame f;
+  CHECK(fx.can.receive(&f, std::numeric_limits<std::int64_t>::max()) == hal::Status::kOk);
+  CHECK(f.id == 0x123);
+  CHECK(g.polls == 4);
+  g.write_errors = {ENOBUFS, ENOBUFS, ENOBUFS};
+  hal::CanFrame out;
+  out.id = 0x321;
+  out.len = 1;
+  CHECK(fx.can.send(out, std::numeric_limits<std::int64_t>::max()) == hal::Status::kOk);
+  REQUIRE(g.written.size() == 1);
+  CHECK(g.written[0].can_id == 0x321);
 }

@@ -12,6 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstring>
 
 #ifndef SO_RXQ_OVFL
@@ -21,6 +22,11 @@
 namespace slicegrasp {
 namespace drivers {
 namespace {
+
+// now + timeout, saturated: a timeout of INT64_MAX waits "for ever", it does not wrap to the past.
+std::int64_t deadline_after(std::int64_t now, std::int64_t timeout_ns) noexcept {
+  return timeout_ns > INT64_MAX - now ? INT64_MAX : now + timeout_ns;
+}
 
 int real_socket(int d, int t, int p) { return ::socket(d, t, p); }
 int real_bind(int fd, const void* a, unsigned l) {
@@ -237,7 +243,7 @@ hal::Status SocketCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_n
       // wait out the caller's timeout (rechecking the interface) instead of spinning
       if (timeout_ns == 0) return s;
       const std::int64_t now = sys_.monotonic_ns_fn();
-      if (deadline < 0) deadline = now + timeout_ns;
+      if (deadline < 0) deadline = deadline_after(now, timeout_ns);
       const std::int64_t remaining = deadline - now;
       if (remaining <= 0) return s;
       sys_.sleep_ns_fn(remaining < 10000000 ? remaining : 10000000);
@@ -263,7 +269,7 @@ hal::Status SocketCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_n
       if (e != EAGAIN && e != EWOULDBLOCK) return fail(e);
       if (timeout_ns == 0) return hal::Status::kTimeout;
       const std::int64_t now = sys_.monotonic_ns_fn();
-      if (deadline < 0) deadline = now + timeout_ns;
+      if (deadline < 0) deadline = deadline_after(now, timeout_ns);
       const std::int64_t remaining = deadline - now;
       if (remaining <= 0) return hal::Status::kTimeout;
       pollfd p{fd_, POLLIN, 0};
@@ -368,7 +374,7 @@ hal::Status SocketCan::write_frame(const void* frame, std::int64_t timeout_ns) n
     if (e != ENOBUFS && e != EAGAIN && e != EWOULDBLOCK) return fail(e);
     ++c_.tx_queue_full;
     const std::int64_t now = sys_.monotonic_ns_fn();
-    if (deadline < 0) deadline = now + timeout_ns;
+    if (deadline < 0) deadline = deadline_after(now, timeout_ns);
     const std::int64_t remaining = deadline - now;
     if (remaining <= 0) {
       ++c_.tx_dropped;
