@@ -78,29 +78,34 @@ nlohmann::json stats_json(const LogStats& s) {
   using nlohmann::json;
   json j;
   json by_id = json::object();
-  for (const auto& [k, c] : s.by_id()) {
+  for (const auto& [bk, c] : s.by_id()) {
+    const auto& [bus, k] = bk;
     json e = {{"frames", c.frames}, {"rate_hz", std::round(rate(c) * 1000) / 1000}};
     const std::string n = id_name(k);
     if (!n.empty()) e["name"] = n;
-    by_id[k] = e;
+    by_id[s.label(bus) + k] = e;
   }
   j["frames"] = {{"total", s.total()},     {"data", s.data_frames()}, {"remote", s.rtr_frames()},
                  {"error", s.error_frames()}, {"fd", s.fd_frames()},   {"decode_errors", s.decode_errors()},
                  {"out_of_order", s.out_of_order()}, {"by_id", by_id}};
   json nodes = json::array(), versions = json::object(), zeros = json::object();
-  for (const auto& [id, n] : s.nodes()) {
-    nodes.push_back(id);
+  const bool several = s.buses().size() > 1;
+  for (const auto& [bn, n] : s.nodes()) {
+    const auto& [bus, id] = bn;
+    const std::string key = s.label(bus) + std::to_string(id);
+    if (several) nodes.push_back(key);  // "can1 1"
+    else nodes.push_back(id);
     if (n.have_version) {
       const sgp_version& v = n.version;
-      versions[std::to_string(id)] = {
+      versions[key] = {
           {"protocol", std::to_string(v.protocol_major) + "." + std::to_string(v.protocol_minor)},
           {"firmware", std::to_string(v.firmware[0]) + "." + std::to_string(v.firmware[1]) + "." +
                            std::to_string(v.firmware[2])},
           {"hardware", v.hardware}};
     }
-    if (n.calibrated())
-      zeros[std::to_string(id)] = {{n.zero[0][0], n.zero[0][1]}, {n.zero[1][0], n.zero[1][1]}};
+    if (n.calibrated()) zeros[key] = {{n.zero[0][0], n.zero[0][1]}, {n.zero[1][0], n.zero[1][1]}};
   }
+  j["interfaces"] = s.buses();
   j["node_ids_seen"] = nodes;
   j["protocol"] = {{"host", std::to_string(SGP_PROTOCOL_MAJOR) + "." + std::to_string(SGP_PROTOCOL_MINOR)},
                    {"nodes", versions}};
@@ -110,8 +115,9 @@ nlohmann::json stats_json(const LogStats& s) {
                               {"note", "zero_raw[finger][joint] from PARAM_RESP 9..12 (HOME); joint angle = open "
                                        "angle + wrap(raw - zero) * rad_per_count"}};
   json streams = json::object();
-  for (const auto& [k, st] : s.streams()) {
-    streams["node" + std::to_string(k / 2) + ".finger" + std::to_string(k % 2)] = {
+  for (const auto& [bk, st] : s.streams()) {
+    const auto& [bus, k] = bk;
+    streams[s.label(bus) + "node" + std::to_string(k / 2) + ".finger" + std::to_string(k % 2)] = {
         {"frames", st.frames},          {"gaps", st.gaps},
         {"missing_samples", st.missing}, {"repeated", st.repeated},
         {"flagged_proximal", st.flagged[0]}, {"flagged_distal", st.flagged[1]},
@@ -119,8 +125,8 @@ nlohmann::json stats_json(const LogStats& s) {
   }
   j["sample_counter"] = streams;
   json e2e = json::object();
-  for (const auto& [id, r] : s.e2e()) {
-    e2e[hex3(id)] = {{"ok", r.ok},
+  for (const auto& [bid, r] : s.e2e()) {
+    e2e[s.label(bid.first) + hex3(bid.second)] = {{"ok", r.ok},
                      {"some_lost", r.some_lost},
                      {"lost", r.lost},
                      {"wrong_crc", r.wrong_crc},
@@ -149,20 +155,26 @@ void print_summary(const LogStats& s, std::FILE* out) {
                  "warning: the kernel dropped %" PRIu64 " frames before candump read them (%" PRIu64
                  " DROPCOUNT lines): the log misses them\n",
                  s.kernel_drops(), s.drop_reports());
-  for (const auto& [k, c] : s.by_id()) {
+  // with several interfaces every line starts with its interface's name
+  for (const auto& [bk, c] : s.by_id()) {
+    const auto& [bus, k] = bk;
     const std::string n = id_name(k);
-    std::fprintf(out, "id %-14s %-24s %10" PRIu64 " frames %9.1f Hz\n", k.c_str(), n.c_str(), c.frames, rate(c));
+    std::fprintf(out, "%sid %-14s %-24s %10" PRIu64 " frames %9.1f Hz\n", s.label(bus).c_str(), k.c_str(), n.c_str(),
+                 c.frames, rate(c));
   }
-  for (const auto& [k, st] : s.streams())
+  for (const auto& [bk, st] : s.streams()) {
+    const auto& [bus, k] = bk;
     std::fprintf(out,
-                 "encoder node %d finger %d: %" PRIu64 " frames, %" PRIu64 " gaps (%" PRIu64 " samples missing), %" PRIu64
+                 "%sencoder node %d finger %d: %" PRIu64 " frames, %" PRIu64 " gaps (%" PRIu64 " samples missing), %" PRIu64
                  " repeated, flagged proximal %" PRIu64 " distal %" PRIu64 "\n",
-                 k / 2, k % 2, st.frames, st.gaps, st.missing, st.repeated, st.flagged[0], st.flagged[1]);
-  for (const auto& [id, r] : s.e2e())
+                 s.label(bus).c_str(), k / 2, k % 2, st.frames, st.gaps, st.missing, st.repeated, st.flagged[0],
+                 st.flagged[1]);
+  }
+  for (const auto& [bid, r] : s.e2e())
     std::fprintf(out,
-                 "e2e %s: ok %u, some lost %u (lost %u), wrong crc %u, repeated %u, wrong sequence %u, wrong length %u\n",
-                 hex3(id).c_str(), r.ok, r.some_lost, r.lost, r.wrong_crc, r.repeated, r.wrong_sequence,
-                 r.not_protected);
+                 "%se2e %s: ok %u, some lost %u (lost %u), wrong crc %u, repeated %u, wrong sequence %u, wrong length %u\n",
+                 s.label(bid.first).c_str(), hex3(bid.second).c_str(), r.ok, r.some_lost, r.lost, r.wrong_crc,
+                 r.repeated, r.wrong_sequence, r.not_protected);
 }
 
 bool write_text_file(const std::string& path, const std::string& text, const char* what, std::string* err) {

@@ -47,6 +47,19 @@ int wrap_counts(int d) noexcept {
 
 LogStats::LogStats() = default;
 
+int LogStats::bus_of(const std::string& iface) {
+  // a handful of interfaces at most: a linear search beats a map here
+  for (std::size_t i = 0; i < buses_.size(); ++i)
+    if (buses_[i] == iface) return static_cast<int>(i);
+  buses_.push_back(iface);
+  return static_cast<int>(buses_.size() - 1);
+}
+
+std::string LogStats::label(int bus) const {
+  const auto b = static_cast<std::size_t>(bus);
+  return buses_.size() > 1 && bus >= 0 && b < buses_.size() ? buses_[b] + " " : "";
+}
+
 std::string LogStats::id_key(const LogFrame& f) {
   char b[32];
   if (f.is_error()) {
@@ -71,7 +84,9 @@ Decoded LogStats::add(const LogFrame& f) {
   }
   prev_us_ = t;
   ++total_;
-  IdCount& c = by_id_[id_key(f)];
+  const int bus = bus_of(f.iface);
+  d.bus = bus;
+  IdCount& c = by_id_[{bus, id_key(f)}];
   if (c.frames == 0) {
     c.first_us = c.last_us = t;
   } else {
@@ -95,15 +110,15 @@ Decoded LogStats::add(const LogFrame& f) {
   if (f.is_extended()) return d;
   std::uint8_t node = 0, cmd = 0;
   if (!sgp_split_id(static_cast<std::uint16_t>(f.id()), &node, &cmd)) return d;
-  NodeInfo& ni = nodes_[node];
+  NodeInfo& ni = nodes_[{bus, node}];
   const sgp_frame s = to_sgp(f);
   d.node = node;
   if (sgp_cmd_is_e2e(cmd)) {
-    auto it = e2e_.find(s.id);
+    auto it = e2e_.find({bus, s.id});
     if (it == e2e_.end()) {
       sgp_e2e_receiver r{};
       sgp_e2e_init(&r, 3);
-      it = e2e_.emplace(s.id, r).first;
+      it = e2e_.emplace(std::make_pair(bus, s.id), r).first;
     }
     d.e2e = sgp_e2e_check(&it->second, &s);
     if (d.e2e == SGP_E2E_NOT_PROTECTED) {  // the right id with the wrong DLC: one decode error
@@ -153,7 +168,7 @@ Decoded LogStats::add(const LogFrame& f) {
       d.kind = Decoded::kEncoder;
       d.finger = finger;
       d.encoder = e;
-      if (d.usable) account(streams_[node * 2 + finger], e);
+      if (d.usable) account(streams_[{bus, node * 2 + finger}], e);
       d.joint_valid = ni.calibrated();
       static const GripperModel g = default_gripper();
       const double open[2] = {static_cast<double>(g.finger.open_proximal), static_cast<double>(g.finger.open_distal)};

@@ -26,11 +26,17 @@
 // open angle of default_gripper() + wrap(raw - zero) * 2 pi / 16384, where
 // wrap() maps to -8192..8191 counts, only once this node's zeros were seen in
 // the log (the host reads them after HOME).
-// Host code; not thread-safe (one per log); O(1) per frame after an id is seen.
+// Several interfaces in one log (candump -l any): everything above is kept
+// per interface (bus), so two grippers that are both node 1 on can0 and can1
+// do not break each other's E2E sequence or sample counter.
+// Host code; not thread-safe (one per log); O(1) per frame after an id is seen
+// (O(interfaces) to find the frame's bus).
 #pragma once
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "candump_line.hpp"
 #include "slicegrasp_proto/e2e.h"
@@ -73,6 +79,7 @@ struct NodeInfo {
 /// What add() decoded from one frame.
 struct Decoded {
   enum Kind { kNone, kEncoder, kMotor } kind = kNone;
+  int bus = 0;  ///< index of the frame's interface in LogStats::buses()
   std::uint8_t node = 0, finger = 0;
   sgp_encoder encoder{};
   sgp_motor motor{};
@@ -98,13 +105,21 @@ class LogStats {
   std::uint64_t error_frames() const noexcept { return err_; }
   std::uint64_t fd_frames() const noexcept { return fd_; }
   std::uint64_t decode_errors() const noexcept { return decode_errors_; }
-  /// Frames per id key (see id_key()).
-  const std::map<std::string, IdCount>& by_id() const noexcept { return by_id_; }
-  /// E2E receivers per protocol id (standard ids only).
-  const std::map<std::uint16_t, sgp_e2e_receiver>& e2e() const noexcept { return e2e_; }
-  /// Sample streams keyed node * 2 + finger.
-  const std::map<int, SampleStream>& streams() const noexcept { return streams_; }
-  const std::map<int, NodeInfo>& nodes() const noexcept { return nodes_; }
+  /// The interfaces seen, in order of their first frame; every map below is
+  /// keyed by (index in this list, ...): a log of several buses (candump -l
+  /// any) keeps each bus's E2E counters, sample streams and nodes apart.
+  const std::vector<std::string>& buses() const noexcept { return buses_; }
+  /// Frames per (bus, id key) (see id_key()).
+  const std::map<std::pair<int, std::string>, IdCount>& by_id() const noexcept { return by_id_; }
+  /// E2E receivers per (bus, protocol id) (standard ids only).
+  const std::map<std::pair<int, std::uint16_t>, sgp_e2e_receiver>& e2e() const noexcept { return e2e_; }
+  /// Sample streams keyed (bus, node * 2 + finger).
+  const std::map<std::pair<int, int>, SampleStream>& streams() const noexcept { return streams_; }
+  /// Nodes keyed (bus, node id).
+  const std::map<std::pair<int, int>, NodeInfo>& nodes() const noexcept { return nodes_; }
+  /// "" for a log of one interface, else the bus's interface name and a space
+  /// (the prefix of its lines in the summary and of its keys in the JSON).
+  std::string label(int bus) const;
   /// Earliest and latest receive time of all frames (us since the epoch; 0 before the first).
   std::int64_t first_us() const noexcept { return first_us_; }
   std::int64_t last_us() const noexcept { return last_us_; }
@@ -126,10 +141,12 @@ class LogStats {
 
  private:
   std::uint64_t total_ = 0, data_ = 0, rtr_ = 0, err_ = 0, fd_ = 0, decode_errors_ = 0, out_of_order_ = 0;
-  std::map<std::string, IdCount> by_id_;
-  std::map<std::uint16_t, sgp_e2e_receiver> e2e_;
-  std::map<int, SampleStream> streams_;
-  std::map<int, NodeInfo> nodes_;
+  int bus_of(const std::string& iface);
+  std::vector<std::string> buses_;
+  std::map<std::pair<int, std::string>, IdCount> by_id_;
+  std::map<std::pair<int, std::uint16_t>, sgp_e2e_receiver> e2e_;
+  std::map<std::pair<int, int>, SampleStream> streams_;
+  std::map<std::pair<int, int>, NodeInfo> nodes_;
   std::int64_t first_us_ = 0, last_us_ = 0, prev_us_ = 0;
   std::uint64_t kernel_drops_ = 0, drop_reports_ = 0;
 };

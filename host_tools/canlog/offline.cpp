@@ -142,8 +142,9 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
     double t;
     std::uint16_t raw;
   };
-  std::map<int, std::vector<RawPoint>> angles;                       // key node*4 + finger*2 + joint
-  std::map<int, std::vector<std::pair<double, double>>> currents;   // key node*2 + finger
+  // keyed (bus, node * 4 + finger * 2 + joint) and (bus, node * 2 + finger)
+  std::map<std::pair<int, int>, std::vector<RawPoint>> angles;
+  std::map<std::pair<int, int>, std::vector<std::pair<double, double>>> currents;
   std::string rows;
   bool csv_failed = false;
   const auto report_csv_failure = [&] {
@@ -158,7 +159,8 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
       const bool plot = !o.plot_path.empty() && d.usable;
       if (d.kind == Decoded::kEncoder) {
         if (plot)
-          for (int j = 0; j < 2; ++j) angles[d.node * 4 + d.finger * 2 + j].push_back({f.time_s(), d.encoder.raw[j]});
+          for (int j = 0; j < 2; ++j)
+            angles[{d.bus, d.node * 4 + d.finger * 2 + j}].push_back({f.time_s(), d.encoder.raw[j]});
         if (csv.is_open()) {  // after a failure append() still counts the rows not written
           rows.clear();
           append_csv_rows(f, d, &rows);
@@ -167,7 +169,7 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
           if (!csv.append(rows.data() + half, rows.size() - half)) csv_failed = true;
         }
       } else if (d.kind == Decoded::kMotor && plot) {
-        currents[d.node * 2 + d.finger].push_back({f.time_s(), static_cast<double>(d.motor.current_a)});
+        currents[{d.bus, d.node * 2 + d.finger}].push_back({f.time_s(), static_cast<double>(d.motor.current_a)});
       }
     }, [&](const DropReport& r) { stats.add_kernel_drops(r.dropped); });
   } catch (const LogError& e) {
@@ -207,13 +209,14 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
     fig.title = "slicegrasp log: " + o.log_path;
     Panel pa, pc;
     bool all_joint = true;
-    for (const auto& [key, pts] : angles) {
+    for (const auto& [bkey, pts] : angles) {
+      const auto& [bus, key] = bkey;
       const int node = key / 4, finger = (key / 2) % 2, joint = key % 2;
-      const auto it = stats.nodes().find(node);
+      const auto it = stats.nodes().find({bus, node});
       const bool cal = it != stats.nodes().end() && it->second.calibrated();
       all_joint = all_joint && cal;
       Series s;
-      s.name = "node " + std::to_string(node) + " finger " + std::to_string(finger) +
+      s.name = stats.label(bus) + "node " + std::to_string(node) + " finger " + std::to_string(finger) +
                (joint == 0 ? " proximal" : " distal") + (cal ? "" : " (sensor)");
       s.points.reserve(pts.size());
       for (const RawPoint& p : pts) {
@@ -224,9 +227,10 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
       pa.series.push_back(std::move(s));
     }
     pa.y_label = all_joint ? "joint angle, rad" : "angle, rad (sensor angle where no home zeros were logged)";
-    for (const auto& [key, pts] : currents) {
+    for (const auto& [bkey, pts] : currents) {
+      const auto& [bus, key] = bkey;
       Series s;
-      s.name = "node " + std::to_string(key / 2) + " finger " + std::to_string(key % 2) + " motor";
+      s.name = stats.label(bus) + "node " + std::to_string(key / 2) + " finger " + std::to_string(key % 2) + " motor";
       for (const auto& [t, a] : pts) s.points.push_back({t - t0, a});
       pc.series.push_back(std::move(s));
     }

@@ -256,21 +256,21 @@ TEST_CASE("LogStats: sample-counter gaps and repeats per finger, E2E classes per
     CHECK(d.kind == Decoded::kEncoder);  // decoded for the CSV either way
     CHECK(d.usable == (k != 2 && k != 4));
   }
-  const SampleStream& f0 = s.streams().at(1 * 2 + 0);
+  const SampleStream& f0 = s.streams().at({0, 1 * 2 + 0});
   CHECK(f0.frames == 6);
   CHECK(f0.gaps == 1);
   CHECK(f0.missing == 2);
   CHECK(f0.repeated == 1);
   // finger 1's frames the E2E check refuses (sample 2: wrong CRC; sample 4: a
   // repeated alive counter) are not used: samples 0, 1, 3 remain, one missing
-  const SampleStream& f1 = s.streams().at(1 * 2 + 1);
+  const SampleStream& f1 = s.streams().at({0, 1 * 2 + 1});
   CHECK(f1.frames == 3);
   CHECK(f1.gaps == 1);
   CHECK(f1.missing == 1);
   CHECK(f1.repeated == 0);
-  const sgp_e2e_receiver& r0 = s.e2e().at(0x024);
+  const sgp_e2e_receiver& r0 = s.e2e().at({0, 0x024});
   CHECK(r0.ok == 6);  // the repeated sample counter still had a new alive counter
-  const sgp_e2e_receiver& r1 = s.e2e().at(0x025);
+  const sgp_e2e_receiver& r1 = s.e2e().at({0, 0x025});
   CHECK(r1.ok == 2);
   CHECK(r1.wrong_crc == 1);
   CHECK(r1.some_lost == 1);
@@ -278,8 +278,8 @@ TEST_CASE("LogStats: sample-counter gaps and repeats per finger, E2E classes per
   CHECK(r1.wrong_sequence == 0);
   CHECK(r1.repeated == 1);
   CHECK(s.total() == 11);
-  CHECK(s.by_id().at("0x024").frames == 6);
-  CHECK(s.nodes().count(1) == 1);
+  CHECK(s.by_id().at({0, "0x024"}).frames == 6);
+  CHECK(s.nodes().count({0, 1}) == 1);
   // a foreign id, an error frame, a remote frame and a wrong-length protocol frame
   s.add(frame(0x123, {1, 2}));
   s.add(frame(kErrFlag | 0x4u, {0, 0, 0, 0, 0, 0, 0, 0}));
@@ -289,10 +289,59 @@ TEST_CASE("LogStats: sample-counter gaps and repeats per finger, E2E classes per
   CHECK(s.error_frames() == 1);
   CHECK(s.rtr_frames() == 1);
   CHECK(s.decode_errors() == 1);  // the wrong-length frame, counted once
-  CHECK(s.e2e().at(0x024).not_protected == 1);
-  CHECK(s.streams().at(1 * 2 + 0).frames == 6);
-  CHECK(s.by_id().count("err:0x00000004") == 1);
-  CHECK(s.by_id().count("rtr:0x024") == 1);
+  CHECK(s.e2e().at({0, 0x024}).not_protected == 1);
+  CHECK(s.streams().at({0, 1 * 2 + 0}).frames == 6);
+  CHECK(s.by_id().count({0, "err:0x00000004"}) == 1);
+  CHECK(s.by_id().count({0, "rtr:0x024"}) == 1);
+}
+
+TEST_CASE("LogStats: a log of two buses (candump -l any) keeps each bus's streams, E2E and nodes apart") {
+  // node 1 on can0 and node 1 on can1, each a perfect encoder stream, interleaved
+  LogStats s;
+  for (int k = 0; k < 20; ++k) {
+    for (const char* bus : {"can0", "can1"}) {
+      sgp_encoder e{};
+      e.alive = static_cast<std::uint8_t>(k & 15);
+      e.sample = static_cast<std::uint8_t>(k);
+      sgp_frame sf;
+      REQUIRE(sgp_pack_encoder(1, 0, &e, &sf) == SGP_OK);
+      LogFrame f = from_sgp(sf, 1700000000000000 + 1000 * k);
+      f.iface = bus;
+      CHECK(s.add(f).usable);
+    }
+  }
+  REQUIRE(s.buses().size() == 2);
+  CHECK(s.label(1) == "can1 ");
+  for (int bus = 0; bus < 2; ++bus) {
+    CAPTURE(bus);
+    CHECK(s.e2e().at({bus, 0x024}).ok == 20);
+    CHECK(s.e2e().at({bus, 0x024}).wrong_sequence == 0);
+    CHECK(s.streams().at({bus, 1 * 2 + 0}).frames == 20);
+    CHECK(s.streams().at({bus, 1 * 2 + 0}).gaps == 0);
+    CHECK(s.by_id().at({bus, "0x024"}).frames == 20);
+  }
+  const nlohmann::json j = stats_json(s);
+  CHECK(j["interfaces"] == nlohmann::json::array({"can0", "can1"}));
+  CHECK(j["e2e"]["can1 0x024"]["ok"] == 20);
+  CHECK(j["sample_counter"]["can0 node1.finger0"]["frames"] == 20);
+  CHECK(j["node_ids_seen"] == nlohmann::json::array({"can0 1", "can1 1"}));
+  char buf[4096] = {};
+  std::FILE* mem = fmemopen(buf, sizeof buf - 1, "w");
+  print_summary(s, mem);
+  std::fclose(mem);
+  const std::string text = buf;
+  CHECK_MESSAGE(text.find("can1 e2e 0x024: ok 20,") != std::string::npos, text);
+  CHECK_MESSAGE(text.find("can0 encoder node 1 finger 0: 20 frames, 0 gaps") != std::string::npos, text);
+  // one bus: no labels, numeric node ids, the keys as before
+  LogStats one;
+  sgp_frame sf;
+  sgp_encoder e{};
+  REQUIRE(sgp_pack_encoder(1, 0, &e, &sf) == SGP_OK);
+  one.add(from_sgp(sf, 1700000000000000));
+  CHECK(one.label(0).empty());
+  const nlohmann::json j1 = stats_json(one);
+  CHECK(j1["node_ids_seen"] == nlohmann::json::array({1}));
+  CHECK(j1["e2e"].contains("0x024"));
 }
 
 TEST_CASE("LogStats: spans and rates in whole microseconds; stamps out of order are counted, not trusted") {
@@ -300,7 +349,7 @@ TEST_CASE("LogStats: spans and rates in whole microseconds; stamps out of order 
   LogStats a;
   a.add(frame(0x123, {}, 1700000000, 0));
   a.add(frame(0x123, {}, 1700000000, 1));
-  CHECK(a.by_id().at("0x123").last_us - a.by_id().at("0x123").first_us == 1);
+  CHECK(a.by_id().at({0, "0x123"}).last_us - a.by_id().at({0, "0x123"}).first_us == 1);
   CHECK(stats_json(a)["frames"]["by_id"]["0x123"]["rate_hz"].get<double>() == 1e6);
   CHECK(a.out_of_order() == 0);
   // 12-digit seconds keep their microseconds
@@ -345,7 +394,7 @@ TEST_CASE("LogStats: home zeros from PARAM_RESP give joint angles; CSV rows carr
     REQUIRE(sgp_pack_param_resp(1, &r, &f) == SGP_OK);
     s.add(from_sgp(f, t += 1000));
   }
-  REQUIRE(s.nodes().at(1).calibrated());
+  REQUIRE(s.nodes().at({0, 1}).calibrated());
   sgp_encoder e{};
   e.raw[0] = 100 + 1000;  // 1000 counts past the zero
   e.raw[1] = 50;          // 134 counts past 16300, across the wrap
