@@ -1207,7 +1207,9 @@ int main(int argc, char** argv) {
   // closed pipe) is a failure, not a success with the output lost.
   auto stdout_checked = [&cmd](int rc) {
     errno = 0;
-    if (std::cout.flush() && std::fflush(stdout) == 0) return rc;
+    // ferror too: a command that flushed stdout itself (the recorder, ctl
+    // status) and failed left glibc's buffer empty, so this fflush "succeeds"
+    if (std::cout.flush() && std::fflush(stdout) == 0 && !std::ferror(stdout)) return rc;
     std::cerr << "slicegrasp " << cmd << ": error: writing standard output failed"
               << (errno != 0 ? std::string(": ") + std::strerror(errno) : std::string()) << "\n";
     return rc == 0 ? 1 : rc;

@@ -13,18 +13,36 @@
 namespace slicegrasp {
 namespace canlog {
 
+namespace {
+
+// The interface as one CSV field (RFC 4180: quoted when it holds ',' or '"').
+std::string csv_field(const std::string& v) {
+  if (v.find_first_of(",\"") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+}  // namespace
+
 int append_csv_rows(const LogFrame& f, const Decoded& d, std::string* out) {
   if (d.kind != Decoded::kEncoder) return 0;
+  const std::string iface = csv_field(f.iface);
   char b[192];
   for (int j = 0; j < 2; ++j) {
     char joint[32] = "";
     if (d.joint_valid) std::snprintf(joint, sizeof joint, "%.6f", d.joint_rad[j]);
-    const int n = std::snprintf(b, sizeof b, "%" PRId64 ".%06" PRId32 ",%u,%u,%d,%u,%.6f,%s,%u,%u,%s\n", f.sec, f.usec,
+    const int n = std::snprintf(b, sizeof b, "%" PRId64 ".%06" PRId32 ",%u,%u,%d,%u,%.6f,%s,%u,%u,%s,", f.sec, f.usec,
                                 static_cast<unsigned>(d.node), static_cast<unsigned>(d.finger), j,
                                 static_cast<unsigned>(d.encoder.raw[j]), d.sensor_rad[j], joint,
                                 static_cast<unsigned>(d.encoder.flags[j]), static_cast<unsigned>(d.encoder.sample),
                                 sgp_e2e_class_name(d.e2e));
     out->append(b, static_cast<std::size_t>(n));
+    out->append(iface);
+    out->push_back('\n');
   }
   return 2;
 }

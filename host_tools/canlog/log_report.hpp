@@ -15,6 +15,8 @@
 //   flags       the sensor's flags 0..15 (1 parity, 2 magnet low, 4 magnet high, 8 stale)
 //   sample      the frame's 8-bit sample counter
 //   e2e         the frame's E2E class (ok, some lost, wrong crc, repeated, wrong sequence)
+//   interface   the frame's interface (a log of several buses keeps them apart;
+//               quoted as RFC 4180 says when the name holds a comma or a quote)
 #pragma once
 #include <cstdio>
 #include <string>
@@ -27,7 +29,7 @@
 namespace slicegrasp {
 namespace canlog {
 
-inline constexpr const char* kCsvHeader = "time_s,node,finger,joint,raw_counts,angle_rad,joint_rad,flags,sample,e2e\n";
+inline constexpr const char* kCsvHeader = "time_s,node,finger,joint,raw_counts,angle_rad,joint_rad,flags,sample,e2e,interface\n";
 
 /// Appends the CSV rows of a decoded encoder frame (none for other frames) to `out`.
 /// Returns how many rows were appended (0 or 2).

@@ -408,7 +408,13 @@ TEST_CASE("LogStats: home zeros from PARAM_RESP give joint angles; CSV rows carr
   CHECK(d.joint_rad[1] == doctest::Approx(open2 + 134 * 2 * 3.14159265358979 / 16384).epsilon(1e-9));
   std::string rows;
   REQUIRE(append_csv_rows(lf, d, &rows) == 2);
-  CHECK_MESSAGE(rows.rfind("1700000000.005000,1,0,0,1100,0.421845,0.034429,0,0,ok\n", 0) == 0, rows);
+  CHECK_MESSAGE(rows.rfind("1700000000.005000,1,0,0,1100,0.421845,0.034429,0,0,ok,vcan0\n", 0) == 0, rows);
+  // an interface name with a comma or a quote is one quoted field (RFC 4180)
+  LogFrame odd = lf;
+  odd.iface = "can\"a,b";
+  rows.clear();
+  REQUIRE(append_csv_rows(odd, d, &rows) == 2);
+  CHECK_MESSAGE(rows.find(",ok,\"can\"\"a,b\"\n") != std::string::npos, rows);
 }
 
 TEST_CASE("LineFile: /dev/full reports ENOSPC and counts every line as not written") {

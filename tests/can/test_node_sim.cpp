@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -437,8 +438,13 @@ struct FlakyEncoders final : public hal::JointEncoders {
   explicit FlakyEncoders(hal::JointEncoders& in) : inner(in) {}
   hal::JointEncoders& inner;
   bool io = false;
+  bool glitch = false;  // sensor 3 (finger 1 distal) reports a parity error every other read
+  int reads = 0;
   hal::Status driver_read(hal::EncoderSample* out) noexcept override {
-    return io ? hal::Status::kIo : inner.read(out);
+    if (io) return hal::Status::kIo;
+    const hal::Status s = inner.read(out);
+    if (glitch && (reads++ & 1) == 0) out->flags[3] = static_cast<std::uint8_t>(out->flags[3] | SGP_ENC_PARITY);
+    return s;
   }
 };
 struct FlakyMotor final : public hal::TendonMotor {
@@ -758,4 +764,56 @@ TEST_CASE("mock --delay-ms: delayed frames count as sent when they go out, and n
     CHECK(c.sent_bytes == (silence ? 0u : 10u * SGP_LEN_ENCODER));
     CHECK(c.sent_sample_gaps[0] == (silence ? 0u : 9u));
   }
+}
+
+TEST_CASE("a sensor that glitches without latching a fault does not block the reset of another fault") {
+  FlakyWorld w(default_gripper());
+  sgp_e2e_sender st{0};
+  w.enc.glitch = true;  // parity on sensor 3 every other read: never N = 10 in a row
+  w.advance(2000000);
+  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+  w.advance(1000000);
+  REQUIRE(w.node.state() == SGP_NODE_ENABLED);
+  w.advance(400000000);  // no heartbeat: the watchdog trips
+  REQUIRE(w.node.state() == SGP_NODE_FAULT);
+  REQUIRE(w.node.faults() == SGP_FAULT_WATCHDOG);
+  for (int k = 0; k < 2; ++k) {  // on a glitching read and on a clean one alike
+    push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
+    w.advance(1000000);
+    CHECK(w.node.state() == SGP_NODE_DISABLED);
+    push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+    w.advance(1000000);
+    REQUIRE(w.node.state() == SGP_NODE_ENABLED);
+    w.advance(400000000 + 1000000 * k);
+    REQUIRE(w.node.state() == SGP_NODE_FAULT);
+  }
+}
+
+TEST_CASE("after the node restarts, connect() resynchronises the client's E2E: its first EMCY is not refused") {
+  const GripperModel g = default_gripper();
+  sgtest::SimWorld w(g);
+  gripper::GripperClient client(g, gripper::ClientConfig{}, w.host_end, w.clock);
+  REQUIRE(client.connect(2000000000) == gripper::ClientError::kOk);
+  w.enc.magnet_low(0, true);  // a first fault: EMCY with alive counter 0
+  client.service(100000000);
+  REQUIRE(client.counters().fault_frames == 1);
+  w.enc.magnet_low(0, false);
+  // the node loses power and starts again: its EMCY alive counter restarts at 0
+  w.node.~GripperNode();
+  new (&w.node) node::GripperNode(node::NodeConfig{1, static_cast<float>(g.tendon.spool_radius)}, w.node_end, w.m0,
+                                  w.m1, w.enc, w.clock);
+  REQUIRE(client.connect(5000000000) == gripper::ClientError::kOk);
+  const std::int64_t t0 = w.clock.now_ns();
+  std::int64_t t_fault = -1;
+  w.node_end.on_send = [&](hal::CanFrame&) {
+    if (w.clock.now_ns() - t0 >= 50000000) w.enc.magnet_low(0, true);
+    if (t_fault < 0 && w.node.state() == SGP_NODE_FAULT) t_fault = w.clock.now_ns();
+    return true;
+  };
+  const double theta[2][2] = {{0.6, 0.5}, {0.6, 0.5}};
+  gripper::ExecuteResult r;
+  CHECK(client.execute(theta, 5000000000, &r) == gripper::ClientError::kNodeFault);
+  CHECK(client.counters().fault_frames == 2);
+  REQUIRE(t_fault > 0);
+  CHECK(w.clock.now_ns() - t_fault < 5000000);  // at the EMCY, not at the next heartbeat (up to 100 ms)
 }

@@ -326,8 +326,13 @@ ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
 ClientError GripperClient::connect_steps() noexcept {
   state_ = ClientState::kDiscovering;
   have_version_ = false;
-  // what the node said before (perhaps before it was lost) is no answer now
+  // what the node said before (perhaps before it was lost) is no answer now,
+  // and a node that restarted counts its alive counters from 0 again
   have_hb_ = false;
+  for (auto& r : c_.encoder) sgp_e2e_resync(&r);
+  sgp_e2e_resync(&c_.grasp);
+  sgp_e2e_resync(&c_.heartbeat);
+  sgp_e2e_resync(&c_.fault);
   node_state_ = SGP_NODE_BOOT;
   node_faults_ = 0;
   bool found = false;

@@ -158,7 +158,7 @@ void GripperNode::handle_state(const sgp_frame& f) noexcept {
   switch (m.command) {
     case SGP_STATE_CMD_ENABLE:
       if (state_ == SGP_NODE_DISABLED && faults_ == 0) enter(SGP_NODE_ENABLED, 0);
-      else if (state_ != SGP_NODE_ENABLED) reject(faults_ != 0 ? SGP_REJECT_FAULT_ACTIVE : SGP_REJECT_WRONG_STATE);
+      else if (state_ != SGP_NODE_ENABLED) reject(SGP_REJECT_WRONG_STATE);
       break;
     case SGP_STATE_CMD_DISABLE:
       if (state_ == SGP_NODE_ENABLED || state_ == SGP_NODE_QUICK_STOP || state_ == SGP_NODE_DISABLED)
@@ -311,11 +311,17 @@ void GripperNode::send_version(std::uint8_t reason) noexcept {
 }
 
 bool GripperNode::cause_persists() const noexcept {
-  // Judged on the latest control cycle's readings (control() runs in FAULT too).
-  if (!encoder_read_ok_ || !motor_read_ok_[0] || !motor_read_ok_[1]) return true;
-  for (int i = 0; i < hal::kEncoderCount; ++i)
-    if (last_sample_.flags[i] & kBadEncoderFlags) return true;
-  return false;  // the watchdog's cause ends with the command that asks for the reset
+  // The causes of the latched faults only, judged on the latest control
+  // cycle's readings (control() runs in FAULT too): a sensor that glitches now
+  // and then without latching anything must not block the reset of, say, a
+  // watchdog fault. The watchdog's cause ends with the command asking for it.
+  for (int k = 0; k < 2; ++k) {
+    const std::uint16_t bit = k == 0 ? SGP_FAULT_ENCODER_F0 : SGP_FAULT_ENCODER_F1;
+    if ((faults_ & bit) == 0) continue;
+    if (!encoder_read_ok_) return true;
+    if ((last_sample_.flags[2 * k] | last_sample_.flags[2 * k + 1]) & kBadEncoderFlags) return true;
+  }
+  return (faults_ & SGP_FAULT_MOTOR) != 0 && (!motor_read_ok_[0] || !motor_read_ok_[1]);
 }
 
 void GripperNode::raise_fault(std::uint16_t bit, std::uint16_t emcy, std::uint8_t errreg,

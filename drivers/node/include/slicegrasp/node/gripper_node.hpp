@@ -17,11 +17,12 @@
 //        FAULT --FAULT_RESET (no cause left)--> DISABLED;  any --REBOOT--> BOOT
 //        HOME only in DISABLED; parameter writes only in DISABLED or BOOT.
 //    Faults stay latched until FAULT_RESET, through REBOOT too: BOOT with a
-//    latched fault goes to FAULT, not DISABLED, and ENABLE is refused
-//    (SGP_REJECT_FAULT_ACTIVE) while any fault is latched. FAULT_RESET is
-//    refused with SGP_REJECT_FAULT_ACTIVE while a cause persists in the latest
-//    readings: an encoder flag (parity, magnet, stale), a failed encoder read,
-//    a failed or non-finite motor reading;
+//    latched fault goes to FAULT, not DISABLED, and ENABLE is refused (wrong
+//    state) while any fault is latched. FAULT_RESET is refused with
+//    SGP_REJECT_FAULT_ACTIVE while the cause of a latched fault persists in the
+//    latest readings: for an encoder fault a flag (parity, magnet, stale) on
+//    that finger's sensors or a failed encoder read, for the motor fault a
+//    failed or non-finite motor reading or a refused current;
 //    ENABLE puts both fingers in IDLE with setpoint 0 (no kick from a stale command);
 //  * the command watchdog: in ENABLED and QUICK_STOP, when neither an accepted
 //    tendon command nor an accepted host heartbeat arrived for the watchdog time
