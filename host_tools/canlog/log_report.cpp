@@ -8,29 +8,15 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "io/csv.hpp"
 #include "io/output_file.hpp"
 
 namespace slicegrasp {
 namespace canlog {
 
-namespace {
-
-// The interface as one CSV field (RFC 4180: quoted when it holds ',' or '"').
-std::string csv_field(const std::string& v) {
-  if (v.find_first_of(",\"") == std::string::npos) return v;
-  std::string q = "\"";
-  for (char c : v) {
-    if (c == '"') q += '"';
-    q += c;
-  }
-  return q + "\"";
-}
-
-}  // namespace
-
 int append_csv_rows(const LogFrame& f, const Decoded& d, std::string* out) {
   if (d.kind != Decoded::kEncoder) return 0;
-  const std::string iface = csv_field(f.iface);
+  const std::string iface = hostio::csv_field(f.iface);
   char b[192];
   for (int j = 0; j < 2; ++j) {
     char joint[32] = "";

@@ -487,6 +487,17 @@ struct FlakyWorld {
   }
 };
 
+// ENABLE, then no host heartbeat until the watchdog latches its fault.
+template <typename World>
+void enable_then_trip_watchdog(World& w, sgp_e2e_sender& st) {
+  w.advance(2000000);
+  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+  w.advance(1000000);
+  REQUIRE(w.node.state() == SGP_NODE_ENABLED);
+  w.advance(400000000);
+  REQUIRE(w.node.state() == SGP_NODE_FAULT);
+}
+
 }  // namespace
 
 TEST_CASE("FAULT_RESET is refused while the cause persists; REBOOT keeps the faults latched") {
@@ -546,12 +557,7 @@ TEST_CASE("FAULT_RESET is refused while the cause persists; REBOOT keeps the fau
 TEST_CASE("REBOOT after a watchdog fault: VERSION, then FAULT until FAULT_RESET; ENABLE is refused") {
   sgtest::SimWorld w(default_gripper());
   sgp_e2e_sender st{0};
-  w.advance(2000000);
-  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
-  w.advance(1000000);
-  REQUIRE(w.node.state() == SGP_NODE_ENABLED);
-  w.advance(400000000);  // no heartbeat: the watchdog trips
-  REQUIRE(w.node.state() == SGP_NODE_FAULT);
+  enable_then_trip_watchdog(w, st);
   push_state(w.node_end, st, SGP_STATE_CMD_REBOOT);
   w.advance(2000000);
   CHECK(w.node.state() == SGP_NODE_FAULT);
@@ -770,12 +776,7 @@ TEST_CASE("a sensor that glitches without latching a fault does not block the re
   FlakyWorld w(default_gripper());
   sgp_e2e_sender st{0};
   w.enc.glitch = true;  // parity on sensor 3 every other read: never N = 10 in a row
-  w.advance(2000000);
-  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
-  w.advance(1000000);
-  REQUIRE(w.node.state() == SGP_NODE_ENABLED);
-  w.advance(400000000);  // no heartbeat: the watchdog trips
-  REQUIRE(w.node.state() == SGP_NODE_FAULT);
+  enable_then_trip_watchdog(w, st);
   REQUIRE(w.node.faults() == SGP_FAULT_WATCHDOG);
   for (int k = 0; k < 2; ++k) {  // on a glitching read and on a clean one alike
     push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
