@@ -16,7 +16,7 @@
 //   sample      the frame's 8-bit sample counter
 //   e2e         the frame's E2E class (ok, some lost, wrong crc, repeated, wrong sequence)
 //   interface   the frame's interface (a log of several buses keeps them apart;
-//               quoted as RFC 4180 says when the name holds a comma or a quote)
+//               quoted as RFC 4180 says, io/csv.hpp, when the name needs it)
 #pragma once
 #include <cstdio>
 #include <string>

@@ -778,16 +778,27 @@ TEST_CASE("a sensor that glitches without latching a fault does not block the re
   w.enc.glitch = true;  // parity on sensor 3 every other read: never N = 10 in a row
   enable_then_trip_watchdog(w, st);
   REQUIRE(w.node.faults() == SGP_FAULT_WATCHDOG);
-  for (int k = 0; k < 2; ++k) {  // on a glitching read and on a clean one alike
+  // A reset is judged on the latest read, the one the last ENCODER frame
+  // carries: try it once after a glitched read and once after a clean one
+  // (the 1 ms between the two waits changes the parity).
+  bool judged_glitched[2] = {false, false};
+  for (int k = 0; k < 2; ++k) {
+    auto enc = drain(w.host_end, SGP_CMD_ENCODER_F1);
+    REQUIRE(!enc.empty());
+    sgp_encoder e{};
+    REQUIRE(sgp_unpack_encoder(&enc.back(), nullptr, &e) == SGP_OK);
+    judged_glitched[k] = (e.flags[1] & SGP_ENC_PARITY) != 0;
+    w.host_end.inbox.clear();
     push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);
     w.advance(1000000);
     CHECK(w.node.state() == SGP_NODE_DISABLED);
     push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
     w.advance(1000000);
     REQUIRE(w.node.state() == SGP_NODE_ENABLED);
-    w.advance(400000000 + 1000000 * k);
+    w.advance(k == 0 ? 401000000 : 400000000);
     REQUIRE(w.node.state() == SGP_NODE_FAULT);
   }
+  CHECK(judged_glitched[0] != judged_glitched[1]);
 }
 
 TEST_CASE("after the node restarts, connect() resynchronises the client's E2E: its first EMCY is not refused") {
