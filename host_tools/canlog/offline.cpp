@@ -146,7 +146,6 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
   std::map<std::pair<int, int>, std::vector<RawPoint>> angles;
   std::map<std::pair<int, int>, std::vector<std::pair<double, double>>> currents;
   std::string rows;
-  bool csv_failed = false;
   const auto report_csv_failure = [&] {
     std::fprintf(err, "slicegrasp log decode: error: %s: %" PRIu64 " of the CSV's %" PRIu64
                  " lines (header included) not written\n",
@@ -165,8 +164,9 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
           rows.clear();
           append_csv_rows(f, d, &rows);
           const std::size_t half = rows.find('\n') + 1;
-          if (!csv.append(rows.data(), half)) csv_failed = true;
-          if (!csv.append(rows.data() + half, rows.size() - half)) csv_failed = true;
+          // a failure is kept in the LineFile (close() reports it); every row is still counted
+          (void)csv.append(rows.data(), half);
+          (void)csv.append(rows.data() + half, rows.size() - half);
         }
       } else if (d.kind == Decoded::kMotor && plot) {
         currents[{d.bus, d.node * 2 + d.finger}].push_back({f.time_s(), static_cast<double>(d.motor.current_a)});
@@ -175,7 +175,7 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
   } catch (const LogError& e) {
     std::fprintf(err, "slicegrasp log decode: error: %s\n", e.what());
     if (csv.is_open()) {
-      if (csv.close() && !csv_failed)
+      if (csv.close())
         std::fprintf(err, "slicegrasp log decode: %s holds only the %" PRIu64 " CSV rows of the frames before that line\n",
                      o.csv_path.c_str(), csv.written_lines() - 1);
       else
@@ -184,7 +184,7 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
     return 2;
   }
   int rc = 0;
-  if (csv.is_open() && (!csv.close() || csv_failed)) {
+  if (csv.is_open() && !csv.close()) {
     report_csv_failure();
     rc = 1;
   }

@@ -9,11 +9,6 @@
 namespace slicegrasp {
 namespace gripper {
 namespace {
-
-// now + timeout, saturated at the largest time (a timeout of INT64_MAX must not wrap to the past).
-std::int64_t deadline_after(std::int64_t now, std::int64_t timeout_ns) noexcept {
-  return timeout_ns > INT64_MAX - now ? INT64_MAX : now + timeout_ns;
-}
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLsb = 2 * kPi / SGP_ENCODER_COUNTS;
 constexpr int kHomeToleranceCounts = 4;  // resting open finger: noise and quantisation only
@@ -252,7 +247,7 @@ ClientError GripperClient::service(std::int64_t wait_ns) noexcept {
 
 template <typename Pred>
 bool GripperClient::wait_for(Pred pred, std::int64_t timeout_ns) noexcept {
-  const std::int64_t deadline = deadline_after(clock_.now_ns(), timeout_ns);
+  const std::int64_t deadline = hal::deadline_after(clock_.now_ns(), timeout_ns);
   while (!pred()) {
     if (clock_.now_ns() >= deadline) {
       read_queued(pred);
@@ -313,7 +308,7 @@ bool GripperClient::read_param(std::uint16_t index, float* value) noexcept {
 ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
   const std::int64_t now = clock_.now_ns();
   const std::int64_t t = timeout_ns > 0 ? timeout_ns : 0;
-  request_deadline_ns_ = t < kNoDeadline - now ? now + t : kNoDeadline;
+  request_deadline_ns_ = hal::deadline_after(now, t);  // saturates at kNoDeadline
   const ClientError e = connect_steps();
   if ((e == ClientError::kTimeout || e == ClientError::kNodeLost) && past_deadline()) {
     std::snprintf(failure_buf_, sizeof failure_buf_, "%s (connect timeout)", failure_);
@@ -423,7 +418,7 @@ ClientError GripperClient::run_tendons(const double target[2], std::int64_t time
     }
   }
   const std::int64_t t0 = clock_.now_ns();
-  const std::int64_t deadline = deadline_after(t0, timeout_ns);
+  const std::int64_t deadline = hal::deadline_after(t0, timeout_ns);
   state_ = ClientState::kExecuting;
   const std::uint16_t start_raw[2] = {raw_[0][0], raw_[1][0]};
   std::int64_t next_cmd = 0, settled_since = -1;

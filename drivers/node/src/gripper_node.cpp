@@ -361,19 +361,17 @@ void GripperNode::control(std::int64_t now, float dt) noexcept {
       last_sample_.flags[i] = static_cast<std::uint8_t>(last_sample_.flags[i] | SGP_ENC_STALE);
     s = last_sample_;
   }
-  {
-    for (int i = 0; i < hal::kEncoderCount; ++i) {
-      std::uint16_t& bad = fingers_[i / 2].bad_reads[i % 2];
-      if (s.flags[i] & kBadEncoderFlags) {
-        ++counters_.encoder_bad_reads;
-        if (bad < 65535u) ++bad;
-        if (bad >= static_cast<std::uint16_t>(params_.encoder_fault_reads))
-          raise_fault(i < 2 ? SGP_FAULT_ENCODER_F0 : SGP_FAULT_ENCODER_F1, SGP_EMCY_SENSOR,
-                      SGP_ERRREG_GENERIC | SGP_ERRREG_MANUFACTURER, static_cast<std::uint8_t>(1 + i / 2),
-                      static_cast<std::uint16_t>(i << 8 | s.flags[i]));
-      } else {
-        bad = 0;
-      }
+  for (int i = 0; i < hal::kEncoderCount; ++i) {
+    std::uint16_t& bad = fingers_[i / 2].bad_reads[i % 2];
+    if (s.flags[i] & kBadEncoderFlags) {
+      ++counters_.encoder_bad_reads;
+      if (bad < 65535u) ++bad;
+      if (bad >= static_cast<std::uint16_t>(params_.encoder_fault_reads))
+        raise_fault(i < 2 ? SGP_FAULT_ENCODER_F0 : SGP_FAULT_ENCODER_F1, SGP_EMCY_SENSOR,
+                    SGP_ERRREG_GENERIC | SGP_ERRREG_MANUFACTURER, static_cast<std::uint8_t>(1 + i / 2),
+                    static_cast<std::uint16_t>(i << 8 | s.flags[i]));
+    } else {
+      bad = 0;
     }
   }
   for (int k = 0; k < 2; ++k) {

@@ -1,6 +1,8 @@
 // socketcan.cpp — the raw PF_CAN driver (see socketcan.hpp).
 #include "slicegrasp/drivers/socketcan.hpp"
 
+#include "slicegrasp/hal/clock.hpp"
+
 #include <errno.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -12,7 +14,6 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <cstdint>
 #include <cstring>
 
 #ifndef SO_RXQ_OVFL
@@ -22,11 +23,6 @@
 namespace slicegrasp {
 namespace drivers {
 namespace {
-
-// now + timeout, saturated: a timeout of INT64_MAX waits "for ever", it does not wrap to the past.
-std::int64_t deadline_after(std::int64_t now, std::int64_t timeout_ns) noexcept {
-  return timeout_ns > INT64_MAX - now ? INT64_MAX : now + timeout_ns;
-}
 
 int real_socket(int d, int t, int p) { return ::socket(d, t, p); }
 int real_bind(int fd, const void* a, unsigned l) {
@@ -243,7 +239,7 @@ hal::Status SocketCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_n
       // wait out the caller's timeout (rechecking the interface) instead of spinning
       if (timeout_ns == 0) return s;
       const std::int64_t now = sys_.monotonic_ns_fn();
-      if (deadline < 0) deadline = deadline_after(now, timeout_ns);
+      if (deadline < 0) deadline = hal::deadline_after(now, timeout_ns);
       const std::int64_t remaining = deadline - now;
       if (remaining <= 0) return s;
       sys_.sleep_ns_fn(remaining < 10000000 ? remaining : 10000000);
@@ -269,7 +265,7 @@ hal::Status SocketCan::driver_receive(hal::CanFrame* out, std::int64_t timeout_n
       if (e != EAGAIN && e != EWOULDBLOCK) return fail(e);
       if (timeout_ns == 0) return hal::Status::kTimeout;
       const std::int64_t now = sys_.monotonic_ns_fn();
-      if (deadline < 0) deadline = deadline_after(now, timeout_ns);
+      if (deadline < 0) deadline = hal::deadline_after(now, timeout_ns);
       const std::int64_t remaining = deadline - now;
       if (remaining <= 0) return hal::Status::kTimeout;
       pollfd p{fd_, POLLIN, 0};
@@ -374,7 +370,7 @@ hal::Status SocketCan::write_frame(const void* frame, std::int64_t timeout_ns) n
     if (e != ENOBUFS && e != EAGAIN && e != EWOULDBLOCK) return fail(e);
     ++c_.tx_queue_full;
     const std::int64_t now = sys_.monotonic_ns_fn();
-    if (deadline < 0) deadline = deadline_after(now, timeout_ns);
+    if (deadline < 0) deadline = hal::deadline_after(now, timeout_ns);
     const std::int64_t remaining = deadline - now;
     if (remaining <= 0) {
       ++c_.tx_dropped;

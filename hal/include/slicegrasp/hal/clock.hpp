@@ -4,6 +4,7 @@
 // node logic must not know whether it is a SysTick counter or clock_gettime.
 #pragma once
 #include <cstdint>
+#include <limits>
 
 namespace slicegrasp {
 namespace hal {
@@ -23,6 +24,14 @@ class Clock {
  private:
   virtual std::int64_t driver_now_ns() noexcept = 0;
 };
+
+/// `now_ns + timeout_ns` (ns on a Clock's time line), saturated at the largest
+/// time: a timeout of INT64_MAX means "no limit" and must not wrap to the past.
+/// Preconditions: now_ns >= 0, timeout_ns >= 0.
+inline std::int64_t deadline_after(std::int64_t now_ns, std::int64_t timeout_ns) noexcept {
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  return timeout_ns > kMax - now_ns ? kMax : now_ns + timeout_ns;
+}
 
 }  // namespace hal
 }  // namespace slicegrasp
