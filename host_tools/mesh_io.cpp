@@ -262,6 +262,9 @@ struct PlyProperty {
   bool list;
   std::string name;
   bool integer;
+  int size = 4;                 // bytes of a value (binary)
+  int count_size = 0;           // a list: bytes of its count (binary)
+  bool count_signed = false;    // a list: its count type is signed
 };
 struct PlyElement {
   std::string name;
@@ -325,7 +328,10 @@ bool ply_real(const std::string& s, std::size_t from, std::size_t len) {
 // its properties' numbers (a list's count, then that many values), each a
 // number of its type; a list the line lacks altogether is read as empty by
 // assimp and allowed (models/PLY/issue623.ply). Faces of fewer than 3
-// indices carry no surface and are allowed (the loader skips them). Throws
+// indices carry no surface and are allowed (the loader skips them). The
+// file must hold every declared instance and nothing but blank lines after
+// the last (assimp reads a file cut short, or one with more data than its
+// header declares, without a word). Throws
 // LoadError naming the line; `data` is the offset of the first data byte,
 // `data_line` its line number.
 void check_ply_lines(const std::string& path, std::uintmax_t data, std::size_t data_line,
@@ -374,7 +380,13 @@ void check_ply_lines(const std::string& path, std::uintmax_t data, std::size_t d
   };
   for (const PlyElement& e : layout) {
     for (double i = 0; i < e.count; ++i) {
-      if (!next_line()) return;  // fewer lines than declared: the token count above says so
+      if (!next_line()) {
+        if (e.props.empty()) return;
+        std::ostringstream w;
+        w << std::fixed << std::setprecision(0) << "the header declares " << e.count << " " << e.name
+          << " elements, but the file ends after " << i << " of them (line " << phys << "; truncated file?)";
+        throw LoadError(path, w.str());
+      }
       const auto what = [&]() {  // built only for a message
         std::ostringstream w;
         w << std::fixed << std::setprecision(0) << "line " << lineno << ": " << e.name << " " << i;
@@ -421,6 +433,108 @@ void check_ply_lines(const std::string& path, std::uintmax_t data, std::size_t d
                                   std::to_string(ntok - k) + " more than its properties take");
       }
     }
+  }
+  // What follows the last declared element would be lost without a word.
+  while (next_line()) {
+    if (ntok > 0) {
+      throw LoadError(path, "line " + std::to_string(lineno) + ": '" + word(0) +
+                                "' follows the last element the header declares (more data than declared?)");
+    }
+  }
+}
+
+// A binary PLY's data against the header's layout, walked the way assimp
+// reads it: every list's count is read (in the file's byte order) and must be
+// 0 or more and fit, with its values, in what is left of the file, and the
+// data must end where the file ends. assimp trusts a list's count and
+// reserves memory for it first (a 279-byte file with a count of 2,000,000,000
+// took 15.6 GB and half a minute before "File corrupted"), and reads a file
+// cut short, or one with more data than declared, without a word. Throws
+// LoadError naming the element, its index and the byte offset.
+void check_ply_binary(const std::string& path, std::uintmax_t data, std::uintmax_t size, bool big_endian,
+                      const std::vector<PlyElement>& layout) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(data));
+  std::streambuf* sb = in.rdbuf();
+  std::uintmax_t pos = data;
+  std::uintmax_t at = data;  // where the value being read starts
+  const auto where = [&](const PlyElement& e, double i) {
+    std::ostringstream w;
+    w << std::fixed << std::setprecision(0) << e.name << " " << i << " (byte " << at << ")";
+    return w.str();
+  };
+  const auto cut_short = [&](const PlyElement& e, double i, const std::string& what) {
+    std::ostringstream w;
+    w << std::fixed << std::setprecision(0) << where(e, i) << ": " << what << ", but the file has " << size
+      << " bytes (truncated file, or a wrong count in the header?)";
+    return LoadError(path, w.str());
+  };
+  for (const PlyElement& e : layout) {
+    bool has_list = false;
+    std::uintmax_t fixed = 0;  // bytes of an instance without lists
+    for (const PlyProperty& p : e.props) {
+      has_list = has_list || p.list;
+      if (!p.list) fixed += static_cast<std::uintmax_t>(p.size);
+    }
+    if (!has_list) {  // one step: instances of the same size
+      at = pos;
+      const double bytes = e.count * static_cast<double>(fixed);
+      if (static_cast<double>(pos) + bytes > static_cast<double>(size)) {
+        std::ostringstream w;
+        w << std::fixed << std::setprecision(0) << e.count << " of " << fixed << " bytes each need " << bytes
+          << " bytes";
+        throw cut_short(e, 0, w.str());
+      }
+      pos += static_cast<std::uintmax_t>(bytes);
+      sb->pubseekpos(static_cast<std::streamoff>(pos));
+      continue;
+    }
+    for (double i = 0; i < e.count; ++i) {
+      for (const PlyProperty& p : e.props) {
+        at = pos;
+        if (!p.list) {
+          if (pos + static_cast<std::uintmax_t>(p.size) > size) throw cut_short(e, i, "property '" + p.name + "' is past the end");
+          for (int b = 0; b < p.size; ++b) sb->sbumpc();
+          pos += static_cast<std::uintmax_t>(p.size);
+          continue;
+        }
+        if (pos + static_cast<std::uintmax_t>(p.count_size) > size)
+          throw cut_short(e, i, "the count of list '" + p.name + "' is past the end");
+        unsigned char raw[8] = {};
+        for (int b = 0; b < p.count_size; ++b) raw[b] = static_cast<unsigned char>(sb->sbumpc());
+        std::uint64_t u = 0;
+        for (int b = 0; b < p.count_size; ++b) {
+          const int k = big_endian ? b : p.count_size - 1 - b;
+          u = (u << 8) | raw[k];
+        }
+        double n = static_cast<double>(u);
+        if (p.count_signed && p.count_size < 8 && (u >> (8 * p.count_size - 1)) != 0) {
+          n -= std::ldexp(1.0, 8 * p.count_size);  // two's complement
+        }
+        pos += static_cast<std::uintmax_t>(p.count_size);
+        if (n < 0) {
+          std::ostringstream w;
+          w << std::fixed << std::setprecision(0) << where(e, i) << ": list '" << p.name << "' has a negative count ("
+            << n << ")";
+          throw LoadError(path, w.str());
+        }
+        const double bytes = n * p.size;
+        if (static_cast<double>(pos) + bytes > static_cast<double>(size)) {
+          std::ostringstream w;
+          w << std::fixed << std::setprecision(0) << "list '" << p.name << "' declares " << n << " values of " << p.size
+            << " bytes";
+          throw cut_short(e, i, w.str());
+        }
+        pos += static_cast<std::uintmax_t>(bytes);
+        for (double b = 0; b < bytes; ++b) sb->sbumpc();
+      }
+    }
+  }
+  if (pos < size) {
+    std::ostringstream w;
+    w << "the data the header declares ends at byte " << pos << ", but the file has " << size << " bytes ("
+      << size - pos << " more; a wrong count in the header?)";
+    throw LoadError(path, w.str());
   }
 }
 
@@ -495,6 +609,7 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
   if (first == "ply") {
     std::string line;
     bool ascii = false;
+    bool big_endian = false;
     double needed = 0;
     double elem_count = 0;
     double elem_min = 0;
@@ -535,6 +650,7 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         std::string f;
         ls >> f;
         ascii = f == "ascii";
+        big_endian = f == "binary_big_endian";
         if (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian")
           throw LoadError(path, "PLY format '" + f + "' is not ascii, binary_little_endian or binary_big_endian");
       } else if (kw == "element") {
@@ -551,7 +667,13 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         std::string w[4];
         for (std::string& x : w) ls >> x;
         const bool list = w[0] == "list";
-        const PlyProperty prop{list, list ? w[3] : w[1], ply_integer_type(list ? w[2] : w[0])};
+        PlyProperty prop{list, list ? w[3] : w[1], ply_integer_type(list ? w[2] : w[0])};
+        prop.size = static_cast<int>(scalar_size(list ? w[2] : w[0]));
+        if (list) {
+          prop.count_size = static_cast<int>(scalar_size(w[1]));
+          prop.count_signed = w[1] == "char" || w[1] == "short" || w[1] == "int" || w[1] == "int8" ||
+                              w[1] == "int16" || w[1] == "int32";
+        }
         if (!layout.empty()) layout.back().props.push_back(prop);
         if (elem_name == "vertex" && !list) {
           for (int a = 0; a < 3; ++a) has_xyz[a] = has_xyz[a] || prop.name == std::string(1, char('x' + a));
@@ -575,11 +697,15 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
     }
     close_element();
     if (needed > static_cast<double>(size)) too_big(declared.str());
-    // ASCII: a file padded with blank space passes the size check, and
-    // assimp fills the missing elements with zeros; count the numbers.
-    if (!ascii || tokens_needed <= 0) return;
     const std::streamoff data = hs.tellg();
     if (data < 0) return;
+    if (!ascii) {
+      check_ply_binary(path, static_cast<std::uintmax_t>(data), size, big_endian, layout);
+      return;
+    }
+    // ASCII: a file padded with blank space passes the size check, and
+    // assimp fills the missing elements with zeros; count the numbers.
+    if (tokens_needed <= 0) return;
     const auto need = static_cast<std::uintmax_t>(tokens_needed);
     const std::uintmax_t have =
         count_tokens(path, static_cast<std::uintmax_t>(data), 0, need, false);

@@ -11,7 +11,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -434,6 +436,69 @@ TEST_CASE("generated broken files") {
                   "property list uchar float extra\nelement face 2\nproperty list uchar int vertex_indices\n"
                   "end_header\n0 0 0\n\n0.05 0 0 2 1 1\n0 0.05 0\n0 0 0.05\n3 0 1 2\n4 0 1 2 3\n"));
     CHECK(lp.faces == 2);
+  }
+  SUBCASE("PLY: data ending before, or going on after, what the header declares") {
+    // ASCII: faces cut off, or more faces than declared (assimp read both
+    // without a word: a cut apple planned as another class).
+    const std::string ahead =
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 3\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n";
+    std::string e = load_error(t.write("cut_faces.ply", ahead + "3 0 1 3\n"));
+    CHECK_MESSAGE(contains(e, "the header declares 3 face elements, but the file ends after 1 of them"), e);
+    e = load_error(t.write("no_faces.ply", ahead));
+    CHECK_MESSAGE(contains(e, "ends after 0 of them"), e);
+    e = load_error(t.write("more_faces.ply", ahead + "3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 2 1\n"));
+    CHECK_MESSAGE(contains(e, "line 17: '3' follows the last element the header declares"), e);
+    CHECK(load_points(t.write("blank_tail.ply", ahead + "3 0 1 3\n3 0 3 2\n3 1 2 3\n\n  \n")).faces == 3);
+
+    // Binary, both byte orders: the list counts are read from the data.
+    const auto binary = [](bool big, const std::vector<std::int32_t>& faces, const std::string& tail) {
+      std::string s = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+                      " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                      "element face 3\nproperty list int int vertex_indices\nend_header\n";
+      const auto put = [&](std::uint32_t u) {
+        for (int b = 0; b < 4; ++b) s.push_back(static_cast<char>((u >> (big ? 24 - 8 * b : 8 * b)) & 0xff));
+      };
+      const float v[12] = {0, 0, 0, 0.05f, 0, 0, 0, 0.05f, 0, 0, 0, 0.05f};
+      for (float f : v) {
+        std::uint32_t u = 0;
+        std::memcpy(&u, &f, 4);
+        put(u);
+      }
+      for (std::int32_t i : faces) put(static_cast<std::uint32_t>(i));
+      return s + tail;
+    };
+    const std::vector<std::int32_t> good = {3, 0, 1, 3, 3, 0, 3, 2, 3, 1, 2, 3};
+    for (bool big : {false, true}) {
+      INFO("big endian: " << big);
+      // Offsets: the header, 48 bytes of vertices, then faces of 16 bytes.
+      const std::size_t d = binary(big, {}, "").size() - 48;
+      const auto at = [&](std::size_t off, const std::string& text) {
+        return "(byte " + std::to_string(d + off) + ")" + text;
+      };
+      CHECK(load_points(t.write("good_bin.ply", binary(big, good, ""))).faces == 3);
+      // A count of 2,000,000,000 took 15.6 GB and half a minute in assimp.
+      std::vector<std::int32_t> f = good;
+      f[4] = 2'000'000'000;
+      e = load_error(t.write("huge.ply", binary(big, f, "")));
+      CHECK_MESSAGE(contains(e, "face 1 " + at(64, ": list 'vertex_indices' declares 2000000000 values of 4 bytes, "
+                                                   "but the file has " + std::to_string(d + 96) +
+                                                   " bytes (truncated file")), e);
+      f[4] = -1;  // assimp: std::bad_alloc
+      e = load_error(t.write("neg.ply", binary(big, f, "")));
+      CHECK_MESSAGE(contains(e, "face 1 " + at(64, ": list 'vertex_indices' has a negative count (-1)")), e);
+      f.assign(good.begin(), good.end() - 1);  // cut inside the last face
+      e = load_error(t.write("cut.ply", binary(big, f, "")));
+      CHECK_MESSAGE(contains(e, "face 2 " + at(80, ": list 'vertex_indices' declares 3 values")), e);
+      f.assign(good.begin(), good.end() - 4);  // the last face gone
+      e = load_error(t.write("cut2.ply", binary(big, f, "")));
+      CHECK_MESSAGE(contains(e, "face 2 " + at(80, ": the count of list 'vertex_indices' is past the end, but the file has " +
+                                                   std::to_string(d + 80) + " bytes")), e);
+      e = load_error(t.write("extra.ply", binary(big, good, "\n")));
+      CHECK_MESSAGE(contains(e, "the data the header declares ends at byte " + std::to_string(d + 96) +
+                                ", but the file has " + std::to_string(d + 97) + " bytes (1 more"), e);
+    }
   }
   SUBCASE("OBJ: a vertex with a word or too few values names its line") {
     std::string e = load_error(t.write("word.obj", "v 0 0 0\nv a b c\nv 1 0 0\nv 0 1 0\nf 1 3 4\n"));
