@@ -840,8 +840,10 @@ bool read_off_points(const std::string& path, const LoadOptions& options, Loaded
                      std::vector<double>& xyz) {
   std::ifstream in(path);
   std::string line;
+  std::size_t lineno = 0;
   const auto next_line = [&]() -> bool {
     while (std::getline(in, line)) {
+      ++lineno;
       const std::size_t hash = line.find('#');
       if (hash != std::string::npos) line.erase(hash);
       if (line.find_first_not_of(" \t\r") != std::string::npos) return true;
@@ -871,13 +873,29 @@ bool read_off_points(const std::string& path, const LoadOptions& options, Loaded
   xyz.reserve(3 * static_cast<std::size_t>(nv));
   for (long long v = 0; v < nv; ++v) {
     double c[3] = {0, 0, 0};
-    std::istringstream ls;
-    if (next_line()) ls.str(line);
-    if (!(ls >> c[0] >> c[1] >> c[2])) {
-      throw LoadError(path, "OFF point cloud: vertex " + std::to_string(v) + " of " +
-                                std::to_string(nv) + " is missing or has fewer than 3 numbers");
+    const std::string vertex = "OFF point cloud: vertex " + std::to_string(v) + " of " + std::to_string(nv);
+    if (!next_line()) throw LoadError(path, vertex + " is missing (the file ends at line " + std::to_string(lineno) + ")");
+    std::istringstream ls(line);
+    std::string tok;
+    for (int k = 0; k < 3; ++k) {
+      if (!(ls >> tok)) {
+        throw LoadError(path, vertex + " (line " + std::to_string(lineno) + ") has " + std::to_string(k) +
+                                  " numbers (x y z needed)");
+      }
+      // strtod, not >>: it reads nan, inf and 1e400 (as inf), which the finiteness check below names.
+      char* end = nullptr;
+      c[k] = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0') {
+        throw LoadError(path, vertex + " (line " + std::to_string(lineno) + "): '" + shown_token(tok) +
+                                  "' is not a number");
+      }
     }
     add_point(path, options, c[0], c[1], c[2], static_cast<std::size_t>(v), 0, xyz);
+  }
+  if (next_line()) {  // points the header does not count would be lost without a word
+    throw LoadError(path, "OFF point cloud: the header declares " + std::to_string(nv) +
+                              " vertices and no faces, but more data follows them (line " + std::to_string(lineno) +
+                              ")");
   }
   out.format = "OFF point cloud (own reader: assimp needs faces)";
   out.meshes = 1;

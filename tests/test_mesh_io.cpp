@@ -527,6 +527,22 @@ TEST_CASE("generated broken files") {
     check_loaded(L, p);
     CHECK(L.count == 4);
     CHECK(L.point_cloud);
+    // nan, inf and 1e400 are named as not finite (istream >> called them "missing").
+    const std::string head = "OFF\n4 0 0\n0 0 0\n1 0 0\n";
+    std::string e = load_error(t.write("nan.off", head + "nan 1 0\n0 0 1\n"));
+    CHECK_MESSAGE(contains(e, "non-finite coordinate at vertex 2 of mesh 0: (nan, 1, 0)"), e);
+    e = load_error(t.write("e400.off", head + "1e400 1 0\n0 0 1\n"));
+    CHECK_MESSAGE(contains(e, "non-finite coordinate at vertex 2 of mesh 0: (inf, 1, 0)"), e);
+    e = load_error(t.write("word.off", head + "0 1 zero\n0 0 1\n"));
+    CHECK_MESSAGE(contains(e, "OFF point cloud: vertex 2 of 4 (line 5): 'zero' is not a number"), e);
+    e = load_error(t.write("two.off", head + "0 1\n0 0 1\n"));
+    CHECK_MESSAGE(contains(e, "OFF point cloud: vertex 2 of 4 (line 5) has 2 numbers (x y z needed)"), e);
+    e = load_error(t.write("short.off", head + "0 1 0\n"));
+    CHECK_MESSAGE(contains(e, "the header declares 4 vertices and 0 faces (at least 12 numbers), but the file holds only 9"), e);
+    // Points the header does not count were dropped without a word.
+    e = load_error(t.write("extra.off", head + "0 1 0\n0 0 1\n0.5 0.5 0.5\n"));
+    CHECK_MESSAGE(contains(e, "the header declares 4 vertices and no faces, but more data follows them (line 7)"), e);
+    CHECK(load_points(t.write("tail.off", head + "0 1 0\n0 0 1\n\n# the end\n")).count == 4);
   }
   SUBCASE("garbage bytes with a mesh extension") {
     std::string junk;
