@@ -305,6 +305,24 @@ TEST_CASE("PCD: malformed headers and truncated data name the line or the field"
   put<std::uint32_t>(c3, 24);
   c3 += z.substr(0, z.size() - 3);
   CHECK(contains(load_error(t.write("c3.pcd", c3)), "LZF stream"));
+  // More data than declared, as the ascii case above: the points were dropped without a word.
+  std::string e = load_error(t.write("extra_bin.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary") +
+                                                          std::string(36, '\0')));
+  CHECK_MESSAGE(contains(e, "the header declares 2 points of 12 bytes (24 bytes), but 36 bytes follow the header"), e);
+  std::string c4 = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary_compressed");
+  put<std::uint32_t>(c4, static_cast<std::uint32_t>(z.size()));
+  put<std::uint32_t>(c4, 24);
+  c4 += z + "junk";
+  e = load_error(t.write("c4.pcd", c4));
+  CHECK_MESSAGE(contains(e, "compressed size " + std::to_string(z.size()) + " bytes, but " +
+                                std::to_string(z.size() + 4) + " follow the size words"), e);
+  // POINTS * point size past 2^64 was shown wrapped (as 0).
+  std::string c5 = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", std::size_t{1} << 62, "binary_compressed");
+  put<std::uint32_t>(c5, static_cast<std::uint32_t>(z.size()));
+  put<std::uint32_t>(c5, 24);
+  c5 += z;
+  e = load_error(t.write("c5.pcd", c5));
+  CHECK_MESSAGE(contains(e, "uncompressed size 24 bytes, but POINTS * point size = 55340232221128654848"), e);
 }
 
 TEST_CASE("XYZ: blanks or commas, 3 or 6 columns, comments; errors name line and field") {
@@ -325,6 +343,29 @@ TEST_CASE("XYZ: blanks or commas, 3 or 6 columns, comments; errors name line and
   CHECK(contains(load_error(t.write("e.xyz", "0 0 0\n\n1 0 nan\n")), "line 3: field z is not finite"));
   CHECK(contains(load_error(t.write("f.xyz", "0 0 0\n1 0 0 0 0 1\n")), "line 2: 6 numbers, but line 1 has 3"));
   CHECK(contains(load_error(t.write("g.xyz", "# nothing\n\n")), "no points"));
+  // An empty comma-separated field made the next one take its place.
+  std::string e = load_error(t.write("h.xyz", "0,0,0\n0.01,,0.02,0.03\n"));
+  CHECK_MESSAGE(contains(e, "line 2: comma-separated field 2 is empty"), e);
+  e = load_error(t.write("i.xyz", "0,0,0\n0.01, 0.02 ,0.03, \r\n"));
+  CHECK_MESSAGE(contains(e, "line 2: comma-separated field 4 is empty"), e);
+  // Control bytes in a token are shown escaped: a NUL cut the message short,
+  // an escape sequence acted on the terminal.
+  e = load_error(t.write("j.xyz", std::string("0 0 1\0abc\n", 10)));
+  CHECK_MESSAGE(contains(e, "line 1: field z '1\\x00abc' is not a number"), e);
+  e = load_error(t.write("k.xyz", "0 0 \x1b[2J\n"));
+  CHECK_MESSAGE(contains(e, "field z '\\x1b[2J' is not a number"), e);
+  // UTF-16 text is converted for .xyzn as for .xyz.
+  const auto utf16le = [](const std::string& a) {
+    std::string u = "\xff\xfe";
+    for (char c : a) u += std::string(1, c) + '\0';
+    return u;
+  };
+  for (const char* name : {"u16.xyz", "u16.xyzn"}) {
+    INFO(name);
+    const hio::LoadedPoints L = hio::load_object(t.write(name, utf16le(three)));
+    check_known(L, false);
+    CHECK(std::find(L.notes.begin(), L.notes.end(), "UTF-16 text converted to UTF-8 before reading") != L.notes.end());
+  }
 }
 
 TEST_CASE("vertex-only PLY: ascii and binary of both byte orders, normals kept") {
@@ -374,6 +415,16 @@ TEST_CASE("truncated binary STL: the declared triangle count against the size") 
   CHECK(contains(load_error(t.write("cut.stl", stl.substr(0, stl.size() - 7))),
                  "declares 2 triangles (84 + 50 * 2 = 184 bytes), the file has 177 bytes"));
   CHECK(contains(load_error(t.write("tiny.stl", stl.substr(0, 40))), "shorter than the 84-byte header"));
+  // Longer than declared: not "truncated"; and with a header that starts
+  // with "solid", assimp read it as ASCII ("no vertices").
+  std::string e = load_error(t.write("long.stl", stl + "x"));
+  CHECK_MESSAGE(contains(e, "declares 2 triangles (84 + 50 * 2 = 184 bytes), the file has 185 bytes (1 more than that"), e);
+  const std::string solid = "solid binary" + stl.substr(12);
+  CHECK(hio::load_object(t.write("solid.stl", solid)).faces == 2);
+  e = load_error(t.write("solid_long.stl", solid + std::string(50, '\0')));
+  CHECK_MESSAGE(contains(e, "the file has 234 bytes (50 more than that"), e);
+  e = load_error(t.write("solid_tiny.stl", solid.substr(0, 83)));
+  CHECK_MESSAGE(contains(e, "(and not ASCII: it holds control bytes)"), e);
 }
 
 }  // TEST_SUITE

@@ -130,6 +130,13 @@ void finish(const std::string& path, LoadedPoints& out) {
 
 std::string line_prefix(std::size_t line) { return "line " + std::to_string(line) + ": "; }
 
+// A byte count computed in double (it may pass 2^64 for a corrupt header), as a whole number.
+std::string bytes_text(double bytes) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(0) << bytes;
+  return s.str();
+}
+
 }  // namespace
 
 std::vector<unsigned char> lzf_decompress(const unsigned char* in, std::size_t in_size,
@@ -375,6 +382,11 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
                                   std::to_string(remaining) +
                                   " bytes follow the header (truncated file?)");
       }
+      if (need < static_cast<double>(remaining)) {  // as in ASCII: points that would be lost without a word
+        throw LoadError(path, "PCD binary data: the header declares " + std::to_string(points) + " points of " +
+                                  std::to_string(point_size) + " bytes (" + bytes_text(need) + " bytes), but " +
+                                  std::to_string(remaining) + " bytes follow the header (more data than declared?)");
+      }
     } else {
       if (remaining < 8) throw LoadError(path, "PCD binary_compressed data: no size words after the header");
       std::uint32_t csize = 0, usize = 0;
@@ -382,13 +394,17 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       std::memcpy(&usize, base + 4, 4);
       if (static_cast<double>(usize) != need) {
         throw LoadError(path, "PCD binary_compressed data: uncompressed size " + std::to_string(usize) +
-                                  " bytes, but POINTS * point size = " +
-                                  std::to_string(points * point_size));
+                                  " bytes, but POINTS * point size = " + bytes_text(need));
       }
       if (csize > remaining - 8) {
         throw LoadError(path, "PCD binary_compressed data: compressed size " + std::to_string(csize) +
                                   " bytes, only " + std::to_string(remaining - 8) +
                                   " follow (truncated file?)");
+      }
+      if (csize < remaining - 8) {
+        throw LoadError(path, "PCD binary_compressed data: compressed size " + std::to_string(csize) + " bytes, but " +
+                                  std::to_string(remaining - 8) +
+                                  " follow the size words (more data than declared?)");
       }
       try {
         soa = lzf_decompress(base + 8, csize, usize);
@@ -440,6 +456,20 @@ LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
     ++line_no;
     const std::size_t hash = line.find('#');
     if (hash != std::string::npos) line.erase(hash);
+    if (line.find(',') != std::string::npos) {
+      // Comma-separated: an empty field would vanish with the blanks, and the
+      // fields after it would move into its place.
+      std::size_t field = 1;
+      for (std::size_t from = 0;; ++field) {
+        const std::size_t comma = line.find(',', from);
+        const std::size_t to = comma == std::string::npos ? line.size() : comma;
+        if (line.find_first_not_of(" \t\r", from) >= to) {
+          throw LoadError(path, line_prefix(line_no) + "comma-separated field " + std::to_string(field) + " is empty");
+        }
+        if (comma == std::string::npos) break;
+        from = comma + 1;
+      }
+    }
     std::replace(line.begin(), line.end(), ',', ' ');
     const std::vector<std::string> t = split_ws(line);
     if (t.empty()) continue;
@@ -674,19 +704,22 @@ void check_stl_size(const std::string& path) {
       text = c >= 0x20 || c == '\n' || c == '\r' || c == '\t' || c == '\f' || c == '\v';
     }
     if (text) return;
-    if (got >= 84 && static_cast<double>(size) >= need) return;
   }
+  // assimp reads a binary STL only at its exact size (else, after "solid", as
+  // ASCII: "no vertices").
   if (fits) return;
   if (got < 84) {
     throw LoadError(path, "binary STL: " + std::to_string(size) +
-                              " bytes, shorter than the 84-byte header and triangle count "
-                              "(and not ASCII: it does not start with 'solid')");
+                              " bytes, shorter than the 84-byte header and triangle count (and not ASCII: " +
+                              (lower(start) == "solid" ? "it holds control bytes)" : "it does not start with 'solid')"));
   }
-  throw LoadError(path, "binary STL: the header declares " + std::to_string(n) +
-                            " triangles (84 + 50 * " + std::to_string(n) + " = " +
-                            std::to_string(84 + 50 * static_cast<std::uint64_t>(n)) +
-                            " bytes), the file has " + std::to_string(size) +
-                            " bytes (truncated file?)");
+  const std::uint64_t want = 84 + 50 * static_cast<std::uint64_t>(n);
+  throw LoadError(path, "binary STL: the header declares " + std::to_string(n) + " triangles (84 + 50 * " +
+                            std::to_string(n) + " = " + std::to_string(want) + " bytes), the file has " +
+                            std::to_string(size) + " bytes " +
+                            (size < want ? std::string("(truncated file?)")
+                                         : "(" + std::to_string(size - want) +
+                                               " more than that: a wrong count, or data after the triangles)"));
 }
 
 }  // namespace
@@ -696,7 +729,8 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
     throw std::invalid_argument("scale must be positive and finite");
   }
   const std::string ext = lower(std::filesystem::path(path).extension().string());
-  if (ext == ".obj" || ext == ".off" || ext == ".stl" || ext == ".xyz") {
+  const bool xyz = ext == ".xyz" || ext == ".xyzn";
+  if (ext == ".obj" || ext == ".off" || ext == ".stl" || xyz) {
     check_readable(path, "mesh or point cloud file");
     std::string head(2, '\0');
     {
@@ -732,7 +766,7 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
       o.triangles = true;
       LoadedPoints out;
       try {
-        out = ext == ".xyz" ? read_xyz(tmp.string(), o) : load_points(tmp.string(), o);
+        out = xyz ? read_xyz(tmp.string(), o) : load_points(tmp.string(), o);
       } catch (const LoadError& e) {
         throw LoadError(path, "(UTF-16 text, read as UTF-8) " + e.problem());
       }
@@ -746,7 +780,7 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
     check_stl_size(path);
   }
   if (ext == ".pcd") return read_pcd(path, options);
-  if (ext == ".xyz" || ext == ".xyzn") return read_xyz(path, options);
+  if (xyz) return read_xyz(path, options);
   if (ext == ".ply") {
     LoadedPoints out;
     if (read_ply_vertices(path, options, &out)) return out;
