@@ -278,6 +278,13 @@ TEST_CASE("PCD: malformed headers and truncated data name the line or the field"
        "WIDTH * HEIGHT = 9223372036854775809 * 2 overflows"},
       {"h0.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 7\nHEIGHT 0\nPOINTS 500\nDATA ascii\n" + body,
        "HEIGHT is 0"},
+      // a keyword twice, a field twice, a VIEWPOINT of words: the last one won, or the first field
+      {"two_widths.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nWIDTH 3\nDATA ascii\n" + body,
+       "line 6: WIDTH is given again (first on line 5)"},
+      {"two_x.pcd", pcd_header("x y z x", "4 4 4 4", "F F F F", "1 1 1 1", 2, "ascii") + "0 0 0 1\n1 0 0 1\n",
+       "FIELDS names 'x' twice"},
+      {"viewpoint.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nVIEWPOINT a b c d e f g\nDATA ascii\n" + body,
+       "line 6: VIEWPOINT needs 7 finite numbers"},
       // more lines than POINTS: the extra points were dropped without a word
       {"extra.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "ascii") + body + "0 1 0\n",
        "declares 2 points, but more data follows them (line 14)"},
@@ -305,6 +312,10 @@ TEST_CASE("PCD: malformed headers and truncated data name the line or the field"
   put<std::uint32_t>(c3, 24);
   c3 += z.substr(0, z.size() - 3);
   CHECK(contains(load_error(t.write("c3.pcd", c3)), "LZF stream"));
+  // PCL pads with fields named "_", which may repeat.
+  CHECK(hio::load_object(t.write("pad.pcd", pcd_header("x _ y _ z", "4 4 4 4 4", "F F F F F", "1 1 1 1 1", 2, "ascii") +
+                                                "0 9 0 9 0\n1 9 0 9 0\n"))
+            .count == 2);
   // More data than declared, as the ascii case above: the points were dropped without a word.
   std::string e = load_error(t.write("extra_bin.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary") +
                                                           std::string(36, '\0')));

@@ -2,6 +2,7 @@
 #include "io/pointcloud.hpp"
 
 #include <algorithm>
+#include <map>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -191,6 +192,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
   std::string kind;
   std::size_t pos = 0, line_no = 0;
   std::size_t fields_line = 0;
+  std::map<std::string, std::size_t> key_line;  // keyword -> the line it was on
   while (kind.empty()) {
     if (pos >= data.size()) {
       throw LoadError(path, "PCD header ends (line " + std::to_string(line_no) +
@@ -208,6 +210,10 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
     if (t.empty()) continue;
     const std::string& key = t[0];
     const std::string at = line_prefix(line_no);
+    // A keyword given twice: one of the two is wrong, and which is not ours to guess.
+    if (!key_line.emplace(key, line_no).second) {
+      throw LoadError(path, at + key + " is given again (first on line " + std::to_string(key_line[key]) + ")");
+    }
     const auto need_ints = [&](std::vector<int>& v, const char* what) {
       v.clear();
       for (std::size_t i = 1; i < t.size(); ++i) {
@@ -223,6 +229,12 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
     } else if (key == "FIELDS") {
       fields.assign(t.begin() + 1, t.end());
       fields_line = line_no;
+      for (std::size_t i = 0; i < fields.size(); ++i) {  // "_" is PCL's padding, repeated by design
+        if (fields[i] != "_" && std::find(fields.begin(), fields.begin() + static_cast<std::ptrdiff_t>(i),
+                                          fields[i]) != fields.begin() + static_cast<std::ptrdiff_t>(i)) {
+          throw LoadError(path, at + "FIELDS names '" + shown_token(fields[i]) + "' twice");
+        }
+      }
     } else if (key == "SIZE") {
       need_ints(sizes, "SIZE");
     } else if (key == "COUNT") {
@@ -252,7 +264,10 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
         have_points = true;
       }
     } else if (key == "VIEWPOINT") {
-      if (t.size() != 8) throw LoadError(path, at + "VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
+      double v = 0;
+      bool numbers = t.size() == 8;
+      for (std::size_t i = 1; i < t.size() && numbers; ++i) numbers = to_double(t[i], &v) && std::isfinite(v);
+      if (!numbers) throw LoadError(path, at + "VIEWPOINT needs 7 finite numbers (tx ty tz qw qx qy qz)");
     } else if (key == "DATA") {
       if (t.size() != 2) throw LoadError(path, at + "DATA needs one word (ascii, binary, binary_compressed)");
       kind = t[1];
