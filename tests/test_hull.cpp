@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <memory>
+#include <vector>
 
 #include "slicegrasp/hull6.hpp"
 #include "support/precision.hpp"
@@ -147,6 +148,73 @@ TEST_CASE("hull: errors are statuses") {
   HullParams bad;
   bad.distance_tolerance = 0;
   CHECK(h->compute(Span<const Wrench>(g.data(), g.size()), bad, &r) == Status::kInvalidArgument);
+}
+
+namespace {
+
+// A hull whose lists are separate buffers, each followed by a guard zone, so
+// a write past a list's end is seen in any build (in Hull6 the lists share one
+// object, where AddressSanitizer cannot see it). The buffers are a base
+// initialised before HullBase, which takes their addresses.
+struct GuardedBuffers {
+  static constexpr std::size_t kGuard = 256;
+  static constexpr std::uint32_t kMark = 0xDEADBEEFu;
+  std::size_t max_facets, max_points;
+  std::vector<HullFacet> facets;
+  std::vector<std::uint32_t> a, b, c;
+  std::vector<std::int32_t> next;
+  std::vector<Wrench> jog;
+  std::vector<Real> work;
+  GuardedBuffers(std::size_t mf, std::size_t mp)
+      : max_facets(mf), max_points(mp), facets(mf), a(mf + kGuard, kMark), b(mf + kGuard, kMark),
+        c(mf + kGuard, kMark), next(mp + kGuard, static_cast<std::int32_t>(kMark)), jog(mp), work(6 * mp) {}
+  std::size_t guard_writes() const {
+    std::size_t bad = 0;
+    for (const auto* v : {&a, &b, &c})
+      for (std::size_t i = max_facets; i < v->size(); ++i) bad += (*v)[i] != kMark;
+    for (std::size_t i = max_points; i < next.size(); ++i) bad += next[i] != static_cast<std::int32_t>(kMark);
+    return bad;
+  }
+};
+
+struct GuardedHull : GuardedBuffers, HullBase {
+  GuardedHull(std::size_t mf, std::size_t mp)
+      : GuardedBuffers(mf, mp),
+        HullBase(facets.data(), mf, a.data(), b.data(), c.data(), next.data(), jog.data(), work.data(), mp) {}
+};
+
+}  // namespace
+
+TEST_CASE("hull: a facet pool too small is a status, never a write past a list's end") {
+  // A facet that died while on the pending stack had its slot reused and
+  // its id pushed again: the stack, sized for the pool, grew past its end
+  // (random 6-D clouds of 20-140 points with pools of 28-51 facets).
+  sgtest::Rng rng(sgtest::g_seed + 11);
+  auto big = std::make_unique<Hull>();
+  const std::size_t max_points = 200;
+  std::size_t runs = 0, full = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    std::vector<Wrench> w(static_cast<std::size_t>(20 + trial));
+    for (Wrench& x : w)
+      for (int k = 0; k < 6; ++k) x(k) = rng.uniform(-1, 1) + rng.uniform(-1, 1) + rng.uniform(-1, 1);
+    HullResult want;
+    REQUIRE(big->compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &want) == Status::kOk);
+    for (std::size_t mf = 7; mf <= 64; ++mf) {
+      auto h = std::make_unique<GuardedHull>(mf, max_points);
+      HullResult r;
+      const Status s = h->compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &r);
+      ++runs;
+      INFO("trial " << trial << ", " << w.size() << " points, " << mf << " facets");
+      REQUIRE(h->guard_writes() == 0);
+      CHECK((s == Status::kOk || s == Status::kCapacityExceeded));
+      if (s == Status::kOk) {
+        ++full;
+        CHECK(r.facets == want.facets);
+        CHECK(r.force_closure == want.force_closure);
+      }
+    }
+  }
+  MESSAGE(runs << " hulls with small pools (" << full << " fitted), no write past any list");
 }
 
 TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random grasps; epsilon() agrees with the hull") {

@@ -36,6 +36,11 @@ bool HullBase::alloc_facet(std::uint32_t* id) noexcept {
   }
   if (used_ >= max_facets_) return false;
   *id = static_cast<std::uint32_t>(used_++);
+  // A fresh slot is on no stack. A reused one keeps its `queued`: a facet that
+  // died while queued leaves its id on compute_once's pending stack, which
+  // then stands for the facet now in the slot (pushing the id again let the
+  // stack, sized for max_facets_ ids, grow past its end).
+  facets_[*id].queued = false;
   return true;
 }
 
@@ -278,7 +283,6 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
       h.outside = -1;
       h.mark = vi;
       h.alive = true;
-      h.queued = false;
       HullFacet& hg = facets_[g];
       for (int s = 0; s < kD; ++s) {
         if (hg.neighbor[s] == vi) hg.neighbor[s] = id;
