@@ -168,6 +168,13 @@ TEST_CASE("refine: closing on a box gives the closed-form edge and face angles")
       // penetration point of the grown box, whose corners reach sqrt(2) tol)
       CHECK(std::abs(std::abs(ct.position.x()) - a) <= 1.5 * tol);
       CHECK(std::abs(ct.position.z() - z1) <= 1.5 * tol);
+      // outward: in the edge's normal cone, between the side face's normal
+      // and the top face's (the normal of the top face's triangles was turned
+      // toward the link's centre, below the top face: into the box)
+      const Real side = ct.position.x() < 0 ? Real(-1) : Real(1);
+      CHECK(ct.normal.z() >= -1e-6);
+      CHECK(side * ct.normal.x() >= -1e-6);
+      CHECK(std::abs(ct.normal.y()) <= 1e-6);
     } else if (ct.link == Link::kDistal0 || ct.link == Link::kDistal1) {
       CHECK(std::abs(ct.position.z() - z1) <= 1e-9);
       CHECK(ct.normal.z() > Real(0.999));  // the top face's outward normal
@@ -415,19 +422,81 @@ TEST_CASE("refine: every sweep ends: check_refine() refuses what would not, and 
   CHECK(rep.steps <= ref_rep.steps + 4 * (mantissa + 2));
 }
 
-TEST_CASE("refine: refine_plan refines the best grasps, re-evaluates quality and gives the tendon command") {
-  const GripperModel g = default_gripper();
-  const sgtest::Mesh m = sgtest::cylinder_y(Real(0.03), Real(0.1), Vec3::Zero(), 128, 60);
+namespace {
+
+// plan() on the mesh's vertices with best_k = k, then refine_plan() of the
+// best k on the mesh into out[0..k); returns how many were refined. g_object
+// then refers to m's arrays.
+std::size_t plan_and_refine(const GripperModel& g, const sgtest::Mesh& m, const RefineParams& prm,
+                            const EncoderCalibration& cal, RefinedGrasp* out, std::size_t k) {
   PlanParams pp;
-  pp.best_k = 5;
+  pp.best_k = static_cast<std::uint32_t>(k);
   REQUIRE(plan(m.points(), g, pp, g_planner, &g_plan) == Status::kOk);
   REQUIRE(g_object.build_mesh(m.view()) == Status::kOk);
-  RefinedGrasp out[5];
   std::size_t n = 0;
+  REQUIRE(refine_plan(g_object, g, pp, g_plan, prm, cal, g_planner, g_cull, Span<RefinedGrasp>(out, k), &n) ==
+          Status::kOk);
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("refine: on boxes every contact normal lies in the box's outward normal cone") {
+  // At a point of a box's surface the outward normals are the nonnegative
+  // combinations of the normals of the faces the point is on: component k is
+  // >= 0 on the face hi_k, <= 0 on lo_k, and 0 where the point is on neither.
+  // The slicing plan of each box is refined (16 grasps): edges, corners, and
+  // the palm and links lying along faces past the box's edges.
+  const GripperModel g = default_gripper();
+  const RefineParams prm;
+  const Real tol = prm.contact_tolerance;
+  const Vec3 boxes[][2] = {{Vec3(-0.03, -0.02, -0.04), Vec3(0.03, 0.02, 0.04)},
+                           {Vec3(-0.035, -0.035, -0.035), Vec3(0.035, 0.035, 0.035)},
+                           {Vec3(-0.025, -0.04, -0.015), Vec3(0.035, 0.04, 0.045)}};
+  std::size_t checked = 0;
+  for (const auto& bx : boxes) {
+    CAPTURE(bx[1].transpose());
+    RefinedGrasp out[16];
+    const sgtest::Mesh m = sgtest::box_mesh(bx[0], bx[1]);  // the object's arrays
+    const std::size_t n = plan_and_refine(g, m, prm, EncoderCalibration{}, out, 16);
+    std::size_t fc = 0, both = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const GraspContacts& r = out[i].contacts;
+      for (std::size_t j = 0; j < r.num_contacts; ++j) {
+        const Contact& ct = r.contacts[j];
+        CAPTURE(i);
+        CAPTURE(static_cast<int>(ct.link));
+        CAPTURE(ct.position.transpose());
+        CAPTURE(ct.normal.transpose());
+        CHECK(std::abs(ct.normal.norm() - 1) <= 1e-9);
+        for (int k = 0; k < 3; ++k) {
+          const bool at_hi = std::abs(ct.position[k] - bx[1][k]) <= 2 * tol;
+          const bool at_lo = std::abs(ct.position[k] - bx[0][k]) <= 2 * tol;
+          if (!at_hi) CHECK(ct.normal[k] <= 1e-6);
+          if (!at_lo) CHECK(ct.normal[k] >= -1e-6);
+        }
+        ++checked;
+      }
+      if (r.outcome == Outcome::kBothFingers && out[i].quality_valid) {
+        ++both;
+        fc += out[i].quality.force_closure ? 1 : 0;
+      }
+    }
+    MESSAGE("box " << (bx[1] - bx[0]).transpose() * 1000 << " mm: " << both << " refined grasps on both fingers, "
+                   << fc << " force closure");
+  }
+  CHECK(checked > 300);
+}
+
+TEST_CASE("refine: refine_plan refines the best grasps, re-evaluates quality and gives the tendon command") {
+  const GripperModel g = default_gripper();
   EncoderCalibration cal;
   cal.zero_raw[0] = 100;
-  REQUIRE(refine_plan(g_object, g, pp, g_plan, RefineParams{}, cal, g_planner, g_cull, Span<RefinedGrasp>(out, 5),
-                      &n) == Status::kOk);
+  RefinedGrasp out[5];
+  const sgtest::Mesh m = sgtest::cylinder_y(Real(0.03), Real(0.1), Vec3::Zero(), 128, 60);  // the object's arrays
+  const std::size_t n = plan_and_refine(g, m, RefineParams{}, cal, out, 5);
+  PlanParams pp;
+  pp.best_k = 5;
   REQUIRE(n == std::min<std::size_t>(5, g_plan.num_best));
   int usable = 0;
   for (std::size_t i = 0; i < n; ++i) {

@@ -179,6 +179,80 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
   return a + ab * (vb / den) + ac * (vc / den);
 }
 
+// The contact normal of box b and triangle e: of the separating-axis
+// theorem's 13 axes (the triangle's normal, the box's 3 face normals and the
+// 9 cross products of their edges), the one along which the two overlap
+// least, pointing from the triangle toward the box: the object's outward
+// normal where they touch (G frame). Touching within the tolerance, that is
+// the triangle's normal on a face, the box's face normal where an edge or a
+// corner of the object presses on a face of the solid, and the common normal
+// of two crossing edges. Zero for a degenerate triangle.
+Vec3 contact_axis(const Box& b, const CulledElement& e) noexcept {
+  const Vec3 edge[3] = {e.v[1] - e.v[0], e.v[2] - e.v[1], e.v[0] - e.v[2]};
+  Vec3 best = Vec3::Zero();
+  Real least = std::numeric_limits<Real>::infinity();
+  const auto consider = [&](Vec3 a) {
+    const Real len = a.norm();
+    if (!(len > Real(1e-12))) return;  // parallel edges: no axis
+    a /= len;
+    Real r = 0;
+    for (int k = 0; k < 3; ++k) r += b.h[k] * std::abs(a.dot(b.ax[k]));
+    const Real c = a.dot(b.c);
+    Real tmin = a.dot(e.v[0]), tmax = tmin;
+    for (int v = 1; v < 3; ++v) {
+      const Real t = a.dot(e.v[v]);
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+    }
+    const Real up = tmax - (c - r);    // overlap with the box on the + side
+    const Real down = (c + r) - tmin;  // ... on the - side
+    const Real o = std::min(up, down);
+    if (o < least) {
+      least = o;
+      best = up <= down ? a : Vec3(-a);
+    }
+  };
+  consider(edge[0].cross(edge[1]));
+  if (best == Vec3::Zero()) return best;  // degenerate triangle
+  for (int k = 0; k < 3; ++k) consider(b.ax[k]);
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) consider(b.ax[k].cross(edge[j]));
+  return best;
+}
+
+// The face of solid b that element e touches at p, as the object's outward
+// normal there (G frame: the reverse of that face's outward normal): the
+// nearest to p of the faces whose plane has the element (a sphere's centre,
+// or a triangle's vertices) on its outer side within slack, or, when none
+// has, the face nearest p.
+Vec3 touching_face(const Box& b, const Vec3& p, const CulledElement& e, bool triangle, Real slack) noexcept {
+  const Vec3 q = p - b.c;
+  int best = -1, nearest = 0;
+  Real best_gap = std::numeric_limits<Real>::infinity(), near_gap = best_gap;
+  Real best_side = 1, near_side = 1;
+  for (int k = 0; k < 3; ++k) {
+    const Real u = q.dot(b.ax[k]);
+    const Real side = u < Real(0) ? Real(-1) : Real(1);
+    const Real gap = std::abs(b.h[k] - std::abs(u));
+    if (gap < near_gap) {
+      near_gap = gap;
+      nearest = k;
+      near_side = side;
+    }
+    bool clears = true;
+    for (int v = 0; v < (triangle ? 3 : 1) && clears; ++v) {
+      clears = side * (e.v[v] - b.c).dot(b.ax[k]) >= b.h[k] - slack;
+    }
+    if (clears && gap < best_gap) {
+      best_gap = gap;
+      best = k;
+      best_side = side;
+    }
+  }
+  if (best < 0) return -near_side * b.ax[nearest];
+  return -best_side * b.ax[best];
+}
+
 // Everything one refinement or one baseline closing needs.
 struct Ctx {
   const CollisionObjectBase& obj;
@@ -508,21 +582,47 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
         }
         ct.point = c.obj.mesh().indices[3 * std::size_t(e.id) + std::size_t(kv)];
       }
-      const Vec3 toward = b.c - p;  // from the object toward the solid
+      // A triangle contact's normal is the triangle's face normal, turned to
+      // the side where the contact axis of the solid and the triangle points
+      // (contact_axis(): the separating direction, from the object toward
+      // the solid). It was turned toward the solid's centre, which, where a
+      // link lies along one face and over the object's edge, is on the inner
+      // side of the next face's plane: that face's normal pointed into the
+      // object. A triangle nearly perpendicular to the contact axis is an
+      // edge or a corner of the object pressing on a face of the solid: its
+      // normal is then the axis (the force is along it, not across it).
       Vec3 nrm;
       if (o.radius == Real(0)) {
+        const Vec3 axis = contact_axis(b, e);
         nrm = (e.v[1] - e.v[0]).cross(e.v[2] - e.v[0]);
-        if (!(nrm.norm() > Real(0))) nrm = toward;
-        if (nrm.dot(toward) < Real(0)) nrm = -nrm;
-        nrm = c.ref.R * nrm.normalized();
+        if (axis == Vec3::Zero()) {  // a degenerate triangle
+          nrm = touching_face(b, p, e, true, Real(2) * tol);
+        } else {
+          nrm.normalize();
+          const Real d = nrm.dot(axis);
+          if (std::abs(d) < Real(0.2)) {
+            nrm = axis;
+          } else if (d < Real(0)) {
+            nrm = -nrm;
+          }
+        }
+        nrm = c.ref.R * nrm;
       } else if (pts.has_normals()) {
         nrm = pts.normal(e.id);
       } else {
+        // the PCA normal's sign: from the point toward the solid's nearest
+        // point (when the point is inside the solid, toward its nearest face)
         const Vec3 po = c.ref.to_object(p);
+        Vec3 toward = b.c - e.v[0];
+        for (int k = 0; k < 3; ++k) {  // the box's nearest point, relative to the point
+          const Real u = (e.v[0] - b.c).dot(b.ax[k]);
+          toward += b.ax[k] * std::max(-b.h[k], std::min(b.h[k], u));
+        }
+        if (!(toward.norm() > Real(0))) toward = touching_face(b, p, e, false, Real(2) * tol + o.radius);
+        const Vec3 fw = c.ref.R * toward;
         Vec3 est;
-        if (!ok(estimate_normal_at(*c.obj.tree(), po, c.prm.normal_k, &est))) est = c.ref.R * toward;
-        const Vec3 tw = c.ref.R * toward;
-        nrm = est.dot(tw) < Real(0) ? Vec3(-est) : est;
+        if (!ok(estimate_normal_at(*c.obj.tree(), po, c.prm.normal_k, &est))) est = fw;
+        nrm = est.dot(fw) < Real(0) ? Vec3(-est) : est;
         nrm.normalize();
       }
       ct.normal = nrm;

@@ -47,8 +47,13 @@
 // solid (the solid grown by the tolerance meets it). Position: the point of
 // the triangle nearest the penetration point MPR reports for the grown solid,
 // within about 1.5 contact_tolerance of where the surfaces touch (for spheres
-// the point itself); normal: the triangle's face normal (the point's normal, or a
-// PCA normal for clouds without normals) turned toward the solid. Per link at
+// the point itself). Normal: the triangle's face normal, turned to the side
+// the contact axis points to (of the separating-axis theorem's 13 axes of
+// the solid and the triangle, the one of least overlap, from the object
+// toward the solid); where the triangle is nearly perpendicular to that axis
+// (within 78 degrees of it: an edge or a corner of the object pressing on a
+// face of the solid) the axis itself. For clouds: the point's normal, or a PCA
+// normal turned toward the solid's nearest point. Per link at
 // most kMaxContactsPerLink points are kept: the extremes along the four
 // diagonals of (along the link, across its width), as in the slice model.
 //
@@ -129,7 +134,12 @@ const char* to_string(Solid s) noexcept;
 
 struct RefineReport {
   StartPose start = StartPose::kClear;
-  Real backoff_m = Real(0);        ///< m moved along -z from the slice pose (0 when clear)
+  /// m moved along -z from the slice pose: 0 when no solid meets the object
+  /// there. A solid that only touches it (within the tolerance: kClear) is
+  /// also freed, by the shift that separates it; where the approach runs
+  /// along the surface that shift exceeds the tolerance (0.25 mm seen on a
+  /// cylinder with contact_tolerance 0.1 mm).
+  Real backoff_m = Real(0);
   Solid start_collider = Solid::kNone;  ///< the first solid found inside, when not clear
   Real slice_theta[2][2] = {{0, 0}, {0, 0}};  ///< the slice model's angles, rad
   Real delta_theta[2][2] = {{0, 0}, {0, 0}};  ///< refined - slice, rad
