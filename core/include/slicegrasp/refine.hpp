@@ -50,9 +50,9 @@
 // the point itself). Normal: the triangle's face normal, turned to the side
 // the contact axis points to (of the separating-axis theorem's 13 axes of
 // the solid and the triangle, the one of least overlap, from the object
-// toward the solid); where the triangle is nearly perpendicular to that axis
-// (within 78 degrees of it: an edge or a corner of the object pressing on a
-// face of the solid) the axis itself. For clouds: the point's normal, or a PCA
+// toward the solid); where the triangle's normal is nearly perpendicular to
+// that axis (|cos| < 0.2, more than 78 degrees: an edge or a corner of the
+// object pressing on a face of the solid) the axis itself. For clouds: the point's normal, or a PCA
 // normal turned toward the solid's nearest point. Per link at
 // most kMaxContactsPerLink points are kept: the extremes along the four
 // diagonals of (along the link, across its width), as in the slice model.
