@@ -96,8 +96,17 @@ struct GripperModel {
 /// N·m/rad (k2/k1 = 2.5 > 1), preloads 0.005 / 0.01 N·m; spool radius 6 mm.
 /// Why these numbers: the paper's Table 1 objects (bottle, apple, mug, phone,
 /// toy car) are 40-90 mm across; a 70 mm knuckle spacing with 90 mm fingers
-/// wraps a 90 mm apple and pinches a 20 mm toy at the fingertips. The paper
-/// gives no dimensions, so these are the design values of a gripper of that size.
+/// wraps a 90 mm apple. The paper gives no dimensions, so these are the design
+/// values of a gripper of that size.
+/// Limit (measured with `slicegrasp plan --no-refine` on UV spheres): spheres
+/// of 30 and 38 mm are pinched (3-D small, 22 of 54 candidates found at 30
+/// mm) and spheres of 60 mm and more wrapped, but spheres of 20, 42, 50 and 56
+/// mm get no grasp. With the palm on the object (3-D large, 1-D), the straight
+/// fingers meet at the mid-plane (theta1 = asin(35 / 90) = 22.9 degrees)
+/// before reaching a cylinder or sphere narrower than 2 (35 cos 22.9 + 20 sin
+/// 22.9) / (1 + sin 22.9) = 57.6 mm; at the 3-D small class's standoff (70 mm,
+/// pool.hpp) the fingertips pass a 20 mm object. With finger_spacing 40 mm
+/// spheres of 20 to 90 mm all get grasps.
 GripperModel default_gripper() noexcept;
 
 /// Pose of the gripper: R's columns are the x, y, z axes of G in the object
