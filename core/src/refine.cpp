@@ -179,10 +179,11 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
   return a + ab * (vb / den) + ac * (vc / den);
 }
 
-// The contact normal of box b and triangle e: of the separating-axis
+// The contact normal of box b and triangle e: the triangle's normal when its
+// plane has the whole box on one side, else, of the separating-axis
 // theorem's 13 axes (the triangle's normal, the box's 3 face normals and the
 // 9 cross products of their edges), the one along which the two overlap
-// least, pointing from the triangle toward the box: the object's outward
+// least; pointing from the triangle toward the box: the object's outward
 // normal where they touch (G frame). Touching within the tolerance, that is
 // the triangle's normal on a face, the box's face normal where an edge or a
 // corner of the object presses on a face of the solid, and the common normal
@@ -213,7 +214,9 @@ Vec3 contact_axis(const Box& b, const CulledElement& e) noexcept {
     }
   };
   consider(edge[0].cross(edge[1]));
-  if (best == Vec3::Zero()) return best;  // degenerate triangle
+  // A degenerate triangle; or the triangle's plane has the whole box on one
+  // side (a face contact, the common case: no other axis can give the side).
+  if (best == Vec3::Zero() || !(least > Real(0))) return best;
   for (int k = 0; k < 3; ++k) consider(b.ax[k]);
   for (int k = 0; k < 3; ++k)
     for (int j = 0; j < 3; ++j) consider(b.ax[k].cross(edge[j]));

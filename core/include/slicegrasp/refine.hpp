@@ -48,9 +48,10 @@
 // the triangle nearest the penetration point MPR reports for the grown solid,
 // within about 1.5 contact_tolerance of where the surfaces touch (for spheres
 // the point itself). Normal: the triangle's face normal, turned to the side
-// the contact axis points to (of the separating-axis theorem's 13 axes of
-// the solid and the triangle, the one of least overlap, from the object
-// toward the solid); where the triangle's normal is nearly perpendicular to
+// the contact axis points to (from the object toward the solid: the
+// triangle's normal when the solid lies wholly on one side of the triangle's
+// plane, else, of the separating-axis theorem's 13 axes of the solid and the
+// triangle, the one of least overlap); where the triangle's normal is nearly perpendicular to
 // that axis (|cos| < 0.2, more than 78 degrees: an edge or a corner of the
 // object pressing on a face of the solid) the axis itself. For clouds: the point's normal, or a PCA
 // normal turned toward the solid's nearest point. Per link at
