@@ -317,16 +317,28 @@ TEST_CASE("PCD: malformed headers and truncated data name the line or the field"
                                                 "0 9 0 9 0\n1 9 0 9 0\n"))
             .count == 2);
   // More data than declared, as the ascii case above: the points were dropped without a word.
-  std::string e = load_error(t.write("extra_bin.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary") +
-                                                          std::string(36, '\0')));
-  CHECK_MESSAGE(contains(e, "the header declares 2 points of 12 bytes (24 bytes), but 36 bytes follow the header"), e);
+  std::string extra(36, '\0');
+  extra[30] = 1;
+  std::string e = load_error(t.write("extra_bin.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary") + extra));
+  CHECK_MESSAGE(contains(e, "the header declares 2 points of 12 bytes (24 bytes), but 36 bytes follow the header, not all"), e);
+  // PCL before 1.9 grew binary files by a page: zeros after the data load.
+  const std::string paged = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary");
+  std::string page = paged;
+  for (float v : {0.f, 0.f, 0.f, 0.05f, 0.f, 0.f}) put<float>(page, v);
+  page += std::string(4096 - paged.size(), '\0');
+  CHECK(hio::load_object(t.write("paged.pcd", page)).count == 2);
   std::string c4 = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary_compressed");
   put<std::uint32_t>(c4, static_cast<std::uint32_t>(z.size()));
   put<std::uint32_t>(c4, 24);
   c4 += z + "junk";
   e = load_error(t.write("c4.pcd", c4));
   CHECK_MESSAGE(contains(e, "compressed size " + std::to_string(z.size()) + " bytes, but " +
-                                std::to_string(z.size() + 4) + " follow the size words"), e);
+                                std::to_string(z.size() + 4) + " follow the size words, not all"), e);
+  std::string c6 = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary_compressed");
+  put<std::uint32_t>(c6, static_cast<std::uint32_t>(z.size()));
+  put<std::uint32_t>(c6, 24);
+  c6 += z + std::string(3000, '\0');  // PCL's page padding
+  CHECK(hio::load_object(t.write("c6.pcd", c6)).count >= 1);
   // POINTS * point size past 2^64 was shown wrapped (as 0).
   std::string c5 = pcd_header("x y z", "4 4 4", "F F F", "1 1 1", std::size_t{1} << 62, "binary_compressed");
   put<std::uint32_t>(c5, static_cast<std::uint32_t>(z.size()));
@@ -357,8 +369,10 @@ TEST_CASE("XYZ: blanks or commas, 3 or 6 columns, comments; errors name line and
   // An empty comma-separated field made the next one take its place.
   std::string e = load_error(t.write("h.xyz", "0,0,0\n0.01,,0.02,0.03\n"));
   CHECK_MESSAGE(contains(e, "line 2: comma-separated field 2 is empty"), e);
-  e = load_error(t.write("i.xyz", "0,0,0\n0.01, 0.02 ,0.03, \r\n"));
-  CHECK_MESSAGE(contains(e, "line 2: comma-separated field 4 is empty"), e);
+  e = load_error(t.write("i.xyz", "0,0,0\n,0.01, 0.02 ,0.03\r\n"));
+  CHECK_MESSAGE(contains(e, "line 2: comma-separated field 1 is empty"), e);
+  // A trailing comma moves no field: it loads.
+  CHECK(hio::load_object(t.write("trail.xyz", "0,0,0,\n0.01, 0.02 ,0.03, \r\n0,0.01,0,\n")).count == 3);
   // Control bytes in a token are shown escaped: a NUL cut the message short,
   // an escape sequence acted on the terminal.
   e = load_error(t.write("j.xyz", std::string("0 0 1\0abc\n", 10)));

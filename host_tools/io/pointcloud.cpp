@@ -131,6 +131,12 @@ void finish(const std::string& path, LoadedPoints& out) {
 
 std::string line_prefix(std::size_t line) { return "line " + std::to_string(line) + ": "; }
 
+bool all_zero(const unsigned char* p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (p[i] != 0) return false;
+  return true;
+}
+
 // A byte count computed in double (it may pass 2^64 for a corrupt header), as a whole number.
 std::string bytes_text(double bytes) {
   std::ostringstream s;
@@ -397,10 +403,15 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
                                   std::to_string(remaining) +
                                   " bytes follow the header (truncated file?)");
       }
-      if (need < static_cast<double>(remaining)) {  // as in ASCII: points that would be lost without a word
+      // As in ASCII, points that would be lost without a word are refused;
+      // zero bytes are not points: PCL before 1.9 grew its binary files by
+      // a page (seek past the end, write one byte), leaving zeros after the data.
+      const std::size_t used = static_cast<std::size_t>(need);
+      if (used < remaining && !all_zero(base + used, remaining - used)) {
         throw LoadError(path, "PCD binary data: the header declares " + std::to_string(points) + " points of " +
                                   std::to_string(point_size) + " bytes (" + bytes_text(need) + " bytes), but " +
-                                  std::to_string(remaining) + " bytes follow the header (more data than declared?)");
+                                  std::to_string(remaining) +
+                                  " bytes follow the header, not all of the rest zero (more data than declared?)");
       }
     } else {
       if (remaining < 8) throw LoadError(path, "PCD binary_compressed data: no size words after the header");
@@ -416,10 +427,10 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
                                   " bytes, only " + std::to_string(remaining - 8) +
                                   " follow (truncated file?)");
       }
-      if (csize < remaining - 8) {
+      if (csize < remaining - 8 && !all_zero(base + 8 + csize, remaining - 8 - csize)) {  // PCL's page padding: zeros
         throw LoadError(path, "PCD binary_compressed data: compressed size " + std::to_string(csize) + " bytes, but " +
                                   std::to_string(remaining - 8) +
-                                  " follow the size words (more data than declared?)");
+                                  " follow the size words, not all of the rest zero (more data than declared?)");
       }
       try {
         soa = lzf_decompress(base + 8, csize, usize);
@@ -478,7 +489,8 @@ LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
       for (std::size_t from = 0;; ++field) {
         const std::size_t comma = line.find(',', from);
         const std::size_t to = comma == std::string::npos ? line.size() : comma;
-        if (line.find_first_not_of(" \t\r", from) >= to) {
+        // a trailing comma ("x,y,z,") moves nothing: its empty last field is allowed
+        if (line.find_first_not_of(" \t\r", from) >= to && comma != std::string::npos) {
           throw LoadError(path, line_prefix(line_no) + "comma-separated field " + std::to_string(field) + " is empty");
         }
         if (comma == std::string::npos) break;

@@ -30,8 +30,10 @@
 //    triangles kept for up-sampling and depth simulation.
 //
 // Limits: a header that declares more points than the file can hold, a data
-// section cut short, data after the declared points, a PCD keyword or field
-// given twice, an empty comma-separated XYZ field, and an unknown DATA kind
+// section cut short, data after the declared points (zero bytes after binary
+// data excepted: PCL before 1.9 padded its files to a page), a PCD keyword or
+// field given twice, an empty comma-separated XYZ field (a trailing comma's
+// excepted), and an unknown DATA kind
 // are errors (LoadError, "FILE: line N: ..." where a line is known). A binary
 // STL must have exactly 84 + 50 * its triangle count bytes (assimp reads no
 // other size as binary). Exactly-equal points are merged (the
