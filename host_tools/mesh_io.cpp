@@ -265,6 +265,7 @@ struct PlyProperty {
   int size = 4;                 // bytes of a value (binary)
   int count_size = 0;           // a list: bytes of its count (binary)
   bool count_signed = false;    // a list: its count type is signed
+  bool count_float = false;     // a list: its count type is float or double
 };
 struct PlyElement {
   std::string name;
@@ -381,7 +382,7 @@ void check_ply_lines(const std::string& path, std::uintmax_t data, std::size_t d
   for (const PlyElement& e : layout) {
     for (double i = 0; i < e.count; ++i) {
       if (!next_line()) {
-        if (e.props.empty()) return;
+        if (e.props.empty()) break;  // nothing to read; the next element says if it is missing
         std::ostringstream w;
         w << std::fixed << std::setprecision(0) << "the header declares " << e.count << " " << e.name
           << " elements, but the file ends after " << i << " of them (line " << phys << "; truncated file?)";
@@ -477,13 +478,15 @@ void check_ply_binary(const std::string& path, std::uintmax_t data, std::uintmax
       if (!p.list) fixed += static_cast<std::uintmax_t>(p.size);
     }
     if (!has_list) {  // one step: instances of the same size
-      at = pos;
       const double bytes = e.count * static_cast<double>(fixed);
       if (static_cast<double>(pos) + bytes > static_cast<double>(size)) {
+        // the first instance the file does not hold whole
+        const double first = fixed > 0 ? std::floor(static_cast<double>(size - pos) / static_cast<double>(fixed)) : 0;
+        at = pos + static_cast<std::uintmax_t>(first) * fixed;
         std::ostringstream w;
-        w << std::fixed << std::setprecision(0) << e.count << " of " << fixed << " bytes each need " << bytes
-          << " bytes";
-        throw cut_short(e, 0, w.str());
+        w << std::fixed << std::setprecision(0) << "the header's " << e.count << " of " << fixed
+          << " bytes each need " << bytes << " bytes from byte " << pos;
+        throw cut_short(e, first, w.str());
       }
       pos += static_cast<std::uintmax_t>(bytes);
       sb->pubseekpos(static_cast<std::streamoff>(pos));
@@ -508,7 +511,21 @@ void check_ply_binary(const std::string& path, std::uintmax_t data, std::uintmax
           u = (u << 8) | raw[k];
         }
         double n = static_cast<double>(u);
-        if (p.count_signed && p.count_size < 8 && (u >> (8 * p.count_size - 1)) != 0) {
+        if (p.count_float) {  // a float or double count, read as its type
+          if (p.count_size == 4) {
+            float f = 0;
+            const auto u32 = static_cast<std::uint32_t>(u);
+            std::memcpy(&f, &u32, 4);
+            n = static_cast<double>(f);
+          } else {
+            std::memcpy(&n, &u, 8);
+          }
+          if (!(n == std::floor(n))) {
+            std::ostringstream w;
+            w << where(e, i) << ": list '" << p.name << "' has a count of " << n << ", not a whole number";
+            throw LoadError(path, w.str());
+          }
+        } else if (p.count_signed && p.count_size < 8 && (u >> (8 * p.count_size - 1)) != 0) {
           n -= std::ldexp(1.0, 8 * p.count_size);  // two's complement
         }
         pos += static_cast<std::uintmax_t>(p.count_size);
@@ -530,10 +547,14 @@ void check_ply_binary(const std::string& path, std::uintmax_t data, std::uintmax
       }
     }
   }
-  if (pos < size) {
+  // After the data, blank space (a writer's closing line end, which assimp
+  // ignores) is allowed, as blank lines are after ASCII data.
+  for (std::uintmax_t at_end = pos; at_end < size; ++at_end) {
+    const int ch = sb->sbumpc();
+    if (ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n') continue;
     std::ostringstream w;
     w << "the data the header declares ends at byte " << pos << ", but the file has " << size << " bytes ("
-      << size - pos << " more; a wrong count in the header?)";
+      << size - pos << " more, not all blank; a wrong count in the header?)";
     throw LoadError(path, w.str());
   }
 }
@@ -673,6 +694,7 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
           prop.count_size = static_cast<int>(scalar_size(w[1]));
           prop.count_signed = w[1] == "char" || w[1] == "short" || w[1] == "int" || w[1] == "int8" ||
                               w[1] == "int16" || w[1] == "int32";
+          prop.count_float = w[1] == "float" || w[1] == "float32" || w[1] == "double" || w[1] == "float64";
         }
         if (!layout.empty()) layout.back().props.push_back(prop);
         if (elem_name == "vertex" && !list) {
@@ -705,10 +727,9 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
     }
     // ASCII: a file padded with blank space passes the size check, and
     // assimp fills the missing elements with zeros; count the numbers.
-    if (tokens_needed <= 0) return;
     const auto need = static_cast<std::uintmax_t>(tokens_needed);
     const std::uintmax_t have =
-        count_tokens(path, static_cast<std::uintmax_t>(data), 0, need, false);
+        need > 0 ? count_tokens(path, static_cast<std::uintmax_t>(data), 0, need, false) : 0;
     if (have < need) {
       std::ostringstream w;
       w << std::fixed << std::setprecision(0) << "the header declares " << declared.str()

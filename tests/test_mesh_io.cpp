@@ -451,6 +451,13 @@ TEST_CASE("generated broken files") {
     e = load_error(t.write("more_faces.ply", ahead + "3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 2 1\n"));
     CHECK_MESSAGE(contains(e, "line 17: '3' follows the last element the header declares"), e);
     CHECK(load_points(t.write("blank_tail.ply", ahead + "3 0 1 3\n3 0 3 2\n3 1 2 3\n\n  \n")).faces == 3);
+    // an element with no properties at the end of the file does not hide a
+    // later element's absence
+    e = load_error(t.write("empty_elem.ply",
+                           "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                           "property float z\nelement note 2\nelement face 3\nproperty list uchar int vertex_indices\n"
+                           "end_header\n0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n"));
+    CHECK_MESSAGE(contains(e, "the header declares 3 face elements, but the file ends after 0 of them"), e);
 
     // Binary, both byte orders: the list counts are read from the data.
     const auto binary = [](bool big, const std::vector<std::int32_t>& faces, const std::string& tail) {
@@ -470,6 +477,33 @@ TEST_CASE("generated broken files") {
       return s + tail;
     };
     const std::vector<std::int32_t> good = {3, 0, 1, 3, 3, 0, 3, 2, 3, 1, 2, 3};
+    {
+      // a float list count is read as a float (3.0f is not 1077936128)
+      std::string fl = binary(false, {}, "");
+      const std::string from = "property list int int", to = "property list float int";
+      fl.replace(fl.find(from), from.size(), to);
+      const auto put_le = [&](std::uint32_t u) {
+        for (int b = 0; b < 4; ++b) fl.push_back(static_cast<char>((u >> (8 * b)) & 0xff));
+      };
+      const auto face = [&](float count, std::int32_t a, std::int32_t b2, std::int32_t c2) {
+        std::uint32_t u = 0;
+        std::memcpy(&u, &count, 4);
+        put_le(u);
+        for (std::int32_t k : {a, b2, c2}) put_le(static_cast<std::uint32_t>(k));
+      };
+      const std::string head_part = fl;
+      face(3.0f, 0, 1, 3);
+      face(3.0f, 0, 3, 2);
+      face(3.0f, 1, 2, 3);
+      CHECK(load_points(t.write("float_count.ply", fl)).faces == 3);
+      fl = head_part;
+      face(3.0f, 0, 1, 3);
+      face(2.5f, 0, 3, 2);
+      face(3.0f, 1, 2, 3);
+      e = load_error(t.write("float_count_bad.ply", fl));
+      CHECK_MESSAGE(contains(e, "face 1 (byte"), e);
+      CHECK_MESSAGE(contains(e, "list 'vertex_indices' has a count of 2.5, not a whole number"), e);
+    }
     for (bool big : {false, true}) {
       INFO("big endian: " << big);
       // Offsets: the header, 48 bytes of vertices, then faces of 16 bytes.
@@ -488,6 +522,13 @@ TEST_CASE("generated broken files") {
       f[4] = -1;  // assimp: std::bad_alloc
       e = load_error(t.write("neg.ply", binary(big, f, "")));
       CHECK_MESSAGE(contains(e, "face 1 " + at(64, ": list 'vertex_indices' has a negative count (-1)")), e);
+      {
+        std::string cutv = binary(big, {}, "");
+        cutv.resize(d + 30);  // inside vertex 2 (12 bytes each)
+        e = load_error(t.write("cut_vertex.ply", cutv));
+        CHECK_MESSAGE(contains(e, "vertex 2 " + at(24, ": the header's 4 of 12 bytes each need 48 bytes from byte ") +
+                                      std::to_string(d)), e);
+      }
       f.assign(good.begin(), good.end() - 1);  // cut inside the last face
       e = load_error(t.write("cut.ply", binary(big, f, "")));
       CHECK_MESSAGE(contains(e, "face 2 " + at(80, ": list 'vertex_indices' declares 3 values")), e);
@@ -495,9 +536,11 @@ TEST_CASE("generated broken files") {
       e = load_error(t.write("cut2.ply", binary(big, f, "")));
       CHECK_MESSAGE(contains(e, "face 2 " + at(80, ": the count of list 'vertex_indices' is past the end, but the file has " +
                                                    std::to_string(d + 80) + " bytes")), e);
-      e = load_error(t.write("extra.ply", binary(big, good, "\n")));
+      e = load_error(t.write("extra.ply", binary(big, good, "\nx")));
       CHECK_MESSAGE(contains(e, "the data the header declares ends at byte " + std::to_string(d + 96) +
-                                ", but the file has " + std::to_string(d + 97) + " bytes (1 more"), e);
+                                ", but the file has " + std::to_string(d + 98) + " bytes (2 more, not all blank"), e);
+      // a writer's closing line end after the data: assimp ignores it, and so do we
+      CHECK(load_points(t.write("newline.ply", binary(big, good, "\r\n"))).faces == 3);
     }
   }
   SUBCASE("OBJ: a vertex with a word or too few values names its line") {
