@@ -9,6 +9,7 @@
 #include "slicegrasp/plan.hpp"
 #include "slicegrasp/refine.hpp"
 #include "support/meshes.hpp"
+#include "support/precision.hpp"
 
 using namespace slicegrasp;
 
@@ -468,7 +469,7 @@ TEST_CASE("refine: on boxes every contact normal lies in the box's outward norma
         CAPTURE(static_cast<int>(ct.link));
         CAPTURE(ct.position.transpose());
         CAPTURE(ct.normal.transpose());
-        CHECK(std::abs(ct.normal.norm() - 1) <= 1e-9);
+        CHECK(std::abs(ct.normal.norm() - 1) <= sgtest::tol(1e-9));
         for (int k = 0; k < 3; ++k) {
           const bool at_hi = std::abs(ct.position[k] - bx[1][k]) <= 2 * tol;
           const bool at_lo = std::abs(ct.position[k] - bx[0][k]) <= 2 * tol;
