@@ -53,6 +53,17 @@ bool LineFile::append(const char* line, std::size_t n) {
   return true;
 }
 
+bool LineFile::append_lines(const std::string& text) {
+  bool ok = true;
+  for (std::size_t from = 0; from < text.size();) {
+    const std::size_t eol = text.find('\n', from);
+    const std::size_t end = eol == std::string::npos ? text.size() : eol + 1;
+    ok = append(text.data() + from, end - from) && ok;
+    from = end;
+  }
+  return ok;
+}
+
 bool LineFile::flush() {
   if (failed_) return false;
   if (fd_ < 0) return buf_.empty();

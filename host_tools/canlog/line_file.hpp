@@ -41,6 +41,10 @@ class LineFile {
   /// would overflow. false once the file has failed (the line is counted in not_written()).
   bool append(const char* line, std::size_t n);
   bool append(const std::string& s) { return append(s.data(), s.size()); }
+  /// Appends each '\n'-ended line of `text` as one line (so each is counted in
+  /// not_written() when it is not written, also after the first failure);
+  /// false when any was not accepted.
+  bool append_lines(const std::string& text);
   /// Writes the buffer out. false on error (see error(), not_written()).
   bool flush();
   /// flush() + close(2). false on any error.

@@ -163,10 +163,7 @@ int decode(const DecodeOptions& o, std::FILE* out, std::FILE* err) {
         if (csv.is_open()) {  // after a failure append() still counts the rows not written
           rows.clear();
           append_csv_rows(f, d, &rows);
-          const std::size_t half = rows.find('\n') + 1;
-          // a failure is kept in the LineFile (close() reports it); every row is still counted
-          (void)csv.append(rows.data(), half);
-          (void)csv.append(rows.data() + half, rows.size() - half);
+          (void)csv.append_lines(rows);  // a failure is kept in the LineFile (close() reports it)
         }
       } else if (d.kind == Decoded::kMotor && plot) {
         currents[{d.bus, d.node * 2 + d.finger}].push_back({f.time_s(), static_cast<double>(d.motor.current_a)});

@@ -129,8 +129,7 @@ bool Run::handle(const LogFrame& f) {
   if (csv_.is_open() && d.kind == Decoded::kEncoder) {
     csv_rows_.clear();
     append_csv_rows(f, d, &csv_rows_);
-    const std::size_t half = csv_rows_.find('\n') + 1;
-    if (!csv_.append(csv_rows_.data(), half) || !csv_.append(csv_rows_.data() + half, csv_rows_.size() - half)) {
+    if (!csv_.append_lines(csv_rows_)) {  // both rows offered: a failed one is counted
       report_write_error(csv_);
       return false;
     }

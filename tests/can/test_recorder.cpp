@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "raw_socket.hpp"
+#include "slicegrasp_proto/protocol.h"
 #include "recorder.hpp"
 
 namespace slicegrasp {
@@ -60,16 +61,27 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// n frames 1 ms apart from a whole second, 8 data bytes each (a 48-byte line).
-void make_frames(int n) {
+// Frame k's time stamp: 1 ms apart from a whole second.
+LogFrame frame_at(int k) {
+  LogFrame f;
+  const std::int64_t us = 1797168344000000 + 1000 * static_cast<std::int64_t>(k);
+  f.sec = us / 1000000;
+  f.usec = static_cast<std::int32_t>(us % 1000000);
+  return f;
+}
+
+// Empties g_frames and rewinds the fake socket.
+void reset_frames() {
   g_frames.clear();
   g_next = 0;
   g_stop = false;
+}
+
+// n frames 1 ms apart from a whole second, 8 data bytes each (a 48-byte line).
+void make_frames(int n) {
+  reset_frames();
   for (int k = 0; k < n; ++k) {
-    LogFrame f;
-    const std::int64_t us = 1797168344000000 + 1000 * static_cast<std::int64_t>(k);
-    f.sec = us / 1000000;
-    f.usec = static_cast<std::int32_t>(us % 1000000);
+    LogFrame f = frame_at(k);
     f.can_id = 0x123;
     f.len = 8;
     for (int i = 0; i < 8; ++i) f.data[i] = static_cast<std::uint8_t>(k >> (i % 4));
@@ -145,6 +157,49 @@ TEST_CASE("recorder: after a write error every received frame is a line in the l
   const std::string says = "5000 frames received, " + std::to_string(lines) + " written to 1 file(s), " +
                            std::to_string(5000 - lines) + " not written";
   CHECK_MESSAGE(text.find(says) != std::string::npos, text);
+}
+
+TEST_CASE("recorder: after a CSV write error both rows of every logged encoder frame are counted") {
+  // Each encoder frame makes two CSV rows. The CSV is /dev/full: its first
+  // write fails, the run stops, and the sidecar's CSV record must account for
+  // the header and both rows of every frame in the log (the second row of the
+  // frame whose first row failed was not offered, so not counted).
+  // The raw counts' step varies the rows' lengths, so the write that fails
+  // falls on a frame's first row for some steps and on its second for others.
+  const int frames = 2000;
+  for (int shift = 0; shift < 12; ++shift) {
+    CAPTURE(shift);
+    TempDir d;
+    reset_frames();
+    for (int k = 0; k < frames; ++k) {
+      sgp_encoder e{};
+      e.sample = static_cast<std::uint8_t>(k);
+      e.alive = static_cast<std::uint8_t>(k & 0xF);
+      e.raw[0] = static_cast<std::uint16_t>((k * (shift + 1)) % 16384);
+      sgp_frame sf;
+      REQUIRE(sgp_pack_encoder(1, 0, &e, &sf) == SGP_OK);
+      LogFrame f = frame_at(k);
+      f.can_id = sf.id;
+      f.len = sf.len;
+      for (int i = 0; i < sf.len; ++i) f.data[i] = sf.data[i];
+      g_frames.push_back(f);
+    }
+    RecordOptions o = options(d);
+    o.csv_path = "/dev/full";
+    std::string text;
+    CHECK(record_limited(o, 0, &text) == 1);
+    const std::uint64_t logged = lines_of(d.p / "run.log");
+    REQUIRE(logged > 0);
+    const nlohmann::json j = read_json(d.p / "run.json");
+    CHECK(j["stop_reason"] == "write error");
+    bool found = false;
+    for (const auto& fr : j["files"]) {
+      if (fr["kind"] != "csv") continue;
+      found = true;
+      CHECK(fr["lines"].get<std::uint64_t>() + fr["not_written"].get<std::uint64_t>() == 1 + 2 * logged);
+    }
+    CHECK(found);
+  }
 }
 
 TEST_CASE("recorder: a write error while rotating loses no frame from the count") {
