@@ -458,7 +458,17 @@ TEST_CASE("refine: on boxes every contact normal lies in the box's outward norma
   for (const auto& bx : boxes) {
     CAPTURE(bx[1].transpose());
     RefinedGrasp out[16];
-    const sgtest::Mesh m = sgtest::box_mesh(bx[0], bx[1]);  // the object's arrays
+    sgtest::Mesh m = sgtest::box_mesh(bx[0], bx[1]);  // the object's arrays
+    // and a degenerate triangle (a, b, a) along each of the 12 edges, of the
+    // same vertices (so the same plan): no surface, so no contact of its own
+    const std::size_t corners = m.vertices();
+    for (std::uint32_t a = 0; a < corners; ++a) {
+      for (std::uint32_t c2 = a + 1; c2 < corners; ++c2) {
+        int differ = 0;
+        for (std::uint32_t k = 0; k < 3; ++k) differ += m.xyz[3 * a + k] != m.xyz[3 * c2 + k] ? 1 : 0;
+        if (differ == 1) m.tri(a, c2, a);
+      }
+    }
     const std::size_t n = plan_and_refine(g, m, prm, EncoderCalibration{}, out, 16);
     std::size_t fc = 0, both = 0;
     for (std::size_t i = 0; i < n; ++i) {

@@ -184,10 +184,11 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 // theorem's 13 axes (the triangle's normal, the box's 3 face normals and the
 // 9 cross products of their edges), the one along which the two overlap
 // least; pointing from the triangle toward the box: the object's outward
-// normal where they touch (G frame). Touching within the tolerance, that is
-// the triangle's normal on a face, the box's face normal where an edge or a
-// corner of the object presses on a face of the solid, and the common normal
-// of two crossing edges. Zero for a degenerate triangle.
+// normal where they touch (G frame), a unit vector. Touching within the
+// tolerance, that is the triangle's normal on a face, the box's face normal
+// where an edge or a corner of the object presses on a face of the solid,
+// and the common normal of two crossing edges. Zero for a degenerate
+// triangle (collinear vertices): it has no surface, so no side.
 Vec3 contact_axis(const Box& b, const CulledElement& e) noexcept {
   const Vec3 edge[3] = {e.v[1] - e.v[0], e.v[2] - e.v[1], e.v[0] - e.v[2]};
   Vec3 best = Vec3::Zero();
@@ -223,37 +224,22 @@ Vec3 contact_axis(const Box& b, const CulledElement& e) noexcept {
   return best;
 }
 
-// The face of solid b that element e touches at p, as the object's outward
-// normal there (G frame: the reverse of that face's outward normal): the
-// nearest to p of the faces whose plane has the element (a sphere's centre,
-// or a triangle's vertices) on its outer side within slack, or, when none
-// has, the face nearest p.
-Vec3 touching_face(const Box& b, const Vec3& p, const CulledElement& e, bool triangle, Real slack) noexcept {
-  const Vec3 q = p - b.c;
-  int best = -1, nearest = 0;
-  Real best_gap = std::numeric_limits<Real>::infinity(), near_gap = best_gap;
-  Real best_side = 1, near_side = 1;
+// The object's outward normal where a point x inside solid b (or on its
+// surface) touches it, G frame: the reverse of the outward normal of b's face
+// nearest x.
+Vec3 nearest_face(const Box& b, const Vec3& x) noexcept {
+  int best = 0;
+  Real best_gap = std::numeric_limits<Real>::infinity(), side = 1;
   for (int k = 0; k < 3; ++k) {
-    const Real u = q.dot(b.ax[k]);
-    const Real side = u < Real(0) ? Real(-1) : Real(1);
+    const Real u = (x - b.c).dot(b.ax[k]);
     const Real gap = std::abs(b.h[k] - std::abs(u));
-    if (gap < near_gap) {
-      near_gap = gap;
-      nearest = k;
-      near_side = side;
-    }
-    bool clears = true;
-    for (int v = 0; v < (triangle ? 3 : 1) && clears; ++v) {
-      clears = side * (e.v[v] - b.c).dot(b.ax[k]) >= b.h[k] - slack;
-    }
-    if (clears && gap < best_gap) {
+    if (gap < best_gap) {
       best_gap = gap;
       best = k;
-      best_side = side;
+      side = u < Real(0) ? Real(-1) : Real(1);
     }
   }
-  if (best < 0) return -near_side * b.ax[nearest];
-  return -best_side * b.ax[best];
+  return -side * b.ax[best];
 }
 
 // Everything one refinement or one baseline closing needs.
@@ -566,6 +552,11 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
       if (!c.meets(b, tol, i, blo, bhi)) continue;
       const CulledElement& e = c.el[i];
       const Shape o = c.element_shape(i);
+      // A degenerate triangle has no surface, so no side: no contact (the
+      // faces that share its vertices give theirs; a normal made up for it
+      // pointed out of a box's normal cone on its edges).
+      const Vec3 axis = o.radius == Real(0) ? contact_axis(b, e) : Vec3::Zero();
+      if (o.radius == Real(0) && axis == Vec3::Zero()) continue;
       ccd_real_t depth = 0;
       ccd_vec3_t dir, pos;
       ++c.rep->ccd_calls;
@@ -596,20 +587,9 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
       // normal is then the axis (the force is along it, not across it).
       Vec3 nrm;
       if (o.radius == Real(0)) {
-        const Vec3 axis = contact_axis(b, e);
-        nrm = (e.v[1] - e.v[0]).cross(e.v[2] - e.v[0]);
-        if (axis == Vec3::Zero()) {  // a degenerate triangle
-          nrm = touching_face(b, p, e, true, Real(2) * tol);
-        } else {
-          nrm.normalize();
-          const Real d = nrm.dot(axis);
-          if (std::abs(d) < Real(0.2)) {
-            nrm = axis;
-          } else if (d < Real(0)) {
-            nrm = -nrm;
-          }
-        }
-        nrm = c.ref.R * nrm;
+        const Vec3 face = (e.v[1] - e.v[0]).cross(e.v[2] - e.v[0]).normalized();
+        const Real d = face.dot(axis);
+        nrm = c.ref.R * (std::abs(d) < Real(0.2) ? axis : Vec3(d < Real(0) ? -face : face));
       } else if (pts.has_normals()) {
         nrm = pts.normal(e.id);
       } else {
@@ -621,7 +601,7 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
           const Real u = (e.v[0] - b.c).dot(b.ax[k]);
           toward += b.ax[k] * std::max(-b.h[k], std::min(b.h[k], u));
         }
-        if (!(toward.norm() > Real(0))) toward = touching_face(b, p, e, false, Real(2) * tol + o.radius);
+        if (!(toward.norm() > Real(0))) toward = nearest_face(b, e.v[0]);
         const Vec3 fw = c.ref.R * toward;
         Vec3 est;
         if (!ok(estimate_normal_at(*c.obj.tree(), po, c.prm.normal_k, &est))) est = fw;

@@ -53,7 +53,8 @@
 // plane, else, of the separating-axis theorem's 13 axes of the solid and the
 // triangle, the one of least overlap); where the triangle's normal is nearly perpendicular to
 // that axis (|cos| < 0.2, more than 78 degrees: an edge or a corner of the
-// object pressing on a face of the solid) the axis itself. For clouds: the point's normal, or a PCA
+// object pressing on a face of the solid) the axis itself. A degenerate
+// triangle (collinear vertices) has no surface and gives no contact. For clouds: the point's normal, or a PCA
 // normal turned toward the solid's nearest point. Per link at
 // most kMaxContactsPerLink points are kept: the extremes along the four
 // diagonals of (along the link, across its width), as in the slice model.
