@@ -146,7 +146,7 @@ namespace {
 // Capacities of the command line's planner.
 constexpr std::size_t kMaxPoints = 2'000'000;
 constexpr std::size_t kMaxNodes = 1'000'000;
-constexpr std::size_t kMaxPool = 8192;    // the default pools hold < 300 candidates
+constexpr std::size_t kMaxPool = 16384;  // the default pools hold < 400 candidates
 constexpr std::size_t kMaxFacets = 65536;  // hull facets of one grasp
 // Grasps of the two-pass plan's cache (1,732 B each; larger pools run one pass).
 constexpr std::size_t kMaxCached = 1024;
@@ -161,7 +161,7 @@ using Storage = sg::PlannerStorage<kMaxPoints, kMaxNodes, kMaxPool, kMaxFacets, 
 // The planner's storage, constructed on first use by placement new into a
 // static buffer (never destroyed: the process ends with it). Its constructor
 // writes only the pool's candidates (kMaxPool * 128 bytes) and the grasp
-// cache (kMaxCached * 1,732 bytes), about 2.8 MB in all (a few ms, reported as
+// cache (kMaxCached * 1,732 bytes), about 3.9 MB in all (a few ms, reported as
 // "storage init"); the octree, slice and hull arrays stay untouched until
 // plan() writes them, so `--help` or an 8-point file pays for nothing else.
 Storage& storage() {

@@ -782,13 +782,13 @@ TEST_CASE("a missing input file exits 2 naming the file") {
 
 TEST_CASE("a pool beyond the capacity exits 2 with a clear message") {
   // The bottle read as if in millimetres-as-metres: 220 m long, a 1-D pool of
-  // about 132,000 candidates (kMaxPool is 8192).
+  // about 132,000 candidates (kMaxPool is 16384).
   const Run r = run({"plan", kBottle, "--scale", "1000"});
   CHECK(r.code == 2);
   CHECK(contains(r.err, kBottle + ": grasp pool: "));
   CHECK(contains(r.err, "warning: the object is 220 m across"));
   CHECK(contains(r.err, "kMaxPool"));
-  CHECK(contains(r.err, "8192"));
+  CHECK(contains(r.err, "16384"));
   CHECK(contains(r.err, "--units mm"));
 }
 

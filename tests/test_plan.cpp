@@ -122,6 +122,51 @@ TEST_CASE("plan: counts, ranking and every best grasp checked independently") {
   CHECK(two_pass_shortcuts > shortcuts);  // pass 1 stops every hull it can
 }
 
+TEST_CASE("plan: objects narrower than palm_grasp_min_width() are pinched by the twins") {
+  // With the palm on it, nothing narrower than palm_grasp_min_width() (57.6 mm for
+  // the default gripper, closed form) is reached by the closing fingers, so every
+  // advancing candidate misses; the pinch twins grasp it. Before the twins these
+  // objects found 0 grasps.
+  sgtest::Rng rng(sgtest::g_seed + 11);
+  struct Case { const char* name; sgtest::Cloud cloud; };
+  const Case cases[] = {
+      {"sphere 20 mm (3-D small)", sgtest::fibonacci_sphere(3000, Real(0.010))},
+      {"sphere 44 mm (3-D large)", sgtest::fibonacci_sphere(4000, Real(0.022))},
+      {"sphere 56 mm (3-D large)", sgtest::fibonacci_sphere(4000, Real(0.028))},
+      {"cylinder 24 mm x 180 mm (1-D)", sgtest::cylinder_surface(rng, 8000, Real(0.012), Real(0.18))},
+      {"cylinder 50 mm x 180 mm (1-D)", sgtest::cylinder_surface(rng, 8000, Real(0.025), Real(0.18))},
+  };
+  auto st = std::make_unique<Storage>();
+  auto res = std::make_unique<PlanResult>();
+  const GripperModel g = default_gripper();
+  REQUIRE(palm_grasp_min_width(g) > Real(0.056));
+  for (const Case& c : cases) {
+    const std::string name = c.name;
+    CAPTURE(name);
+    PlanParams p;
+    REQUIRE(plan(c.cloud.view(true), g, p, *st, res.get()) == Status::kOk);
+    CHECK(res->found > 0);
+    std::size_t advancing = 0, twins = 0, twins_both = 0;
+    for (std::size_t i = 0; i < res->pool_size; ++i) {
+      const GraspCandidate& cand = st->pool[i];
+      GraspContacts gc;
+      REQUIRE(find_contacts(st->octree, g, cand, p.slice, &gc) == Status::kOk);
+      const bool both = gc.outcome == Outcome::kBothFingers;
+      if (cand.max_advance > 0) {
+        ++advancing;
+        CHECK_FALSE(both);  // the closed form: the fingers meet first
+      } else if (cand.fixed_standoff && i > 0 && (cand.start.R - st->pool[i - 1].start.R).norm() == 0) {
+        ++twins;
+        twins_both += both;
+      }
+    }
+    CHECK(twins > 0);
+    CHECK(twins_both > 0);
+    MESSAGE(name << ": pool " << res->pool_size << ", advancing " << advancing << ", twins " << twins
+                   << " (" << twins_both << " reach both fingers), found " << res->found);
+  }
+}
+
 TEST_CASE("plan: errors and limits") {
   const sgtest::Cloud s = sgtest::fibonacci_sphere(2000, Real(0.04));
   auto st = std::make_unique<Storage>();

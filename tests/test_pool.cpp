@@ -41,13 +41,54 @@ void check_common(const Built& b) {
   }
 }
 
-// Every object point lies ahead (gripper z) of every part of the open gripper.
+// Every object point lies ahead (gripper z) of every part of the open gripper
+// (advancing candidates; a pinch twin is held at its standoff instead).
 void check_starts_outside(const Built& b, Real open_height) {
   for (const GraspCandidate& c : b.pool) {
+    if (c.fixed_standoff) continue;
     Real zmin = 1e9;
     for (std::size_t i = 0; i < b.cloud.size(); ++i) zmin = std::min(zmin, c.start.to_gripper(b.cloud.point(i)).z());
     CHECK(zmin >= open_height + PoolParams{}.clearance - 1e-9);
   }
+}
+
+// Half-width of the cloud across the fingers of candidate c, from `centre`:
+// the points' own support along +x and -x (the pool bounds it from the
+// principal box and the bounding radius, which can only be larger).
+Real points_half_width(const Built& b, const GraspCandidate& c, const Vec3& centre) {
+  Real plus = 0, minus = 0;
+  for (std::size_t i = 0; i < b.cloud.size(); ++i) {
+    const Real x = (b.cloud.point(i) - centre).dot(c.start.R.col(0));
+    plus = std::max(plus, x);
+    minus = std::max(minus, -x);
+  }
+  return std::max(plus, minus);
+}
+
+// A pinch twin: right after its advancing (or 3-D small) original, the same
+// orientation, held (no advance) at pinch_standoff() of a half-width between
+// the points' support and `cap`.
+void check_twin(const Built& b, const GraspCandidate& orig, const GraspCandidate& twin,
+                const Vec3& centre, Real cap) {
+  const GripperModel g = default_gripper();
+  CHECK(twin.fixed_standoff);
+  CHECK(twin.max_advance == 0);
+  CHECK(twin.sampler == orig.sampler);
+  CHECK((twin.start.R - orig.start.R).norm() == 0);
+  const Real d = (centre - twin.start.t).dot(twin.start.R.col(2));
+  CHECK(((centre - twin.start.t) - d * twin.start.R.col(2)).norm() < sgtest::tol(1e-12));
+  const Real r_pts = points_half_width(b, twin, centre);
+  REQUIRE(r_pts <= cap + sgtest::tol(1e-12));
+  // d is pinch_standoff() of some half-width in [r_pts, cap]: within the range
+  // that function takes there (sampled finely; it is smooth, not monotone).
+  Real lo = std::numeric_limits<Real>::max(), hi = std::numeric_limits<Real>::lowest();
+  for (int k = 0; k <= 2000; ++k) {
+    const Real v = pinch_standoff(g, r_pts + (cap - r_pts) * Real(k) / 2000);
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  CHECK(d >= lo - Real(1e-6));
+  CHECK(d <= hi + Real(1e-6));
 }
 
 Real open_height() {
@@ -84,13 +125,35 @@ TEST_CASE("pool: 3-D large, sphere sampling") {
 
 TEST_CASE("pool: 1-D, cylinder sampling around the major axis") {
   sgtest::Rng rng(sgtest::g_seed);
-  // length 250 mm: usable 250 - 20 = 230 mm, floor(230/20) + 1 = 12 stations x 12 azimuths.
+  // length 250 mm: usable 250 - 20 = 230 mm, floor(230/20) + 1 = 12 stations x 12 azimuths;
+  // 40 mm across, narrower than palm_grasp_min_width() (57.6 mm): each gets a pinch twin.
   const Built b = make(sgtest::cylinder_surface(rng, 8000, Real(0.02), Real(0.25), Vec3(1, 1, 0).normalized()));
   REQUIRE(b.frame.cls == ObjectClass::k1D);
-  CHECK(b.pool.size() == 144);
+  CHECK(b.pool.size() == 2 * 144);
   check_common(b);
   check_starts_outside(b, open_height());
   const Vec3 e1 = b.frame.axes.col(0);
+  for (std::size_t i = 0; i + 1 < b.pool.size(); i += 2) {
+    CHECK_FALSE(b.pool[i].fixed_standoff);
+    const Vec3 d = b.pool[i].start.t - b.frame.centroid;
+    const Vec3 axis_point = b.frame.centroid + d.dot(e1) * e1;
+    check_twin(b, b.pool[i], b.pool[i + 1], axis_point, b.frame.radius_about_e1);
+  }
+  SUBCASE("a pool too small for the twins reports the exact size") {
+    const GripperModel g = default_gripper();
+    std::vector<GraspCandidate> small(200);  // holds the 144 without twins
+    std::size_t n = 0;
+    CHECK(generate_pool(b.frame, g, PoolParams{}, Span<GraspCandidate>(small.data(), small.size()), &n) ==
+          Status::kCapacityExceeded);
+    CHECK(n == 2 * 144);
+  }
+  SUBCASE("70 mm across: no twins") {
+    sgtest::Rng rng2(sgtest::g_seed);
+    const Built w = make(sgtest::cylinder_surface(rng2, 8000, Real(0.035), Real(0.25), Vec3(1, 1, 0).normalized()));
+    REQUIRE(w.frame.cls == ObjectClass::k1D);
+    CHECK(w.pool.size() == 144);
+    for (const GraspCandidate& c : w.pool) CHECK_FALSE(c.fixed_standoff);
+  }
   for (const GraspCandidate& c : b.pool) {
     CHECK(c.sampler == Sampler::kCylinder);
     CHECK(std::abs(c.start.R.col(1).dot(e1)) == doctest::Approx(1));  // finger plane normal = major axis
@@ -119,21 +182,88 @@ TEST_CASE("pool: 2-D, enclosing circle approached from the edges") {
 TEST_CASE("pool: 3-D small, sphere and cylinder at half the rate, fixed standoff") {
   sgtest::Rng rng(sgtest::g_seed + 2);
   // sphere at 60 deg: 1 + 5 + 5 + 1 = 12 directions x 4 rolls = 48; cylinder at 60 deg:
-  // 6 azimuths x 1 station (20 mm cube, usable length 0) = 6. Total 54.
+  // 6 azimuths x 1 station (20 mm cube, usable length 0) = 6. Total 54, each followed
+  // by its pinch twin: 108.
   const Built b = make(sgtest::box_surface(rng, 3000, Vec3::Constant(0.01)));
   REQUIRE(b.frame.cls == ObjectClass::k3DSmall);
-  CHECK(b.pool.size() == 54);
+  CHECK(b.pool.size() == 2 * 54);
   check_common(b);
   const GripperModel g = default_gripper();
   std::size_t spheres = 0;
-  for (const GraspCandidate& c : b.pool) {
+  for (std::size_t i = 0; i + 1 < b.pool.size(); i += 2) {
+    const GraspCandidate& c = b.pool[i];
     CHECK(c.fixed_standoff);
     CHECK(c.max_advance == 0);
     CHECK((c.start.t - b.frame.centroid).norm() ==
           doctest::Approx(g.finger.knuckle_height + g.finger.proximal_length));
     spheres += c.sampler == Sampler::kSphere;
+    // the cube's single cylinder station is at its centre along e1
+    const Real cap = c.sampler == Sampler::kSphere ? b.frame.rho : b.frame.radius_about_e1;
+    const Vec3 e1 = b.frame.axes.col(0);
+    const Vec3 centre = c.sampler == Sampler::kSphere
+                            ? b.frame.centroid
+                            : b.frame.centroid + Real(0.5) * (b.frame.extent_lo.x() + b.frame.extent_hi.x()) * e1;
+    check_twin(b, c, b.pool[i + 1], centre, cap);
   }
   CHECK(spheres == 48);
+  SUBCASE("a given standoff: no twins") {
+    PoolParams p;
+    p.standoff = Real(0.08);
+    sgtest::Rng rng2(sgtest::g_seed + 2);
+    const Built s = make(sgtest::box_surface(rng2, 3000, Vec3::Constant(0.01)), p);
+    CHECK(s.pool.size() == 54);
+    for (const GraspCandidate& c : s.pool) CHECK((c.start.t - s.frame.centroid).norm() == doctest::Approx(0.08));
+  }
+}
+
+// The two closed forms of gripper.hpp against a brute-force sweep of the
+// straight finger (finger 1, x > 0) closing in the finger plane.
+namespace {
+// First theta1 (from the open angle, steps of 1e-5 rad) at which finger 1's
+// straight segment comes within r of (0, cy); NaN if none before the limit.
+// *t: the touch point's distance from the knuckle.
+Real first_touch(const GripperModel& g, Real cy, Real r, Real* t) {
+  const FingerModel& f = g.finger;
+  for (Real th = f.open_proximal; th <= f.proximal_limits.hi; th += Real(1e-5)) {
+    const FingerPoints p = finger_points(g, 1, th, 0);
+    const Vec2 k = p.proximal_joint, u = (p.tip - k).normalized();
+    const Vec2 c(0, cy);
+    const Real s = std::min(g.finger_reach(), std::max(Real(0), (c - k).dot(u)));
+    if ((k + s * u - c).norm() <= r) {
+      *t = s;
+      return th;
+    }
+  }
+  return std::numeric_limits<Real>::quiet_NaN();
+}
+// theta1 at which the straight fingertip reaches x = 0
+Real meet_angle(const GripperModel& g) { return std::asin(g.finger_spacing * Real(0.5) / g.finger_reach()); }
+}  // namespace
+
+TEST_CASE("gripper: palm_grasp_min_width() and pinch_standoff() against a swept finger") {
+  const GripperModel g = default_gripper();
+  const Real w = palm_grasp_min_width(g);
+  CHECK(w == doctest::Approx(0.0576).epsilon(0.002));  // the number gripper.hpp states
+  const Real meet = meet_angle(g);
+  Real t = 0;
+  // A disc resting on the palm (centre at its radius): a little wider than w is touched
+  // before the fingertips meet, a little narrower is not.
+  const Real above = first_touch(g, w / 2 + Real(0.0005), w / 2 + Real(0.0005), &t);
+  CHECK(above < meet);
+  const Real below = first_touch(g, w / 2 - Real(0.0005), w / 2 - Real(0.0005), &t);
+  CHECK(!(below < meet));
+  // Pinch: the disc at pinch_standoff() is first touched on the distal link, at
+  // t = max(L - r, L1 + L2/2), before the fingertips meet, with the tip on its own side.
+  for (const Real r : {Real(0.003), Real(0.005), Real(0.01), Real(0.015), Real(0.02), Real(0.025), Real(0.028)}) {
+    CAPTURE(r);
+    const Real d = pinch_standoff(g, r);
+    const Real th = first_touch(g, d, r + Real(1e-7), &t);
+    REQUIRE(th < meet);
+    const Real want_t = std::max(g.finger_reach() - r, g.finger.proximal_length + g.finger.distal_length / 2);
+    CHECK(t == doctest::Approx(want_t).epsilon(0.01));
+    CHECK(t > g.finger.proximal_length);
+    CHECK(finger_points(g, 1, th, 0).tip.x() > 0);
+  }
 }
 
 TEST_CASE("pool: capacity and argument errors") {

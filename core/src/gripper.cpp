@@ -1,6 +1,7 @@
 // gripper.cpp — the default gripper, its validation and planar kinematics.
 #include "slicegrasp/gripper.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace slicegrasp {
@@ -58,6 +59,27 @@ GripperModel default_gripper() noexcept {
   t.distal_preload = Real(0.010);
   t.spool_radius = Real(0.006);
   return g;
+}
+
+Real palm_grasp_min_width(const GripperModel& g) noexcept {
+  const Real a = g.finger_spacing * Real(0.5), h = g.finger.knuckle_height;
+  const Real reach = g.finger_reach();
+  const Real meet = a < reach ? std::asin(a / reach) : Real(1.5707963267948966);
+  const Real th = std::max(Real(0), std::min(meet, g.finger.proximal_limits.hi));
+  return Real(2) * (a * std::cos(th) + h * std::sin(th)) / (Real(1) + std::sin(th));
+}
+
+Real pinch_standoff(const GripperModel& g, Real half_width) noexcept {
+  const FingerModel& f = g.finger;
+  const Real r = half_width > Real(0) ? half_width : Real(0);
+  const Real a = g.finger_spacing * Real(0.5), h = f.knuckle_height;
+  const Real reach = g.finger_reach();
+  const Real t = std::min(reach, std::max(reach - r, f.proximal_length + Real(0.5) * f.distal_length));
+  const Real rt = std::sqrt(t * t + r * r);
+  if (!(a < rt)) return h + f.proximal_length;
+  Real th = std::asin(a / rt) - std::atan2(r, t);
+  th = std::max(f.proximal_limits.lo, std::min(th, f.proximal_limits.hi));
+  return h + t * std::cos(th) - r * std::sin(th);
 }
 
 Status GripperModel::validate(const char** why) const noexcept {

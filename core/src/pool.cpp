@@ -25,13 +25,49 @@ Real ring_phi(std::size_t i, std::size_t n) noexcept {
 }
 Real ring_size(Real phi, Real step) noexcept { return real_count(Real(2) * kPi * std::sin(phi) / step); }
 
+// Half-width of the object across the fingers (along x, from `centre`): the
+// support of the principal extents' box along +x and -x, the larger of the
+// two, capped by `cap` (the bounding sphere's or cylinder's radius, which is
+// tighter for a round object seen along a diagonal of its box).
+Real half_width_along(const ObjectFrame& o, const Vec3& centre, const Vec3& x, Real cap) noexcept {
+  const Vec3 xl = o.axes.transpose() * x;
+  const Vec3 off = o.axes.transpose() * (centre - o.centroid);
+  Real plus = 0, minus = 0;
+  for (int i = 0; i < 3; ++i) {
+    const Real lo = o.extent_lo(i) - off(i), hi = o.extent_hi(i) - off(i);
+    plus += std::max(xl(i) * lo, xl(i) * hi);
+    minus += std::max(-xl(i) * lo, -xl(i) * hi);
+  }
+  return std::min(cap, std::max(plus, minus));
+}
+
+// How a sampler places the palm: at `dist` from the centre, advancing up to
+// `max_adv` (or held there when `fixed`). Where the object is narrower across
+// the fingers than `twin_below` (m; infinite: always), a pinch twin follows:
+// the same pose held at pinch_standoff() of the half-width.
+struct Placement {
+  Real dist = 0;
+  Real max_adv = 0;
+  bool fixed = false;
+  Real twin_below = 0;
+  Real cap = 0;  // bound of the half-width (half_width_along())
+};
+
 struct Emitter {
   Span<GraspCandidate> out;
   std::size_t n = 0;
   const GripperModel* g;
-  Real open_height;  // z extent of the open fingers ahead of the palm
+  const ObjectFrame* o;
 
-  void emit(const Mat3& R, const Vec3& t, Real max_advance, bool fixed, Sampler s) noexcept {
+  void emit(const Mat3& R, const Vec3& centre, const Placement& pl, Sampler s) noexcept {
+    put(R, centre - R.col(2) * pl.dist, pl.max_adv, pl.fixed, s);
+    if (pl.twin_below > Real(0)) {
+      const Real r = half_width_along(*o, centre, R.col(0), pl.cap);
+      if (Real(2) * r < pl.twin_below) put(R, centre - R.col(2) * pinch_standoff(*g, r), 0, true, s);
+    }
+  }
+
+  void put(const Mat3& R, const Vec3& t, Real max_advance, bool fixed, Sampler s) noexcept {
     if (n < out.size) {
       GraspCandidate& c = out[n];
       c.start.R = R;
@@ -101,8 +137,8 @@ Real cylinder_count(const ObjectFrame& o, const GripperModel& g, Real step, Real
   return real_count(Real(2) * kPi / step) * cylinder_stations(o, g, axial_step);
 }
 
-void sphere(Emitter& em, const ObjectFrame& o, Real step, std::uint32_t rolls, Real dist,
-            bool fixed, Real max_adv) noexcept {
+void sphere(Emitter& em, const ObjectFrame& o, Real step, std::uint32_t rolls,
+            const Placement& pl) noexcept {
   const std::size_t N = round_count(kPi / step);
   for (std::size_t i = 0; i <= N; ++i) {
     const Real phi = ring_phi(i, N);
@@ -115,14 +151,14 @@ void sphere(Emitter& em, const ObjectFrame& o, Real step, std::uint32_t rolls, R
       const Vec3 x0 = least_aligned_perp(o.axes, z);
       for (std::uint32_t r = 0; r < rolls; ++r) {
         const Real roll = kPi * static_cast<Real>(r) / static_cast<Real>(rolls);
-        em.emit(frame_from(z, x0, roll), o.centroid - z * dist, max_adv, fixed, Sampler::kSphere);
+        em.emit(frame_from(z, x0, roll), o.centroid, pl, Sampler::kSphere);
       }
     }
   }
 }
 
-void cylinder(Emitter& em, const ObjectFrame& o, Real step, Real axial_step, Real dist,
-              bool fixed, Real max_adv) noexcept {
+void cylinder(Emitter& em, const ObjectFrame& o, Real step, Real axial_step,
+              const Placement& pl) noexcept {
   const std::size_t A = round_count(Real(2) * kPi / step);
   // The 1e-6 (in cylinder_stations()) keeps a length that is a whole number of steps (220 mm stored as
   // 0.21999999 m) from losing its last station to rounding.
@@ -140,12 +176,12 @@ void cylinder(Emitter& em, const ObjectFrame& o, Real step, Real axial_step, Rea
       R.col(1) = e1;
       R.col(2) = z;
       R.col(0) = e1.cross(z);
-      em.emit(R, axis_point - z * dist, max_adv, fixed, Sampler::kCylinder);
+      em.emit(R, axis_point, pl, Sampler::kCylinder);
     }
   }
 }
 
-void circle(Emitter& em, const ObjectFrame& o, Real step, Real dist, Real max_adv) noexcept {
+void circle(Emitter& em, const ObjectFrame& o, Real step, const Placement& pl) noexcept {
   const std::size_t C = round_count(Real(2) * kPi / step);
   const Vec3 e1 = o.axes.col(0), e2 = o.axes.col(1), e3 = o.axes.col(2);
   for (std::size_t j = 0; j < C; ++j) {
@@ -155,7 +191,7 @@ void circle(Emitter& em, const ObjectFrame& o, Real step, Real dist, Real max_ad
     R.col(0) = e3;
     R.col(2) = z;
     R.col(1) = z.cross(e3);
-    em.emit(R, o.centroid - z * dist, max_adv, false, Sampler::kCircle);
+    em.emit(R, o.centroid, pl, Sampler::kCircle);
   }
 }
 
@@ -197,7 +233,7 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
   const FingerPoints open = finger_points(gripper, 0, f.open_proximal, f.open_distal);
   const Real open_height =
       std::max(f.knuckle_height, std::max(open.distal_joint.y(), open.tip.y()));
-  Emitter em{out, 0, &gripper, open_height};
+  Emitter em{out, 0, &gripper, &object};
   const Real back = p.clearance + open_height;
   const Real k = p.small_rate_factor;
   const Real small_sphere = std::min(kPi, p.sphere_step * k), small_cyl = std::min(kPi, p.cylinder_step * k);
@@ -213,7 +249,10 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
       break;
     default: return Status::kInvalidArgument;
   }
-  if (!(need <= static_cast<Real>(out.size)) || !(need <= Real(0xFFFFu))) {
+  // Pinch twins (Placement) are known only per candidate: a pool that fits
+  // 65,535 without them runs the samplers, which count past out.size without
+  // writing, so *count is exact; a larger one reports the count without them.
+  if (!(need <= Real(0xFFFFu))) {
     if (count != nullptr) {
       // saturated where size_t (32 bits on a Cortex-M) cannot hold it, and above 1e18
       const Real cap = std::min(Real(1e18), static_cast<Real>(std::numeric_limits<std::size_t>::max()) * Real(0.5));
@@ -224,24 +263,37 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
 
   switch (object.cls) {
     case ObjectClass::k3DLarge: {
-      const Real d = object.rho + back;
-      sphere(em, object, p.sphere_step, p.sphere_rolls, d, false, d);
+      Placement pl;
+      pl.dist = pl.max_adv = object.rho + back;
+      pl.twin_below = palm_grasp_min_width(gripper);
+      pl.cap = object.rho;
+      sphere(em, object, p.sphere_step, p.sphere_rolls, pl);
       break;
     }
     case ObjectClass::k1D: {
-      const Real d = object.radius_about_e1 + back;
-      cylinder(em, object, p.cylinder_step, p.cylinder_axial_step, d, false, d);
+      Placement pl;
+      pl.dist = pl.max_adv = object.radius_about_e1 + back;
+      pl.twin_below = palm_grasp_min_width(gripper);
+      pl.cap = object.radius_about_e1;
+      cylinder(em, object, p.cylinder_step, p.cylinder_axial_step, pl);
       break;
     }
     case ObjectClass::k2D: {
-      const Real d = object.radius_about_e3 + back;
-      circle(em, object, p.circle_step, d, d);
+      Placement pl;
+      pl.dist = pl.max_adv = object.radius_about_e3 + back;
+      circle(em, object, p.circle_step, pl);
       break;
     }
     case ObjectClass::k3DSmall: {
-      const Real d = p.standoff > Real(0) ? p.standoff : f.knuckle_height + f.proximal_length;
-      sphere(em, object, small_sphere, p.sphere_rolls, d, true, 0);
-      cylinder(em, object, small_cyl, p.cylinder_axial_step * k, d, true, 0);
+      Placement pl;
+      pl.dist = p.standoff > Real(0) ? p.standoff : f.knuckle_height + f.proximal_length;
+      pl.fixed = true;
+      // With the automatic standoff, every candidate also gets its pinch twin.
+      pl.twin_below = p.standoff > Real(0) ? Real(0) : std::numeric_limits<Real>::infinity();
+      pl.cap = object.rho;
+      sphere(em, object, small_sphere, p.sphere_rolls, pl);
+      pl.cap = object.radius_about_e1;
+      cylinder(em, object, small_cyl, p.cylinder_axial_step * k, pl);
       break;
     }
   }

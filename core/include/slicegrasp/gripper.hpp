@@ -98,16 +98,45 @@ struct GripperModel {
 /// toy car) are 40-90 mm across; a 70 mm knuckle spacing with 90 mm fingers
 /// wraps a 90 mm apple. The paper gives no dimensions, so these are the design
 /// values of a gripper of that size.
-/// Limit (measured with `slicegrasp plan --no-refine` on UV spheres): spheres
-/// of 30 and 38 mm are pinched (3-D small, 22 of 54 candidates found at 30
-/// mm) and spheres of 60 mm and more wrapped, but spheres of 20, 42, 50 and 56
-/// mm get no grasp. With the palm on the object (3-D large, 1-D), the straight
-/// fingers meet at the mid-plane (theta1 = asin(35 / 90) = 22.9 degrees)
-/// before reaching a cylinder or sphere narrower than 2 (35 cos 22.9 + 20 sin
-/// 22.9) / (1 + sin 22.9) = 57.6 mm; at the 3-D small class's standoff (70 mm,
-/// pool.hpp) the fingertips pass a 20 mm object. With finger_spacing 40 mm
-/// spheres of 20 to 90 mm all get grasps.
+/// Limit: with the palm on the object (3-D large, 1-D), the straight fingers
+/// meet at the mid-plane (theta1 = asin(35 / 90) = 22.9 degrees) before they
+/// reach a cylinder or sphere narrower than 2 (35 cos 22.9 + 20 sin 22.9) /
+/// (1 + sin 22.9) = 57.6 mm (palm_grasp_min_width()), and at the 3-D small
+/// class's 70 mm standoff the fingertips pass a 20 mm object. The pool
+/// therefore adds pinch twins (pool.hpp) held at pinch_standoff(). Measured
+/// with `slicegrasp plan --no-refine` on UV spheres and 200 mm cylinders:
+/// without the twins, spheres of 10-24 mm and 42-56 mm and cylinders of 10-55
+/// mm got no grasp; with them every sphere from 10 to 90 mm and every cylinder
+/// from 16 to 70 mm does (a 10 mm rod reaches force closure, but below the
+/// default epsilon threshold).
 GripperModel default_gripper() noexcept;
+
+/// Narrowest sphere or cylinder (diameter, m) the fingers reach with the palm
+/// on it, from the straight fingers' closing in the finger plane (closed form):
+/// with a = finger_spacing / 2, h = knuckle_height and theta* the smaller of
+/// asin(a / finger_reach()) (where the two fingertips meet at x = 0; pi/2 when
+/// a >= reach) and the proximal upper limit, a straight finger at theta* is
+/// tangent to the disc of radius r = (a cos theta* + h sin theta*) / (1 +
+/// sin theta*) resting on the palm; the result is 2 r. Narrower objects are
+/// passed by the closing fingers, so the planner pinches them at a standoff
+/// instead (pca.hpp, pool.hpp). Default gripper: 57.6 mm. Precondition:
+/// g.validate() is kOk (otherwise the value is meaningless).
+Real palm_grasp_min_width(const GripperModel& g) noexcept;
+
+/// Palm-to-centre distance (m, along z) at which the straight closing fingers
+/// first touch a sphere or cylinder of radius `half_width` (m, across the
+/// fingers) with their distal links: the touch point lies t = L - r from the
+/// knuckle (L = finger_reach()), but no nearer than the distal link's middle,
+/// at the angle theta = asin(a / sqrt(t^2 + r^2)) - atan2(r, t), clamped to the
+/// proximal limits, and the distance is h + t cos theta - r sin theta
+/// (a, h as above). Where a >= sqrt(t^2 + r^2) no straight finger reaches the
+/// mid-plane and the result is h + proximal_length (the object's centre at the
+/// straight finger's distal joint). Default gripper, by object width 2 r:
+/// 10 mm -> 97.6 mm, 20 mm -> 92.6 mm, 40 mm -> 83.8 mm, 56 mm -> 86.8 mm (not
+/// monotone: the touch point stops moving at the distal link's middle).
+/// Preconditions: g.validate() is kOk, half_width >= 0 and finite (a negative
+/// or NaN half-width is treated as 0).
+Real pinch_standoff(const GripperModel& g, Real half_width) noexcept;
 
 /// Pose of the gripper: R's columns are the x, y, z axes of G in the object
 /// frame (orthonormal, det +1), t the palm centre in the object frame.

@@ -22,8 +22,20 @@
 //  * 3-D small: the sphere and the cylinder samplers with every step multiplied
 //    by small_rate_factor (a lower rate), and the palm held at a fixed distance
 //    `standoff` from c instead of advancing (the fingertips pinch the object).
+// Pinch twins: with the palm on it, no sphere or cylinder narrower than
+// palm_grasp_min_width() (gripper.hpp; 57.6 mm for the default gripper) is
+// reached by the closing fingers. So a sphere (3-D large) or cylinder (1-D)
+// candidate whose object is narrower than that across the fingers is followed
+// by its twin: the same R, held (fixed_standoff, max_advance 0) with the
+// palm pinch_standoff(r) from the centre (c; for the cylinder sampler the
+// station's point on the axis), where the closing fingers meet the object
+// with their distal links. r, the half-width across the fingers, is the
+// larger of the principal box's supports along +x and -x from that centre,
+// capped by rho (sphere sampler) or radius_about_e1 (cylinder sampler). With
+// the automatic standoff (0) every 3-D small candidate gets its twin too.
 // Pool size: sphere: sum_i M_i * rolls; 1-D: A * S; 2-D: C; 3-D small: sphere
-// plus cylinder at the reduced rates. Deterministic for given rates and object.
+// plus cylinder at the reduced rates; plus one per twin (3-D small with the
+// automatic standoff: twice). Deterministic for given rates and object.
 //
 // Start pose: the palm is placed outside the bounding shape (sphere of radius
 // rho, cylinder of radius_about_e1, or circle of radius_about_e3) by
@@ -60,17 +72,21 @@ struct PoolParams {
   Real clearance = Real(0.01);                      ///< m, >= 0
   Real standoff = Real(0);  ///< m, 3-D small palm-to-centroid distance; 0 = auto:
                             ///< knuckle_height + proximal_length (the centroid at
-                            ///< the height of the straight finger's distal joint)
+                            ///< the height of the straight finger's distal joint),
+                            ///< each candidate followed by its pinch twin; a given
+                            ///< standoff adds no 3-D small twins
 };
 
 /// Fills `out` with the pool for `object`. Errors: kInvalidArgument (a step
 /// <= 0 or > pi, rolls = 0, factor < 1, bad gripper), kCapacityExceeded (the
 /// pool does not fit, or needs more than 65,535 candidates; *count then holds
 /// the size it needs (above 65,536 latitude rings the sphere's area over
-/// step^2: an estimate), SIZE_MAX when above 1e18 or what size_t holds, and
+/// step^2: an estimate; above 65,535 candidates without the pinch twins, the
+/// count without them), SIZE_MAX when above 1e18 or what size_t holds, and
 /// nothing is meaningful in
-/// out; the size is found in closed form first, so a huge pool costs no
-/// loop), kInvalidArgument also for an ObjectFrame class outside the enum,
+/// out; the size without twins is found in closed form first, so a pool of
+/// more than 65,535 candidates costs no loop, and a smaller one runs the
+/// samplers, which count past out.size without writing), kInvalidArgument also for an ObjectFrame class outside the enum,
 /// with a part that is not finite, or with axes that are no rotation
 /// (is_rotation(); analyse_object() gives a right-handed orthonormal frame).
 /// O(pool size).
