@@ -57,7 +57,7 @@
 //   parameters  the other planner parameters (octree, classifier, pool,
 //                slice), for reproducing the contacts
 //   octree      {nodes, leaves, max_depth}
-//   pool        {size, capacity (kMaxPool), by_sampler {sphere, cylinder, circle}}
+//   pool        {size, capacity (kMaxPool), by_sampler {sphere, cylinder, circle}, pinch_twins}
 //   summary     {tested, evaluated, force_closure, found, hull_capacity_errors, hull_failures,
 //                quality_shortcuts, two_pass,
 //                candidates, both_fingers, one_finger, no_finger_contact,
@@ -66,7 +66,7 @@
 //   timing_s    {load, storage_init, plan, per_tested, per_found (null when
 //                nothing was found)}
 //   grasps      the best K, ranked (found first, then q descending):
-//                {rank (1 = best), index (in the pool), sampler, type, found,
+//                {rank (1 = best), index (in the pool), sampler, pinch_twin, type, found,
 //                 force_closure, q, epsilon, volume (raw 6-D volume, null when
 //                 not computed: metric epsilon), volume_normalised (volume /
 //                 V_ref, null likewise), x (the wrench term of q), d,
@@ -246,6 +246,7 @@ struct Plan {
   sg::PlanParams params;
   sg::OctreeStats octree;
   std::size_t by_sampler[3] = {0, 0, 0};
+  std::size_t pinch_twins = 0;  // pool.hpp: candidates held at pinch_standoff()
   double t_load = 0, t_storage = 0, t_plan = 0;
   sg::cli::RefineOptions refine_options;
   sg::cli::RefineOutput refined;  // the best grasps refined on the mesh (issue #5)
@@ -347,6 +348,7 @@ void run_core(Plan& p) {
   if (!sg::ok(s)) throw PlanError(plan_failure(s, p, st, r));
   for (std::size_t i = 0; i < r.pool_size; ++i) {
     ++p.by_sampler[static_cast<int>(st.pool[i].sampler)];
+    p.pinch_twins += st.pool[i].pinch_twin;
   }
 }
 
@@ -416,7 +418,9 @@ void print_summary(std::ostream& o, const Plan& p) {
     }
     if (r.pool_size > 0) o << ")";
   }
-  o << " candidates\n";
+  o << " candidates";
+  if (p.pinch_twins > 0) o << ", " << p.pinch_twins << " of them pinch twins";
+  o << "\n";
   o << "outcomes    both fingers " << s.both_fingers << ", one finger " << s.one_finger
     << ", no finger contact " << s.no_finger_contact << ", empty slice " << s.empty_slice
     << ", start collision " << s.start_collision << ", fingers collide " << s.fingers_collide
@@ -561,7 +565,8 @@ Json to_json(const Plan& p) {
                      {"max_depth", p.octree.max_depth}};
   Json by = Json::object();
   for (int k = 0; k < 3; ++k) by[sg::to_string(static_cast<sg::Sampler>(k))] = p.by_sampler[k];
-  j["pool"] = Json{{"size", r.pool_size}, {"capacity", kMaxPool}, {"by_sampler", by}};
+  j["pool"] = Json{{"size", r.pool_size}, {"capacity", kMaxPool}, {"by_sampler", by},
+                   {"pinch_twins", p.pinch_twins}};
   j["summary"] = Json{{"tested", r.tested},
                       {"evaluated", r.evaluated},
                       {"force_closure", r.force_closure},
@@ -595,6 +600,7 @@ Json to_json(const Plan& p) {
     e["rank"] = k + 1;
     e["index"] = g.candidate.index;
     e["sampler"] = sg::to_string(g.candidate.sampler);
+    e["pinch_twin"] = g.candidate.pinch_twin;
     e["type"] = sg::to_string(c.type);
     e["found"] = q.found;
     e["force_closure"] = q.force_closure;

@@ -614,6 +614,46 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
   fs::remove_all(dir);
 }
 
+TEST_CASE("a narrow object is pinched: the pool's twins in the summary and the JSON") {
+  // A 30 mm x 150 mm cylinder (1-D): narrower than palm_grasp_min_width() (57.6 mm), so
+  // every candidate has its pinch twin; with the palm on it no closing finger reaches it.
+  const fs::path dir = fs::temp_directory_path() / ("slicegrasp_pinch_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path obj = dir / "rod.obj";
+  {
+    std::ofstream o(obj, std::ios::binary);
+    const int nu = 32, nl = 150;
+    for (int k = 0; k <= nl; ++k) {
+      for (int j = 0; j < nu; ++j) {
+        const double a = 2 * 3.14159265358979323846 * j / nu;
+        o << "v " << -0.075 + 0.15 * k / nl << " " << 0.015 * std::cos(a) << " " << 0.015 * std::sin(a) << "\n";
+      }
+    }
+    for (int k = 0; k < nl; ++k) {
+      for (int j = 0; j < nu; ++j) {
+        const int a = 1 + k * nu + j, b = 1 + k * nu + (j + 1) % nu;
+        o << "f " << a << " " << b << " " << b + nu << "\nf " << a << " " << b + nu << " " << a + nu << "\n";
+      }
+    }
+  }
+  const Run t = run({"plan", obj.string(), "--no-refine"});
+  INFO("stderr: " << t.err);
+  REQUIRE(t.code == 0);
+  CHECK(contains(t.out, "class       1-D"));
+  const Json j = parse_plan(run({"plan", obj.string(), "--no-refine", "--json", "-"}));
+  const std::size_t size = j.at("pool").at("size").get<std::size_t>();
+  CHECK(size > 0);
+  CHECK(j.at("pool").at("pinch_twins").get<std::size_t>() * 2 == size);
+  CHECK(contains(t.out, std::to_string(size / 2) + " of them pinch twins"));
+  CHECK(j.at("summary").at("found").get<std::size_t>() > 0);
+  REQUIRE_FALSE(j.at("grasps").empty());
+  for (const Json& g : j.at("grasps")) CHECK(g.at("pinch_twin").get<bool>());  // the palm grasps miss
+  const Json b = parse_plan(run({"plan", kBottle, "--no-refine", "--json", "-"}));
+  CHECK(b.at("pool").at("pinch_twins").get<std::size_t>() == 0);  // 70 mm across
+  fs::remove_all(dir);
+}
+
 TEST_CASE("no output replaces a file the model refers to; an output is replaced only when it is complete") {
   const fs::path dir = fs::temp_directory_path() / ("slicegrasp_refs_" + std::to_string(::getpid()));
   fs::remove_all(dir);

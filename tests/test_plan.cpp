@@ -155,7 +155,10 @@ TEST_CASE("plan: objects narrower than palm_grasp_min_width() are pinched by the
       if (cand.max_advance > 0) {
         ++advancing;
         CHECK_FALSE(both);  // the closed form: the fingers meet first
-      } else if (cand.fixed_standoff && i > 0 && (cand.start.R - st->pool[i - 1].start.R).norm() == 0) {
+      } else if (cand.pinch_twin) {
+        REQUIRE(i > 0);
+        CHECK((cand.start.R - st->pool[i - 1].start.R).norm() == 0);
+        CHECK(cand.fixed_standoff);
         ++twins;
         twins_both += both;
       }

@@ -72,6 +72,8 @@ void check_twin(const Built& b, const GraspCandidate& orig, const GraspCandidate
                 const Vec3& centre, Real cap) {
   const GripperModel g = default_gripper();
   CHECK(twin.fixed_standoff);
+  CHECK(twin.pinch_twin);
+  CHECK_FALSE(orig.pinch_twin);
   CHECK(twin.max_advance == 0);
   CHECK(twin.sampler == orig.sampler);
   CHECK((twin.start.R - orig.start.R).norm() == 0);
@@ -152,7 +154,7 @@ TEST_CASE("pool: 1-D, cylinder sampling around the major axis") {
     const Built w = make(sgtest::cylinder_surface(rng2, 8000, Real(0.035), Real(0.25), Vec3(1, 1, 0).normalized()));
     REQUIRE(w.frame.cls == ObjectClass::k1D);
     CHECK(w.pool.size() == 144);
-    for (const GraspCandidate& c : w.pool) CHECK_FALSE(c.fixed_standoff);
+    for (const GraspCandidate& c : w.pool) CHECK_FALSE((c.fixed_standoff || c.pinch_twin));
   }
   for (const GraspCandidate& c : b.pool) {
     CHECK(c.sampler == Sampler::kCylinder);
@@ -212,7 +214,10 @@ TEST_CASE("pool: 3-D small, sphere and cylinder at half the rate, fixed standoff
     sgtest::Rng rng2(sgtest::g_seed + 2);
     const Built s = make(sgtest::box_surface(rng2, 3000, Vec3::Constant(0.01)), p);
     CHECK(s.pool.size() == 54);
-    for (const GraspCandidate& c : s.pool) CHECK((c.start.t - s.frame.centroid).norm() == doctest::Approx(0.08));
+    for (const GraspCandidate& c : s.pool) {
+      CHECK_FALSE(c.pinch_twin);
+      CHECK((c.start.t - s.frame.centroid).norm() == doctest::Approx(0.08));
+    }
   }
 }
 

@@ -60,14 +60,14 @@ struct Emitter {
   const ObjectFrame* o;
 
   void emit(const Mat3& R, const Vec3& centre, const Placement& pl, Sampler s) noexcept {
-    put(R, centre - R.col(2) * pl.dist, pl.max_adv, pl.fixed, s);
+    put(R, centre - R.col(2) * pl.dist, pl.max_adv, pl.fixed, false, s);
     if (pl.twin_below > Real(0)) {
       const Real r = half_width_along(*o, centre, R.col(0), pl.cap);
-      if (Real(2) * r < pl.twin_below) put(R, centre - R.col(2) * pinch_standoff(*g, r), 0, true, s);
+      if (Real(2) * r < pl.twin_below) put(R, centre - R.col(2) * pinch_standoff(*g, r), 0, true, true, s);
     }
   }
 
-  void put(const Mat3& R, const Vec3& t, Real max_advance, bool fixed, Sampler s) noexcept {
+  void put(const Mat3& R, const Vec3& t, Real max_advance, bool fixed, bool twin, Sampler s) noexcept {
     if (n < out.size) {
       GraspCandidate& c = out[n];
       c.start.R = R;
@@ -76,6 +76,7 @@ struct Emitter {
       c.theta2_open = g->finger.open_distal;
       c.max_advance = fixed ? Real(0) : std::max(Real(0), max_advance);
       c.fixed_standoff = fixed;
+      c.pinch_twin = twin;
       c.sampler = s;
       c.index = static_cast<std::uint16_t>(n);
     }

@@ -57,7 +57,8 @@ struct GraspCandidate {
   Real theta1_open = Real(0); ///< initial finger configuration, rad
   Real theta2_open = Real(0);
   Real max_advance = Real(0); ///< m; the palm never passes the centroid
-  bool fixed_standoff = false;  ///< 3-D small: do not advance (max_advance = 0)
+  bool fixed_standoff = false;  ///< 3-D small, pinch twin: do not advance (max_advance = 0)
+  bool pinch_twin = false;      ///< the pinch twin of the candidate before it (see above)
   Sampler sampler = Sampler::kSphere;
   std::uint16_t index = 0;    ///< position in the pool
 };
