@@ -557,7 +557,8 @@ Json to_json(const Plan& p) {
                     {"circle_step_rad", pp.pool.circle_step},
                     {"small_rate_factor", pp.pool.small_rate_factor},
                     {"clearance_m", pp.pool.clearance},
-                    {"standoff_m", pp.pool.standoff}}},
+                    {"standoff_m", pp.pool.standoff},
+                    {"pinch_twins", pp.pool.pinch_twins}}},
       {"slice", Json{{"contact_tolerance_m", pp.slice.contact_tolerance},
                      {"normal_k", pp.slice.normal_k}}}};
   j["octree"] = Json{{"nodes", p.octree.nodes},

@@ -135,6 +135,7 @@ TEST_CASE("plan: objects narrower than palm_grasp_min_width() are pinched by the
       {"sphere 56 mm (3-D large)", sgtest::fibonacci_sphere(4000, Real(0.028))},
       {"cylinder 24 mm x 180 mm (1-D)", sgtest::cylinder_surface(rng, 8000, Real(0.012), Real(0.18))},
       {"cylinder 50 mm x 180 mm (1-D)", sgtest::cylinder_surface(rng, 8000, Real(0.025), Real(0.18))},
+      {"plate 60 x 60 x 5 mm (2-D)", sgtest::box_surface(rng, 8000, Vec3(0.03, 0.03, 0.0025))},
   };
   auto st = std::make_unique<Storage>();
   auto res = std::make_unique<PlanResult>();
@@ -154,20 +155,60 @@ TEST_CASE("plan: objects narrower than palm_grasp_min_width() are pinched by the
       const bool both = gc.outcome == Outcome::kBothFingers;
       if (cand.max_advance > 0) {
         ++advancing;
-        CHECK_FALSE(both);  // the closed form: the fingers meet first
+        // the closed form: the fingers meet first (the plate: they meet above its far edge)
+        CHECK_FALSE(both);
       } else if (cand.pinch_twin) {
         REQUIRE(i > 0);
         CHECK((cand.start.R - st->pool[i - 1].start.R).norm() == 0);
         CHECK(cand.fixed_standoff);
+        CHECK(gc.outcome != Outcome::kStartCollision);
         ++twins;
         twins_both += both;
       }
     }
     CHECK(twins > 0);
     CHECK(twins_both > 0);
+    if (res->object.cls != ObjectClass::k3DSmall) CHECK(advancing > 0);
     MESSAGE(name << ": pool " << res->pool_size << ", advancing " << advancing << ", twins " << twins
                    << " (" << twins_both << " reach both fingers), found " << res->found);
   }
+}
+
+TEST_CASE("plan: with a cog_override the pool is placed about it") {
+  // A 44 mm sphere whose centre of gravity is set 15 mm off its centre: the
+  // start poses must clear the points as seen from the override, and a twin
+  // is made only where the points are narrower than palm_grasp_min_width()
+  // across the fingers, measured from the override (where the sphere sampler
+  // centres its candidates).
+  const sgtest::Cloud c = sgtest::fibonacci_sphere(4000, Real(0.022));
+  auto st = std::make_unique<Storage>();
+  auto res = std::make_unique<PlanResult>();
+  const GripperModel g = default_gripper();
+  PlanParams p;
+  p.use_cog_override = true;
+  p.cog_override = Vec3(0.015, 0, 0);
+  REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
+  REQUIRE(res->object.cls == ObjectClass::k3DLarge);
+  std::size_t twins = 0;
+  for (std::size_t i = 0; i < res->pool_size; ++i) {
+    const GraspCandidate& cand = st->pool[i];
+    Real plus = 0, minus = 0, zmin = 1e9;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const Real x = (c.point(k) - p.cog_override).dot(cand.start.R.col(0));
+      plus = std::max(plus, x);
+      minus = std::max(minus, -x);
+      zmin = std::min(zmin, cand.start.to_gripper(c.point(k)).z());
+    }
+    CAPTURE(i);
+    if (cand.pinch_twin) {
+      ++twins;
+      CHECK(Real(2) * std::max(plus, minus) < palm_grasp_min_width(g));
+      CHECK(zmin > g.finger.knuckle_height);
+    } else {
+      CHECK(zmin > g.finger.knuckle_height);  // every start clears the knuckle tops
+    }
+  }
+  CHECK(twins > 0);
 }
 
 TEST_CASE("plan: errors and limits") {

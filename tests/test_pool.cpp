@@ -65,9 +65,21 @@ Real points_half_width(const Built& b, const GraspCandidate& c, const Vec3& cent
   return std::max(plus, minus);
 }
 
+// The principal box's reach from `centre` along u, by enumerating its 8
+// corners (the pool sums per-axis supports), capped by `cap`.
+Real box_reach(const ObjectFrame& f, const Vec3& centre, const Vec3& u, Real cap) {
+  Real best = std::numeric_limits<Real>::lowest();
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 q((k & 1) ? f.extent_hi.x() : f.extent_lo.x(), (k & 2) ? f.extent_hi.y() : f.extent_lo.y(),
+                 (k & 4) ? f.extent_hi.z() : f.extent_lo.z());
+    best = std::max(best, (f.centroid + f.axes * q - centre).dot(u));
+  }
+  return std::min(cap, best);
+}
+
 // A pinch twin: right after its advancing (or 3-D small) original, the same
-// orientation, held (no advance) at pinch_standoff() of a half-width between
-// the points' support and `cap`.
+// orientation, held (no advance) at pinch_standoff() of the box's half-width
+// across the fingers, with every object point ahead of the knuckle tops.
 void check_twin(const Built& b, const GraspCandidate& orig, const GraspCandidate& twin,
                 const Vec3& centre, Real cap) {
   const GripperModel g = default_gripper();
@@ -77,20 +89,63 @@ void check_twin(const Built& b, const GraspCandidate& orig, const GraspCandidate
   CHECK(twin.max_advance == 0);
   CHECK(twin.sampler == orig.sampler);
   CHECK((twin.start.R - orig.start.R).norm() == 0);
-  const Real d = (centre - twin.start.t).dot(twin.start.R.col(2));
-  CHECK(((centre - twin.start.t) - d * twin.start.R.col(2)).norm() < sgtest::tol(1e-12));
-  const Real r_pts = points_half_width(b, twin, centre);
-  REQUIRE(r_pts <= cap + sgtest::tol(1e-12));
-  // d is pinch_standoff() of some half-width in [r_pts, cap]: within the range
-  // that function takes there (sampled finely; it is smooth, not monotone).
-  Real lo = std::numeric_limits<Real>::max(), hi = std::numeric_limits<Real>::lowest();
-  for (int k = 0; k <= 2000; ++k) {
-    const Real v = pinch_standoff(g, r_pts + (cap - r_pts) * Real(k) / 2000);
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
+  const Vec3 x = twin.start.R.col(0), z = twin.start.R.col(2);
+  const Real d = (centre - twin.start.t).dot(z);
+  CHECK(((centre - twin.start.t) - d * z).norm() < sgtest::tol(1e-12));
+  const Real r = std::max(box_reach(b.frame, centre, x, cap), box_reach(b.frame, centre, -x, cap));
+  CHECK(Real(2) * r < palm_grasp_min_width(g));
+  CHECK(d == doctest::Approx(pinch_standoff(g, r)).epsilon(sgtest::tol(1e-9)));
+  CHECK(points_half_width(b, twin, centre) <= r + sgtest::tol(1e-9));  // the box bounds the points
+  Real zmin = 1e9;
+  for (std::size_t i = 0; i < b.cloud.size(); ++i) zmin = std::min(zmin, twin.start.to_gripper(b.cloud.point(i)).z());
+  CHECK(zmin > g.finger.knuckle_height);
+}
+
+// The twin rule of pool.hpp over a whole pool: an original is followed by a
+// twin exactly when the box's half-width across the fingers is below
+// palm_grasp_min_width() / 2 (always for 3-D small) and the box's reach toward
+// the palm stays below pinch_standoff() - knuckle_height; each twin as
+// check_twin() says. centre_of(c): the sampler's centre for c; cap_of(c): its
+// cap. Returns the number of twins.
+template <class Centre, class Cap>
+std::size_t check_twins(const Built& b, Centre centre_of, Cap cap_of) {
+  const GripperModel g = default_gripper();
+  const Real w = b.frame.cls == ObjectClass::k3DSmall ? std::numeric_limits<Real>::infinity()
+                                                      : palm_grasp_min_width(g);
+  std::size_t twins = 0;
+  for (std::size_t i = 0; i < b.pool.size(); ++i) {
+    const GraspCandidate& c = b.pool[i];
+    if (c.pinch_twin) continue;
+    const Vec3 centre = centre_of(c);
+    const Real cap = cap_of(c);
+    const Vec3 x = c.start.R.col(0), z = c.start.R.col(2);
+    const Real r = std::max(box_reach(b.frame, centre, x, cap), box_reach(b.frame, centre, -x, cap));
+    const bool want = Real(2) * r < w &&
+                      box_reach(b.frame, centre, -z, cap) < pinch_standoff(g, r) - g.finger.knuckle_height;
+    const bool has = i + 1 < b.pool.size() && b.pool[i + 1].pinch_twin;
+    CAPTURE(i);
+    CHECK(has == want);
+    if (has) {
+      ++twins;
+      check_twin(b, c, b.pool[i + 1], centre, cap);
+    }
   }
-  CHECK(d >= lo - Real(1e-6));
-  CHECK(d <= hi + Real(1e-6));
+  return twins;
+}
+
+// The sampler's centre of candidate c: the centroid, or for the cylinder
+// sampler the point of the e1 axis in c's finger plane.
+Vec3 sampler_centre(const Built& b, const GraspCandidate& c) {
+  if (c.sampler != Sampler::kCylinder) return b.frame.centroid;
+  const Vec3 e1 = b.frame.axes.col(0);
+  return b.frame.centroid + (c.start.t - b.frame.centroid).dot(e1) * e1;
+}
+Real sampler_cap(const Built& b, const GraspCandidate& c) {
+  return c.sampler == Sampler::kCylinder ? b.frame.radius_about_e1 : b.frame.rho;
+}
+std::size_t check_twins(const Built& b) {
+  return check_twins(b, [&](const GraspCandidate& c) { return sampler_centre(b, c); },
+                     [&](const GraspCandidate& c) { return sampler_cap(b, c); });
 }
 
 Real open_height() {
@@ -109,6 +164,7 @@ TEST_CASE("pool: 3-D large, sphere sampling") {
   CHECK(b.pool.size() == 184);
   check_common(b);
   check_starts_outside(b, open_height());
+  CHECK(check_twins(b) == 0);  // 90 mm across
   for (const GraspCandidate& c : b.pool) {
     CHECK(c.sampler == Sampler::kSphere);
     const Vec3 to_c = b.frame.centroid - c.start.t;
@@ -135,11 +191,15 @@ TEST_CASE("pool: 1-D, cylinder sampling around the major axis") {
   check_common(b);
   check_starts_outside(b, open_height());
   const Vec3 e1 = b.frame.axes.col(0);
-  for (std::size_t i = 0; i + 1 < b.pool.size(); i += 2) {
-    CHECK_FALSE(b.pool[i].fixed_standoff);
-    const Vec3 d = b.pool[i].start.t - b.frame.centroid;
-    const Vec3 axis_point = b.frame.centroid + d.dot(e1) * e1;
-    check_twin(b, b.pool[i], b.pool[i + 1], axis_point, b.frame.radius_about_e1);
+  CHECK(check_twins(b) == 144);
+  for (std::size_t i = 0; i < b.pool.size(); i += 2) CHECK_FALSE(b.pool[i].fixed_standoff);
+  SUBCASE("pinch_twins off: the samplers' pool") {
+    PoolParams p;
+    p.pinch_twins = false;
+    sgtest::Rng rng2(sgtest::g_seed);
+    const Built o = make(sgtest::cylinder_surface(rng2, 8000, Real(0.02), Real(0.25), Vec3(1, 1, 0).normalized()), p);
+    CHECK(o.pool.size() == 144);
+    for (const GraspCandidate& c : o.pool) CHECK_FALSE((c.fixed_standoff || c.pinch_twin));
   }
   SUBCASE("a pool too small for the twins reports the exact size") {
     const GripperModel g = default_gripper();
@@ -171,7 +231,12 @@ TEST_CASE("pool: 2-D, enclosing circle approached from the edges") {
   sgtest::Rng rng(sgtest::g_seed + 1);
   const Built b = make(sgtest::box_surface(rng, 8000, Vec3(0.07, 0.035, 0.004)));
   REQUIRE(b.frame.cls == ObjectClass::k2D);
-  CHECK(b.pool.size() == 36);  // 360 / 10 deg
+  // 360 / 10 deg = 36; 8 mm across the fingers, so a twin wherever the plate is
+  // less deep toward the palm than pinch_standoff(4 mm) - 20 mm = 78.7 mm: the
+  // nominal plate at most 78.3 mm, so all but a few diagonals of the sampled one.
+  const std::size_t twins = check_twins(b);
+  CHECK(twins >= 30);
+  CHECK(b.pool.size() == 36 + twins);
   check_common(b);
   check_starts_outside(b, open_height());
   for (const GraspCandidate& c : b.pool) {
@@ -199,15 +264,9 @@ TEST_CASE("pool: 3-D small, sphere and cylinder at half the rate, fixed standoff
     CHECK((c.start.t - b.frame.centroid).norm() ==
           doctest::Approx(g.finger.knuckle_height + g.finger.proximal_length));
     spheres += c.sampler == Sampler::kSphere;
-    // the cube's single cylinder station is at its centre along e1
-    const Real cap = c.sampler == Sampler::kSphere ? b.frame.rho : b.frame.radius_about_e1;
-    const Vec3 e1 = b.frame.axes.col(0);
-    const Vec3 centre = c.sampler == Sampler::kSphere
-                            ? b.frame.centroid
-                            : b.frame.centroid + Real(0.5) * (b.frame.extent_lo.x() + b.frame.extent_hi.x()) * e1;
-    check_twin(b, c, b.pool[i + 1], centre, cap);
   }
   CHECK(spheres == 48);
+  CHECK(check_twins(b) == 54);
   SUBCASE("a given standoff: no twins") {
     PoolParams p;
     p.standoff = Real(0.08);
@@ -269,6 +328,27 @@ TEST_CASE("gripper: palm_grasp_min_width() and pinch_standoff() against a swept 
     CHECK(t > g.finger.proximal_length);
     CHECK(finger_points(g, 1, th, 0).tip.x() > 0);
   }
+}
+
+TEST_CASE("pool: no twin where the object would reach past the knuckle tops") {
+  // A 40 x 95 x 160 mm block (2-D): 40 mm across the fingers, but 47.5 to 93 mm
+  // deep toward the palm, and pinch_standoff(20 mm) - 20 mm is 63.8 mm: the
+  // approaches across the long side get twins, those toward the ends do not.
+  sgtest::Rng rng(sgtest::g_seed + 5);
+  const Built b = make(sgtest::box_surface(rng, 9000, Vec3(0.02, 0.0475, 0.08)));
+  const GripperModel g = default_gripper();
+  std::size_t narrow = 0;
+  for (const GraspCandidate& c : b.pool) {
+    if (c.pinch_twin) continue;
+    const Vec3 x = c.start.R.col(0);
+    narrow += Real(2) * std::max(box_reach(b.frame, b.frame.centroid, x, b.frame.rho),
+                                 box_reach(b.frame, b.frame.centroid, -x, b.frame.rho)) <
+              palm_grasp_min_width(g);
+  }
+  const std::size_t twins = check_twins(b);
+  MESSAGE("narrow originals " << narrow << ", twins " << twins);
+  CHECK(twins > 0);
+  CHECK(narrow > twins);  // some narrow ones are too deep
 }
 
 TEST_CASE("pool: capacity and argument errors") {

@@ -65,7 +65,8 @@ Real palm_grasp_min_width(const GripperModel& g) noexcept {
   const Real a = g.finger_spacing * Real(0.5), h = g.finger.knuckle_height;
   const Real reach = g.finger_reach();
   const Real meet = a < reach ? std::asin(a / reach) : Real(1.5707963267948966);
-  const Real th = std::max(Real(0), std::min(meet, g.finger.proximal_limits.hi));
+  // above -85 degrees, where 1 + sin stays well away from 0
+  const Real th = std::max(Real(-1.4835298641951802), std::min(meet, g.finger.proximal_limits.hi));
   return Real(2) * (a * std::cos(th) + h * std::sin(th)) / (Real(1) + std::sin(th));
 }
 
@@ -78,7 +79,7 @@ Real pinch_standoff(const GripperModel& g, Real half_width) noexcept {
   const Real rt = std::sqrt(t * t + r * r);
   if (!(a < rt)) return h + f.proximal_length;
   Real th = std::asin(a / rt) - std::atan2(r, t);
-  th = std::max(f.proximal_limits.lo, std::min(th, f.proximal_limits.hi));
+  th = std::max(f.open_proximal, std::min(th, f.proximal_limits.hi));
   return h + t * std::cos(th) - r * std::sin(th);
 }
 

@@ -25,26 +25,24 @@ Real ring_phi(std::size_t i, std::size_t n) noexcept {
 }
 Real ring_size(Real phi, Real step) noexcept { return real_count(Real(2) * kPi * std::sin(phi) / step); }
 
-// Half-width of the object across the fingers (along x, from `centre`): the
-// support of the principal extents' box along +x and -x, the larger of the
-// two, capped by `cap` (the bounding sphere's or cylinder's radius, which is
+// How far the object reaches from `centre` along the unit direction `u`: the
+// support of the principal extents' box (extent_lo/hi about o.centroid),
+// capped by `cap` (the bounding sphere's or cylinder's radius, which is
 // tighter for a round object seen along a diagonal of its box).
-Real half_width_along(const ObjectFrame& o, const Vec3& centre, const Vec3& x, Real cap) noexcept {
-  const Vec3 xl = o.axes.transpose() * x;
+Real support_along(const ObjectFrame& o, const Vec3& centre, const Vec3& u, Real cap) noexcept {
+  const Vec3 ul = o.axes.transpose() * u;
   const Vec3 off = o.axes.transpose() * (centre - o.centroid);
-  Real plus = 0, minus = 0;
-  for (int i = 0; i < 3; ++i) {
-    const Real lo = o.extent_lo(i) - off(i), hi = o.extent_hi(i) - off(i);
-    plus += std::max(xl(i) * lo, xl(i) * hi);
-    minus += std::max(-xl(i) * lo, -xl(i) * hi);
-  }
-  return std::min(cap, std::max(plus, minus));
+  Real s = 0;
+  for (int i = 0; i < 3; ++i) s += std::max(ul(i) * (o.extent_lo(i) - off(i)), ul(i) * (o.extent_hi(i) - off(i)));
+  return std::min(cap, s);
 }
 
 // How a sampler places the palm: at `dist` from the centre, advancing up to
 // `max_adv` (or held there when `fixed`). Where the object is narrower across
 // the fingers than `twin_below` (m; infinite: always), a pinch twin follows:
-// the same pose held at pinch_standoff() of the half-width.
+// the same pose held at pinch_standoff() of the half-width, provided the
+// object then stays ahead of the knuckle tops (it reaches less than
+// standoff - knuckle_height toward the palm).
 struct Placement {
   Real dist = 0;
   Real max_adv = 0;
@@ -62,8 +60,13 @@ struct Emitter {
   void emit(const Mat3& R, const Vec3& centre, const Placement& pl, Sampler s) noexcept {
     put(R, centre - R.col(2) * pl.dist, pl.max_adv, pl.fixed, false, s);
     if (pl.twin_below > Real(0)) {
-      const Real r = half_width_along(*o, centre, R.col(0), pl.cap);
-      if (Real(2) * r < pl.twin_below) put(R, centre - R.col(2) * pinch_standoff(*g, r), 0, true, true, s);
+      const Vec3 x = R.col(0), z = R.col(2);
+      const Real r = std::max(support_along(*o, centre, x, pl.cap), support_along(*o, centre, -x, pl.cap));
+      if (!(Real(2) * r < pl.twin_below)) return;
+      const Real d = pinch_standoff(*g, r);
+      if (support_along(*o, centre, -z, pl.cap) < d - g->finger.knuckle_height) {
+        put(R, centre - z * d, 0, true, true, s);
+      }
     }
   }
 
@@ -262,11 +265,12 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
     return Status::kCapacityExceeded;
   }
 
+  const Real twin_below = p.pinch_twins ? palm_grasp_min_width(gripper) : Real(0);
   switch (object.cls) {
     case ObjectClass::k3DLarge: {
       Placement pl;
       pl.dist = pl.max_adv = object.rho + back;
-      pl.twin_below = palm_grasp_min_width(gripper);
+      pl.twin_below = twin_below;
       pl.cap = object.rho;
       sphere(em, object, p.sphere_step, p.sphere_rolls, pl);
       break;
@@ -274,7 +278,7 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
     case ObjectClass::k1D: {
       Placement pl;
       pl.dist = pl.max_adv = object.radius_about_e1 + back;
-      pl.twin_below = palm_grasp_min_width(gripper);
+      pl.twin_below = twin_below;
       pl.cap = object.radius_about_e1;
       cylinder(em, object, p.cylinder_step, p.cylinder_axial_step, pl);
       break;
@@ -282,6 +286,8 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
     case ObjectClass::k2D: {
       Placement pl;
       pl.dist = pl.max_adv = object.radius_about_e3 + back;
+      pl.twin_below = twin_below;
+      pl.cap = object.rho;
       circle(em, object, p.circle_step, pl);
       break;
     }
@@ -290,7 +296,7 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
       pl.dist = p.standoff > Real(0) ? p.standoff : f.knuckle_height + f.proximal_length;
       pl.fixed = true;
       // With the automatic standoff, every candidate also gets its pinch twin.
-      pl.twin_below = p.standoff > Real(0) ? Real(0) : std::numeric_limits<Real>::infinity();
+      pl.twin_below = p.standoff > Real(0) || !p.pinch_twins ? Real(0) : std::numeric_limits<Real>::infinity();
       pl.cap = object.rho;
       sphere(em, object, small_sphere, p.sphere_rolls, pl);
       pl.cap = object.radius_about_e1;

@@ -23,7 +23,13 @@ namespace onboard {
 
 constexpr std::size_t kMaxPoints = ONBOARD_MAX_POINTS;  ///< the sample's size cap (build step)
 constexpr std::size_t kMaxNodes = kMaxPoints / 5;  ///< bucket 16 on a surface: about P / 6 nodes
-constexpr std::size_t kMaxCandidates = 192;      ///< bottle 132, apple 184 with the default rates
+/// Bottle 132, apple 184 with the default rates. With the pinch twins
+/// (pool.hpp) a pool is up to twice the samplers' count: a 50 mm sphere needs
+/// 368, a 40 mm cylinder 240, a 50 mm cube 212. Those exceed this capacity:
+/// plan() returns kCapacityExceeded with the size it needs (no overflow), and
+/// PoolParams::pinch_twins = false gives the samplers' pool (which misses them).
+/// 368 candidates would cost 22.5 KB more RAM than the 5.6 KB left.
+constexpr std::size_t kMaxCandidates = 192;
 constexpr std::size_t kMaxFacets = 700;          ///< inner-hull facets of one grasp's epsilon(): what the RAM budget leaves
 
 /// The planner's storage: the one line to adapt when PlannerStorage's

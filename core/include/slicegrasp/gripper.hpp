@@ -115,9 +115,13 @@ GripperModel default_gripper() noexcept;
 /// on it, from the straight fingers' closing in the finger plane (closed form):
 /// with a = finger_spacing / 2, h = knuckle_height and theta* the smaller of
 /// asin(a / finger_reach()) (where the two fingertips meet at x = 0; pi/2 when
-/// a >= reach) and the proximal upper limit, a straight finger at theta* is
+/// a >= reach) and the proximal upper limit (but at least -85 degrees), a
+/// straight finger at theta* is
 /// tangent to the disc of radius r = (a cos theta* + h sin theta*) / (1 +
-/// sin theta*) resting on the palm; the result is 2 r. Narrower objects are
+/// sin theta*) resting on the palm; the result is 2 r. It describes a touch
+/// only when that tangent point lies on the finger (ahead of the knuckle);
+/// it ignores the distal joint's own closing, so it can overstate the width
+/// for a gripper whose proximal limit stops the finger first. Narrower objects are
 /// passed by the closing fingers, so the planner pinches them at a standoff
 /// instead (pca.hpp, pool.hpp). Default gripper: 57.6 mm. Precondition:
 /// g.validate() is kOk (otherwise the value is meaningless).
@@ -127,8 +131,9 @@ Real palm_grasp_min_width(const GripperModel& g) noexcept;
 /// first touch a sphere or cylinder of radius `half_width` (m, across the
 /// fingers) with their distal links: the touch point lies t = L - r from the
 /// knuckle (L = finger_reach()), but no nearer than the distal link's middle,
-/// at the angle theta = asin(a / sqrt(t^2 + r^2)) - atan2(r, t), clamped to the
-/// proximal limits, and the distance is h + t cos theta - r sin theta
+/// at the angle theta = asin(a / sqrt(t^2 + r^2)) - atan2(r, t), clamped to
+/// [open_proximal, proximal upper limit] (where it clamps, the distance below
+/// no longer puts the touch at t), and the distance is h + t cos theta - r sin theta
 /// (a, h as above). Where a >= sqrt(t^2 + r^2) no straight finger reaches the
 /// mid-plane and the result is h + proximal_length (the object's centre at the
 /// straight finger's distal joint). Default gripper, by object width 2 r:

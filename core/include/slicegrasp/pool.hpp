@@ -2,7 +2,9 @@
 //
 // Why it exists: the gripper can approach an object in infinitely many ways;
 // the pool samples them at fixed rates chosen per object class, so the number
-// of candidates (and the planning time) is known in advance.
+// of candidates (and the planning time) is bounded in advance: at most twice
+// the samplers' count (the pinch twins below), which generate_pool() reports
+// exactly when the pool does not fit.
 //
 // Samplers (all in the principal frame of ObjectFrame, c = centroid):
 //  * sphere (3-D large): polar angles phi_i = i*pi/N, N = round(pi/step),
@@ -22,25 +24,33 @@
 //  * 3-D small: the sphere and the cylinder samplers with every step multiplied
 //    by small_rate_factor (a lower rate), and the palm held at a fixed distance
 //    `standoff` from c instead of advancing (the fingertips pinch the object).
-// Pinch twins: with the palm on it, no sphere or cylinder narrower than
-// palm_grasp_min_width() (gripper.hpp; 57.6 mm for the default gripper) is
-// reached by the closing fingers. So a sphere (3-D large) or cylinder (1-D)
-// candidate whose object is narrower than that across the fingers is followed
-// by its twin: the same R, held (fixed_standoff, max_advance 0) with the
-// palm pinch_standoff(r) from the centre (c; for the cylinder sampler the
+// Pinch twins (PoolParams::pinch_twins, on by default): with the palm on it,
+// no sphere or cylinder narrower than palm_grasp_min_width() (gripper.hpp;
+// 57.6 mm for the default gripper) is reached by the closing fingers, nor a
+// plate that is thin across the fingers and not deep enough along z. So a
+// sphere (3-D large), cylinder (1-D) or circle (2-D) candidate whose object
+// is narrower than that across the fingers is followed by its twin: the same
+// R, held (fixed_standoff, max_advance 0, pinch_twin) with the palm
+// pinch_standoff(r) from the centre (c; for the cylinder sampler the
 // station's point on the axis), where the closing fingers meet the object
 // with their distal links. r, the half-width across the fingers, is the
 // larger of the principal box's supports along +x and -x from that centre,
-// capped by rho (sphere sampler) or radius_about_e1 (cylinder sampler). With
-// the automatic standoff (0) every 3-D small candidate gets its twin too.
+// capped by radius_about_e1 (cylinder sampler) or rho (the others). A twin
+// is made only when the object then lies ahead of the knuckle tops: its
+// support along -z from the centre (capped likewise) is below
+// pinch_standoff(r) - knuckle_height. With the automatic standoff (0) every
+// 3-D small candidate gets its twin too, on the same condition.
 // Pool size: sphere: sum_i M_i * rolls; 1-D: A * S; 2-D: C; 3-D small: sphere
-// plus cylinder at the reduced rates; plus one per twin (3-D small with the
-// automatic standoff: twice). Deterministic for given rates and object.
+// plus cylinder at the reduced rates; plus one per twin (so at most twice
+// that). Deterministic for given rates and object.
 //
 // Start pose: the palm is placed outside the bounding shape (sphere of radius
 // rho, cylinder of radius_about_e1, or circle of radius_about_e3) by
 // `clearance` plus the open fingers' height, so no gripper part starts inside
-// the object; the contact search then advances it along z.
+// the object; the contact search then advances it along z. A 3-D small
+// candidate and a pinch twin are held at their standoff instead (a twin with
+// the object ahead of its knuckle tops; a 3-D small candidate at `standoff`,
+// which the caller chooses).
 #pragma once
 
 #include "slicegrasp/gripper.hpp"
@@ -71,6 +81,7 @@ struct PoolParams {
   Real circle_step = Real(0.17453292519943295);    ///< rad (10 deg)
   Real small_rate_factor = Real(2);                 ///< >= 1
   Real clearance = Real(0.01);                      ///< m, >= 0
+  bool pinch_twins = true;  ///< add the pinch twins (see above); off: the paper's pool
   Real standoff = Real(0);  ///< m, 3-D small palm-to-centroid distance; 0 = auto:
                             ///< knuckle_height + proximal_length (the centroid at
                             ///< the height of the straight finger's distal joint),
