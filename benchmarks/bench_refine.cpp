@@ -68,6 +68,11 @@ struct Row {
   std::size_t slice_both = 0, base_both = 0, both = 0, agree = 0;
   double refine_us = 0, refine_delta_deg = 0;
   std::size_t refined = 0;
+  // The same two searches on the pool's two kinds of candidate, timed apart:
+  // [0] advancing (and 3-D small) candidates, [1] pinch twins (pool.hpp),
+  // which start at their standoff, so the mesh closing has no approach.
+  std::size_t kind_n[2] = {0, 0};
+  double kind_slice_us[2] = {0, 0}, kind_base_us[2] = {0, 0};
 };
 
 // `points`: what the planner sees (the mesh's distinct vertices); `m`: the
@@ -108,6 +113,26 @@ Row run(const std::string& name, const sgtest::Mesh& m, const PointSet& points) 
   });
   row.slice_us = ts / static_cast<double>(n) * 1e6;
   row.base_us = tb / static_cast<double>(n) * 1e6;
+  for (int kind = 0; kind < 2; ++kind) {
+    std::vector<std::size_t> ids;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (g_planner.pool[i].pinch_twin == (kind == 1)) ids.push_back(i);
+    }
+    row.kind_n[kind] = ids.size();
+    if (ids.empty()) continue;
+    GraspContacts gc;
+    const double ks = median_s([&] {
+      for (const std::size_t i : ids) check(find_contacts(tree, g, g_planner.pool[i], pp.slice, &gc), "slice");
+    });
+    const double kb = median_s([&] {
+      for (const std::size_t i : ids) {
+        RefineReport rep;
+        check(close_on_mesh(g_object, g, g_planner.pool[i], rp, g_cull, &gc, &rep), "close_on_mesh");
+      }
+    });
+    row.kind_slice_us[kind] = ks / static_cast<double>(ids.size()) * 1e6;
+    row.kind_base_us[kind] = kb / static_cast<double>(ids.size()) * 1e6;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const bool a = g_slice[i].outcome == Outcome::kBothFingers, b = g_base[i].outcome == Outcome::kBothFingers;
     row.slice_both += a ? 1 : 0;
@@ -240,7 +265,26 @@ int main(int argc, char** argv) {
                 r.base_both, r.agree, r.both, r.both ? 100.0 * double(r.agree) / double(r.both) : 0.0, r.refine_us,
                 r.refine_delta_deg);
   }
+  bool all_samplers = true;  // the samplers' candidates alone (the pool before the pinch twins)
+  for (const Row& r : rows) all_samplers = all_samplers && r.kind_base_us[0] / r.kind_slice_us[0] >= 50;
   std::printf("\nTarget (issue #5): slicing at least 50x faster than the mesh-collision baseline on every "
-              "object: %s.\n", all ? "met" : "NOT met");
+              "object: %s on the whole pools; %s on the samplers' candidates without the pinch twins.\n",
+              all ? "met" : "NOT met", all_samplers ? "met" : "NOT met");
+  std::printf("\n## The same, by kind of candidate (pinch twins start at their standoff: no approach)\n\n");
+  std::printf("| object | advancing / 3-D small | slicing us/cand | mesh closing us/cand | ratio | pinch twins | "
+              "slicing us/cand | mesh closing us/cand | ratio |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const Row& r : rows) {
+    std::printf("| %s |", r.name.c_str());
+    for (int kind = 0; kind < 2; ++kind) {
+      if (r.kind_n[kind] == 0) {
+        std::printf(" 0 | - | - | - |");
+      } else {
+        std::printf(" %zu | %.1f | %.0f | %.0fx |", r.kind_n[kind], r.kind_slice_us[kind], r.kind_base_us[kind],
+                    r.kind_base_us[kind] / r.kind_slice_us[kind]);
+      }
+    }
+    std::printf("\n");
+  }
   return 0;
 }
