@@ -175,40 +175,75 @@ TEST_CASE("plan: objects narrower than palm_grasp_min_width() are pinched by the
 }
 
 TEST_CASE("plan: with a cog_override the pool is placed about it") {
-  // A 44 mm sphere whose centre of gravity is set 15 mm off its centre: the
-  // start poses must clear the points as seen from the override, and a twin
-  // is made only where the points are narrower than palm_grasp_min_width()
-  // across the fingers, measured from the override (where the sphere sampler
-  // centres its candidates).
-  const sgtest::Cloud c = sgtest::fibonacci_sphere(4000, Real(0.022));
+  // Objects whose centre of gravity is set off their centre: every advancing
+  // start must clear the points by the clearance plus the open fingers' height
+  // as seen from the override (pool.hpp), and a twin is made only where the
+  // points are narrower than palm_grasp_min_width() across the fingers.
+  sgtest::Rng rng(sgtest::g_seed + 13);
+  struct Case { const char* name; sgtest::Cloud cloud; Vec3 cog; };
+  const Case cases[] = {
+      {"sphere 44 mm, cog 15 mm off (3-D large)", sgtest::fibonacci_sphere(4000, Real(0.022)), Vec3(0.015, 0, 0)},
+      {"cylinder 40 x 180 mm, cog 10 mm off the axis (1-D)",
+       sgtest::cylinder_surface(rng, 8000, Real(0.02), Real(0.18)), Vec3(0, 0.01, 0)},
+      {"plate 60 x 60 x 5 mm, cog 12 mm off (2-D)", sgtest::box_surface(rng, 8000, Vec3(0.03, 0.03, 0.0025)),
+       Vec3(0.012, 0.005, 0)},
+  };
   auto st = std::make_unique<Storage>();
   auto res = std::make_unique<PlanResult>();
   const GripperModel g = default_gripper();
-  PlanParams p;
-  p.use_cog_override = true;
-  p.cog_override = Vec3(0.015, 0, 0);
-  REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
-  REQUIRE(res->object.cls == ObjectClass::k3DLarge);
-  std::size_t twins = 0;
-  for (std::size_t i = 0; i < res->pool_size; ++i) {
-    const GraspCandidate& cand = st->pool[i];
-    Real plus = 0, minus = 0, zmin = 1e9;
-    for (std::size_t k = 0; k < c.size(); ++k) {
-      const Real x = (c.point(k) - p.cog_override).dot(cand.start.R.col(0));
-      plus = std::max(plus, x);
-      minus = std::max(minus, -x);
-      zmin = std::min(zmin, cand.start.to_gripper(c.point(k)).z());
+  const FingerPoints open = finger_points(g, 0, g.finger.open_proximal, g.finger.open_distal);
+  const Real open_height = std::max({g.finger.knuckle_height, open.distal_joint.y(), open.tip.y()});
+  for (const Case& c : cases) {
+    const std::string name = c.name;
+    CAPTURE(name);
+    PlanParams p;
+    p.use_cog_override = true;
+    p.cog_override = c.cog;
+    REQUIRE(plan(c.cloud.view(true), g, p, *st, res.get()) == Status::kOk);
+    std::size_t twins = 0;
+    for (std::size_t i = 0; i < res->pool_size; ++i) {
+      const GraspCandidate& cand = st->pool[i];
+      Real plus = 0, minus = 0, zmin = 1e9;
+      for (std::size_t k = 0; k < c.cloud.size(); ++k) {
+        const Real x = cand.start.to_gripper(c.cloud.point(k)).x();
+        plus = std::max(plus, x);
+        minus = std::max(minus, -x);
+        zmin = std::min(zmin, cand.start.to_gripper(c.cloud.point(k)).z());
+      }
+      CAPTURE(i);
+      if (cand.pinch_twin) {
+        ++twins;
+        CHECK(plus + minus < palm_grasp_min_width(g));
+        CHECK(zmin > g.finger.knuckle_height);
+      } else {
+        CHECK(zmin >= open_height + p.pool.clearance - sgtest::tol(1e-9));
+      }
     }
-    CAPTURE(i);
-    if (cand.pinch_twin) {
-      ++twins;
-      CHECK(Real(2) * std::max(plus, minus) < palm_grasp_min_width(g));
-      CHECK(zmin > g.finger.knuckle_height);
-    } else {
-      CHECK(zmin > g.finger.knuckle_height);  // every start clears the knuckle tops
-    }
+    CHECK(twins > 0);
+    CHECK(res->found > 0);
   }
-  CHECK(twins > 0);
+}
+
+TEST_CASE("plan: no twin starts in collision when the open fingers lean inward") {
+  // open_proximal +10 degrees: the open fingertips come within 19.4 mm of x = 0,
+  // inside a 44 mm sphere's half-width, so the knuckle tops are not the front
+  // there; a twin must clear the open fingers too.
+  GripperModel g = default_gripper();
+  g.finger.open_proximal = Real(10 * 3.14159265358979323846 / 180);
+  REQUIRE(g.validate() == Status::kOk);
+  const sgtest::Cloud c = sgtest::fibonacci_sphere(4000, Real(0.022));
+  auto st = std::make_unique<Storage>();
+  auto res = std::make_unique<PlanResult>();
+  PlanParams p;
+  REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
+  std::size_t collisions = 0;
+  for (std::size_t i = 0; i < res->pool_size; ++i) {
+    if (!st->pool[i].pinch_twin) continue;
+    GraspContacts gc;
+    REQUIRE(find_contacts(st->octree, g, st->pool[i], p.slice, &gc) == Status::kOk);
+    collisions += gc.outcome == Outcome::kStartCollision;
+  }
+  CHECK(collisions == 0);
 }
 
 TEST_CASE("plan: errors and limits") {

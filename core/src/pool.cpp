@@ -39,10 +39,11 @@ Real support_along(const ObjectFrame& o, const Vec3& centre, const Vec3& u, Real
 
 // How a sampler places the palm: at `dist` from the centre, advancing up to
 // `max_adv` (or held there when `fixed`). Where the object is narrower across
-// the fingers than `twin_below` (m; infinite: always), a pinch twin follows:
-// the same pose held at pinch_standoff() of the half-width, provided the
-// object then stays ahead of the knuckle tops (it reaches less than
-// standoff - knuckle_height toward the palm).
+// the fingers (its reach along +x plus along -x) than `twin_below` (m;
+// infinite: always), a pinch twin follows: the same pose held at
+// pinch_standoff() of the larger of the two reaches, provided the object then
+// stays ahead of the gripper's front over its x-range (it reaches less than
+// standoff - front toward the palm; Emitter::front_height()).
 struct Placement {
   Real dist = 0;
   Real max_adv = 0;
@@ -56,15 +57,24 @@ struct Emitter {
   std::size_t n = 0;
   const GripperModel* g;
   const ObjectFrame* o;
+  Real open_height;   // the furthest z of the open fingers (and the knuckle tops)
+  Real open_inner_x;  // the smallest |x| of the open fingers' joints and tips
+
+  // Height of the gripper's front over |x| <= r: the knuckle tops where the
+  // open fingers stay outside that range, else the open fingers' top.
+  Real front_height(Real r) const noexcept {
+    return open_inner_x > r ? g->finger.knuckle_height : open_height;
+  }
 
   void emit(const Mat3& R, const Vec3& centre, const Placement& pl, Sampler s) noexcept {
     put(R, centre - R.col(2) * pl.dist, pl.max_adv, pl.fixed, false, s);
     if (pl.twin_below > Real(0)) {
       const Vec3 x = R.col(0), z = R.col(2);
-      const Real r = std::max(support_along(*o, centre, x, pl.cap), support_along(*o, centre, -x, pl.cap));
-      if (!(Real(2) * r < pl.twin_below)) return;
+      const Real plus = support_along(*o, centre, x, pl.cap), minus = support_along(*o, centre, -x, pl.cap);
+      if (!(plus + minus < pl.twin_below)) return;
+      const Real r = std::max(plus, minus);
       const Real d = pinch_standoff(*g, r);
-      if (support_along(*o, centre, -z, pl.cap) < d - g->finger.knuckle_height) {
+      if (support_along(*o, centre, -z, pl.cap) < d - front_height(r)) {
         put(R, centre - z * d, 0, true, true, s);
       }
     }
@@ -237,7 +247,9 @@ Status generate_pool(const ObjectFrame& object, const GripperModel& gripper,
   const FingerPoints open = finger_points(gripper, 0, f.open_proximal, f.open_distal);
   const Real open_height =
       std::max(f.knuckle_height, std::max(open.distal_joint.y(), open.tip.y()));
-  Emitter em{out, 0, &gripper, &object};
+  const Real open_inner_x = std::min(std::abs(open.proximal_joint.x()),
+                                     std::min(std::abs(open.distal_joint.x()), std::abs(open.tip.x())));
+  Emitter em{out, 0, &gripper, &object, open_height, open_inner_x};
   const Real back = p.clearance + open_height;
   const Real k = p.small_rate_factor;
   const Real small_sphere = std::min(kPi, p.sphere_step * k), small_cyl = std::min(kPi, p.cylinder_step * k);

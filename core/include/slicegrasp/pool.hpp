@@ -33,13 +33,15 @@
 // R, held (fixed_standoff, max_advance 0, pinch_twin) with the palm
 // pinch_standoff(r) from the centre (c; for the cylinder sampler the
 // station's point on the axis), where the closing fingers meet the object
-// with their distal links. r, the half-width across the fingers, is the
-// larger of the principal box's supports along +x and -x from that centre,
-// capped by radius_about_e1 (cylinder sampler) or rho (the others). A twin
-// is made only when the object then lies ahead of the knuckle tops: its
-// support along -z from the centre (capped likewise) is below
-// pinch_standoff(r) - knuckle_height. With the automatic standoff (0) every
-// 3-D small candidate gets its twin too, on the same condition.
+// with their distal links. The object's reaches along +x and -x from that
+// centre are the principal box's supports, capped by radius_about_e1
+// (cylinder sampler) or rho (the others); its width is their sum and r the
+// larger of the two. A twin is made only when the object then lies ahead of
+// the gripper's front over |x| <= r: its support along -z from the centre
+// (capped likewise) is below pinch_standoff(r) less the front's height there
+// (the knuckle tops, or the open fingers' top when an open finger comes
+// within r of x = 0). With the automatic standoff (0) every 3-D small
+// candidate gets its twin too, on the same condition.
 // Pool size: sphere: sum_i M_i * rolls; 1-D: A * S; 2-D: C; 3-D small: sphere
 // plus cylinder at the reduced rates; plus one per twin (so at most twice
 // that). Deterministic for given rates and object.
