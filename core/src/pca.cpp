@@ -29,6 +29,25 @@ const char* to_string(ObjectClass c) noexcept {
   return "unknown";
 }
 
+void measure_about(const PointSet& points, const Vec3& centre, ObjectFrame* f) noexcept {
+  f->centroid = centre;
+  f->extent_lo = Vec3::Constant(std::numeric_limits<Real>::max());
+  f->extent_hi = Vec3::Constant(std::numeric_limits<Real>::lowest());
+  Real rho2 = 0, r1 = 0, r3 = 0;
+  for (std::size_t i = 0; i < points.count; ++i) {
+    const Vec3 d = points.point(i) - centre;
+    const Vec3 q = f->axes.transpose() * d;
+    f->extent_lo = f->extent_lo.cwiseMin(q);
+    f->extent_hi = f->extent_hi.cwiseMax(q);
+    rho2 = std::max(rho2, q.squaredNorm());
+    r1 = std::max(r1, q.y() * q.y() + q.z() * q.z());
+    r3 = std::max(r3, q.x() * q.x() + q.y() * q.y());
+  }
+  f->rho = std::sqrt(rho2);
+  f->radius_about_e1 = std::sqrt(r1);
+  f->radius_about_e3 = std::sqrt(r3);
+}
+
 Status analyse_object(const PointSet& points, const GripperModel& gripper,
                       const ClassifierParams& params, ObjectFrame* out) noexcept {
   if (out == nullptr) return Status::kInvalidArgument;
@@ -79,22 +98,7 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   f.axes.col(0) = e1;
   f.axes.col(1) = e2;
   f.axes.col(2) = e1.cross(e2).normalized();
-
-  f.extent_lo = Vec3::Constant(std::numeric_limits<Real>::max());
-  f.extent_hi = Vec3::Constant(std::numeric_limits<Real>::lowest());
-  Real rho2 = 0, r1 = 0, r3 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 d = points.point(i) - mean;
-    const Vec3 q = f.axes.transpose() * d;
-    f.extent_lo = f.extent_lo.cwiseMin(q);
-    f.extent_hi = f.extent_hi.cwiseMax(q);
-    rho2 = std::max(rho2, q.squaredNorm());
-    r1 = std::max(r1, q.y() * q.y() + q.z() * q.z());
-    r3 = std::max(r3, q.x() * q.x() + q.y() * q.y());
-  }
-  f.rho = std::sqrt(rho2);
-  f.radius_about_e1 = std::sqrt(r1);
-  f.radius_about_e3 = std::sqrt(r3);
+  measure_about(points, mean, &f);
 
   const Real l1 = f.eigenvalues(0), l2 = f.eigenvalues(1), l3 = f.eigenvalues(2);
   const Real inf = std::numeric_limits<Real>::infinity();

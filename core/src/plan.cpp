@@ -175,32 +175,16 @@ Status plan(const PointSet& points, const GripperModel& gripper, const PlanParam
   s = st.octree.compute_frames();  // tighter bounds for the contact search
   if (!ok(s)) return s;
   out->cog = params.use_cog_override ? params.cog_override : out->object.centroid;
-  // The pool is sampled about the centre of gravity: with an override, the
-  // frame's extents and radii are measured about it too (the pool places the
-  // start poses and the pinch twins from them).
-  ObjectFrame about_cog = out->object;
-  about_cog.centroid = out->cog;
-  const Vec3 shift = out->object.axes.transpose() * (out->object.centroid - out->cog);
-  about_cog.extent_lo += shift;
-  about_cog.extent_hi += shift;
   out->rho = Real(0);
-  Real r1 = 0, r3 = 0;
   for (std::size_t i = 0; i < points.count; ++i) {
-    const Vec3 d = points.point(i) - out->cog;
-    out->rho = std::max(out->rho, d.norm());
-    if (params.use_cog_override) {
-      const Vec3 q = out->object.axes.transpose() * d;
-      r1 = std::max(r1, q.y() * q.y() + q.z() * q.z());
-      r3 = std::max(r3, q.x() * q.x() + q.y() * q.y());
-    }
+    out->rho = std::max(out->rho, (points.point(i) - out->cog).norm());
   }
   if (!(out->rho > Real(0))) return Status::kDegenerate;
   if (!std::isfinite(out->rho)) return Status::kInvalidArgument;  // a cog_override far from the points
-  if (params.use_cog_override) {
-    about_cog.rho = out->rho;
-    about_cog.radius_about_e1 = std::sqrt(r1);
-    about_cog.radius_about_e3 = std::sqrt(r3);
-  }
+  // The pool is sampled about the centre of gravity: with an override, the
+  // frame's extents and radii are measured about it too.
+  ObjectFrame about_cog = out->object;
+  if (params.use_cog_override) measure_about(points, out->cog, &about_cog);
   s = generate_pool(about_cog, gripper, params.pool, st.pool, &out->pool_size);
   if (!ok(s)) return s;
   // Evaluate the candidates nearest the centre of gravity first: the best K

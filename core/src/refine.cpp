@@ -96,6 +96,12 @@ struct Box {
     for (int i = 0; i < 3; ++i) e += ax[i].cwiseAbs() * h[i];
     return e;
   }
+  // Half its length along the unit direction u (how far it reaches from c).
+  Real radius_along(const Vec3& u) const noexcept {
+    Real r = 0;
+    for (int k = 0; k < 3; ++k) r += h[k] * std::abs(u.dot(ax[k]));
+    return r;
+  }
 };
 
 // One ccd shape: a box, or an element (triangle, or sphere of `radius`).
@@ -197,8 +203,7 @@ Vec3 contact_axis(const Box& b, const CulledElement& e) noexcept {
     const Real len = a.norm();
     if (!(len > Real(1e-12))) return;  // parallel edges: no axis
     a /= len;
-    Real r = 0;
-    for (int k = 0; k < 3; ++k) r += b.h[k] * std::abs(a.dot(b.ax[k]));
+    const Real r = b.radius_along(a);
     const Real c = a.dot(b.c);
     Real tmin = a.dot(e.v[0]), tmax = tmin;
     for (int v = 1; v < 3; ++v) {

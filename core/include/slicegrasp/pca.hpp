@@ -63,14 +63,22 @@ struct ObjectFrame {
 
 /// Principal frame, extents and class of `points` (two passes, O(n)).
 /// The centre of gravity is taken as the centroid of the points (uniform
-/// density over the sampled surface); callers with a known CoG may overwrite
-/// `centroid` before generating the pool.
+/// density over the sampled surface); callers with a known CoG re-measure the
+/// frame about it with measure_about() before generating the pool (the pool
+/// places its start poses and pinch twins from the extents and radii).
 /// Errors: kInvalidArgument (bad view, non-finite point or param, param <= 0,
 /// gripper.validate() fails, a normal that is not finite or is zero when the
 /// set has normals, coordinates so large that their covariance overflows:
 /// above about 1e150 m in double, 1e18 m in float), kEmptyInput (no points),
 /// kDegenerate (all points identical: a spread no larger than the rounding of
 /// the coordinates, (64 eps max|x|)^2).
+/// Sets f->centroid = centre and measures, along f->axes (kept), the points'
+/// extents (extent_lo/hi), rho and radius_about_e1 / e3 about it: what
+/// analyse_object() does about the mean. O(n), one pass, no allocation.
+/// Preconditions: points.validate() is kOk and every point is finite (as
+/// analyse_object() checks), centre finite, f->axes a rotation.
+void measure_about(const PointSet& points, const Vec3& centre, ObjectFrame* f) noexcept;
+
 Status analyse_object(const PointSet& points, const GripperModel& gripper,
                       const ClassifierParams& params, ObjectFrame* out) noexcept;
 
