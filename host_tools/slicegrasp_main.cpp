@@ -34,7 +34,7 @@
 //   version, file, scale (file units to metres)
 //   object      {points, class ("1-D" | "2-D" | "3-D large" | "3-D small"),
 //                centroid, axes [e1, e2, e3] (each a vector), eigenvalues (m^2),
-//                extent_lo, extent_hi (along e1..e3 from the centroid), rho
+//                box_aligned (ambiguous axes turned to the smallest box), extent_lo, extent_hi (along e1..e3 from the centroid), rho
 //                (max distance of a point to the centroid), radius_about_e1,
 //                radius_about_e3}
 //   gripper     every field of GripperModel (gripper.hpp), name_unit:
@@ -401,7 +401,8 @@ void print_summary(std::ostream& o, const Plan& p) {
   if (L.raw_vertices > distinct) o << " (" << (L.raw_vertices - distinct) << " duplicates removed)";
   if (distinct != L.count) o << ", " << distinct << " as loaded (see the notes above)";
   o << "\n";
-  o << "class       " << sg::to_string(ob.cls) << "\n";
+  o << "class       " << sg::to_string(ob.cls)
+    << (ob.box_aligned ? " (axes of near-equal eigenvalues turned to the smallest bounding box)" : "") << "\n";
   o << "extents     " << fixed(ext.x() * 1e3, 1) << " x " << fixed(ext.y() * 1e3, 1) << " x "
     << fixed(ext.z() * 1e3, 1) << " mm along e1, e2, e3\n";
   o << "rho         " << fixed(r.rho * 1e3, 1)
@@ -521,6 +522,7 @@ Json to_json(const Plan& p) {
   o["centroid"] = vec(ob.centroid);
   o["axes"] = Json::array({vec(ob.axes.col(0)), vec(ob.axes.col(1)), vec(ob.axes.col(2))});
   o["eigenvalues"] = vec(ob.eigenvalues);
+  o["box_aligned"] = ob.box_aligned;
   o["extent_lo"] = vec(ob.extent_lo);
   o["extent_hi"] = vec(ob.extent_hi);
   o["rho"] = ob.rho;
@@ -549,7 +551,10 @@ Json to_json(const Plan& p) {
                       {"min_extent_m", pp.octree.min_extent}}},
       {"classifier", Json{{"elongation_ratio", pp.classifier.elongation_ratio},
                           {"flatness_ratio", pp.classifier.flatness_ratio},
-                          {"small_extent_ratio", pp.classifier.small_extent_ratio}}},
+                          {"small_extent_ratio", pp.classifier.small_extent_ratio},
+                          {"box_align", pp.classifier.box_align},
+                          {"ambiguity_ratio", pp.classifier.ambiguity_ratio},
+                          {"box_align_gain", pp.classifier.box_align_gain}}},
       {"pool", Json{{"sphere_step_rad", pp.pool.sphere_step},
                     {"sphere_rolls", pp.pool.sphere_rolls},
                     {"cylinder_step_rad", pp.pool.cylinder_step},

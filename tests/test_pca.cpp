@@ -30,9 +30,9 @@ TEST_CASE("pca: eigenvalues and axes of six points in closed form") {
   const Vec3 t(0.3, -0.1, 0.7);
   s.transform(R, t);
   const ObjectFrame f = analyse(s);
-  CHECK(f.eigenvalues(0) == doctest::Approx(a * a / 3).epsilon(1e-9));
-  CHECK(f.eigenvalues(1) == doctest::Approx(b * b / 3).epsilon(1e-9));
-  CHECK(f.eigenvalues(2) == doctest::Approx(c * c / 3).epsilon(1e-9));
+  CHECK(f.eigenvalues(0) == doctest::Approx(a * a / 3).epsilon(sgtest::tol(1e-9)));
+  CHECK(f.eigenvalues(1) == doctest::Approx(b * b / 3).epsilon(sgtest::tol(1e-9)));
+  CHECK(f.eigenvalues(2) == doctest::Approx(c * c / 3).epsilon(sgtest::tol(1e-9)));
   CHECK((f.centroid - t).norm() < sgtest::tol(1e-12));
   for (int i = 0; i < 3; ++i) CHECK(std::abs(f.axes.col(i).dot(R.col(i))) == doctest::Approx(1).epsilon(sgtest::tol(1e-9)));
   CHECK(f.axes.determinant() == doctest::Approx(1).epsilon(sgtest::tol(1e-12)));
@@ -72,8 +72,126 @@ TEST_CASE("pca: classes of generated primitives") {
     CHECK(analyse(sgtest::box_surface(rng, 3000, Vec3::Constant(0.01))).cls == ObjectClass::k3DSmall);
   }
   SUBCASE("2:1:1 box -> 1-D, 1.5:1:1 box -> 3-D") {
-    CHECK(analyse(sgtest::box_surface(rng, 6000, Vec3(0.06, 0.03, 0.03))).cls == ObjectClass::k1D);
-    CHECK(analyse(sgtest::box_surface(rng, 6000, Vec3(0.045, 0.03, 0.03))).cls == ObjectClass::k3DLarge);
+    // On the surface of a 2:1:1 box l1 / l2 is 3.11 in closed form, close to
+    // the threshold of 3, so a random sample of 6000 points fell below it at
+    // some seeds (SLICEGRASP_SEED=10): exact grids on the faces instead.
+    const ObjectFrame long_box = analyse(sgtest::box_grid(Vec3(0.06, 0.03, 0.03), Real(0.002)));
+    CHECK(long_box.eigenvalues(0) / long_box.eigenvalues(1) == doctest::Approx(3.11).epsilon(0.01));
+    CHECK(long_box.cls == ObjectClass::k1D);
+    CHECK(analyse(sgtest::box_grid(Vec3(0.045, 0.03, 0.03), Real(0.002))).cls == ObjectClass::k3DLarge);
+  }
+}
+
+namespace {
+// The largest angle (degrees) between a frame axis and the nearest of R's
+// columns (either sign): 0 when the frame is R's up to order and signs.
+double misalignment_deg(const Mat3& axes, const Mat3& R) {
+  double worst = 0;
+  for (int i = 0; i < 3; ++i) {
+    double best = 0;
+    for (int j = 0; j < 3; ++j) best = std::max(best, static_cast<double>(std::abs(axes.col(i).dot(R.col(j)))));
+    worst = std::max(worst, std::acos(std::min(1.0, best)) * 180 / 3.14159265358979323846);
+  }
+  return worst;
+}
+// Covariance of the points, computed here in two plain passes.
+Mat3 cov_of(const sgtest::Cloud& c) {
+  Vec3 m = Vec3::Zero();
+  for (std::size_t i = 0; i < c.size(); ++i) m += Vec3(c.xyz[3 * i], c.xyz[3 * i + 1], c.xyz[3 * i + 2]);
+  m /= static_cast<Real>(c.size());
+  Mat3 s = Mat3::Zero();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Vec3 d = Vec3(c.xyz[3 * i], c.xyz[3 * i + 1], c.xyz[3 * i + 2]) - m;
+    s += d * d.transpose();
+  }
+  return s / static_cast<Real>(c.size());
+}
+}  // namespace
+
+TEST_CASE("pca: axes of near-equal eigenvalues are turned to a box's faces, round objects keep theirs") {
+  sgtest::Rng rng(sgtest::g_seed + 7);
+  ClassifierParams pca_only;
+  pca_only.box_align = false;
+  SUBCASE("a cube at random rotations: its faces, its true extents, 3-D small") {
+    for (int t = 0; t < 12; ++t) {
+      CAPTURE(t);
+      const Mat3 R = sgtest::random_rotation(rng);
+      sgtest::Cloud c = sgtest::box_surface(rng, 3000, Vec3::Constant(Real(0.013)));
+      c.transform(R, Vec3(0.2, -0.1, 0.05));
+      ObjectFrame f, raw;
+      REQUIRE(analyse_object(c.view(), default_gripper(), ClassifierParams{}, &f) == Status::kOk);
+      REQUIRE(analyse_object(c.view(), default_gripper(), pca_only, &raw) == Status::kOk);
+      CHECK(f.box_aligned);
+      CHECK_FALSE(raw.box_aligned);
+      CHECK(misalignment_deg(f.axes, R) < 0.5);
+      for (int i = 0; i < 3; ++i) CHECK(f.extent()(i) == doctest::Approx(0.026).epsilon(0.01));
+      CHECK(f.axes.determinant() == doctest::Approx(1).epsilon(sgtest::tol(1e-12)));
+      CHECK(f.eigenvalues == raw.eigenvalues);  // the covariance's, whatever the axes
+      CHECK(f.cls == ObjectClass::k3DSmall);    // 26 mm; a random frame measures up to 45 mm
+      // the columns are ordered by their variance
+      const Real v0 = f.axes.col(0).dot(cov_of(c) * f.axes.col(0));
+      const Real v1 = f.axes.col(1).dot(cov_of(c) * f.axes.col(1));
+      const Real v2 = f.axes.col(2).dot(cov_of(c) * f.axes.col(2));
+      CHECK(v0 >= v1);
+      CHECK(v1 >= v2);
+    }
+  }
+  SUBCASE("a square bar (e1 along it) and a square plate (e3 its normal): the others across the faces") {
+    struct Case { Vec3 half; ObjectClass cls; int unique_axis; };
+    const Case cases[] = {{Vec3(0.1, 0.01, 0.01), ObjectClass::k1D, 0}, {Vec3(0.04, 0.04, 0.003), ObjectClass::k2D, 2}};
+    for (const Case& k : cases) {
+      for (int t = 0; t < 6; ++t) {
+        CAPTURE(k.unique_axis);
+        CAPTURE(t);
+        const Mat3 R = sgtest::random_rotation(rng);
+        sgtest::Cloud c = sgtest::box_surface(rng, 6000, k.half);
+        c.transform(R, Vec3::Zero());
+        ObjectFrame f;
+        REQUIRE(analyse_object(c.view(), default_gripper(), ClassifierParams{}, &f) == Status::kOk);
+        CHECK(f.cls == k.cls);
+        CHECK(std::abs(f.axes.col(k.unique_axis).dot(R.col(k.unique_axis))) > 0.9999);
+        // Turned, or kept because the PCA axes were already within the 2 % gain
+        // (about 0.6 degrees for a square cross-section).
+        CHECK(misalignment_deg(f.axes, R) < (f.box_aligned ? 0.5 : 1.2));
+        const int across = (k.unique_axis + 1) % 3;
+        CHECK(f.extent()(across) == doctest::Approx(2 * k.half(k.unique_axis == 0 ? 1 : 0)).epsilon(0.01));
+      }
+    }
+  }
+  SUBCASE("round objects and distinct eigenvalues keep the PCA frame") {
+    const Mat3 R = sgtest::random_rotation(rng);
+    sgtest::Cloud sphere = sgtest::fibonacci_sphere(4000, Real(0.03));
+    sphere.transform(R, Vec3::Zero());
+    sgtest::Cloud cyl = sgtest::cylinder_surface(rng, 6000, Real(0.02), Real(0.2));
+    cyl.transform(R, Vec3::Zero());
+    sgtest::Cloud box = sgtest::box_surface(rng, 6000, Vec3(0.015, 0.01, 0.0075));  // 30 x 20 x 15 mm
+    box.transform(R, Vec3::Zero());
+    for (const sgtest::Cloud* c : {&sphere, &cyl, &box}) {
+      ObjectFrame f, raw;
+      REQUIRE(analyse_object(c->view(), default_gripper(), ClassifierParams{}, &f) == Status::kOk);
+      REQUIRE(analyse_object(c->view(), default_gripper(), pca_only, &raw) == Status::kOk);
+      CHECK_FALSE(f.box_aligned);
+      CHECK(f.axes == raw.axes);
+      // the PCA frame's axes are the covariance's eigenvectors
+      for (int i = 0; i < 3; ++i) {
+        CHECK((cov_of(*c) * f.axes.col(i) - f.eigenvalues(i) * f.axes.col(i)).norm() <
+              sgtest::tol(1e-9) * f.eigenvalues(0));
+      }
+    }
+  }
+  SUBCASE("bad parameters") {
+    const sgtest::Cloud c = sgtest::fibonacci_sphere(100, 1);
+    ObjectFrame f;
+    for (const Real r : {Real(0), Real(-0.5), Real(1.01), std::numeric_limits<Real>::quiet_NaN()}) {
+      ClassifierParams p;
+      p.ambiguity_ratio = r;
+      CHECK(analyse_object(c.view(), default_gripper(), p, &f) == Status::kInvalidArgument);
+    }
+    for (const Real gain : {Real(-0.01), Real(1), std::numeric_limits<Real>::quiet_NaN()}) {
+      ClassifierParams p;
+      p.box_align_gain = gain;
+      CHECK(analyse_object(c.view(), default_gripper(), p, &f) == Status::kInvalidArgument);
+    }
   }
 }
 

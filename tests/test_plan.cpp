@@ -174,6 +174,37 @@ TEST_CASE("plan: objects narrower than palm_grasp_min_width() are pinched by the
   }
 }
 
+TEST_CASE("plan: a small cube at random rotations is pinched across its faces") {
+  // A cube's covariance is isotropic, so its PCA axes are set by sampling
+  // noise; the samplers then met its faces obliquely and the 20 mm cube found
+  // 0-4 grasps at most seeds (SLICEGRASP_SEED=7 and 10 found 0 in the test
+  // above). Turned to the smallest box (pca.hpp), the frame is the faces'.
+  sgtest::Rng rng(sgtest::g_seed + 17);
+  auto st = std::make_unique<Storage>();
+  auto res = std::make_unique<PlanResult>();
+  const GripperModel g = default_gripper();
+  std::size_t found = 0, found_pca = 0;
+  for (int t = 0; t < 6; ++t) {
+    CAPTURE(t);
+    const Mat3 R = sgtest::random_rotation(rng);
+    sgtest::Cloud c = sgtest::box_surface(rng, 3000, Vec3::Constant(Real(0.01)));
+    c.transform(R, Vec3(0.3, 0.1, -0.2));
+    PlanParams p;
+    REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
+    CHECK(res->object.box_aligned);
+    CHECK(res->object.cls == ObjectClass::k3DSmall);
+    CHECK(res->found >= 4);
+    found += res->found;
+    for (int i = 0; i < 3; ++i) CHECK(res->object.extent()(i) == doctest::Approx(0.02).epsilon(0.01));
+    p.classifier.box_align = false;
+    REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
+    CHECK_FALSE(res->object.box_aligned);
+    found_pca += res->found;
+  }
+  MESSAGE("found over 6 rotations: " << found << " in the faces' frame, " << found_pca << " in the PCA frame");
+  CHECK(found > 2 * found_pca);
+}
+
 TEST_CASE("plan: with a cog_override the pool is placed about it") {
   // Objects whose centre of gravity is set off their centre: every advancing
   // start must clear the points by the clearance plus the open fingers' height

@@ -17,6 +17,125 @@ Vec3 canonical_sign(const Vec3& v) noexcept {
   return v(i) < Real(0) ? Vec3(-v) : v;
 }
 
+// Extents (max - min) of the points, about `c`, along the columns of `a`, over
+// every `stride`-th point.
+Vec3 spans_along(const PointSet& points, const Vec3& c, const Mat3& a, std::size_t stride) noexcept {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<Real>::max());
+  Vec3 hi = Vec3::Constant(std::numeric_limits<Real>::lowest());
+  for (std::size_t i = 0; i < points.count; i += stride) {
+    const Vec3 q = a.transpose() * (points.point(i) - c);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  return hi - lo;
+}
+
+// The area of the points' bounding rectangle, about `c`, in the plane of the
+// orthonormal u and v, over every `stride`-th point.
+Real rectangle_area(const PointSet& points, const Vec3& c, const Vec3& u, const Vec3& v,
+                    std::size_t stride) noexcept {
+  Real ulo = std::numeric_limits<Real>::max(), uhi = std::numeric_limits<Real>::lowest();
+  Real vlo = ulo, vhi = uhi;
+  for (std::size_t i = 0; i < points.count; i += stride) {
+    const Vec3 d = points.point(i) - c;
+    const Real a = d.dot(u), b = d.dot(v);
+    ulo = std::min(ulo, a);
+    uhi = std::max(uhi, a);
+    vlo = std::min(vlo, b);
+    vhi = std::max(vhi, b);
+  }
+  return (uhi - ulo) * (vhi - vlo);
+}
+
+// The turn of `*a` about its column k that minimises the area of the points'
+// bounding rectangle across it (the extent along the column does not change,
+// so this is the box volume's minimum along the turn). Columns i = k+1 and
+// j = k+2 (mod 3) turn in their plane, so a rotation stays a rotation. The
+// area repeats every 90 degrees: a 5-degree grid over [-40, 45] degrees, then
+// grids of 1 and 0.2 degrees about the best so far. Returns the relative
+// decrease of the area; *a is turned only when it decreases.
+Real turn_to_smallest_rectangle(const PointSet& points, const Vec3& c, std::size_t stride, int k,
+                                Mat3* a) noexcept {
+  const int i = (k + 1) % 3, j = (k + 2) % 3;
+  const Vec3 ai = a->col(i), aj = a->col(j);
+  const auto area = [&](Real phi) {
+    const Real cs = std::cos(phi), sn = std::sin(phi);
+    return rectangle_area(points, c, cs * ai + sn * aj, cs * aj - sn * ai, stride);
+  };
+  const Real deg = Real(3.14159265358979323846) / Real(180);
+  const Real start = area(0);
+  Real best = start, best_phi = 0;
+  for (int m = -8; m <= 9; ++m) {
+    if (m == 0) continue;
+    const Real v = area(Real(5 * m) * deg);
+    if (v < best) {
+      best = v;
+      best_phi = Real(5 * m) * deg;
+    }
+  }
+  for (const Real step : {Real(1), Real(0.2)}) {
+    const Real centre = best_phi;
+    for (int m = -4; m <= 4; ++m) {
+      if (m == 0) continue;
+      const Real phi = centre + Real(m) * step * deg;
+      const Real v = area(phi);
+      if (v < best) {
+        best = v;
+        best_phi = phi;
+      }
+    }
+  }
+  if (!(best < start)) return 0;
+  const Real cs = std::cos(best_phi), sn = std::sin(best_phi);
+  a->col(i) = cs * ai + sn * aj;
+  a->col(j) = cs * aj - sn * ai;
+  return (start - best) / start;
+}
+
+// Axes whose eigenvalues are within params.ambiguity_ratio of each other are
+// set by sampling noise, not by the shape. Within their span, turn the frame
+// to the smallest bounding box (a box's faces); keep it only when the box,
+// measured on every point, is at least params.box_align_gain smaller than the
+// PCA one. Columns are then re-ordered by variance (cov) within the span and
+// given canonical signs. Returns true when the frame was turned.
+bool align_ambiguous_axes(const PointSet& points, const Vec3& c, const Mat3& cov, const Vec3& l,
+                          const ClassifierParams& params, Mat3* axes) noexcept {
+  const Real tiny = l(0) * std::numeric_limits<Real>::epsilon() * Real(16);
+  const bool a12 = l(1) > tiny && l(1) >= params.ambiguity_ratio * l(0);
+  const bool a23 = l(2) > tiny && l(2) >= params.ambiguity_ratio * l(1);
+  if (!params.box_align || (!a12 && !a23)) return false;
+  const std::size_t stride = (points.count + 511) / 512;  // the search sees at most 512 points
+  Mat3 a = *axes;
+  if (a12 && a23) {  // all three: turn about each axis in turn while the box shrinks
+    for (int round = 0; round < 4; ++round) {
+      Real gained = 0;
+      for (int k = 0; k < 3; ++k) gained = std::max(gained, turn_to_smallest_rectangle(points, c, stride, k, &a));
+      if (!(gained > Real(1e-3))) break;
+    }
+  } else {
+    turn_to_smallest_rectangle(points, c, stride, a12 ? 2 : 0, &a);
+  }
+  const Vec3 before = spans_along(points, c, *axes, 1), after = spans_along(points, c, a, 1);
+  if (!(after.prod() <= (Real(1) - params.box_align_gain) * before.prod())) return false;
+  // Re-order the turned columns by variance, largest first, within the span.
+  const int first = a12 ? 0 : 1, last = a23 ? 2 : 1;
+  for (int x = first; x < last; ++x) {
+    for (int y = x + 1; y <= last; ++y) {
+      const Real vx = a.col(x).dot(cov * a.col(x)), vy = a.col(y).dot(cov * a.col(y));
+      if (vy > vx) {
+        const Vec3 t = a.col(x);
+        a.col(x) = a.col(y);
+        a.col(y) = t;
+      }
+    }
+  }
+  const Vec3 e1 = canonical_sign(a.col(0)), e2 = canonical_sign(a.col(1));
+  axes->col(0) = e1;
+  axes->col(1) = e2;
+  axes->col(2) = e1.cross(e2).normalized();
+  return true;
+}
+
 }  // namespace
 
 const char* to_string(ObjectClass c) noexcept {
@@ -55,7 +174,9 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   if (!ok(v)) return v;
   if (!(params.elongation_ratio > Real(1)) || !(params.flatness_ratio > Real(1)) ||
       !(params.small_extent_ratio > Real(0)) || !std::isfinite(params.elongation_ratio) ||
-      !std::isfinite(params.flatness_ratio) || !std::isfinite(params.small_extent_ratio)) {
+      !std::isfinite(params.flatness_ratio) || !std::isfinite(params.small_extent_ratio) ||
+      !(params.ambiguity_ratio > Real(0)) || !(params.ambiguity_ratio <= Real(1)) ||
+      !(params.box_align_gain >= Real(0)) || !(params.box_align_gain < Real(1))) {
     return Status::kInvalidArgument;
   }
   if (!ok(gripper.validate())) return Status::kInvalidArgument;
@@ -98,6 +219,7 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   f.axes.col(0) = e1;
   f.axes.col(1) = e2;
   f.axes.col(2) = e1.cross(e2).normalized();
+  f.box_aligned = align_ambiguous_axes(points, mean, cov, f.eigenvalues, params, &f.axes);
   measure_about(points, mean, &f);
 
   const Real l1 = f.eigenvalues(0), l2 = f.eigenvalues(1), l3 = f.eigenvalues(2);

@@ -9,6 +9,27 @@
 // largest-magnitude component is positive (e1, e2) and e3 = e1 x e2, so the
 // frame is right-handed and deterministic.
 //
+// Ambiguous axes: where two eigenvalues are within ambiguity_ratio of each
+// other (l2 >= 0.9 l1, or l3 >= 0.9 l2, by default), their eigenvectors are
+// set by sampling noise, not by the shape: a cube's or a square bar's PCA axes
+// point anywhere in their span, and the samplers, which approach along the
+// axes at fixed angles, then meet its faces obliquely (a 20 mm cube pinched at
+// random axes found 0-4 of about 100 grasps) and its extents are overstated
+// (up to sqrt(3) times: a 28 mm cube could measure 48 mm and stop being 3-D
+// small). So within that span (about e3 when l1 ~ l2, about e1 when l2 ~ l3,
+// any rotation when all three are) the frame is turned to the orientation of
+// the smallest bounding box, and kept only when that box, measured on every
+// point, is at least box_align_gain (2 %) smaller than the PCA one: a box's
+// faces, while a round object (sphere, cylinder, whose box hardly changes as
+// it turns) keeps its PCA axes. The search turns about one axis at a time
+// (grids of 5, 1 and 0.2 degrees, over at most 512 of the points, every
+// ceil(n / 512)-th); with all three ambiguous it repeats over the three axes
+// while the box shrinks by more than 0.1 %, at most 4 rounds. Turned columns
+// are ordered by their variance, largest first, and get the signs above;
+// `eigenvalues` stay the covariance's, and box_aligned says the axes were
+// turned. The cost is O(n) and bounded: at most 4 x 3 x 33 passes over 512
+// points.
+//
 // Classes (ratios of eigenvalues, i.e. of variances; the square roots are the
 // ratios of standard deviations):
 //   elongation = l1 / l2, flatness = l2 / l3 (infinite when l3 = 0).
@@ -43,6 +64,14 @@ struct ClassifierParams {
   Real elongation_ratio = Real(3);
   Real flatness_ratio = Real(3);
   Real small_extent_ratio = Real(0.8);
+  /// Align ambiguous axes with the smallest bounding box (see above).
+  bool box_align = true;
+  /// (0, 1]: two eigenvalues are ambiguous when the smaller is >= this times
+  /// the larger (1: only equal ones).
+  Real ambiguity_ratio = Real(0.9);
+  /// [0, 1): the turned frame is kept when its bounding box volume is at most
+  /// (1 - gain) times the PCA frame's.
+  Real box_align_gain = Real(0.02);
 };
 
 /// Everything the planner knows of the object's shape.
@@ -56,22 +85,12 @@ struct ObjectFrame {
   Real radius_about_e1 = Real(0);    ///< max distance of a point to the e1 axis line, m
   Real radius_about_e3 = Real(0);    ///< max distance of a point to the e3 axis line, m
   ObjectClass cls = ObjectClass::k3DLarge;
+  bool box_aligned = false;          ///< ambiguous axes were turned to the smallest box
   std::size_t num_points = 0;
 
   Vec3 extent() const noexcept { return extent_hi - extent_lo; }
 };
 
-/// Principal frame, extents and class of `points` (two passes, O(n)).
-/// The centre of gravity is taken as the centroid of the points (uniform
-/// density over the sampled surface); callers with a known CoG re-measure the
-/// frame about it with measure_about() before generating the pool (the pool
-/// places its start poses and pinch twins from the extents and radii).
-/// Errors: kInvalidArgument (bad view, non-finite point or param, param <= 0,
-/// gripper.validate() fails, a normal that is not finite or is zero when the
-/// set has normals, coordinates so large that their covariance overflows:
-/// above about 1e150 m in double, 1e18 m in float), kEmptyInput (no points),
-/// kDegenerate (all points identical: a spread no larger than the rounding of
-/// the coordinates, (64 eps max|x|)^2).
 /// Sets f->centroid = centre and measures, along f->axes (kept), the points'
 /// extents (extent_lo/hi), rho and radius_about_e1 / e3 about it: what
 /// analyse_object() does about the mean. O(n), one pass, no allocation.
@@ -79,6 +98,20 @@ struct ObjectFrame {
 /// analyse_object() checks), centre finite, f->axes a rotation.
 void measure_about(const PointSet& points, const Vec3& centre, ObjectFrame* f) noexcept;
 
+/// Principal frame, extents and class of `points` (two passes, O(n), plus
+/// the bounded box search when axes are ambiguous).
+/// The centre of gravity is taken as the centroid of the points (uniform
+/// density over the sampled surface); callers with a known CoG re-measure the
+/// frame about it with measure_about() before generating the pool (the pool
+/// places its start poses and pinch twins from the extents and radii).
+/// Errors: kInvalidArgument (bad view, non-finite point or param, a ratio
+/// <= 1 or small_extent_ratio <= 0, ambiguity_ratio outside (0, 1],
+/// box_align_gain outside [0, 1), gripper.validate() fails, a normal that is
+/// not finite or is zero when the set has normals, coordinates so large that
+/// their covariance overflows: above about 1e150 m in double, 1e18 m in
+/// float), kEmptyInput (no points),
+/// kDegenerate (all points identical: a spread no larger than the rounding of
+/// the coordinates, (64 eps max|x|)^2).
 Status analyse_object(const PointSet& points, const GripperModel& gripper,
                       const ClassifierParams& params, ObjectFrame* out) noexcept;
 
