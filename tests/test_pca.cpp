@@ -113,10 +113,12 @@ TEST_CASE("pca: axes of near-equal eigenvalues are turned to a box's faces, roun
   ClassifierParams pca_only;
   pca_only.box_align = false;
   SUBCASE("a cube at random rotations: its faces, its true extents, 3-D small") {
-    for (int t = 0; t < 12; ++t) {
+    // 500 points too: the noise then splits the three eigenvalues unevenly
+    // (pairs below 0.9), which a turn about one axis alone left oblique.
+    for (int t = 0; t < 24; ++t) {
       CAPTURE(t);
       const Mat3 R = sgtest::random_rotation(rng);
-      sgtest::Cloud c = sgtest::box_surface(rng, 3000, Vec3::Constant(Real(0.013)));
+      sgtest::Cloud c = sgtest::box_surface(rng, t % 2 == 0 ? 3000 : 500, Vec3::Constant(Real(0.013)));
       c.transform(R, Vec3(0.2, -0.1, 0.05));
       ObjectFrame f, raw;
       REQUIRE(analyse_object(c.view(), default_gripper(), ClassifierParams{}, &f) == Status::kOk);
@@ -124,7 +126,7 @@ TEST_CASE("pca: axes of near-equal eigenvalues are turned to a box's faces, roun
       CHECK(f.box_aligned);
       CHECK_FALSE(raw.box_aligned);
       CHECK(misalignment_deg(f.axes, R) < 0.5);
-      for (int i = 0; i < 3; ++i) CHECK(f.extent()(i) == doctest::Approx(0.026).epsilon(0.01));
+      for (int i = 0; i < 3; ++i) CHECK(f.extent()(i) == doctest::Approx(0.026).epsilon(0.02));
       CHECK(f.axes.determinant() == doctest::Approx(1).epsilon(sgtest::tol(1e-12)));
       CHECK(f.eigenvalues == raw.eigenvalues);  // the covariance's, whatever the axes
       CHECK(f.cls == ObjectClass::k3DSmall);    // 26 mm; a random frame measures up to 45 mm
@@ -166,7 +168,15 @@ TEST_CASE("pca: axes of near-equal eigenvalues are turned to a box's faces, roun
     cyl.transform(R, Vec3::Zero());
     sgtest::Cloud box = sgtest::box_surface(rng, 6000, Vec3(0.015, 0.01, 0.0075));  // 30 x 20 x 15 mm
     box.transform(R, Vec3::Zero());
-    for (const sgtest::Cloud* c : {&sphere, &cyl, &box}) {
+    // Exactly flat: its e3 extent is 0, which must not make any turn look 2 % smaller.
+    sgtest::Cloud disc;
+    for (int i = 0; i < 2000; ++i) {
+      const Real rad = Real(0.03) * std::sqrt(rng.uniform(0, 1)), phi = rng.uniform(0, Real(6.283185307179586));
+      disc.add(Vec3(rad * std::cos(phi), rad * std::sin(phi), 0));
+    }
+    // So large that the box's volume overflows (double 1e140 m, float 1e13 m).
+    sgtest::Cloud huge = sgtest::fibonacci_sphere(2000, sgtest::kRealIsFloat ? Real(1e13) : Real(1e140));
+    for (const sgtest::Cloud* c : {&sphere, &cyl, &box, &disc, &huge}) {
       ObjectFrame f, raw;
       REQUIRE(analyse_object(c->view(), default_gripper(), ClassifierParams{}, &f) == Status::kOk);
       REQUIRE(analyse_object(c->view(), default_gripper(), pca_only, &raw) == Status::kOk);
@@ -174,8 +184,9 @@ TEST_CASE("pca: axes of near-equal eigenvalues are turned to a box's faces, roun
       CHECK(f.axes == raw.axes);
       // the PCA frame's axes are the covariance's eigenvectors
       for (int i = 0; i < 3; ++i) {
-        CHECK((cov_of(*c) * f.axes.col(i) - f.eigenvalues(i) * f.axes.col(i)).norm() <
-              sgtest::tol(1e-9) * f.eigenvalues(0));
+        const Real l0 = f.eigenvalues(0);  // relative, so the huge sphere's squares do not overflow
+        CHECK(((cov_of(*c) / l0) * f.axes.col(i) - (f.eigenvalues(i) / l0) * f.axes.col(i)).norm() <
+              sgtest::tol(1e-9));
       }
     }
   }

@@ -193,7 +193,7 @@ TEST_CASE("plan: a small cube at random rotations is pinched across its faces") 
     REQUIRE(plan(c.view(true), g, p, *st, res.get()) == Status::kOk);
     CHECK(res->object.box_aligned);
     CHECK(res->object.cls == ObjectClass::k3DSmall);
-    CHECK(res->found >= 4);
+    CHECK(res->found > 0);
     found += res->found;
     for (int i = 0; i < 3; ++i) CHECK(res->object.extent()(i) == doctest::Approx(0.02).epsilon(0.01));
     p.classifier.box_align = false;

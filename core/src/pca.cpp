@@ -92,17 +92,24 @@ Real turn_to_smallest_rectangle(const PointSet& points, const Vec3& c, std::size
   return (start - best) / start;
 }
 
-// Axes whose eigenvalues are within params.ambiguity_ratio of each other are
-// set by sampling noise, not by the shape. Within their span, turn the frame
-// to the smallest bounding box (a box's faces); keep it only when the box,
-// measured on every point, is at least params.box_align_gain smaller than the
-// PCA one. Columns are then re-ordered by variance (cov) within the span and
-// given canonical signs. Returns true when the frame was turned.
+// Axes whose eigenvalues are within params.ambiguity_ratio (r) of each other
+// are set by sampling noise, not by the shape: l2 >= r l1 (the span of e1, e2),
+// l3 >= r l2 (e2, e3), and all three when l3 >= r^2 l1 (noise splits a cube's
+// three unevenly, say 0.89 and 0.99, and a turn about one noise axis alone
+// leaves it oblique). Within that span, turn the frame to the smallest
+// bounding box (a box's faces); keep it only when the span's box, measured on
+// every point (the product of its extents' ratios, so a flat object's zero
+// extent or a huge one's overflow does not decide), is at least
+// params.box_align_gain smaller than the PCA one. Columns are then re-ordered
+// by variance (cov) within the span and given canonical signs. Returns true
+// when the frame was turned.
 bool align_ambiguous_axes(const PointSet& points, const Vec3& c, const Mat3& cov, const Vec3& l,
                           const ClassifierParams& params, Mat3* axes) noexcept {
   const Real tiny = l(0) * std::numeric_limits<Real>::epsilon() * Real(16);
-  const bool a12 = l(1) > tiny && l(1) >= params.ambiguity_ratio * l(0);
-  const bool a23 = l(2) > tiny && l(2) >= params.ambiguity_ratio * l(1);
+  const Real r = params.ambiguity_ratio;
+  const bool all3 = l(2) > tiny && l(2) >= r * r * l(0);
+  const bool a12 = all3 || (l(1) > tiny && l(1) >= r * l(0));
+  const bool a23 = all3 || (l(2) > tiny && l(2) >= r * l(1));
   if (!params.box_align || (!a12 && !a23)) return false;
   const std::size_t stride = (points.count + 511) / 512;  // the search sees at most 512 points
   Mat3 a = *axes;
@@ -115,10 +122,15 @@ bool align_ambiguous_axes(const PointSet& points, const Vec3& c, const Mat3& cov
   } else {
     turn_to_smallest_rectangle(points, c, stride, a12 ? 2 : 0, &a);
   }
+  const int first = a12 ? 0 : 1, last = a23 ? 2 : 1;  // the turned columns
   const Vec3 before = spans_along(points, c, *axes, 1), after = spans_along(points, c, a, 1);
-  if (!(after.prod() <= (Real(1) - params.box_align_gain) * before.prod())) return false;
+  Real ratio = 1;
+  for (int k = first; k <= last; ++k) {
+    if (!(before(k) > Real(0))) return false;
+    ratio *= after(k) / before(k);
+  }
+  if (!(ratio <= Real(1) - params.box_align_gain)) return false;
   // Re-order the turned columns by variance, largest first, within the span.
-  const int first = a12 ? 0 : 1, last = a23 ? 2 : 1;
   for (int x = first; x < last; ++x) {
     for (int y = x + 1; y <= last; ++y) {
       const Real vx = a.col(x).dot(cov * a.col(x)), vy = a.col(y).dot(cov * a.col(y));

@@ -5,30 +5,37 @@
 //
 // Frame: the principal frame has its origin at the centroid of the points and
 // columns e1, e2, e3 of `axes` along the eigenvectors of the covariance with
-// eigenvalues l1 >= l2 >= l3 (m^2). Each axis' sign is fixed so that its
-// largest-magnitude component is positive (e1, e2) and e3 = e1 x e2, so the
-// frame is right-handed and deterministic.
+// eigenvalues l1 >= l2 >= l3 (m^2), unless box_aligned (below). Each axis'
+// sign is fixed so that its largest-magnitude component is positive (e1, e2)
+// and e3 = e1 x e2, so the frame is right-handed and deterministic.
 //
-// Ambiguous axes: where two eigenvalues are within ambiguity_ratio of each
-// other (l2 >= 0.9 l1, or l3 >= 0.9 l2, by default), their eigenvectors are
-// set by sampling noise, not by the shape: a cube's or a square bar's PCA axes
-// point anywhere in their span, and the samplers, which approach along the
-// axes at fixed angles, then meet its faces obliquely (a 20 mm cube pinched at
-// random axes found 0-4 of about 100 grasps) and its extents are overstated
-// (up to sqrt(3) times: a 28 mm cube could measure 48 mm and stop being 3-D
-// small). So within that span (about e3 when l1 ~ l2, about e1 when l2 ~ l3,
-// any rotation when all three are) the frame is turned to the orientation of
-// the smallest bounding box, and kept only when that box, measured on every
-// point, is at least box_align_gain (2 %) smaller than the PCA one: a box's
-// faces, while a round object (sphere, cylinder, whose box hardly changes as
-// it turns) keeps its PCA axes. The search turns about one axis at a time
-// (grids of 5, 1 and 0.2 degrees, over at most 512 of the points, every
-// ceil(n / 512)-th); with all three ambiguous it repeats over the three axes
-// while the box shrinks by more than 0.1 %, at most 4 rounds. Turned columns
-// are ordered by their variance, largest first, and get the signs above;
-// `eigenvalues` stay the covariance's, and box_aligned says the axes were
-// turned. The cost is O(n) and bounded: at most 4 x 3 x 33 passes over 512
-// points.
+// Ambiguous axes: where eigenvalues are within ambiguity_ratio r (0.8) of each
+// other, their eigenvectors are set by sampling noise, not by the shape: a
+// cube's or a square bar's PCA axes point anywhere in their span, and the
+// samplers, which approach along the axes at fixed angles, then meet its faces
+// obliquely (a 20 mm cube pinched at random axes found 0-4 of about 100
+// grasps) and its extents are overstated (up to sqrt(3) times: a 28 mm cube
+// could measure 48 mm and stop being 3-D small). The spans: e1, e2 when
+// l2 >= r l1 (turned about e3); e2, e3 when l3 >= r l2 (about e1); all three
+// when l3 >= r^2 l1, since noise splits a cube's three unevenly (0.89 and
+// 0.99 at 3,000 points; r = 0.9 left 9 % of 1,000-point cubes and 39 % of
+// 500-point ones oblique, r = 0.8 none of 2,000 random rotations down to 500
+// points). Within the span the frame is turned to the orientation of the
+// smallest bounding box, and kept only when the span's box, measured on every
+// point (the product of its extents' ratios), is at least box_align_gain
+// (2 %) smaller than the PCA one: a box's faces, while a round object (sphere,
+// cylinder, disc, whose box hardly changes as it turns) keeps its PCA axes,
+// and an object whose PCA axes already are its box's changes nothing. The
+// search turns about one axis at a time (34 areas: the PCA one, a 5-degree
+// grid over [-40, 45] degrees and grids of 1 and 0.2 degrees about the best,
+// over at most 512 of the points, every ceil(n / 512)-th); over all three it
+// repeats the three axes while the box shrinks by more than 0.1 %, at most 4
+// rounds. It is a local search: it reaches the faces of the cubes, bars and
+// plates tested (tests/test_pca.cpp), not the smallest box of every shape.
+// Turned columns are ordered by their variance, largest first, and get the
+// signs above; `eigenvalues` stay the covariance's, and box_aligned says the
+// axes were turned. Cost: O(n), two passes over every point plus at most
+// 4 x 3 x 34 passes over 512 points.
 //
 // Classes (ratios of eigenvalues, i.e. of variances; the square roots are the
 // ratios of standard deviations):
@@ -67,8 +74,8 @@ struct ClassifierParams {
   /// Align ambiguous axes with the smallest bounding box (see above).
   bool box_align = true;
   /// (0, 1]: two eigenvalues are ambiguous when the smaller is >= this times
-  /// the larger (1: only equal ones).
-  Real ambiguity_ratio = Real(0.9);
+  /// the larger, all three when l3 >= its square times l1 (1: only equal ones).
+  Real ambiguity_ratio = Real(0.8);
   /// [0, 1): the turned frame is kept when its bounding box volume is at most
   /// (1 - gain) times the PCA frame's.
   Real box_align_gain = Real(0.02);
