@@ -1,6 +1,8 @@
 // test_hull.cpp — the 6-D hull against closed forms and against qhull.
 #include <doctest/doctest.h>
 
+#include <Eigen/Dense>
+
 #include <cstdlib>
 #include <memory>
 #include <vector>
@@ -16,6 +18,20 @@ using namespace slicegrasp;
 namespace {
 
 using Hull = Hull6<200, 40000>;
+
+// The 5-D area of a computed hull's surface: its live facets' simplices, on
+// the input points (a 5-simplex's volume is sqrt(det(E^T E)) / 5!).
+double hull_surface(const HullBase& h, const std::vector<Wrench>& w) {
+  double area = 0;
+  for (std::size_t i = 0; i < h.facet_slots_used(); ++i) {
+    const HullFacet& f = h.facet(i);
+    if (!f.alive) continue;
+    Eigen::Matrix<double, 6, 5> e;
+    for (int k = 1; k < 6; ++k) e.col(k - 1) = (w[f.vertex[k]] - w[f.vertex[0]]).cast<double>();
+    area += std::sqrt(std::max(0.0, (e.transpose() * e).determinant())) / 120;
+  }
+  return area;
+}
 
 HullResult hull_of(Hull& h, const std::vector<Wrench>& w, Status want = Status::kOk) {
   HullResult r;
@@ -217,26 +233,78 @@ TEST_CASE("hull: a facet pool too small is a status, never a write past a list's
   MESSAGE(runs << " hulls with small pools (" << full << " fitted), no write past any list");
 }
 
+namespace {
+// Case i of the random-grasp comparison below (the generator's state carries
+// over from case to case): friction, contacts and kind cycle with i.
+std::vector<Wrench> random_case(sgtest::Rng& rng, int i, int* contacts, int* kind) {
+  const Real mus[] = {0.2, 0.5, 1.0};
+  const std::uint32_t edges[] = {4, 6, 8};
+  FrictionParams fp;
+  fp.mu = mus[i % 3];
+  fp.cone_edges = edges[(i / 3) % 3];
+  fp.model = (i % 7 == 0) ? ContactModel::kSoftFinger : ContactModel::kPointWithFriction;
+  *contacts = 3 + (i / 9) % 6;  // 3..8
+  *kind = (i % 11 == 0) ? 1 : (i % 5 == 0 ? 2 : (i % 13 == 0 ? 3 : 0));
+  return random_grasp(rng, *contacts, fp, *kind);
+}
+}  // namespace
+
+TEST_CASE("hull: a flat patch's hull whose facets fold over has qhull's volume") {
+  // Case 8855 of the comparison below at SLICEGRASP_SEED=1: one flat patch,
+  // 8 contacts, 80 wrenches. Near-coplanar points left 13 of its 2,553
+  // facets folded over their neighbours (every point still inside every
+  // facet); the volume summed |det| over the facets and came out 0.8 % above
+  // qhull's (0.0067567 against 0.0067043, which "Qt" and "QJ" agree on).
+  sgtest::Rng rng(1 + 6);
+  std::vector<Wrench> w;
+  int contacts = 0, kind = 0;
+  for (int i = 0; i <= 8855; ++i) w = random_case(rng, i, &contacts, &kind);
+  REQUIRE(contacts == 8);
+  REQUIRE(kind == 1);
+  auto h = std::make_unique<Hull>();
+  HullResult r;
+  const Status st = h->compute(Span<const Wrench>(w.data(), w.size()), HullParams{}, &r);
+  if (HullNumerics::kFloat && st == Status::kDegenerate) {
+    // In float this patch is below the distance tolerance (the comparison
+    // below allows kDegenerate for such a flat patch): nothing to compare.
+    MESSAGE("float: kDegenerate, as allowed for a flat patch below float's resolution");
+    return;
+  }
+  REQUIRE(st == Status::kOk);
+  const sgtest::QhullAnswer q = sgtest::qhull_wrench_hull(w);
+  REQUIRE(q.ok);
+  REQUIRE(r.rank == 6);
+  // The folds are there: the facets' simplices, unsigned, add up to more.
+  Wrench c = Wrench::Zero();
+  for (const Wrench& x : w) c += x;
+  c /= static_cast<Real>(w.size());
+  double unsigned_sum = 0;
+  for (std::size_t i = 0; i < h->facet_slots_used(); ++i) {
+    const HullFacet& f = h->facet(i);
+    if (!f.alive) continue;
+    Eigen::Matrix<double, 6, 6> m;
+    for (int k = 0; k < 6; ++k) m.col(k) = (w[f.vertex[k]] - c).cast<double>();
+    unsigned_sum += std::abs(m.determinant()) / 720;
+  }
+  MESSAGE("volume " << r.volume << ", qhull " << q.volume << ", unsigned facet sum " << unsigned_sum);
+  if (!HullNumerics::kFloat) CHECK(unsigned_sum > q.volume * 1.001);
+  CHECK(static_cast<double>(r.volume) == doctest::Approx(q.volume).epsilon(sgtest::tol_float(1e-9, 5e-2)));
+}
+
 TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random grasps; epsilon() agrees with the hull") {
   const char* env = std::getenv("SLICEGRASP_HULL_CASES");
   const int cases = env != nullptr ? std::atoi(env) : 10000;
   auto h = std::make_unique<Hull>();
   sgtest::Rng rng(sgtest::g_seed + 6);
-  const Real mus[] = {0.2, 0.5, 1.0};
-  const std::uint32_t edges[] = {4, 6, 8};
   int fc = 0, compared = 0, qhull_failed = 0, flat_unresolved = 0;
   double worst_eps = 0, worst_vol = 0, worst_fast = 0;
   // Real = float: epsilon to 2e-3 and volume to 5e-2 relative (the worst of
-  // 10,000 cases measured 8.3e-4 and 2.6e-2, on thin hulls); double: 1e-9.
+  // 10,000 cases measured 6.3e-4 and 6.9e-3, on thin hulls; the volume 2.6e-2
+  // before its simplices were signed across the ridges); double: 1e-9.
   const double eps_tol = sgtest::tol_float(1e-9, 2e-3), vol_tol = sgtest::tol_float(1e-9, 5e-2);
   for (int i = 0; i < cases; ++i) {
-    FrictionParams fp;
-    fp.mu = mus[i % 3];
-    fp.cone_edges = edges[(i / 3) % 3];
-    fp.model = (i % 7 == 0) ? ContactModel::kSoftFinger : ContactModel::kPointWithFriction;
-    const int contacts = 3 + (i / 9) % 6;  // 3..8
-    const int kind = (i % 11 == 0) ? 1 : (i % 5 == 0 ? 2 : (i % 13 == 0 ? 3 : 0));
-    const std::vector<Wrench> w = random_grasp(rng, contacts, fp, kind);
+    int contacts = 0, kind = 0;
+    const std::vector<Wrench> w = random_case(rng, i, &contacts, &kind);
     CAPTURE(i);
     CAPTURE(contacts);
     CAPTURE(kind);
@@ -262,7 +330,9 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
       worst_fast = std::max(worst_fast, e);
       CHECK(e < eps_tol);
     }
-    const sgtest::QhullAnswer q = sgtest::qhull_wrench_hull(w);
+    // qhull's "Qt" stops on some thin hulls of flat patches (a precision
+    // error) where "Qt C-0" builds them: ours must agree with that.
+    const sgtest::QhullAnswer q = sgtest::qhull_wrench_hull(w, true);
     if (float_flat && (!q.ok || r.rank < 6)) {
       ++flat_unresolved;
       CHECK_FALSE(r.force_closure);
@@ -283,9 +353,13 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
       worst_eps = std::max(worst_eps, e);
       CHECK(e < eps_tol);
     }
+    // A hull recovered on a joggled copy is exact to about its move: points
+    // moved by up to sqrt(6) joggle change the volume by at most that times
+    // the surface (to first order; twice that allowed).
     const double v = std::abs(r.volume - q.volume) / q.volume;
+    const double v_joggle = 2 * std::sqrt(6.0) * static_cast<double>(r.joggle) * hull_surface(*h, w) / q.volume;
     worst_vol = std::max(worst_vol, v);
-    CHECK(v < vol_tol);
+    CHECK(v < vol_tol + v_joggle);
   }
   MESSAGE(cases << " cases: " << compared << " compared with qhull, " << qhull_failed
                 << " lower-dimensional, " << flat_unresolved << " flat patches below float's resolution, "

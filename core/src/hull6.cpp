@@ -360,6 +360,86 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
   return Status::kOk;
 }
 
+namespace {
+
+// The parity (+1 / -1) of the permutation that takes facet a's ridge opposite
+// its vertex ka to facet b's ridge opposite kb (the same five points), times
+// (-1)^(ka + kb). With sign(b) = -sign(a) * ridge_sign(a, ka, b, kb) the two
+// signed vertex orders induce opposite orientations on the shared ridge, as
+// neighbours in one oriented closed surface do.
+int ridge_sign(const HullFacet& a, int ka, const HullFacet& b, int kb) noexcept {
+  int pos[kD - 1];
+  int m = 0;
+  for (int i = 0; i < kD; ++i) {
+    if (i == ka) continue;
+    int at = 0;
+    for (int j = 0, r = 0; j < kD; ++j) {
+      if (j == kb) continue;
+      if (b.vertex[j] == a.vertex[i]) at = r;
+      ++r;
+    }
+    pos[m++] = at;
+  }
+  int inversions = 0;
+  for (int i = 0; i < kD - 1; ++i)
+    for (int j = i + 1; j < kD - 1; ++j) inversions += pos[i] > pos[j] ? 1 : 0;
+  return ((inversions + ka + kb) % 2 == 0) ? 1 : -1;
+}
+
+}  // namespace
+
+// The volume as the sum of the facets' simplices with the interior point,
+// each signed by an orientation carried from facet to facet across their
+// ridges (breadth first from the first live facet; pending_ is the queue,
+// created_ holds the signs: 0 not reached, 1 or 2). Near-coplanar input can
+// leave a few facets folded over their neighbours, every point still inside
+// every facet (so force closure and epsilon stand): summing |det| counted the
+// folded parts twice (0.8 % above qhull on one flat patch's 80 wrenches, 13
+// of 2,553 facets folded); with the carried signs a fold and what it covers
+// cancel. When the facets are not one connected surface (not seen) it falls
+// back to that sum. O(facets).
+Real HullBase::oriented_volume(std::uint32_t live) noexcept {
+  const auto det = [&](const HullFacet& h) {
+    Eigen::Matrix<Real, 6, 6> M;
+    for (int k = 0; k < kD; ++k) M.col(k) = pts_[h.vertex[k]] - interior_;
+    return M.determinant();
+  };
+  for (std::uint32_t f = 0; f < used_; ++f) created_[f] = 0;
+  std::uint32_t first = 0;
+  while (first < used_ && !facets_[first].alive) ++first;
+  if (first == used_) return 0;
+  created_[first] = 1;
+  pending_[0] = first;
+  std::size_t head = 0, tail = 1;
+  Real vol = 0;
+  while (head < tail) {
+    const std::uint32_t f = pending_[head++];
+    const HullFacet& h = facets_[f];
+    const int sf = created_[f] == 1 ? 1 : -1;
+    vol += static_cast<Real>(sf) * det(h);
+    for (int k = 0; k < kD; ++k) {
+      const std::uint32_t g = h.neighbor[k];
+      if (created_[g] != 0) continue;
+      const HullFacet& o = facets_[g];
+      int kg = 0;  // o's vertex that is not on the shared ridge
+      for (int j = 0; j < kD; ++j) {
+        bool shared = false;
+        for (int i = 0; i < kD; ++i) shared = shared || o.vertex[j] == h.vertex[i];
+        if (!shared) kg = j;
+      }
+      created_[g] = -sf * ridge_sign(h, k, o, kg) > 0 ? 1u : 2u;
+      pending_[tail++] = g;
+    }
+  }
+  if (tail != live) {
+    vol = 0;
+    for (std::uint32_t f = 0; f < used_; ++f) {
+      if (facets_[f].alive) vol += std::abs(det(facets_[f]));
+    }
+  }
+  return std::abs(vol) / Real(720);  // 6!: a 6-simplex's volume from its determinant
+}
+
 void HullBase::finish(const HullParams& params, bool with_volume, HullResult* out) noexcept {
   Real min_b = std::numeric_limits<Real>::max();
   std::uint32_t weakest = 0;
@@ -375,17 +455,13 @@ void HullBase::finish(const HullParams& params, bool with_volume, HullResult* ou
       weakest = f;
     }
     for (int k = 0; k < kD; ++k) next_[h.vertex[k]] = 1;
-    if (with_volume) {
-      Eigen::Matrix<Real, 6, 6> M;
-      for (int k = 0; k < kD; ++k) M.col(k) = pts_[h.vertex[k]] - interior_;
-      vol += std::abs(M.determinant());
-    }
   }
+  if (with_volume) vol = oriented_volume(nf);
   std::uint32_t nvert = 0;
   for (std::size_t p = 0; p < n_; ++p) nvert += next_[p] != 0 ? 1u : 0u;
   out->facets = nf;
   out->vertices = nvert;
-  out->volume = vol / Real(720);  // 6! : volume of a 6-simplex from its determinant
+  out->volume = vol;
   out->volume_valid = with_volume;
   if (min_b > params.closure_tolerance) {
     out->force_closure = true;

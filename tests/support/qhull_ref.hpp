@@ -2,7 +2,9 @@
 // Tests and benchmarks only: the core never uses qhull.
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 extern "C" {
@@ -20,7 +22,8 @@ struct QhullAnswer {
   double volume = 0;
 };
 
-inline QhullAnswer qhull_wrench_hull(const std::vector<slicegrasp::Wrench>& w) {
+// One run of qhull with `options` ("qhull Qt", ...).
+inline QhullAnswer qhull_wrench_hull_with(const std::vector<slicegrasp::Wrench>& w, const char* options) {
   QhullAnswer a;
   std::vector<coordT> pts(w.size() * 6);
   for (std::size_t i = 0; i < w.size(); ++i)
@@ -30,8 +33,8 @@ inline QhullAnswer qhull_wrench_hull(const std::vector<slicegrasp::Wrench>& w) {
   QHULL_LIB_CHECK
   qh_zero(qh, nullptr);
   static FILE* devnull = std::fopen("/dev/null", "w");
-  char flags[] = "qhull Qt";
-  const int err = qh_new_qhull(qh, 6, static_cast<int>(w.size()), pts.data(), False, flags, nullptr, devnull);
+  std::vector<char> flags(options, options + std::char_traits<char>::length(options) + 1);
+  const int err = qh_new_qhull(qh, 6, static_cast<int>(w.size()), pts.data(), False, flags.data(), nullptr, devnull);
   if (!err) {
     qh_getarea(qh, qh->facet_list);
     a.ok = true;
@@ -46,6 +49,17 @@ inline QhullAnswer qhull_wrench_hull(const std::vector<slicegrasp::Wrench>& w) {
   int curlong, totlong;
   qh_memfreeshort(qh, &curlong, &totlong);
   return a;
+}
+
+/// qhull's triangulated hull ("Qt"). With `fallback`, when that stops on a
+/// precision error (thin hulls of flat contact patches do), it tries again
+/// with facets merged only where they are coplanar to rounding ("Qt C-0");
+/// a set that fails both is taken as lower-dimensional. (Joggled input, "QJ",
+/// is no fallback: it makes a lower-dimensional set full-dimensional.)
+inline QhullAnswer qhull_wrench_hull(const std::vector<slicegrasp::Wrench>& w, bool fallback = false) {
+  const QhullAnswer a = qhull_wrench_hull_with(w, "qhull Qt");
+  if (a.ok || !fallback) return a;
+  return qhull_wrench_hull_with(w, "qhull Qt C-0");
 }
 
 }  // namespace sgtest

@@ -36,7 +36,11 @@
 //    origin's distance exceeds closure_tolerance (default 1e-9, absolute, in
 //    wrench units).
 //  * epsilon: that minimum distance (Ferrari-Canny) when force_closure, else 0.
-//  * volume: the 6-D volume, as the sum of the simplices (facet, interior point).
+//  * volume: the 6-D volume, as the sum of the simplices (facet, interior point),
+//    each signed by an orientation carried across the ridges: near-coplanar
+//    input (flat contact patches) can leave a few facets folded over their
+//    neighbours, every point still inside every facet, which an unsigned sum
+//    counted twice (0.8 % above qhull on one such set).
 //  * weakest: the unit outward normal of the nearest facet (the wrench
 //    direction the grasp resists least), when force_closure.
 // Errors: kInvalidArgument (a non-finite coordinate, or tolerances <= 0),
@@ -173,6 +177,7 @@ class HullBase {
   Status start(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
   Status insert(std::uint32_t eye, std::uint32_t f, bool redistribute, std::size_t* created) noexcept;
   void finish(const HullParams& params, bool with_volume, HullResult* out) noexcept;
+  Real oriented_volume(std::uint32_t live) noexcept;  // uses pending_ and created_
   bool verify(bool vertices_only) noexcept;  // overwrites next_
   bool plane(std::uint32_t f) noexcept;
   bool pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
