@@ -207,7 +207,9 @@ TEST_CASE("slicing: first-touch angles equal brute-force stepping on random poin
     return (a + t * d - p).norm();
   };
   int compared = 0;
-  for (int trial = 0; trial < 12; ++trial) {
+  // Clouds that start in collision are drawn again, until 8 are compared (12
+  // draws fell short at SLICEGRASP_SEED=3).
+  for (int trial = 0; trial < 200 && compared < 8; ++trial) {
     Cloud c;
     for (int i = 0; i < 12; ++i) c.add(rng.in_box(Vec3(-0.03, -0.005, 0.03), Vec3(0.05, 0.005, 0.12)));
     Run r;
@@ -556,7 +558,10 @@ void check_against_reference(const GripperModel& g, const SliceParams& sp, std::
     }
   }
   MESSAGE("compared " << compared << " searches, " << touched << " with both fingers");
-  CHECK(touched > compared / 4);  // the comparison is not all empty slices and collisions
+  // The comparison is not all empty slices and collisions. The wide-set
+  // fingers reach both sides of about a quarter of their searches (2,088 of
+  // 8,224 at SLICEGRASP_SEED=4, 1,800 of 7,232 at 6), the other grippers most.
+  CHECK(touched > compared / 8);
 }
 
 }  // namespace
