@@ -296,10 +296,10 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
   const int cases = env != nullptr ? std::atoi(env) : 10000;
   auto h = std::make_unique<Hull>();
   sgtest::Rng rng(sgtest::g_seed + 6);
-  int fc = 0, compared = 0, qhull_failed = 0, flat_unresolved = 0;
+  int fc = 0, compared = 0, qhull_failed = 0, flat_unresolved = 0, qhull_unresolved = 0;
   double worst_eps = 0, worst_vol = 0, worst_fast = 0;
   // Real = float: epsilon to 2e-3 and volume to 5e-2 relative (the worst of
-  // 10,000 cases measured 6.3e-4 and 6.9e-3, on thin hulls; the volume 2.6e-2
+  // 10,000 cases measured 6.3e-4 and 6.9e-3, on thin hulls; the volume 1.9e-2
   // before its simplices were signed across the ridges); double: 1e-9.
   const double eps_tol = sgtest::tol_float(1e-9, 2e-3), vol_tol = sgtest::tol_float(1e-9, 5e-2);
   for (int i = 0; i < cases; ++i) {
@@ -321,6 +321,7 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
       continue;
     }
     REQUIRE(st == Status::kOk);
+    const double surface = hull_surface(*h, w);  // of compute()'s hull: epsilon() below replaces it
     HullResult fast;
     REQUIRE(h->epsilon(Span<const Wrench>(w.data(), w.size()), HullParams{}, &fast) == Status::kOk);
     CHECK(fast.rank == r.rank);
@@ -338,7 +339,11 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
       CHECK_FALSE(r.force_closure);
       continue;
     }
-    if (!q.ok) {  // qhull could not build a 6-D hull: ours must call it lower-dimensional
+    if (!q.ok && q.error != qh_ERRsingular) {  // qhull stopped on another error: no reference
+      ++qhull_unresolved;
+      continue;
+    }
+    if (!q.ok) {  // qhull found the input singular: ours must call it lower-dimensional
       ++qhull_failed;
       CHECK(r.rank < 6);
       continue;
@@ -357,12 +362,12 @@ TEST_CASE("hull: force closure, epsilon and volume agree with qhull on random gr
     // moved by up to sqrt(6) joggle change the volume by at most that times
     // the surface (to first order; twice that allowed).
     const double v = std::abs(r.volume - q.volume) / q.volume;
-    const double v_joggle = 2 * std::sqrt(6.0) * static_cast<double>(r.joggle) * hull_surface(*h, w) / q.volume;
+    const double v_joggle = 2 * std::sqrt(6.0) * static_cast<double>(r.joggle) * surface / q.volume;
     worst_vol = std::max(worst_vol, v);
     CHECK(v < vol_tol + v_joggle);
   }
   MESSAGE(cases << " cases: " << compared << " compared with qhull, " << qhull_failed
-                << " lower-dimensional, " << flat_unresolved << " flat patches below float's resolution, "
+                << " lower-dimensional, " << qhull_unresolved << " that qhull could not build, " << flat_unresolved << " flat patches below float's resolution, "
                 << fc << " force closure; worst relative error epsilon " << worst_eps << ", volume "
                 << worst_vol << "; epsilon() vs hull " << worst_fast);
   CHECK(fc > compared / 10);

@@ -20,6 +20,7 @@ struct QhullAnswer {
   bool force_closure = false;  ///< every facet has the origin strictly inside
   double min_distance = 0;     ///< min over facets of -offset (origin's depth; < 0 outside)
   double volume = 0;
+  int error = 0;               ///< qhull's exit code when !ok (qh_ERRsingular: lower-dimensional input)
 };
 
 // One run of qhull with `options` ("qhull Qt", ...).
@@ -35,6 +36,7 @@ inline QhullAnswer qhull_wrench_hull_with(const std::vector<slicegrasp::Wrench>&
   static FILE* devnull = std::fopen("/dev/null", "w");
   std::vector<char> flags(options, options + std::char_traits<char>::length(options) + 1);
   const int err = qh_new_qhull(qh, 6, static_cast<int>(w.size()), pts.data(), False, flags.data(), nullptr, devnull);
+  a.error = err;
   if (!err) {
     qh_getarea(qh, qh->facet_list);
     a.ok = true;
@@ -51,15 +53,20 @@ inline QhullAnswer qhull_wrench_hull_with(const std::vector<slicegrasp::Wrench>&
   return a;
 }
 
-/// qhull's triangulated hull ("Qt"). With `fallback`, when that stops on a
-/// precision error (thin hulls of flat contact patches do), it tries again
-/// with facets merged only where they are coplanar to rounding ("Qt C-0");
-/// a set that fails both is taken as lower-dimensional. (Joggled input, "QJ",
-/// is no fallback: it makes a lower-dimensional set full-dimensional.)
+/// qhull's triangulated hull ("Qt"). With `fallback`, when that stops on an
+/// error other than singular (lower-dimensional) input, such as a precision
+/// or topology error on a thin hull of a flat contact patch, it tries again
+/// with facets merged only where coplanar to rounding ("Qt C-0"), then with a
+/// merge distance of 1e-15 ("Qt C-1e-15"). The answer's `error` is then the
+/// last run's: only qh_ERRsingular says the set is lower-dimensional.
+/// (Joggled input, "QJ", is no fallback: it makes a lower-dimensional set
+/// full-dimensional.)
 inline QhullAnswer qhull_wrench_hull(const std::vector<slicegrasp::Wrench>& w, bool fallback = false) {
-  const QhullAnswer a = qhull_wrench_hull_with(w, "qhull Qt");
-  if (a.ok || !fallback) return a;
-  return qhull_wrench_hull_with(w, "qhull Qt C-0");
+  QhullAnswer a = qhull_wrench_hull_with(w, "qhull Qt");
+  if (a.ok || !fallback || a.error == qh_ERRsingular) return a;
+  a = qhull_wrench_hull_with(w, "qhull Qt C-0");
+  if (a.ok || a.error == qh_ERRsingular) return a;
+  return qhull_wrench_hull_with(w, "qhull Qt C-1e-15");
 }
 
 }  // namespace sgtest
