@@ -17,21 +17,10 @@ Vec3 canonical_sign(const Vec3& v) noexcept {
   return v(i) < Real(0) ? Vec3(-v) : v;
 }
 
-// Extents (max - min) of the points, about `c`, along the columns of `a`, over
-// every `stride`-th point.
-Vec3 spans_along(const PointSet& points, const Vec3& c, const Mat3& a, std::size_t stride) noexcept {
-  Vec3 lo = Vec3::Constant(std::numeric_limits<Real>::max());
-  Vec3 hi = Vec3::Constant(std::numeric_limits<Real>::lowest());
-  for (std::size_t i = 0; i < points.count; i += stride) {
-    const Vec3 q = a.transpose() * (points.point(i) - c);
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-  }
-  return hi - lo;
-}
-
 // The area of the points' bounding rectangle, about `c`, in the plane of the
-// orthonormal u and v, over every `stride`-th point.
+// orthonormal u and v, over every `stride`-th point. The box search's inner
+// loop (34 or more calls per turned axis): two dot products per point, not the
+// three a full frame's extents would cost.
 Real rectangle_area(const PointSet& points, const Vec3& c, const Vec3& u, const Vec3& v,
                     std::size_t stride) noexcept {
   Real ulo = std::numeric_limits<Real>::max(), uhi = std::numeric_limits<Real>::lowest();
@@ -92,27 +81,56 @@ Real turn_to_smallest_rectangle(const PointSet& points, const Vec3& c, std::size
   return (start - best) / start;
 }
 
+// What measure_about() fills for one frame, so two frames can share a pass.
+struct FrameMeasure {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<Real>::max());
+  Vec3 hi = Vec3::Constant(std::numeric_limits<Real>::lowest());
+  Real r1 = 0, r3 = 0;  // squared radii about e1 and e3
+
+  void add(const Vec3& q) noexcept {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+    r1 = std::max(r1, q.y() * q.y() + q.z() * q.z());
+    r3 = std::max(r3, q.x() * q.x() + q.y() * q.y());
+  }
+  void store(const Vec3& centre, const Mat3& axes, Real rho2, ObjectFrame* f) const noexcept {
+    f->centroid = centre;
+    f->axes = axes;
+    f->extent_lo = lo;
+    f->extent_hi = hi;
+    f->rho = std::sqrt(rho2);
+    f->radius_about_e1 = std::sqrt(r1);
+    f->radius_about_e3 = std::sqrt(r3);
+  }
+};
+
+// A turned frame to weigh against the PCA one: its columns first..last span
+// the ambiguous eigenvalues.
+struct TurnedFrame {
+  Mat3 axes;
+  int first = 0, last = 0;
+};
+
 // Axes whose eigenvalues are within params.ambiguity_ratio (r) of each other
 // are set by sampling noise, not by the shape: l2 >= r l1 (the span of e1, e2),
 // l3 >= r l2 (e2, e3), and all three when l3 >= r^2 l1 (noise splits a cube's
 // three unevenly, say 0.89 and 0.99, and a turn about one noise axis alone
-// leaves it oblique). Within that span, turn the frame to the smallest
-// bounding box (a box's faces); keep it only when the span's box, measured on
-// every point (the product of its extents' ratios, so a flat object's zero
-// extent or a huge one's overflow does not decide), is at least
-// params.box_align_gain smaller than the PCA one. Columns are then re-ordered
-// by variance (cov) within the span and given canonical signs. Returns true
-// when the frame was turned.
-bool align_ambiguous_axes(const PointSet& points, const Vec3& c, const Mat3& cov, const Vec3& l,
-                          const ClassifierParams& params, Mat3* axes) noexcept {
-  const Real tiny = l(0) * std::numeric_limits<Real>::epsilon() * Real(16);
+// leaves it oblique). Eigenvalues at or below `tiny` are zero (analyse_object's
+// threshold). Within that span, turns the frame to the smallest bounding box
+// (a box's faces) found on at most 512 of the points, re-orders the turned
+// columns by variance (cov), largest first, and gives them canonical signs.
+// Returns false when no span is ambiguous (or box_align is off); whether the
+// turn is kept is decided on every point by keep_turned().
+bool turn_ambiguous_axes(const PointSet& points, const Vec3& c, const Mat3& cov, const Vec3& l,
+                         Real tiny, const ClassifierParams& params, const Mat3& axes,
+                         TurnedFrame* out) noexcept {
   const Real r = params.ambiguity_ratio;
   const bool all3 = l(2) > tiny && l(2) >= r * r * l(0);
   const bool a12 = all3 || (l(1) > tiny && l(1) >= r * l(0));
   const bool a23 = all3 || (l(2) > tiny && l(2) >= r * l(1));
   if (!params.box_align || (!a12 && !a23)) return false;
   const std::size_t stride = (points.count + 511) / 512;  // the search sees at most 512 points
-  Mat3 a = *axes;
+  Mat3 a = axes;
   if (a12 && a23) {  // all three: turn about each axis in turn while the box shrinks
     for (int round = 0; round < 4; ++round) {
       Real gained = 0;
@@ -122,15 +140,7 @@ bool align_ambiguous_axes(const PointSet& points, const Vec3& c, const Mat3& cov
   } else {
     turn_to_smallest_rectangle(points, c, stride, a12 ? 2 : 0, &a);
   }
-  const int first = a12 ? 0 : 1, last = a23 ? 2 : 1;  // the turned columns
-  const Vec3 before = spans_along(points, c, *axes, 1), after = spans_along(points, c, a, 1);
-  Real ratio = 1;
-  for (int k = first; k <= last; ++k) {
-    if (!(before(k) > Real(0))) return false;
-    ratio *= after(k) / before(k);
-  }
-  if (!(ratio <= Real(1) - params.box_align_gain)) return false;
-  // Re-order the turned columns by variance, largest first, within the span.
+  const int first = a12 ? 0 : 1, last = a23 ? 2 : 1;
   for (int x = first; x < last; ++x) {
     for (int y = x + 1; y <= last; ++y) {
       const Real vx = a.col(x).dot(cov * a.col(x)), vy = a.col(y).dot(cov * a.col(y));
@@ -142,10 +152,28 @@ bool align_ambiguous_axes(const PointSet& points, const Vec3& c, const Mat3& cov
     }
   }
   const Vec3 e1 = canonical_sign(a.col(0)), e2 = canonical_sign(a.col(1));
-  axes->col(0) = e1;
-  axes->col(1) = e2;
-  axes->col(2) = e1.cross(e2).normalized();
+  out->axes.col(0) = e1;
+  out->axes.col(1) = e2;
+  out->axes.col(2) = e1.cross(e2).normalized();
+  out->first = first;
+  out->last = last;
   return true;
+}
+
+// The turn is kept when the turned span's box, measured on every point, is at
+// least params.box_align_gain smaller than the PCA one: the product of the
+// extents' ratios over the span (so a flat object's zero extent or a huge
+// one's overflow does not decide; the re-order permutes the span's columns,
+// which leaves the product unchanged).
+bool keep_turned(const FrameMeasure& pca, const FrameMeasure& turned, const TurnedFrame& t,
+                 const ClassifierParams& params) noexcept {
+  const Vec3 before = pca.hi - pca.lo, after = turned.hi - turned.lo;
+  Real ratio = 1;
+  for (int k = t.first; k <= t.last; ++k) {
+    if (!(before(k) > Real(0))) return false;
+    ratio *= after(k) / before(k);
+  }
+  return ratio <= Real(1) - params.box_align_gain;
 }
 
 }  // namespace
@@ -161,22 +189,14 @@ const char* to_string(ObjectClass c) noexcept {
 }
 
 void measure_about(const PointSet& points, const Vec3& centre, ObjectFrame* f) noexcept {
-  f->centroid = centre;
-  f->extent_lo = Vec3::Constant(std::numeric_limits<Real>::max());
-  f->extent_hi = Vec3::Constant(std::numeric_limits<Real>::lowest());
-  Real rho2 = 0, r1 = 0, r3 = 0;
+  FrameMeasure m;
+  Real rho2 = 0;
   for (std::size_t i = 0; i < points.count; ++i) {
     const Vec3 d = points.point(i) - centre;
-    const Vec3 q = f->axes.transpose() * d;
-    f->extent_lo = f->extent_lo.cwiseMin(q);
-    f->extent_hi = f->extent_hi.cwiseMax(q);
-    rho2 = std::max(rho2, q.squaredNorm());
-    r1 = std::max(r1, q.y() * q.y() + q.z() * q.z());
-    r3 = std::max(r3, q.x() * q.x() + q.y() * q.y());
+    m.add(f->axes.transpose() * d);
+    rho2 = std::max(rho2, d.squaredNorm());
   }
-  f->rho = std::sqrt(rho2);
-  f->radius_about_e1 = std::sqrt(r1);
-  f->radius_about_e3 = std::sqrt(r3);
+  m.store(centre, f->axes, rho2, f);
 }
 
 Status analyse_object(const PointSet& points, const GripperModel& gripper,
@@ -231,12 +251,29 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   f.axes.col(0) = e1;
   f.axes.col(1) = e2;
   f.axes.col(2) = e1.cross(e2).normalized();
-  f.box_aligned = align_ambiguous_axes(points, mean, cov, f.eigenvalues, params, &f.axes);
-  measure_about(points, mean, &f);
-
   const Real l1 = f.eigenvalues(0), l2 = f.eigenvalues(1), l3 = f.eigenvalues(2);
+  const Real tiny = l1 * std::numeric_limits<Real>::epsilon() * Real(16);  // a zero eigenvalue
+  TurnedFrame turned;
+  if (!turn_ambiguous_axes(points, mean, cov, f.eigenvalues, tiny, params, f.axes, &turned)) {
+    measure_about(points, mean, &f);
+  } else {  // both frames in one pass; the kept one's measure is the frame's
+    FrameMeasure in_pca, in_turned;
+    Real rho2 = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 d = points.point(i) - mean;
+      in_pca.add(f.axes.transpose() * d);
+      in_turned.add(turned.axes.transpose() * d);
+      rho2 = std::max(rho2, d.squaredNorm());
+    }
+    f.box_aligned = keep_turned(in_pca, in_turned, turned, params);
+    if (f.box_aligned) {
+      in_turned.store(mean, turned.axes, rho2, &f);
+    } else {
+      in_pca.store(mean, f.axes, rho2, &f);
+    }
+  }
+
   const Real inf = std::numeric_limits<Real>::infinity();
-  const Real tiny = l1 * std::numeric_limits<Real>::epsilon() * Real(16);
   const Real elongation = l2 > tiny ? l1 / l2 : inf;
   const Real flatness = l3 > tiny ? l2 / l3 : (l2 > tiny ? inf : Real(1));
   const Real largest = f.extent().maxCoeff();
