@@ -3,6 +3,8 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <memory>
 #include <vector>
@@ -248,6 +250,131 @@ std::vector<Wrench> random_case(sgtest::Rng& rng, int i, int* contacts, int* kin
   return random_grasp(rng, *contacts, fp, *kind);
 }
 }  // namespace
+
+// A simplicial complex whose facets are the joins of A's and B's faces
+// (each a vertex triple, B's indices offset by `offset`), in the shuffled
+// vertex orders of `rng`, with every facet's neighbours found by brute force
+// (the facet holding all its vertices but one). The join of two closed
+// surfaces is a closed 5-D pseudo-manifold, orientable when both are.
+std::vector<HullFacet> join_of(const std::vector<std::array<int, 3>>& a,
+                               const std::vector<std::array<int, 3>>& b, int offset, sgtest::Rng& rng) {
+  std::vector<HullFacet> f;
+  for (const auto& x : a) {
+    for (const auto& y : b) {
+      HullFacet h{};
+      std::array<int, 6> v = {x[0], x[1], x[2], y[0] + offset, y[1] + offset, y[2] + offset};
+      std::shuffle(v.begin(), v.end(), rng.gen);
+      for (int k = 0; k < 6; ++k) h.vertex[k] = static_cast<std::uint16_t>(v[static_cast<std::size_t>(k)]);
+      h.alive = true;
+      f.push_back(h);
+    }
+  }
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    for (int k = 0; k < 6; ++k) {
+      int found = 0;
+      for (std::size_t j = 0; j < f.size(); ++j) {
+        if (j == i) continue;
+        int shared = 0;
+        for (int m = 0; m < 6; ++m) {
+          if (m == k) continue;
+          for (int q = 0; q < 6; ++q) shared += f[j].vertex[q] == f[i].vertex[m] ? 1 : 0;
+        }
+        if (shared == 5) {
+          f[i].neighbor[k] = static_cast<std::uint32_t>(j);
+          ++found;
+        }
+      }
+      REQUIRE(found == 1);  // a pseudo-manifold: each ridge on exactly two facets
+    }
+  }
+  return f;
+}
+
+double unsigned_volume(const std::vector<HullFacet>& f, const std::vector<Wrench>& p) {
+  double v = 0;
+  for (const HullFacet& h : f) {
+    Eigen::Matrix<double, 6, 6> m;
+    for (int k = 0; k < 6; ++k) m.col(k) = p[h.vertex[k]].cast<double>();
+    v += std::abs(m.determinant()) / 720;
+  }
+  return v;
+}
+
+TEST_CASE("hull: the signed volume walk on a free sum of tetrahedra, a non-orientable join and two pieces") {
+  sgtest::Rng rng(sgtest::g_seed + 61);
+  // Tetrahedra P and Q about the origin; P in the first three coordinates,
+  // Q in the last three. Their free sum conv(P x 0, 0 x Q) is a 6-polytope
+  // whose boundary is the join of their boundaries and whose volume is
+  // vol(P) vol(Q) 3! 3! / 6!.
+  const std::vector<std::array<int, 3>> tet = {{{0, 1, 2}}, {{0, 1, 3}}, {{0, 2, 3}}, {{1, 2, 3}}};
+  Eigen::Matrix<double, 3, 4> P, Q;
+  P << 1, -0.4, -0.3, -0.2, 0.1, 0.9, -0.5, -0.4, -0.2, 0.1, 0.8, -0.7;
+  Q << 0.5, -0.2, -0.1, -0.2, 0.1, 0.6, -0.4, -0.3, 0.2, -0.1, 0.7, -0.6;
+  const auto tet_volume = [](const Eigen::Matrix<double, 3, 4>& t) {
+    Eigen::Matrix3d e;
+    for (int k = 0; k < 3; ++k) e.col(k) = t.col(k + 1) - t.col(0);
+    return std::abs(e.determinant()) / 6;
+  };
+  std::vector<Wrench> pts(8, Wrench::Zero());
+  for (int k = 0; k < 4; ++k) {
+    pts[static_cast<std::size_t>(k)].head<3>() = P.col(k).cast<Real>();
+    pts[static_cast<std::size_t>(k + 4)].tail<3>() = Q.col(k).cast<Real>();
+  }
+  const double closed_form = tet_volume(P) * tet_volume(Q) * 36 / 720;
+  std::vector<std::uint32_t> sign(64), queue(64);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::vector<HullFacet> f = join_of(tet, tet, 4, rng);
+    REQUIRE(f.size() == 16);
+    Real v = 0;
+    CHECK(detail::signed_volume(f.data(), f.size(), 16, pts.data(), Wrench::Zero(), sign.data(),
+                                queue.data(), &v));
+    CHECK(static_cast<double>(v) == doctest::Approx(closed_form).epsilon(sgtest::tol(1e-12)));
+  }
+  // The same points through compute(): the free sum's hull.
+  {
+    auto h = std::make_unique<Hull>();
+    const HullResult r = hull_of(*h, pts);
+    CHECK(r.facets == 16);
+    CHECK(static_cast<double>(r.volume) == doctest::Approx(closed_form).epsilon(sgtest::tol(1e-12)));
+  }
+
+  // The join of the projective plane (6 vertices, 10 triangles) with a
+  // tetrahedron's boundary: closed and connected, but not orientable, so the
+  // signs the walk carries disagree on some ridge it did not cross.
+  const std::vector<std::array<int, 3>> rp2 = {{{0, 1, 2}}, {{0, 2, 3}}, {{0, 3, 4}}, {{0, 4, 5}},
+                                               {{0, 5, 1}}, {{1, 2, 4}}, {{2, 3, 5}}, {{3, 4, 1}},
+                                               {{4, 5, 2}}, {{5, 1, 3}}};
+  std::vector<Wrench> q(10);
+  for (Wrench& x : q) x = Wrench::NullaryExpr([&] { return static_cast<Real>(rng.uniform(-1, 1)); });
+  for (int trial = 0; trial < 5; ++trial) {
+    const std::vector<HullFacet> f = join_of(rp2, tet, 6, rng);
+    REQUIRE(f.size() == 40);
+    Real v = 0;
+    CHECK_FALSE(detail::signed_volume(f.data(), f.size(), 40, q.data(), Wrench::Zero(), sign.data(),
+                                      queue.data(), &v));
+    CHECK(static_cast<double>(v) == doctest::Approx(unsigned_volume(f, q)).epsilon(sgtest::tol(1e-12)));
+  }
+
+  // Two free sums side by side (the second's indices shifted by 8): the walk
+  // reaches half the live facets and falls back.
+  {
+    std::vector<HullFacet> f = join_of(tet, tet, 4, rng);
+    std::vector<HullFacet> g = join_of(tet, tet, 4, rng);
+    for (HullFacet& h : g) {
+      for (int k = 0; k < 6; ++k) {
+        h.vertex[k] = static_cast<std::uint16_t>(h.vertex[k] + 8);
+        h.neighbor[k] += 16;
+      }
+      f.push_back(h);
+    }
+    std::vector<Wrench> two = pts;
+    for (const Wrench& x : pts) two.push_back(x + Wrench::Constant(3));
+    Real v = 0;
+    CHECK_FALSE(detail::signed_volume(f.data(), f.size(), 32, two.data(), Wrench::Zero(), sign.data(),
+                                      queue.data(), &v));
+    CHECK(static_cast<double>(v) == doctest::Approx(unsigned_volume(f, two)).epsilon(sgtest::tol(1e-12)));
+  }
+}
 
 TEST_CASE("hull: a flat patch's hull whose facets fold over has qhull's volume") {
   // Case 8855 of the comparison below at SLICEGRASP_SEED=1: one flat patch,

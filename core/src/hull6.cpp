@@ -362,83 +362,92 @@ Status HullBase::insert(std::uint32_t eye, std::uint32_t f, bool redistribute,
 
 namespace {
 
-// The parity (+1 / -1) of the permutation that takes facet a's ridge opposite
-// its vertex ka to facet b's ridge opposite kb (the same five points), times
-// (-1)^(ka + kb). With sign(b) = -sign(a) * ridge_sign(a, ka, b, kb) the two
-// signed vertex orders induce opposite orientations on the shared ridge, as
-// neighbours in one oriented closed surface do.
-int ridge_sign(const HullFacet& a, int ka, const HullFacet& b, int kb) noexcept {
-  int pos[kD - 1];
+// The orientation facet b = a.neighbor[ka] must carry when facet a carries
+// `sa` (+1 / -1): -sa times the parity of the permutation that takes a's ridge
+// opposite its vertex ka to b's ridge opposite its vertex off the ridge (kb;
+// the same five points), times (-1)^(ka + kb). Then the two signed vertex
+// orders induce opposite orientations on the shared ridge, as neighbours in
+// one oriented closed surface do. One pass over the ridge's vertices.
+int sign_across(const HullFacet& a, int ka, const HullFacet& b, int sa) noexcept {
+  int at[kD - 1];  // b's slot of each of a's ridge vertices, in a's order
+  bool on_ridge[kD] = {false, false, false, false, false, false};
   int m = 0;
   for (int i = 0; i < kD; ++i) {
     if (i == ka) continue;
-    int at = 0;
-    for (int j = 0, r = 0; j < kD; ++j) {
-      if (j == kb) continue;
-      if (b.vertex[j] == a.vertex[i]) at = r;
-      ++r;
+    at[m] = 0;
+    for (int j = 0; j < kD; ++j) {
+      if (b.vertex[j] == a.vertex[i]) {
+        at[m] = j;
+        on_ridge[j] = true;
+      }
     }
-    pos[m++] = at;
+    ++m;
   }
+  int kb = 0;
+  for (int j = 0; j < kD; ++j) kb = on_ridge[j] ? kb : j;
   int inversions = 0;
   for (int i = 0; i < kD - 1; ++i)
-    for (int j = i + 1; j < kD - 1; ++j) inversions += pos[i] > pos[j] ? 1 : 0;
-  return ((inversions + ka + kb) % 2 == 0) ? 1 : -1;
+    for (int j = i + 1; j < kD - 1; ++j) inversions += at[i] > at[j] ? 1 : 0;
+  // Slots are compared with kb still among them: kb lies on no ridge vertex,
+  // so the order of the others, and the parity, are the same without it.
+  return ((inversions + ka + kb) % 2 == 0) ? -sa : sa;
 }
 
 }  // namespace
 
-// The volume as the sum of the facets' simplices with the interior point,
-// each signed by an orientation carried from facet to facet across their
-// ridges (breadth first from the first live facet; pending_ is the queue,
-// created_ holds the signs: 0 not reached, 1 or 2). Near-coplanar input can
-// leave a few facets folded over their neighbours, every point still inside
-// every facet (so force closure and epsilon stand): summing |det| counted the
-// folded parts twice (0.8 % above qhull on one flat patch's 80 wrenches, 13
-// of 2,553 facets folded); with the carried signs a fold and what it covers
-// cancel. When the facets are not one connected surface (not seen) it falls
-// back to that sum. O(facets).
-Real HullBase::oriented_volume(std::uint32_t live) noexcept {
+namespace detail {
+
+bool signed_volume(const HullFacet* facets, std::size_t used, std::uint32_t live, const Wrench* pts,
+                   const Wrench& interior, std::uint32_t* sign, std::uint32_t* queue,
+                   Real* volume) noexcept {
   const auto det = [&](const HullFacet& h) {
     Eigen::Matrix<Real, 6, 6> M;
-    for (int k = 0; k < kD; ++k) M.col(k) = pts_[h.vertex[k]] - interior_;
+    for (int k = 0; k < kD; ++k) M.col(k) = pts[h.vertex[k]] - interior;
     return M.determinant();
   };
-  for (std::uint32_t f = 0; f < used_; ++f) created_[f] = 0;
-  std::uint32_t first = 0;
-  while (first < used_ && !facets_[first].alive) ++first;
-  if (first == used_) return 0;
-  created_[first] = 1;
-  pending_[0] = first;
-  std::size_t head = 0, tail = 1;
+  for (std::size_t f = 0; f < used; ++f) sign[f] = 0;
+  std::size_t first = 0;
+  while (first < used && !facets[first].alive) ++first;
+  bool consistent = first < used;
   Real vol = 0;
-  while (head < tail) {
-    const std::uint32_t f = pending_[head++];
-    const HullFacet& h = facets_[f];
-    const int sf = created_[f] == 1 ? 1 : -1;
+  std::size_t tail = 0;
+  if (consistent) {
+    sign[first] = 1;
+    queue[0] = static_cast<std::uint32_t>(first);
+    tail = 1;
+  }
+  for (std::size_t head = 0; head < tail; ++head) {
+    const HullFacet& h = facets[queue[head]];
+    const int sf = sign[queue[head]] == 1 ? 1 : -1;
     vol += static_cast<Real>(sf) * det(h);
     for (int k = 0; k < kD; ++k) {
       const std::uint32_t g = h.neighbor[k];
-      if (created_[g] != 0) continue;
-      const HullFacet& o = facets_[g];
-      int kg = 0;  // o's vertex that is not on the shared ridge
-      for (int j = 0; j < kD; ++j) {
-        bool shared = false;
-        for (int i = 0; i < kD; ++i) shared = shared || o.vertex[j] == h.vertex[i];
-        if (!shared) kg = j;
+      if (g >= used || !facets[g].alive) {
+        consistent = false;
+        continue;
       }
-      created_[g] = -sf * ridge_sign(h, k, o, kg) > 0 ? 1u : 2u;
-      pending_[tail++] = g;
+      const std::uint32_t want = sign_across(h, k, facets[g], sf) > 0 ? 1u : 2u;
+      if (sign[g] == 0) {
+        sign[g] = want;
+        queue[tail++] = g;
+      } else if (sign[g] != want) {
+        consistent = false;  // a ridge the walk did not cross disagrees: not orientable
+      }
     }
   }
-  if (tail != live) {
+  if (!consistent || tail != live) {
     vol = 0;
-    for (std::uint32_t f = 0; f < used_; ++f) {
-      if (facets_[f].alive) vol += std::abs(det(facets_[f]));
+    for (std::size_t f = 0; f < used; ++f) {
+      if (facets[f].alive) vol += std::abs(det(facets[f]));
     }
+    *volume = vol / Real(720);
+    return false;
   }
-  return std::abs(vol) / Real(720);  // 6!: a 6-simplex's volume from its determinant
+  *volume = std::abs(vol) / Real(720);  // 6!: a 6-simplex's volume from its determinant
+  return true;
 }
+
+}  // namespace detail
 
 void HullBase::finish(const HullParams& params, bool with_volume, HullResult* out) noexcept {
   Real min_b = std::numeric_limits<Real>::max();
@@ -456,7 +465,7 @@ void HullBase::finish(const HullParams& params, bool with_volume, HullResult* ou
     }
     for (int k = 0; k < kD; ++k) next_[h.vertex[k]] = 1;
   }
-  if (with_volume) vol = oriented_volume(nf);
+  if (with_volume) detail::signed_volume(facets_, used_, nf, pts_, interior_, created_, pending_, &vol);
   std::uint32_t nvert = 0;
   for (std::size_t p = 0; p < n_; ++p) nvert += next_[p] != 0 ? 1u : 0u;
   out->facets = nf;

@@ -177,7 +177,6 @@ class HullBase {
   Status start(Span<const Wrench> points, const HullParams& params, HullResult* out) noexcept;
   Status insert(std::uint32_t eye, std::uint32_t f, bool redistribute, std::size_t* created) noexcept;
   void finish(const HullParams& params, bool with_volume, HullResult* out) noexcept;
-  Real oriented_volume(std::uint32_t live) noexcept;  // uses pending_ and created_
   bool verify(bool vertices_only) noexcept;  // overwrites next_
   bool plane(std::uint32_t f) noexcept;
   bool pencil_plane(std::uint32_t f, std::uint32_t vis, std::uint32_t hor,
@@ -207,6 +206,24 @@ class HullBase {
 };
 
 namespace detail {
+
+/// The volume bounded by the live facets among facets[0, used) (live of
+/// them), each facet's simplex with `interior` (an interior point; pts are the
+/// facets' vertices) signed by an orientation carried from facet to facet
+/// across their ridges, breadth first. compute() reports it as the volume:
+/// near-coplanar input can leave a few facets folded over their neighbours
+/// (every point still inside every facet, so force closure and epsilon
+/// stand), and summing |det| counts the folded parts twice (0.8 % above qhull
+/// on one flat patch's 80 wrenches); with carried signs a fold and what it
+/// covers cancel. Every ridge is checked, crossed or not. Returns true when
+/// the live facets form one connected, consistently orientable closed surface
+/// whose neighbours are live; otherwise false, with *volume the sum of the
+/// unsigned simplices. sign and queue are scratch of `used` entries each.
+/// O(facets). Units: those of the points to the sixth power.
+bool signed_volume(const HullFacet* facets, std::size_t used, std::uint32_t live, const Wrench* pts,
+                   const Wrench& interior, std::uint32_t* sign, std::uint32_t* queue,
+                   Real* volume) noexcept;
+
 template <std::size_t MaxPoints, std::size_t MaxFacets>
 struct HullStorage {
   std::array<HullFacet, MaxFacets> facets;
