@@ -204,6 +204,10 @@ TEST_CASE("PCD ascii, binary and binary_compressed give the written points and n
     ascii += l.str();
   }
   check_known(hio::load_object(t.write("a.pcd", ascii)), true);
+  // Older PCL wrote "VERSION .7"; the version is otherwise not read.
+  std::string old_version = ascii;
+  old_version.replace(old_version.find("VERSION 0.7"), 11, "VERSION .7");
+  check_known(hio::load_object(t.write("a7.pcd", old_version)), true);
 
   // Binary with an rgb field between, xyz as double, a uint8 pad field of COUNT 3.
   std::string bin = pcd_header("x y z rgb pad normal_x normal_y normal_z", "8 8 8 4 1 4 4 4",
@@ -285,6 +289,12 @@ TEST_CASE("PCD: malformed headers and truncated data name the line or the field"
        "FIELDS names 'x' twice"},
       {"viewpoint.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nVIEWPOINT a b c d e f g\nDATA ascii\n" + body,
        "line 6: VIEWPOINT needs 7 finite numbers"},
+      // a VERSION that is not a number, or none, or two; a hexadecimal value (strtod reads "0x1p3" as 8)
+      {"banana.pcd", "VERSION banana\nFIELDS x y z\n", "line 1: VERSION needs one positive number (as 0.7 or .7), found 'banana'"},
+      {"no_version.pcd", "VERSION\nFIELDS x y z\n", "line 1: VERSION needs one positive number (as 0.7 or .7), found ''"},
+      {"two_versions.pcd", "VERSION 0.7 0.6\nFIELDS x y z\n", "found '0.7 0.6'"},
+      {"hex.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "ascii") + "0 0 0\n0x1p3 0 0\n", "line 13: value 1 '0x1p3' is not a number"},
+      {"neg_hex.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "ascii") + "0 0 0\n1 -0X1 0\n", "line 13: value 2 '-0X1' is not a number"},
       // more lines than POINTS: the extra points were dropped without a word
       {"extra.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 2, "ascii") + body + "0 1 0\n",
        "declares 2 points, but more data follows them (line 14)"},
@@ -363,6 +373,9 @@ TEST_CASE("XYZ: blanks or commas, 3 or 6 columns, comments; errors name line and
   check_known(hio::load_object(t.write("b.xyz", six)), true);
   CHECK(contains(load_error(t.write("c.xyz", "0 0 0\n1 2\n")), "line 2: expected 3 (x y z) or 6"));
   CHECK(contains(load_error(t.write("d.xyz", "0 0 0\n1 abc 0\n")), "line 2: field y 'abc' is not a number"));
+  // strtod reads hexadecimal; a point file of it is damaged or not one
+  CHECK(contains(load_error(t.write("hex1.xyz", "0 0 0\n0x10 0 0\n")), "line 2: field x '0x10' is not a number"));
+  CHECK(contains(load_error(t.write("hex2.xyz", "0 0 0\n1 +0x1p-3 0\n")), "line 2: field y '+0x1p-3' is not a number"));
   CHECK(contains(load_error(t.write("e.xyz", "0 0 0\n\n1 0 nan\n")), "line 3: field z is not finite"));
   CHECK(contains(load_error(t.write("f.xyz", "0 0 0\n1 0 0 0 0 1\n")), "line 2: 6 numbers, but line 1 has 3"));
   CHECK(contains(load_error(t.write("g.xyz", "# nothing\n\n")), "no points"));

@@ -43,9 +43,13 @@ std::vector<std::string> split_ws(const std::string& line) {
   return t;
 }
 
-// Parses all of `t` as a double (nan and inf are parsed; the caller checks).
+// Parses all of `t` as a decimal double (nan and inf are parsed; the caller
+// checks). Hexadecimal ("0x1p3"), which strtod also reads, is refused: no
+// point-cloud writer emits it, so it means a damaged or foreign file.
 bool to_double(const std::string& t, double* v) {
   if (t.empty()) return false;
+  const std::size_t digits = (t[0] == '+' || t[0] == '-') ? 1 : 0;
+  if (t.size() > digits + 1 && t[digits] == '0' && (t[digits + 1] == 'x' || t[digits + 1] == 'X')) return false;
   char* end = nullptr;
   errno = 0;
   *v = std::strtod(t.c_str(), &end);
@@ -231,7 +235,13 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
         v.push_back(static_cast<int>(n));
       }
     };
-    if (key == "VERSION") {
+    if (key == "VERSION") {  // PCL writes 0.7 (older files .7 or 0.6) and reads any
+      double version = 0;
+      if (t.size() != 2 || !to_double(t[1], &version) || !(version > 0) || !std::isfinite(version)) {
+        std::string found;
+        for (std::size_t i = 1; i < t.size(); ++i) found += (i > 1 ? " " : "") + shown_token(t[i]);
+        throw LoadError(path, at + "VERSION needs one positive number (as 0.7 or .7), found '" + found + "'");
+      }
     } else if (key == "FIELDS") {
       fields.assign(t.begin() + 1, t.end());
       fields_line = line_no;

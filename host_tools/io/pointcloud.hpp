@@ -32,9 +32,10 @@
 // Limits: a header that declares more points than the file can hold, a data
 // section cut short, data after the declared points (zero bytes after binary
 // data excepted: PCL before 1.9 padded its files to a page), a PCD keyword or
-// field given twice, an empty comma-separated XYZ field (a trailing comma's
-// excepted), and an unknown DATA kind
-// are errors (LoadError, "FILE: line N: ..." where a line is known). A binary
+// field given twice, a PCD VERSION that is not one positive number, an empty
+// comma-separated XYZ field (a trailing comma's excepted), a text value that
+// is not a decimal number (strtod's hexadecimal "0x1p3" included: no writer
+// emits it), and an unknown DATA kind are errors (LoadError, "FILE: line N: ..." where a line is known). A binary
 // STL must have exactly 84 + 50 * its triangle count bytes (assimp reads no
 // other size as binary). Exactly-equal points are merged (the
 // first one's normal kept). Heap and exceptions are used (host only).
