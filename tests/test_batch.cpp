@@ -4,11 +4,20 @@
 //                      for field; invalid values name the field and the limit
 //                      (exit 2); plan --gripper uses the file's values
 //   host.report        Table 1 (Markdown and CSV) agrees with `plan --json`
-//                      of each object; a failing file is a row with its error
+//                      of each object; a failing file is a row with its error;
+//                      a report stopped by SIGINT, SIGTERM or SIGHUP leaves
+//                      no temporary file and the old outputs as they were
 //   host.batch         many files with --jsonl; --shard I/N partitions the list
 #include <doctest/doctest.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -192,6 +201,58 @@ TEST_CASE("report: Table 1 rows agree with each object's plan --json") {
     CHECK(contains(r.out, "| " + files[k] + " | " + c[2] + " | " + c[3] + " | " + c[4] + " | " + c[5] + " | "));
   }
   fs::remove(csv);
+}
+
+TEST_CASE("report stopped by a signal: no temporary left, the old outputs kept, death by the signal") {
+  // 60 objects plan for seconds; the signal comes as soon as the outputs'
+  // temporary files exist, so it lands while they are open.
+  const fs::path dir = temp("signal");
+  const std::string csv = (dir / "t.csv").string(), md = (dir / "t.md").string();
+  const std::string apple = kData + "/apple.ply";
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    CAPTURE(sig);
+    fs::remove_all(dir);  // no temporary of an earlier run can stand for this one's
+    fs::create_directories(dir);
+    { std::ofstream(csv) << "old csv\n"; }
+    { std::ofstream(md) << "old md\n"; }
+    std::vector<std::string> args = {kCli, "report", "--csv", csv, "--markdown", md};
+    for (int i = 0; i < 60; ++i) args.push_back(apple);
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(&a[0]);
+      argv.push_back(nullptr);
+      const int null = ::open("/dev/null", O_RDWR);
+      ::dup2(null, 0);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    const auto temps = [&] {
+      int n = 0;
+      for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string()[0] == '.' ? 1 : 0;
+      return n;
+    };
+    bool open_seen = false;
+    for (int i = 0; i < 20000 && !open_seen; ++i) {
+      open_seen = temps() == 2;
+      if (!open_seen) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+    int status = 0;
+    bool exited_first = ::waitpid(pid, &status, WNOHANG) == pid;
+    REQUIRE_FALSE(exited_first);  // the planning must outlast the wait for its outputs
+    REQUIRE(open_seen);
+    REQUIRE(::kill(pid, sig) == 0);
+    REQUIRE(::waitpid(pid, &status, 0) == pid);
+    CHECK(WIFSIGNALED(status));
+    if (WIFSIGNALED(status)) CHECK(WTERMSIG(status) == sig);
+    CHECK(temps() == 0);
+    CHECK(slurp(csv) == "old csv\n");
+    CHECK(slurp(md) == "old md\n");
+  }
+  fs::remove_all(dir);
 }
 
 }  // TEST_SUITE

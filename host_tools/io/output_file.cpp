@@ -2,6 +2,7 @@
 #include "io/output_file.hpp"
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -39,8 +40,8 @@ int make_temp(const std::filesystem::path& dir, const std::string& name, std::st
   return fd;
 }
 
-// Copies all of `from` into `to` (truncated, its inode and links kept).
-// Returns 0 or the errno of the failure.
+// Copies all of `from` into `to` (truncated, its inode and links kept) and
+// syncs it. Returns 0 or the errno of the failure.
 int copy_into(const std::string& from, const std::string& to) {
   const int in = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
   if (in < 0) return errno;
@@ -71,6 +72,7 @@ int copy_into(const std::string& from, const std::string& to) {
     }
     if (err != 0) break;
   }
+  if (err == 0 && ::fsync(out) != 0) err = errno;
   if (::close(out) != 0 && err == 0) err = errno;
   ::close(in);
   return err;
@@ -89,13 +91,89 @@ bool names_a_stream(const std::string& path) {
   return fd != std::string::npos && abs.find('/', 6) == fd;  // /proc/PID/fd/...
 }
 
+// Temporary files that a terminating signal must not leave behind, in fixed
+// slots: the handler may make only async-signal-safe calls, so it reads no
+// heap. A path is complete before its slot is marked live.
+constexpr int kTempSlots = 16;
+constexpr std::size_t kTempPathMax = 4096;
+char g_temp_path[kTempSlots][kTempPathMax];
+volatile std::sig_atomic_t g_temp_live[kTempSlots];
+
+extern "C" void remove_temps_and_reraise(int sig) {
+  for (int i = 0; i < kTempSlots; ++i) {
+    if (g_temp_live[i] != 0) ::unlink(g_temp_path[i]);
+  }
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);  // die of the signal, as without the handler (exit status 128 + sig)
+}
+
+// SIGINT, SIGTERM and SIGHUP get the handler only where they still have their
+// default action: a command with its own handler (canlog's graceful stop)
+// or an ignored signal (nohup's SIGHUP) keeps it.
+void install_temp_cleanup() {
+  static bool installed = false;
+  if (installed) return;
+  installed = true;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0) continue;
+    if ((old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) continue;
+    struct sigaction sa {};
+    sa.sa_handler = remove_temps_and_reraise;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
+// Returns the slot that now holds `path`, or -1 when every slot is taken or
+// the path is too long (the file is then removed by discard() only).
+int register_temp(const std::string& path) {
+  if (path.size() >= kTempPathMax) return -1;
+  install_temp_cleanup();
+  for (int i = 0; i < kTempSlots; ++i) {
+    if (g_temp_live[i] != 0) continue;
+    std::memcpy(g_temp_path[i], path.c_str(), path.size() + 1);
+    g_temp_live[i] = 1;
+    return i;
+  }
+  return -1;
+}
+
+// Flushes `path`'s data to the device (fsync): a rename that reaches the disk
+// before the data would leave an empty or short file after a power cut.
+// Returns 0 or the errno of the failure.
+int sync_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return errno;
+  const int err = ::fsync(fd) == 0 ? 0 : errno;
+  ::close(fd);
+  return err;
+}
+
+// Makes a rename in `dir` durable; best effort (a directory that cannot be
+// opened or synced leaves the rename as durable as the file system makes it).
+void sync_dir(const std::string& dest) {
+  const std::filesystem::path p(dest);
+  const std::string dir = p.has_parent_path() ? p.parent_path().string() : std::string(".");
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  (void)::fsync(fd);
+  ::close(fd);
+}
+
 }  // namespace
 
 OutputFile::~OutputFile() { discard(); }
 
+void OutputFile::release_slot() {
+  if (slot_ >= 0) g_temp_live[slot_] = 0;
+  slot_ = -1;
+}
+
 void OutputFile::discard() {
   if (file_.is_open()) file_.close();
   if (!temp_.empty()) ::unlink(temp_.c_str());
+  release_slot();
   temp_.clear();
   open_ = false;
 }
@@ -143,6 +221,7 @@ void OutputFile::open(const std::string& path, const char* what) {
     copy_ = true;
   }
   if (fd < 0) fail(errno);
+  slot_ = register_temp(temp_);
   // mkstemp makes 0600: give the output the destination's mode (and, as root,
   // its owner), or a new file's usual 0666 less the umask.
   const mode_t mode = exists ? (st.st_mode & 07777) : (0666 & ~process_umask());
@@ -178,10 +257,16 @@ void OutputFile::commit() {
     open_ = false;
     return;
   }
+  if (const int err = sync_file(temp_); err != 0) {
+    discard();
+    throw std::runtime_error(path_ + ": error while writing the " + what_ + ": " + std::strerror(err));
+  }
   if (!copy_) {
     if (std::rename(temp_.c_str(), dest_.c_str()) == 0) {
+      release_slot();  // after the rename: a signal between unlinks a name that is gone
       temp_.clear();
       open_ = false;
+      sync_dir(dest_);
       return;
     }
     const int err = errno;
@@ -195,6 +280,7 @@ void OutputFile::commit() {
   if (err != 0) {
     // The destination may now be cut short: keep the complete output.
     const std::string kept = temp_;
+    release_slot();
     temp_.clear();
     open_ = false;
     throw std::runtime_error(path_ + ": error while writing the " + what_ + ": " + std::strerror(err) +

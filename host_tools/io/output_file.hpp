@@ -27,10 +27,19 @@
 //
 // Errors: std::runtime_error "PATH: cannot open for writing the WHAT: REASON",
 // "PATH: cannot replace it with the WHAT: REASON" and "PATH: error while
-// writing the WHAT[: REASON]". Host code; not
-// thread-safe (the umask is read once, by setting it). No fsync: an output
-// is as durable as any other file write. A process killed between open() and
-// commit() leaves its ".NAME.XXXXXX" behind.
+// writing the WHAT[: REASON]". Host code; not thread-safe (the umask is read
+// once, by setting it).
+//
+// Durability: commit() fsyncs the complete output before the rename (or after
+// the copy), then its directory (best effort), so a power cut leaves the old
+// file or the new one, not an empty one.
+//
+// Signals: the first open() that makes a temporary file installs a handler
+// for SIGINT, SIGTERM and SIGHUP, on those that still have their default
+// action, which removes every open temporary and dies of the signal as it
+// would have. A command with its own handler keeps it (and must commit or
+// destroy its outputs itself); SIGKILL, or more than 16 outputs open at once,
+// can still leave a ".NAME.XXXXXX" behind.
 #pragma once
 #include <fstream>
 #include <ostream>
@@ -59,6 +68,7 @@ class OutputFile {
 
  private:
   void discard();
+  void release_slot();
 
   std::string path_;  // as the user named it, for messages
   std::string dest_;  // where the rename goes (symbolic links followed)
@@ -67,6 +77,7 @@ class OutputFile {
   bool copy_ = false;  // commit() copies into the destination instead of renaming
   std::ofstream file_;
   bool open_ = false;
+  int slot_ = -1;  // the signal handler's slot for temp_, -1 if none
 };
 
 }  // namespace hostio
