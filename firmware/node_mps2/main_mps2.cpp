@@ -112,6 +112,11 @@ class StubMotor final : public hal::TendonMotor {
     out->supply_v = 24.0f;
     return hal::Status::kOk;
   }
+  hal::Status driver_disable() noexcept override {
+    integrate();
+    current_ = 0.0f;
+    return hal::Status::kOk;
+  }
   float driver_current_limit_a() noexcept override { return kLimitA; }
   float driver_torque_constant() noexcept override { return 0.02f; }
   void integrate() noexcept {

@@ -450,9 +450,14 @@ struct FlakyEncoders final : public hal::JointEncoders {
 struct FlakyMotor final : public hal::TendonMotor {
   explicit FlakyMotor(hal::TendonMotor& in) : inner(in) {}
   hal::TendonMotor& inner;
-  bool nan = false, refuse = false;
+  bool nan = false, refuse = false, disable_fails = false;
+  int disables = 0;
   hal::Status driver_set_current(float a) noexcept override {
     return refuse ? hal::Status::kIo : inner.set_current(a);  // a dead driver: 0 A refused too
+  }
+  hal::Status driver_disable() noexcept override {  // the enable line, apart from the command path
+    ++disables;
+    return disable_fails ? hal::Status::kIo : inner.disable();
   }
   hal::Status driver_read(hal::MotorReading* out) noexcept override {
     const hal::Status s = inner.read(out);
@@ -623,9 +628,11 @@ TEST_CASE("a motor reading of NaN, or a current the driver refuses, unpowers the
     }
     CHECK(w.node.state() == SGP_NODE_FAULT);
     CHECK((w.node.faults() & SGP_FAULT_MOTOR) != 0);
-    // (a driver that refuses every command keeps its last current: only the fault can be raised)
-    if (nan) CHECK(w.plant.current(0) == 0.0);
+    // A driver that refuses every current, 0 A too, is unpowered through disable().
+    CHECK(w.plant.current(0) == 0.0);
     CHECK(w.plant.current(1) == 0.0);
+    if (nan) CHECK(w.m0.disables == 0);  // 0 A was accepted: no need
+    if (!nan) CHECK(w.m0.disables > 0);
     CHECK(drain(w.host_end, SGP_CMD_FAULT).size() == 1);  // one EMCY for the fault
     // still failing: FAULT_RESET is refused
     push_state(w.node_end, st, SGP_STATE_CMD_FAULT_RESET);

@@ -196,6 +196,11 @@ hal::Status PlantMotor::driver_set_current(float amps) noexcept {
   return hal::Status::kOk;
 }
 
+hal::Status PlantMotor::driver_disable() noexcept {
+  p_.set_current(f_, 0.0);
+  return hal::Status::kOk;
+}
+
 hal::Status PlantMotor::driver_read(hal::MotorReading* out) noexcept {
   out->spool_angle_rad = static_cast<float>(p_.spool_angle(f_));
   out->spool_velocity_rad_s = static_cast<float>(p_.spool_velocity(f_));

@@ -70,7 +70,7 @@ void GripperNode::enter(std::uint8_t state, std::uint8_t boot_reason) noexcept {
   if (state == SGP_NODE_ENABLED) last_valid_rx_ns_ = clock_.now_ns();
   if (state == SGP_NODE_QUICK_STOP) quick_stop_ns_ = clock_.now_ns();
   if (state != SGP_NODE_ENABLED && state != SGP_NODE_QUICK_STOP)
-    for (auto* m : motor_) (void)m->set_current(0.0f);
+    for (int k = 0; k < 2; ++k) unpower(k);
 }
 
 void GripperNode::step() noexcept {
@@ -324,6 +324,12 @@ bool GripperNode::cause_persists() const noexcept {
   return (faults_ & SGP_FAULT_MOTOR) != 0 && (!motor_read_ok_[0] || !motor_read_ok_[1]);
 }
 
+// A driver that refuses 0 A keeps its previous current (TendonMotor's
+// contract): the separate disable path is all that is left.
+void GripperNode::unpower(int k) noexcept {
+  if (motor_[k]->set_current(0.0f) != hal::Status::kOk) (void)motor_[k]->disable();
+}
+
 void GripperNode::raise_fault(std::uint16_t bit, std::uint16_t emcy, std::uint8_t errreg,
                               std::uint8_t source, std::uint16_t detail) noexcept {
   const bool fresh = (faults_ & bit) == 0;
@@ -381,7 +387,7 @@ void GripperNode::control(std::int64_t now, float dt) noexcept {
     motor_read_ok_[k] = motor_[k]->read(&rd) == hal::Status::kOk && finite_reading(rd);
     if (!motor_read_ok_[k]) {
       // a failed read, or NaN / inf in it (which would pass every clamp below)
-      (void)motor_[k]->set_current(0.0f);
+      unpower(k);
       raise_fault(SGP_FAULT_MOTOR, SGP_EMCY_SOFTWARE, SGP_ERRREG_GENERIC, static_cast<std::uint8_t>(1 + k), 0);
       continue;
     }
@@ -418,7 +424,7 @@ void GripperNode::control(std::int64_t now, float dt) noexcept {
     if (motor_[k]->set_current(amps) != hal::Status::kOk) {
       // the driver keeps its previous current: nothing may keep driving on it
       motor_read_ok_[k] = false;
-      (void)motor_[k]->set_current(0.0f);
+      unpower(k);
       raise_fault(SGP_FAULT_MOTOR, SGP_EMCY_SOFTWARE, SGP_ERRREG_GENERIC, static_cast<std::uint8_t>(1 + k), 1);
     }
 

@@ -33,6 +33,13 @@ class TendonMotor {
     if (!(amps == amps) || amps > lim || amps < -lim) return Status::kInvalidArgument;
     return driver_set_current(amps);
   }
+  /// Removes the motor's drive power by a path that does not depend on
+  /// set_current() being accepted (a gate driver's enable line, safe torque
+  /// off): what the node does when a driver refuses even 0 A. The motor stays
+  /// unpowered until the next set_current() the driver accepts. A driver with
+  /// no separate path sets 0 A as set_current(0) would. Errors: kIo (the path
+  /// failed too: the caller has nothing further to try).
+  Status disable() noexcept { return driver_disable(); }
   /// Latest measurement. Errors: kInvalidArgument (null), kIo.
   Status read(MotorReading* out) noexcept {
     if (out == nullptr) return Status::kInvalidArgument;
@@ -46,6 +53,7 @@ class TendonMotor {
  private:
   virtual Status driver_set_current(float amps) noexcept = 0;
   virtual Status driver_read(MotorReading* out) noexcept = 0;
+  virtual Status driver_disable() noexcept = 0;
   virtual float driver_current_limit_a() noexcept = 0;
   virtual float driver_torque_constant() noexcept = 0;
 };

@@ -110,6 +110,7 @@ class PlantMotor final : public hal::TendonMotor {
  private:
   hal::Status driver_set_current(float amps) noexcept override;
   hal::Status driver_read(hal::MotorReading* out) noexcept override;
+  hal::Status driver_disable() noexcept override;  // the plant's current to 0
   float driver_current_limit_a() noexcept override { return static_cast<float>(p_.config().current_limit); }
   float driver_torque_constant() noexcept override { return static_cast<float>(p_.config().torque_constant); }
   GripperPlant& p_;

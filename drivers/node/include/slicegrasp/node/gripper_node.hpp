@@ -39,7 +39,9 @@
 //    (N: parameter 14). A failed encoder read repeats the last angles with the
 //    STALE flag set and counts as a bad read of all four sensors;
 //  * a motor whose read fails or returns NaN / inf, or whose driver refuses a
-//    current command, gets 0 A and latches SGP_FAULT_MOTOR (EMCY sent).
+//    current command, gets 0 A and latches SGP_FAULT_MOTOR (EMCY sent); when
+//    its driver refuses 0 A too, the motor's disable() path unpowers it. Every
+//    place the node unpowers a motor (leaving ENABLED, a fault) does the same.
 //
 // Memory: one GripperNode object, about 700 bytes; no other storage.
 // Not thread-safe: one thread calls step().
@@ -151,6 +153,7 @@ class GripperNode {
   void raise_fault(std::uint16_t bit, std::uint16_t emcy, std::uint8_t errreg, std::uint8_t source,
                    std::uint16_t detail) noexcept;
   void control(std::int64_t now, float dt) noexcept;
+  void unpower(int k) noexcept;  // 0 A; the driver's disable() when it refuses that
   void telemetry(std::int64_t now) noexcept;
   void send(const sgp_frame& f) noexcept;
   void send_version(std::uint8_t reason) noexcept;
