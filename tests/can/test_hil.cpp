@@ -257,8 +257,10 @@ TEST_CASE("a bus-off error frame is reported by the driver and recovered from") 
   CHECK(saw_bus_off);
   CHECK(h.can.bus_state() == hal::BusState::kActive);
   CHECK(h.can.tx_error_count() == 0);  // RESTARTED frame carries counters 0
-  // after recovery the node is still supervised and commandable
-  CHECK(h.client.node_heartbeat_age_ns() < 300000000);
+  // after recovery the node is still supervised (its heartbeat within the
+  // client's node_timeout, which a UML guest loaded by other tests can stretch
+  // the 10 Hz beat toward: 378 ms was seen under ctest -j2) and commandable
+  CHECK(h.client.node_heartbeat_age_ns() < cfg.node_timeout_ns);
   CHECK(h.client.disable(2000000000) == gripper::ClientError::kOk);
 }
 
