@@ -422,10 +422,7 @@ Solids all_solids(const GripperModel& g, const Real th[2][2], Real dz) noexcept 
 
 // True when the solid of finger f passes the mid-plane x = 0.
 bool past_midplane(const Box& b, int f) noexcept {
-  const Real sg = side(f);
-  Real m = sg * b.c.x();
-  for (int i = 0; i < 3; ++i) m += std::abs(b.ax[i].x()) * b.h[i];
-  return m > Real(0);
+  return side(f) * b.c.x() + b.radius_along(Vec3::UnitX()) > Real(0);
 }
 
 // The first solid that meets the object (grown by `grow`), or kNone.
