@@ -123,7 +123,7 @@ nlohmann::json stats_json(const LogStats& s) {
     const auto& [bus, k] = bk;
     streams[s.label(bus) + "node" + std::to_string(k / 2) + ".finger" + std::to_string(k % 2)] = {
         {"frames", st.frames},          {"gaps", st.gaps},
-        {"missing_samples", st.missing}, {"repeated", st.repeated},
+        {"missing_samples", st.missing}, {"repeated", st.repeated}, {"refused_e2e", st.refused},
         {"flagged_proximal", st.flagged[0]}, {"flagged_distal", st.flagged[1]},
         {"contiguous", st.gaps == 0 && st.repeated == 0}};
   }
@@ -169,10 +169,11 @@ void print_summary(const LogStats& s, std::FILE* out) {
   for (const auto& [bk, st] : s.streams()) {
     const auto& [bus, k] = bk;
     std::fprintf(out,
-                 "%sencoder node %d finger %d: %" PRIu64 " frames, %" PRIu64 " gaps (%" PRIu64 " samples missing), %" PRIu64
-                 " repeated, flagged proximal %" PRIu64 " distal %" PRIu64 "\n",
-                 s.label(bus).c_str(), k / 2, k % 2, st.frames, st.gaps, st.missing, st.repeated, st.flagged[0],
-                 st.flagged[1]);
+                 "%sencoder node %d finger %d: %" PRIu64 " frames, %" PRIu64 " gaps (%" PRIu64
+                 " samples missing), %" PRIu64 " repeated, %" PRIu64
+                 " refused by E2E (arrived, unusable), flagged proximal %" PRIu64 " distal %" PRIu64 "\n",
+                 s.label(bus).c_str(), k / 2, k % 2, st.frames, st.gaps, st.missing, st.repeated, st.refused,
+                 st.flagged[0], st.flagged[1]);
   }
   for (const auto& [bid, r] : s.e2e())
     std::fprintf(out,

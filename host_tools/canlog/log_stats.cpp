@@ -168,7 +168,11 @@ Decoded LogStats::add(const LogFrame& f) {
       d.kind = Decoded::kEncoder;
       d.finger = finger;
       d.encoder = e;
-      if (d.usable) account(streams_[{bus, node * 2 + finger}], e);
+      if (d.usable) {
+        account(streams_[{bus, node * 2 + finger}], e);
+      } else {
+        ++streams_[{bus, node * 2 + finger}].refused;  // the id's finger: the payload is not trusted
+      }
       d.joint_valid = ni.calibrated();
       static const GripperModel g = default_gripper();
       const double open[2] = {static_cast<double>(g.finger.open_proximal), static_cast<double>(g.finger.open_distal)};

@@ -61,6 +61,10 @@ struct SampleStream {
   std::uint64_t gaps = 0;      ///< places where the counter jumped by more than 1
   std::uint64_t missing = 0;   ///< samples missing in those gaps
   std::uint64_t repeated = 0;  ///< counter unchanged
+  /// Frames of this stream the E2E check refused (not in `frames`): each
+  /// arrived, but its sample is unusable and falls in a gap when it was not
+  /// a repeat, so `missing` minus these is at least what never arrived.
+  std::uint64_t refused = 0;
   std::uint64_t flagged[2] = {0, 0};  ///< frames with any sensor flag set, per joint
   bool have_last = false;
   std::uint8_t last = 0;

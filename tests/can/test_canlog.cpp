@@ -268,6 +268,18 @@ TEST_CASE("LogStats: sample-counter gaps and repeats per finger, E2E classes per
   CHECK(f1.gaps == 1);
   CHECK(f1.missing == 1);
   CHECK(f1.repeated == 0);
+  CHECK(f1.refused == 2);  // both arrived: the gap's sample 2 and the repeat's 4
+  CHECK(f0.refused == 0);
+  {
+    char buf[4096] = {};
+    std::FILE* mem = fmemopen(buf, sizeof buf - 1, "w");
+    print_summary(s, mem);
+    std::fclose(mem);
+    const std::string text = buf;
+    CHECK_MESSAGE(text.find("encoder node 1 finger 1: 3 frames, 1 gaps (1 samples missing), 0 repeated, "
+                            "2 refused by E2E (arrived, unusable)") != std::string::npos, text);
+    CHECK(stats_json(s)["sample_counter"]["node1.finger1"]["refused_e2e"] == 2);
+  }
   const sgp_e2e_receiver& r0 = s.e2e().at({0, 0x024});
   CHECK(r0.ok == 6);  // the repeated sample counter still had a new alive counter
   const sgp_e2e_receiver& r1 = s.e2e().at({0, 0x025});
