@@ -12,6 +12,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gripper_io.hpp"
+#include "io/output_file.hpp"
 #include "mesh_io.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "support/cli_run.hpp"
@@ -223,6 +225,13 @@ TEST_CASE("report stopped by a signal: no temporary left, the old outputs kept, 
       std::vector<char*> argv;
       for (std::string& a : args) argv.push_back(&a[0]);
       argv.push_back(nullptr);
+      // The runner's dispositions and mask pass through exec: under nohup
+      // SIGHUP is ignored, and an ignored signal stays so (by design). The
+      // command must start as a shell would start it.
+      for (const int s : {SIGINT, SIGTERM, SIGHUP}) ::signal(s, SIG_DFL);
+      sigset_t none;
+      sigemptyset(&none);
+      ::sigprocmask(SIG_SETMASK, &none, nullptr);
       const int null = ::open("/dev/null", O_RDWR);
       ::dup2(null, 0);
       ::dup2(null, 1);
@@ -252,6 +261,64 @@ TEST_CASE("report stopped by a signal: no temporary left, the old outputs kept, 
     CHECK(slurp(csv) == "old csv\n");
     CHECK(slurp(md) == "old md\n");
   }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a signal during a commit's copy into a hard-linked output waits for the copy") {
+  // A destination with two links is not replaced but copied into (its inode
+  // kept). A stop that landed mid-copy removed the complete temporary and
+  // died, leaving the destination cut short. The signal is sent once the
+  // destination's size shows the copy under way (truncated, not yet full).
+  const fs::path dir = temp("copy_signal");
+  bool landed = false;
+  for (int attempt = 0; attempt < 6 && !landed; ++attempt) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string dest = (dir / "out.bin").string(), link = (dir / "link.bin").string();
+    { std::ofstream(dest) << "old out\n"; }
+    fs::create_hard_link(dest, link);
+    const std::size_t n = (std::size_t{32} << 20) << attempt;  // 32 MB, doubled if the copy outran the poll
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::signal(sig, SIG_DFL);  // not doctest's handlers
+      try {
+        sg::hostio::OutputFile f;
+        f.open(dest, "test output");
+        const std::string block(1 << 20, 'n');
+        for (std::size_t k = 0; k < n; k += block.size()) f.stream() << block;
+        f.commit();
+      } catch (...) {
+        ::_exit(3);
+      }
+      ::_exit(0);
+    }
+    int status = 0;
+    bool sent = false;
+    for (;;) {
+      if (::waitpid(pid, &status, WNOHANG) == pid) break;
+      struct stat st {};
+      if (!sent && ::stat(dest.c_str(), &st) == 0 && static_cast<std::size_t>(st.st_size) < n &&
+          st.st_size != 8) {
+        REQUIRE(::kill(pid, SIGTERM) == 0);
+        sent = true;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    if (!sent) {
+      MESSAGE("attempt " << attempt << ": the copy of " << (n >> 20) << " MB ended before a poll saw it");
+      continue;
+    }
+    landed = true;
+    CHECK(WIFSIGNALED(status));
+    if (WIFSIGNALED(status)) CHECK(WTERMSIG(status) == SIGTERM);
+    CHECK(fs::file_size(dest) == n);  // the copy finished before the signal was taken
+    CHECK(fs::equivalent(dest, link));
+    int temps = 0;
+    for (const auto& e : fs::directory_iterator(dir)) temps += e.path().filename().string()[0] == '.' ? 1 : 0;
+    CHECK(temps == 0);
+  }
+  CHECK(landed);
   fs::remove_all(dir);
 }
 

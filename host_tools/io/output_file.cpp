@@ -10,7 +10,10 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <atomic>
+
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -101,7 +104,9 @@ volatile std::sig_atomic_t g_temp_live[kTempSlots];
 
 extern "C" void remove_temps_and_reraise(int sig) {
   for (int i = 0; i < kTempSlots; ++i) {
-    if (g_temp_live[i] != 0) ::unlink(g_temp_path[i]);
+    if (g_temp_live[i] == 0) continue;
+    std::atomic_signal_fence(std::memory_order_acquire);  // the path written before the flag
+    ::unlink(g_temp_path[i]);
   }
   ::signal(sig, SIG_DFL);
   ::raise(sig);  // die of the signal, as without the handler (exit status 128 + sig)
@@ -129,15 +134,40 @@ void install_temp_cleanup() {
 // the path is too long (the file is then removed by discard() only).
 int register_temp(const std::string& path) {
   if (path.size() >= kTempPathMax) return -1;
-  install_temp_cleanup();
   for (int i = 0; i < kTempSlots; ++i) {
     if (g_temp_live[i] != 0) continue;
     std::memcpy(g_temp_path[i], path.c_str(), path.size() + 1);
+    std::atomic_signal_fence(std::memory_order_release);  // the path before the flag
     g_temp_live[i] = 1;
     return i;
   }
   return -1;
 }
+
+// Holds SIGINT, SIGTERM and SIGHUP back for its lifetime (delivered when it
+// ends): around a temporary's creation and registration, so no signal finds
+// a file it does not know of, and around a commit's copy, so none cuts the
+// destination short and then removes the only complete output.
+class HoldStopSignals {
+ public:
+  HoldStopSignals() noexcept {
+    sigset_t s;
+    sigemptyset(&s);
+    sigaddset(&s, SIGINT);
+    sigaddset(&s, SIGTERM);
+    sigaddset(&s, SIGHUP);
+    held_ = ::pthread_sigmask(SIG_BLOCK, &s, &old_) == 0;
+  }
+  ~HoldStopSignals() {
+    if (held_) ::pthread_sigmask(SIG_SETMASK, &old_, nullptr);
+  }
+  HoldStopSignals(const HoldStopSignals&) = delete;
+  HoldStopSignals& operator=(const HoldStopSignals&) = delete;
+
+ private:
+  sigset_t old_;
+  bool held_ = false;
+};
 
 // Flushes `path`'s data to the device (fsync): a rename that reaches the disk
 // before the data would leave an empty or short file after a power cut.
@@ -209,19 +239,24 @@ void OutputFile::open(const std::string& path, const char* what) {
   // give someone else's file our owner: such a file gets the complete output
   // copied into it at commit() instead.
   copy_ = exists && (st.st_nlink > 1 || (::geteuid() != 0 && st.st_uid != ::geteuid()));
-  int fd = make_temp(dir, name, &temp_);
-  if (fd < 0 && exists) {
-    // A directory we may not write (read-only, or sticky with someone else's
-    // file) holding a file we may: the temporary goes to TMPDIR, copied in.
-    const int err = errno;
-    if (::access(dest_.c_str(), W_OK) != 0) fail(err);
-    const fs::path tmp = fs::temp_directory_path(ec);
-    if (ec) fail(err);  // no TMPDIR either: the directory's error
-    fd = make_temp(tmp, name, &temp_);
-    copy_ = true;
+  install_temp_cleanup();
+  int fd = -1;
+  {
+    const HoldStopSignals hold;  // until the temporary is registered
+    fd = make_temp(dir, name, &temp_);
+    if (fd < 0 && exists) {
+      // A directory we may not write (read-only, or sticky with someone else's
+      // file) holding a file we may: the temporary goes to TMPDIR, copied in.
+      const int err = errno;
+      if (::access(dest_.c_str(), W_OK) != 0) fail(err);
+      const fs::path tmp = fs::temp_directory_path(ec);
+      if (ec) fail(err);  // no TMPDIR either: the directory's error
+      fd = make_temp(tmp, name, &temp_);
+      copy_ = true;
+    }
+    if (fd < 0) fail(errno);
+    slot_ = register_temp(temp_);
   }
-  if (fd < 0) fail(errno);
-  slot_ = register_temp(temp_);
   // mkstemp makes 0600: give the output the destination's mode (and, as root,
   // its owner), or a new file's usual 0666 less the umask.
   const mode_t mode = exists ? (st.st_mode & 07777) : (0666 & ~process_umask());
@@ -276,6 +311,7 @@ void OutputFile::commit() {
     }
     // e.g. a sticky directory: the file may be written, not replaced.
   }
+  const HoldStopSignals hold;  // a stop waits for the copy and the temporary's removal
   const int err = copy_into(temp_, dest_);
   if (err != 0) {
     // The destination may now be cut short: keep the complete output.

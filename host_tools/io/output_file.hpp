@@ -37,9 +37,13 @@
 // Signals: the first open() that makes a temporary file installs a handler
 // for SIGINT, SIGTERM and SIGHUP, on those that still have their default
 // action, which removes every open temporary and dies of the signal as it
-// would have. A command with its own handler keeps it (and must commit or
-// destroy its outputs itself); SIGKILL, or more than 16 outputs open at once,
-// can still leave a ".NAME.XXXXXX" behind.
+// would have. The three are held back while a temporary is created and
+// registered, and while commit() copies into a destination (a stop then
+// waits for the copy to end), so none finds a temporary it does not know of
+// or leaves a destination cut short. A command with its own handler keeps it
+// (and must commit or destroy its outputs itself); an ignored signal stays
+// ignored. Other deaths (SIGKILL, SIGQUIT, SIGPIPE, SIGALRM, a crash), or more
+// than 16 outputs open at once, can still leave a ".NAME.XXXXXX" behind.
 #pragma once
 #include <fstream>
 #include <ostream>
