@@ -22,6 +22,7 @@
 
 #include <sys/stat.h>
 
+#include "io/decimal.hpp"
 #include "io/same_file.hpp"
 #include "io/shown.hpp"
 
@@ -903,10 +904,9 @@ bool read_off_points(const std::string& path, const LoadOptions& options, Loaded
         throw LoadError(path, vertex + " (line " + std::to_string(lineno) + ") has " + std::to_string(k) +
                                   " numbers (x y z needed)");
       }
-      // strtod, not >>: it reads nan, inf and 1e400 (as inf), which the finiteness check below names.
-      char* end = nullptr;
-      c[k] = std::strtod(tok.c_str(), &end);
-      if (end == tok.c_str() || *end != '\0') {
+      // strtod, not >>: it reads nan, inf and 1e400 (as inf), which the finiteness check below
+      // names; hexadecimal is refused, as by the point-cloud readers (io/decimal.hpp).
+      if (!parse_decimal(tok, &c[k])) {
         throw LoadError(path, vertex + " (line " + std::to_string(lineno) + "): '" + shown_token(tok) +
                                   "' is not a number");
       }

@@ -578,6 +578,8 @@ TEST_CASE("generated broken files") {
     CHECK_MESSAGE(contains(e, "non-finite coordinate at vertex 2 of mesh 0: (inf, 1, 0)"), e);
     e = load_error(t.write("word.off", head + "0 1 zero\n0 0 1\n"));
     CHECK_MESSAGE(contains(e, "OFF point cloud: vertex 2 of 4 (line 5): 'zero' is not a number"), e);
+    e = load_error(t.write("hex.off", head + "0x1p3 0 0\n0 0 1\n"));  // strtod alone read it as 8
+    CHECK_MESSAGE(contains(e, "OFF point cloud: vertex 2 of 4 (line 5): '0x1p3' is not a number"), e);
     e = load_error(t.write("two.off", head + "0 1\n0 0 1\n"));
     CHECK_MESSAGE(contains(e, "OFF point cloud: vertex 2 of 4 (line 5) has 2 numbers (x y z needed)"), e);
     e = load_error(t.write("short.off", head + "0 1 0\n"));

@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "io/decimal.hpp"
 #include "io/shown.hpp"
 
 namespace slicegrasp {
@@ -43,18 +44,9 @@ std::vector<std::string> split_ws(const std::string& line) {
   return t;
 }
 
-// Parses all of `t` as a decimal double (nan and inf are parsed; the caller
-// checks). Hexadecimal ("0x1p3"), which strtod also reads, is refused: no
-// point-cloud writer emits it, so it means a damaged or foreign file.
-bool to_double(const std::string& t, double* v) {
-  if (t.empty()) return false;
-  const std::size_t digits = (t[0] == '+' || t[0] == '-') ? 1 : 0;
-  if (t.size() > digits + 1 && t[digits] == '0' && (t[digits + 1] == 'x' || t[digits + 1] == 'X')) return false;
-  char* end = nullptr;
-  errno = 0;
-  *v = std::strtod(t.c_str(), &end);
-  return end == t.c_str() + t.size();
-}
+// All of `t` as a decimal double (io/decimal.hpp: hexadecimal refused; nan
+// and inf parsed, the caller checks).
+bool to_double(const std::string& t, double* v) { return parse_decimal(t, v); }
 
 bool to_count(const std::string& t, std::size_t* v) {
   if (t.empty() || !std::isdigit(static_cast<unsigned char>(t[0]))) return false;
