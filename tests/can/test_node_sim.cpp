@@ -607,20 +607,26 @@ TEST_CASE("an encoder read that fails (kIo): the angles sent are flagged STALE a
   CHECK(w.node.state() == SGP_NODE_DISABLED);
 }
 
+// ENABLE, then finger 0 closing toward 20 mm of tendon under a host
+// heartbeat; the host's inbox emptied.
+void enable_and_close_finger0(FlakyWorld& w, sgp_e2e_sender& st, sgp_e2e_sender& tt, sgp_e2e_sender& hb) {
+  w.advance(2000000);
+  push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
+  w.advance(1000000);
+  REQUIRE(w.node.state() == SGP_NODE_ENABLED);
+  push_tendon(w.node_end, tt, 0, SGP_MODE_POSITION, 0.020f);
+  push_heartbeat(w.node_end, hb);
+  w.advance(3000000);
+  REQUIRE(std::abs(w.plant.current(0)) > 0.1);  // closing
+  w.host_end.inbox.clear();
+}
+
 TEST_CASE("a motor reading of NaN, or a current the driver refuses, unpowers the motor and latches a motor fault") {
   for (const bool nan : {true, false}) {
     CAPTURE(nan);
     FlakyWorld w(default_gripper());
     sgp_e2e_sender st{0}, tt{0}, hb{0};
-    w.advance(2000000);
-    push_state(w.node_end, st, SGP_STATE_CMD_ENABLE);
-    w.advance(1000000);
-    REQUIRE(w.node.state() == SGP_NODE_ENABLED);
-    push_tendon(w.node_end, tt, 0, SGP_MODE_POSITION, 0.020f);
-    push_heartbeat(w.node_end, hb);
-    w.advance(3000000);
-    REQUIRE(std::abs(w.plant.current(0)) > 0.1);  // closing
-    w.host_end.inbox.clear();
+    enable_and_close_finger0(w, st, tt, hb);
     (nan ? w.m0.nan : w.m0.refuse) = true;
     for (int k = 0; k < 4; ++k) {
       push_heartbeat(w.node_end, hb);
@@ -644,6 +650,23 @@ TEST_CASE("a motor reading of NaN, or a current the driver refuses, unpowers the
     w.advance(2000000);
     CHECK(w.node.state() == SGP_NODE_DISABLED);
   }
+}
+
+TEST_CASE("a driver whose disable path fails too: the motor fault is latched all the same") {
+  // The HAL's limit: with set_current() and disable() both refused, the
+  // driver keeps its last current and only the fault (and its EMCY) is left.
+  FlakyWorld w(default_gripper());
+  sgp_e2e_sender st{0}, tt{0}, hb{0};
+  enable_and_close_finger0(w, st, tt, hb);
+  w.m0.refuse = w.m0.disable_fails = true;
+  push_heartbeat(w.node_end, hb);
+  w.advance(20000000);
+  CHECK(w.node.state() == SGP_NODE_FAULT);
+  CHECK((w.node.faults() & SGP_FAULT_MOTOR) != 0);
+  CHECK(w.m0.disables > 0);                // tried
+  CHECK(w.plant.current(0) != 0.0);        // and failed: the driver kept a current
+  CHECK(w.plant.current(1) == 0.0);        // the other finger is unpowered
+  CHECK(drain(w.host_end, SGP_CMD_FAULT).size() == 1);
 }
 
 TEST_CASE("execute(): a tendon command the protocol cannot carry is an error, with nothing sent") {
