@@ -104,6 +104,21 @@ struct FrameMeasure {
   }
 };
 
+// The points about `centre` measured along each of N frames in one pass:
+// out[k] for axes[k]; returns the largest squared distance from the centre
+// (rho^2, the same in every frame).
+template <std::size_t N>
+Real measure_frames(const PointSet& points, const Vec3& centre, const Mat3 (&axes)[N],
+                    FrameMeasure (&out)[N]) noexcept {
+  Real rho2 = 0;
+  for (std::size_t i = 0; i < points.count; ++i) {
+    const Vec3 d = points.point(i) - centre;
+    for (std::size_t k = 0; k < N; ++k) out[k].add(axes[k].transpose() * d);
+    rho2 = std::max(rho2, d.squaredNorm());
+  }
+  return rho2;
+}
+
 // A turned frame to weigh against the PCA one: its columns first..last span
 // the ambiguous eigenvalues.
 struct TurnedFrame {
@@ -189,14 +204,10 @@ const char* to_string(ObjectClass c) noexcept {
 }
 
 void measure_about(const PointSet& points, const Vec3& centre, ObjectFrame* f) noexcept {
-  FrameMeasure m;
-  Real rho2 = 0;
-  for (std::size_t i = 0; i < points.count; ++i) {
-    const Vec3 d = points.point(i) - centre;
-    m.add(f->axes.transpose() * d);
-    rho2 = std::max(rho2, d.squaredNorm());
-  }
-  m.store(centre, f->axes, rho2, f);
+  const Mat3 axes[1] = {f->axes};
+  FrameMeasure m[1];
+  const Real rho2 = measure_frames(points, centre, axes, m);
+  m[0].store(centre, f->axes, rho2, f);
 }
 
 Status analyse_object(const PointSet& points, const GripperModel& gripper,
@@ -257,20 +268,12 @@ Status analyse_object(const PointSet& points, const GripperModel& gripper,
   if (!turn_ambiguous_axes(points, mean, cov, f.eigenvalues, tiny, params, f.axes, &turned)) {
     measure_about(points, mean, &f);
   } else {  // both frames in one pass; the kept one's measure is the frame's
-    FrameMeasure in_pca, in_turned;
-    Real rho2 = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 d = points.point(i) - mean;
-      in_pca.add(f.axes.transpose() * d);
-      in_turned.add(turned.axes.transpose() * d);
-      rho2 = std::max(rho2, d.squaredNorm());
-    }
-    f.box_aligned = keep_turned(in_pca, in_turned, turned, params);
-    if (f.box_aligned) {
-      in_turned.store(mean, turned.axes, rho2, &f);
-    } else {
-      in_pca.store(mean, f.axes, rho2, &f);
-    }
+    const Mat3 axes[2] = {f.axes, turned.axes};
+    FrameMeasure m[2];
+    const Real rho2 = measure_frames(points, mean, axes, m);
+    f.box_aligned = keep_turned(m[0], m[1], turned, params);
+    const std::size_t kept = f.box_aligned ? 1 : 0;
+    m[kept].store(mean, axes[kept], rho2, &f);
   }
 
   const Real inf = std::numeric_limits<Real>::infinity();
