@@ -22,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "io/decimal.hpp"
 #include "io/shown.hpp"
 
 namespace slicegrasp {
@@ -38,13 +39,8 @@ inline CLI::Validator number_in(double lo, double hi, bool lo_open, const std::s
   const std::string desc = range;
   return CLI::Validator(
       [=](std::string& v) -> std::string {
-        const char* s = v.c_str();
-        char* end = nullptr;
-        errno = 0;
-        const bool decimal = !v.empty() && std::isspace(static_cast<unsigned char>(v[0])) == 0 &&
-                             v.find_first_of("xX") == std::string::npos;  // strtod reads 0x1p-1 too
-        const double d = decimal ? std::strtod(s, &end) : 0;
-        if (end != s + v.size() || !std::isfinite(d))
+        double d = 0;
+        if (!parse_decimal(v, &d) || !std::isfinite(d))
           return "'" + shown_token(v) + "' is not a finite number (" + what + ")";
         if (errno == ERANGE) return "'" + shown_token(v) + "' is too small for a double, it underflows (" + what + ")";
         if ((lo_open ? !(d > lo) : !(d >= lo)) || !(d <= hi)) return shown_token(v) + " is outside " + desc + " (" + what + ")";

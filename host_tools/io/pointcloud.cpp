@@ -44,10 +44,6 @@ std::vector<std::string> split_ws(const std::string& line) {
   return t;
 }
 
-// All of `t` as a decimal double (io/decimal.hpp: hexadecimal refused; nan
-// and inf parsed, the caller checks).
-bool to_double(const std::string& t, double* v) { return parse_decimal(t, v); }
-
 bool to_count(const std::string& t, std::size_t* v) {
   if (t.empty() || !std::isdigit(static_cast<unsigned char>(t[0]))) return false;
   char* end = nullptr;
@@ -229,7 +225,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
     };
     if (key == "VERSION") {  // PCL writes 0.7 (older files .7 or 0.6) and reads any
       double version = 0;
-      if (t.size() != 2 || !to_double(t[1], &version) || !(version > 0) || !std::isfinite(version)) {
+      if (t.size() != 2 || !parse_decimal(t[1], &version) || !(version > 0) || !std::isfinite(version)) {
         std::string found;
         for (std::size_t i = 1; i < t.size(); ++i) found += (i > 1 ? " " : "") + shown_token(t[i]);
         throw LoadError(path, at + "VERSION needs one positive number (as 0.7 or .7), found '" + found + "'");
@@ -274,7 +270,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
     } else if (key == "VIEWPOINT") {
       double v = 0;
       bool numbers = t.size() == 8;
-      for (std::size_t i = 1; i < t.size() && numbers; ++i) numbers = to_double(t[i], &v) && std::isfinite(v);
+      for (std::size_t i = 1; i < t.size() && numbers; ++i) numbers = parse_decimal(t[i], &v) && std::isfinite(v);
       if (!numbers) throw LoadError(path, at + "VIEWPOINT needs 7 finite numbers (tx ty tz qw qx qy qz)");
     } else if (key == "DATA") {
       if (t.size() != 2) throw LoadError(path, at + "DATA needs one word (ascii, binary, binary_compressed)");
@@ -380,7 +376,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       }
       vals.resize(t.size());
       for (std::size_t i = 0; i < t.size(); ++i) {
-        if (!to_double(t[i], &vals[i])) {
+        if (!parse_decimal(t[i], &vals[i])) {
           throw LoadError(path, line_prefix(line_no) + "value " + std::to_string(i + 1) + " '" +
                                     shown_token(t[i]) + "' is not a number");
         }
@@ -516,7 +512,7 @@ LoadedPoints read_xyz(const std::string& path, const LoadOptions& options) {
     }
     double v[6];
     for (std::size_t i = 0; i < t.size(); ++i) {
-      if (!to_double(t[i], &v[i])) {
+      if (!parse_decimal(t[i], &v[i])) {
         throw LoadError(path, at + "field " + kNames[i] + " '" + shown_token(t[i]) + "' is not a number");
       }
       if (!std::isfinite(v[i])) {
@@ -653,7 +649,7 @@ bool read_ply_vertices(const std::string& path, const LoadOptions& options, Load
                                   std::to_string(props.size()) + " properties");
       }
       for (std::size_t k = 0; k < t.size(); ++k) {
-        if (!to_double(t[k], &vals[k])) {
+        if (!parse_decimal(t[k], &vals[k])) {
           throw LoadError(path, line_prefix(line_no) + "property " + props[k].name + " '" + shown_token(t[k]) +
                                     "' is not a number");
         }
