@@ -63,6 +63,13 @@ std::string write_temp(const std::string& name, const std::string& text) {
   return p.string();
 }
 
+// Entries of `dir` whose names start with '.': OutputFile's temporaries.
+int dot_files(const fs::path& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string()[0] == '.' ? 1 : 0;
+  return n;
+}
+
 std::vector<std::string> lines(const std::string& s) {
   std::vector<std::string> out;
   std::istringstream in(s);
@@ -239,14 +246,9 @@ TEST_CASE("report stopped by a signal: no temporary left, the old outputs kept, 
       ::execv(argv[0], argv.data());
       ::_exit(127);
     }
-    const auto temps = [&] {
-      int n = 0;
-      for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string()[0] == '.' ? 1 : 0;
-      return n;
-    };
     bool open_seen = false;
     for (int i = 0; i < 20000 && !open_seen; ++i) {
-      open_seen = temps() == 2;
+      open_seen = dot_files(dir) == 2;
       if (!open_seen) std::this_thread::sleep_for(std::chrono::microseconds(500));
     }
     int status = 0;
@@ -257,7 +259,7 @@ TEST_CASE("report stopped by a signal: no temporary left, the old outputs kept, 
     REQUIRE(::waitpid(pid, &status, 0) == pid);
     CHECK(WIFSIGNALED(status));
     if (WIFSIGNALED(status)) CHECK(WTERMSIG(status) == sig);
-    CHECK(temps() == 0);
+    CHECK(dot_files(dir) == 0);
     CHECK(slurp(csv) == "old csv\n");
     CHECK(slurp(md) == "old md\n");
   }
@@ -314,9 +316,7 @@ TEST_CASE("a signal during a commit's copy into a hard-linked output waits for t
     if (WIFSIGNALED(status)) CHECK(WTERMSIG(status) == SIGTERM);
     CHECK(fs::file_size(dest) == n);  // the copy finished before the signal was taken
     CHECK(fs::equivalent(dest, link));
-    int temps = 0;
-    for (const auto& e : fs::directory_iterator(dir)) temps += e.path().filename().string()[0] == '.' ? 1 : 0;
-    CHECK(temps == 0);
+    CHECK(dot_files(dir) == 0);
   }
   CHECK(landed);
   fs::remove_all(dir);

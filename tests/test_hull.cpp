@@ -322,12 +322,16 @@ TEST_CASE("hull: the signed volume walk on a free sum of tetrahedra, a non-orien
   }
   const double closed_form = tet_volume(P) * tet_volume(Q) * 36 / 720;
   std::vector<std::uint32_t> sign(64), queue(64);
+  // The walk over all of f (every facet live), about the origin.
+  const auto walk = [&](const std::vector<HullFacet>& f, const std::vector<Wrench>& p, Real* v) {
+    return detail::signed_volume(f.data(), f.size(), static_cast<std::uint32_t>(f.size()), p.data(),
+                                 Wrench::Zero(), sign.data(), queue.data(), v);
+  };
   for (int trial = 0; trial < 20; ++trial) {
     const std::vector<HullFacet> f = join_of(tet, tet, 4, rng);
     REQUIRE(f.size() == 16);
     Real v = 0;
-    CHECK(detail::signed_volume(f.data(), f.size(), 16, pts.data(), Wrench::Zero(), sign.data(),
-                                queue.data(), &v));
+    CHECK(walk(f, pts, &v));
     CHECK(static_cast<double>(v) == doctest::Approx(closed_form).epsilon(sgtest::tol(1e-12)));
   }
   // The same points through compute(): the free sum's hull.
@@ -350,8 +354,7 @@ TEST_CASE("hull: the signed volume walk on a free sum of tetrahedra, a non-orien
     const std::vector<HullFacet> f = join_of(rp2, tet, 6, rng);
     REQUIRE(f.size() == 40);
     Real v = 0;
-    CHECK_FALSE(detail::signed_volume(f.data(), f.size(), 40, q.data(), Wrench::Zero(), sign.data(),
-                                      queue.data(), &v));
+    CHECK_FALSE(walk(f, q, &v));
     CHECK(static_cast<double>(v) == doctest::Approx(unsigned_volume(f, q)).epsilon(sgtest::tol(1e-12)));
   }
 
@@ -370,8 +373,7 @@ TEST_CASE("hull: the signed volume walk on a free sum of tetrahedra, a non-orien
     std::vector<Wrench> two = pts;
     for (const Wrench& x : pts) two.push_back(x + Wrench::Constant(3));
     Real v = 0;
-    CHECK_FALSE(detail::signed_volume(f.data(), f.size(), 32, two.data(), Wrench::Zero(), sign.data(),
-                                      queue.data(), &v));
+    CHECK_FALSE(walk(f, two, &v));
     CHECK(static_cast<double>(v) == doctest::Approx(unsigned_volume(f, two)).epsilon(sgtest::tol(1e-12)));
   }
 }
