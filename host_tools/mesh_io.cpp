@@ -49,6 +49,13 @@ std::string with_thousands(std::size_t n) {
 
 void check_declared_counts(const std::string& path, std::uintmax_t size);
 
+// The extension of `path` in lower case, with its dot (".ply"), or "".
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return ext;
+}
+
 }  // namespace
 
 // Checks the file itself before assimp sees it, for errors assimp words poorly.
@@ -564,7 +571,9 @@ void check_ply_binary(const std::string& path, std::uintmax_t data, std::uintmax
 // OFF and PLY readers trust them and reserve (and touch) memory for them first,
 // so a corrupt count (invalid/OutOfMemory.off declares 353,535,235,358
 // vertices) costs tens of GB and a minute before they give up. Only OFF and PLY
-// headers are checked; a header that cannot be parsed is left to assimp.
+// headers are checked. A PLY header is checked whole (a malformed format,
+// element or property line is an error naming it); an OFF header whose
+// counts cannot be parsed is left to assimp.
 void check_declared_counts(const std::string& path, std::uintmax_t size) {
   std::ifstream in(path, std::ios::binary);
   std::string head(65536, '\0');
@@ -577,6 +586,22 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
     throw LoadError(path, "the header declares " + what + ", more than a file of " +
                               std::to_string(size) + " bytes can hold (corrupt header?)");
   };
+
+  // A first word that names OFF or PLY, but not exactly: assimp picks its
+  // reader by the file's extension and the start of its first line, and
+  // re-read for ever a file starting "OFF99999999999999999999" and one
+  // starting "ply\xdc 1.0".
+  const std::string ext = lower_extension(path);
+  if (first.find("OFF") != std::string::npos) {
+    std::size_t k = first.compare(0, 2, "ST") == 0 ? 2 : 0;
+    for (const char c : {'C', 'N', '4', 'n'}) k += k < first.size() && first[k] == c ? std::size_t{1} : std::size_t{0};
+    if (first.compare(k, std::string::npos, "OFF") != 0) {
+      throw LoadError(path, "line 1: '" + shown_token(first) + "' is not an OFF keyword ([ST][C][N][4][n]OFF)");
+    }
+  }
+  if ((ext == ".ply" || first.compare(0, 3, "ply") == 0) && first != "ply") {
+    throw LoadError(path, "line 1: a PLY file starts with the line 'ply', found '" + shown_token(first) + "'");
+  }
 
   // OFF: [ST][C][N][4][n]OFF, then (comments allowed) "vertices faces edges".
   const std::size_t off = first.rfind("OFF");
@@ -659,35 +684,80 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
       if (t == "double" || t == "float64") return 8;
       return 4;
     };
+    static const char* const kScalars[] = {"char",  "uchar",  "short",  "ushort",  "int",     "uint",
+                                           "float", "double", "int8",   "uint8",   "int16",   "uint16",
+                                           "int32", "uint32", "float32", "float64"};
+    const auto is_scalar = [](const std::string& t) {
+      for (const char* k : kScalars)
+        if (t == k) return true;
+      return false;
+    };
+    // Every header line is checked here, not left to assimp: its PLY reader
+    // crashed on a header whose element count read "400e", and re-read for
+    // ever a 258-byte file cut after "element vertex ".
+    std::size_t lineno = 0;  // the first getline reads the rest of line 1 ("ply")
+    const auto where = [&]() { return "line " + std::to_string(lineno) + ": "; };
     bool ended = false;
     while (std::getline(hs, line)) {
+      ++lineno;
       std::istringstream ls(line);
       std::string kw;
       if (!(ls >> kw)) continue;
+      if (lineno == 1) {
+        throw LoadError(path, where() + "the PLY magic line must be 'ply' alone, found '" +
+                                  shown_token(kw) + "' after it");
+      }
       if (kw == "end_header") {
+        std::string extra;
+        if (ls >> extra) throw LoadError(path, where() + "end_header followed by '" + shown_token(extra) + "'");
         ended = true;
         break;
       }
-      if (kw == "format") {
+      // Other lines are read as comments, as assimp does: Blender 2.47 wrote
+      // a bare "Created by Blender3D ..." line (assimp-testmodels' Wuson.ply).
+      if (kw != "format" && kw != "element" && kw != "property") continue;
+      std::vector<std::string> w;
+      for (std::string x; ls >> x;) w.push_back(x);
+      const auto found = [&w]() {  // the line's words after its keyword, as the user wrote them
         std::string f;
-        ls >> f;
+        for (std::size_t i = 0; i < w.size(); ++i) f += (i > 0 ? " " : "") + shown_token(w[i]);
+        return f;
+      };
+      if (kw == "element" && (w.size() != 2 || !ply_digits(w[1], 0, w[1].size()))) {
+        throw LoadError(path, where() + "'element' needs a name and a whole count (as 'element vertex 8'), found '" +
+                                  found() + "'");
+      }
+      double version = 0;
+      if (kw == "format" && (w.size() != 2 || !parse_decimal(w[1], &version))) {
+        throw LoadError(path, where() + "'format' needs a type and a version (as 'format ascii 1.0'), found '" +
+                                  found() + "'");
+      }
+      if (kw == "property") {
+        const bool list = !w.empty() && w[0] == "list";
+        const bool well_formed = list ? w.size() == 4 && is_scalar(w[1]) && is_scalar(w[2])
+                                      : w.size() == 2 && is_scalar(w[0]);
+        if (!well_formed) {
+          throw LoadError(path, where() + "'property' needs TYPE NAME or list COUNT_TYPE TYPE NAME with PLY "
+                                          "scalar types (char ... float64), found '" + found() + "'");
+        }
+        if (layout.empty()) throw LoadError(path, where() + "a property before any element");
+      }
+      if (kw == "format") {
+        const std::string& f = w[0];
         ascii = f == "ascii";
         big_endian = f == "binary_big_endian";
         if (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian")
           throw LoadError(path, "PLY format '" + f + "' is not ascii, binary_little_endian or binary_big_endian");
       } else if (kw == "element") {
         close_element();
-        double n = 0;
-        if (!(ls >> elem_name >> n)) return;
-        if (n < 0) throw LoadError(path, "the header declares a negative count of " + elem_name);
+        elem_name = w[0];
+        const double n = std::strtod(w[1].c_str(), nullptr);  // digits only (checked): inf when huge
         elem_count = n;
         layout.push_back({elem_name, n, {}});
         if (elem_name == "vertex" && ++vertex_blocks > 1)
           throw LoadError(path, "the PLY header declares 'element vertex' twice (assimp would read only one)");
       } else if (kw == "property") {
-        // "property TYPE NAME" or "property list COUNT_TYPE TYPE NAME"
-        std::string w[4];
-        for (std::string& x : w) ls >> x;
+        // "property TYPE NAME" or "property list COUNT_TYPE TYPE NAME" (checked above)
         const bool list = w[0] == "list";
         PlyProperty prop{list, list ? w[3] : w[1], ply_integer_type(list ? w[2] : w[0])};
         prop.size = static_cast<int>(scalar_size(list ? w[2] : w[0]));
@@ -1039,9 +1109,7 @@ const ImporterOpen* importer_opened(const std::string& path) {
 // an empty or short 'f' line silently, which would hide a damaged file (such
 // as assimp-testmodels' invalid/malformed2.obj). Throws LoadError naming the line.
 void check_obj_faces(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (ext != ".obj") return;
+  if (lower_extension(path) != ".obj") return;
   std::ifstream in(path, std::ios::binary);
   std::string line;
   std::size_t lineno = 0;

@@ -385,6 +385,46 @@ TEST_CASE("generated broken files") {
                                         "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"));
     CHECK_MESSAGE(contains(e, "'element vertex' twice"), e);
   }
+  SUBCASE("PLY header lines (and an OFF keyword) that assimp crashes, loops or misreads on: each names its line") {
+    // Found by mutating small PLY and OFF files: assimp 5.2 crashed on the
+    // first, and re-read the file for ever (a minute, then killed) on the
+    // second and on the last two before the comment line.
+    const std::string props = "property float x\nproperty float y\nproperty float z\n";
+    std::string binary(24, '\0');
+    binary[0] = '\xba';
+    std::string e = load_error(t.write("count.ply", "ply\nformat binary_big_endian 1.0\nelement vertex 400e\n" +
+                                                        props + "end_header" + binary));
+    CHECK_MESSAGE(contains(e, "line 3: 'element' needs a name and a whole count"), e);
+    CHECK_MESSAGE(contains(e, "'vertex 400e'"), e);
+    e = load_error(t.write("cut.ply", "ply\nformat binary_little_endian 1.0\nelement vertex "));
+    CHECK_MESSAGE(contains(e, "line 3: 'element' needs a name and a whole count"), e);
+    e = load_error(t.write("type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty flot x\n"
+                                       "property float y\nproperty float z\nend_header\n0 0 0\n"));
+    CHECK_MESSAGE(contains(e, "line 4: 'property' needs TYPE NAME"), e);
+    CHECK_MESSAGE(contains(e, "'flot x'"), e);
+    e = load_error(t.write("list.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + props +
+                                       "element face 0\nproperty list uchar vertex_indices\nend_header\n0 0 0\n"));
+    CHECK_MESSAGE(contains(e, "line 8: 'property' needs"), e);
+    e = load_error(t.write("orphan.ply", "ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\n" + props +
+                                         "end_header\n0 0 0\n"));
+    CHECK_MESSAGE(contains(e, "line 3: a property before any element"), e);
+    e = load_error(t.write("version.ply", "ply\nformat ascii\nelement vertex 1\n" + props + "end_header\n0 0 0\n"));
+    CHECK_MESSAGE(contains(e, "line 2: 'format' needs a type and a version"), e);
+    e = load_error(t.write("magic.ply", "ply 1.0\nformat ascii 1.0\nelement vertex 1\n" + props + "end_header\n0 0 0\n"));
+    CHECK_MESSAGE(contains(e, "line 1: the PLY magic line must be 'ply' alone"), e);
+    e = load_error(t.write("end.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + props + "end_header 0 0 0\n"));
+    CHECK_MESSAGE(contains(e, "line 7: end_header followed by '0'"), e);
+    e = load_error(t.write("magic2.ply", "ply\xdc 1.0\nformat binary_big_endian 1.0\nelement verte"));
+    CHECK_MESSAGE(contains(e, "line 1: a PLY file starts with the line 'ply'"), e);
+    e = load_error(t.write("keyword.off", "OFF99999999999999999999\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+    CHECK_MESSAGE(contains(e, "line 1: 'OFF99999999999999999999' is not an OFF keyword"), e);
+    // A line of no keyword is a comment, as assimp reads it (Blender 2.47
+    // wrote "Created by Blender3D ..."): the file loads.
+    const LoadedPoints ok = load_points(t.write("created.ply", "ply\nformat ascii 1.0\nCreated by hand\nelement vertex 4\n" +
+                                                               props + "element face 1\nproperty list uchar int vertex_indices\n"
+                                                               "end_header\n0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n3 0 1 2\n"));
+    CHECK(ok.faces == 1);
+  }
   SUBCASE("ASCII PLY: data lines that do not match the header's layout") {
     // 9 header lines; vertices on lines 10-13, face 0 on line 14 (good), face 1 on line 15.
     const std::string head =
