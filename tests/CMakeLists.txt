@@ -128,7 +128,7 @@ if(TARGET slicegrasp_hostio)
   endfunction()
   # Issue #7's inputs (test_inputs.cpp), gripper file, report and batch (test_batch.cpp).
   slicegrasp_cli_suites(test_host.inputs test_inputs.cpp host.inputs
-                        readers prepare testmodels bad_table ten_million)
+                        readers prepare testmodels bad_table ten_million mutated)
   slicegrasp_cli_suites(test_host.batch test_batch.cpp host gripper_file report batch)
   # Pictures: the SVG parsed (test_render.cpp); the HTML page in headless Chromium
   # (html_screenshot.py; fails when chromium is missing: scripts/install-deps.sh).

@@ -14,17 +14,21 @@
 //   host.inputs.testmodels   the CLI on every OBJ/PLY/STL/OFF model and every invalid/ file
 //   host.inputs.bad_table    the CLI on the bad-input table
 //   host.inputs.ten_million  the CLI on 10,000,000 points (down-sampled, exit 0)
+//   host.inputs.mutated      the CLI on seeded random mutations of small files of
+//                            every format: exit 0, or exit 2 with a message
 #include <doctest/doctest.h>
 
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <random>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -35,6 +39,7 @@
 #include "prepare.hpp"
 #include "slicegrasp/octree.hpp"
 #include "support/cli_run.hpp"
+#include "support/seed.hpp"
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -767,6 +772,125 @@ TEST_CASE("10,000,000 points: down-sampled to the capacity, planned, exit 0") {
   CHECK(contains(r.err, "points exceed the planner's capacity of 2000000: down-sampled with a"));
   CHECK(contains(r.out, "tested "));
   CHECK(secs < 240);
+}
+
+}  // TEST_SUITE
+
+TEST_SUITE("host.inputs.mutated") {
+
+// Small valid files of every format the planner reads: a 30 mm sphere of
+// Fibonacci points (clouds) or of latitude-longitude triangles (meshes).
+std::vector<std::pair<std::string, std::string>> mutation_seeds() {
+  const double pi = 3.14159265358979323846;
+  std::vector<std::array<double, 3>> pts;
+  for (int i = 0; i < 300; ++i) {
+    const double z = 1 - (2 * i + 1) / 300.0, r = std::sqrt(1 - z * z), a = pi * (3 - std::sqrt(5.0)) * i;
+    pts.push_back({r * std::cos(a), r * std::sin(a), z});
+  }
+  std::ostringstream xyz, ply_text;
+  std::string pcd_bin = pcd_header("x y z normal_x normal_y normal_z", "4 4 4 4 4 4", "F F F F F F",
+                                   "1 1 1 1 1 1", pts.size(), "binary");
+  std::string ply_le = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(pts.size()) +
+                       "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  for (const auto& q : pts) {
+    xyz << 0.015 * q[0] << " " << 0.015 * q[1] << " " << 0.015 * q[2] << " " << q[0] << " " << q[1] << " " << q[2] << "\n";
+    for (int k = 0; k < 6; ++k) put(pcd_bin, static_cast<float>(k < 3 ? 0.015 * q[static_cast<std::size_t>(k)] : q[static_cast<std::size_t>(k - 3)]));
+    for (int k = 0; k < 3; ++k) put(ply_le, static_cast<float>(0.015 * q[static_cast<std::size_t>(k)]));
+  }
+  std::vector<std::array<double, 3>> v;
+  std::vector<std::array<int, 3>> f;
+  const int rings = 8, around = 12;
+  for (int i = 0; i <= rings; ++i) {
+    for (int j = 0; j < around; ++j) {
+      const double th = pi * i / rings, ph = 2 * pi * j / around;
+      v.push_back({0.015 * std::sin(th) * std::cos(ph), 0.015 * std::sin(th) * std::sin(ph), 0.015 * std::cos(th)});
+    }
+  }
+  for (int i = 0; i < rings; ++i) {
+    for (int j = 0; j < around; ++j) {
+      const int a = i * around + j, b = i * around + (j + 1) % around;
+      f.push_back({a, b, b + around});
+      f.push_back({a, b + around, a + around});
+    }
+  }
+  std::ostringstream obj, off, plym;
+  off << "OFF\n" << v.size() << " " << f.size() << " 0\n";
+  plym << "ply\nformat ascii 1.0\nelement vertex " << v.size()
+       << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << f.size()
+       << "\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string stl(80, ' ');
+  put(stl, static_cast<std::uint32_t>(f.size()));
+  for (const auto& p : v) {
+    obj << "v " << p[0] << " " << p[1] << " " << p[2] << "\n";
+    off << p[0] << " " << p[1] << " " << p[2] << "\n";
+    plym << p[0] << " " << p[1] << " " << p[2] << "\n";
+  }
+  for (const auto& t : f) {
+    obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    off << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
+    plym << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
+    for (int k = 0; k < 3; ++k) put(stl, 0.0f);
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < 3; ++k) put(stl, static_cast<float>(v[static_cast<std::size_t>(t[static_cast<std::size_t>(c)])][static_cast<std::size_t>(k)]));
+    put(stl, static_cast<std::uint16_t>(0));
+  }
+  return {{"cloud.xyz", xyz.str()}, {"cloud.pcd", pcd_bin}, {"cloud.ply", ply_le}, {"mesh.obj", obj.str()},
+          {"mesh.off", off.str()},  {"mesh.ply", plym.str()}, {"mesh.stl", stl}};
+}
+
+TEST_CASE("mutated files of every format: exit 0, or exit 2 naming the file; never a crash or a hang") {
+  // Byte changes, inserted tokens, cuts and copied spans, mostly in the
+  // header. Mutating such files by hand found four inputs assimp crashed or
+  // looped for ever on (test_mesh_io.cpp keeps them); this keeps the search
+  // going at every seed. SLICEGRASP_MUTATIONS sets the count (default 240).
+  TempDir t;
+  const auto seeds = mutation_seeds();
+  for (const auto& s : seeds) {  // the unmutated files plan
+    const CliRun r = run_cli(kCli, {"plan", t.write(s.first, s.second), "--best", "1", "--no-refine"}, "timeout 60 ");
+    CHECK_MESSAGE(r.code == 0, s.first << ": " << r.err);
+  }
+  const char* env = std::getenv("SLICEGRASP_MUTATIONS");
+  const int runs = env != nullptr ? std::atoi(env) : 240;
+  static const char* const kTokens[] = {"nan", "inf", "-1", "0", "1e400", "99999999999999999999", "\n", " ",
+                                        "#", "-0", "4294967296", ".", "e", "element", "property", "end_header",
+                                        "DATA", "POINTS", "f", "v", "OFF", "solid", "facet"};
+  std::mt19937_64 rng(sgtest::g_seed + 17);
+  const auto below = [&rng](std::size_t n) { return n == 0 ? std::size_t{0} : static_cast<std::size_t>(rng() % n); };
+  int accepted = 0, refused = 0;
+  for (int i = 0; i < runs; ++i) {
+    const auto& seed = seeds[below(seeds.size())];
+    std::string d = seed.second;
+    const std::size_t edits = 1 + below(6);
+    for (std::size_t e = 0; e < edits; ++e) {
+      if (d.empty()) d = "x";
+      const std::size_t at = below(rng() % 10 < 6 ? std::min<std::size_t>(d.size(), 400) : d.size());
+      switch (below(5)) {
+        case 0: d[at] = static_cast<char>(below(256)); break;
+        case 1: d.insert(at, kTokens[below(sizeof kTokens / sizeof kTokens[0])]); break;
+        case 2: d.erase(at, 1 + below(20)); break;
+        case 3: d.resize(at); break;
+        default: {
+          const std::size_t from = below(d.size());
+          d.insert(at, d.substr(from, 1 + below(40)));
+        }
+      }
+    }
+    const std::string name = "m" + std::to_string(i) + "_" + seed.first;
+    const std::string path = t.write(name, d);
+    const CliRun r = run_cli(kCli, {"plan", path, "--best", "1", "--no-refine"}, "timeout 60 ");
+    CAPTURE(name);
+    CHECK_MESSAGE((r.code == 0 || r.code == 2), "exit " << r.code << " (124: a hang, -1: a signal): " << r.err);
+    if (r.code == 2) CHECK_MESSAGE(contains(r.err, "error: " + path), r.err);
+    accepted += r.code == 0 ? 1 : 0;
+    refused += r.code == 2 ? 1 : 0;
+    if (r.code != 0 && r.code != 2) {
+      const std::string keep = (fs::temp_directory_path() / ("slicegrasp_mutated_" + name)).string();
+      std::ofstream(keep, std::ios::binary) << d;
+      MESSAGE("kept as " << keep);
+    }
+    fs::remove(path);
+  }
+  MESSAGE(runs << " mutated files: " << accepted << " planned, " << refused << " refused with a message");
 }
 
 }  // TEST_SUITE
