@@ -592,10 +592,13 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
   // re-read for ever a file starting "OFF99999999999999999999" and one
   // starting "ply\xdc 1.0".
   const std::string ext = lower_extension(path);
-  if (first.find("OFF") != std::string::npos) {
+  {
+    // A word that starts as an OFF keyword does (or holds OFF in a .off
+    // file) must be one; "#OFF..." atop an OBJ is left alone.
     std::size_t k = first.compare(0, 2, "ST") == 0 ? 2 : 0;
     for (const char c : {'C', 'N', '4', 'n'}) k += k < first.size() && first[k] == c ? std::size_t{1} : std::size_t{0};
-    if (first.compare(k, std::string::npos, "OFF") != 0) {
+    const bool names_off = first.compare(k, 3, "OFF") == 0 || (ext == ".off" && first.find("OFF") != std::string::npos);
+    if (names_off && first.compare(k, std::string::npos, "OFF") != 0) {
       throw LoadError(path, "line 1: '" + shown_token(first) + "' is not an OFF keyword ([ST][C][N][4][n]OFF)");
     }
   }

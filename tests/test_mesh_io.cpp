@@ -418,6 +418,9 @@ TEST_CASE("generated broken files") {
     CHECK_MESSAGE(contains(e, "line 1: a PLY file starts with the line 'ply'"), e);
     e = load_error(t.write("keyword.off", "OFF99999999999999999999\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
     CHECK_MESSAGE(contains(e, "line 1: 'OFF99999999999999999999' is not an OFF keyword"), e);
+    // An OBJ whose first word merely holds OFF is no OFF file.
+    const LoadedPoints obj = load_points(t.write("first.obj", "#OFF-export\nv 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nf 1 2 3\n"));
+    CHECK(obj.faces == 1);
     // A line of no keyword is a comment, as assimp reads it (Blender 2.47
     // wrote "Created by Blender3D ..."): the file loads.
     const LoadedPoints ok = load_points(t.write("created.ply", "ply\nformat ascii 1.0\nCreated by hand\nelement vertex 4\n" +
