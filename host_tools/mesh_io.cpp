@@ -687,13 +687,8 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
       if (t == "double" || t == "float64") return 8;
       return 4;
     };
-    static const char* const kScalars[] = {"char",  "uchar",  "short",  "ushort",  "int",     "uint",
-                                           "float", "double", "int8",   "uint8",   "int16",   "uint16",
-                                           "int32", "uint32", "float32", "float64"};
     const auto is_scalar = [](const std::string& t) {
-      for (const char* k : kScalars)
-        if (t == k) return true;
-      return false;
+      return ply_integer_type(t) || t == "float" || t == "double" || t == "float32" || t == "float64";
     };
     // Every header line is checked here, not left to assimp: its PLY reader
     // crashed on a header whose element count read "400e", and re-read for
@@ -726,16 +721,30 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
         for (std::size_t i = 0; i < w.size(); ++i) f += (i > 0 ? " " : "") + shown_token(w[i]);
         return f;
       };
-      if (kw == "element" && (w.size() != 2 || !ply_digits(w[1], 0, w[1].size()))) {
-        throw LoadError(path, where() + "'element' needs a name and a whole count (as 'element vertex 8'), found '" +
-                                  found() + "'");
-      }
-      double version = 0;
-      if (kw == "format" && (w.size() != 2 || !parse_decimal(w[1], &version))) {
-        throw LoadError(path, where() + "'format' needs a type and a version (as 'format ascii 1.0'), found '" +
-                                  found() + "'");
-      }
-      if (kw == "property") {
+      if (kw == "format") {
+        double version = 0;
+        if (w.size() != 2 || !parse_decimal(w[1], &version)) {
+          throw LoadError(path, where() + "'format' needs a type and a version (as 'format ascii 1.0'), found '" +
+                                    found() + "'");
+        }
+        const std::string& f = w[0];
+        ascii = f == "ascii";
+        big_endian = f == "binary_big_endian";
+        if (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian")
+          throw LoadError(path, "PLY format '" + f + "' is not ascii, binary_little_endian or binary_big_endian");
+      } else if (kw == "element") {
+        if (w.size() != 2 || !ply_digits(w[1], 0, w[1].size())) {
+          throw LoadError(path, where() + "'element' needs a name and a whole count (as 'element vertex 8'), found '" +
+                                    found() + "'");
+        }
+        close_element();
+        elem_name = w[0];
+        const double n = std::strtod(w[1].c_str(), nullptr);  // digits only (checked): inf when huge
+        elem_count = n;
+        layout.push_back({elem_name, n, {}});
+        if (elem_name == "vertex" && ++vertex_blocks > 1)
+          throw LoadError(path, "the PLY header declares 'element vertex' twice (assimp would read only one)");
+      } else {  // "property TYPE NAME" or "property list COUNT_TYPE TYPE NAME"
         const bool list = !w.empty() && w[0] == "list";
         const bool well_formed = list ? w.size() == 4 && is_scalar(w[1]) && is_scalar(w[2])
                                       : w.size() == 2 && is_scalar(w[0]);
@@ -744,33 +753,15 @@ void check_declared_counts(const std::string& path, std::uintmax_t size) {
                                           "scalar types (char ... float64), found '" + found() + "'");
         }
         if (layout.empty()) throw LoadError(path, where() + "a property before any element");
-      }
-      if (kw == "format") {
-        const std::string& f = w[0];
-        ascii = f == "ascii";
-        big_endian = f == "binary_big_endian";
-        if (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian")
-          throw LoadError(path, "PLY format '" + f + "' is not ascii, binary_little_endian or binary_big_endian");
-      } else if (kw == "element") {
-        close_element();
-        elem_name = w[0];
-        const double n = std::strtod(w[1].c_str(), nullptr);  // digits only (checked): inf when huge
-        elem_count = n;
-        layout.push_back({elem_name, n, {}});
-        if (elem_name == "vertex" && ++vertex_blocks > 1)
-          throw LoadError(path, "the PLY header declares 'element vertex' twice (assimp would read only one)");
-      } else if (kw == "property") {
-        // "property TYPE NAME" or "property list COUNT_TYPE TYPE NAME" (checked above)
-        const bool list = w[0] == "list";
         PlyProperty prop{list, list ? w[3] : w[1], ply_integer_type(list ? w[2] : w[0])};
         prop.size = static_cast<int>(scalar_size(list ? w[2] : w[0]));
         if (list) {
           prop.count_size = static_cast<int>(scalar_size(w[1]));
           prop.count_signed = w[1] == "char" || w[1] == "short" || w[1] == "int" || w[1] == "int8" ||
                               w[1] == "int16" || w[1] == "int32";
-          prop.count_float = w[1] == "float" || w[1] == "float32" || w[1] == "double" || w[1] == "float64";
+          prop.count_float = !ply_integer_type(w[1]);  // a scalar type (checked): float or double
         }
-        if (!layout.empty()) layout.back().props.push_back(prop);
+        layout.back().props.push_back(prop);
         if (elem_name == "vertex" && !list) {
           for (int a = 0; a < 3; ++a) has_xyz[a] = has_xyz[a] || prop.name == std::string(1, char('x' + a));
         }
