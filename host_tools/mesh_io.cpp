@@ -22,6 +22,7 @@
 
 #include <sys/stat.h>
 
+#include "io/ascii_case.hpp"
 #include "io/decimal.hpp"
 #include "io/same_file.hpp"
 #include "io/shown.hpp"
@@ -48,13 +49,6 @@ std::string with_thousands(std::size_t n) {
 }
 
 void check_declared_counts(const std::string& path, std::uintmax_t size);
-
-// The extension of `path` in lower case, with its dot (".ply"), or "".
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return ext;
-}
 
 }  // namespace
 
@@ -307,8 +301,7 @@ bool ply_real(const std::string& s, std::size_t from, std::size_t len) {
   const std::size_t e = from + len;
   if (i < e && (s[i] == '-' || s[i] == '+')) ++i;
   if (i < e && (s[i] == 'n' || s[i] == 'N' || s[i] == 'i' || s[i] == 'I')) {
-    std::string word = s.substr(i, e - i);
-    for (char& ch : word) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    const std::string word = ascii_lower(s.substr(i, e - i));
     return word == "nan" || word == "inf" || word == "infinity";
   }
   std::size_t mantissa = 0;
@@ -1099,20 +1092,69 @@ const ImporterOpen* importer_opened(const std::string& path) {
   return it == files.end() ? nullptr : &it->second;
 }
 
+// What is wrong with one index field of an OBJ vertex reference ("12", "-3"),
+// or "" when nothing is. assimp reads a '+' sign or a leading 0 ("+1", "01")
+// as something else without a word, and refuses 0, "-0", words, decimals and
+// exponents ("Invalid face index", naming no line).
+std::string obj_index_problem(const std::string& field, std::int64_t* index) {
+  const std::size_t first = !field.empty() && field[0] == '-' ? 1 : 0;
+  if (field.size() == first) return "is not an index (a whole number, as 'f 1 2 3' or 'f 1/1/1 ...')";
+  std::uint64_t v = 0;
+  for (std::size_t i = first; i < field.size(); ++i) {
+    if (field[i] < '0' || field[i] > '9') {
+      return field[0] == '+' ? "has a '+' sign, which assimp misreads (write the index without it)"
+                             : "is not an index (a whole number, as 'f 1 2 3' or 'f 1/1/1 ...')";
+    }
+    if (v <= (std::uint64_t{1} << 60)) v = v * 10 + static_cast<std::uint64_t>(field[i] - '0');
+  }
+  if (v == 0) return ": OBJ indices count from 1 (or back from -1); 0 names none";
+  if (field[first] == '0') return "has a leading 0, which assimp misreads (write it without)";
+  const auto capped = static_cast<std::int64_t>(std::min<std::uint64_t>(v, std::uint64_t{1} << 61));
+  *index = first == 1 ? -capped : capped;
+  return "";
+}
+
 // An OBJ face statement needs at least three vertex references; assimp skips
 // an empty or short 'f' line silently, which would hide a damaged file (such
-// as assimp-testmodels' invalid/malformed2.obj). Throws LoadError naming the line.
+// as assimp-testmodels' invalid/malformed2.obj). Each reference of an 'f', 'l'
+// or 'p' statement is v, v/vt, v//vn or v/vt/vn, each index a whole number:
+// 1..V counts from the file's first vertex, -1..-k back from the last one read
+// so far. assimp refuses anything else (a comment after the references among
+// them) with "Invalid face index" or "vertex index out of range", naming no
+// line, or misreads it ("01", "+1", a fourth index; a '/' after the third is
+// read as nothing). Positive indices may
+// point forward (assimp resolves them once the file is read), so they are
+// checked against the file's vertex count at its end. A line ending in '\'
+// goes on on the next one, as assimp reads it. Throws LoadError naming the line.
 void check_obj_faces(const std::string& path) {
   if (lower_extension(path) != ".obj") return;
   std::ifstream in(path, std::ios::binary);
-  std::string line;
+  std::string line, more;
   std::size_t lineno = 0;
+  std::int64_t vertices = 0;      // 'v' statements so far
+  std::int64_t max_index = 0;     // the largest positive vertex reference
+  std::size_t max_index_line = 0;
+  std::string max_index_word, max_index_statement;
+  const auto continued = [](std::string& l) {
+    while (!l.empty() && l.back() == '\r') l.pop_back();
+    if (l.empty() || l.back() != '\\') return false;
+    l.pop_back();
+    return true;
+  };
   while (std::getline(in, line)) {
     ++lineno;
+    const std::size_t statement_line = lineno;
+    while (continued(line) && std::getline(in, more)) {
+      ++lineno;
+      line += " " + more;
+    }
     std::istringstream ls(line);
     std::string tok;
-    if (!(ls >> tok) || (tok != "f" && tok != "v")) continue;
+    if (!(ls >> tok) || (tok != "f" && tok != "v" && tok != "l" && tok != "p")) continue;
+    const std::string statement = tok;
+    const std::string at = "line " + std::to_string(statement_line) + ": ";
     if (tok == "v") {
+      ++vertices;
       // assimp reads a word as 0 and later calls the file's faces out of range,
       // naming no line. It reads a number's leading part (3.1+e2 is 3.1, as in
       // assimp-testmodels' number_formats.obj): only a value with no number at
@@ -1124,22 +1166,65 @@ void check_obj_faces(const std::string& path) {
         char* end = nullptr;
         std::strtod(tok.c_str(), &end);
         if (end == tok.c_str()) {
-          throw LoadError(path, "line " + std::to_string(lineno) + ": vertex 'v' value " + std::to_string(k) + " '" +
-                                    shown_token(tok) + "' is not a number");
+          throw LoadError(path, at + "vertex 'v' value " + std::to_string(k) + " '" + shown_token(tok) +
+                                    "' is not a number");
         }
       }
       if (k < 3) {
-        throw LoadError(path, "line " + std::to_string(lineno) + ": vertex 'v' with " + std::to_string(k) +
-                                  " values (x y z needed)");
+        throw LoadError(path, at + "vertex 'v' with " + std::to_string(k) + " values (x y z needed)");
       }
       continue;
     }
     std::size_t refs = 0;
-    while (ls >> tok) ++refs;
-    if (refs < 3) {
-      throw LoadError(path, "line " + std::to_string(lineno) + ": face statement 'f' with " +
-                                std::to_string(refs) + " vertex indices (a face needs at least 3)");
+    while (ls >> tok) {
+      ++refs;
+      const std::string where =
+          at + "'" + statement + "' vertex reference " + std::to_string(refs) + " '" + shown_token(tok) + "'";
+      if (tok[0] == '#') {
+        throw LoadError(path, where + " starts a comment after the references, which assimp reads as an index "
+                                      "(put the comment on a line of its own)");
+      }
+      std::int64_t index = 0;
+      std::size_t from = 0;
+      for (int field = 0; field < 3 && from <= tok.size(); ++field) {
+        const std::size_t slash = std::min(tok.find('/', from), tok.size());
+        const std::string part = tok.substr(from, slash - from);
+        from = slash + 1;
+        if (field > 0 && part.empty()) continue;  // v//vn, v/
+        if (part.empty()) {  // "/1": assimp drops it or joins it to the reference before
+          throw LoadError(path, where + " has no vertex index before its '/'");
+        }
+        std::int64_t value = 0;
+        const std::string problem = obj_index_problem(part, &value);
+        if (!problem.empty()) {
+          static const char* const kField[3] = {"", " (its texture index)", " (its normal index)"};
+          throw LoadError(path, where + kField[field] + (problem[0] == ':' ? "" : " ") + problem);
+        }
+        if (field == 0) index = value;
+      }
+      if (from < tok.size()) {  // "1/1/1/" reads as "1/1/1"
+        throw LoadError(path, where + " has more than three '/'-separated indices (v, v/vt, v//vn or v/vt/vn)");
+      }
+      if (index < 0 && -index > vertices) {
+        throw LoadError(path, where + " counts back past the first vertex: only " + std::to_string(vertices) +
+                                  " vertices come before this line");
+      }
+      if (index > max_index) {
+        max_index = index;
+        max_index_line = statement_line;
+        max_index_word = tok;
+        max_index_statement = statement;
+      }
     }
+    if (statement == "f" && refs < 3) {
+      throw LoadError(path, at + "face statement 'f' with " + std::to_string(refs) +
+                                " vertex indices (a face needs at least 3)");
+    }
+  }
+  if (max_index > vertices) {
+    throw LoadError(path, "line " + std::to_string(max_index_line) + ": '" + max_index_statement +
+                              "' vertex reference '" + shown_token(max_index_word) +
+                              "' is past the file's last vertex (it has " + std::to_string(vertices) + ")");
   }
 }
 

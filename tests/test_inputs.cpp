@@ -470,6 +470,29 @@ TEST_CASE("truncated binary STL: the declared triangle count against the size") 
   CHECK_MESSAGE(contains(e, "(and not ASCII: it holds control bytes)"), e);
 }
 
+TEST_CASE("ASCII STL: 'solid' after spaces loads; other first lines name what they found") {
+  TempDir t;
+  std::string body;
+  const char* facets[4][3] = {{"0 0 0", "0.05 0 0", "0 0.05 0"}, {"0 0 0", "0.05 0 0", "0 0 0.05"},
+                              {"0 0 0", "0 0.05 0", "0 0 0.05"}, {"0.05 0 0", "0 0.05 0", "0 0 0.05"}};
+  for (const auto& f : facets) {
+    body += "facet normal 0 0 0\nouter loop\n";
+    for (const char* v : f) body += std::string("vertex ") + v + "\n";
+    body += "endloop\nendfacet\n";
+  }
+  body += "endsolid tet\n";
+  CHECK(hio::load_object(t.write("tet.STL", "solid tet\n" + body)).count == 4);
+  // assimp skips spaces and tabs before the keyword; the size check once
+  // refused this file as a binary STL of the wrong size.
+  CHECK(hio::load_object(t.write("lead.stl", " \t solid tet\n" + body)).count == 4);
+  std::string e = load_error(t.write("upper.stl", "SOLID tet\n" + body));
+  CHECK_MESSAGE(contains(e, "ASCII STL: the keyword 'SOLID' must be written 'solid', in lower case"), e);
+  e = load_error(t.write("blank.stl", "\nsolid tet\n" + body));
+  CHECK_MESSAGE(contains(e, "ASCII STL: the first line must start with 'solid', found an empty line"), e);
+  e = load_error(t.write("name.stl", "tet\n" + body));
+  CHECK_MESSAGE(contains(e, "ASCII STL: the first line must start with 'solid', found 'tet' (nor is it a binary STL: "), e);
+}
+
 }  // TEST_SUITE
 
 TEST_SUITE("host.inputs.prepare") {

@@ -23,6 +23,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "io/pointcloud.hpp"
 #include "mesh_io.hpp"
 #include "support/temp_dir.hpp"
 
@@ -241,7 +242,8 @@ TEST_CASE("every file of assimp's invalid/ directory: a clear error or a sound l
     ++errors;
     if (name.rfind("empty", 0) == 0 && fs::file_size(f) == 0) CHECK(contains(e, "empty"));
     if (name == "OutOfMemory.off") CHECK(contains(e, "header declares"));
-    if (name == "malformed.obj") CHECK(contains(e, "face index"));
+    // assimp: "Invalid face index", naming no line
+    if (name == "malformed.obj") CHECK(contains(e, "line 28: 'f' vertex reference 1 '0': OBJ indices count from 1"));
     if (name == "readme.txt") CHECK(contains(e, "No suitable reader"));
     // besides its missing material, an empty face statement on line 23
     if (name == "malformed2.obj") CHECK(contains(e, "line 23: face statement 'f' with 0 vertex indices"));
@@ -631,6 +633,64 @@ TEST_CASE("generated broken files") {
     e = load_error(t.write("extra.off", head + "0 1 0\n0 0 1\n0.5 0.5 0.5\n"));
     CHECK_MESSAGE(contains(e, "the header declares 4 vertices and no faces, but more data follows them (line 7)"), e);
     CHECK(load_points(t.write("tail.off", head + "0 1 0\n0 0 1\n\n# the end\n")).count == 4);
+  }
+  SUBCASE("extensions in capitals read as their lower-case forms") {
+    const std::string tet = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n";
+    using slicegrasp::hostio::load_object;
+    LoadedPoints L = load_object(t.write("tet.OBJ", tet));
+    CHECK(L.count == 4);
+    CHECK_FALSE(L.point_cloud);
+    L = load_object(t.write("cloud.XyZ", "0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n0.05 0.05 0.05\n"));
+    CHECK(L.count == 5);
+    CHECK(L.point_cloud);
+    L = load_object(t.write("cloud.PLY", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                                         "property float y\nproperty float z\nend_header\n"
+                                         "0 0 0\n0.05 0 0\n0 0.05 0\n0 0 0.05\n"));
+    CHECK(L.count == 4);
+    CHECK(L.point_cloud);
+    // The OBJ checks run on the lower-cased extension.
+    const std::string e = load_error(t.write("bad.Obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n"));
+    CHECK_MESSAGE(contains(e, "line 4: face statement 'f' with 2 vertex indices"), e);
+  }
+  SUBCASE("OBJ: vertex references that assimp refuses or misreads without naming a line") {
+    const std::string tet = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nvt 0 0\nvn 0 0 1\n";
+    const std::string rest = "f 1 3 4\nf 2 3 4\n";
+    // These load, as assimp reads them: forward references (resolved once the
+    // file is read), negative ones, empty texture or normal fields, a '/'
+    // after the third index, tabs, CRLF, and a line continued with '\'.
+    CHECK(load_points(t.write("fwd.obj", "f 1 2 3\nf 1 2 4\n" + rest + tet)).count == 4);
+    CHECK(load_points(t.write("neg.obj", tet + "f -4 -3 -2\nf 1/ 2// 4/1/1/\n" + rest)).count == 4);
+    CHECK(load_points(t.write("tabs.obj", tet + "f\t1\t2\t3\r\nf 1 2 \\\n4\r\n" + rest)).count == 4);
+    const auto refused = [&](const char* name, const std::string& body, const std::string& expected) {
+      const std::string e = load_error(t.write(name, body));
+      CHECK_MESSAGE(contains(e, expected), e);
+    };
+    // assimp: "Invalid face index", naming no line
+    refused("zero.obj", tet + "f 1 2 3\nf 1 2 0\n" + rest,
+            "line 8: 'f' vertex reference 3 '0': OBJ indices count from 1 (or back from -1); 0 names none");
+    refused("word.obj", tet + "f 1 2 3\nf 1 x/1 4\n" + rest, "line 8: 'f' vertex reference 2 'x/1' is not an index");
+    refused("real.obj", tet + "f 1 2.0 3\n" + rest, "line 7: 'f' vertex reference 2 '2.0' is not an index");
+    refused("vt0.obj", tet + "f 1/0 2/1 3/1\n" + rest, "line 7: 'f' vertex reference 1 '1/0' (its texture index): OBJ");
+    refused("vnx.obj", tet + "f 1//x 2 3\n" + rest, "line 7: 'f' vertex reference 1 '1//x' (its normal index) is not");
+    refused("comment.obj", tet + "f 1 2 3 # the base\n" + rest,
+            "line 7: 'f' vertex reference 4 '#' starts a comment after the references, which assimp reads as an index");
+    // assimp: read without a word as other faces than the file says
+    refused("plus.obj", tet + "f +1 2 3\n" + rest, "line 7: 'f' vertex reference 1 '+1' has a '+' sign");
+    refused("lead0.obj", tet + "f 01 2 3\n" + rest, "line 7: 'f' vertex reference 1 '01' has a leading 0");
+    refused("novertex.obj", tet + "f 2 /1 3 4\n" + rest, "line 7: 'f' vertex reference 2 '/1' has no vertex index before its '/'");
+    refused("four.obj", tet + "f 1/1/1/1 2 3\n" + rest,
+            "line 7: 'f' vertex reference 1 '1/1/1/1' has more than three '/'-separated indices");
+    // assimp: "vertex index out of range", naming no line
+    refused("past.obj", tet + "f 1 2 3\nf 1 2 9\n" + rest,
+            "line 8: 'f' vertex reference '9' is past the file's last vertex (it has 4)");
+    refused("huge.obj", tet + "f 1 2 3\nf 1 2 99999999999999999999999\n" + rest,
+            "line 8: 'f' vertex reference '99999999999999999999999' is past the file's last vertex");
+    refused("back.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\n" + tet + rest,
+            "line 3: 'f' vertex reference 3 '-3' counts back past the first vertex: only 2 vertices come before");
+    refused("line.obj", tet + "f 1 2 3\nl 1 7\n" + rest, "line 8: 'l' vertex reference '7' is past the file's last vertex");
+    refused("point.obj", tet + "f 1 2 3\np 0\n" + rest, "line 8: 'p' vertex reference 1 '0'");
+    // A continued statement is named by its first line.
+    refused("cont.obj", tet + "f 1 2 \\\n9\n" + rest, "line 7: 'f' vertex reference '9' is past the file's last vertex");
   }
   SUBCASE("garbage bytes with a mesh extension") {
     std::string junk;

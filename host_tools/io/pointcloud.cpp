@@ -17,17 +17,13 @@
 #include <stdexcept>
 #include <utility>
 
+#include "io/ascii_case.hpp"
 #include "io/decimal.hpp"
 #include "io/shown.hpp"
 
 namespace slicegrasp {
 namespace hostio {
 namespace {
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 std::string read_all(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -707,7 +703,10 @@ std::string utf16_to_utf8(const std::string& d) {
 // A binary STL is an 80-byte header, a uint32 triangle count and 50 bytes per
 // triangle; assimp says only "Failed to determine STL storage representation"
 // when the size does not match. An ASCII STL starts with "solid" (a binary
-// one may too: then the size decides).
+// one may too: then the size decides). assimp reads a file of exactly the
+// binary size as binary, else one whose first line starts, after spaces or
+// tabs, with "solid" in lower case as ASCII; everything else it refuses with
+// that message, which is replaced here by one naming what the file starts with.
 void check_stl_size(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char head[512] = {};
@@ -718,25 +717,35 @@ void check_stl_size(const std::string& path) {
   if (got >= 84) std::memcpy(&n, head + 80, 4);
   const double need = 84.0 + 50.0 * n;
   const bool fits = got >= 84 && need == static_cast<double>(size);
-  std::string start(head, std::min<std::size_t>(got, 5));
-  if (lower(start) == "solid") {
-    // Binary exporters often begin the 80-byte header with "solid" too; ASCII
-    // STL is text, so a control byte in the first 512 bytes means binary, and
-    // then the declared triangles must be there (assimp said only 'no vertices').
-    bool text = true;
-    for (std::size_t i = 0; i < got && text; ++i) {
-      const auto c = static_cast<unsigned char>(head[i]);
-      text = c >= 0x20 || c == '\n' || c == '\r' || c == '\t' || c == '\f' || c == '\v';
-    }
-    if (text) return;
+  // ASCII STL is text, so a control byte in the first 512 bytes means binary.
+  bool text = true;
+  for (std::size_t i = 0; i < got && text; ++i) {
+    const auto c = static_cast<unsigned char>(head[i]);
+    text = c >= 0x20 || c == '\n' || c == '\r' || c == '\t' || c == '\f' || c == '\v';
   }
-  // assimp reads a binary STL only at its exact size (else, after "solid", as
-  // ASCII: "no vertices").
+  std::size_t lead = 0;
+  while (lead < got && (head[lead] == ' ' || head[lead] == '\t')) ++lead;
+  const std::string start(head + lead, std::min<std::size_t>(got - lead, 5));
+  if (start == "solid" && text) return;
+  // Binary exporters often begin the 80-byte header with "solid" too; then
+  // the declared triangles must be there (assimp said only 'no vertices').
   if (fits) return;
+  if (text && got >= 84 && ascii_lower(start) != "solid") {
+    std::size_t end = lead;
+    while (end < got && end < lead + 40 && head[end] != '\n' && head[end] != '\r') ++end;
+    const std::string found =
+        end == lead ? std::string("an empty line") : "'" + shown_token(std::string(head + lead, end - lead)) + "'";
+    throw LoadError(path, "ASCII STL: the first line must start with 'solid', found " + found +
+                              " (nor is it a binary STL: " + std::to_string(size) + " bytes)");
+  }
+  if (text && ascii_lower(start) == "solid") {
+    throw LoadError(path, "ASCII STL: the keyword '" + shown_token(start) +
+                              "' must be written 'solid', in lower case (assimp reads no other spelling)");
+  }
   if (got < 84) {
     throw LoadError(path, "binary STL: " + std::to_string(size) +
                               " bytes, shorter than the 84-byte header and triangle count (and not ASCII: " +
-                              (lower(start) == "solid" ? "it holds control bytes)" : "it does not start with 'solid')"));
+                              (ascii_lower(start) == "solid" ? "it holds control bytes)" : "it does not start with 'solid')"));
   }
   const std::uint64_t want = 84 + 50 * static_cast<std::uint64_t>(n);
   throw LoadError(path, "binary STL: the header declares " + std::to_string(n) + " triangles (84 + 50 * " +
@@ -753,7 +762,7 @@ LoadedPoints load_object(const std::string& path, const LoadOptions& options) {
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) {
     throw std::invalid_argument("scale must be positive and finite");
   }
-  const std::string ext = lower(std::filesystem::path(path).extension().string());
+  const std::string ext = lower_extension(path);
   const bool xyz = ext == ".xyz" || ext == ".xyzn";
   if (ext == ".obj" || ext == ".off" || ext == ".stl" || xyz) {
     check_readable(path, "mesh or point cloud file");
