@@ -18,7 +18,7 @@ slicegrasp_strict(slicegrasp_hostfiles)
 add_library(slicegrasp_hostio STATIC mesh_io.cpp mesh_io.hpp io/pointcloud.cpp io/pointcloud.hpp xml_text.hpp
                                      prepare.cpp prepare.hpp gripper_io.cpp gripper_io.hpp
                                      report.cpp report.hpp render/render.cpp render/render.hpp
-                                     scan.cpp scan.hpp)
+                                     scan.cpp scan.hpp complete.cpp complete.hpp)
 add_library(slicegrasp::hostio ALIAS slicegrasp_hostio)
 target_include_directories(slicegrasp_hostio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(slicegrasp_hostio PRIVATE assimp::assimp PUBLIC slicegrasp::core nlohmann_json::nlohmann_json

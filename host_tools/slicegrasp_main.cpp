@@ -5,7 +5,8 @@
 //                        [--contact-model point|soft] [--epsilon-threshold E]
 //                        [--exact-quality] [--gripper FILE.json]
 //                        [--no-refine] [--refine-tolerance M] [--point-radius M]
-//                        [--viewpoint X,Y,Z] [--upsample auto|on|off] [--spacing M]
+//                        [--viewpoint X,Y,Z] [--complete auto|off]
+//                        [--upsample auto|on|off] [--spacing M]
 //                        [--json OUT | --jsonl OUT] [--shard I/N] [--render DIR]
 //   slicegrasp report FILES... [--csv OUT] [--markdown OUT] [--jsonl OUT] [--shard I/N]
 //   slicegrasp gripper --print-default | --check FILE.json
@@ -124,6 +125,7 @@
 #include "io/same_file.hpp"
 #include "io/shown.hpp"
 #include "mesh_io.hpp"
+#include "complete.hpp"
 #include "prepare.hpp"
 #include "refine_cli.hpp"
 #include "render/render.hpp"
@@ -208,6 +210,7 @@ struct PlanArgs {
   bool exact_quality = false;
   std::string viewpoint;        // "x,y,z" in metres (object frame), or empty
   std::string upsample = "auto";
+  std::string complete = "auto"; // box completion of a single-view cloud (complete.hpp)
   double spacing = 0;
   bool no_refine = false;
   double refine_tolerance = 0.1e-3;
@@ -732,6 +735,15 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
       throw hostio::LoadError(file, e.what());
     }
   }
+  if (have_vp && plan.loaded.point_cloud && a.complete == "auto") {
+    // One view of a box shows no face opposite another: the box its seen
+    // faces fix gets its hidden faces sampled (complete.hpp).
+    hostio::BoxCompletionOptions bo;
+    bo.capacity = kMaxPoints;
+    const hostio::BoxCompletion bc = hostio::complete_box_scan(plan.loaded, vp, bo);
+    plan.loaded.notes.push_back("box completion: " + bc.reason +
+                                (bc.completed ? " (--complete off plans the view as seen)" : ""));
+  }
   plan.t_load = seconds_since(t0);
   for (const std::string& note : plan.loaded.notes) {
     notes << "slicegrasp " << cmd << ": " << file << ": " << note << "\n";
@@ -1112,6 +1124,11 @@ int main(int argc, char** argv) {
                    "point cloud without normals point toward it (default: away from the centroid)")
       ->check(xyz_validator())
       ->type_name("X,Y,Z");
+  plan->add_option("--complete", pa.complete,
+                   "With --viewpoint, on a point cloud: 'auto' (default) adds the hidden faces of a box "
+                   "when the cloud is one view of a box; 'off' plans the view as seen")
+      ->check(CLI::IsMember({"auto", "off"}))
+      ->type_name("MODE");
   plan->add_option("--upsample", pa.upsample,
                    "Sample points on a mesh's triangles (face normals): 'auto' (default: when "
                    "the vertex spacing exceeds the finger width), 'on' or 'off'")

@@ -133,7 +133,7 @@ if(TARGET slicegrasp_hostio)
   # Pictures: the SVG parsed (test_render.cpp); the HTML page in headless Chromium
   # (html_screenshot.py; fails when chromium is missing: scripts/install-deps.sh).
   slicegrasp_cli_suites(test_host.render test_render.cpp host.render svg)
-  slicegrasp_cli_suites(test_host.scan test_scan.cpp host scan)
+  slicegrasp_cli_suites(test_host.scan test_scan.cpp host scan scan.complete)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME host.render.html_screenshot
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/html_screenshot.py

@@ -8,15 +8,22 @@
 //     finds force-closure grasps; the best scan grasp, run again through the
 //     contact search and the quality on the FULL mesh, is force closure; its
 //     Q is reported next to the full mesh's best (docs/scan.md has the ratio);
-//   * the command line: `slicegrasp scan` writes a PCD that `plan` reads.
+//   * the command line: `slicegrasp scan` writes a PCD that `plan` reads;
+//   * host.scan.complete: a box seen once gets its hidden faces
+//     (complete.hpp): the frame against the box's axes, every added point
+//     against the box's surface (closed form), the hidden faces covered;
+//     most of the completed scan's best grasps force closure on the full
+//     mesh; a sphere, a cylinder and a box seen face-on left as they are.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "complete.hpp"
 #include "io/pointcloud.hpp"
 #include "prepare.hpp"
 #include "scan.hpp"
@@ -141,6 +148,16 @@ struct Compare {
   bool force_closure = false;
 };
 
+// Plans the full mesh's points (no normals) with the default gripper and
+// parameters into result_a().
+sg::PlanResult& plan_full_mesh(const hio::LoadedPoints& full) {
+  const sg::PointSet fp{full.xyz.data(), nullptr, full.count, 3};
+  sg::PlanResult& rf = result_a();
+  REQUIRE(sg::ok(sg::plan(fp, sg::default_gripper(), sg::PlanParams{}, storage(), &rf)));
+  REQUIRE(rf.num_best > 0);
+  return rf;
+}
+
 // Plans the full mesh and its scan, then evaluates the best scan grasp on the full mesh.
 Compare scan_and_compare(const std::string& mesh, const hio::ScanView& view) {
   Compare out;
@@ -148,11 +165,9 @@ Compare scan_and_compare(const std::string& mesh, const hio::ScanView& view) {
   REQUIRE(!full.triangles.empty());
   out.full_points = full.count;
   const sg::GripperModel g = sg::default_gripper();
-  sg::PlanParams params;
+  const sg::PlanParams params;
   const sg::PointSet fp{full.xyz.data(), nullptr, full.count, 3};
-  sg::PlanResult& rf = result_a();
-  REQUIRE(sg::ok(sg::plan(fp, g, params, storage(), &rf)));
-  REQUIRE(rf.num_best > 0);
+  const sg::PlanResult& rf = plan_full_mesh(full);
   out.q_full_best = static_cast<double>(rf.best[0].quality.q);
 
   const hio::ScanResult sc = hio::simulate_scan(full.triangles, view);
@@ -188,6 +203,118 @@ Compare scan_and_compare(const std::string& mesh, const hio::ScanView& view) {
   return out;
 }
 
+
+// A box: half sizes along its axes (rows, orthonormal, right-handed), centre.
+struct Box {
+  double half[3];
+  double axes[3][3];
+  double centre[3];
+};
+
+// The box's six faces as grids of about `step`, two triangles per cell.
+std::string box_obj(const Box& b, double step) {
+  std::string s, f;
+  int nv = 0;
+  for (int k = 0; k < 3; ++k) {
+    for (const int side : {-1, 1}) {
+      const int u = (k + 1) % 3, w = (k + 2) % 3;
+      const int nu = static_cast<int>(std::round(2 * b.half[u] / step)), nw = static_cast<int>(std::round(2 * b.half[w] / step));
+      const int base = nv + 1;
+      for (int i = 0; i <= nu; ++i) {
+        for (int j = 0; j <= nw; ++j) {
+          double q[3];
+          q[k] = side * b.half[k];
+          q[u] = -b.half[u] + 2 * b.half[u] * i / nu;
+          q[w] = -b.half[w] + 2 * b.half[w] * j / nw;
+          s += "v";
+          for (int c = 0; c < 3; ++c) {
+            s += " " + std::to_string(b.centre[c] + q[0] * b.axes[0][c] + q[1] * b.axes[1][c] + q[2] * b.axes[2][c]);
+          }
+          s += "\n";
+          ++nv;
+        }
+      }
+      const auto id = [&](int i, int j) { return std::to_string(base + i * (nw + 1) + j); };
+      for (int i = 0; i < nu; ++i) {
+        for (int j = 0; j < nw; ++j) {
+          if (side > 0) {
+            f += "f " + id(i, j) + " " + id(i + 1, j) + " " + id(i + 1, j + 1) + "\nf " + id(i, j) + " " + id(i + 1, j + 1) + " " + id(i, j + 1) + "\n";
+          } else {
+            f += "f " + id(i, j) + " " + id(i + 1, j + 1) + " " + id(i + 1, j) + "\nf " + id(i, j) + " " + id(i, j + 1) + " " + id(i + 1, j + 1) + "\n";
+          }
+        }
+      }
+    }
+  }
+  return s + f;
+}
+
+// p in the box's frame (about its centre).
+void box_local(const Box& b, const double* p, double q[3]) {
+  for (int m = 0; m < 3; ++m) {
+    q[m] = 0;
+    for (int c = 0; c < 3; ++c) q[m] += (p[c] - b.centre[c]) * b.axes[m][c];
+  }
+}
+
+// Distance from p to the box's surface (closed form).
+double box_surface_distance(const Box& b, const double* p) {
+  double q[3], out2 = 0, inside = -1e300;
+  box_local(b, p, q);
+  for (int m = 0; m < 3; ++m) {
+    const double d = std::abs(q[m]) - b.half[m];
+    if (d > 0) out2 += d * d;
+    inside = std::max(inside, d);
+  }
+  return out2 > 0 ? std::sqrt(out2) : -inside;
+}
+
+// Face (k, side) of the box faces `eye` (its outward normal points toward it).
+bool box_face_seen(const Box& b, int k, int side, const double* eye) {
+  double dot = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double centre = b.centre[c] + side * b.half[k] * b.axes[k][c];
+    dot += side * b.axes[k][c] * (eye[c] - centre);
+  }
+  return dot > 0;
+}
+
+Box upright_box() {
+  return Box{{0.03, 0.02, 0.05}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0.05}};
+}
+
+// The same box turned 30 degrees about z, then 20 about x, centred at (10, -20, 60) mm.
+Box turned_box() {
+  const double a = 30 * kPi / 180, c = 20 * kPi / 180;
+  const double rz[3][3] = {{std::cos(a), -std::sin(a), 0}, {std::sin(a), std::cos(a), 0}, {0, 0, 1}};
+  const double rx[3][3] = {{1, 0, 0}, {0, std::cos(c), -std::sin(c)}, {0, std::sin(c), std::cos(c)}};
+  Box b{{0.03, 0.02, 0.05}, {}, {0.01, -0.02, 0.06}};
+  for (int m = 0; m < 3; ++m) {
+    for (int i = 0; i < 3; ++i) {
+      double v = 0;  // axis m = column m of rx * rz
+      for (int j = 0; j < 3; ++j) v += rx[i][j] * rz[j][m];
+      b.axes[m][i] = v;
+    }
+  }
+  return b;
+}
+
+hio::LoadedPoints scan_with_normals(const std::string& mesh, const hio::ScanView& view) {
+  const hio::LoadedPoints full = hio::load_object(mesh);
+  const hio::ScanResult sc = hio::simulate_scan(full.triangles, view);
+  hio::LoadedPoints scan;
+  scan.xyz = sc.xyz;
+  scan.count = sc.xyz.size() / 3;
+  scan.point_cloud = true;
+  hio::estimate_cloud_normals(scan, storage().octree, view.eye);
+  return scan;
+}
+
+hio::ScanView view_from(const double eye[3], const double target[3]) {
+  hio::ScanView v;
+  for (int i = 0; i < 3; ++i) v.eye[i] = eye[i], v.target[i] = target[i];
+  return v;
+}
 }  // namespace
 
 TEST_SUITE("host.scan") {
@@ -276,6 +403,245 @@ TEST_CASE("slicegrasp scan writes a PCD that plan reads with the camera as viewp
       slicegrasp_test::run_cli(SLICEGRASP_CLI, {"scan", mesh, "--view", "0,0,0", "--out", pcd});
   CHECK(bad.code == 2);
   CHECK(bad.err.find("the eye is at the target") != std::string::npos);
+  fs::remove(mesh);
+  fs::remove(pcd);
+}
+
+}  // TEST_SUITE
+
+TEST_SUITE("host.scan.complete") {
+
+TEST_CASE("a box seen from a corner: the box's frame, the added points on the hidden faces") {
+  struct Case {
+    std::string name;
+    Box box;
+    double eye[3];
+  };
+  const Case cases[] = {
+      {"upright, from +x +y", upright_box(), {0.30, 0.20, 0.25}},
+      {"upright, from -x +y", upright_box(), {-0.25, 0.30, 0.20}},
+      {"upright, from +x -y", upright_box(), {0.20, -0.30, 0.30}},
+      {"upright, from -x -y, low", upright_box(), {-0.30, -0.20, 0.15}},
+      {"turned 30 deg about z, 20 about x", turned_box(), {0.30, 0.10, 0.30}},
+  };
+  for (const Case& k : cases) {
+    INFO(k.name);
+    const std::string mesh = write_temp("box.obj", box_obj(k.box, 0.0025));
+    int seen = 0;
+    for (int m = 0; m < 3; ++m) {
+      for (const int side : {-1, 1}) seen += box_face_seen(k.box, m, side, k.eye) ? 1 : 0;
+    }
+    REQUIRE(seen == 3);  // a corner view
+    hio::LoadedPoints scan = scan_with_normals(mesh, view_from(k.eye, k.box.centre));
+    const std::size_t before = scan.count;
+    const hio::BoxCompletion bc = hio::complete_box_scan(scan, k.eye);
+    MESSAGE(k.name << ": " << bc.reason << "; " << bc.surface_fraction * 100 << "% of the points on its faces");
+    REQUIRE(bc.completed);
+    CHECK(bc.faces_added == 3);
+    CHECK(scan.count == before + bc.added);
+    CHECK(scan.normals.size() == 3 * scan.count);
+    // The frame: each axis within 2 degrees of one of the box's.
+    for (int m = 0; m < 3; ++m) {
+      double best = 0;
+      for (int t = 0; t < 3; ++t) {
+        double d = 0;
+        for (int c = 0; c < 3; ++c) d += bc.axes[m][c] * k.box.axes[t][c];
+        best = std::max(best, std::abs(d));
+      }
+      CHECK(best >= std::cos(2 * kPi / 180));
+    }
+    // Every added point near the true surface (the scan has 0.5 mm range
+    // noise), on a hidden face, its normal outward there.
+    std::vector<double> dist;
+    std::size_t on_hidden = 0, outward = 0;
+    for (std::size_t i = before; i < scan.count; ++i) {
+      const double* p = &scan.xyz[3 * i];
+      dist.push_back(box_surface_distance(k.box, p));
+      double q[3];
+      box_local(k.box, p, q);
+      int f = 0;  // the face it lies nearest
+      for (int m = 1; m < 3; ++m) {
+        if (k.box.half[m] - std::abs(q[m]) < k.box.half[f] - std::abs(q[f])) f = m;
+      }
+      const int side = q[f] > 0 ? 1 : -1;
+      // On a hidden face: within 1 mm of its plane and inside its outline (a
+      // point on an edge is as near a seen face).
+      bool hidden = false;
+      for (int m = 0; m < 3; ++m) {
+        for (const int sd : {-1, 1}) {
+          if (box_face_seen(k.box, m, sd, k.eye) || std::abs(q[m] - sd * k.box.half[m]) > 0.001) continue;
+          bool inside = true;
+          for (int o = 0; o < 3; ++o) inside = inside && (o == m || std::abs(q[o]) <= k.box.half[o] + 0.001);
+          hidden = hidden || inside;
+        }
+      }
+      on_hidden += hidden ? 1u : 0u;
+      double nd = 0;
+      for (int c = 0; c < 3; ++c) nd += scan.normals[3 * i + static_cast<std::size_t>(c)] * side * k.box.axes[f][c];
+      outward += nd > std::cos(30 * kPi / 180) ? 1u : 0u;
+    }
+    std::sort(dist.begin(), dist.end());
+    const double p95 = dist[dist.size() * 95 / 100], worst = dist.back();
+    MESSAGE(k.name << ": distance of the added points to the box surface: 95% within " << p95 * 1000
+                   << " mm, all within " << worst * 1000 << " mm");
+    CHECK(p95 <= 0.001);
+    CHECK(worst <= 0.0015);
+    CHECK(on_hidden == bc.added);
+    CHECK(static_cast<double>(outward) >= 0.9 * static_cast<double>(bc.added));
+    // The hidden faces are covered: a 5 mm grid on each (3 mm in from its
+    // edges) has an added point within 4 mm of nearly every node.
+    std::size_t nodes = 0, covered = 0;
+    for (int m = 0; m < 3; ++m) {
+      for (const int side : {-1, 1}) {
+        if (box_face_seen(k.box, m, side, k.eye)) continue;
+        const int u = (m + 1) % 3, w = (m + 2) % 3;
+        for (double a = -k.box.half[u] + 0.003; a <= k.box.half[u] - 0.003; a += 0.005) {
+          for (double b = -k.box.half[w] + 0.003; b <= k.box.half[w] - 0.003; b += 0.005) {
+            double q[3];
+            q[m] = side * k.box.half[m], q[u] = a, q[w] = b;
+            double node[3];
+            for (int c = 0; c < 3; ++c) {
+              node[c] = k.box.centre[c] + q[0] * k.box.axes[0][c] + q[1] * k.box.axes[1][c] + q[2] * k.box.axes[2][c];
+            }
+            ++nodes;
+            for (std::size_t i = before; i < scan.count; ++i) {
+              const double* p = &scan.xyz[3 * i];
+              const double dx = p[0] - node[0], dy = p[1] - node[1], dz = p[2] - node[2];
+              if (dx * dx + dy * dy + dz * dz <= 0.004 * 0.004) {
+                ++covered;
+                break;
+              }
+            }
+          }
+        }
+      }
+    }
+    MESSAGE(k.name << ": " << covered << " of " << nodes << " grid nodes on the hidden faces covered");
+    CHECK(static_cast<double>(covered) >= 0.95 * static_cast<double>(nodes));
+    fs::remove(mesh);
+  }
+}
+
+TEST_CASE("the completed box scan: most of its best grasps are force closure on the full mesh") {
+  for (const Box& box : {upright_box(), turned_box()}) {
+    const double eye[3] = {0.30, 0.20, 0.25};
+    const std::string mesh = write_temp("box_plan.obj", box_obj(box, 0.0025));
+    const hio::LoadedPoints full = hio::load_object(mesh);
+    const sg::GripperModel g = sg::default_gripper();
+    const sg::PlanParams params;
+    const sg::PointSet fp{full.xyz.data(), nullptr, full.count, 3};
+    const sg::PlanResult& rf = plan_full_mesh(full);
+
+    hio::LoadedPoints scan = scan_with_normals(mesh, view_from(eye, box.centre));
+    sg::PlanParams scan_params = params;
+    scan_params.classifier.flatness_ratio = hio::kSingleViewFlatnessRatio;
+    sg::PlanResult& rs = result_b();
+    {
+      const sg::PointSet sp{scan.xyz.data(), scan.normals.data(), scan.count, 3};
+      REQUIRE(sg::ok(sg::plan(sp, g, scan_params, storage(), &rs)));
+      MESSAGE("as seen: " << scan.count << " points, both fingers " << rs.contacts.both_fingers
+                          << ", force closure " << rs.force_closure);
+    }
+    const hio::BoxCompletion bc = hio::complete_box_scan(scan, eye);
+    MESSAGE(bc.reason);
+    REQUIRE(bc.completed);
+    const sg::PointSet sp{scan.xyz.data(), scan.normals.data(), scan.count, 3};
+    REQUIRE(sg::ok(sg::plan(sp, g, scan_params, storage(), &rs)));
+    MESSAGE("completed: " << scan.count << " points, both fingers " << rs.contacts.both_fingers
+                          << ", force closure " << rs.force_closure);
+    REQUIRE(rs.num_best > 0);
+    REQUIRE(rs.best[0].quality.force_closure);
+    // The completed scan's best grasps, on the full mesh: contact search and
+    // quality with the full object's centre of gravity and rho. Most are
+    // force closure there; contacts near an edge of the box can lose it (the
+    // mesh's normals there are estimated across two faces).
+    sg::PlannerScratch& st = storage();
+    REQUIRE(sg::ok(st.octree.build(fp, params.octree)));
+    std::size_t fc = 0;
+    double best_q = 0;
+    for (std::size_t b = 0; b < rs.num_best; ++b) {
+      sg::GraspContacts c;
+      REQUIRE(sg::ok(sg::find_contacts(st.octree, g, rs.best[b].candidate, params.slice, &c)));
+      CHECK(c.outcome == sg::Outcome::kBothFingers);
+      sg::GraspQuality q;
+      REQUIRE(sg::ok(sg::evaluate_grasp(c, rf.cog, rf.rho, params.quality, st.hull, st.wrenches, &q)));
+      MESSAGE("  rank " << b + 1 << ": Q " << rs.best[b].quality.q << " on the completed scan, " << q.q
+                        << std::string(q.force_closure ? " (force closure)" : " (not force closure)") << " on the full mesh");
+      if (q.force_closure) ++fc, best_q = std::max(best_q, static_cast<double>(q.q));
+    }
+    const double full_best = static_cast<double>(rf.best[0].quality.q);
+    MESSAGE(fc << " of the best " << rs.num_best << " force closure on the full mesh; the best of them Q " << best_q
+               << ", the full mesh's best " << full_best << " (ratio " << best_q / full_best << ")");
+    CHECK(2 * fc > rs.num_best);
+    CHECK(best_q >= 0.6 * full_best);
+    fs::remove(mesh);
+  }
+}
+
+TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a cloud without normals") {
+  const double origin[3] = {0, 0, 0}, eye_s[3] = {0.30, 0.10, 0.15};
+  const std::string sphere = write_temp("c_sphere.obj", sphere_obj(0.04, 60, 120));
+  hio::LoadedPoints s = scan_with_normals(sphere, view_from(eye_s, origin));
+  const std::size_t ns = s.count;
+  hio::BoxCompletion bc = hio::complete_box_scan(s, eye_s);
+  MESSAGE("sphere: " << bc.reason);
+  CHECK_FALSE(bc.box_like);
+  CHECK_FALSE(bc.completed);
+  CHECK(s.count == ns);
+  CHECK(bc.reason.find("not a box") != std::string::npos);
+
+  const double eye_c[3] = {0.30, 0.12, 0.20}, target_c[3] = {0, 0, 0.06};
+  const std::string cyl = write_temp("c_cyl.obj", cylinder_obj(0.035, 0.12, 0.0025, 0.0025, 96));
+  hio::LoadedPoints cy = scan_with_normals(cyl, view_from(eye_c, target_c));
+  const std::size_t nc = cy.count;
+  bc = hio::complete_box_scan(cy, eye_c);
+  MESSAGE("cylinder: " << bc.reason);
+  CHECK_FALSE(bc.completed);
+  CHECK(cy.count == nc);
+
+  // Straight down onto the top: one face, no depth seen.
+  const Box box = upright_box();
+  const double eye_top[3] = {0, 0, 0.4};
+  const std::string bm = write_temp("c_box.obj", box_obj(box, 0.0025));
+  hio::ScanView top = view_from(eye_top, box.centre);
+  top.up[0] = 1, top.up[2] = 0;
+  hio::LoadedPoints b = scan_with_normals(bm, top);
+  const std::size_t nb = b.count;
+  bc = hio::complete_box_scan(b, eye_top);
+  MESSAGE("box face-on: " << bc.reason);
+  CHECK(bc.box_like);
+  CHECK_FALSE(bc.completed);
+  CHECK(b.count == nb);
+  CHECK(bc.reason.find("no seen face shows the depth behind the face opposite -axis 1") != std::string::npos);
+
+  b.normals.clear();
+  CHECK_THROWS_WITH_AS(hio::complete_box_scan(b, eye_top), doctest::Contains("needs one normal per point"),
+                       std::invalid_argument);
+  fs::remove(sphere);
+  fs::remove(cyl);
+  fs::remove(bm);
+}
+
+TEST_CASE("slicegrasp plan --viewpoint completes a box scan; --complete off plans it as seen") {
+  const Box box = upright_box();
+  const std::string mesh = write_temp("cli_box.obj", box_obj(box, 0.0025));
+  const std::string pcd = write_temp("cli_box.pcd", "");
+  REQUIRE(slicegrasp_test::run_cli(SLICEGRASP_CLI, {"scan", mesh, "--view", "0.3,0.2,0.25", "--target", "0,0,0.05",
+                                                    "--out", pcd})
+              .code == 0);
+  const slicegrasp_test::CliRun on = slicegrasp_test::run_cli(SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", "0.3,0.2,0.25"});
+  CHECK(on.code == 0);
+  CHECK_MESSAGE(on.err.find("box completion: a 59") != std::string::npos, on.err);
+  CHECK(on.err.find("box seen from one side: its 3 hidden faces added") != std::string::npos);
+  CHECK(on.out.find("found 0\n") == std::string::npos);
+  const slicegrasp_test::CliRun off =
+      slicegrasp_test::run_cli(SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", "0.3,0.2,0.25", "--complete", "off"});
+  CHECK(off.code == 0);
+  CHECK(off.err.find("box completion") == std::string::npos);
+  const slicegrasp_test::CliRun bad =
+      slicegrasp_test::run_cli(SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", "0.3,0.2,0.25", "--complete", "mirror"});
+  CHECK(bad.code == 2);
+  CHECK(bad.err.find("--complete") != std::string::npos);
   fs::remove(mesh);
   fs::remove(pcd);
 }
