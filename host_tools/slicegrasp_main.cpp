@@ -38,6 +38,10 @@
 //                box_aligned (ambiguous axes turned to the smallest box), extent_lo, extent_hi (along e1..e3 from the centroid), rho
 //                (max distance of a point to the centroid), radius_about_e1,
 //                radius_about_e3}
+//   completion  null, or with --viewpoint on a cloud the box completion
+//                (complete.hpp): {box_like, completed, reason, axes, lo, hi,
+//                normal_fraction, surface_fraction, faces_added,
+//                points_added, spacing_m}
 //   gripper     every field of GripperModel (gripper.hpp), name_unit:
 //                {palm_width_m, palm_depth_m, palm_thickness_m,
 //                 finger_spacing_m, finger {knuckle_height_m, knuckle_width_m,
@@ -253,6 +257,8 @@ struct Plan {
   double t_load = 0, t_storage = 0, t_plan = 0;
   sg::cli::RefineOptions refine_options;
   sg::cli::RefineOutput refined;  // the best grasps refined on the mesh (issue #5)
+  bool completion_tried = false;  // --viewpoint on a cloud, --complete auto
+  hostio::BoxCompletion completion;  // complete.hpp
 };
 
 std::string count_text(std::size_t n, const char* one, const char* many) {
@@ -532,6 +538,23 @@ Json to_json(const Plan& p) {
   o["radius_about_e1"] = ob.radius_about_e1;
   o["radius_about_e3"] = ob.radius_about_e3;
   j["object"] = o;
+  if (p.completion_tried) {
+    const hostio::BoxCompletion& c = p.completion;
+    const auto row = [](const double* v) { return Json::array({v[0], v[1], v[2]}); };
+    j["completion"] = Json{{"box_like", c.box_like},
+                           {"completed", c.completed},
+                           {"reason", c.reason},
+                           {"axes", Json::array({row(c.axes[0]), row(c.axes[1]), row(c.axes[2])})},
+                           {"lo", row(c.lo)},
+                           {"hi", row(c.hi)},
+                           {"normal_fraction", c.normal_fraction},
+                           {"surface_fraction", c.surface_fraction},
+                           {"faces_added", c.faces_added},
+                           {"points_added", c.added},
+                           {"spacing_m", c.spacing_m}};
+  } else {
+    j["completion"] = nullptr;
+  }
   j["gripper"] = gripper_json(p.gripper);
   j["evaluation"] = Json{{"mu", fr.mu},
                          {"cone_edges", fr.cone_edges},
@@ -740,7 +763,9 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
     // faces fix gets its hidden faces sampled (complete.hpp).
     hostio::BoxCompletionOptions bo;
     bo.capacity = kMaxPoints;
-    const hostio::BoxCompletion bc = hostio::complete_box_scan(plan.loaded, vp, bo);
+    plan.completion = hostio::complete_box_scan(plan.loaded, vp, bo);
+    plan.completion_tried = true;
+    const hostio::BoxCompletion& bc = plan.completion;
     plan.loaded.notes.push_back("box completion: " + bc.reason +
                                 (bc.completed ? " (--complete off plans the view as seen)" : ""));
   }

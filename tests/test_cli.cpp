@@ -140,8 +140,8 @@ Json parse_plan(const Run& r) {
   Json j;
   REQUIRE_NOTHROW(j = Json::parse(r.out));
   CHECK(j.at("schema") == "slicegrasp.plan/1");
-  for (const char* k : {"schema", "version", "file", "scale", "object", "gripper", "evaluation",
-                        "pool", "summary", "timing_s", "grasps"}) {
+  for (const char* k : {"schema", "version", "file", "scale", "object", "completion", "gripper",
+                        "evaluation", "pool", "summary", "timing_s", "grasps"}) {
     CHECK_MESSAGE(j.contains(k), k);
   }
   for (const char* k : {"points", "class", "centroid", "axes", "eigenvalues", "extent_lo",

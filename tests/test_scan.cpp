@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "complete.hpp"
 #include "io/pointcloud.hpp"
 #include "prepare.hpp"
@@ -638,6 +640,27 @@ TEST_CASE("slicegrasp plan --viewpoint completes a box scan; --complete off plan
       slicegrasp_test::run_cli(SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", "0.3,0.2,0.25", "--complete", "off"});
   CHECK(off.code == 0);
   CHECK(off.err.find("box completion") == std::string::npos);
+  // The JSON says what was added; the added points are planned on.
+  const slicegrasp_test::CliRun js =
+      slicegrasp_test::run_cli(SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", "0.3,0.2,0.25", "--json", "-"});
+  REQUIRE(js.code == 0);
+  const std::size_t seen = hio::load_object(pcd).count;
+  const nlohmann::json j = nlohmann::json::parse(js.out);
+  const nlohmann::json& c = j.at("completion");
+  CHECK(c.at("box_like") == true);
+  CHECK(c.at("completed") == true);
+  CHECK(c.at("faces_added") == 3);
+  CHECK(j.at("object").at("points").get<std::size_t>() == seen + c.at("points_added").get<std::size_t>());
+  CHECK(c.at("reason").get<std::string>().find("its 3 hidden faces added") != std::string::npos);
+  for (int a = 0; a < 3; ++a) {
+    CHECK(c.at("hi")[static_cast<std::size_t>(a)].get<double>() > c.at("lo")[static_cast<std::size_t>(a)].get<double>());
+  }
+  const slicegrasp_test::CliRun js_off = slicegrasp_test::run_cli(
+      SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", "0.3,0.2,0.25", "--complete", "off", "--json", "-"});
+  REQUIRE(js_off.code == 0);
+  const nlohmann::json j_off = nlohmann::json::parse(js_off.out);
+  CHECK(j_off.at("completion").is_null());
+  CHECK(j_off.at("object").at("points").get<std::size_t>() == seen);
   const slicegrasp_test::CliRun bad =
       slicegrasp_test::run_cli(SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", "0.3,0.2,0.25", "--complete", "mirror"});
   CHECK(bad.code == 2);
