@@ -23,6 +23,11 @@ constexpr std::size_t kCandidates = 512;
 constexpr double kTail = 0.01;
 // A second face must hold this much of the sampled normals to fix the frame.
 constexpr double kMinFaceFraction = 0.02;
+// cos 85 degrees: a face seen more obliquely does not fix the box's extents
+// (host.scan.complete's corner views show faces at up to 82 degrees, whose
+// extents are right; a 150 x 70 x 8 mm plate seen from 2 cm above its plane
+// shows its top at 92 degrees, and 44 of its 70 mm).
+constexpr double kMinIncidenceCos = 0.08716;
 
 using Vec3 = Eigen::Vector3d;
 
@@ -249,6 +254,20 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
       known[k][side] = true;
     }
   }
+  // A face seen at a grazing angle shows only its near part (its far points
+  // thin out and end before its edge): it fixes its plane, not the box's
+  // extent along it. Its median cosine of incidence must be kMinIncidenceCos.
+  const Vec3 eye = R * Vec3(viewpoint[0], viewpoint[1], viewpoint[2]);
+  bool frontal[6] = {};
+  for (int j = 0; j < 6; ++j) {
+    const std::vector<std::size_t>& f = face[static_cast<std::size_t>(j)];
+    if (f.size() < kMinPoints) continue;
+    Vec3 m = Vec3::Zero();
+    m[j / 2] = j % 2 ? 1 : -1;
+    std::vector<double> c;
+    for (const std::size_t i : f) c.push_back(m.dot((eye - local[i]).normalized()));
+    frontal[j] = quantile(c, 0.5) >= kMinIncidenceCos;
+  }
   for (int k = 0; k < 3; ++k) {
     for (int side = 0; side < 2; ++side) {
       if (known[k][side]) continue;
@@ -256,7 +275,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
       double edge = side ? -1e300 : 1e300;
       for (int j = 0; j < 6; ++j) {
         const std::vector<std::size_t>& f = face[static_cast<std::size_t>(j)];
-        if (j / 2 == k || f.size() < kMinPoints) continue;
+        if (j / 2 == k || f.size() < kMinPoints || !frontal[j]) continue;
         std::vector<double> c;
         for (const std::size_t i : f) c.push_back(local[i][k]);
         const double e = quantile(c, side ? 1 - kEdge : kEdge);
@@ -276,7 +295,6 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   // The hidden faces: those the viewpoint is behind. Each is sampled as a grid
   // at the seen faces' spacing, when its plane and its sides are known and
   // the box has depth across it.
-  const Vec3 eye = R * Vec3(viewpoint[0], viewpoint[1], viewpoint[2]);
   double spacing = 0;
   {
     std::size_t most = 0;

@@ -25,7 +25,9 @@
 //     cylinder's scan fails both (host.scan.complete: 27% / 21% and 56% / 52%);
 //   * the planes: a seen face's is the median of its points along its axis;
 //     a side no face shows is the farthest extent (0.5% quantile) of the
-//     faces at right angles to it;
+//     faces at right angles to it, of those seen within 85 degrees of face-on
+//     (median incidence): a face seen at a more grazing angle shows only its
+//     near part, its far points thinning out before its edge;
 //   * a hidden face (the viewpoint behind its plane) is sampled as a grid at
 //     the seen faces' spacing (0.5 to 5 mm), with its outward normal, when
 //     both planes across it and its four sides are known: a box seen face-on

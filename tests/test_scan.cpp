@@ -580,7 +580,7 @@ TEST_CASE("the completed box scan: most of its best grasps are force closure on 
   }
 }
 
-TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a cloud without normals") {
+TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a plate seen edge-on, a cloud without normals") {
   const double origin[3] = {0, 0, 0}, eye_s[3] = {0.30, 0.10, 0.15};
   const std::string sphere = write_temp("c_sphere.obj", sphere_obj(0.04, 60, 120));
   hio::LoadedPoints s = scan_with_normals(sphere, view_from(eye_s, origin));
@@ -615,6 +615,20 @@ TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a cloud with
   CHECK_FALSE(bc.completed);
   CHECK(b.count == nb);
   CHECK(bc.reason.find("no seen face shows the depth behind the face opposite -axis 1") != std::string::npos);
+
+  // A 150 x 70 x 8 mm plate on the table, seen from 2 cm above its plane: its
+  // top, at 92 degrees' incidence, shows 44 of its 70 mm, which once made a
+  // 44 mm-deep box of it. A face seen so obliquely fixes no extent.
+  const Box plate{{0.035, 0.075, 0.004}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0.004}};
+  const double eye_low[3] = {0.4, 0, 0.02}, target_low[3] = {0, 0, 0.02};
+  const std::string pm = write_temp("c_plate.obj", box_obj(plate, 0.0025));
+  hio::LoadedPoints pl = scan_with_normals(pm, view_from(eye_low, target_low));
+  const std::size_t np = pl.count;
+  bc = hio::complete_box_scan(pl, eye_low);
+  MESSAGE("plate seen edge-on: " << bc.reason);
+  CHECK_FALSE(bc.completed);
+  CHECK(pl.count == np);
+  fs::remove(pm);
 
   b.normals.clear();
   CHECK_THROWS_WITH_AS(hio::complete_box_scan(b, eye_top), doctest::Contains("needs one normal per point"),
