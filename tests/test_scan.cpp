@@ -581,39 +581,37 @@ TEST_CASE("the completed box scan: most of its best grasps are force closure on 
 }
 
 TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a plate seen edge-on, a cloud without normals") {
+  // Scans `obj` from eye toward target, completes, and checks that nothing was added.
+  const auto left_as_seen = [](const char* name, const std::string& obj, const double eye[3], const double target[3],
+                               const double up[3]) {
+    const std::string mesh = write_temp(std::string("c_") + name + ".obj", obj);
+    hio::ScanView v = view_from(eye, target);
+    for (int i = 0; i < 3; ++i) v.up[i] = up[i];
+    hio::LoadedPoints scan = scan_with_normals(mesh, v);
+    const std::size_t n = scan.count;
+    const hio::BoxCompletion bc = hio::complete_box_scan(scan, eye);
+    MESSAGE(name << ": " << bc.reason);
+    CHECK_FALSE(bc.completed);
+    CHECK(scan.count == n);
+    CHECK(bc.added == 0);
+    fs::remove(mesh);
+    return bc;
+  };
+  const double z_up[3] = {0, 0, 1}, x_up[3] = {1, 0, 0};
   const double origin[3] = {0, 0, 0}, eye_s[3] = {0.30, 0.10, 0.15};
-  const std::string sphere = write_temp("c_sphere.obj", sphere_obj(0.04, 60, 120));
-  hio::LoadedPoints s = scan_with_normals(sphere, view_from(eye_s, origin));
-  const std::size_t ns = s.count;
-  hio::BoxCompletion bc = hio::complete_box_scan(s, eye_s);
-  MESSAGE("sphere: " << bc.reason);
+  hio::BoxCompletion bc = left_as_seen("sphere", sphere_obj(0.04, 60, 120), eye_s, origin, z_up);
   CHECK_FALSE(bc.box_like);
-  CHECK_FALSE(bc.completed);
-  CHECK(s.count == ns);
   CHECK(bc.reason.find("not a box") != std::string::npos);
 
   const double eye_c[3] = {0.30, 0.12, 0.20}, target_c[3] = {0, 0, 0.06};
-  const std::string cyl = write_temp("c_cyl.obj", cylinder_obj(0.035, 0.12, 0.0025, 0.0025, 96));
-  hio::LoadedPoints cy = scan_with_normals(cyl, view_from(eye_c, target_c));
-  const std::size_t nc = cy.count;
-  bc = hio::complete_box_scan(cy, eye_c);
-  MESSAGE("cylinder: " << bc.reason);
-  CHECK_FALSE(bc.completed);
-  CHECK(cy.count == nc);
+  bc = left_as_seen("cylinder", cylinder_obj(0.035, 0.12, 0.0025, 0.0025, 96), eye_c, target_c, z_up);
+  CHECK_FALSE(bc.box_like);
 
   // Straight down onto the top: one face, no depth seen.
   const Box box = upright_box();
   const double eye_top[3] = {0, 0, 0.4};
-  const std::string bm = write_temp("c_box.obj", box_obj(box, 0.0025));
-  hio::ScanView top = view_from(eye_top, box.centre);
-  top.up[0] = 1, top.up[2] = 0;
-  hio::LoadedPoints b = scan_with_normals(bm, top);
-  const std::size_t nb = b.count;
-  bc = hio::complete_box_scan(b, eye_top);
-  MESSAGE("box face-on: " << bc.reason);
+  bc = left_as_seen("box_face_on", box_obj(box, 0.0025), eye_top, box.centre, x_up);
   CHECK(bc.box_like);
-  CHECK_FALSE(bc.completed);
-  CHECK(b.count == nb);
   CHECK(bc.reason.find("no seen face shows the depth behind the face opposite -axis 1") != std::string::npos);
 
   // A 150 x 70 x 8 mm plate on the table, seen from 2 cm above its plane: its
@@ -621,20 +619,15 @@ TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a plate seen
   // 44 mm-deep box of it. A face seen so obliquely fixes no extent.
   const Box plate{{0.035, 0.075, 0.004}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0.004}};
   const double eye_low[3] = {0.4, 0, 0.02}, target_low[3] = {0, 0, 0.02};
-  const std::string pm = write_temp("c_plate.obj", box_obj(plate, 0.0025));
-  hio::LoadedPoints pl = scan_with_normals(pm, view_from(eye_low, target_low));
-  const std::size_t np = pl.count;
-  bc = hio::complete_box_scan(pl, eye_low);
-  MESSAGE("plate seen edge-on: " << bc.reason);
-  CHECK_FALSE(bc.completed);
-  CHECK(pl.count == np);
-  fs::remove(pm);
+  left_as_seen("plate_edge_on", box_obj(plate, 0.0025), eye_low, target_low, z_up);
 
+  const std::string bm = write_temp("c_box.obj", box_obj(box, 0.0025));
+  hio::ScanView top = view_from(eye_top, box.centre);
+  top.up[0] = 1, top.up[2] = 0;
+  hio::LoadedPoints b = scan_with_normals(bm, top);
   b.normals.clear();
   CHECK_THROWS_WITH_AS(hio::complete_box_scan(b, eye_top), doctest::Contains("needs one normal per point"),
                        std::invalid_argument);
-  fs::remove(sphere);
-  fs::remove(cyl);
   fs::remove(bm);
 }
 
