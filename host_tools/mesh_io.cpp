@@ -1125,7 +1125,10 @@ std::string obj_index_problem(const std::string& field, std::int64_t* index) {
 // read as nothing). Positive indices may
 // point forward (assimp resolves them once the file is read), so they are
 // checked against the file's vertex count at its end. A line ending in '\'
-// goes on on the next one, as assimp reads it. Throws LoadError naming the line.
+// goes on on the next one, joined with nothing between, as assimp reads it.
+// assimp takes a statement's keyword from the line's first byte and skips an
+// indented one silently, so an indented v, vt, vn, f, l or p is refused.
+// Throws LoadError naming the line.
 void check_obj_faces(const std::string& path) {
   if (lower_extension(path) != ".obj") return;
   std::ifstream in(path, std::ios::binary);
@@ -1146,13 +1149,22 @@ void check_obj_faces(const std::string& path) {
     const std::size_t statement_line = lineno;
     while (continued(line) && std::getline(in, more)) {
       ++lineno;
-      line += " " + more;
+      line += more;  // as assimp joins them: "f 1 2 1\" + "0" is "f 1 2 10"
     }
     std::istringstream ls(line);
     std::string tok;
-    if (!(ls >> tok) || (tok != "f" && tok != "v" && tok != "l" && tok != "p")) continue;
-    const std::string statement = tok;
+    if (!(ls >> tok)) continue;
     const std::string at = "line " + std::to_string(statement_line) + ": ";
+    if (line[0] == ' ' || line[0] == '\t') {
+      // assimp reads a statement's keyword from the line's first byte only.
+      if (tok == "f" || tok == "v" || tok == "l" || tok == "p" || tok == "vt" || tok == "vn") {
+        throw LoadError(path, at + "an indented '" + tok + "' statement, which assimp skips without a word " +
+                                  "(remove the spaces before it)");
+      }
+      continue;
+    }
+    if (tok != "f" && tok != "v" && tok != "l" && tok != "p") continue;
+    const std::string statement = tok;
     if (tok == "v") {
       ++vertices;
       // assimp reads a word as 0 and later calls the file's faces out of range,

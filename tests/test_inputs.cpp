@@ -485,6 +485,7 @@ TEST_CASE("ASCII STL: 'solid' after spaces loads; other first lines name what th
   // assimp skips spaces and tabs before the keyword; the size check once
   // refused this file as a binary STL of the wrong size.
   CHECK(hio::load_object(t.write("lead.stl", " \t solid tet\n" + body)).count == 4);
+  CHECK(hio::load_object(t.write("bom.stl", "\xEF\xBB\xBFsolid tet\n" + body)).count == 4);
   std::string e = load_error(t.write("upper.stl", "SOLID tet\n" + body));
   CHECK_MESSAGE(contains(e, "ASCII STL: the keyword 'SOLID' must be written 'solid', in lower case"), e);
   e = load_error(t.write("blank.stl", "\nsolid tet\n" + body));

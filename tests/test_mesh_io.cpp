@@ -689,6 +689,24 @@ TEST_CASE("generated broken files") {
             "line 3: 'f' vertex reference 3 '-3' counts back past the first vertex: only 2 vertices come before");
     refused("line.obj", tet + "f 1 2 3\nl 1 7\n" + rest, "line 8: 'l' vertex reference '7' is past the file's last vertex");
     refused("point.obj", tet + "f 1 2 3\np 0\n" + rest, "line 8: 'p' vertex reference 1 '0'");
+    // assimp joins a continued line to the next with nothing between: 1\ + 0 is 10.
+    std::string ten = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\n";
+    for (int v = 5; v <= 10; ++v) ten += "v 0." + std::to_string(v) + " 0.01 0.02\n";
+    const LoadedPoints joined = load_points(t.write("join.obj", ten + "f 1 2 1\\\n0\nf 1 3 4\nf 2 3 4\n"));
+    CHECK(joined.count == 5);  // vertices 1-4 and 10
+    bool has_tenth = false;  // (0.1, 0.01, 0.02), as assimp's 32-bit floats hold it
+    for (std::size_t i = 0; i < joined.count; ++i) {
+      has_tenth = has_tenth || (std::abs(joined.xyz[3 * i] - 0.1) < 1e-6 && std::abs(joined.xyz[3 * i + 1] - 0.01) < 1e-6 &&
+                                std::abs(joined.xyz[3 * i + 2] - 0.02) < 1e-6);
+    }
+    CHECK(has_tenth);
+    refused("join2.obj", tet + "f 1 2\\\n3\n" + rest, "line 7: face statement 'f' with 2 vertex indices");
+    // assimp reads a statement's keyword from the line's first byte: an
+    // indented face or vertex is skipped without a word.
+    refused("indent_f.obj", tet + "f 1 2 3\n  f 1 2 4\n" + rest,
+            "line 8: an indented 'f' statement, which assimp skips without a word");
+    refused("indent_v.obj", "v 0 0 0\n\tv 9 9 9\n" + tet + rest, "line 2: an indented 'v' statement");
+    CHECK(load_points(t.write("indent_comment.obj", tet + "  # an indented comment\n" + rest)).count == 4);
     // A continued statement is named by its first line.
     refused("cont.obj", tet + "f 1 2 \\\n9\n" + rest, "line 7: 'f' vertex reference '9' is past the file's last vertex");
   }

@@ -704,8 +704,8 @@ std::string utf16_to_utf8(const std::string& d) {
 // triangle; assimp says only "Failed to determine STL storage representation"
 // when the size does not match. An ASCII STL starts with "solid" (a binary
 // one may too: then the size decides). assimp reads a file of exactly the
-// binary size as binary, else one whose first line starts, after spaces or
-// tabs, with "solid" in lower case as ASCII; everything else it refuses with
+// binary size as binary, else one whose first line starts, after a UTF-8
+// byte-order mark, spaces or tabs, with "solid" in lower case as ASCII; everything else it refuses with
 // that message, which is replaced here by one naming what the file starts with.
 void check_stl_size(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -724,6 +724,7 @@ void check_stl_size(const std::string& path) {
     text = c >= 0x20 || c == '\n' || c == '\r' || c == '\t' || c == '\f' || c == '\v';
   }
   std::size_t lead = 0;
+  if (got >= 3 && std::memcmp(head, "\xEF\xBB\xBF", 3) == 0) lead = 3;  // a UTF-8 BOM, which assimp skips
   while (lead < got && (head[lead] == ' ' || head[lead] == '\t')) ++lead;
   const std::string start(head + lead, std::min<std::size_t>(got - lead, 5));
   if (start == "solid" && text) return;
