@@ -28,6 +28,10 @@ constexpr double kMinFaceFraction = 0.02;
 // extents are right; a 150 x 70 x 8 mm plate seen from 2 cm above its plane
 // shows its top at 92 degrees, and 44 of its 70 mm).
 constexpr double kMinIncidenceCos = 0.08716;
+// The corner test of a seen face (see there).
+constexpr double kCorner = 0.15;
+constexpr double kMinCornerRatio = 0.4;
+constexpr std::size_t kMinCornerPoints = 200;
 
 using Vec3 = Eigen::Vector3d;
 
@@ -48,9 +52,11 @@ double quantile(std::vector<double>& v, double f) {
   return v[static_cast<std::size_t>(r)];
 }
 
-// The axis (a unit vector, up to sign) that the most of `normals` lie within
+// The direction (a unit vector) that the most of `normals` lie within
 // acos(cos_tol) of, among those for which `allowed` holds: each allowed
-// normal of a stride votes. Returns false when fewer than `min_votes` agree.
+// normal of a stride votes. Signed: a face's normals, oriented toward the
+// viewpoint, agree in sign, and the opposite face (when a cloud shows both)
+// is another face. Returns false when fewer than `min_votes` agree.
 template <class Allowed>
 bool dominant_normal(const std::vector<Vec3>& normals, double cos_tol, std::size_t min_votes, Allowed allowed,
                      Vec3* axis) {
@@ -59,13 +65,14 @@ bool dominant_normal(const std::vector<Vec3>& normals, double cos_tol, std::size
   for (const std::size_t c : cand) {
     if (!allowed(normals[c])) continue;
     std::size_t votes = 0;
-    for (const Vec3& n : normals) votes += std::abs(n.dot(normals[c])) >= cos_tol ? 1u : 0u;
+    for (const Vec3& n : normals) votes += n.dot(normals[c]) >= cos_tol ? 1u : 0u;
     if (votes > best_votes) best_votes = votes, *axis = normals[c];
   }
   return best_votes >= min_votes && best_votes > 0;
 }
 
-// The normal of the face whose normals lie within acos(cos_tol) of `axis`:
+// The normal of the face whose normals lie within acos(cos_tol) of `axis`
+// (signed, as in dominant_normal()):
 // the least principal direction of those points' positions, fitted twice,
 // the second time without the points farther than `plane_tol` from the
 // first plane (a face's points fix its plane far better than their normals,
@@ -74,7 +81,7 @@ Vec3 fit_face(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
               double plane_tol) {
   std::vector<std::size_t> in;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (std::abs(normals[i].dot(axis)) >= cos_tol) in.push_back(i);
+    if (normals[i].dot(axis) >= cos_tol) in.push_back(i);
   }
   for (int pass = 0; pass < 2 && in.size() >= 3; ++pass) {
     Vec3 c = Vec3::Zero();
@@ -180,8 +187,11 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   if (dominant_normal(ns, cos_tol, std::max<std::size_t>(min_votes, kMinPoints),
                       [&](const Vec3& m) { return std::abs(m.dot(a1)) <= sin_tol; }, &a2)) {
     a2 = fit_face(ps, ns, a2, cos_tol, plane_tol);
-    a2 = (a2 - a2.dot(a1) * a1).normalized();
-  } else {
+  }
+  const Vec3 a2_perp = a2 - a2.dot(a1) * a1;
+  if (std::abs(a2.dot(a1)) <= sin_tol && a2_perp.norm() > 0.5) {
+    a2 = a2_perp.normalized();
+  } else {  // no second face at right angles to the first (or its fit turned toward it)
     a2 = min_area_side(ps, a1);
   }
   R.row(0) = a1.transpose();
@@ -292,6 +302,40 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   for (int k = 0; k < 3; ++k) out.lo[k] = lo[k], out.hi[k] = hi[k];
   const std::string fitted = mm(size[0]) + " x " + mm(size[1]) + " x " + mm(size[2]) + " mm";
 
+  // A seen face of a box fills its rectangle to the corners; a cylinder's cap
+  // seen from above is a disc, whose square's corners are empty (and passes
+  // both box tests, its side seen at a grazing angle). In each frontal face
+  // with kMinCornerPoints, the four corner squares (kCorner of each side)
+  // hold 4 kCorner^2 of a uniform rectangle's points (9%), and none of a
+  // disc's: at least kMinCornerRatio of that share must be there.
+  double least = 1e300;
+  int least_face = -1;
+  for (int j = 0; j < 6; ++j) {
+    const std::vector<std::size_t>& f = face[static_cast<std::size_t>(j)];
+    if (f.size() < kMinCornerPoints || !frontal[j]) continue;
+    const int k = j / 2, u = (k + 1) % 3, w = (k + 2) % 3;
+    if (!(size[u] > 0 && size[w] > 0)) continue;
+    const double cu = kCorner * size[u], cw = kCorner * size[w];
+    std::size_t in_corners = 0;
+    for (const std::size_t i : f) {
+      const Vec3& q = local[i];
+      const bool edge_u = q[u] < lo[u] + cu || q[u] > hi[u] - cu, edge_w = q[w] < lo[w] + cw || q[w] > hi[w] - cw;
+      in_corners += edge_u && edge_w ? 1u : 0u;
+    }
+    const double ratio =
+        static_cast<double>(in_corners) / (4 * kCorner * kCorner * static_cast<double>(f.size()));
+    if (ratio < least) least = ratio, least_face = j;
+  }
+  out.corner_ratio = least_face < 0 ? 0 : least;
+  if (least_face >= 0 && least < kMinCornerRatio) {
+    out.box_like = false;
+    out.reason = "not completed: not a box (the corners of the face normal to " +
+                 std::string(least_face % 2 ? "+" : "-") + "axis " + std::to_string(least_face / 2 + 1) + " hold " +
+                 percent(least) + " of a rectangle's share of its points, " + percent(kMinCornerRatio) +
+                 " needed: a disc's hold none)";
+    return out;
+  }
+
   // The hidden faces: those the viewpoint is behind. Each is sampled as a grid
   // at the seen faces' spacing, when its plane and its sides are known and
   // the box has depth across it.
@@ -310,7 +354,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
     int k, side;
   };
   std::vector<Hidden> hidden;
-  std::string no_depth, no_sides;  // the hidden faces left out, as "-axis 1, +axis 2"
+  std::string no_depth, no_sides, occupied;  // the hidden faces left out, as "-axis 1, +axis 2"
   const auto name = [](int k, int side) { return std::string(side ? "+" : "-") + "axis " + std::to_string(k + 1); };
   const auto add = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : ", ") + item; };
   for (int k = 0; k < 3; ++k) {
@@ -323,7 +367,22 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
       } else if (!known[u][0] || !known[u][1] || !known[w][0] || !known[w][1]) {
         add(no_sides, name(k, side));
       } else {
-        hidden.push_back({k, side});
+        // Points on it, away from its edges (where the seen faces meet it):
+        // the cloud is not one view, and the face is not hidden.
+        const double iu = std::min(2 * tol, 0.25 * size[u]), iw = std::min(2 * tol, 0.25 * size[w]);
+        std::size_t on = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const Vec3& q = local[i];
+          on += std::abs(q[k] - plane) <= tol && q[u] > lo[u] + iu && q[u] < hi[u] - iu && q[w] > lo[w] + iw &&
+                        q[w] < hi[w] - iw
+                    ? 1u
+                    : 0u;
+        }
+        if (on >= kMinPoints) {
+          add(occupied, name(k, side));
+        } else {
+          hidden.push_back({k, side});
+        }
       }
     }
   }
@@ -331,6 +390,12 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   if (!no_depth.empty()) skipped = "no seen face shows the depth behind the face opposite " + no_depth;
   if (!no_sides.empty()) {
     skipped += (skipped.empty() ? "" : "; ") + std::string("the sides of the hidden faces ") + no_sides + " are not seen";
+  }
+  if (!occupied.empty()) {
+    // Not one view (a merged or a full cloud): nothing is hidden.
+    out.reason = "not completed: a " + fitted + " box, but the faces " + occupied +
+                 ", behind it from the viewpoint, hold points: the cloud is not one view";
+    return out;
   }
   const auto steps = [spacing](double extent) {
     return static_cast<std::size_t>(std::max(1.0, std::round(extent / spacing)));

@@ -21,8 +21,13 @@
 //     `angle_tol_deg` of a box axis, and at least `min_surface_fraction` of
 //     the points within the surface tolerance of a face of the points'
 //     bounding box (1% and 99% quantiles) in that frame (tolerance:
-//     surface_tol_m, or 2% of the longest extent if larger). A sphere's or a
-//     cylinder's scan fails both (host.scan.complete: 27% / 21% and 56% / 52%);
+//     surface_tol_m, or 2% of the longest extent if larger). A sphere's scan
+//     fails both (host.scan.complete: 27% / 21%), a cylinder's from the side
+//     too (56% / 52%); from above, its cap dominates and passes them, but a
+//     box's faces fill their rectangles to the corners and a disc does not:
+//     the four corner squares (15% of each side) of each face of 200 points
+//     or more seen within 85 degrees of face-on must hold 40% of a uniform
+//     rectangle's share of its points (boxes: 0.78-0.95; caps: 0.02-0.03);
 //   * the planes: a seen face's is the median of its points along its axis;
 //     a side no face shows is the farthest extent (0.5% quantile) of the
 //     faces at right angles to it, of those seen within 85 degrees of face-on
@@ -31,7 +36,9 @@
 //   * a hidden face (the viewpoint behind its plane) is sampled as a grid at
 //     the seen faces' spacing (0.5 to 5 mm), with its outward normal, when
 //     both planes across it and its four sides are known: a box seen face-on
-//     shows no depth and is left as it is.
+//     shows no depth and is left as it is. When a face behind the box holds
+//     points (50 or more, away from its edges), the cloud is not one view (a
+//     merged or a whole-object cloud) and nothing is added.
 // Units: metres; frames: the cloud's frame (viewpoint too). obj must be a
 // point cloud with one normal per point, oriented toward the viewpoint (as
 // estimate_cloud_normals() writes them). Host code: heap and exceptions;
@@ -64,7 +71,11 @@ struct BoxCompletion {
   double lo[3] = {}, hi[3] = {};  ///< the points' extents along each axis, m
   double normal_fraction = 0;  ///< of the normals within angle_tol_deg of an axis
   double surface_fraction = 0; ///< of the points within the tolerance of a box face
-  int faces_added = 0;         ///< hidden faces sampled, 0..3
+  /// The least, over the frontal seen faces of 200 points or more, of the
+  /// points in the face's four corner squares (15% of each side) over a
+  /// uniform rectangle's share (9%); 0 when no face was tested.
+  double corner_ratio = 0;
+  int faces_added = 0;         ///< hidden faces sampled, 0..6 (4 when the viewpoint lies between two planes)
   double spacing_m = 0;        ///< of their grid
   std::size_t added = 0;       ///< points appended to obj
 };

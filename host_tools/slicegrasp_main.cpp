@@ -40,7 +40,7 @@
 //                radius_about_e3}
 //   completion  null, or with --viewpoint on a cloud the box completion
 //                (complete.hpp): {box_like, completed, reason, axes, lo, hi,
-//                normal_fraction, surface_fraction, faces_added,
+//                normal_fraction, surface_fraction, corner_ratio, faces_added,
 //                points_added, spacing_m}
 //   gripper     every field of GripperModel (gripper.hpp), name_unit:
 //                {palm_width_m, palm_depth_m, palm_thickness_m,
@@ -549,6 +549,7 @@ Json to_json(const Plan& p) {
                            {"hi", row(c.hi)},
                            {"normal_fraction", c.normal_fraction},
                            {"surface_fraction", c.surface_fraction},
+                           {"corner_ratio", c.corner_ratio},
                            {"faces_added", c.faces_added},
                            {"points_added", c.added},
                            {"spacing_m", c.spacing_m}};

@@ -437,7 +437,9 @@ TEST_CASE("a box seen from a corner: the box's frame, the added points on the hi
     hio::LoadedPoints scan = scan_with_normals(mesh, view_from(k.eye, k.box.centre));
     const std::size_t before = scan.count;
     const hio::BoxCompletion bc = hio::complete_box_scan(scan, k.eye);
-    MESSAGE(k.name << ": " << bc.reason << "; " << bc.surface_fraction * 100 << "% of the points on its faces");
+    MESSAGE(k.name << ": " << bc.reason << "; " << bc.surface_fraction * 100 << "% of the points on its faces; corner ratio "
+                   << bc.corner_ratio);
+    CHECK(bc.corner_ratio >= 0.4);
     REQUIRE(bc.completed);
     CHECK(bc.faces_added == 3);
     CHECK(scan.count == before + bc.added);
@@ -580,7 +582,7 @@ TEST_CASE("the completed box scan: most of its best grasps are force closure on 
   }
 }
 
-TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a plate seen edge-on, a cloud without normals") {
+TEST_CASE("not completed: a sphere, cylinders, a box seen face-on, a plate seen edge-on, a whole cloud, no normals") {
   // Scans `obj` from eye toward target, completes, and checks that nothing was added.
   const auto left_as_seen = [](const char* name, const std::string& obj, const double eye[3], const double target[3],
                                const double up[3]) {
@@ -607,6 +609,16 @@ TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a plate seen
   bc = left_as_seen("cylinder", cylinder_obj(0.035, 0.12, 0.0025, 0.0025, 96), eye_c, target_c, z_up);
   CHECK_FALSE(bc.box_like);
 
+  // From above, a cylinder's cap dominates and its side is seen at a grazing
+  // angle: 87% of the normals on three axes, 100% of the points on the faces
+  // of a box, which once made a 120 x 68 x 67 mm box of it, corners 12 mm
+  // outside the cylinder. Its cap's corners are empty.
+  const double eye_top_c[3] = {0.05, 0.05, 0.5}, eye_puck[3] = {0.1, 0.05, 0.3};
+  bc = left_as_seen("cylinder_from_above", cylinder_obj(0.035, 0.12, 0.0025, 0.0025, 96), eye_top_c, origin, z_up);
+  CHECK_MESSAGE(bc.reason.find("not a box (the corners of the face") != std::string::npos, bc.reason);
+  bc = left_as_seen("puck", cylinder_obj(0.04, 0.02, 0.0025, 0.0025, 96), eye_puck, origin, z_up);
+  CHECK_MESSAGE(bc.reason.find("not a box (the corners of the face") != std::string::npos, bc.reason);
+
   // Straight down onto the top: one face, no depth seen.
   const Box box = upright_box();
   const double eye_top[3] = {0, 0, 0.4};
@@ -620,6 +632,21 @@ TEST_CASE("not completed: a sphere, a cylinder, a box seen face-on, a plate seen
   const Box plate{{0.035, 0.075, 0.004}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0.004}};
   const double eye_low[3] = {0.4, 0, 0.02}, target_low[3] = {0, 0, 0.02};
   left_as_seen("plate_edge_on", box_obj(plate, 0.0025), eye_low, target_low, z_up);
+
+  // A cloud of the whole object (data/phone.ply: a 145 x 70 x 8 mm phone,
+  // every side sampled) is not one view: the faces behind it hold points.
+  {
+    hio::LoadedPoints phone = hio::load_object(std::string(SLICEGRASP_SOURCE_DIR) + "/data/phone.ply");
+    REQUIRE(phone.point_cloud);
+    const double eye_p[3] = {0.3, 0.1, 0.15};
+    hio::estimate_cloud_normals(phone, storage().octree, eye_p);
+    const std::size_t n = phone.count;
+    bc = hio::complete_box_scan(phone, eye_p);
+    MESSAGE("phone.ply: " << bc.reason);
+    CHECK_FALSE(bc.completed);
+    CHECK(phone.count == n);
+    CHECK(bc.reason.find("hold points: the cloud is not one view") != std::string::npos);
+  }
 
   const std::string bm = write_temp("c_box.obj", box_obj(box, 0.0025));
   hio::ScanView top = view_from(eye_top, box.centre);
