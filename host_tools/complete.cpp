@@ -164,7 +164,8 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   }
   BoxCompletion out;
   if (n < kMinPoints) {
-    out.reason = "not completed: " + std::to_string(n) + " points, fewer than " + std::to_string(kMinPoints);
+    out.reason = "not completed: " + std::to_string(n) + (n == 1 ? " point" : " points") + ", fewer than " +
+                 std::to_string(kMinPoints);
     return out;
   }
   const double cos_tol = std::cos(o.angle_tol_deg * kPi / 180);
