@@ -1127,11 +1127,30 @@ std::string obj_index_problem(const std::string& field, std::int64_t* index) {
 // checked against the file's vertex count at its end. A line ending in '\'
 // goes on on the next one, joined with nothing between, as assimp reads it.
 // assimp takes a statement's keyword from the line's first byte and skips an
-// indented one silently, so an indented v, vt, vn, f, l or p is refused.
+// indented one silently, so an indented v, f, l or p is refused.
 // Throws LoadError naming the line.
 void check_obj_faces(const std::string& path) {
   if (lower_extension(path) != ".obj") return;
-  std::ifstream in(path, std::ios::binary);
+  // Lines end at LF, CRLF or a lone CR (old Mac files), as assimp reads them.
+  std::string text;
+  {
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    const std::streamoff size = in.tellg();
+    if (size > 0) {
+      text.resize(static_cast<std::size_t>(size));
+      in.seekg(0);
+      in.read(&text[0], size);
+      text.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+    }
+  }
+  std::size_t pos = 0;
+  const auto next_line = [&text, &pos](std::string& l) {
+    if (pos >= text.size()) return false;
+    const std::size_t e = std::min(text.find_first_of("\r\n", pos), text.size());
+    l.assign(text, pos, e - pos);
+    pos = e + (e + 1 < text.size() && text[e] == '\r' && text[e + 1] == '\n' ? 2 : 1);
+    return true;
+  };
   std::string line, more;
   std::size_t lineno = 0;
   std::int64_t vertices = 0;      // 'v' statements so far
@@ -1139,15 +1158,14 @@ void check_obj_faces(const std::string& path) {
   std::size_t max_index_line = 0;
   std::string max_index_word, max_index_statement;
   const auto continued = [](std::string& l) {
-    while (!l.empty() && l.back() == '\r') l.pop_back();
     if (l.empty() || l.back() != '\\') return false;
     l.pop_back();
     return true;
   };
-  while (std::getline(in, line)) {
+  while (next_line(line)) {
     ++lineno;
     const std::size_t statement_line = lineno;
-    while (continued(line) && std::getline(in, more)) {
+    while (continued(line) && next_line(more)) {
       ++lineno;
       line += more;  // as assimp joins them: "f 1 2 1\" + "0" is "f 1 2 10"
     }
@@ -1157,7 +1175,8 @@ void check_obj_faces(const std::string& path) {
     const std::string at = "line " + std::to_string(statement_line) + ": ";
     if (line[0] == ' ' || line[0] == '\t') {
       // assimp reads a statement's keyword from the line's first byte only.
-      if (tok == "f" || tok == "v" || tok == "l" || tok == "p" || tok == "vt" || tok == "vn") {
+      // A skipped vt or vn changes nothing this tool reads.
+      if (tok == "f" || tok == "v" || tok == "l" || tok == "p") {
         throw LoadError(path, at + "an indented '" + tok + "' statement, which assimp skips without a word " +
                                   "(remove the spaces before it)");
       }

@@ -707,6 +707,14 @@ TEST_CASE("generated broken files") {
             "line 8: an indented 'f' statement, which assimp skips without a word");
     refused("indent_v.obj", "v 0 0 0\n\tv 9 9 9\n" + tet + rest, "line 2: an indented 'v' statement");
     CHECK(load_points(t.write("indent_comment.obj", tet + "  # an indented comment\n" + rest)).count == 4);
+    CHECK(load_points(t.write("indent_vt.obj", tet + "  vt 0 0\n" + rest)).count == 4);  // skipped; unused here
+    // Old Mac files end their lines with a lone CR; the references are
+    // checked line by line all the same.
+    std::string cr = tet + "f 1 2 3\n" + rest;
+    std::replace(cr.begin(), cr.end(), '\n', '\r');
+    CHECK(load_points(t.write("cr_only.obj", cr)).count == 4);
+    std::replace(cr.begin(), cr.end(), '3', '9');  // "f 1 2 9" on line 7, the 9 past the 4 vertices
+    refused("cr_only_bad.obj", cr, "line 7: 'f' vertex reference '9' is past the file's last vertex");
     // A continued statement is named by its first line.
     refused("cont.obj", tet + "f 1 2 \\\n9\n" + rest, "line 7: 'f' vertex reference '9' is past the file's last vertex");
   }
