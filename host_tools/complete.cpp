@@ -28,10 +28,18 @@ constexpr double kMinFaceFraction = 0.02;
 // extents are right; a 150 x 70 x 8 mm plate seen from 2 cm above its plane
 // shows its top at 92 degrees, and 44 of its 70 mm).
 constexpr double kMinIncidenceCos = 0.08716;
+// A face whose plane passes within this of the viewpoint is edge-on.
+constexpr double kEdgeOnDeg = 5;
 // The corner test of a seen face (see there).
 constexpr double kCorner = 0.15;
-constexpr double kMinCornerRatio = 0.4;
-constexpr std::size_t kMinCornerPoints = 200;
+constexpr double kMinCornerRatio = 0.25;
+// A fitted second axis is kept while its outline is within 2% of the smallest.
+constexpr double kOutlineSlack = 1.02;
+// 6.75 points expected in each corner (kCorner^2 = 2.25% of the face's);
+// from kMinCornerPointsLarge to kMinCornerPoints the corners are 2 kCorner
+// wide, 9 or more points expected in each.
+constexpr std::size_t kMinCornerPoints = 300;
+constexpr std::size_t kMinCornerPointsLarge = 100;
 
 using Vec3 = Eigen::Vector3d;
 
@@ -99,6 +107,14 @@ Vec3 fit_face(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
     in.swap(kept);
   }
   return axis;
+}
+
+// The area of the rectangle (sides along the unit vectors a and b, at the
+// kTail and 1 - kTail quantiles) around `points` projected onto their plane.
+double outline_area(const std::vector<Vec3>& points, const Vec3& a, const Vec3& b) {
+  std::vector<double> pa(points.size()), pb(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) pa[i] = points[i].dot(a), pb[i] = points[i].dot(b);
+  return (quantile(pa, 1 - kTail) - quantile(pa, kTail)) * (quantile(pb, 1 - kTail) - quantile(pb, kTail));
 }
 
 // The in-plane direction u (unit, perpendicular to `axis`) whose rectangle
@@ -189,11 +205,18 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
                       [&](const Vec3& m) { return std::abs(m.dot(a1)) <= sin_tol; }, &a2)) {
     a2 = fit_face(ps, ns, a2, cos_tol, plane_tol);
   }
+  // The outline seen along a1 is the box's rectangle: a second face's fit
+  // that gives a clearly larger one than the smallest rectangle's sides (a
+  // thin square plate's rim, a face seen at a grazing angle: 18-29 degrees
+  // off) gives way to them.
   const Vec3 a2_perp = a2 - a2.dot(a1) * a1;
-  if (std::abs(a2.dot(a1)) <= sin_tol && a2_perp.norm() > 0.5) {
+  const Vec3 a2_outline = min_area_side(ps, a1);
+  if (std::abs(a2.dot(a1)) <= sin_tol && a2_perp.norm() > 0.5 &&
+      outline_area(ps, a2_perp.normalized(), a1.cross(a2_perp).normalized()) <=
+          kOutlineSlack * outline_area(ps, a2_outline, a1.cross(a2_outline).normalized())) {
     a2 = a2_perp.normalized();
-  } else {  // no second face at right angles to the first (or its fit turned toward it)
-    a2 = min_area_side(ps, a1);
+  } else {
+    a2 = a2_outline;
   }
   R.row(0) = a1.transpose();
   R.row(1) = a2.transpose();
@@ -303,37 +326,48 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   for (int k = 0; k < 3; ++k) out.lo[k] = lo[k], out.hi[k] = hi[k];
   const std::string fitted = mm(size[0]) + " x " + mm(size[1]) + " x " + mm(size[2]) + " mm";
 
-  // A seen face of a box fills its rectangle to the corners; a cylinder's cap
-  // seen from above is a disc, whose square's corners are empty (and passes
-  // both box tests, its side seen at a grazing angle). In each frontal face
-  // with kMinCornerPoints, the four corner squares (kCorner of each side)
-  // hold 4 kCorner^2 of a uniform rectangle's points (9%), and none of a
-  // disc's: at least kMinCornerRatio of that share must be there.
+  // A seen face of a box fills its rectangle to every corner; a cylinder's
+  // cap seen from above is a disc, whose square's corners are empty (and
+  // passes both box tests, its side seen at a grazing angle); a wedge's or an
+  // L's side leaves one corner empty. In each frontal face with
+  // kMinCornerPoints, each corner square (kCorner of each side) holds kCorner^2
+  // of a uniform rectangle's points: each must hold a point and
+  // kMinCornerRatio of that share (with fewer points, see below).
   double least = 1e300;
   int least_face = -1;
+  bool failed = false;
   for (int j = 0; j < 6; ++j) {
     const std::vector<std::size_t>& f = face[static_cast<std::size_t>(j)];
-    if (f.size() < kMinCornerPoints || !frontal[j]) continue;
+    if (f.size() < kMinCornerPointsLarge || !frontal[j]) continue;
     const int k = j / 2, u = (k + 1) % 3, w = (k + 2) % 3;
     if (!(size[u] > 0 && size[w] > 0)) continue;
-    const double cu = kCorner * size[u], cw = kCorner * size[w];
-    std::size_t in_corners = 0;
+    // A face of fewer points gets corners twice as wide: they still lie in an
+    // L's notch or beyond a triangle's hypotenuse, no longer outside a disc.
+    const double corner_side = f.size() >= kMinCornerPoints ? kCorner : 2 * kCorner;
+    const double cu = corner_side * size[u], cw = corner_side * size[w];
+    std::size_t corner[4] = {0, 0, 0, 0};
     for (const std::size_t i : f) {
       const Vec3& q = local[i];
-      const bool edge_u = q[u] < lo[u] + cu || q[u] > hi[u] - cu, edge_w = q[w] < lo[w] + cw || q[w] > hi[w] - cw;
-      in_corners += edge_u && edge_w ? 1u : 0u;
+      const int a = q[u] < lo[u] + cu ? 0 : q[u] > hi[u] - cu ? 1 : -1;
+      const int b = q[w] < lo[w] + cw ? 0 : q[w] > hi[w] - cw ? 1 : -1;
+      if (a >= 0 && b >= 0) ++corner[2 * a + b];
     }
-    const double ratio =
-        static_cast<double>(in_corners) / (4 * kCorner * kCorner * static_cast<double>(f.size()));
-    if (ratio < least) least = ratio, least_face = j;
+    const double share = corner_side * corner_side * static_cast<double>(f.size());
+    for (const std::size_t c : corner) {
+      const double ratio = static_cast<double>(c) / share;
+      if (ratio < least) least = ratio, least_face = j;
+      // At least one point, and kMinCornerRatio of the share: an empty corner
+      // of a rectangle's face has odds exp(-share) < 0.12% at 300 points.
+      if (static_cast<double>(c) < std::max(1.0, kMinCornerRatio * share)) failed = true;
+    }
   }
   out.corner_ratio = least_face < 0 ? 0 : least;
-  if (least_face >= 0 && least < kMinCornerRatio) {
+  if (failed) {
     out.box_like = false;
-    out.reason = "not completed: not a box (the corners of the face normal to " +
-                 std::string(least_face % 2 ? "+" : "-") + "axis " + std::to_string(least_face / 2 + 1) + " hold " +
+    out.reason = "not completed: not a box (a corner of the face normal to " +
+                 std::string(least_face % 2 ? "+" : "-") + "axis " + std::to_string(least_face / 2 + 1) + " holds " +
                  percent(least) + " of a rectangle's share of its points, " + percent(kMinCornerRatio) +
-                 " needed: a disc's hold none)";
+                 " needed: a box's face fills its rectangle to every corner)";
     return out;
   }
 
@@ -363,6 +397,14 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
     for (int side = 1; side >= 0; --side) {
       const double plane = side ? hi[k] : lo[k];
       if ((side ? eye[k] - plane : plane - eye[k]) > 0) continue;  // seen from here
+      {
+        // Edge-on (the viewpoint within kEdgeOnDeg of its plane, as a camera
+        // just above a box's top sees it): neither seen nor hidden; a plane
+        // fitted a degree off would put the camera on either side of it.
+        Vec3 centre = (lo + hi) / 2;
+        centre[k] = plane;
+        if (std::abs(eye[k] - plane) < std::sin(kEdgeOnDeg * kPi / 180) * (eye - centre).norm()) continue;
+      }
       if (!known[k][0] || !known[k][1] || size[k] < 2 * tol) {
         add(no_depth, name(k, side));
       } else if (!known[u][0] || !known[u][1] || !known[w][0] || !known[w][1]) {

@@ -14,25 +14,32 @@
 //   * the box frame: the first axis is the normal of the face that most
 //     normals agree on (within `angle_tol_deg`), fitted to that face's points;
 //     the second, the normal of a second face fitted so, among the normals at
-//     right angles to the first; when no second face is seen, the side of
-//     the smallest-area rectangle holding the points projected along the
-//     first (a box's outline seen along a face normal is a rectangle);
+//     right angles to the first, unless the smallest-area rectangle holding
+//     the points projected along the first is more than 2% smaller than the
+//     one it gives (a box's outline seen along a face normal is a rectangle;
+//     a thin square plate's rim, or a face seen at a grazing angle, fits
+//     18-29 degrees off): then that rectangle's side;
 //   * box-like: at least `min_normal_fraction` of the normals lie within
 //     `angle_tol_deg` of a box axis, and at least `min_surface_fraction` of
 //     the points within the surface tolerance of a face of the points'
 //     bounding box (1% and 99% quantiles) in that frame (tolerance:
 //     surface_tol_m, or 2% of the longest extent if larger). A sphere's scan
-//     fails both (host.scan.complete: 27% / 21%), a cylinder's from the side
-//     too (56% / 52%); from above, its cap dominates and passes them, but a
-//     box's faces fill their rectangles to the corners and a disc does not:
-//     the four corner squares (15% of each side) of each face of 200 points
-//     or more seen within 85 degrees of face-on must hold 40% of a uniform
-//     rectangle's share of its points (boxes: 0.78-0.95; caps: 0.02-0.03);
+//     fails both (host.scan.complete: 26% / 21%), a cylinder's from the side
+//     too (56% / 52%); from above, its cap dominates and passes them, as do
+//     a wedge's and an L-shaped prism's sides. A box's faces fill their
+//     rectangles to every corner and those do not: each of the four corner
+//     squares of each face seen within 85 degrees of face-on must hold a
+//     point and 25% of a uniform rectangle's share of the face's points
+//     (squares of 15% of each side for a face of 300 points or more, 30% from
+//     100 to 300; boxes: 0.44-0.78 of the share; caps, a wedge's triangle,
+//     an L's notch: 0-0.03);
 //   * the planes: a seen face's is the median of its points along its axis;
 //     a side no face shows is the farthest extent (0.5% quantile) of the
 //     faces at right angles to it, of those seen within 85 degrees of face-on
 //     (median incidence): a face seen at a more grazing angle shows only its
 //     near part, its far points thinning out before its edge;
+//   * a face whose plane passes within 5 degrees of the viewpoint is
+//     edge-on, neither seen nor hidden;
 //   * a hidden face (the viewpoint behind its plane) is sampled as a grid at
 //     the seen faces' spacing (0.5 to 5 mm), with its outward normal, when
 //     both planes across it and its four sides are known: a box seen face-on
@@ -71,9 +78,9 @@ struct BoxCompletion {
   double lo[3] = {}, hi[3] = {};  ///< the points' extents along each axis, m
   double normal_fraction = 0;  ///< of the normals within angle_tol_deg of an axis
   double surface_fraction = 0; ///< of the points within the tolerance of a box face
-  /// The least, over the frontal seen faces of 200 points or more, of the
-  /// points in the face's four corner squares (15% of each side) over a
-  /// uniform rectangle's share (9%); 0 when no face was tested.
+  /// The least, over the corner squares of the frontal seen faces of 100
+  /// points or more, of the points in the square over a uniform rectangle's
+  /// share (see the file comment; 0.25 needed); 0 when no face was tested.
   double corner_ratio = 0;
   int faces_added = 0;         ///< hidden faces sampled, 0..6 (4 when the viewpoint lies between two planes)
   double spacing_m = 0;        ///< of their grid

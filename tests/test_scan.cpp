@@ -17,6 +17,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -249,6 +250,31 @@ std::string box_obj(const Box& b, double step) {
     }
   }
   return s + f;
+}
+
+// Prisms over convex polygons in the xy plane (metres, counter-clockwise),
+// from z = 0 to h, in one mesh: sides as two triangles, caps as fans (an L is
+// two of them side by side; the faces they share lie inside and no ray sees them).
+std::string prisms_obj(const std::vector<std::vector<std::array<double, 2>>>& polygons, double h) {
+  std::string v, f;
+  int base = 1;
+  for (const auto& poly : polygons) {
+    const int m = static_cast<int>(poly.size());
+    for (const double z : {0.0, h}) {
+      for (const auto& p : poly) v += "v " + std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(z) + "\n";
+    }
+    const auto id = [&](int i, bool top) { return std::to_string(base + (i % m) + (top ? m : 0)); };
+    for (int i = 0; i < m; ++i) {
+      f += "f " + id(i, false) + " " + id(i + 1, false) + " " + id(i + 1, true) + "\nf " + id(i, false) + " " +
+           id(i + 1, true) + " " + id(i, true) + "\n";
+    }
+    for (int i = 1; i + 1 < m; ++i) {
+      f += "f " + id(0, false) + " " + id(i + 1, false) + " " + id(i, false) + "\nf " + id(0, true) + " " + id(i, true) +
+           " " + id(i + 1, true) + "\n";
+    }
+    base += 2 * m;
+  }
+  return v + f;
 }
 
 // p in the box's frame (about its centre).
@@ -582,7 +608,7 @@ TEST_CASE("the completed box scan: most of its best grasps are force closure on 
   }
 }
 
-TEST_CASE("not completed: a sphere, cylinders, a box seen face-on, a plate seen edge-on, a whole cloud, no normals") {
+TEST_CASE("not completed: a sphere, cylinders, a wedge, an L, a box face-on, a plate edge-on, not one view, no normals") {
   // Scans `obj` from eye toward target, completes, and checks that nothing was added.
   const auto left_as_seen = [](const char* name, const std::string& obj, const double eye[3], const double target[3],
                                const double up[3]) {
@@ -592,7 +618,7 @@ TEST_CASE("not completed: a sphere, cylinders, a box seen face-on, a plate seen 
     hio::LoadedPoints scan = scan_with_normals(mesh, v);
     const std::size_t n = scan.count;
     const hio::BoxCompletion bc = hio::complete_box_scan(scan, eye);
-    MESSAGE(name << ": " << bc.reason);
+    MESSAGE(std::string(name) << ": " << bc.reason);
     CHECK_FALSE(bc.completed);
     CHECK(scan.count == n);
     CHECK(bc.added == 0);
@@ -615,9 +641,20 @@ TEST_CASE("not completed: a sphere, cylinders, a box seen face-on, a plate seen 
   // outside the cylinder. Its cap's corners are empty.
   const double eye_top_c[3] = {0.05, 0.05, 0.5}, eye_puck[3] = {0.1, 0.05, 0.3};
   bc = left_as_seen("cylinder_from_above", cylinder_obj(0.035, 0.12, 0.0025, 0.0025, 96), eye_top_c, origin, z_up);
-  CHECK_MESSAGE(bc.reason.find("not a box (the corners of the face") != std::string::npos, bc.reason);
+  CHECK_MESSAGE(bc.reason.find("not a box (a corner of the face") != std::string::npos, bc.reason);
   bc = left_as_seen("puck", cylinder_obj(0.04, 0.02, 0.0025, 0.0025, 96), eye_puck, origin, z_up);
-  CHECK_MESSAGE(bc.reason.find("not a box (the corners of the face") != std::string::npos, bc.reason);
+  CHECK_MESSAGE(bc.reason.find("not a box (a corner of the face") != std::string::npos, bc.reason);
+
+  // A wedge (a right triangle of legs 100 and 60 mm, 50 mm tall) and an L
+  // (100 x 60 mm, a 60 x 30 mm notch, 40 mm tall), in views where all the
+  // other tests pass (normals on three axes, points on a bounding box's
+  // faces): a triangle's or an L's face leaves a corner of its rectangle empty.
+  const double eye_w[3] = {0.4713, 0.0300, -0.3535}, eye_l[3] = {-0.2156, -0.4301, 0.1424}, target_wl[3] = {0.05, 0.03, 0};
+  bc = left_as_seen("wedge", prisms_obj({{{0, 0}, {0.1, 0}, {0, 0.06}}}, 0.05), eye_w, target_wl, z_up);
+  CHECK_MESSAGE(bc.reason.find("not a box (a corner of the face") != std::string::npos, bc.reason);
+  bc = left_as_seen("L", prisms_obj({{{0, 0}, {0.1, 0}, {0.1, 0.03}, {0, 0.03}}, {{0, 0.03}, {0.04, 0.03}, {0.04, 0.06}, {0, 0.06}}}, 0.04),
+                    eye_l, target_wl, z_up);
+  CHECK_MESSAGE(bc.reason.find("not a box (a corner of the face") != std::string::npos, bc.reason);
 
   // Straight down onto the top: one face, no depth seen.
   const Box box = upright_box();
@@ -645,7 +682,27 @@ TEST_CASE("not completed: a sphere, cylinders, a box seen face-on, a plate seen 
     MESSAGE("phone.ply: " << bc.reason);
     CHECK_FALSE(bc.completed);
     CHECK(phone.count == n);
+  }
+  // One view plus points on a face behind the box (as a second sensor's would
+  // be): the cloud is not one view, and nothing is added.
+  {
+    const double eye_m[3] = {0.30, 0.20, 0.25};
+    const std::string mm = write_temp("c_merged.obj", box_obj(box, 0.0025));
+    hio::LoadedPoints merged = scan_with_normals(mm, view_from(eye_m, box.centre));
+    for (double y = -0.015; y <= 0.015; y += 0.003) {
+      for (double z = 0.01; z <= 0.09; z += 0.003) {
+        merged.xyz.insert(merged.xyz.end(), {-0.03, y, z});  // the face x = -30 mm, hidden from eye_m
+        merged.normals.insert(merged.normals.end(), {1, 0, 0});
+        ++merged.count;
+      }
+    }
+    const std::size_t n = merged.count;
+    bc = hio::complete_box_scan(merged, eye_m);
+    MESSAGE("one view and a hidden face's points: " << bc.reason);
+    CHECK_FALSE(bc.completed);
+    CHECK(merged.count == n);
     CHECK(bc.reason.find("hold points: the cloud is not one view") != std::string::npos);
+    fs::remove(mm);
   }
 
   const std::string bm = write_temp("c_box.obj", box_obj(box, 0.0025));
