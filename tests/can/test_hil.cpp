@@ -10,7 +10,6 @@
 // counters the driver reports.
 #include <doctest/doctest.h>
 
-#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -246,31 +245,30 @@ TEST_CASE("a bus-off error frame is reported by the driver and recovered from") 
   REQUIRE(h.client.connect(5000000000) == gripper::ClientError::kOk);
   drivers::MonotonicClock clock;
   const std::int64_t t0 = clock.now_ns();
-  bool saw_bus_off = false;
-  std::int64_t last = clock.now_ns(), longest_gap = 0;  // between two polls of the state
+  // The live state can be polled between the two error frames only if they
+  // were read in different service() calls. The node is silent while bus-off,
+  // so the frames are adjacent in the host's receive queue: a host loop that
+  // fell behind (a UML guest loaded by the other tests, twice in CI) drains
+  // both in one call however often it comes round. So the state is checked
+  // at every poll the counters say falls between them, and a run without such
+  // a poll says so; the counters are checked in every run.
+  int polls_while_off = 0, wrong_state = 0;
   while (clock.now_ns() - t0 < 2500000000) {
     h.client.service(2000000);
-    if (h.can.bus_state() == hal::BusState::kBusOff) saw_bus_off = true;
-    const std::int64_t now = clock.now_ns();
-    longest_gap = std::max(longest_gap, now - last);
-    last = now;
+    const auto& c = h.can.counters();
+    if (c.bus_off == 1 && c.restarted == 0) {
+      ++polls_while_off;
+      if (h.can.bus_state() != hal::BusState::kBusOff) ++wrong_state;
+    }
   }
   const auto& sc = h.can.counters();
   CHECK(sc.bus_off == 1);
   CHECK(sc.restarted == 1);
   CHECK(sc.rx_error_frames == 2);
-  // The live state can be polled only if the loop came round while the bus
-  // was off: a UML guest loaded by the other tests once starved it longer
-  // than the 0.3 s (both error frames then read in one service() call; the
-  // counters above still saw both). Then the run says so instead.
-  const auto off_ns = static_cast<std::int64_t>(o.faults.bus_off_duration_s * 1e9);
-  if (longest_gap < off_ns / 2) {
-    CHECK(saw_bus_off);
-  } else {
-    MESSAGE("the host loop was starved for " << static_cast<double>(longest_gap) * 1e-9
-                                             << " s: the bus-off state could not be polled (saw it: "
-                                             << saw_bus_off << ")");
-  }
+  CHECK(wrong_state == 0);
+  if (polls_while_off == 0)
+    MESSAGE("both error frames were read in one service() call (the host loop fell behind): "
+            "the bus-off state could not be polled between them");
   CHECK(h.can.bus_state() == hal::BusState::kActive);
   CHECK(h.can.tx_error_count() == 0);  // RESTARTED frame carries counters 0
   // after recovery the node is still supervised (its heartbeat within the
