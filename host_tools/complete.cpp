@@ -60,6 +60,15 @@ double quantile(std::vector<double>& v, double f) {
   return v[static_cast<std::size_t>(r)];
 }
 
+// The f-quantile of value(i) over the indices in `idx` (not empty).
+template <class Value>
+double quantile_of(const std::vector<std::size_t>& idx, Value value, double f) {
+  std::vector<double> v;
+  v.reserve(idx.size());
+  for (const std::size_t i : idx) v.push_back(value(i));
+  return quantile(v, f);
+}
+
 // The direction (a unit vector) that the most of `normals` lie within
 // acos(cos_tol) of, among those for which `allowed` holds: each allowed
 // normal of a stride votes. Signed: a face's normals, oriented toward the
@@ -124,17 +133,9 @@ double outline_area(const std::vector<Vec3>& points, const Vec3& a, const Vec3& 
 // stray returns beyond the outline do not turn it.
 Vec3 min_area_side(const std::vector<Vec3>& points, const Vec3& axis) {
   const Vec3 e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
-  std::vector<std::array<double, 2>> uv;
-  uv.reserve(points.size());
-  for (const Vec3& p : points) uv.push_back({p.dot(e1), p.dot(e2)});
-  std::vector<double> a(uv.size()), b(uv.size());
   const auto area = [&](double theta) {
-    const double c = std::cos(theta), s = std::sin(theta);
-    for (std::size_t i = 0; i < uv.size(); ++i) {
-      a[i] = c * uv[i][0] + s * uv[i][1];
-      b[i] = -s * uv[i][0] + c * uv[i][1];
-    }
-    return (quantile(a, 1 - kTail) - quantile(a, kTail)) * (quantile(b, 1 - kTail) - quantile(b, kTail));
+    const Vec3 u = std::cos(theta) * e1 + std::sin(theta) * e2;
+    return outline_area(points, u, axis.cross(u));
   };
   const double deg = kPi / 180;
   double best = 0, best_area = area(0);
@@ -282,9 +283,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
     for (int side = 0; side < 2; ++side) {
       const std::vector<std::size_t>& f = face[static_cast<std::size_t>(2 * k + side)];
       if (f.size() < kMinPoints) continue;
-      std::vector<double> c;
-      for (const std::size_t i : f) c.push_back(local[i][k]);
-      (side ? plane_hi : plane_lo)[k] = quantile(c, 0.5);
+      (side ? plane_hi : plane_lo)[k] = quantile_of(f, [&](std::size_t i) { return local[i][k]; }, 0.5);
       known[k][side] = true;
     }
   }
@@ -298,9 +297,8 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
     if (f.size() < kMinPoints) continue;
     Vec3 m = Vec3::Zero();
     m[j / 2] = j % 2 ? 1 : -1;
-    std::vector<double> c;
-    for (const std::size_t i : f) c.push_back(m.dot((eye - local[i]).normalized()));
-    frontal[j] = quantile(c, 0.5) >= kMinIncidenceCos;
+    frontal[j] =
+        quantile_of(f, [&](std::size_t i) { return m.dot((eye - local[i]).normalized()); }, 0.5) >= kMinIncidenceCos;
   }
   for (int k = 0; k < 3; ++k) {
     for (int side = 0; side < 2; ++side) {
@@ -310,9 +308,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
       for (int j = 0; j < 6; ++j) {
         const std::vector<std::size_t>& f = face[static_cast<std::size_t>(j)];
         if (j / 2 == k || f.size() < kMinPoints || !frontal[j]) continue;
-        std::vector<double> c;
-        for (const std::size_t i : f) c.push_back(local[i][k]);
-        const double e = quantile(c, side ? 1 - kEdge : kEdge);
+        const double e = quantile_of(f, [&](std::size_t i) { return local[i][k]; }, side ? 1 - kEdge : kEdge);
         edge = side ? std::max(edge, e) : std::min(edge, e);
         any = true;
       }

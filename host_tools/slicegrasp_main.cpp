@@ -540,7 +540,7 @@ Json to_json(const Plan& p) {
   j["object"] = o;
   if (p.completion_tried) {
     const hostio::BoxCompletion& c = p.completion;
-    const auto row = [](const double* v) { return Json::array({v[0], v[1], v[2]}); };
+    const auto row = [](const double* v) { return vec(sg::Vec3(v[0], v[1], v[2])); };
     j["completion"] = Json{{"box_like", c.box_like},
                            {"completed", c.completed},
                            {"reason", c.reason},

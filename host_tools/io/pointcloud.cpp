@@ -731,7 +731,8 @@ void check_stl_size(const std::string& path) {
   // Binary exporters often begin the 80-byte header with "solid" too; then
   // the declared triangles must be there (assimp said only 'no vertices').
   if (fits) return;
-  if (text && got >= 84 && ascii_lower(start) != "solid") {
+  const bool solid_any_case = ascii_lower(start) == "solid";
+  if (text && got >= 84 && !solid_any_case) {
     std::size_t end = lead;
     while (end < got && end < lead + 40 && head[end] != '\n' && head[end] != '\r') ++end;
     const std::string found =
@@ -739,14 +740,14 @@ void check_stl_size(const std::string& path) {
     throw LoadError(path, "ASCII STL: the first line must start with 'solid', found " + found +
                               " (nor is it a binary STL: " + std::to_string(size) + " bytes)");
   }
-  if (text && ascii_lower(start) == "solid") {
+  if (text && solid_any_case) {
     throw LoadError(path, "ASCII STL: the keyword '" + shown_token(start) +
                               "' must be written 'solid', in lower case (assimp reads no other spelling)");
   }
   if (got < 84) {
     throw LoadError(path, "binary STL: " + std::to_string(size) +
                               " bytes, shorter than the 84-byte header and triangle count (and not ASCII: " +
-                              (ascii_lower(start) == "solid" ? "it holds control bytes)" : "it does not start with 'solid')"));
+                              (solid_any_case ? "it holds control bytes)" : "it does not start with 'solid')"));
   }
   const std::uint64_t want = 84 + 50 * static_cast<std::uint64_t>(n);
   throw LoadError(path, "binary STL: the header declares " + std::to_string(n) + " triangles (84 + 50 * " +
