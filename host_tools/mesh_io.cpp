@@ -14,7 +14,6 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
-#include <numeric>
 #include <sstream>
 #include <system_error>
 #include <utility>
@@ -850,16 +849,25 @@ std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals) 
   for (double& v : xyz) {
     if (v == 0.0) v = 0.0;  // -0 -> +0, so equal coordinates compare and sort alike
   }
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  const auto key = [&xyz](std::size_t i) {
-    return std::array<double, 3>{xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+  // Sort (x, y, z, index) records by value: contiguous records sort several
+  // times faster than an index array compared through the coordinates, and
+  // the index breaks ties, so the first of equal points comes first.
+  struct Rec {
+    double p[3];
+    std::size_t i;
   };
-  std::stable_sort(order.begin(), order.end(),
-                   [&key](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::vector<Rec> recs(n);
+  for (std::size_t i = 0; i < n; ++i) recs[i] = Rec{{xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, i};
+  const auto same = [](const Rec& a, const Rec& b) { return a.p[0] == b.p[0] && a.p[1] == b.p[1] && a.p[2] == b.p[2]; };
+  std::sort(recs.begin(), recs.end(), [](const Rec& a, const Rec& b) {
+    if (a.p[0] != b.p[0]) return a.p[0] < b.p[0];
+    if (a.p[1] != b.p[1]) return a.p[1] < b.p[1];
+    if (a.p[2] != b.p[2]) return a.p[2] < b.p[2];
+    return a.i < b.i;
+  });
   std::vector<bool> keep(n, true);
   for (std::size_t k = 1; k < n; ++k) {
-    if (key(order[k]) == key(order[k - 1])) keep[order[k]] = false;
+    if (same(recs[k], recs[k - 1])) keep[recs[k].i] = false;
   }
   std::size_t w = 0;
   for (std::size_t i = 0; i < n; ++i) {

@@ -16,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -221,6 +222,42 @@ TEST_CASE("duplicates removed keep file order; multi-mesh scenes collect every m
   const LoadedPoints s = load_points(kModels + "/OBJ/spider.obj");
   CHECK(s.meshes == 19);
   CHECK(s.raw_vertices > s.count);
+}
+
+TEST_CASE("deduplicate keeps the first of equal points in file order, -0 == +0, normals follow") {
+  // Points on a coarse lattice (many repeats, some written -0), checked
+  // against a brute-force keep-the-first pass.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> cell(-3, 3);
+  const std::size_t n = 3000;
+  std::vector<double> xyz(3 * n), normals(3 * n);
+  for (std::size_t i = 0; i < 3 * n; ++i) {
+    const int c = cell(rng);
+    xyz[i] = c == 0 && (rng() & 1u) ? -0.0 : 0.25 * c;
+    normals[i] = static_cast<double>(i);  // tells which point each kept normal came from
+  }
+  std::vector<double> want_xyz, want_normals;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool seen = false;
+    for (std::size_t j = 0; j < want_xyz.size() / 3 && !seen; ++j) {
+      seen = want_xyz[3 * j] == xyz[3 * i] && want_xyz[3 * j + 1] == xyz[3 * i + 1] &&
+             want_xyz[3 * j + 2] == xyz[3 * i + 2];  // -0 == +0 here
+    }
+    if (seen) continue;
+    for (int k = 0; k < 3; ++k) {
+      want_xyz.push_back(xyz[3 * i + static_cast<std::size_t>(k)] == 0.0 ? 0.0 : xyz[3 * i + static_cast<std::size_t>(k)]);
+      want_normals.push_back(normals[3 * i + static_cast<std::size_t>(k)]);
+    }
+  }
+  const std::size_t kept = slicegrasp::hostio::deduplicate(xyz, &normals);
+  REQUIRE(kept == want_xyz.size() / 3);
+  CHECK(kept < n);  // the lattice repeats points
+  CHECK(kept > 100);
+  CHECK(xyz == want_xyz);
+  CHECK(normals == want_normals);
+  for (const double v : xyz) CHECK_FALSE((std::signbit(v) && v == 0.0));  // no -0 left
+  std::vector<double> none;
+  CHECK(slicegrasp::hostio::deduplicate(none) == 0);
 }
 
 TEST_CASE("every file of assimp's invalid/ directory: a clear error or a sound load, no crash") {
