@@ -415,6 +415,63 @@ TEST_CASE("disable with no time still sends DISABLE (outside connect() there is 
   CHECK(w.node.state() == SGP_NODE_DISABLED);
 }
 
+TEST_CASE("a configuration field outside its range: connect, disable and quick_stop send nothing, failure() names it") {
+  struct Case {
+    const char* field;
+    void (*set)(gripper::ClientConfig&);
+  };
+  // Each was a hang or a crash before: retries -1 divided by zero in
+  // disable(), node id 0 or 4 timed out after the whole deadline.
+  const Case cases[] = {
+      {"node_id", [](gripper::ClientConfig& c) { c.node_id = 0; }},
+      {"node_id", [](gripper::ClientConfig& c) { c.node_id = 4; }},
+      {"retries", [](gripper::ClientConfig& c) { c.retries = -1; }},
+      {"retries", [](gripper::ClientConfig& c) { c.retries = gripper::kMaxRetries + 1; }},
+      {"request_timeout_ns", [](gripper::ClientConfig& c) { c.request_timeout_ns = 0; }},
+      {"heartbeat_period_ns", [](gripper::ClientConfig& c) { c.heartbeat_period_ns = -1; }},
+      {"command_period_ns", [](gripper::ClientConfig& c) { c.command_period_ns = 0; }},
+      {"node_timeout_ns", [](gripper::ClientConfig& c) { c.node_timeout_ns = 0; }},
+      {"margin_m", [](gripper::ClientConfig& c) { c.margin_m = -0.001; }},
+      {"margin_m", [](gripper::ClientConfig& c) { c.margin_m = std::nan(""); }},
+      {"max_velocity_mps", [](gripper::ClientConfig& c) { c.max_velocity_mps = 0; }},
+      {"max_tension_n", [](gripper::ClientConfig& c) { c.max_tension_n = HUGE_VAL; }},
+      {"settle_ns", [](gripper::ClientConfig& c) { c.settle_ns = -1; }},
+  };
+  CHECK(gripper::config_problem(gripper::ClientConfig{}) == nullptr);
+  for (const Case& k : cases) {
+    CAPTURE(k.field);
+    gripper::ClientConfig cfg;
+    k.set(cfg);
+    const char* why = gripper::config_problem(cfg);
+    REQUIRE(why != nullptr);
+    CHECK(std::string(why).find(std::string("ClientConfig::") + k.field + " must be") != std::string::npos);
+    sgtest::SimWorld w(default_gripper());
+    std::size_t sent = 0;
+    w.host_end.on_send = [&](hal::CanFrame&) {
+      ++sent;
+      return true;
+    };
+    gripper::GripperClient client(default_gripper(), cfg, w.host_end, w.clock);
+    const std::int64_t t0 = w.clock.now_ns();
+    CHECK(client.connect(2000000000) == gripper::ClientError::kInvalidArgument);
+    CHECK(w.clock.now_ns() == t0);  // no wait
+    CHECK(std::string(client.failure()) == why);
+    CHECK(client.disable(1000000000) == gripper::ClientError::kInvalidArgument);
+    CHECK(client.quick_stop() == gripper::ClientError::kInvalidArgument);
+    CHECK(sent == 0);
+    CHECK(client.state() == gripper::ClientState::kDisconnected);
+  }
+  // the edges of the ranges are accepted
+  gripper::ClientConfig edge;
+  edge.node_id = SGP_NODE_ID_MAX;
+  edge.retries = 0;
+  edge.margin_m = 0;
+  edge.settle_ns = 0;
+  CHECK(gripper::config_problem(edge) == nullptr);
+  edge.retries = gripper::kMaxRetries;
+  CHECK(gripper::config_problem(edge) == nullptr);
+}
+
 // ---- faults that must stay faults (from a review of the node and the client) ----
 
 namespace {

@@ -56,9 +56,29 @@ const char* to_string(ClientError e) noexcept {
   return "?";
 }
 
+static_assert(kMaxRetries == 1000 && SGP_NODE_ID_MAX == 3u, "config_problem()'s messages state these limits");
+
+const char* config_problem(const ClientConfig& c) noexcept {
+  if (c.node_id < 1 || c.node_id > SGP_NODE_ID_MAX) return "ClientConfig::node_id must be 1..3";
+  if (c.retries < 0 || c.retries > kMaxRetries) return "ClientConfig::retries must be 0..1000";
+  if (c.request_timeout_ns <= 0) return "ClientConfig::request_timeout_ns must be > 0";
+  if (c.heartbeat_period_ns <= 0) return "ClientConfig::heartbeat_period_ns must be > 0";
+  if (c.command_period_ns <= 0) return "ClientConfig::command_period_ns must be > 0";
+  if (c.node_timeout_ns <= 0) return "ClientConfig::node_timeout_ns must be > 0";
+  if (!(c.margin_m >= 0) || !std::isfinite(c.margin_m)) return "ClientConfig::margin_m must be finite and >= 0 m";
+  if (!(c.max_velocity_mps > 0) || !std::isfinite(c.max_velocity_mps)) {
+    return "ClientConfig::max_velocity_mps must be finite and > 0 m/s";
+  }
+  if (!(c.max_tension_n > 0) || !std::isfinite(c.max_tension_n)) {
+    return "ClientConfig::max_tension_n must be finite and > 0 N";
+  }
+  if (c.settle_ns < 0) return "ClientConfig::settle_ns must be >= 0";
+  return nullptr;
+}
+
 GripperClient::GripperClient(const GripperModel& g, const ClientConfig& c, hal::CanTransceiver& can,
                              hal::Clock& clock) noexcept
-    : g_(g), cfg_(c), can_(can), clock_(clock) {
+    : g_(g), cfg_(c), can_(can), clock_(clock), config_problem_(config_problem(c)) {
   for (auto& r : c_.encoder) sgp_e2e_init(&r, 3);
   sgp_e2e_init(&c_.grasp, 3);
   sgp_e2e_init(&c_.heartbeat, 3);
@@ -306,6 +326,10 @@ bool GripperClient::read_param(std::uint16_t index, float* value) noexcept {
 }
 
 ClientError GripperClient::connect(std::int64_t timeout_ns) noexcept {
+  if (config_problem_ != nullptr) {
+    failure_ = config_problem_;
+    return ClientError::kInvalidArgument;
+  }
   const std::int64_t now = clock_.now_ns();
   const std::int64_t t = timeout_ns > 0 ? timeout_ns : 0;
   request_deadline_ns_ = hal::deadline_after(now, t);  // saturates at kNoDeadline
@@ -509,12 +533,20 @@ ClientError GripperClient::open_fingers(std::int64_t timeout_ns) noexcept {
 }
 
 ClientError GripperClient::quick_stop() noexcept {
+  if (config_problem_ != nullptr) {
+    failure_ = config_problem_;
+    return ClientError::kInvalidArgument;
+  }
   for (int i = 0; i < 3; ++i) send_state(SGP_STATE_CMD_QUICK_STOP);
   state_ = ClientState::kStopped;
   return ClientError::kOk;
 }
 
 ClientError GripperClient::disable(std::int64_t timeout_ns) noexcept {
+  if (config_problem_ != nullptr) {
+    failure_ = config_problem_;
+    return ClientError::kInvalidArgument;
+  }
   ClientConfig saved = cfg_;
   cfg_.request_timeout_ns = timeout_ns / (cfg_.retries + 1);
   const bool ok = request_state(SGP_STATE_CMD_DISABLE, SGP_NODE_DISABLED);

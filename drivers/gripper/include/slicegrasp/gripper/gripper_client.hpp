@@ -70,18 +70,30 @@ enum class ClientError : std::uint8_t {
 };
 const char* to_string(ClientError e) noexcept;
 
+/// The client's settings. config_problem() names the first one outside its
+/// range; connect(), disable() and quick_stop() then send nothing and return
+/// kInvalidArgument (failure() says which field and its range).
 struct ClientConfig {
-  std::uint8_t node_id = 1;
-  int retries = 3;
-  std::int64_t request_timeout_ns = 300000000;  ///< > 2 node heartbeat periods
-  std::int64_t heartbeat_period_ns = 100000000;
-  std::int64_t command_period_ns = 10000000;
-  std::int64_t node_timeout_ns = 600000000;  ///< 6 heartbeat periods: a loaded host must not cry wolf
-  double margin_m = 0.0015;          ///< tendon beyond the planned angles (press on the object)
-  double max_velocity_mps = 0.05;    ///< per tendon command
-  double max_tension_n = 30.0;       ///< per tendon command (node hard limit: parameter 5)
-  std::int64_t settle_ns = 150000000;  ///< both fingers stopped (not MOVING) this long = done
+  std::uint8_t node_id = 1;  ///< the node to drive, 1..SGP_NODE_ID_MAX (3)
+  int retries = 3;           ///< extra attempts per request, 0..kMaxRetries
+  std::int64_t request_timeout_ns = 300000000;  ///< per attempt, ns, > 0 (> 2 node heartbeat periods)
+  std::int64_t heartbeat_period_ns = 100000000;  ///< the host heartbeat, ns, > 0
+  std::int64_t command_period_ns = 10000000;     ///< tendon commands while executing, ns, > 0
+  std::int64_t node_timeout_ns = 600000000;  ///< ns, > 0; 6 heartbeat periods: a loaded host must not cry wolf
+  double margin_m = 0.0015;          ///< tendon beyond the planned angles (press on the object), m, finite, >= 0
+  double max_velocity_mps = 0.05;    ///< per tendon command, m/s, > 0 (the protocol carries up to 0.65535)
+  double max_tension_n = 30.0;       ///< per tendon command, N, > 0 (node hard limit: parameter 5)
+  std::int64_t settle_ns = 150000000;  ///< both fingers stopped (not MOVING) this long = done, ns, >= 0
 };
+
+/// The most extra attempts a request may make (a larger count only postpones
+/// a timeout, and `retries + 1` must not overflow).
+constexpr int kMaxRetries = 1000;  // config_problem() names it in its message
+
+/// Null when every field of `c` is in its range; otherwise a static string
+/// naming the first field that is not and the range it must lie in (for
+/// example "ClientConfig::retries must be 0..1000").
+const char* config_problem(const ClientConfig& c) noexcept;
 
 /// Everything the client counts (monotonic since construction).
 struct ClientCounters {
@@ -163,8 +175,9 @@ class GripperClient {
   double joint(int finger, int j) const noexcept;
   std::uint16_t raw(int finger, int j) const noexcept { return raw_[finger & 1][j & 1]; }
   std::int64_t node_heartbeat_age_ns() const noexcept;
-  /// Which step of the last failed connect() failed ("" after a success);
-  /// valid until the next connect() or the client's end.
+  /// Which step of the last failed connect() failed ("" after a success), or
+  /// the configuration's problem (config_problem()); valid until the next
+  /// connect() or the client's end.
   const char* failure() const noexcept { return failure_; }
 
  private:
@@ -212,6 +225,7 @@ class GripperClient {
   std::uint16_t param_index_ = 0;
   sgp_param_resp param_resp_{};
   const char* failure_ = "";
+  const char* config_problem_ = nullptr;  // config_problem() of the configuration
   static constexpr std::int64_t kNoDeadline = INT64_MAX;
   // Frames a wait reads from the queue, without waiting, once its time is up:
   // 4,096, about 1.7 s of the node's traffic at its default rates (2 x 1 kHz
