@@ -19,7 +19,7 @@ static const char* const k_name[SGP_CMD_COUNT] = {
     "PARAM_READ",     "PARAM_RESP",  "VERSION_REQ", "VERSION"};
 
 uint16_t sgp_make_id(uint8_t node_id, uint8_t cmd) {
-  if (node_id < SGP_NODE_ID_MIN || node_id > SGP_NODE_ID_MAX || cmd >= (1u << SGP_CMD_BITS))
+  if (node_id < SGP_NODE_ID_MIN || node_id > SGP_NODE_ID_MAX || cmd >= SGP_CMD_COUNT)
     return 0;
   return (uint16_t)((unsigned)node_id << SGP_CMD_BITS | cmd);
 }
@@ -75,14 +75,15 @@ uint8_t sgp_crc8_j1850(const uint8_t* data, uint32_t len) {
 uint8_t sgp_e2e_crc(const sgp_frame* f, uint8_t crc_byte) {
   uint8_t id[2];
   uint8_t crc;
+  const uint8_t len = f->len <= SGP_MAX_DLC ? f->len : (uint8_t)SGP_MAX_DLC;
   id[0] = (uint8_t)(f->id & 0xFFu);
   id[1] = (uint8_t)(f->id >> 8);
   crc = sgp_crc8_j1850_update(0xFFu, id, 2);
-  if (crc_byte < f->len) {
+  if (crc_byte < len) {
     crc = sgp_crc8_j1850_update(crc, f->data, crc_byte);
-    crc = sgp_crc8_j1850_update(crc, f->data + crc_byte + 1, (uint32_t)(f->len - crc_byte - 1));
+    crc = sgp_crc8_j1850_update(crc, f->data + crc_byte + 1, (uint32_t)(len - crc_byte - 1));
   } else {
-    crc = sgp_crc8_j1850_update(crc, f->data, f->len);
+    crc = sgp_crc8_j1850_update(crc, f->data, len);
   }
   return (uint8_t)(crc ^ 0xFFu);
 }

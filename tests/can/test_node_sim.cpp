@@ -169,6 +169,17 @@ TEST_CASE("parameters: ranges, read-only zeros, writes only while disabled") {
   CHECK(w.node.set_parameter(SGP_PARAM_ZERO_RAW_F0P, 1.0f) == SGP_PARAM_READ_ONLY);
   CHECK(w.node.set_parameter(99, 1.0f) == SGP_PARAM_UNKNOWN);
   CHECK(w.node.set_parameter(SGP_PARAM_ENCODER_RATE_HZ, 1001.0f) == SGP_PARAM_OUT_OF_RANGE);
+  // the counts are whole numbers: a fraction is refused and changes nothing
+  // (it was answered OK, used cut down to 2 and read back as 2.5)
+  CHECK(w.node.set_parameter(SGP_PARAM_E2E_MAX_DELTA, 2.5f) == SGP_PARAM_OUT_OF_RANGE);
+  CHECK(w.node.params().e2e_max_delta == 3.0f);
+  CHECK(w.node.set_parameter(SGP_PARAM_ENCODER_FAULT_READS, 1.5f) == SGP_PARAM_OUT_OF_RANGE);
+  CHECK(w.node.params().encoder_fault_reads == 10.0f);
+  CHECK(w.node.set_parameter(SGP_PARAM_E2E_MAX_DELTA, 14.0f) == SGP_PARAM_OK);
+  CHECK(w.node.params().e2e_max_delta == 14.0f);
+  CHECK(w.node.set_parameter(SGP_PARAM_ENCODER_FAULT_READS, 1000.0f) == SGP_PARAM_OK);
+  CHECK(w.node.set_parameter(SGP_PARAM_ENCODER_FAULT_READS, 999.75f) == SGP_PARAM_OUT_OF_RANGE);
+  CHECK(w.node.params().encoder_fault_reads == 1000.0f);
 }
 
 TEST_CASE("watchdog: no host heartbeat or command -> safe state and a latched fault in time") {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "slicegrasp_proto/e2e.h"
 #include "slicegrasp_proto/protocol.h"
@@ -92,6 +93,8 @@ TEST_CASE("ids: node << 5 | cmd, nodes 1..3, all inside CANopen's unused 0x001..
   CHECK(sgp_make_id(0, SGP_CMD_STATE) == 0);
   CHECK(sgp_make_id(4, SGP_CMD_STATE) == 0);
   CHECK(sgp_make_id(1, 32) == 0);
+  // what sgp_split_id() would not call a protocol id is not made either
+  for (unsigned c = SGP_CMD_COUNT; c < 32; ++c) CHECK(sgp_make_id(1, static_cast<std::uint8_t>(c)) == 0);
   for (std::uint8_t n = 1; n <= 3; ++n)
     for (std::uint8_t c = 0; c < SGP_CMD_COUNT; ++c) {
       std::uint16_t id = sgp_make_id(n, c);
@@ -384,6 +387,25 @@ TEST_CASE("every field's range is checked on pack and on unpack") {
   CHECK(sgp_pack_version(1, &v, &f) == SGP_ERR_RANGE);
   sgp_fault fa{0, 0, 0, 4, 0};
   CHECK(sgp_pack_fault(1, &fa, &f) == SGP_ERR_RANGE);
+}
+
+TEST_CASE("sgp_e2e_crc: the data id and the payload but the CRC byte; a len above 8 reads 8 bytes") {
+  std::mt19937_64 rng(sgtest::g_seed + 3);
+  for (int iter = 0; iter < 2000; ++iter) {
+    auto* f = new sgp_frame;  // on the heap, so AddressSanitizer sees a read past it
+    f->id = static_cast<std::uint16_t>(rng() % 0x800);
+    f->len = static_cast<std::uint8_t>(rng() % 256);
+    for (auto& b : f->data) b = static_cast<std::uint8_t>(rng());
+    const auto crc_byte = static_cast<std::uint8_t>(rng() % 10);
+    // independent answer: the bytes laid out by hand, one CRC call
+    const unsigned len = f->len <= SGP_MAX_DLC ? f->len : SGP_MAX_DLC;
+    std::vector<std::uint8_t> bytes = {static_cast<std::uint8_t>(f->id & 0xFF), static_cast<std::uint8_t>(f->id >> 8)};
+    for (unsigned i = 0; i < len; ++i)
+      if (i != crc_byte) bytes.push_back(f->data[i]);
+    CAPTURE(unsigned(f->len));
+    CHECK(sgp_e2e_crc(f, crc_byte) == sgp_crc8_j1850(bytes.data(), static_cast<std::uint32_t>(bytes.size())));
+    delete f;
+  }
 }
 
 TEST_CASE("unpack never misbehaves on arbitrary frames") {

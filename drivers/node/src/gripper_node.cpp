@@ -246,7 +246,7 @@ bool GripperNode::param_value(std::uint16_t index, float* v) const noexcept {
 }
 
 std::uint8_t GripperNode::set_param(std::uint16_t index, float v) noexcept {
-  struct Range { float lo, hi; float* dst; };
+  struct Range { float lo, hi; float* dst; bool whole = false; };
   Range r{0, 0, nullptr};
   switch (index) {
     case SGP_PARAM_WATCHDOG_S: r = {0.01f, 10.0f, &params_.watchdog_s}; break;
@@ -257,8 +257,8 @@ std::uint8_t GripperNode::set_param(std::uint16_t index, float v) noexcept {
     case SGP_PARAM_MAX_VELOCITY_MPS: r = {0.001f, 0.6f, &params_.max_velocity_mps}; break;
     case SGP_PARAM_POSITION_KP: r = {1.0f, 1000.0f, &params_.position_kp_per_s}; break;
     case SGP_PARAM_POSITION_TOL_M: r = {1e-6f, 1e-3f, &params_.position_tol_m}; break;
-    case SGP_PARAM_E2E_MAX_DELTA: r = {1.0f, 14.0f, &params_.e2e_max_delta}; break;
-    case SGP_PARAM_ENCODER_FAULT_READS: r = {1.0f, 1000.0f, &params_.encoder_fault_reads}; break;
+    case SGP_PARAM_E2E_MAX_DELTA: r = {1.0f, 14.0f, &params_.e2e_max_delta, true}; break;
+    case SGP_PARAM_ENCODER_FAULT_READS: r = {1.0f, 1000.0f, &params_.encoder_fault_reads, true}; break;
     case SGP_PARAM_ZERO_RAW_F0P: case SGP_PARAM_ZERO_RAW_F0D:
     case SGP_PARAM_ZERO_RAW_F1P: case SGP_PARAM_ZERO_RAW_F1D:
       return SGP_PARAM_READ_ONLY;
@@ -266,6 +266,9 @@ std::uint8_t GripperNode::set_param(std::uint16_t index, float v) noexcept {
   }
   if (state_ != SGP_NODE_DISABLED && state_ != SGP_NODE_BOOT) return SGP_PARAM_WRONG_STATE;
   if (!(v >= r.lo && v <= r.hi)) return SGP_PARAM_OUT_OF_RANGE;
+  // a count is used as an integer: a fraction would be answered OK, used cut
+  // down and read back as written
+  if (r.whole && v != static_cast<float>(static_cast<int>(v))) return SGP_PARAM_OUT_OF_RANGE;
   *r.dst = v;
   if (index == SGP_PARAM_E2E_MAX_DELTA)
     for (auto& x : rx_) x.max_delta = static_cast<std::uint8_t>(v);

@@ -67,7 +67,7 @@ const char* sgp_e2e_class_name(sgp_e2e_class c);
 typedef struct sgp_e2e_sender {
   uint8_t next;
 } sgp_e2e_sender;
-uint8_t sgp_e2e_next(sgp_e2e_sender* s);
+uint8_t sgp_e2e_next(sgp_e2e_sender* s); /* s not null */
 
 #ifdef __cplusplus
 }

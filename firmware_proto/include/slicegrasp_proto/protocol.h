@@ -97,9 +97,12 @@ typedef struct sgp_frame {
   uint8_t data[SGP_MAX_DLC];
 } sgp_frame;
 
-/** id of `cmd` for `node_id`; 0 when node_id is outside 1..3 or cmd >= 32. */
+/** id of `cmd` for `node_id`; 0 when node_id is outside 1..3 or cmd is not a
+ *  protocol command (cmd >= SGP_CMD_COUNT), as sgp_split_id() judges ids. */
 uint16_t sgp_make_id(uint8_t node_id, uint8_t cmd);
-/** Splits an id; returns 1 when it is a protocol id (node 1..3), else 0. */
+/** Splits an id; returns 1 when it is a protocol id (at most 0x7FF, node
+ *  1..3, cmd < SGP_CMD_COUNT), else 0 (the outputs, which may be null, are
+ *  then left as they were). */
 int sgp_split_id(uint16_t id, uint8_t* node_id, uint8_t* cmd);
 /** 1 when frames of this command carry E2E protection. */
 int sgp_cmd_is_e2e(uint8_t cmd);
@@ -119,7 +122,9 @@ uint8_t sgp_crc8_j1850(const uint8_t* data, uint32_t len);
  *  the final XOR 0xFF yourself (sgp_crc8_j1850 does both). */
 uint8_t sgp_crc8_j1850_update(uint8_t crc, const uint8_t* data, uint32_t len);
 /** The E2E CRC of a frame: over data id (frame id, LE 2 bytes) and every
- *  payload byte except byte `crc_byte`. */
+ *  payload byte except byte `crc_byte`. `f` not null; a len above
+ *  SGP_MAX_DLC is taken as SGP_MAX_DLC (nothing past data[] is read);
+ *  sgp_e2e_check() refuses a frame of the wrong length before this. */
 uint8_t sgp_e2e_crc(const sgp_frame* f, uint8_t crc_byte);
 /** Writes counter (mod 16) and the CRC into a frame of an E2E command whose
  *  id and payload are set. SGP_ERR_ID when the id is not an E2E command. */
@@ -185,7 +190,7 @@ sgp_status sgp_unpack_fault(const sgp_frame* f, sgp_fault* m);
 /* TENDON_F0/F1 (0x02/0x03), DLC 8: [0] CRC, [1] alive (0-3) | mode (4-7),
  * [2-3] setpoint i16, [4-5] max velocity u16 (1e-5 m/s), [6-7] max tension u16
  * (0.01 N). The setpoint's unit depends on the mode (DBC: multiplexed):
- *   POSITION: tendon displacement from home, 1e-6 m (+-32.767 mm), positive closes;
+ *   POSITION: tendon displacement from home, 1e-6 m (-32.768..+32.767 mm), positive closes;
  *   VELOCITY: tendon velocity, 1e-5 m/s (+-0.32767 m/s);
  *   TENSION:  tendon tension, 0.01 N, 0..max tension.
  * IDLE has setpoint 0 (motor unpowered). Limits must be > 0 except in IDLE. */
@@ -328,8 +333,8 @@ typedef enum sgp_param_index {
   SGP_PARAM_ZERO_RAW_F0D = 10,
   SGP_PARAM_ZERO_RAW_F1P = 11,
   SGP_PARAM_ZERO_RAW_F1D = 12,
-  SGP_PARAM_E2E_MAX_DELTA = 13,    /**< largest alive-counter jump accepted, 1..14 (default 3) */
-  SGP_PARAM_ENCODER_FAULT_READS = 14 /**< bad reads in a row that latch a sensor fault, 1..1000 (default 10) */
+  SGP_PARAM_E2E_MAX_DELTA = 13,    /**< largest alive-counter jump accepted, a whole number 1..14 (default 3) */
+  SGP_PARAM_ENCODER_FAULT_READS = 14 /**< bad reads in a row that latch a sensor fault, a whole number 1..1000 (default 10) */
 } sgp_param_index;
 #define SGP_PARAM_FIRST 1u
 #define SGP_PARAM_LAST 14u
@@ -337,8 +342,8 @@ typedef enum sgp_param_status {
   SGP_PARAM_OK = 0,
   SGP_PARAM_UNKNOWN = 1,
   SGP_PARAM_READ_ONLY = 2,
-  SGP_PARAM_OUT_OF_RANGE = 3,
-  SGP_PARAM_WRONG_STATE = 4  /**< writes only in DISABLED */
+  SGP_PARAM_OUT_OF_RANGE = 3,  /**< outside the range, or a fraction for a whole-number parameter */
+  SGP_PARAM_WRONG_STATE = 4  /**< writes only in DISABLED or BOOT */
 } sgp_param_status;
 #define SGP_LEN_PARAM_WRITE 8u
 #define SGP_LEN_PARAM_READ 4u
