@@ -321,6 +321,32 @@ TEST_CASE("plan bottle.obj: every best grasp refined on the mesh, its tendon com
         CHECK(pg.theta[k][jn] == j.at("grasps").at(1).at("joints_rad")[k][jn].get<double>());
       }
     }
+    // A damaged file is refused with the field named, not read into a distorted pose.
+    const auto refused = [&](const Json& bad, const std::string& want) {
+      std::ofstream(path) << bad.dump();
+      std::string what;
+      try {
+        (void)slicegrasp::gripper::load_planned_grasp(path, 2);
+      } catch (const std::runtime_error& e) {
+        what = e.what();
+      }
+      std::remove(path.c_str());
+      CAPTURE(what);
+      CHECK(what.rfind(path + ": ", 0) == 0);
+      CHECK(contains(what, want));
+    };
+    Json bad = j;
+    bad["grasps"][1]["pose"]["R"][0] = 2.0;  // a scaled first row
+    refused(bad, "grasp 2: pose R is not a rotation");
+    bad = j;
+    for (std::size_t i = 0; i < 3; ++i) bad["grasps"][1]["pose"]["R"][3 * i] = -bad["grasps"][1]["pose"]["R"][3 * i].get<double>();
+    refused(bad, "grasp 2: pose R is not a rotation");  // mirrored: det -1
+    bad = j;
+    bad["scale"] = 0.0;
+    refused(bad, "scale must be finite and > 0");
+    bad = j;
+    bad["scale"] = -1.0;
+    refused(bad, "scale must be finite and > 0");
   }
 #endif
 

@@ -1,6 +1,7 @@
 // plan_json.cpp — reads a grasp out of the planner's JSON (see plan_json.hpp).
 #include "slicegrasp/gripper/plan_json.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -24,6 +25,7 @@ PlannedGrasp load_planned_grasp(const std::string& path, int rank) {
     PlannedGrasp p;
     p.object_file = j.at("file").get<std::string>();
     p.scale = j.at("scale").get<double>();
+    if (!(p.scale > 0) || !std::isfinite(p.scale)) throw std::runtime_error("scale must be finite and > 0");
     p.rank = rank;
     p.found = g.at("found").get<bool>();
     const auto& R = g.at("pose").at("R");
@@ -33,16 +35,30 @@ PlannedGrasp load_planned_grasp(const std::string& path, int rank) {
       for (int c = 0; c < 3; ++c) p.pose.R(r, c) = static_cast<Real>(R.at(static_cast<std::size_t>(3 * r + c)).get<double>());
       p.pose.t(r) = static_cast<Real>(t.at(static_cast<std::size_t>(r)).get<double>());
     }
+    // a damaged R would place the object in a distorted frame, and the mock's
+    // fingers would stop at angles no plan gave
+    if (!is_rotation(p.pose.R)) {
+      throw std::runtime_error("grasp " + std::to_string(rank) + ": pose R is not a rotation (R^T R = I within 1e-4, det > 0)");
+    }
+    if (!p.pose.t.allFinite()) throw std::runtime_error("grasp " + std::to_string(rank) + ": pose t is not finite");
     for (std::size_t f = 0; f < 2; ++f)
       for (std::size_t k = 0; k < 2; ++k) {
         p.theta[f][k] = g.at("joints_rad").at(f).at(k).get<double>();
         p.stops[f][k] = g.at("stops").at(f).at(k).get<std::string>();
+        if (!std::isfinite(p.theta[f][k])) {
+          throw std::runtime_error("grasp " + std::to_string(rank) + ": joints_rad is not finite");
+        }
       }
     const auto rf = g.find("refined");
     if (rf != g.end() && rf->is_object() && rf->at("outcome").get<std::string>() == "both fingers") {
       p.has_refined = true;
       for (std::size_t f = 0; f < 2; ++f) {
-        for (std::size_t k = 0; k < 2; ++k) p.refined_theta[f][k] = rf->at("joints_rad").at(f).at(k).get<double>();
+        for (std::size_t k = 0; k < 2; ++k) {
+          p.refined_theta[f][k] = rf->at("joints_rad").at(f).at(k).get<double>();
+          if (!std::isfinite(p.refined_theta[f][k])) {
+            throw std::runtime_error("grasp " + std::to_string(rank) + ": refined joints_rad is not finite");
+          }
+        }
         const auto& tendon = rf->at("tendon");
         p.refined_tendon_m[f] = tendon.is_null() ? 0.0 : tendon.at("displacement_m").at(f).get<double>();
       }

@@ -14,10 +14,10 @@ namespace gripper {
 
 struct PlannedGrasp {
   std::string object_file;  ///< `file` as written (relative to the planner's working directory)
-  double scale = 1.0;       ///< file units to metres
+  double scale = 1.0;       ///< file units to metres, finite, > 0
   int rank = 1;
-  Pose pose;                ///< gripper frame after the advance, object frame
-  double theta[2][2] = {{0, 0}, {0, 0}};  ///< joints_rad
+  Pose pose;                ///< gripper frame after the advance, object frame; R a rotation (is_rotation()), t finite, m
+  double theta[2][2] = {{0, 0}, {0, 0}};  ///< joints_rad, rad [finger][proximal, distal], finite
   std::string stops[2][2];
   bool found = false;
   /// The grasp's `refined` block (the joints closed on the mesh, issue #5):
@@ -29,6 +29,8 @@ struct PlannedGrasp {
 
 /// Reads grasp `rank` (1 = best) of a plan file. A `refined` block that is
 /// null, or whose outcome is not "both fingers", leaves has_refined false.
+/// Throws "FILE: problem" for a missing field, a scale that is not finite and
+/// > 0, a pose R that is not a rotation, or a non-finite t or joint angle.
 PlannedGrasp load_planned_grasp(const std::string& json_path, int rank = 1);
 
 }  // namespace gripper
