@@ -18,7 +18,8 @@
 //     standard data     123#DEADBEEF         3 digits of the 11-bit id, 0..8 data bytes
 //     extended data     12345678#00          8 digits of the 29-bit id
 //     remote (RTR)      123#R  or 123#R4     the requested DLC when not zero
-//     error frame       20000004#0000...     8 digits: CAN_ERR_FLAG | error class, 8 bytes
+//     error frame       20000004#0000...     8 digits: CAN_ERR_FLAG | error class; 8 bytes as
+//                                          the kernel sends them (0..8 read, as candump writes any)
 //     CAN FD            123##1AABB           '##', one digit of FD flags (BRS 1, ESI 2), 0..64 bytes
 //     raw DLC           123#0011223344556677_C   8 data bytes sent with a DLC of 9..15 (len8_dlc;
 //                                          can-utils 2021.08 on; remote frames too: 123#R8_9)

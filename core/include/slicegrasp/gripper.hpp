@@ -74,8 +74,10 @@ struct GripperModel {
   FingerModel finger;              ///< both fingers
   TendonModel tendon;              ///< both tendons
 
-  /// kOk when every length is positive and finite, limits are ordered, the
-  /// open pose lies inside the limits, r1 > r2 > 0, k2 > k1 > 0, the palm
+  /// kOk when every value is finite, every length is positive except
+  /// palm_thickness, knuckle_height and the two link thicknesses (>= 0),
+  /// the preloads are >= 0, each joint's limits are ordered (lo <= hi) and at
+  /// most pi apart, the open pose lies inside the limits, r1 > r2 > 0, k2 > k1 > 0, the palm
   /// is at least as wide as the knuckles, and the tendon command at the joint
   /// limits is finite (tendon.hpp: r1 s1 + r2 s2 over the spool radius, and
   /// (preload_j + k_j s_j) / r_j, with s_j = hi_j - lo_j), so tendon_command()

@@ -161,9 +161,10 @@ void GripperPlant::set_current(int f, double amps) noexcept {
 
 void GripperPlant::step(double dt) noexcept {
   const double rs = static_cast<double>(g_.tendon.spool_radius);
-  const double h = dt / cfg_.substeps;
+  const int n = std::max(1, cfg_.substeps);  // 0 would divide by zero and never integrate
+  const double h = dt / n;
   for (int f = 0; f < 2; ++f) {
-    for (int s = 0; s < cfg_.substeps; ++s) {
+    for (int s = 0; s < n; ++s) {
       double t1, t2, tension, stretch;
       kinematics(f, rs * phi_[f], &t1, &t2, &tension, &stretch);
       if (stretch > 0) tension += cfg_.tendon_damping * rs * omega_[f];

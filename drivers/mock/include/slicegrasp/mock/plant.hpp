@@ -39,6 +39,9 @@
 namespace slicegrasp {
 namespace mock {
 
+/// The simulated motor and tendon. Every physical value must be finite and
+/// > 0 (the viscous term and the damping may be 0); the plant does not check
+/// them, except that substeps below 1 count as 1.
 struct PlantConfig {
   double motor_inertia = 2e-6;       ///< kg m^2, rotor + spool
   double torque_constant = 0.02;     ///< N m / A
@@ -46,7 +49,7 @@ struct PlantConfig {
   double current_limit = 10.0;       ///< A
   double tendon_stiffness = 20000;   ///< N / m, once both joints have stopped
   double tendon_damping = 20;        ///< N s / m, likewise
-  int substeps = 20;                 ///< integration steps per step()
+  int substeps = 20;                 ///< integration steps per step(), >= 1 (below 1: 1)
   double noise_probability = 0.2;    ///< per sample and sensor: +-1 count
   std::uint16_t mount_offset[4] = {1234, 15000, 8000, 16000};  ///< raw count at theta = 0
   std::uint64_t seed = 1;
