@@ -21,10 +21,12 @@
 // host_tools/JSON_SCHEMA.md).
 //
 // Heap and exceptions stay at the edges (argument parsing, loading, printing).
-// plan() runs on a static slicegrasp::PlannerStorage (about 166 MB of
+// plan() runs on a static slicegrasp::PlannerStorage (about 212 MB of
 // capacity, constructed on first use by placement new into a static buffer;
-// the untouched pages cost neither start-up time nor resident memory), so the
-// core itself allocates nothing.
+// with the loaded object's and the refinement's buffers the tool's .bss is
+// about 376 MB; the untouched pages cost neither start-up time nor resident
+// memory: a bottle plan peaks at about 31 MB), so the core itself allocates
+// nothing.
 //
 // Exit status: 0 success, 2 usage error or an input it cannot plan on, 1 other failures.
 //
@@ -58,7 +60,7 @@
 //                 scale), centre_of_gravity, cog_source ("centroid"),
 //                 epsilon_threshold, metric ("epsilon" | "volume"),
 //                 volume_reference (V_ref), distance_tolerance,
-//                 closure_tolerance}
+//                 closure_tolerance, exact_quality}
 //   parameters  the other planner parameters (octree, classifier, pool,
 //                slice), for reproducing the contacts
 //   octree      {nodes, leaves, max_depth}
@@ -75,7 +77,7 @@
 //                 force_closure, q, epsilon, volume (raw 6-D volume, null when
 //                 not computed: metric epsilon), volume_normalised (volume /
 //                 V_ref, null likewise), x (the wrench term of q), d,
-//                 wrench_rank (affine dimension of the wrench set), wrenches,
+//                 wrench_rank (affine dimension of the wrench set), hull_joggle, wrenches,
 //                 grasp_centre, pose {R (row-major, 9 numbers; columns are the
 //                 gripper's x, y, z axes), t (palm centre)}, advance_m,
 //                 joints_rad [[theta1, theta2] of finger 0, of finger 1],

@@ -18,11 +18,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -567,6 +569,116 @@ TEST_CASE("slicegrasp-mock and slicegrasp-gripper check every value at parsing: 
   CHECK_MESSAGE((r.code == 3 || r.code == 0), r.err);
 }
 #endif
+
+namespace {
+// The long options a --help lists under "Options:" (without --help).
+std::set<std::string> help_options(const std::string& help) {
+  std::set<std::string> out;
+  std::istringstream in(help);
+  std::string line;
+  bool in_options = false;
+  while (std::getline(in, line)) {
+    if (line == "Options:" || line == "OPTIONS:") {
+      in_options = true;
+      continue;
+    }
+    if (!in_options) continue;
+    if (!line.empty() && line[0] != ' ') break;  // "Subcommands:", a footer
+    std::size_t i = line.find_first_not_of(' ');
+    if (i == std::string::npos || line[i] != '-') continue;  // a wrapped description
+    if (line.compare(i, 3, "-o,") == 0) i += 3;  // short forms first: -o,--output
+    if (line.compare(i, 3, "-h,") == 0) continue;
+    if (line.compare(i, 2, "--") != 0) continue;
+    std::size_t e = i + 2;
+    while (e < line.size() && (std::isalnum(static_cast<unsigned char>(line[e])) || line[e] == '-')) ++e;
+    out.insert(line.substr(i, e - i));
+  }
+  return out;
+}
+
+// The options docs/cli.md's tables list for `command`: the first cell's
+// backticked --names, in the section whose heading starts with "## `HEADING";
+// in a table whose first column names the command (the log table), the rows
+// of that command.
+std::set<std::string> doc_options(const std::string& doc, const std::string& heading, const std::string& command) {
+  std::set<std::string> out;
+  std::istringstream in(doc);
+  std::string line;
+  bool in_section = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("## ", 0) == 0) {
+      in_section = line.rfind("## `" + heading, 0) == 0;
+      continue;
+    }
+    if (!in_section || line.rfind("| ", 0) != 0) continue;
+    std::vector<std::string> cells;
+    std::size_t a = 1;
+    for (std::size_t b; (b = line.find('|', a)) != std::string::npos; a = b + 1) {
+      std::string c = line.substr(a, b - a);
+      c.erase(0, c.find_first_not_of(' '));
+      c.erase(c.find_last_not_of(' ') + 1);
+      cells.push_back(c);
+    }
+    if (cells.empty()) continue;
+    std::string cell = cells[0];
+    if (cell.rfind("`-", 0) != 0) {  // a command column
+      if (cell != command || cells.size() < 2) continue;
+      cell = cells[1];
+    }
+    for (std::size_t p = 0; (p = cell.find("`--", p)) != std::string::npos;) {
+      const std::size_t q = cell.find('`', p + 1);
+      out.insert(cell.substr(p + 1, q - p - 1));
+      p = q + 1;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("docs/cli.md lists exactly the options each command's --help lists") {
+  const std::string doc = slurp(std::string(SLICEGRASP_SOURCE_DIR) + "/docs/cli.md");
+  REQUIRE(!doc.empty());
+  struct Command {
+    std::string exe;
+    std::vector<std::string> args;  // before --help
+    std::string heading, command;
+  };
+  std::vector<Command> commands = {
+      {kCli, {"plan"}, "slicegrasp plan", ""},       {kCli, {"report"}, "slicegrasp report", ""},
+      {kCli, {"gripper"}, "slicegrasp gripper", ""}, {kCli, {"scan"}, "slicegrasp scan", ""},
+      {kCli, {"log"}, "slicegrasp log", "log"},      {kCli, {"log", "decode"}, "slicegrasp log", "log decode"},
+      {kCli, {"log", "replay"}, "slicegrasp log", "log replay"},
+      {kCli, {"ctl"}, "slicegrasp ctl", ""},
+  };
+#if defined(SLICEGRASP_MOCK) && defined(SLICEGRASP_GRIPPER)
+  commands.push_back({SLICEGRASP_MOCK, {}, "slicegrasp-mock", ""});
+  commands.push_back({SLICEGRASP_GRIPPER, {}, "slicegrasp-gripper", ""});
+#endif
+  for (const Command& c : commands) {
+    std::vector<std::string> args = c.args;
+    args.push_back("--help");
+    const Run r = slicegrasp_test::run_cli(c.exe, args, "timeout 20 ");
+    REQUIRE(r.code == 0);
+    const std::set<std::string> helped = help_options(r.out);
+    const std::set<std::string> documented = doc_options(doc, c.heading, c.command);
+    CAPTURE(c.heading);
+    CAPTURE(c.command);
+    CHECK(helped.size() >= 1);
+    for (const std::string& o : helped) CHECK_MESSAGE(documented.count(o) == 1, "--help lists " << o << ", docs/cli.md does not");
+    for (const std::string& o : documented) CHECK_MESSAGE(helped.count(o) == 1, "docs/cli.md lists " << o << ", --help does not");
+  }
+}
+
+TEST_CASE("docs/gripper.md shows exactly what gripper --print-default prints") {
+  const std::string doc = slurp(std::string(SLICEGRASP_SOURCE_DIR) + "/docs/gripper.md");
+  const std::size_t at = doc.find("```json\n{\n  \"schema\": \"slicegrasp.gripper/1\"");
+  REQUIRE(at != std::string::npos);
+  const std::size_t from = at + 8, to = doc.find("```", from);
+  REQUIRE(to != std::string::npos);
+  const Run g = slicegrasp_test::run_cli(kCli, {"gripper", "--print-default"});
+  REQUIRE(g.code == 0);
+  CHECK(doc.substr(from, to - from) == g.out);
+}
 
 TEST_CASE("output that cannot reach standard output is a failure (exit 1), not a silent loss") {
   const fs::path log = fs::temp_directory_path() / ("slicegrasp-cli-stdout-" + std::to_string(getpid()) + ".log");
