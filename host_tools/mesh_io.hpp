@@ -114,7 +114,8 @@ struct ImporterOpen {
 const ImporterOpen* importer_opened(const std::string& path);
 
 /// Keeps the first of every set of exactly-equal points (-0 == +0), in file
-/// order; `normals` (3 per point, or null / empty) follows the points. Returns
+/// order; `normals` (3 per point, or null / empty) follows the points.
+/// Precondition: every coordinate finite (the loaders refuse others first). Returns
 /// the number of points kept; xyz (and normals) are resized to it.
 std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals = nullptr);
 

@@ -426,7 +426,7 @@ TEST_CASE("disable with no time still sends DISABLE (outside connect() there is 
   CHECK(w.node.state() == SGP_NODE_DISABLED);
 }
 
-TEST_CASE("a configuration field outside its range: connect, disable and quick_stop send nothing, failure() names it") {
+TEST_CASE("a configuration field outside its range: connect sends nothing and failure() names it; stops still go out") {
   struct Case {
     const char* field;
     void (*set)(gripper::ClientConfig&);
@@ -445,7 +445,9 @@ TEST_CASE("a configuration field outside its range: connect, disable and quick_s
       {"margin_m", [](gripper::ClientConfig& c) { c.margin_m = -0.001; }},
       {"margin_m", [](gripper::ClientConfig& c) { c.margin_m = std::nan(""); }},
       {"max_velocity_mps", [](gripper::ClientConfig& c) { c.max_velocity_mps = 0; }},
+      {"max_velocity_mps", [](gripper::ClientConfig& c) { c.max_velocity_mps = 0.7; }},  // beyond the field
       {"max_tension_n", [](gripper::ClientConfig& c) { c.max_tension_n = HUGE_VAL; }},
+      {"max_tension_n", [](gripper::ClientConfig& c) { c.max_tension_n = 700; }},
       {"settle_ns", [](gripper::ClientConfig& c) { c.settle_ns = -1; }},
   };
   CHECK(gripper::config_problem(gripper::ClientConfig{}) == nullptr);
@@ -467,10 +469,17 @@ TEST_CASE("a configuration field outside its range: connect, disable and quick_s
     CHECK(client.connect(2000000000) == gripper::ClientError::kInvalidArgument);
     CHECK(w.clock.now_ns() == t0);  // no wait
     CHECK(std::string(client.failure()) == why);
-    CHECK(client.disable(1000000000) == gripper::ClientError::kInvalidArgument);
-    CHECK(client.quick_stop() == gripper::ClientError::kInvalidArgument);
     CHECK(sent == 0);
     CHECK(client.state() == gripper::ClientState::kDisconnected);
+    // A stop needs only what it uses: QUICK_STOP the node id, DISABLE also
+    // the retry count (which divides its time; -1 divided by zero).
+    const std::string f = k.field;
+    const bool stop_ok = f != "node_id", disable_ok = stop_ok && f != "retries";
+    CHECK(client.disable(0) == (disable_ok ? gripper::ClientError::kTimeout : gripper::ClientError::kInvalidArgument));
+    CHECK((sent > 0) == disable_ok);
+    const std::size_t before = sent;
+    CHECK(client.quick_stop() == (stop_ok ? gripper::ClientError::kOk : gripper::ClientError::kInvalidArgument));
+    CHECK(sent == before + (stop_ok ? 3u : 0u));
   }
   // the edges of the ranges are accepted
   gripper::ClientConfig edge;
@@ -479,7 +488,12 @@ TEST_CASE("a configuration field outside its range: connect, disable and quick_s
   edge.margin_m = 0;
   edge.settle_ns = 0;
   CHECK(gripper::config_problem(edge) == nullptr);
+  edge.max_velocity_mps = 1e-5;
+  edge.max_tension_n = 655.35;
+  CHECK(gripper::config_problem(edge) == nullptr);
   edge.retries = gripper::kMaxRetries;
+  edge.max_velocity_mps = 0.65535;
+  edge.max_tension_n = 0.01;
   CHECK(gripper::config_problem(edge) == nullptr);
 }
 

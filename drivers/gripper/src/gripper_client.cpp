@@ -58,19 +58,29 @@ const char* to_string(ClientError e) noexcept {
 
 static_assert(kMaxRetries == 1000 && SGP_NODE_ID_MAX == 3u, "config_problem()'s messages state these limits");
 
+namespace {
+const char* node_id_problem(const ClientConfig& c) noexcept {
+  return c.node_id < 1 || c.node_id > SGP_NODE_ID_MAX ? "ClientConfig::node_id must be 1..3" : nullptr;
+}
+const char* retries_problem(const ClientConfig& c) noexcept {
+  return c.retries < 0 || c.retries > kMaxRetries ? "ClientConfig::retries must be 0..1000" : nullptr;
+}
+}  // namespace
+
 const char* config_problem(const ClientConfig& c) noexcept {
-  if (c.node_id < 1 || c.node_id > SGP_NODE_ID_MAX) return "ClientConfig::node_id must be 1..3";
-  if (c.retries < 0 || c.retries > kMaxRetries) return "ClientConfig::retries must be 0..1000";
+  if (const char* p = node_id_problem(c)) return p;
+  if (const char* p = retries_problem(c)) return p;
   if (c.request_timeout_ns <= 0) return "ClientConfig::request_timeout_ns must be > 0";
   if (c.heartbeat_period_ns <= 0) return "ClientConfig::heartbeat_period_ns must be > 0";
   if (c.command_period_ns <= 0) return "ClientConfig::command_period_ns must be > 0";
   if (c.node_timeout_ns <= 0) return "ClientConfig::node_timeout_ns must be > 0";
   if (!(c.margin_m >= 0) || !std::isfinite(c.margin_m)) return "ClientConfig::margin_m must be finite and >= 0 m";
-  if (!(c.max_velocity_mps > 0) || !std::isfinite(c.max_velocity_mps)) {
-    return "ClientConfig::max_velocity_mps must be finite and > 0 m/s";
+  // the TENDON command's fields: 1..65535 steps of 1e-5 m/s and of 0.01 N
+  if (!(c.max_velocity_mps >= 1e-5 && c.max_velocity_mps <= 0.65535)) {
+    return "ClientConfig::max_velocity_mps must be 1e-5..0.65535 m/s (the TENDON command's field)";
   }
-  if (!(c.max_tension_n > 0) || !std::isfinite(c.max_tension_n)) {
-    return "ClientConfig::max_tension_n must be finite and > 0 N";
+  if (!(c.max_tension_n >= 0.01 && c.max_tension_n <= 655.35)) {
+    return "ClientConfig::max_tension_n must be 0.01..655.35 N (the TENDON command's field)";
   }
   if (c.settle_ns < 0) return "ClientConfig::settle_ns must be >= 0";
   return nullptr;
@@ -533,8 +543,9 @@ ClientError GripperClient::open_fingers(std::int64_t timeout_ns) noexcept {
 }
 
 ClientError GripperClient::quick_stop() noexcept {
-  if (config_problem_ != nullptr) {
-    failure_ = config_problem_;
+  // an emergency stop needs only the node id: no other field may keep it from going out
+  if (const char* p = node_id_problem(cfg_)) {
+    failure_ = p;
     return ClientError::kInvalidArgument;
   }
   for (int i = 0; i < 3; ++i) send_state(SGP_STATE_CMD_QUICK_STOP);
@@ -543,8 +554,11 @@ ClientError GripperClient::quick_stop() noexcept {
 }
 
 ClientError GripperClient::disable(std::int64_t timeout_ns) noexcept {
-  if (config_problem_ != nullptr) {
-    failure_ = config_problem_;
+  // needs the node id and the retry count (which divides the time); no other field may keep it from going out
+  const char* p = node_id_problem(cfg_);
+  if (p == nullptr) p = retries_problem(cfg_);
+  if (p != nullptr) {
+    failure_ = p;
     return ClientError::kInvalidArgument;
   }
   ClientConfig saved = cfg_;

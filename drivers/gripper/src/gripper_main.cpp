@@ -19,6 +19,8 @@
 int main(int argc, char** argv) {
   using namespace slicegrasp;
   CLI::App app{"slicegrasp-gripper: execute a plan's grasp on a gripper over CAN"};
+  app.footer("Exit status: 0 a settled grasp, 1 a plan file it cannot read, 2 bad arguments, 3 the bus or the gripper "
+             "failed (a quick stop is sent first).");
   std::string ifname = "vcan0", plan_file;
   int rank = 1, node_id = 1;
   double timeout = 10;

@@ -29,6 +29,8 @@ void on_signal(int) { g_stop.store(true); }
 int main(int argc, char** argv) {
   using namespace slicegrasp;
   CLI::App app{"slicegrasp-mock: a simulated tendon gripper node on a CAN interface"};
+  app.footer("Exit status: 0 success, 1 a plan or object file it cannot read, 2 bad arguments, 3 the CAN interface "
+             "cannot be opened.");
   // Every value is checked at parsing (exit 2): CLI11's Range let NaN through,
   // and the times had no check at all.
   constexpr double kInf = std::numeric_limits<double>::infinity();

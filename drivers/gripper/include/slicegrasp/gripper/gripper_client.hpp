@@ -71,8 +71,10 @@ enum class ClientError : std::uint8_t {
 const char* to_string(ClientError e) noexcept;
 
 /// The client's settings. config_problem() names the first one outside its
-/// range; connect(), disable() and quick_stop() then send nothing and return
-/// kInvalidArgument (failure() says which field and its range).
+/// range; connect() then sends nothing and returns kInvalidArgument
+/// (failure() says which field and its range). disable() needs only node_id
+/// and retries in range, quick_stop() only node_id, so that no other field
+/// keeps a stop from going out.
 struct ClientConfig {
   std::uint8_t node_id = 1;  ///< the node to drive, 1..SGP_NODE_ID_MAX (3)
   int retries = 3;           ///< extra attempts per request, 0..kMaxRetries
@@ -81,8 +83,8 @@ struct ClientConfig {
   std::int64_t command_period_ns = 10000000;     ///< tendon commands while executing, ns, > 0
   std::int64_t node_timeout_ns = 600000000;  ///< ns, > 0; 6 heartbeat periods: a loaded host must not cry wolf
   double margin_m = 0.0015;          ///< tendon beyond the planned angles (press on the object), m, finite, >= 0
-  double max_velocity_mps = 0.05;    ///< per tendon command, m/s, > 0 (the protocol carries up to 0.65535)
-  double max_tension_n = 30.0;       ///< per tendon command, N, > 0 (node hard limit: parameter 5)
+  double max_velocity_mps = 0.05;    ///< per tendon command, m/s, 1e-5..0.65535 (the protocol's field)
+  double max_tension_n = 30.0;       ///< per tendon command, N, 0.01..655.35 (the field; node hard limit: parameter 5)
   std::int64_t settle_ns = 150000000;  ///< both fingers stopped (not MOVING) this long = done, ns, >= 0
 };
 
