@@ -80,6 +80,19 @@ void check_readable(const std::string& path, const char* kind) {
 
 namespace {
 
+// The bytes of `path`, read whole; empty when it cannot be read or is empty
+// (the line checks then leave the file to assimp and the other checks).
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::streamoff size = in.tellg();
+  if (size <= 0) return std::string();
+  std::string buf(static_cast<std::size_t>(size), '\0');
+  in.seekg(0);
+  in.read(&buf[0], static_cast<std::streamsize>(size));
+  buf.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  return buf;
+}
+
 // Whitespace-separated tokens of `path` from byte `offset` on, after skipping
 // the first `skip` of them; stops counting at `needed`. With `comments`, '#'
 // starts a comment that runs to the end of the line (OFF).
@@ -122,13 +135,8 @@ std::uintmax_t count_tokens(const std::string& path, std::uintmax_t offset, std:
 // it cannot follow (no OFF keyword, "4OFF", "nOFF", BINARY, no faces) are left
 // to assimp and the other checks.
 void check_off_lines(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  const std::streamoff bytes = in.tellg();
-  if (bytes <= 0) return;
-  std::string buf(static_cast<std::size_t>(bytes), '\0');
-  in.seekg(0);
-  in.read(&buf[0], static_cast<std::streamsize>(bytes));
-  buf.resize(static_cast<std::size_t>(in.gcount()));
+  const std::string buf = file_bytes(path);
+  if (buf.empty()) return;
   std::size_t c = 0, line = 1;
   const std::size_t end = buf.size();
   const auto at = [&](std::size_t i) { return i < end ? buf[i] : '\0'; };
@@ -1140,17 +1148,7 @@ std::string obj_index_problem(const std::string& field, std::int64_t* index) {
 void check_obj_faces(const std::string& path) {
   if (lower_extension(path) != ".obj") return;
   // Lines end at LF, CRLF or a lone CR (old Mac files), as assimp reads them.
-  std::string text;
-  {
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
-    const std::streamoff size = in.tellg();
-    if (size > 0) {
-      text.resize(static_cast<std::size_t>(size));
-      in.seekg(0);
-      in.read(&text[0], size);
-      text.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
-    }
-  }
+  const std::string text = file_bytes(path);
   std::size_t pos = 0;
   const auto next_line = [&text, &pos](std::string& l) {
     if (pos >= text.size()) return false;
