@@ -166,6 +166,12 @@ std::string percent(double f) {
   return b;
 }
 
+// "60.0 x 40.0 x 100.0 mm"
+std::string box_size(const Vec3& size) { return mm(size[0]) + " x " + mm(size[1]) + " x " + mm(size[2]) + " mm"; }
+
+// The face normal to axis k (0..2) on its side (1: +), as messages name it: "+axis 2".
+std::string face_name(int k, int side) { return std::string(side ? "+" : "-") + "axis " + std::to_string(k + 1); }
+
 }  // namespace
 
 BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], const BoxCompletionOptions& o) {
@@ -252,7 +258,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   }
   out.normal_fraction = static_cast<double>(on_axis) / static_cast<double>(n);
   out.surface_fraction = static_cast<double>(on_surface) / static_cast<double>(n);
-  const std::string box = mm(size[0]) + " x " + mm(size[1]) + " x " + mm(size[2]) + " mm";
+  const std::string box = box_size(size);
   if (out.normal_fraction < o.min_normal_fraction || out.surface_fraction < o.min_surface_fraction) {
     out.reason = "not completed: not a box (" + percent(out.normal_fraction) + " of the normals within " +
                  fixed1(o.angle_tol_deg) + " deg of a box axis, " + percent(o.min_normal_fraction) +
@@ -320,7 +326,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   lo = plane_lo, hi = plane_hi;
   size = hi - lo;
   for (int k = 0; k < 3; ++k) out.lo[k] = lo[k], out.hi[k] = hi[k];
-  const std::string fitted = mm(size[0]) + " x " + mm(size[1]) + " x " + mm(size[2]) + " mm";
+  const std::string fitted = box_size(size);
 
   // A seen face of a box fills its rectangle to every corner; a cylinder's
   // cap seen from above is a disc, whose square's corners are empty (and
@@ -361,7 +367,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   if (failed) {
     out.box_like = false;
     out.reason = "not completed: not a box (a corner of the face normal to " +
-                 std::string(least_face % 2 ? "+" : "-") + "axis " + std::to_string(least_face / 2 + 1) + " holds " +
+                 face_name(least_face / 2, least_face % 2) + " holds " +
                  percent(least) + " of a rectangle's share of its points, " + percent(kMinCornerRatio) +
                  " needed: a box's face fills its rectangle to every corner)";
     return out;
@@ -386,7 +392,6 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   };
   std::vector<Hidden> hidden;
   std::string no_depth, no_sides, occupied;  // the hidden faces left out, as "-axis 1, +axis 2"
-  const auto name = [](int k, int side) { return std::string(side ? "+" : "-") + "axis " + std::to_string(k + 1); };
   const auto add = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : ", ") + item; };
   for (int k = 0; k < 3; ++k) {
     const int u = (k + 1) % 3, w = (k + 2) % 3;
@@ -402,9 +407,9 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
         if (std::abs(eye[k] - plane) < std::sin(kEdgeOnDeg * kPi / 180) * (eye - centre).norm()) continue;
       }
       if (!known[k][0] || !known[k][1] || size[k] < 2 * tol) {
-        add(no_depth, name(k, side));
+        add(no_depth, face_name(k, side));
       } else if (!known[u][0] || !known[u][1] || !known[w][0] || !known[w][1]) {
-        add(no_sides, name(k, side));
+        add(no_sides, face_name(k, side));
       } else {
         // Points on it, away from its edges (where the seen faces meet it):
         // the cloud is not one view, and the face is not hidden.
@@ -418,7 +423,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
                     : 0u;
         }
         if (on >= kMinPoints) {
-          add(occupied, name(k, side));
+          add(occupied, face_name(k, side));
         } else {
           hidden.push_back({k, side});
         }
@@ -478,7 +483,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
   out.faces_added = static_cast<int>(hidden.size());
   out.spacing_m = spacing;
   out.reason = "a " + fitted + " box seen from one side: its " + std::to_string(out.faces_added) + " hidden face" +
-               (out.faces_added == 1 ? "" : "s") + " added, +" + std::to_string(added) + " points " + fixed1(spacing * 1000) +
+               (out.faces_added == 1 ? "" : "s") + " added, +" + std::to_string(added) + " points " + mm(spacing) +
                " mm apart (" + percent(out.normal_fraction) + " of the normals on the box axes)" +
                (skipped.empty() ? std::string() : "; " + skipped);
   return out;
