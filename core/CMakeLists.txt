@@ -11,7 +11,8 @@ add_library(slicegrasp_core STATIC
   src/hull6.cpp
   src/quality.cpp
   src/plan.cpp
-  src/tendon.cpp)
+  src/tendon.cpp
+  src/complete.cpp)
 add_library(slicegrasp::core ALIAS slicegrasp_core)
 target_include_directories(slicegrasp_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -11,41 +11,10 @@
 // "Mind the gap", ICRA 2011, there by mirroring, which a face seen at a
 // grazing angle, with few points, cannot do).
 //
-//   * the box frame: the first axis is the normal of the face that most
-//     normals agree on (within `angle_tol_deg`), fitted to that face's points;
-//     the second, the normal of a second face fitted so, among the normals at
-//     right angles to the first, unless the smallest-area rectangle holding
-//     the points projected along the first is more than 2% smaller than the
-//     one it gives (a box's outline seen along a face normal is a rectangle;
-//     a thin square plate's rim, or a face seen at a grazing angle, fits
-//     18-29 degrees off): then that rectangle's side;
-//   * box-like: at least `min_normal_fraction` of the normals lie within
-//     `angle_tol_deg` of a box axis, and at least `min_surface_fraction` of
-//     the points within the surface tolerance of a face of the points'
-//     bounding box (1% and 99% quantiles) in that frame (tolerance:
-//     surface_tol_m, or 2% of the longest extent if larger). A sphere's scan
-//     fails both (host.scan.complete: 26% / 21%), a cylinder's from the side
-//     too (56% / 52%); from above, its cap dominates and passes them, as do
-//     a wedge's and an L-shaped prism's sides. A box's faces fill their
-//     rectangles to every corner and those do not: each of the four corner
-//     squares of each face seen within 85 degrees of face-on must hold a
-//     point and 25% of a uniform rectangle's share of the face's points
-//     (squares of 15% of each side for a face of 300 points or more, 30% from
-//     100 to 300; boxes: 0.44-0.78 of the share; caps, a wedge's triangle,
-//     an L's notch: 0-0.03);
-//   * the planes: a seen face's is the median of its points along its axis;
-//     a side no face shows is the farthest extent (0.5% quantile) of the
-//     faces at right angles to it, of those seen within 85 degrees of face-on
-//     (median incidence): a face seen at a more grazing angle shows only its
-//     near part, its far points thinning out before its edge;
-//   * a face whose plane passes within 5 degrees of the viewpoint is
-//     edge-on, neither seen nor hidden;
-//   * a hidden face (the viewpoint behind its plane) is sampled as a grid at
-//     the seen faces' spacing (0.5 to 5 mm), with its outward normal, when
-//     both planes across it and its four sides are known: a box seen face-on
-//     shows no depth and is left as it is. When a face behind the box holds
-//     points (50 or more, away from its edges), the cloud is not one view (a
-//     merged or a whole-object cloud) and nothing is added.
+// The method, its thresholds and its limits are those of the core's
+// analyse_box_scan() and write_box_faces() (slicegrasp/complete.hpp), which
+// this calls with a 20,000-point sample; this adds the options' exceptions,
+// the planner's capacity and the one-sentence reason the command line prints.
 // Units: metres; frames: the cloud's frame (viewpoint too). obj must be a
 // point cloud with one normal per point, oriented toward the viewpoint (as
 // estimate_cloud_normals() writes them). Host code: heap and exceptions;

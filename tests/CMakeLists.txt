@@ -33,6 +33,7 @@ slicegrasp_test(core.pca test_pca.cpp)
 slicegrasp_test(core.pool test_pool.cpp)
 slicegrasp_test(core.slicing test_slicing.cpp)
 slicegrasp_test(core.tendon test_tendon.cpp)
+slicegrasp_test(core.complete test_complete.cpp)
 slicegrasp_test(core.zero_heap test_zero_heap.cpp)
 if(TARGET slicegrasp_refine)
   # refinement (host only: libccd); the zero-heap test covers it where it exists

@@ -11,6 +11,7 @@
 #include <memory>
 #include <new>
 
+#include "slicegrasp/complete.hpp"
 #include "slicegrasp/normals.hpp"
 #include "slicegrasp/plan.hpp"
 #include "slicegrasp/slicing.hpp"
@@ -156,6 +157,39 @@ TEST_CASE("zero heap: octree, classification, pool, contact search and normals a
       CHECK(sum.both_fingers > 0);  // the search did real work
     }
   }
+}
+
+namespace {
+BoxCompletionStorage<20000, 2000> g_box_storage;
+Real g_box_xyz[3 * 20000], g_box_normals[3 * 20000];
+}  // namespace
+
+TEST_CASE("zero heap: box completion (analysis and the hidden faces' points) allocates nothing") {
+  // One view of a 60 x 40 x 100 mm box from a corner: the +x, +y and +z faces.
+  sgtest::Rng rng(17);
+  sgtest::Cloud view;
+  const Vec3 h(0.03, 0.02, 0.05);
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 2500; ++i) {
+      Vec3 p = rng.in_box(-h, h);
+      p[k] = h[k];
+      view.add(p, Vec3::Unit(k));
+    }
+  }
+  BoxCompletion box;
+  Status s = Status::kOk;
+  long allocs = -1;
+  {
+    Region r;
+    s = analyse_box_scan(view.view(true), Vec3(0.3, 0.2, 0.25), BoxCompletionParams{}, g_box_storage.workspace(),
+                         &box);
+    if (ok(s)) s = write_box_faces(box, g_box_xyz, g_box_normals, 20000);
+    allocs = r.count();
+  }
+  REQUIRE(s == Status::kOk);
+  CHECK(box.verdict == BoxVerdict::kComplete);  // the analysis did real work
+  CHECK(box.points_to_add > 1000);
+  CHECK(allocs == 0);
 }
 
 namespace {
