@@ -2,7 +2,9 @@
 // (slicegrasp/complete.hpp) with the command line's reasons and limits.
 #include "complete.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -48,6 +50,25 @@ std::string face_list(unsigned mask) {
   return list;
 }
 
+// What analyse_box_scan() refused, naming the first point or the viewpoint at fault.
+std::string input_problem(const LoadedPoints& obj, const double viewpoint[3], Status s) {
+  const std::string limit = "more than " + fixed1(kBoxMaxCoordinate / 1000) + " km from the origin on an axis";
+  const auto bad = [](const double* v, double bound) {
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(v[k]) || std::abs(v[k]) > bound) return true;
+    }
+    return false;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  if (bad(viewpoint, kBoxMaxCoordinate)) return "the viewpoint is not finite or lies " + limit;
+  for (std::size_t i = 0; i < obj.count; ++i) {
+    const std::string point = obj.path + ": point " + std::to_string(i) + " of the prepared cloud (0-based)";
+    if (bad(obj.xyz.data() + 3 * i, kBoxMaxCoordinate)) return point + " is not finite or lies " + limit;
+    if (bad(obj.normals.data() + 3 * i, inf)) return point + ": its normal is not finite";
+  }
+  return to_string(s);
+}
+
 }  // namespace
 
 BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], const BoxCompletionOptions& o) {
@@ -83,10 +104,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
                                   {sample_values.data(), 2 * sample}};
   slicegrasp::BoxCompletion box;
   const Status s = analyse_box_scan(cloud, Vec3(viewpoint[0], viewpoint[1], viewpoint[2]), params, ws, &box);
-  if (!ok(s)) {
-    throw std::invalid_argument(std::string("box completion: ") + to_string(s) +
-                                " (a point, normal or the viewpoint is not finite)");
-  }
+  if (!ok(s)) throw std::invalid_argument("box completion: " + input_problem(obj, viewpoint, s));
   for (int k = 0; k < 3; ++k) {
     for (int j = 0; j < 3; ++j) out.axes[k][j] = box.axes(k, j);
     out.lo[k] = box.lo[k];

@@ -277,6 +277,20 @@ TEST_CASE("box completion: errors name the problem and write nothing") {
   inf_normal.nrm[3 * 5] = std::numeric_limits<Real>::infinity();
   CHECK(analyse_box_scan(inf_normal.view(true), eye, {}, g_storage.workspace(), &box) == Status::kInvalidArgument);
 
+  // A coordinate beyond kBoxMaxCoordinate, where the fits' sums of squares
+  // could overflow (the largest finite Real: to inf), in a point or the
+  // viewpoint; the bound itself is accepted.
+  for (const Real v : {Real(2) * kBoxMaxCoordinate, -std::numeric_limits<Real>::max()}) {
+    sgtest::Cloud far_point = cl;
+    far_point.xyz[3 * 23 + 2] = v;
+    CHECK(analyse_box_scan(far_point.view(true), eye, {}, g_storage.workspace(), &box) == Status::kInvalidArgument);
+    CHECK(analyse_box_scan(cl.view(true), Vec3(v, 0, 0), {}, g_storage.workspace(), &box) ==
+          Status::kInvalidArgument);
+  }
+  sgtest::Cloud at_bound = cl;
+  at_bound.xyz[3 * 23 + 2] = kBoxMaxCoordinate;
+  CHECK(analyse_box_scan(at_bound.view(true), eye, {}, g_storage.workspace(), &box) == Status::kOk);
+
   // Writing: a buffer one point short is refused and left as it was.
   REQUIRE(analyse_box_scan(cl.view(true), eye, {}, g_storage.workspace(), &box) == Status::kOk);
   REQUIRE(box.verdict == BoxVerdict::kComplete);

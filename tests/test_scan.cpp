@@ -712,6 +712,16 @@ TEST_CASE("not completed: a sphere, cylinders, a wedge, an L, a box face-on, a p
   b.normals.clear();
   CHECK_THROWS_WITH_AS(hio::complete_box_scan(b, eye_top), doctest::Contains("needs one normal per point"),
                        std::invalid_argument);
+  // A point or the viewpoint beyond the core's coordinate bound is named.
+  hio::LoadedPoints far = scan_with_normals(bm, top), seen = far;
+  far.xyz[3 * 7 + 1] = 2e6;
+  CHECK_THROWS_WITH_AS(hio::complete_box_scan(far, eye_top),
+                       doctest::Contains("point 7 of the prepared cloud (0-based) is not finite or lies more than "
+                                         "1000.0 km from the origin"),
+                       std::invalid_argument);
+  const double eye_far[3] = {-3e6, 0, 0};
+  CHECK_THROWS_WITH_AS(hio::complete_box_scan(seen, eye_far), doctest::Contains("the viewpoint is not finite or lies"),
+                       std::invalid_argument);
   fs::remove(bm);
 }
 

@@ -165,6 +165,12 @@ Vec3 min_area_side(const Vec3* points, std::size_t m, Real* pa, Real* pb, const 
 
 bool in_range(Real v, Real lo_open, Real hi_closed) { return v > lo_open && v <= hi_closed; }
 
+// Finite and within kBoxMaxCoordinate on every axis (maxCoeff() need not see a NaN).
+template <class V>
+bool within_bound(const V& p) {
+  return p.allFinite() && p.cwiseAbs().maxCoeff() <= kBoxMaxCoordinate;
+}
+
 // Grid steps along an extent at `spacing`, at least 1 (kMaxSteps + 1 when too many).
 Real grid_steps(Real extent, Real spacing) {
   const Real s = std::max(Real(1), std::round(extent / spacing));
@@ -195,7 +201,7 @@ const char* to_string(BoxVerdict v) noexcept {
 Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxCompletionParams& o,
                         const BoxCompletionWorkspace& ws, BoxCompletion* out) noexcept {
   if (out == nullptr || !ok(o.validate()) || !ok(cloud.validate()) || !cloud.has_normals() ||
-      !viewpoint.allFinite() || ws.sample_points.size != ws.sample_normals.size ||
+      !within_bound(viewpoint) || ws.sample_points.size != ws.sample_normals.size ||
       ws.sample_values.size < 2 * ws.sample_points.size) {
     return Status::kInvalidArgument;
   }
@@ -204,7 +210,7 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
     return Status::kCapacityExceeded;
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (!cloud.point(i).allFinite() || !cloud.normal(i).allFinite()) return Status::kInvalidArgument;
+    if (!within_bound(cloud.point(i)) || !cloud.normal(i).allFinite()) return Status::kInvalidArgument;
   }
   *out = BoxCompletion{};
   if (n < kBoxMinPoints) return Status::kOk;

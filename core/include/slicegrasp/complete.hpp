@@ -102,6 +102,13 @@ const char* to_string(BoxVerdict v) noexcept;
 /// Fewest points analyse_box_scan() tests.
 constexpr std::size_t kBoxMinPoints = 50;
 
+/// The largest |coordinate| (metres, cloud frame) of a point or the
+/// viewpoint that analyse_box_scan() accepts: 1,000 km, far beyond any depth
+/// sensor's range. The fits sum squared coordinates over up to millions of
+/// points; beyond this bound (about 1e150 m in double, 1e19 m in float) the
+/// sums could overflow to inf and the frame to NaN.
+constexpr Real kBoxMaxCoordinate = Real(1e6);
+
 /// The fitted box and the tests' values. Fields after `surface_fraction` are
 /// set only from the verdict named in their comment on.
 struct BoxCompletion {
@@ -162,10 +169,14 @@ struct BoxCompletionStorage {
 /// Decides whether `cloud` is one view of a box seen from `viewpoint` (cloud
 /// frame, metres) and fits it (see the file comment); writes *out.
 /// Preconditions: cloud holds one normal per point, oriented toward the
-/// viewpoint (estimate_normals() with a viewpoint does so); its stride >= 3.
+/// viewpoint (estimate_normals() with a viewpoint does so); its stride >= 3;
+/// the object lies wholly in view: a view cut by the image's border looks
+/// like a shorter box, which this fits and completes (the caller, who has
+/// the image, checks the border first, as the host's plan does).
 /// Returns kInvalidArgument for params out of range, no normals, a
-/// non-finite viewpoint, point or normal, a null out, or workspace spans of
-/// mismatched sizes; kCapacityExceeded when the cloud has more points than
+/// non-finite viewpoint, point or normal, a viewpoint or point coordinate
+/// beyond kBoxMaxCoordinate, a null out, or workspace spans of mismatched
+/// sizes; kCapacityExceeded when the cloud has more points than
 /// `values` or `labels` hold, or the sample spans hold fewer than
 /// kBoxMinPoints; kOk otherwise, with the decision in out->verdict.
 Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxCompletionParams& params,
