@@ -147,6 +147,15 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
     case BoxVerdict::kComplete:
       break;
   }
+  if (obj.image_border_points > 0) {
+    // A bar running out of the image is box-like in view: completing it
+    // would make a shorter box (200 mm seen as 145 mm), and the grasp plan
+    // on it reaches for the wrong ends.
+    out.reason = "not completed: a " + fitted + " box in view, but " + std::to_string(obj.image_border_points) +
+                 " of its points lie on the border of the " + std::to_string(obj.image_width) + " x " +
+                 std::to_string(obj.image_height) + " image: the object may extend beyond the view";
+    return out;
+  }
   const std::size_t added = box.points_to_add;
   if (o.capacity != 0 && (added > o.capacity || n > o.capacity - added)) {
     out.reason = "not completed: the " + std::to_string(added) + " points of the hidden faces would exceed the capacity of " +

@@ -93,7 +93,22 @@ struct LoadedPoints {
   /// Distinct points as loaded, before prepare() (prepare.hpp) changed them;
   /// 0 = not prepared (then it is `count`).
   std::size_t loaded = 0;
+  /// An organized cloud (a PCD of HEIGHT > 1, pixels in row order; NaN where
+  /// the sensor saw nothing): its image size in pixels, and the points with a
+  /// return on the image's outermost rows and columns (on_image_border()). An
+  /// object with points there may extend beyond the view, so the box
+  /// completion leaves it as seen. All 0 for an unorganized cloud or a mesh.
+  std::size_t image_width = 0, image_height = 0;
+  std::size_t image_border_points = 0;
 };
+
+/// Whether pixel `index` (row-major: row index / width, column index % width)
+/// of a width x height image lies on its first or last row or column.
+/// Precondition: index < width * height.
+inline bool on_image_border(std::size_t index, std::size_t width, std::size_t height) {
+  const std::size_t row = index / width, col = index % width;
+  return row == 0 || row + 1 == height || col == 0 || col + 1 == width;
+}
 
 /// One file the mesh importer opened: `file` as assimp named it, while
 /// loading `model` (the model itself, or a file it refers to such as an OBJ's

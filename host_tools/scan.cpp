@@ -2,6 +2,7 @@
 #include "scan.hpp"
 
 #include "io/output_file.hpp"
+#include "mesh_io.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -97,6 +98,8 @@ ScanResult simulate_scan(const std::vector<double>& tri, const ScanView& v) {
     }
   }
   ScanResult out;
+  out.width = W;
+  out.height = H;
   out.rays = W * H;
   std::mt19937_64 rng(v.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -107,24 +110,40 @@ ScanResult simulate_scan(const std::vector<double>& tri, const ScanView& v) {
       if (v.noise_m > 0) t += v.noise_m * noise(rng);
       const V p = eye + ray(px, py) * t;
       out.xyz.insert(out.xyz.end(), {p.x, p.y, p.z});
+      out.pixels.push_back(py * W + px);
     }
   }
   return out;
 }
 
-void write_pcd(const std::string& path, const std::vector<double>& xyz, const double eye[3]) {
+std::size_t ScanResult::border_returns() const {
+  std::size_t n = 0;
+  for (const std::size_t p : pixels) n += on_image_border(p, width, height) ? 1u : 0u;
+  return n;
+}
+
+void write_pcd(const std::string& path, const ScanResult& scan, const double eye[3]) {
+  if (scan.pixels.size() * 3 != scan.xyz.size() || scan.width * scan.height != scan.rays) {
+    throw std::invalid_argument("scan: the result's pixels do not match its returns or its image");
+  }
   OutputFile out;
   out.open(path, "scan");
   std::ostream& f = out.stream();
-  const std::size_t n = xyz.size() / 3;
-  f << "# .PCD v0.7 - Point Cloud Data file format (slicegrasp scan)\nVERSION 0.7\nFIELDS x y z\n"
+  f << "# .PCD v0.7 - Point Cloud Data file format (slicegrasp scan, organized)\nVERSION 0.7\nFIELDS x y z\n"
        "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH "
-    << n << "\nHEIGHT 1\nVIEWPOINT " << eye[0] << " " << eye[1] << " " << eye[2] << " 1 0 0 0\nPOINTS " << n
-    << "\nDATA binary\n";
-  for (double c : xyz) {
-    const float v = static_cast<float>(c);
-    f.write(reinterpret_cast<const char*>(&v), sizeof v);
+    << scan.width << "\nHEIGHT " << scan.height << "\nVIEWPOINT " << eye[0] << " " << eye[1] << " " << eye[2]
+    << " 1 0 0 0\nPOINTS " << scan.rays << "\nDATA binary\n";
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::size_t next = 0;  // the next return, in pixel order
+  for (std::size_t pixel = 0; pixel < scan.rays; ++pixel) {
+    float v[3] = {nan, nan, nan};
+    if (next < scan.pixels.size() && scan.pixels[next] == pixel) {
+      for (int k = 0; k < 3; ++k) v[k] = static_cast<float>(scan.xyz[3 * next + static_cast<std::size_t>(k)]);
+      ++next;
+    }
+    f.write(reinterpret_cast<const char*>(v), sizeof v);
   }
+  if (next != scan.pixels.size()) throw std::invalid_argument("scan: the result's pixels are not in increasing order");
   out.commit();
 }
 

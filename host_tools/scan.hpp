@@ -35,18 +35,27 @@ struct ScanView {
 };
 
 struct ScanResult {
-  std::vector<double> xyz;  ///< 3 per return, metres, object frame
-  std::size_t rays = 0;     ///< width * height
+  std::vector<double> xyz;           ///< 3 per return, metres, object frame
+  std::vector<std::size_t> pixels;   ///< per return, its pixel (row * width + column), increasing
+  std::size_t width = 0, height = 0; ///< the image, pixels
+  std::size_t rays = 0;              ///< width * height
+  /// Returns on the image's outermost rows and columns (mesh_io.hpp's
+  /// on_image_border()): an object with any may extend beyond the view.
+  std::size_t border_returns() const;
 };
 
 /// Scans `triangles` (9 coordinates per triangle, as LoadedPoints::triangles).
 /// Throws std::invalid_argument for a view outside the ranges above.
 ScanResult simulate_scan(const std::vector<double>& triangles, const ScanView& view);
 
-/// Writes `xyz` as a binary PCD (FIELDS x y z, float) with VIEWPOINT at
-/// `eye`, replacing `path` only once the whole file is written
-/// (io/output_file.hpp). Throws std::runtime_error when it cannot be written.
-void write_pcd(const std::string& path, const std::vector<double>& xyz, const double eye[3]);
+/// Writes the scan as an organized binary PCD, as a depth camera's driver
+/// does (FIELDS x y z, float; WIDTH x HEIGHT the image, pixels in row order,
+/// NaN where a ray saw nothing), with VIEWPOINT at `eye`, replacing `path`
+/// only once the whole file is written (io/output_file.hpp). The loader drops
+/// the NaN pixels and keeps the image's size and the returns on its border
+/// (LoadedPoints::image_border_points). Throws std::runtime_error when it
+/// cannot be written.
+void write_pcd(const std::string& path, const ScanResult& scan, const double eye[3]);
 
 }  // namespace hostio
 }  // namespace slicegrasp

@@ -1033,7 +1033,7 @@ int cmd_scan(const ScanArgs& a, bool scale_given, bool units_given) {
   if (r.xyz.empty()) {
     throw hostio::LoadError(a.mesh, "the camera at " + a.view + " sees none of the object (check --view, --target, --fov)");
   }
-  hostio::write_pcd(a.out, r.xyz, v.eye);
+  hostio::write_pcd(a.out, r, v.eye);
   std::cout << "scan        " << a.mesh << ": " << r.xyz.size() / 3 << " returns of " << r.rays << " rays ("
             << v.width << "x" << v.height << ", fov " << v.fov_y_deg << " deg, noise " << v.noise_m * 1e3
             << " mm) -> " << a.out << "\n"

@@ -334,6 +334,8 @@ hio::LoadedPoints scan_with_normals(const std::string& mesh, const hio::ScanView
   scan.xyz = sc.xyz;
   scan.count = sc.xyz.size() / 3;
   scan.point_cloud = true;
+  scan.image_width = sc.width, scan.image_height = sc.height;  // as the organized PCD's loader sets them
+  scan.image_border_points = sc.border_returns();
   hio::estimate_cloud_normals(scan, storage().octree, view.eye);
   return scan;
 }
@@ -766,6 +768,57 @@ TEST_CASE("slicegrasp plan --viewpoint completes a box scan; --complete off plan
       slicegrasp_test::run_cli(SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", "0.3,0.2,0.25", "--complete", "mirror"});
   CHECK(bad.code == 2);
   CHECK(bad.err.find("--complete") != std::string::npos);
+  fs::remove(mesh);
+  fs::remove(pcd);
+}
+
+TEST_CASE("a bar cut by the image border is left as seen; in full view it is completed to its length") {
+  // A 200 x 30 x 20 mm bar on the table, seen from 15 cm in front of it: the
+  // image (320 x 240, 45 degrees) holds 171 of its 200 mm, which once made a
+  // 171 mm box of it, its end face where the image ends. From 20 cm the
+  // whole bar is in view.
+  const Box bar{{0.1, 0.015, 0.01}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0.01}};
+  const std::string mesh = write_temp("cli_bar.obj", box_obj(bar, 0.0025));
+  const std::string pcd = write_temp("cli_bar.pcd", "");
+  const auto plan_view = [&](const char* eye) {
+    REQUIRE(slicegrasp_test::run_cli(SLICEGRASP_CLI, {"scan", mesh, "--view", eye, "--target", "0,0,0.01", "--out", pcd})
+                .code == 0);
+    const slicegrasp_test::CliRun r = slicegrasp_test::run_cli(SLICEGRASP_CLI, {"plan", pcd, "--viewpoint", eye, "--json", "-"});
+    REQUIRE(r.code == 0);
+    return nlohmann::json::parse(r.out).at("completion");
+  };
+  // The organized PCD keeps the image: the loader counts the returns on its
+  // border, as the scan itself does.
+  {
+    hio::ScanView v;
+    const double eye[3] = {0, -0.15, 0.05}, target[3] = {0, 0, 0.01};
+    for (int i = 0; i < 3; ++i) v.eye[i] = eye[i], v.target[i] = target[i];
+    const hio::LoadedPoints full = hio::load_object(mesh);
+    const hio::ScanResult sc = hio::simulate_scan(full.triangles, v);
+    REQUIRE(sc.border_returns() > 0);
+    hio::write_pcd(pcd, sc, eye);
+    const hio::LoadedPoints back = hio::load_object(pcd);
+    CHECK(back.image_width == 320);
+    CHECK(back.image_height == 240);
+    CHECK(back.image_border_points == sc.border_returns());
+    CHECK(back.count <= sc.pixels.size());
+    CHECK(back.count + 10 >= sc.pixels.size());  // float rounding may merge a few returns
+    std::size_t brute = 0;  // every return whose pixel is on row 0 or 239, or column 0 or 319
+    for (const std::size_t p : sc.pixels) brute += (p / 320 == 0 || p / 320 == 239 || p % 320 == 0 || p % 320 == 319);
+    CHECK(brute == sc.border_returns());
+  }
+  const nlohmann::json cut = plan_view("0,-0.15,0.05");
+  MESSAGE(cut.at("reason").get<std::string>());
+  CHECK(cut.at("box_like") == true);
+  CHECK(cut.at("completed") == false);
+  CHECK(cut.at("reason").get<std::string>().find("of its points lie on the border of the 320 x 240 image") !=
+        std::string::npos);
+  const nlohmann::json whole = plan_view("0,-0.2,0.05");
+  MESSAGE(whole.at("reason").get<std::string>());
+  REQUIRE(whole.at("completed") == true);
+  double longest = 0;
+  for (std::size_t a = 0; a < 3; ++a) longest = std::max(longest, whole.at("hi")[a].get<double>() - whole.at("lo")[a].get<double>());
+  CHECK(longest == doctest::Approx(0.2).epsilon(0.02));
   fs::remove(mesh);
   fs::remove(pcd);
 }

@@ -332,14 +332,17 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
   const std::size_t remaining = data.size() - std::min(pos, data.size());
   out.format = "PCD (" + kind + ")";
   if (points == 0) throw LoadError(path, hdr + "POINTS is 0: no points");
-  std::size_t dropped = 0;
+  std::size_t dropped = 0, index = 0;
+  if (height > 1) out.image_width = width, out.image_height = height;
   double p[3], n[3];
   const auto take = [&](const double* v6) {
+    const std::size_t pixel = index++;
     for (int k = 0; k < 3; ++k) p[k] = v6[k];
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
       ++dropped;
       return;
     }
+    if (height > 1 && on_image_border(pixel, width, height)) ++out.image_border_points;
     for (int k = 0; k < 3; ++k) n[k] = v6[3 + k];
     push_point(options, p, with_normals ? n : nullptr, out);
   };
