@@ -1236,7 +1236,7 @@ int main(int argc, char** argv) {
   CLI::Option* s_units = scan->add_option("--units", sa.units, "Units of the mesh (default m)")
                              ->check(CLI::IsMember({"m", "cm", "mm"}))->type_name("UNIT");
   s_scale->excludes(s_units);
-  scan->add_option("--out", sa.out, "Output cloud (PCD, binary, VIEWPOINT = the camera)")->required()->type_name("CLOUD.pcd");
+  scan->add_option("--out", sa.out, "Output cloud (organized binary PCD: the image, NaN where a ray saw nothing; VIEWPOINT = the camera)")->required()->type_name("CLOUD.pcd");
 
   slicegrasp::cli::CanTools can_tools(app);  // log, ctl (host_tools/canlog)
   // CLI11 reports a mistyped command as "A subcommand is required"; name it.

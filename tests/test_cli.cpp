@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -633,17 +634,17 @@ std::set<std::string> doc_options(const std::string& doc, const std::string& hea
   }
   return out;
 }
-}  // namespace
 
-TEST_CASE("docs/cli.md lists exactly the options each command's --help lists") {
-  const std::string doc = slurp(std::string(SLICEGRASP_SOURCE_DIR) + "/docs/cli.md");
-  REQUIRE(!doc.empty());
-  struct Command {
-    std::string exe;
-    std::vector<std::string> args;  // before --help
-    std::string heading, command;
-  };
-  std::vector<Command> commands = {
+// The commands docs/cli.md documents: the executable, the arguments before
+// --help, the section heading and (for the log table) the command column.
+struct DocCommand {
+  std::string exe;
+  std::vector<std::string> args;
+  std::string heading, command;
+};
+
+std::vector<DocCommand> documented_commands() {
+  std::vector<DocCommand> commands = {
       {kCli, {"plan"}, "slicegrasp plan", ""},       {kCli, {"report"}, "slicegrasp report", ""},
       {kCli, {"gripper"}, "slicegrasp gripper", ""}, {kCli, {"scan"}, "slicegrasp scan", ""},
       {kCli, {"log"}, "slicegrasp log", "log"},      {kCli, {"log", "decode"}, "slicegrasp log", "log decode"},
@@ -654,12 +655,266 @@ TEST_CASE("docs/cli.md lists exactly the options each command's --help lists") {
   commands.push_back({SLICEGRASP_MOCK, {}, "slicegrasp-mock", ""});
   commands.push_back({SLICEGRASP_GRIPPER, {}, "slicegrasp-gripper", ""});
 #endif
-  for (const Command& c : commands) {
-    std::vector<std::string> args = c.args;
-    args.push_back("--help");
-    const Run r = slicegrasp_test::run_cli(c.exe, args, "timeout 20 ");
-    REQUIRE(r.code == 0);
-    const std::set<std::string> helped = help_options(r.out);
+  return commands;
+}
+
+std::string help_of(const DocCommand& c) {
+  std::vector<std::string> args = c.args;
+  args.push_back("--help");
+  const Run r = slicegrasp_test::run_cli(c.exe, args, "timeout 20 ");
+  REQUIRE(r.code == 0);
+  return r.out;
+}
+
+// A closed or open interval of numbers; `given` false when none was stated.
+struct Interval {
+  bool given = false;
+  double lo = 0, hi = 0;
+  bool lo_closed = false, hi_closed = false;
+  std::string text() const {
+    std::ostringstream o;
+    o << (lo_closed ? '[' : '(') << lo << ", " << hi << (hi_closed ? ']' : ')');
+    return given ? o.str() : "none";
+  }
+  bool operator==(const Interval& b) const {
+    const auto same = [](double x, double y) { return x == y || std::abs(x - y) <= 1e-12 * std::abs(y); };
+    return given == b.given && (!given || (same(lo, b.lo) && same(hi, b.hi) && lo_closed == b.lo_closed &&
+                                           hi_closed == b.hi_closed));
+  }
+};
+
+// A number as --help (1e+06, inf, 18446744073709551615) or the docs
+// (1e6, 2^64-1) write it; false when `t` is not one.
+bool parse_number(std::string t, double* v) {
+  t.erase(0, t.find_first_not_of(' '));
+  t.erase(t.find_last_not_of(' ') + 1);
+  if (t == "inf") return *v = HUGE_VAL, true;
+  if (t == "-inf") return *v = -HUGE_VAL, true;
+  const std::size_t caret = t.find('^');
+  if (caret != std::string::npos) {  // B^E or B^E-K
+    double base = 0, e = 0, k = 0;
+    const std::size_t minus = t.find('-', caret);
+    if (!parse_number(t.substr(0, caret), &base) ||
+        !parse_number(t.substr(caret + 1, minus == std::string::npos ? std::string::npos : minus - caret - 1), &e) ||
+        (minus != std::string::npos && !parse_number(t.substr(minus + 1), &k))) {
+      return false;
+    }
+    return *v = std::pow(base, e) - k, true;
+  }
+  if (t.empty() || !(std::isdigit(static_cast<unsigned char>(t[0])) || t[0] == '-' || t[0] == '.')) return false;
+  std::size_t used = 0;
+  try {
+    *v = std::stod(t, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == t.size();
+}
+
+// "[a, b]", "(a, b]", ... starting at s[i]; false when it is not one.
+bool parse_interval(const std::string& s, std::size_t i, Interval* out) {
+  if (i >= s.size() || (s[i] != '[' && s[i] != '(')) return false;
+  const std::size_t comma = s.find(',', i), end = s.find_first_of("])", i);
+  if (comma == std::string::npos || end == std::string::npos || comma > end) return false;
+  Interval v;
+  v.given = true;
+  v.lo_closed = s[i] == '[';
+  v.hi_closed = s[end] == ']';
+  if (!parse_number(s.substr(i + 1, comma - i - 1), &v.lo) || !parse_number(s.substr(comma + 1, end - comma - 1), &v.hi)) {
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+// What --help or docs/cli.md states of one option.
+struct Stated {
+  Interval range;
+  std::set<std::string> choices;  // empty: none
+  std::string default_value;      // empty: none stated as a literal
+};
+
+// The literal default a text states: "(default X)" with X up to ')', ';',
+// ':' or a space ("(default: away from ...)" states none), or the quoted
+// choice before it: "'auto' (default" or "`auto` (default".
+std::string stated_default(const std::string& text) {
+  const std::size_t at = text.find("(default");
+  if (at == std::string::npos) return "";
+  if (text.compare(at, 9, "(default ") == 0) {
+    const std::size_t from = at + 9, to = text.find_first_of("); :", from);
+    return text.substr(from, to == std::string::npos ? std::string::npos : to - from);
+  }
+  if (at >= 2 && (text[at - 2] == '\'' || text[at - 2] == '`')) {
+    const std::size_t open = text.rfind(text[at - 2], at - 3);
+    if (open != std::string::npos) return text.substr(open + 1, at - 3 - open);
+  }
+  return "";
+}
+
+// Every option --help lists (without --help): its range or choices (after
+// the type's ':') and its default ("=X" after them, or "(default X)" in the
+// description). CLI11 starts a description at column 30, on the option's
+// line when its name and type end before, else on the next.
+std::map<std::string, Stated> help_stated(const std::string& help) {
+  std::map<std::string, Stated> out;
+  std::istringstream in(help);
+  std::string line, current, description;
+  bool in_options = false;
+  const auto finish = [&] {
+    if (current.empty()) return;
+    const std::string d = stated_default(description);
+    if (!d.empty() && out[current].default_value.empty()) out[current].default_value = d;
+    current.clear();
+  };
+  while (std::getline(in, line)) {
+    if (line == "Options:" || line == "OPTIONS:") {
+      in_options = true;
+      continue;
+    }
+    if (!in_options) continue;
+    if (!line.empty() && line[0] != ' ') break;
+    std::size_t i = line.find_first_not_of(' ');
+    if (i == std::string::npos) continue;
+    if (line[i] != '-') {  // a wrapped description
+      description += " " + line.substr(i);
+      continue;
+    }
+    finish();
+    if (line.compare(i, 3, "-o,") == 0) i += 3;
+    if (line.compare(i, 3, "-h,") == 0 || line.compare(i, 2, "--") != 0) continue;
+    std::size_t e = i + 2;
+    while (e < line.size() && (std::isalnum(static_cast<unsigned char>(line[e])) || line[e] == '-')) ++e;
+    current = line.substr(i, e - i);
+    // Split at column 30 only where the name and type end before it (a type
+    // "FLOAT:[-1e+09, 1e+09]" holds a space: its brackets must be closed).
+    int open = 0;
+    for (std::size_t k = 0; k < std::min<std::size_t>(30, line.size()); ++k) {
+      open += (line[k] == '[' || line[k] == '(' || line[k] == '{') - (line[k] == ']' || line[k] == ')' || line[k] == '}');
+    }
+    const bool split = line.size() > 30 && line[29] == ' ' && line[30] != ' ' && open == 0;
+    const std::string spec = line.substr(e, split ? 30 - e : std::string::npos);
+    description = split ? line.substr(30) : "";
+    Stated st;
+    const std::size_t colon = spec.find(':');
+    std::size_t after = std::string::npos;
+    if (colon != std::string::npos && colon + 1 < spec.size()) {
+      if (spec[colon + 1] == '{') {
+        const std::size_t close = spec.find('}', colon);
+        std::istringstream list(spec.substr(colon + 2, close - colon - 2));
+        for (std::string w; std::getline(list, w, ',');) st.choices.insert(w);
+        after = close + 1;
+      } else if (parse_interval(spec, colon + 1, &st.range)) {
+        after = spec.find_first_of("])", colon) + 1;
+      } else {
+        after = spec.find_first_of(" =", colon);
+      }
+    } else if (spec.find_first_not_of(' ') != std::string::npos) {
+      after = spec.find_first_of(" =", spec.find_first_not_of(' '));
+    }
+    if (after != std::string::npos && after < spec.size() && spec[after] == '=') {
+      const std::size_t end = spec.find(' ', after);
+      st.default_value = spec.substr(after + 1, end == std::string::npos ? std::string::npos : end - after - 1);
+    }
+    out[current] = st;
+  }
+  finish();
+  return out;
+}
+
+// The range an argument cell of docs/cli.md states: "a..b" (closed), "> a",
+// ">= a", or an interval written out ("(0, 1e6]").
+Interval doc_range(const std::string& cell) {
+  Interval v;
+  for (std::size_t i = 0; i < cell.size(); ++i) {
+    if ((cell[i] == '[' || cell[i] == '(') && parse_interval(cell, i, &v)) return v;
+  }
+  const std::size_t dots = cell.find("..");
+  if (dots != std::string::npos) {
+    std::size_t a = cell.find_last_of(" ,", dots);
+    a = a == std::string::npos ? 0 : a + 1;
+    std::size_t b = cell.find_first_of(" ,", dots);
+    if (parse_number(cell.substr(a, dots - a), &v.lo) &&
+        parse_number(cell.substr(dots + 2, b == std::string::npos ? std::string::npos : b - dots - 2), &v.hi)) {
+      v.given = v.lo_closed = v.hi_closed = true;
+      return v;
+    }
+  }
+  const std::size_t gt = cell.find('>');
+  if (gt != std::string::npos) {
+    const bool closed = gt + 1 < cell.size() && cell[gt + 1] == '=';
+    std::size_t from = gt + (closed ? 2 : 1), to = cell.find_first_of(",(", from);
+    if (parse_number(cell.substr(from, to == std::string::npos ? std::string::npos : to - from), &v.lo)) {
+      v.given = true;
+      v.lo_closed = closed;
+      v.hi = HUGE_VAL;
+      return v;
+    }
+  }
+  return Interval{};
+}
+
+// Each option row of the command's docs/cli.md section (see doc_options()):
+// the range and choices of its argument cell, the default of its meaning.
+std::map<std::string, Stated> doc_stated(const std::string& doc, const std::string& heading, const std::string& command) {
+  std::map<std::string, Stated> out;
+  std::istringstream in(doc);
+  std::string line;
+  bool in_section = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("## ", 0) == 0) {
+      in_section = line.rfind("## `" + heading, 0) == 0;
+      continue;
+    }
+    if (!in_section || line.rfind("| ", 0) != 0) continue;
+    std::vector<std::string> cells;
+    std::size_t a = 1;
+    for (std::size_t b; (b = line.find('|', a)) != std::string::npos; a = b + 1) {
+      std::string c = line.substr(a, b - a);
+      c.erase(0, c.find_first_not_of(' '));
+      c.erase(c.find_last_not_of(' ') + 1);
+      cells.push_back(c);
+    }
+    if (cells.size() < 3) continue;
+    std::size_t first = 0;
+    if (cells[0].rfind("`-", 0) != 0) {
+      if (cells[0] != command || cells.size() < 4) continue;
+      first = 1;
+    }
+    const std::string& name = cells[first];
+    if (name.rfind("`--", 0) != 0) continue;
+    std::string arg = cells[first + 1];
+    Stated st;
+    st.range = doc_range(arg);
+    std::string words;  // "m, cm, mm" or "`auto`, `off`": a list of choices
+    for (char ch : arg) {
+      if (ch != '`') words += ch;
+    }
+    if (words.find(", ") != std::string::npos && words.find_first_of("0123456789<>=.") == std::string::npos &&
+        words.find_first_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ") == std::string::npos) {
+      std::istringstream list(words);
+      for (std::string w; std::getline(list, w, ',');) {
+        w.erase(0, w.find_first_not_of(' '));
+        st.choices.insert(w);
+      }
+    }
+    st.default_value = stated_default(cells[first + 2]);
+    out[name.substr(1, name.find('`', 1) - 1)] = st;
+  }
+  return out;
+}
+
+bool same_default(const std::string& a, const std::string& b) {
+  double x = 0, y = 0;
+  if (parse_number(a, &x) && parse_number(b, &y)) return x == y;
+  return a == b;
+}
+}  // namespace
+
+TEST_CASE("docs/cli.md lists exactly the options each command's --help lists") {
+  const std::string doc = slurp(std::string(SLICEGRASP_SOURCE_DIR) + "/docs/cli.md");
+  REQUIRE(!doc.empty());
+  for (const DocCommand& c : documented_commands()) {
+    const std::set<std::string> helped = help_options(help_of(c));
     const std::set<std::string> documented = doc_options(doc, c.heading, c.command);
     CAPTURE(c.heading);
     CAPTURE(c.command);
@@ -667,6 +922,34 @@ TEST_CASE("docs/cli.md lists exactly the options each command's --help lists") {
     for (const std::string& o : helped) CHECK_MESSAGE(documented.count(o) == 1, "--help lists " << o << ", docs/cli.md does not");
     for (const std::string& o : documented) CHECK_MESSAGE(helped.count(o) == 1, "docs/cli.md lists " << o << ", --help does not");
   }
+}
+
+TEST_CASE("docs/cli.md states the range, the choices and the default each --help states") {
+  const std::string doc = slurp(std::string(SLICEGRASP_SOURCE_DIR) + "/docs/cli.md");
+  REQUIRE(!doc.empty());
+  std::size_t ranges = 0, choices = 0, defaults = 0;
+  for (const DocCommand& c : documented_commands()) {
+    const std::map<std::string, Stated> helped = help_stated(help_of(c));
+    const std::map<std::string, Stated> documented = doc_stated(doc, c.heading, c.command);
+    for (const auto& [name, h] : helped) {
+      const auto d = documented.find(name);
+      if (d == documented.end()) continue;  // the names test reports it
+      const std::string where = c.heading + (c.command.empty() ? "" : " (" + c.command + ")") + " " + name;
+      CHECK_MESSAGE(h.range == d->second.range,
+                    where << ": --help's range " << h.range.text() << ", docs/cli.md's " << d->second.range.text());
+      CHECK_MESSAGE(h.choices == d->second.choices, where << ": --help and docs/cli.md list different choices");
+      if (!h.default_value.empty()) {
+        CHECK_MESSAGE(same_default(h.default_value, d->second.default_value),
+                      where << ": --help's default '" << h.default_value << "', docs/cli.md's '"
+                            << d->second.default_value << "'");
+      }
+      ranges += h.range.given, choices += !h.choices.empty(), defaults += !h.default_value.empty();
+    }
+  }
+  MESSAGE(ranges << " ranges, " << choices << " choice lists and " << defaults << " defaults compared");
+  CHECK(ranges >= 20);  // the parser found what the commands state
+  CHECK(choices >= 8);
+  CHECK(defaults >= 20);
 }
 
 TEST_CASE("docs/gripper.md shows exactly what gripper --print-default prints") {
