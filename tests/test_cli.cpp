@@ -597,12 +597,12 @@ std::set<std::string> help_options(const std::string& help) {
   return out;
 }
 
-// The options docs/cli.md's tables list for `command`: the first cell's
-// backticked --names, in the section whose heading starts with "## `HEADING";
-// in a table whose first column names the command (the log table), the rows
-// of that command.
-std::set<std::string> doc_options(const std::string& doc, const std::string& heading, const std::string& command) {
-  std::set<std::string> out;
+// The option rows of docs/cli.md's section whose heading starts with
+// "## `HEADING", as trimmed cells from the option's cell on; in a table whose
+// first column names the command (the log table), the rows of `command`.
+std::vector<std::vector<std::string>> doc_rows(const std::string& doc, const std::string& heading,
+                                               const std::string& command) {
+  std::vector<std::vector<std::string>> rows;
   std::istringstream in(doc);
   std::string line;
   bool in_section = false;
@@ -621,11 +621,21 @@ std::set<std::string> doc_options(const std::string& doc, const std::string& hea
       cells.push_back(c);
     }
     if (cells.empty()) continue;
-    std::string cell = cells[0];
-    if (cell.rfind("`-", 0) != 0) {  // a command column
-      if (cell != command || cells.size() < 2) continue;
-      cell = cells[1];
+    if (cells[0].rfind("`-", 0) != 0) {  // a command column
+      if (cells[0] != command || cells.size() < 2) continue;
+      cells.erase(cells.begin());
     }
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// The options docs/cli.md's tables list for `command`: the backticked
+// --names of each row's first cell (doc_rows()).
+std::set<std::string> doc_options(const std::string& doc, const std::string& heading, const std::string& command) {
+  std::set<std::string> out;
+  for (const std::vector<std::string>& row : doc_rows(doc, heading, command)) {
+    const std::string& cell = row[0];
     for (std::size_t p = 0; (p = cell.find("`--", p)) != std::string::npos;) {
       const std::size_t q = cell.find('`', p + 1);
       out.insert(cell.substr(p + 1, q - p - 1));
@@ -853,36 +863,14 @@ Interval doc_range(const std::string& cell) {
   return Interval{};
 }
 
-// Each option row of the command's docs/cli.md section (see doc_options()):
-// the range and choices of its argument cell, the default of its meaning.
+// Each option row of the command's docs/cli.md section (doc_rows()): the
+// range and choices of its argument cell, the default of its meaning.
 std::map<std::string, Stated> doc_stated(const std::string& doc, const std::string& heading, const std::string& command) {
   std::map<std::string, Stated> out;
-  std::istringstream in(doc);
-  std::string line;
-  bool in_section = false;
-  while (std::getline(in, line)) {
-    if (line.rfind("## ", 0) == 0) {
-      in_section = line.rfind("## `" + heading, 0) == 0;
-      continue;
-    }
-    if (!in_section || line.rfind("| ", 0) != 0) continue;
-    std::vector<std::string> cells;
-    std::size_t a = 1;
-    for (std::size_t b; (b = line.find('|', a)) != std::string::npos; a = b + 1) {
-      std::string c = line.substr(a, b - a);
-      c.erase(0, c.find_first_not_of(' '));
-      c.erase(c.find_last_not_of(' ') + 1);
-      cells.push_back(c);
-    }
-    if (cells.size() < 3) continue;
-    std::size_t first = 0;
-    if (cells[0].rfind("`-", 0) != 0) {
-      if (cells[0] != command || cells.size() < 4) continue;
-      first = 1;
-    }
-    const std::string& name = cells[first];
-    if (name.rfind("`--", 0) != 0) continue;
-    std::string arg = cells[first + 1];
+  for (const std::vector<std::string>& cells : doc_rows(doc, heading, command)) {
+    if (cells.size() < 3 || cells[0].rfind("`--", 0) != 0) continue;
+    const std::string& name = cells[0];
+    const std::string& arg = cells[1];
     Stated st;
     st.range = doc_range(arg);
     std::string words;  // "m, cm, mm" or "`auto`, `off`": a list of choices
@@ -897,7 +885,7 @@ std::map<std::string, Stated> doc_stated(const std::string& doc, const std::stri
         st.choices.insert(w);
       }
     }
-    st.default_value = stated_default(cells[first + 2]);
+    st.default_value = stated_default(cells[2]);
     out[name.substr(1, name.find('`', 1) - 1)] = st;
   }
   return out;
