@@ -50,21 +50,41 @@ std::string face_list(unsigned mask) {
   return list;
 }
 
-// What analyse_box_scan() refused, naming the first point or the viewpoint at fault.
+// "(x, y, z)" in metres, as the messages print a position.
+std::string position(const double* v) {
+  char b[96];
+  std::snprintf(b, sizeof b, "(%.6g, %.6g, %.6g)", v[0], v[1], v[2]);
+  return b;
+}
+
+// What analyse_box_scan() refused, naming the point, normal or viewpoint at
+// fault and which of its checks failed (see slicegrasp/complete.hpp).
 std::string input_problem(const LoadedPoints& obj, const double viewpoint[3], Status s) {
-  const std::string limit = "more than " + fixed1(kBoxMaxCoordinate / 1000) + " km from the origin on an axis";
-  const auto bad = [](const double* v, double bound) {
-    for (int k = 0; k < 3; ++k) {
-      if (!std::isfinite(v[k]) || std::abs(v[k]) > bound) return true;
-    }
-    return false;
+  const auto finite = [](const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); };
+  const double* first = obj.xyz.data();
+  // How far v lies from the first point along the farthest axis, metres.
+  const auto reach = [&](const double* v) {
+    double d = 0;
+    for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(v[k] - first[k]));
+    return d;
   };
-  const double inf = std::numeric_limits<double>::infinity();
-  if (bad(viewpoint, kBoxMaxCoordinate)) return "the viewpoint is not finite or lies " + limit;
+  const std::string beyond = " km from the cloud's first point " + position(first) + " along an axis, more than the " +
+                             fixed1(kBoxMaxExtent / 1000) + " km the box completion takes (--complete off plans the view as seen)";
+  if (!finite(viewpoint)) return "the viewpoint " + position(viewpoint) + " is not finite";
   for (std::size_t i = 0; i < obj.count; ++i) {
-    const std::string point = obj.path + ": point " + std::to_string(i) + " of the prepared cloud (0-based)";
-    if (bad(obj.xyz.data() + 3 * i, kBoxMaxCoordinate)) return point + " is not finite or lies " + limit;
-    if (bad(obj.normals.data() + 3 * i, inf)) return point + ": its normal is not finite";
+    const std::string point = "point " + std::to_string(i) + " of the prepared cloud (0-based) " + position(first + 3 * i);
+    if (!finite(first + 3 * i)) return point + " is not finite";
+    if (!finite(obj.normals.data() + 3 * i)) return point + ": its normal is not finite";
+  }
+  if (obj.count > 0 && !(reach(viewpoint) <= kBoxMaxExtent)) {
+    return "the viewpoint " + position(viewpoint) + " lies " + fixed1(reach(viewpoint) / 1000) + beyond;
+  }
+  for (std::size_t i = 0; i < obj.count; ++i) {
+    const double* p = first + 3 * i;
+    if (!(reach(p) <= kBoxMaxExtent)) {
+      return "point " + std::to_string(i) + " of the prepared cloud (0-based) " + position(p) + " lies " +
+             fixed1(reach(p) / 1000) + beyond;
+    }
   }
   return to_string(s);
 }
@@ -104,7 +124,9 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
                                   {sample_values.data(), 2 * sample}};
   slicegrasp::BoxCompletion box;
   const Status s = analyse_box_scan(cloud, Vec3(viewpoint[0], viewpoint[1], viewpoint[2]), params, ws, &box);
-  if (!ok(s)) throw std::invalid_argument("box completion: " + input_problem(obj, viewpoint, s));
+  // A property of the file (and the viewpoint given for it): a LoadError,
+  // which a batch records against this file and goes on.
+  if (!ok(s)) throw LoadError(obj.path, "box completion: " + input_problem(obj, viewpoint, s));
   for (int k = 0; k < 3; ++k) {
     for (int j = 0; j < 3; ++j) out.axes[k][j] = box.axes(k, j);
     out.lo[k] = box.lo[k];
@@ -152,7 +174,7 @@ BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3], co
     // would make a shorter box (200 mm seen as 145 mm), and the grasp plan
     // on it reaches for the wrong ends.
     out.reason = "not completed: a " + fitted + " box in view, but " + std::to_string(obj.image_border_points) +
-                 " of its points lie on the border of the " + std::to_string(obj.image_width) + " x " +
+                 " of the sensor's returns lie on the border of its " + std::to_string(obj.image_width) + " x " +
                  std::to_string(obj.image_height) + " image: the object may extend beyond the view";
     return out;
   }

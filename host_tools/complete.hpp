@@ -60,8 +60,11 @@ struct BoxCompletion {
 /// points and normals to obj (obj.count grows by `added`); leaves obj
 /// unchanged when the cloud is not box-like, no hidden face can be placed, or
 /// obj is an organized cloud with returns on its image's border
-/// (LoadedPoints::image_border_points: the object may extend beyond the view). Throws std::invalid_argument for options out of range or an
-/// obj without one normal per point; fewer than 50 points are not box-like.
+/// (LoadedPoints::image_border_points: the object may extend beyond the view).
+/// Throws std::invalid_argument for options out of range or an obj without
+/// one normal per point, and LoadError (naming obj.path) for a point, normal
+/// or viewpoint the core refuses (not finite, or farther than kBoxMaxExtent
+/// from the first point); fewer than 50 points are not box-like.
 BoxCompletion complete_box_scan(LoadedPoints& obj, const double viewpoint[3],
                                 const BoxCompletionOptions& options = {});
 

@@ -93,11 +93,13 @@ struct LoadedPoints {
   /// Distinct points as loaded, before prepare() (prepare.hpp) changed them;
   /// 0 = not prepared (then it is `count`).
   std::size_t loaded = 0;
-  /// An organized cloud (a PCD of HEIGHT > 1, pixels in row order; NaN where
-  /// the sensor saw nothing): its image size in pixels, and the points with a
-  /// return on the image's outermost rows and columns (on_image_border()). An
-  /// object with points there may extend beyond the view, so the box
-  /// completion leaves it as seen. All 0 for an unorganized cloud or a mesh.
+  /// An organized cloud (a PCD of WIDTH > 1 and HEIGHT > 1, pixels in row
+  /// order; NaN where the sensor saw nothing): its image size in pixels, and
+  /// the finite returns on the image's outermost rows and columns
+  /// (on_image_border()), counted as read (before merging equal points or
+  /// down-sampling). An object with returns there may extend beyond the
+  /// view, so the box completion leaves it as seen. All 0 for an unorganized
+  /// cloud or a mesh.
   std::size_t image_width = 0, image_height = 0;
   std::size_t image_border_points = 0;
 };

@@ -162,6 +162,48 @@ TEST_CASE("box completion: corner views of turned boxes: frame, planes and every
   }
 }
 
+TEST_CASE("box completion: a view in a map frame, 5,000 km from the origin, completes as it does at the origin") {
+  // UTM northings are some 5,200 km; the analysis works relative to the
+  // cloud's first point, so the offset cancels before any square is taken.
+  // Real = float keeps 24 bits: there a 1.5 km offset (0.12 mm coarse).
+  sgtest::Rng rng(sgtest::g_seed + 75);
+  const TrueBox b{Vec3(0.03, 0.02, 0.05), sgtest::random_rotation(rng), Vec3(0.02, -0.03, 0.3)};
+  const Vec3 eye = b.c + b.R * Vec3(1, -1, 0.8).normalized() * Real(0.4);
+  const sgtest::Cloud cl = one_view(rng, b, eye, Real(1e6), Real(0.3e-3));
+  const Vec3 t = sgtest::kRealIsFloat ? Vec3(1500, -800, 300) : Vec3(340000, 5200000, 120);
+  sgtest::Cloud moved = cl;
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    for (int k = 0; k < 3; ++k) moved.xyz[3 * i + static_cast<std::size_t>(k)] += t[k];
+  }
+  const Analysis at_origin = analyse(cl, eye, g_storage);
+  const Analysis in_map = analyse(moved, Vec3(eye + t), g_storage);
+  REQUIRE(at_origin.status == Status::kOk);
+  REQUIRE(in_map.status == Status::kOk);
+  REQUIRE(at_origin.box.verdict == BoxVerdict::kComplete);
+  REQUIRE(in_map.box.verdict == BoxVerdict::kComplete);
+  CHECK(in_map.box.hidden == at_origin.box.hidden);
+  REQUIRE(in_map.box.points_to_add == at_origin.box.points_to_add);
+  const double tol_m = sgtest::tol_float(1e-6, 1e-3);
+  for (int r = 0; r < 3; ++r) {
+    CHECK(std::abs(in_map.box.axes.row(r).dot(at_origin.box.axes.row(r))) > 1 - 1e-6);
+    CHECK(std::abs((in_map.box.hi[r] - in_map.box.lo[r]) - (at_origin.box.hi[r] - at_origin.box.lo[r])) < tol_m);
+  }
+  // The written faces, moved back, are those written at the origin.
+  const std::size_t m = at_origin.box.points_to_add;
+  std::vector<Real> xyz0(3 * m), nrm0(3 * m), xyz1(3 * m), nrm1(3 * m);
+  REQUIRE(write_box_faces(at_origin.box, xyz0.data(), nrm0.data(), m) == Status::kOk);
+  REQUIRE(write_box_faces(in_map.box, xyz1.data(), nrm1.data(), m) == Status::kOk);
+  double worst = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t c = 3 * i + static_cast<std::size_t>(k);
+      worst = std::max(worst, std::abs(static_cast<double>(xyz1[c]) - static_cast<double>(t[k]) - static_cast<double>(xyz0[c])));
+    }
+  }
+  MESSAGE("offset " << t.transpose() << " m: worst written-point difference " << worst * 1e3 << " mm");
+  CHECK(worst < tol_m);
+}
+
 TEST_CASE("box completion: what is left as seen, and why") {
   sgtest::Rng rng(sgtest::g_seed + 72);
   const TrueBox b{Vec3(0.03, 0.02, 0.05), Mat3::Identity(), Vec3(0, 0, 0.3)};
@@ -277,18 +319,19 @@ TEST_CASE("box completion: errors name the problem and write nothing") {
   inf_normal.nrm[3 * 5] = std::numeric_limits<Real>::infinity();
   CHECK(analyse_box_scan(inf_normal.view(true), eye, {}, g_storage.workspace(), &box) == Status::kInvalidArgument);
 
-  // A coordinate beyond kBoxMaxCoordinate, where the fits' sums of squares
-  // could overflow (the largest finite Real: to inf), in a point or the
-  // viewpoint; the bound itself is accepted.
-  for (const Real v : {Real(2) * kBoxMaxCoordinate, -std::numeric_limits<Real>::max()}) {
+  // A point or the viewpoint beyond kBoxMaxExtent of the first point along
+  // an axis, where the fits' sums of squares could overflow (the largest
+  // finite Real: to inf); the bound itself is accepted.
+  const Real first_z = cl.xyz[2];
+  for (const Real v : {first_z + Real(2) * kBoxMaxExtent, -std::numeric_limits<Real>::max()}) {
     sgtest::Cloud far_point = cl;
     far_point.xyz[3 * 23 + 2] = v;
     CHECK(analyse_box_scan(far_point.view(true), eye, {}, g_storage.workspace(), &box) == Status::kInvalidArgument);
-    CHECK(analyse_box_scan(cl.view(true), Vec3(v, 0, 0), {}, g_storage.workspace(), &box) ==
+    CHECK(analyse_box_scan(cl.view(true), Vec3(cl.xyz[0], cl.xyz[1], v), {}, g_storage.workspace(), &box) ==
           Status::kInvalidArgument);
   }
   sgtest::Cloud at_bound = cl;
-  at_bound.xyz[3 * 23 + 2] = kBoxMaxCoordinate;
+  at_bound.xyz[3 * 23 + 2] = first_z + kBoxMaxExtent;
   CHECK(analyse_box_scan(at_bound.view(true), eye, {}, g_storage.workspace(), &box) == Status::kOk);
 
   // Writing: a buffer one point short is refused and left as it was.

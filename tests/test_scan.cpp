@@ -714,16 +714,23 @@ TEST_CASE("not completed: a sphere, cylinders, a wedge, an L, a box face-on, a p
   b.normals.clear();
   CHECK_THROWS_WITH_AS(hio::complete_box_scan(b, eye_top), doctest::Contains("needs one normal per point"),
                        std::invalid_argument);
-  // A point or the viewpoint beyond the core's coordinate bound is named.
-  hio::LoadedPoints far = scan_with_normals(bm, top), seen = far;
-  far.xyz[3 * 7 + 1] = 2e6;
-  CHECK_THROWS_WITH_AS(hio::complete_box_scan(far, eye_top),
-                       doctest::Contains("point 7 of the prepared cloud (0-based) is not finite or lies more than "
-                                         "1000.0 km from the origin"),
-                       std::invalid_argument);
+  // A viewpoint beyond the core's extent bound (1,000 km from the first
+  // point) is a LoadError that names the file and the viewpoint; the same
+  // cloud moved 5,200 km (a UTM northing) completes as it does at home.
+  const double eye_c3[3] = {0.3, 0.2, 0.25};
+  hio::LoadedPoints seen = scan_with_normals(bm, view_from(eye_c3, box.centre)), far = seen;
   const double eye_far[3] = {-3e6, 0, 0};
-  CHECK_THROWS_WITH_AS(hio::complete_box_scan(seen, eye_far), doctest::Contains("the viewpoint is not finite or lies"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(hio::complete_box_scan(seen, eye_far),
+                       doctest::Contains(": box completion: the viewpoint (-3e+06, 0, 0) lies 3000.0 km from the cloud's first point"),
+                       hio::LoadError);
+  for (std::size_t i = 0; i < far.count; ++i) far.xyz[3 * i + 1] += 5.2e6;
+  const double eye_c3_far[3] = {eye_c3[0], eye_c3[1] + 5.2e6, eye_c3[2]};
+  const hio::BoxCompletion at_home = hio::complete_box_scan(seen, eye_c3), moved = hio::complete_box_scan(far, eye_c3_far);
+  MESSAGE("at home: " << at_home.reason << "; moved 5,200 km: " << moved.reason);
+  CHECK(at_home.completed);
+  CHECK(moved.completed);
+  CHECK(moved.added == at_home.added);
+  CHECK(moved.reason == at_home.reason);
   fs::remove(bm);
 }
 
@@ -811,7 +818,7 @@ TEST_CASE("a bar cut by the image border is left as seen; in full view it is com
   MESSAGE(cut.at("reason").get<std::string>());
   CHECK(cut.at("box_like") == true);
   CHECK(cut.at("completed") == false);
-  CHECK(cut.at("reason").get<std::string>().find("of its points lie on the border of the 320 x 240 image") !=
+  CHECK(cut.at("reason").get<std::string>().find("of the sensor's returns lie on the border of its 320 x 240 image") !=
         std::string::npos);
   const nlohmann::json whole = plan_view("0,-0.2,0.05");
   MESSAGE(whole.at("reason").get<std::string>());

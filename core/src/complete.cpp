@@ -50,13 +50,15 @@ Real quantile(Real* v, std::size_t m, Real f) {
   return v[r];
 }
 
-// The box frame's view of the cloud: points and normals mapped by R, each
-// computed whole (as a vector) so every pass sees the same bits.
+// The box frame's view of the cloud: points relative to `origin` (the
+// cloud's first point) and normals, mapped by R, each computed whole (as a
+// vector) so every pass sees the same bits.
 struct Local {
   const PointSet& cloud;
   Mat3 R;
+  Vec3 origin;
   Vec3 point(std::size_t i) const {
-    const Vec3 p = cloud.point(i);
+    const Vec3 p = Vec3(cloud.point(i)) - origin;
     return R * p;
   }
   Vec3 normal(std::size_t i) const {
@@ -165,11 +167,8 @@ Vec3 min_area_side(const Vec3* points, std::size_t m, Real* pa, Real* pb, const 
 
 bool in_range(Real v, Real lo_open, Real hi_closed) { return v > lo_open && v <= hi_closed; }
 
-// Finite and within kBoxMaxCoordinate on every axis (maxCoeff() need not see a NaN).
-template <class V>
-bool within_bound(const V& p) {
-  return p.allFinite() && p.cwiseAbs().maxCoeff() <= kBoxMaxCoordinate;
-}
+// Finite and within kBoxMaxExtent on every axis (maxCoeff() need not see a NaN).
+bool within_extent(const Vec3& d) { return d.allFinite() && d.cwiseAbs().maxCoeff() <= kBoxMaxExtent; }
 
 // Grid steps along an extent at `spacing`, at least 1 (kMaxSteps + 1 when too many).
 Real grid_steps(Real extent, Real spacing) {
@@ -201,7 +200,7 @@ const char* to_string(BoxVerdict v) noexcept {
 Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxCompletionParams& o,
                         const BoxCompletionWorkspace& ws, BoxCompletion* out) noexcept {
   if (out == nullptr || !ok(o.validate()) || !ok(cloud.validate()) || !cloud.has_normals() ||
-      !within_bound(viewpoint) || ws.sample_points.size != ws.sample_normals.size ||
+      !viewpoint.allFinite() || ws.sample_points.size != ws.sample_normals.size ||
       ws.sample_values.size < 2 * ws.sample_points.size) {
     return Status::kInvalidArgument;
   }
@@ -210,7 +209,14 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
     return Status::kCapacityExceeded;
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (!within_bound(cloud.point(i)) || !cloud.normal(i).allFinite()) return Status::kInvalidArgument;
+    if (!cloud.point(i).allFinite() || !cloud.normal(i).allFinite()) return Status::kInvalidArgument;
+  }
+  // Every coordinate relative to the first point: a map frame's 5,000 km
+  // offsets cancel before any square is taken.
+  const Vec3 origin = n > 0 ? Vec3(cloud.point(0)) : Vec3::Zero();
+  if (n > 0 && !within_extent(viewpoint - origin)) return Status::kInvalidArgument;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!within_extent(Vec3(cloud.point(i)) - origin)) return Status::kInvalidArgument;
   }
   *out = BoxCompletion{};
   if (n < kBoxMinPoints) return Status::kOk;
@@ -221,7 +227,7 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
   std::size_t m = 0;
   for (std::size_t i = 0; i < n; i += step, ++m) {
     ws.sample_normals[m] = Vec3(cloud.normal(i)).normalized();
-    ws.sample_points[m] = cloud.point(i);
+    ws.sample_points[m] = Vec3(cloud.point(i)) - origin;
   }
   const Vec3* ps = ws.sample_points.data;
   const Vec3* ns = ws.sample_normals.data;
@@ -258,7 +264,8 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
   R.row(2) = a1.cross(a2).normalized().transpose();
   out->axes = R;
   out->verdict = BoxVerdict::kNotBox;
-  const Local local{cloud, R};
+  const Local local{cloud, R, origin};
+  const Vec3 shift = R * origin;  // box-frame coordinates of the outputs: R p = R (p - origin) + shift
 
   // Box-likeness, on every point. The extents by quantiles (1% and 99%):
   // range noise and mixed pixels at the outline put a few points
@@ -271,8 +278,8 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
     lo[k] = quantile(ws.values.data, n, kTail);
     hi[k] = quantile(ws.values.data, n, 1 - kTail);
   }
-  out->extent_lo = lo;
-  out->extent_hi = hi;
+  out->extent_lo = lo + shift;
+  out->extent_hi = hi + shift;
   Vec3 size = hi - lo;
   const Real tol = std::max(o.surface_tol, Real(0.02) * size.maxCoeff());
   std::size_t on_surface = 0;
@@ -319,7 +326,7 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
   // A face seen at a grazing angle shows only its near part (its far points
   // thin out and end before its edge): it fixes its plane, not the box's
   // extent along it. Its median cosine of incidence must be kMinIncidenceCos.
-  const Vec3 eye = R * viewpoint;
+  const Vec3 eye = R * (viewpoint - origin);
   bool frontal[6] = {};
   for (int j = 0; j < 6; ++j) {
     if (face_count[j] < kBoxMinPoints) continue;
@@ -348,8 +355,8 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
   }
   lo = plane_lo, hi = plane_hi;
   size = hi - lo;
-  out->lo = lo;
-  out->hi = hi;
+  out->lo = lo + shift;
+  out->hi = hi + shift;
   out->verdict = BoxVerdict::kCornerEmpty;
 
   // A seen face of a box fills its rectangle to every corner; a cylinder's
@@ -455,19 +462,22 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
     out->verdict = BoxVerdict::kNoHiddenFace;
     return Status::kOk;
   }
-  std::size_t added = 0;
+  // Counted in 64 bits: six faces of (10^6 + 1)^2 points fit, and a count
+  // beyond size_t (32 bits on a Cortex-M) saturates instead of wrapping.
+  std::uint64_t added = 0;
   bool saturated = false;
   for (int j = 0; j < 6; ++j) {
     if (!(out->hidden & (1u << j))) continue;
     const int k = j / 2;
     const Real su = grid_steps(size[(k + 1) % 3], spacing), sw = grid_steps(size[(k + 2) % 3], spacing);
     saturated = saturated || su > kMaxSteps || sw > kMaxSteps;
-    if (!saturated) added += (static_cast<std::size_t>(su) + 1) * (static_cast<std::size_t>(sw) + 1);
+    if (!saturated) added += (static_cast<std::uint64_t>(su) + 1) * (static_cast<std::uint64_t>(sw) + 1);
     ++out->faces_added;
   }
+  saturated = saturated || added > static_cast<std::uint64_t>(std::numeric_limits<std::size_t>::max());
   out->verdict = BoxVerdict::kComplete;
   out->spacing = spacing;
-  out->points_to_add = saturated ? std::numeric_limits<std::size_t>::max() : added;
+  out->points_to_add = saturated ? std::numeric_limits<std::size_t>::max() : static_cast<std::size_t>(added);
   return Status::kOk;
 }
 

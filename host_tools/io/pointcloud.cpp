@@ -333,7 +333,10 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
   out.format = "PCD (" + kind + ")";
   if (points == 0) throw LoadError(path, hdr + "POINTS is 0: no points");
   std::size_t dropped = 0, index = 0;
-  if (height > 1) out.image_width = width, out.image_height = height;
+  // Organized: an image of rows and columns (a single column, WIDTH 1, is a
+  // list written the other way round, every point on its "border").
+  const bool organized = height > 1 && width > 1;
+  if (organized) out.image_width = width, out.image_height = height;
   double p[3], n[3];
   const auto take = [&](const double* v6) {
     const std::size_t pixel = index++;
@@ -342,7 +345,7 @@ LoadedPoints read_pcd(const std::string& path, const LoadOptions& options) {
       ++dropped;
       return;
     }
-    if (height > 1 && on_image_border(pixel, width, height)) ++out.image_border_points;
+    if (organized && on_image_border(pixel, width, height)) ++out.image_border_points;
     for (int k = 0; k < 3; ++k) n[k] = v6[3 + k];
     push_point(options, p, with_normals ? n : nullptr, out);
   };

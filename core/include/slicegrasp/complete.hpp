@@ -102,12 +102,16 @@ const char* to_string(BoxVerdict v) noexcept;
 /// Fewest points analyse_box_scan() tests.
 constexpr std::size_t kBoxMinPoints = 50;
 
-/// The largest |coordinate| (metres, cloud frame) of a point or the
-/// viewpoint that analyse_box_scan() accepts: 1,000 km, far beyond any depth
-/// sensor's range. The fits sum squared coordinates over up to millions of
-/// points; beyond this bound (about 1e150 m in double, 1e19 m in float) the
-/// sums could overflow to inf and the frame to NaN.
-constexpr Real kBoxMaxCoordinate = Real(1e6);
+/// The largest distance along an axis (metres) of a point or the viewpoint
+/// from the cloud's first point that analyse_box_scan() accepts: 1,000 km,
+/// far beyond any depth sensor's range. The analysis works in coordinates
+/// relative to that first point, so a cloud in a map frame (UTM northings
+/// are some 5,000 km) is fitted as one near the origin is (in double; a
+/// float coordinate of 5,000 km is already 0.5 m coarse). The fits sum
+/// squared relative coordinates over the sample; far beyond this bound
+/// (about 1e150 m in double, 1e17 m in float) the sums could overflow to inf
+/// and the frame to NaN.
+constexpr Real kBoxMaxExtent = Real(1e6);
 
 /// The fitted box and the tests' values. Fields after `surface_fraction` are
 /// set only from the verdict named in their comment on.
@@ -131,7 +135,8 @@ struct BoxCompletion {
   int faces_added = 0;             ///< faces in `hidden`, 0..6; kComplete
   Real spacing = Real(0);          ///< metres, of the hidden faces' grid (0.5-5 mm); kComplete
   /// Points write_box_faces() writes; kComplete. SIZE_MAX when a face would
-  /// need more than 10^6 steps along a side (a cloud far larger than its spacing).
+  /// need more than 10^6 steps along a side (a cloud far larger than its
+  /// spacing) or the count does not fit size_t (32 bits on a Cortex-M).
   std::size_t points_to_add = 0;
 };
 
@@ -174,9 +179,9 @@ struct BoxCompletionStorage {
 /// like a shorter box, which this fits and completes (the caller, who has
 /// the image, checks the border first, as the host's plan does).
 /// Returns kInvalidArgument for params out of range, no normals, a
-/// non-finite viewpoint, point or normal, a viewpoint or point coordinate
-/// beyond kBoxMaxCoordinate, a null out, or workspace spans of mismatched
-/// sizes; kCapacityExceeded when the cloud has more points than
+/// non-finite viewpoint, point or normal, a point or the viewpoint farther
+/// than kBoxMaxExtent along an axis from the first point, a null out, or
+/// workspace spans of mismatched sizes; kCapacityExceeded when the cloud has more points than
 /// `values` or `labels` hold, or the sample spans hold fewer than
 /// kBoxMinPoints; kOk otherwise, with the decision in out->verdict.
 Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxCompletionParams& params,
