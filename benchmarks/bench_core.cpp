@@ -14,7 +14,7 @@
 // mapping), so every run of every build measures the same points.
 //
 // Usage: slicegrasp_bench [--quick] [--runs N] [--min-time SECONDS]
-//                         [--only build|slab|knn|normals|contacts] [--help]
+//                         [--only build|slab|knn|normals|contacts|complete] [--help]
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -36,6 +36,7 @@
 
 #include <Eigen/Geometry>
 
+#include "slicegrasp/complete.hpp"
 #include "slicegrasp/gripper.hpp"
 #include "slicegrasp/normals.hpp"
 #include "slicegrasp/octree.hpp"
@@ -805,6 +806,74 @@ void bench_normals(const Config& cfg, const Cloud& c) {
                              b.median, b));
 }
 
+// One depth view of a 60 x 40 x 100 mm box from a corner: uniform points on
+// the three faces the eye (0.25, 0.2, 0.2) m sees (+x, +y, +z), area-weighted,
+// with their outward normals, which face the eye.
+const Vec3 kBoxEye(Real(0.25), Real(0.2), Real(0.2));
+Cloud box_view(std::size_t count, std::uint32_t seed) {
+  Cloud c;
+  c.name = "corner view of a 60x40x100 mm box";
+  c.reserve(count, true);
+  Rng rng(seed);
+  const double h[3] = {0.03, 0.02, 0.05};
+  const double area[3] = {h[1] * h[2], h[0] * h[2], h[0] * h[1]};
+  for (std::size_t i = 0; i < count; ++i) {
+    const double f = rng.u01() * (area[0] + area[1] + area[2]);
+    const int axis = f < area[0] ? 0 : (f < area[0] + area[1] ? 1 : 2);
+    double p[3];
+    for (int k = 0; k < 3; ++k) p[k] = -h[k] + 2.0 * h[k] * rng.u01();
+    p[axis] = h[axis];
+    Vec3 nn = Vec3::Zero();
+    nn(axis) = 1;
+    c.push(Vec3(static_cast<Real>(p[0]), static_cast<Real>(p[1]), static_cast<Real>(p[2])), nn, true);
+  }
+  return c;
+}
+
+sg::BoxCompletionStorage<16384, 20000> g_box_storage;
+std::vector<Real> g_box_xyz(3 * 200000), g_box_nrm(3 * 200000);
+
+// The box completion of one view (analyse_box_scan() and write_box_faces()),
+// with a sample of `sample` points, against the normal estimation it needs
+// first (k = 12, toward the viewpoint, on the same points).
+void bench_complete(const Config& cfg, const Cloud& c, std::size_t sample) {
+  progress("box completion: " + c.name + ", " + fmt_count(c.n) + " points, sample " + fmt_count(sample));
+  sg::BoxCompletionWorkspace ws = g_box_storage.workspace();
+  ws.sample_points.size = ws.sample_normals.size = sample;
+  ws.sample_values.size = 2 * sample;
+  const sg::PointSet ps = c.view(true);
+  sg::BoxCompletion box;
+  check(sg::analyse_box_scan(ps, kBoxEye, {}, ws, &box), "analyse_box_scan");
+  if (box.verdict != sg::BoxVerdict::kComplete || box.points_to_add > g_box_xyz.size() / 3) {
+    std::fprintf(stderr, "slicegrasp_bench: CHECK FAILED box completion: verdict '%s', %zu points to add\n",
+                 sg::to_string(box.verdict), box.points_to_add);
+    ++g_check_failures;
+    return;
+  }
+  const std::size_t added = box.points_to_add;
+  const Timing t = measure(cfg, [&] {
+    check(sg::analyse_box_scan(ps, kBoxEye, {}, ws, &box), "analyse_box_scan");
+    check(sg::write_box_faces(box, g_box_xyz.data(), g_box_nrm.data(), g_box_xyz.size() / 3), "write_box_faces");
+    keep(g_box_xyz[0]);
+  });
+  check(g_tree_10k.build(c.view(false)), "Octree::build");
+  std::vector<Real> normals(3 * c.n);
+  sg::NormalParams np;
+  np.k = 12;
+  np.orientation = sg::NormalOrientation::kTowardViewpoint;
+  np.reference = kBoxEye;
+  const Timing b = measure(cfg, [&] {
+    check(sg::estimate_normals(g_tree_10k, np, sg::Span<Real>(normals.data(), normals.size()), nullptr),
+          "estimate_normals");
+    keep(normals[0]);
+  });
+  g_rows.push_back(timed_row("box completion (analyse_box_scan + write_box_faces), " + c.name + ", sample " +
+                                 fmt_count(sample) + " (" + std::to_string(box.faces_added) + " faces, +" +
+                                 fmt_count(added) + " points)",
+                             c.n, t.median, t, "estimate_normals k=12 toward the viewpoint, same points", b.median,
+                             b));
+}
+
 std::vector<std::string> g_contact_details;
 std::vector<PointIndex> g_gather(16384);
 
@@ -926,10 +995,10 @@ void bench_contacts(const Config& cfg, const Cloud& c, bool normals) {
 void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: slicegrasp_bench [--quick] [--runs N] [--min-time SECONDS]\n"
-               "                        [--only build|slab|knn|normals|contacts] [--help]\n"
+               "                        [--only build|slab|knn|normals|contacts|complete] [--help]\n"
                "\n"
                "Times the slicegrasp core (octree build, slab queries, kNN, normals,\n"
-               "contact search) against baselines measured in the same run and prints a\n"
+               "contact search, box completion) against baselines measured in the same run and prints a\n"
                "markdown report on stdout (progress on stderr).\n"
                "\n"
                "  --quick           smoke run: 3 runs x >= 0.01 s per measurement\n"
@@ -964,7 +1033,7 @@ int main(int argc, char** argv) {
     } else if (a == "--only" && i + 1 < argc) {
       cfg.only = argv[++i];
       if (cfg.only != "build" && cfg.only != "slab" && cfg.only != "knn" &&
-          cfg.only != "normals" && cfg.only != "contacts") {
+          cfg.only != "normals" && cfg.only != "contacts" && cfg.only != "complete") {
         std::fprintf(stderr, "slicegrasp_bench: unknown section '%s'\n", cfg.only.c_str());
         usage(stderr);
         return 2;
@@ -1049,6 +1118,14 @@ int main(int argc, char** argv) {
       bench_contacts(cfg, *c, true);
       bench_contacts(cfg, *c, false);
     }
+  }
+
+  // 5. Box completion of one view: an on-board size (2,000 points, a
+  // 500-point sample) and the host's (its whole sample, up to 20,000).
+  if (cfg.section("complete")) {
+    bench_complete(cfg, box_view(2000, 41), 500);
+    const Cloud big = box_view(10000, 42);
+    bench_complete(cfg, big, big.n);
   }
 
   print_table();

@@ -63,9 +63,11 @@
 // bits on every run.
 //
 // No heap, no exceptions, no RTTI. Cost: O(512 x sample) for the frame's
-// votes plus O(n) per quantile (std::nth_element), about 40 passes over the
-// cloud; a 20,000-point sample of a 30,000-point scan takes tens of ms on
-// the host.
+// votes, O(281 x 4 x sample) for the outline's rectangle search, plus O(n)
+// per quantile (std::nth_element), about 40 passes over the cloud. Measured
+// (slicegrasp_bench --only complete, docs/benchmarks.md): 4.1-4.4 ms for a
+// 2,000-point view with a 500-point sample, 89-109 ms for 10,000 points
+// with all of them sampled, on the x86-64 host.
 #pragma once
 
 #include <cstddef>
