@@ -208,15 +208,13 @@ Status analyse_box_scan(const PointSet& cloud, const Vec3& viewpoint, const BoxC
   if (n > ws.values.size || n > ws.labels.size || ws.sample_points.size < kBoxMinPoints) {
     return Status::kCapacityExceeded;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!cloud.point(i).allFinite() || !cloud.normal(i).allFinite()) return Status::kInvalidArgument;
-  }
   // Every coordinate relative to the first point: a map frame's 5,000 km
-  // offsets cancel before any square is taken.
+  // offsets cancel before any square is taken. With a finite origin, a point
+  // that is not finite is not within the extent either, so one pass checks both.
   const Vec3 origin = n > 0 ? Vec3(cloud.point(0)) : Vec3::Zero();
-  if (n > 0 && !within_extent(viewpoint - origin)) return Status::kInvalidArgument;
+  if (!origin.allFinite() || (n > 0 && !within_extent(viewpoint - origin))) return Status::kInvalidArgument;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!within_extent(Vec3(cloud.point(i)) - origin)) return Status::kInvalidArgument;
+    if (!within_extent(Vec3(cloud.point(i)) - origin) || !cloud.normal(i).allFinite()) return Status::kInvalidArgument;
   }
   *out = BoxCompletion{};
   if (n < kBoxMinPoints) return Status::kOk;
