@@ -100,7 +100,6 @@ ScanResult simulate_scan(const std::vector<double>& tri, const ScanView& v) {
   ScanResult out;
   out.width = W;
   out.height = H;
-  out.rays = W * H;
   std::mt19937_64 rng(v.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   for (std::size_t py = 0; py < H; ++py) {
@@ -123,8 +122,8 @@ std::size_t ScanResult::border_returns() const {
 }
 
 void write_pcd(const std::string& path, const ScanResult& scan, const double eye[3]) {
-  if (scan.pixels.size() * 3 != scan.xyz.size() || scan.width * scan.height != scan.rays) {
-    throw std::invalid_argument("scan: the result's pixels do not match its returns or its image");
+  if (scan.pixels.size() * 3 != scan.xyz.size()) {
+    throw std::invalid_argument("scan: the result's pixels do not match its returns");
   }
   OutputFile out;
   out.open(path, "scan");
@@ -132,10 +131,10 @@ void write_pcd(const std::string& path, const ScanResult& scan, const double eye
   f << "# .PCD v0.7 - Point Cloud Data file format (slicegrasp scan, organized)\nVERSION 0.7\nFIELDS x y z\n"
        "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH "
     << scan.width << "\nHEIGHT " << scan.height << "\nVIEWPOINT " << eye[0] << " " << eye[1] << " " << eye[2]
-    << " 1 0 0 0\nPOINTS " << scan.rays << "\nDATA binary\n";
+    << " 1 0 0 0\nPOINTS " << scan.rays() << "\nDATA binary\n";
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::size_t next = 0;  // the next return, in pixel order
-  for (std::size_t pixel = 0; pixel < scan.rays; ++pixel) {
+  for (std::size_t pixel = 0; pixel < scan.rays(); ++pixel) {
     float v[3] = {nan, nan, nan};
     if (next < scan.pixels.size() && scan.pixels[next] == pixel) {
       for (int k = 0; k < 3; ++k) v[k] = static_cast<float>(scan.xyz[3 * next + static_cast<std::size_t>(k)]);

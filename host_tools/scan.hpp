@@ -38,7 +38,7 @@ struct ScanResult {
   std::vector<double> xyz;           ///< 3 per return, metres, object frame
   std::vector<std::size_t> pixels;   ///< per return, its pixel (row * width + column), increasing
   std::size_t width = 0, height = 0; ///< the image, pixels
-  std::size_t rays = 0;              ///< width * height
+  std::size_t rays() const { return width * height; }  ///< one per pixel
   /// Returns on the image's outermost rows and columns (mesh_io.hpp's
   /// on_image_border()): an object with any may extend beyond the view.
   std::size_t border_returns() const;

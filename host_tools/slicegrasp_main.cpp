@@ -1034,7 +1034,7 @@ int cmd_scan(const ScanArgs& a, bool scale_given, bool units_given) {
     throw hostio::LoadError(a.mesh, "the camera at " + a.view + " sees none of the object (check --view, --target, --fov)");
   }
   hostio::write_pcd(a.out, r, v.eye);
-  std::cout << "scan        " << a.mesh << ": " << r.xyz.size() / 3 << " returns of " << r.rays << " rays ("
+  std::cout << "scan        " << a.mesh << ": " << r.xyz.size() / 3 << " returns of " << r.rays() << " rays ("
             << v.width << "x" << v.height << ", fov " << v.fov_y_deg << " deg, noise " << v.noise_m * 1e3
             << " mm) -> " << a.out << "\n"
             << "            plan it with: slicegrasp plan " << a.out << " --viewpoint " << a.view << "\n";

@@ -360,7 +360,7 @@ TEST_CASE("a scan of a sphere: returns on the mesh, only the side facing the cam
   v.height = 150;
   v.noise_m = 0;
   const hio::ScanResult s = hio::simulate_scan(L.triangles, v);
-  REQUIRE(s.rays == 30000);
+  REQUIRE(s.rays() == 30000);
   const std::size_t n = s.xyz.size() / 3;
   // The sphere's centre is on the optical axis: its image is a disc of radius
   // f tan(asin(r / d)) pixels, f = (height / 2) / tan(fov / 2).
