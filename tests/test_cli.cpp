@@ -572,31 +572,6 @@ TEST_CASE("slicegrasp-mock and slicegrasp-gripper check every value at parsing: 
 #endif
 
 namespace {
-// The long options a --help lists under "Options:" (without --help).
-std::set<std::string> help_options(const std::string& help) {
-  std::set<std::string> out;
-  std::istringstream in(help);
-  std::string line;
-  bool in_options = false;
-  while (std::getline(in, line)) {
-    if (line == "Options:" || line == "OPTIONS:") {
-      in_options = true;
-      continue;
-    }
-    if (!in_options) continue;
-    if (!line.empty() && line[0] != ' ') break;  // "Subcommands:", a footer
-    std::size_t i = line.find_first_not_of(' ');
-    if (i == std::string::npos || line[i] != '-') continue;  // a wrapped description
-    if (line.compare(i, 3, "-o,") == 0) i += 3;  // short forms first: -o,--output
-    if (line.compare(i, 3, "-h,") == 0) continue;
-    if (line.compare(i, 2, "--") != 0) continue;
-    std::size_t e = i + 2;
-    while (e < line.size() && (std::isalnum(static_cast<unsigned char>(line[e])) || line[e] == '-')) ++e;
-    out.insert(line.substr(i, e - i));
-  }
-  return out;
-}
-
 // The option rows of docs/cli.md's section whose heading starts with
 // "## `HEADING", as trimmed cells from the option's cell on; in a table whose
 // first column names the command (the log table), the rows of `command`.
@@ -828,6 +803,13 @@ std::map<std::string, Stated> help_stated(const std::string& help) {
     out[current] = st;
   }
   finish();
+  return out;
+}
+
+// The long options a --help lists under "Options:" (without --help).
+std::set<std::string> help_options(const std::string& help) {
+  std::set<std::string> out;
+  for (const auto& entry : help_stated(help)) out.insert(entry.first);
   return out;
 }
 
