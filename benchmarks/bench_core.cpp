@@ -228,9 +228,11 @@ Cloud sphere_surface(std::size_t count, double radius, std::uint32_t seed, bool 
   return c;
 }
 
-// Box surface of full extents ex * ey * ez centred on the origin, area-weighted.
+// Box surface of full extents ex * ey * ez centred on the origin, area-weighted;
+// with `one_view`, only the three faces of positive normal (those a viewpoint
+// beyond the +x, +y, +z corner sees).
 Cloud box_surface(std::size_t count, double ex, double ey, double ez, std::uint32_t seed,
-                  bool normals) {
+                  bool normals, bool one_view = false) {
   Cloud c;
   c.name = "box " + fmt("%.0f", ex * 1e3) + "x" + fmt("%.0f", ey * 1e3) + "x" +
            fmt("%.0f", ez * 1e3) + " mm";
@@ -242,7 +244,7 @@ Cloud box_surface(std::size_t count, double ex, double ey, double ez, std::uint3
   for (std::size_t i = 0; i < count; ++i) {
     const double f = rng.u01() * total;
     const int axis = f < ax ? 0 : (f < ax + ay ? 1 : 2);
-    const double sign = rng.u01() < 0.5 ? -1.0 : 1.0;
+    const double sign = one_view || rng.u01() >= 0.5 ? 1.0 : -1.0;
     double p[3];
     for (int k = 0; k < 3; ++k) p[k] = -h[k] + 2.0 * h[k] * rng.u01();
     p[axis] = sign * h[axis];
@@ -806,27 +808,12 @@ void bench_normals(const Config& cfg, const Cloud& c) {
                              b.median, b));
 }
 
-// One depth view of a 60 x 40 x 100 mm box from a corner: uniform points on
-// the three faces the eye (0.25, 0.2, 0.2) m sees (+x, +y, +z), area-weighted,
-// with their outward normals, which face the eye.
+// One depth view of a 60 x 40 x 100 mm box from a corner: its three faces
+// the eye (0.25, 0.2, 0.2) m sees (+x, +y, +z), with their outward normals.
 const Vec3 kBoxEye(Real(0.25), Real(0.2), Real(0.2));
 Cloud box_view(std::size_t count, std::uint32_t seed) {
-  Cloud c;
+  Cloud c = box_surface(count, 0.06, 0.04, 0.10, seed, true, true);
   c.name = "corner view of a 60x40x100 mm box";
-  c.reserve(count, true);
-  Rng rng(seed);
-  const double h[3] = {0.03, 0.02, 0.05};
-  const double area[3] = {h[1] * h[2], h[0] * h[2], h[0] * h[1]};
-  for (std::size_t i = 0; i < count; ++i) {
-    const double f = rng.u01() * (area[0] + area[1] + area[2]);
-    const int axis = f < area[0] ? 0 : (f < area[0] + area[1] ? 1 : 2);
-    double p[3];
-    for (int k = 0; k < 3; ++k) p[k] = -h[k] + 2.0 * h[k] * rng.u01();
-    p[axis] = h[axis];
-    Vec3 nn = Vec3::Zero();
-    nn(axis) = 1;
-    c.push(Vec3(static_cast<Real>(p[0]), static_cast<Real>(p[1]), static_cast<Real>(p[2])), nn, true);
-  }
   return c;
 }
 
