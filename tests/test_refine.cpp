@@ -379,6 +379,11 @@ TEST_CASE("refine: every sweep ends: check_refine() refuses what would not, and 
   RefineParams p;
   p.normal_k = 2;
   refused(g, p, "normal_k");
+  for (const Real edge : {Real(-0.01), kMaxEdgeAngle * Real(1.001), std::numeric_limits<Real>::quiet_NaN()}) {
+    RefineParams q;
+    q.edge_angle = edge;
+    refused(g, q, "edge_angle");
+  }
   const GripperModel bad_gripper = [&] {
     GripperModel b = g;
     b.palm_width = -1;
@@ -447,56 +452,70 @@ TEST_CASE("refine: on boxes every contact normal lies in the box's outward norma
   // combinations of the normals of the faces the point is on: component k is
   // >= 0 on the face hi_k, <= 0 on lo_k, and 0 where the point is on neither.
   // The slicing plan of each box is refined (16 grasps): edges, corners, and
-  // the palm and links lying along faces past the box's edges.
+  // the palm and links lying along faces past the box's edges. So with
+  // edge_angle 25 degrees, where an edge or a corner pressing on a link's
+  // face takes the face's normal: the face is a supporting plane of the box
+  // there, so its normal too lies in the cone.
   const GripperModel g = default_gripper();
-  const RefineParams prm;
-  const Real tol = prm.contact_tolerance;
-  const Vec3 boxes[][2] = {{Vec3(-0.03, -0.02, -0.04), Vec3(0.03, 0.02, 0.04)},
-                           {Vec3(-0.035, -0.035, -0.035), Vec3(0.035, 0.035, 0.035)},
-                           {Vec3(-0.025, -0.04, -0.015), Vec3(0.035, 0.04, 0.045)}};
-  std::size_t checked = 0;
-  for (const auto& bx : boxes) {
-    CAPTURE(bx[1].transpose());
-    RefinedGrasp out[16];
-    sgtest::Mesh m = sgtest::box_mesh(bx[0], bx[1]);  // the object's arrays
-    // and a degenerate triangle (a, b, a) along each of the 12 edges, of the
-    // same vertices (so the same plan): no surface, so no contact of its own
-    const std::size_t corners = m.vertices();
-    for (std::uint32_t a = 0; a < corners; ++a) {
-      for (std::uint32_t c2 = a + 1; c2 < corners; ++c2) {
-        int differ = 0;
-        for (std::uint32_t k = 0; k < 3; ++k) differ += m.xyz[3 * a + k] != m.xyz[3 * c2 + k] ? 1 : 0;
-        if (differ == 1) m.tri(a, c2, a);
-      }
-    }
-    const std::size_t n = plan_and_refine(g, m, prm, EncoderCalibration{}, out, 16);
-    std::size_t fc = 0, both = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const GraspContacts& r = out[i].contacts;
-      for (std::size_t j = 0; j < r.num_contacts; ++j) {
-        const Contact& ct = r.contacts[j];
-        CAPTURE(i);
-        CAPTURE(static_cast<int>(ct.link));
-        CAPTURE(ct.position.transpose());
-        CAPTURE(ct.normal.transpose());
-        CHECK(std::abs(ct.normal.norm() - 1) <= sgtest::tol(1e-9));
-        for (int k = 0; k < 3; ++k) {
-          const bool at_hi = std::abs(ct.position[k] - bx[1][k]) <= 2 * tol;
-          const bool at_lo = std::abs(ct.position[k] - bx[0][k]) <= 2 * tol;
-          if (!at_hi) CHECK(ct.normal[k] <= 1e-6);
-          if (!at_lo) CHECK(ct.normal[k] >= -1e-6);
+  std::size_t off_face_without = 0;
+  for (const Real edge_angle : {kMaxEdgeAngle, Real(0.436332313)}) {
+    CAPTURE(edge_angle);
+    RefineParams prm;
+    prm.edge_angle = edge_angle;
+    const Real tol = prm.contact_tolerance;
+    const Vec3 boxes[][2] = {{Vec3(-0.03, -0.02, -0.04), Vec3(0.03, 0.02, 0.04)},
+                             {Vec3(-0.035, -0.035, -0.035), Vec3(0.035, 0.035, 0.035)},
+                             {Vec3(-0.025, -0.04, -0.015), Vec3(0.035, 0.04, 0.045)}};
+    std::size_t checked = 0, off_face_all = 0;
+    for (const auto& bx : boxes) {
+      CAPTURE(bx[1].transpose());
+      RefinedGrasp out[16];
+      sgtest::Mesh m = sgtest::box_mesh(bx[0], bx[1]);  // the object's arrays
+      // and a degenerate triangle (a, b, a) along each of the 12 edges, of the
+      // same vertices (so the same plan): no surface, so no contact of its own
+      const std::size_t corners = m.vertices();
+      for (std::uint32_t a = 0; a < corners; ++a) {
+        for (std::uint32_t c2 = a + 1; c2 < corners; ++c2) {
+          int differ = 0;
+          for (std::uint32_t k = 0; k < 3; ++k) differ += m.xyz[3 * a + k] != m.xyz[3 * c2 + k] ? 1 : 0;
+          if (differ == 1) m.tri(a, c2, a);
         }
-        ++checked;
       }
-      if (r.outcome == Outcome::kBothFingers && out[i].quality_valid) {
-        ++both;
-        fc += out[i].quality.force_closure ? 1 : 0;
+      const std::size_t n = plan_and_refine(g, m, prm, EncoderCalibration{}, out, 16);
+      std::size_t fc = 0, both = 0, off_face = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const GraspContacts& r = out[i].contacts;
+        for (std::size_t j = 0; j < r.num_contacts; ++j) {
+          const Contact& ct = r.contacts[j];
+          CAPTURE(i);
+          CAPTURE(static_cast<int>(ct.link));
+          CAPTURE(ct.position.transpose());
+          CAPTURE(ct.normal.transpose());
+          CHECK(std::abs(ct.normal.norm() - 1) <= sgtest::tol(1e-9));
+          for (int k = 0; k < 3; ++k) {
+            const bool at_hi = std::abs(ct.position[k] - bx[1][k]) <= 2 * tol;
+            const bool at_lo = std::abs(ct.position[k] - bx[0][k]) <= 2 * tol;
+            if (!at_hi) CHECK(ct.normal[k] <= 1e-6);
+            if (!at_lo) CHECK(ct.normal[k] >= -1e-6);
+          }
+          if (ct.normal.cwiseAbs().maxCoeff() < 1 - 1e-6) ++off_face;
+          ++checked;
+        }
+        if (r.outcome == Outcome::kBothFingers && out[i].quality_valid) {
+          ++both;
+          fc += out[i].quality.force_closure ? 1 : 0;
+        }
       }
+      off_face_all += off_face;
+      MESSAGE("box " << (bx[1] - bx[0]).transpose() * 1000 << " mm, edge_angle " << edge_angle << ": " << both
+                     << " refined grasps on both fingers, " << fc << " force closure, " << off_face
+                     << " contacts with a normal that is no face's");
     }
-    MESSAGE("box " << (bx[1] - bx[0]).transpose() * 1000 << " mm: " << both << " refined grasps on both fingers, "
-                   << fc << " force closure");
+    CHECK(checked > 300);
+    // the rule has something to do: with it, more edges give normals between faces
+    if (edge_angle < kMaxEdgeAngle) CHECK(off_face_all > 2 * off_face_without);
+    off_face_without = off_face_all;
   }
-  CHECK(checked > 300);
 }
 
 TEST_CASE("refine: refine_plan refines the best grasps, re-evaluates quality and gives the tendon command") {

@@ -193,6 +193,89 @@ TEST_CASE("slicing: a box is approached until the palm touches, then the fingers
   CHECK(res.num_contacts <= kMaxContactsPerGrasp);
 }
 
+TEST_CASE("slicing: with edge_angle, a box's edge presses along the link's normal") {
+  // The scene of the test above: each proximal link leans t1 = atan2(10, 40)
+  // = 14.04 degrees inward and rests on the box's top edge, x = -+25 mm,
+  // z = 60 mm, 10 mm below its end. The points it touches lie on the side
+  // face (normal -+x, 14.04 degrees from the link's) and on the top face
+  // (normal +z, 75.96 degrees from it), and both faces' planes cut the link.
+  // Physically the edge pushes on the link along the link's own normal:
+  // (-+cos t1, 0, sin t1) out of the object. The palm lies on the bottom face
+  // and across its edges.
+  const Real z0 = 0.100;
+  const Cloud box = sgtest::box_grid(Vec3(0.025, 0.015, 0.030), 0.0005, Vec3(0, 0, z0 + 0.030));
+  const Real t1 = std::atan2(0.010, 0.040);
+  Run off;
+  run(off, box, Pose{}, false, 0.5);
+  for (const Real edge_deg : {Real(10), Real(20), Real(90)}) {
+    CAPTURE(edge_deg);
+    SliceParams prm;
+    prm.edge_angle = edge_deg == 90 ? kMaxEdgeAngle : deg(edge_deg);
+    Run r;
+    run(r, box, Pose{}, false, 0.5, true, prm);
+    // The normals do not move the gripper: the same pose, joints and contact points.
+    CHECK(r.res.advance == off.res.advance);
+    REQUIRE(r.res.num_contacts == off.res.num_contacts);
+    std::size_t side = 0, top = 0, palm = 0;
+    for (std::size_t k = 0; k < r.res.num_contacts; ++k) {
+      const Contact& ct = r.res.contacts[k];
+      CHECK(ct.point == off.res.contacts[k].point);
+      const Vec3 given = r.tree->points().normal(ct.point);
+      // without edge_angle every contact keeps its point's normal
+      CHECK((off.res.contacts[k].normal - given).norm() == 0);
+      CAPTURE(ct.position.transpose());
+      if (ct.link == Link::kPalm) {
+        // The patch's corners lie on the bottom edges x = -+25 mm, whose grid
+        // points carry the side face's normal: 90 degrees from the palm's.
+        ++palm;
+        const bool bottom = given.z() < Real(-0.5);
+        CHECK((ct.normal - (bottom || edge_deg == 90 ? given : Vec3(0, 0, -1))).norm() == 0);
+        continue;
+      }
+      REQUIRE((ct.link == Link::kProximal0 || ct.link == Link::kProximal1));
+      const Real sx = ct.link == Link::kProximal0 ? Real(-1) : Real(1);
+      const Vec3 link_normal(sx * std::cos(t1), 0, std::sin(t1));
+      const bool on_top = given.z() > Real(0.5);
+      (on_top ? top : side) += 1;
+      const Real departs = on_top ? kPi / 2 - t1 : t1;  // from the link's normal
+      const bool takes_link = edge_deg < 90 && departs > deg(edge_deg);
+      CHECK((ct.normal - (takes_link ? link_normal : given)).norm() < sgtest::tol(1e-9));
+    }
+    CHECK(palm == 4);
+    CHECK(side >= 2);  // both links touch side points; the top ones depend on the grid
+  }
+}
+
+TEST_CASE("slicing: with edge_angle, a link's end on a face keeps the face's normal") {
+  // A block x in [-20, -10] mm, z in [60, 130] mm, in front of finger 0
+  // (proximal joint at (-35, 20) mm; links 50 + 40 mm). The straight finger
+  // closes until its tip, 90 mm from the joint, reaches the face x = -20:
+  // asin(15 / 90) = 9.59 degrees, at z = 108.7 mm. The face's normal (-x)
+  // departs 9.59 degrees from the distal link's, more than the 5 degree
+  // edge_angle, but its plane has the whole link on its outer side: the link
+  // rests its end on the face, whose normal stands.
+  const Cloud block = sgtest::box_grid(Vec3(0.005, 0.015, 0.035), 0.0005, Vec3(-0.015, 0, 0.095));
+  for (const Real edge_deg : {Real(5), Real(90)}) {
+    CAPTURE(edge_deg);
+    SliceParams prm;
+    prm.edge_angle = edge_deg == 90 ? kMaxEdgeAngle : deg(edge_deg);
+    Run r;
+    run(r, block, Pose{}, true, 0, true, prm);
+    CHECK(std::abs(r.res.theta[0][0] - std::asin(Real(15) / 90)) < deg(Real(0.05)));
+    std::size_t tip = 0;
+    for (std::size_t k = 0; k < r.res.num_contacts; ++k) {
+      const Contact& ct = r.res.contacts[k];
+      CAPTURE(ct.position.transpose());
+      REQUIRE(ct.link == Link::kDistal0);
+      CHECK(ct.along > Real(0.0395));  // the link's end
+      CHECK(std::abs(ct.position.x() + 0.020) < sgtest::tol(1e-9, 0.1));
+      CHECK((ct.normal - Vec3(-1, 0, 0)).norm() == 0);
+      ++tip;
+    }
+    CHECK(tip >= 2);  // the face across the link's width
+  }
+}
+
 TEST_CASE("slicing: first-touch angles equal brute-force stepping on random points") {
   const GripperModel g = default_gripper();
   sgtest::Rng rng(sgtest::g_seed + 7);
@@ -345,6 +428,11 @@ TEST_CASE("slicing: outcomes, stop reasons and errors") {
     bad = SliceParams{};
     bad.patch_tolerance = 2 * bad.contact_tolerance;
     CHECK(find_contacts(*tree, g, cand, bad, &out) == Status::kInvalidArgument);
+    for (const Real edge : {Real(-0.01), kMaxEdgeAngle * Real(1.001), std::numeric_limits<Real>::quiet_NaN()}) {
+      SliceParams bad_edge;
+      bad_edge.edge_angle = edge;
+      CHECK(find_contacts(*tree, g, cand, bad_edge, &out) == Status::kInvalidArgument);
+    }
     GraspCandidate nan_pose = cand;
     nan_pose.start.t.x() = std::numeric_limits<Real>::quiet_NaN();
     CHECK(find_contacts(*tree, g, nan_pose, SliceParams{}, &out) == Status::kInvalidArgument);

@@ -541,6 +541,8 @@ Link link_of(Solid s) noexcept {
 // Contacts of the final pose into out (pose, theta already set).
 void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
   const Real tol = c.prm.contact_tolerance;
+  const bool edges = c.prm.edge_angle < kMaxEdgeAngle;
+  const Real cos_edge = std::cos(c.prm.edge_angle);
   LinkPatch patch[kNumLinks];
   const PointSet& pts = c.obj.is_mesh() ? c.obj.mesh().vertices : c.obj.tree()->points();
   for (const Box& b : s.s) {
@@ -587,11 +589,22 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
       // object. A triangle nearly perpendicular to the contact axis is an
       // edge or a corner of the object pressing on a face of the solid: its
       // normal is then the axis (the force is along it, not across it).
+      // With edge_angle below pi/2, so is a triangle (or a cloud point)
+      // whose normal departs from the axis by more than edge_angle and whose
+      // plane cuts the solid deeper than the contact does, plus the
+      // tolerance: that plane is not the object's surface across the solid,
+      // which ends there in an edge or a corner. A plane the solid lies on,
+      // or rests an edge or a corner on, cuts no deeper than the contact.
+      auto cut = [&](const Vec3& n) {  // how deep the plane through e.v[0], normal n (G), cuts b
+        return b.radius_along(n) - n.dot(b.c - e.v[0]);
+      };
       Vec3 nrm;
       if (o.radius == Real(0)) {
         const Vec3 face = (e.v[1] - e.v[0]).cross(e.v[2] - e.v[0]).normalized();
-        const Real d = face.dot(axis);
-        nrm = c.ref.R * (std::abs(d) < Real(0.2) ? axis : Vec3(d < Real(0) ? -face : face));
+        const Vec3 side = face.dot(axis) < Real(0) ? Vec3(-face) : face;
+        const Real d = side.dot(axis);
+        const bool edge = d < Real(0.2) || (edges && d < cos_edge && cut(side) > cut(axis) + tol);
+        nrm = c.ref.R * (edge ? axis : side);
       } else if (pts.has_normals()) {
         nrm = pts.normal(e.id);
       } else {
@@ -609,6 +622,11 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
         if (!ok(estimate_normal_at(*c.obj.tree(), po, c.prm.normal_k, &est))) est = fw;
         nrm = est.dot(fw) < Real(0) ? Vec3(-est) : est;
         nrm.normalize();
+      }
+      // A point: the solid's face nearest it gives the axis.
+      if (edges && o.radius > Real(0)) {
+        const Vec3 face = nearest_face(b, e.v[0]), ng = c.ref.R.transpose() * unit_direction(nrm);
+        if (ng.dot(face) < cos_edge && cut(ng) > tol) nrm = c.ref.R * face;
       }
       ct.normal = nrm;
       ct.position = c.ref.to_object(p);
@@ -733,6 +751,8 @@ Status check_refine(const GripperModel& g, const RefineParams& p, const char** w
     bad = "refine: normal_k must lie in 3..kMaxKnn";
   } else if (p.max_ccd_iterations == 0) {
     bad = "refine: max_ccd_iterations must be > 0";
+  } else if (!(p.edge_angle >= Real(0) && p.edge_angle <= kMaxEdgeAngle)) {
+    bad = "refine: edge_angle must lie in 0..pi/2";
   } else if (!(thin > Real(0))) {
     bad = "refine: the links must have a thickness > 0 (the solids closed on the mesh)";
   } else if (!(steps(fm.proximal_limits, reach1) <= max_steps && steps(fm.distal_limits, reach2) <= max_steps)) {

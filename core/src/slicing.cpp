@@ -865,15 +865,17 @@ struct Patch {
   PointIndex point[4] = {0, 0, 0, 0};
   Real key[4] = {-kBig, -kBig, -kBig, -kBig};
   Real along[4] = {0, 0, 0, 0};
+  Real y[4] = {0, 0, 0, 0};
   bool any = false;
 
-  void add(PointIndex i, Real al, Real y) noexcept {
-    const Real k[4] = {al + y, al - y, -al + y, -al - y};
+  void add(PointIndex i, Real al, Real yi) noexcept {
+    const Real k[4] = {al + yi, al - yi, -al + yi, -al - yi};
     for (int e = 0; e < 4; ++e) {
       if (k[e] > key[e] || (k[e] == key[e] && any && i < point[e])) {
         key[e] = k[e];
         point[e] = i;
         along[e] = al;
+        y[e] = yi;
       }
     }
     any = true;
@@ -931,6 +933,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   if (!ok(g.validate()) || !(prm.contact_tolerance > Real(0)) ||
       !std::isfinite(prm.contact_tolerance) || !(prm.patch_tolerance >= Real(0)) ||
       !(prm.patch_tolerance <= prm.contact_tolerance) || prm.normal_k < 3 || prm.normal_k > kMaxKnn ||
+      !(prm.edge_angle >= Real(0) && prm.edge_angle <= kMaxEdgeAngle) ||
       !is_rotation(cand.start.R) || !cand.start.t.allFinite() || !(cand.max_advance >= Real(0)) ||
       !std::isfinite(cand.max_advance) ||
       !g.finger.proximal_limits.contains(cand.theta1_open) ||
@@ -1273,6 +1276,8 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
   res.points_tested = tested;
 
   const PointSet& pts = tree.points();
+  const bool edges = prm.edge_angle < kMaxEdgeAngle;
+  const Real cos_edge = std::cos(prm.edge_angle);
   std::size_t nc = 0;
   bool finger_touch[2] = {false, false};
   bool envelop = false;
@@ -1288,13 +1293,37 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     }
     // Closing-side direction of the link in G (object outward normals oppose it).
     Vec3 motion_g = Vec3::UnitZ();
+    // The link's contact face in G: a rectangle through the contact, spanning
+    // along = a_lo..a_hi in direction u_g and y = y_lo..y_hi (palm: its front
+    // face, along = x; a finger link: its segment, along from its joint).
+    Vec3 u_g = Vec3::UnitX();
+    Real a_lo = -front.W2, a_hi = front.W2, y_hi = front.pd2;
     if (l != 0) {
       const int f = static_cast<int>((l - 1) / 2);
       const Real phi = (l % 2 == 1) ? st[f].theta1 : st[f].theta1 + st[f].theta2;
       const Real sg = f == 0 ? Real(1) : Real(-1);
       motion_g = Vec3(sg * std::cos(phi), 0, -std::sin(phi));
+      const Seg& s = seg[l - 1];
+      a_lo = 0;
+      a_hi = s.len;
+      y_hi = front.lw2;
+      if (s.len > Real(0)) u_g = Vec3((s.bx - s.ax) / s.len, 0, (s.bz - s.az) / s.len);
     }
     const Vec3 motion = R * motion_g;
+    // How deep the object's tangent plane at a contact (outward normal n,
+    // object frame) cuts the link's face: the deepest corner of the face
+    // behind that plane. A plane the face lies on, or one the link's end or
+    // side edge rests on, cuts nothing; one that cuts deeper than the contact
+    // tolerance is not the object's surface across the link: the surface ends
+    // there in an edge or corner, which presses on the link's face, so the
+    // contact normal is the face's (the link pushes along its own normal).
+    auto plane_cut = [&](const Vec3& n, Real al, Real yc) {
+      const Vec3 ng = R.transpose() * unit_direction(n);
+      const Real nu = ng.dot(u_g), nv = ng.y();
+      const Real da = nu < Real(0) ? (a_hi - al) * -nu : (al - a_lo) * nu;
+      const Real dy = nv < Real(0) ? (y_hi - yc) * -nv : (yc + y_hi) * nv;
+      return std::max(da, Real(0)) + std::max(dy, Real(0));
+    };
     std::size_t kept = 0;
     for (std::size_t e = 0; e < 4 && kept < kMaxContactsPerLink; ++e) {
       const PointIndex p = patch[l].point[e];
@@ -1314,6 +1343,10 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
         Vec3 nrm;
         if (!ok(estimate_normal_at(tree, ct.position, prm.normal_k, &nrm))) nrm = -motion;
         ct.normal = nrm.dot(motion) > Real(0) ? Vec3(-nrm) : nrm;
+      }
+      if (edges && unit_direction(ct.normal).dot(-motion) < cos_edge &&
+          plane_cut(ct.normal, ct.along, patch[l].y[e]) > tol) {
+        ct.normal = -motion;
       }
       ++nc;
       ++kept;

@@ -105,11 +105,19 @@ const char* to_string(Outcome o) noexcept;
 
 struct Contact {
   Vec3 position = Vec3::Zero();  ///< the true 3-D point, object frame, m
-  Vec3 normal = Vec3::Zero();    ///< outward unit surface normal, object frame
+  /// Unit contact normal, object frame, pointing out of the object: its
+  /// surface normal at the point (the PointSet's, or estimated), except where
+  /// an edge or a corner of the object presses on the link's face and
+  /// SliceParams::edge_angle is below pi/2: there the link face's normal,
+  /// reversed, along which a flat link pushes on an edge.
+  Vec3 normal = Vec3::Zero();
   PointIndex point = 0;          ///< index in the PointSet
   Link link = Link::kPalm;
   Real along = Real(0);          ///< m from the link's joint (palm: x in G)
 };
+
+/// rad: the largest SliceParams::edge_angle / RefineParams::edge_angle (pi/2).
+inline constexpr Real kMaxEdgeAngle = Real(1.57079632679489662);
 
 struct SliceParams {
   Real contact_tolerance = Real(0.5e-3);  ///< m, > 0: distance counted as touching
@@ -117,6 +125,18 @@ struct SliceParams {
   /// the points within this distance of its closest point.
   Real patch_tolerance = Real(0.05e-3);
   std::uint32_t normal_k = 12;            ///< neighbours for normals, 3..kMaxKnn
+  /// rad, 0..pi/2: contacts where an edge or a corner of the object presses
+  /// on a link's face. A contact whose object normal departs from the link
+  /// face's normal by more than this angle, and whose tangent plane cuts the
+  /// link's face deeper than contact_tolerance, takes the face's normal: a
+  /// flat link pushes on an edge along its own normal (Contact::normal).
+  /// pi/2 (kMaxEdgeAngle, the default) turns this off: every contact keeps
+  /// its object normal. 25 degrees (0.436) lies above the scatter of
+  /// estimated normals and of points that touch a curved surface within the
+  /// tolerances (a few degrees), and below the 45 degrees at a box's edge;
+  /// docs/design.md, "Contacts on edges", says what it changes and why it
+  /// is not the default.
+  Real edge_angle = kMaxEdgeAngle;
 };
 
 /// Result of one candidate. Joint arrays are [finger][0 = proximal, 1 = distal].
