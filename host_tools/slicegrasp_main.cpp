@@ -5,6 +5,7 @@
 //                        [--contact-model point|soft] [--epsilon-threshold E]
 //                        [--exact-quality] [--gripper FILE.json]
 //                        [--no-refine] [--refine-tolerance M] [--point-radius M]
+//                        [--edge-angle DEG]
 //                        [--viewpoint X,Y,Z] [--complete auto|off]
 //                        [--upsample auto|on|off] [--spacing M]
 //                        [--json OUT | --jsonl OUT] [--shard I/N] [--render DIR]
@@ -221,6 +222,7 @@ struct PlanArgs {
   bool no_refine = false;
   double refine_tolerance = 0.1e-3;
   double point_radius = 0.5e-3;
+  double edge_angle_deg = 90;   // --edge-angle: 90 keeps every object normal
 };
 
 // Three finite numbers "x,y,z" (metres).
@@ -594,7 +596,8 @@ Json to_json(const Plan& p) {
                     {"standoff_m", pp.pool.standoff},
                     {"pinch_twins", pp.pool.pinch_twins}}},
       {"slice", Json{{"contact_tolerance_m", pp.slice.contact_tolerance},
-                     {"normal_k", pp.slice.normal_k}}}};
+                     {"normal_k", pp.slice.normal_k},
+                     {"edge_angle_rad", pp.slice.edge_angle}}}};
   j["octree"] = Json{{"nodes", p.octree.nodes},
                      {"leaves", p.octree.leaves},
                      {"max_depth", p.octree.max_depth}};
@@ -718,10 +721,14 @@ void setup_plan(const PlanArgs& a, const sg::GripperModel& gripper, bool scale_g
       a.contact_model == "soft" ? sg::ContactModel::kSoftFinger : sg::ContactModel::kPointWithFriction;
   qp.epsilon_threshold = a.epsilon_threshold;
   pp.exact_quality = a.exact_quality;
+  // 90 degrees is exactly kMaxEdgeAngle (off), not a rounding of it
+  pp.slice.edge_angle = a.edge_angle_deg >= 90 ? sg::kMaxEdgeAngle
+                                               : static_cast<sg::Real>(a.edge_angle_deg * kPi / 180);
   // The validators guarantee these; keep the core's own ranges as the last word.
   if (pp.best_k < 1 || pp.best_k > sg::kMaxBest || !(qp.friction.mu > 0) ||
       qp.friction.cone_edges < 3 || qp.friction.cone_edges > 32 ||
-      !(qp.epsilon_threshold >= 0) || !std::isfinite(qp.epsilon_threshold)) {
+      !(qp.epsilon_threshold >= 0) || !std::isfinite(qp.epsilon_threshold) ||
+      !(pp.slice.edge_angle >= 0 && pp.slice.edge_angle <= sg::kMaxEdgeAngle)) {
     throw std::invalid_argument("an option is out of range (see slicegrasp plan --help)");
   }
 }
@@ -785,6 +792,7 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
   plan.refine_options.enabled = !a.no_refine;
   plan.refine_options.params.contact_tolerance = a.refine_tolerance;
   plan.refine_options.point_radius = a.point_radius;
+  plan.refine_options.params.edge_angle = plan.params.slice.edge_angle;
   try {
     plan.refined = sg::cli::refine_best(plan.loaded.triangles, storage().octree, plan.gripper, plan.params,
                                         result(), storage(), plan.refine_options);
@@ -1144,6 +1152,14 @@ int main(int argc, char** argv) {
                    "(default 0.0005)")
       ->check(hostio::number_in(0.0, std::numeric_limits<double>::infinity(), true, "sphere radius around cloud points"))
       ->type_name("M");
+  plan->add_option("--edge-angle", pa.edge_angle_deg,
+                   "Contacts on edges: where the object's normal departs from the link face's by more "
+                   "than DEG and its tangent plane cuts the link, an edge or corner of the object "
+                   "presses on the face, and the contact takes the face's normal (slicing and "
+                   "refinement; docs/design.md), 0..90 (default 90: every contact keeps the object's "
+                   "normal)")
+      ->check(hostio::number_in(0.0, 90.0, false, "edge angle in degrees"))
+      ->type_name("DEG");
   plan->add_flag("--exact-quality", pa.exact_quality,
                  "Compute every grasp's epsilon exactly, also those that cannot enter the best K "
                  "(slower; the counts and the ranked grasps are the same)");

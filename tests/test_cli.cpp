@@ -49,6 +49,7 @@ namespace {
 const std::string kCli = SLICEGRASP_CLI;
 const std::string kBottle = std::string(SLICEGRASP_SOURCE_DIR) + "/data/bottle.obj";
 const std::string kApple = std::string(SLICEGRASP_SOURCE_DIR) + "/data/apple.ply";
+const std::string kBox = std::string(SLICEGRASP_SOURCE_DIR) + "/data/box.obj";
 
 using slicegrasp_test::slurp;
 using Run = slicegrasp_test::CliRun;
@@ -401,6 +402,34 @@ TEST_CASE("--contact-model soft, --epsilon-threshold: apple.ply recomputed") {
   check_plan(j, 4);
 }
 
+TEST_CASE("--edge-angle reaches the slicing and is recorded; 90 is the default, every object normal kept") {
+  const Json off = parse_plan(run({"plan", kBox, "--json", "-", "--no-refine"}));
+  const Json on = parse_plan(run({"plan", kBox, "--json", "-", "--no-refine", "--edge-angle", "25"}));
+  CHECK(off.at("parameters").at("slice").at("edge_angle_rad").get<double>() ==
+        doctest::Approx(1.5707963267948966).epsilon(1e-7));
+  CHECK(on.at("parameters").at("slice").at("edge_angle_rad").get<double>() ==
+        doctest::Approx(25 * 3.14159265358979323846 / 180).epsilon(1e-7));
+  check_plan(on, 5);
+  // The same candidates and closings; only normals differ, so the quality does.
+  CHECK(on.at("summary").at("tested") == off.at("summary").at("tested"));
+  CHECK(on.at("summary").at("both_fingers") == off.at("summary").at("both_fingers"));
+  // The box's edges: with 25 degrees some best contact's normal is no face's
+  // normal (a box face's is +-x, +-y or +-z), without it none is.
+  auto between_faces = [](const Json& j) {
+    std::size_t n = 0;
+    for (const Json& g : j.at("grasps")) {
+      for (const Json& c : g.at("contacts")) {
+        double m = 0;
+        for (const Json& v : c.at("normal")) m = std::max(m, std::abs(v.get<double>()));
+        n += m < 1 - 1e-6 ? 1 : 0;
+      }
+    }
+    return n;
+  };
+  CHECK(between_faces(off) == 0);
+  CHECK(between_faces(on) > 0);
+}
+
 TEST_CASE("--json FILE writes the file and prints the summary on stdout") {
   const fs::path out = fs::temp_directory_path() /
                        ("slicegrasp_cli_plan_" + std::to_string(static_cast<long long>(::getpid())) +
@@ -452,6 +481,8 @@ TEST_CASE("usage errors exit 2 with a message") {
       {{"plan", kBottle, "--metric", "area"}, "--metric"},
       {{"plan", kBottle, "--contact-model", "hard"}, "--contact-model"},
       {{"plan", kBottle, "--epsilon-threshold", "-0.5"}, "--epsilon-threshold"},
+      {{"plan", kBottle, "--edge-angle", "90.5"}, "--edge-angle: 90.5 is outside [0, 90] (edge angle in degrees)"},
+      {{"plan", kBottle, "--edge-angle", "-1"}, "--edge-angle"},
       {{"plan", kBottle, "--scale", "0"}, "--scale"},
       {{"plan", kBottle, "--spacing", "1e308"}, "--spacing: 1e308 is outside (0, 1e+06]"},  // was 0 points "at inf mm"
       {{"plan", kBottle, "--gripper", fs::temp_directory_path().string()}, "is a directory, not a gripper file"},
