@@ -428,6 +428,27 @@ TEST_CASE("--edge-angle reaches the slicing and is recorded; 90 is the default, 
   };
   CHECK(between_faces(off) == 0);
   CHECK(between_faces(on) > 0);
+  // And the refinement's: refined on the box's 12 triangles, most contacts of
+  // the 25 degree plan press an edge on a link's face (31 of 40 measured;
+  // 4 of 40 when the option did not reach the refinement), few of the
+  // default's (4 of 35: triangles nearly edge-on to a solid).
+  auto refined_between = [](const Json& j) {
+    std::size_t n = 0, all = 0;
+    for (const Json& g : j.at("grasps")) {
+      for (const Json& c : g.at("refined").at("contacts")) {
+        double m = 0;
+        for (const Json& v : c.at("normal")) m = std::max(m, std::abs(v.get<double>()));
+        n += m < 1 - 1e-6 ? 1 : 0;
+        ++all;
+      }
+    }
+    return std::make_pair(n, all);
+  };
+  const auto r_off = refined_between(parse_plan(run({"plan", kBox, "--json", "-"})));
+  const auto r_on = refined_between(parse_plan(run({"plan", kBox, "--json", "-", "--edge-angle", "25"})));
+  CHECK(r_off.second > 0);
+  CHECK(4 * r_off.first < r_off.second);
+  CHECK(2 * r_on.first > r_on.second);
 }
 
 TEST_CASE("--json FILE writes the file and prints the summary on stdout") {

@@ -10,6 +10,7 @@
 #include "slicegrasp/refine.hpp"
 #include "support/meshes.hpp"
 #include "support/precision.hpp"
+#include "support/shapes.hpp"
 
 using namespace slicegrasp;
 
@@ -447,6 +448,39 @@ std::size_t plan_and_refine(const GripperModel& g, const sgtest::Mesh& m, const 
 
 }  // namespace
 
+namespace {
+
+// Checks that every contact normal of out[0..n) is a unit vector in the
+// outward normal cone of the box [lo, hi] at the contact (a point within
+// at_tol of a face is on it); adds the contacts to *checked and returns how
+// many have a normal that is no face's (between faces: on an edge or corner).
+std::size_t check_normal_cones(const RefinedGrasp* out, std::size_t n, const Vec3& lo, const Vec3& hi,
+                               double at_tol, std::size_t* checked) {
+  std::size_t off_face = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const GraspContacts& r = out[i].contacts;
+    for (std::size_t j = 0; j < r.num_contacts; ++j) {
+      const Contact& ct = r.contacts[j];
+      CAPTURE(i);
+      CAPTURE(static_cast<int>(ct.link));
+      CAPTURE(ct.position.transpose());
+      CAPTURE(ct.normal.transpose());
+      CHECK(std::abs(ct.normal.norm() - 1) <= sgtest::tol(1e-9));
+      for (int k = 0; k < 3; ++k) {
+        const bool at_hi = std::abs(ct.position[k] - hi[k]) <= at_tol;
+        const bool at_lo = std::abs(ct.position[k] - lo[k]) <= at_tol;
+        if (!at_hi) CHECK(ct.normal[k] <= 1e-6);
+        if (!at_lo) CHECK(ct.normal[k] >= -1e-6);
+      }
+      if (ct.normal.cwiseAbs().maxCoeff() < 1 - 1e-6) ++off_face;
+      ++*checked;
+    }
+  }
+  return off_face;
+}
+
+}  // namespace
+
 TEST_CASE("refine: on boxes every contact normal lies in the box's outward normal cone") {
   // At a point of a box's surface the outward normals are the nonnegative
   // combinations of the normals of the faces the point is on: component k is
@@ -482,25 +516,10 @@ TEST_CASE("refine: on boxes every contact normal lies in the box's outward norma
         }
       }
       const std::size_t n = plan_and_refine(g, m, prm, EncoderCalibration{}, out, 16);
-      std::size_t fc = 0, both = 0, off_face = 0;
+      const std::size_t off_face = check_normal_cones(out, n, bx[0], bx[1], 2 * tol, &checked);
+      std::size_t fc = 0, both = 0;
       for (std::size_t i = 0; i < n; ++i) {
         const GraspContacts& r = out[i].contacts;
-        for (std::size_t j = 0; j < r.num_contacts; ++j) {
-          const Contact& ct = r.contacts[j];
-          CAPTURE(i);
-          CAPTURE(static_cast<int>(ct.link));
-          CAPTURE(ct.position.transpose());
-          CAPTURE(ct.normal.transpose());
-          CHECK(std::abs(ct.normal.norm() - 1) <= sgtest::tol(1e-9));
-          for (int k = 0; k < 3; ++k) {
-            const bool at_hi = std::abs(ct.position[k] - bx[1][k]) <= 2 * tol;
-            const bool at_lo = std::abs(ct.position[k] - bx[0][k]) <= 2 * tol;
-            if (!at_hi) CHECK(ct.normal[k] <= 1e-6);
-            if (!at_lo) CHECK(ct.normal[k] >= -1e-6);
-          }
-          if (ct.normal.cwiseAbs().maxCoeff() < 1 - 1e-6) ++off_face;
-          ++checked;
-        }
         if (r.outcome == Outcome::kBothFingers && out[i].quality_valid) {
           ++both;
           fc += out[i].quality.force_closure ? 1 : 0;
@@ -515,6 +534,41 @@ TEST_CASE("refine: on boxes every contact normal lies in the box's outward norma
     // the rule has something to do: with it, more edges give normals between faces
     if (edge_angle < kMaxEdgeAngle) CHECK(off_face_all > 2 * off_face_without);
     off_face_without = off_face_all;
+  }
+}
+
+TEST_CASE("refine: on a box's cloud every contact normal lies in the box's outward normal cone; edge_angle leaves them") {
+  // As above, on spheres around a 2 mm grid of a box's faces (the grid's
+  // normals given: an edge's points carry one face's). A rule that gave a
+  // point the normal of the one face of the solid whose plane it lies
+  // beyond put 24 normals out of the cone here, at 25 degrees: where a
+  // solid's end crosses the box's edge, that face is tilted along the edge.
+  // So a cloud's points keep their own normals.
+  const GripperModel g = default_gripper();
+  const Vec3 h(0.03, 0.02, 0.04);
+  static sgtest::Cloud cloud;  // g_points views its arrays
+  cloud = sgtest::box_grid(h, Real(0.002));
+  PlanParams pp;
+  pp.best_k = 16;
+  REQUIRE(plan(cloud.view(true), g, pp, g_planner, &g_plan) == Status::kOk);
+  REQUIRE(g_points.build(cloud.view(true)) == Status::kOk);
+  REQUIRE(g_object.build_points(g_points, Real(0.0005)) == Status::kOk);
+  std::size_t off_face_without = 0;
+  for (const Real edge_angle : {kMaxEdgeAngle, Real(0.436332313)}) {
+    CAPTURE(edge_angle);
+    RefineParams prm;
+    prm.edge_angle = edge_angle;
+    RefinedGrasp out[16];
+    std::size_t n = 0;
+    REQUIRE(refine_plan(g_object, g, pp, g_plan, prm, EncoderCalibration{}, g_planner, g_cull,
+                        Span<RefinedGrasp>(out, 16), &n) == Status::kOk);
+    std::size_t checked = 0;
+    const std::size_t off_face = check_normal_cones(out, n, -h, h, sgtest::tol(1e-9, 0.1), &checked);
+    MESSAGE("edge_angle " << edge_angle << ": " << n << " refined, " << checked << " contacts, " << off_face
+                          << " with a normal that is no face's");
+    CHECK(checked > 50);
+    if (edge_angle < kMaxEdgeAngle) CHECK(off_face == off_face_without);
+    off_face_without = off_face;
   }
 }
 

@@ -589,12 +589,15 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
       // object. A triangle nearly perpendicular to the contact axis is an
       // edge or a corner of the object pressing on a face of the solid: its
       // normal is then the axis (the force is along it, not across it).
-      // With edge_angle below pi/2, so is a triangle (or a cloud point)
-      // whose normal departs from the axis by more than edge_angle and whose
-      // plane cuts the solid deeper than the contact does, plus the
-      // tolerance: that plane is not the object's surface across the solid,
-      // which ends there in an edge or a corner. A plane the solid lies on,
-      // or rests an edge or a corner on, cuts no deeper than the contact.
+      // With edge_angle below pi/2, so is a triangle whose normal departs
+      // from the axis by more than edge_angle and whose plane cuts the solid
+      // deeper than the contact does, plus the tolerance: that plane is not
+      // the object's surface across the solid, which ends there in an edge
+      // or a corner. A plane the solid lies on, or rests an edge or a corner
+      // on, cuts no deeper than the contact. A cloud's point keeps its
+      // normal: it has no contact axis, and the solid's face it lies beyond
+      // is not one a sampled edge presses on where the solid's own edge
+      // crosses it (tests/test_refine.cpp, the box's cloud).
       auto cut = [&](const Vec3& n) {  // how deep the plane through e.v[0], normal n (G), cuts b
         return b.radius_along(n) - n.dot(b.c - e.v[0]);
       };
@@ -622,11 +625,6 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
         if (!ok(estimate_normal_at(*c.obj.tree(), po, c.prm.normal_k, &est))) est = fw;
         nrm = est.dot(fw) < Real(0) ? Vec3(-est) : est;
         nrm.normalize();
-      }
-      // A point: the solid's face nearest it gives the axis.
-      if (edges && o.radius > Real(0)) {
-        const Vec3 face = nearest_face(b, e.v[0]), ng = c.ref.R.transpose() * unit_direction(nrm);
-        if (ng.dot(face) < cos_edge && cut(ng) > tol) nrm = c.ref.R * face;
       }
       ct.normal = nrm;
       ct.position = c.ref.to_object(p);

@@ -1294,8 +1294,9 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     // Closing-side direction of the link in G (object outward normals oppose it).
     Vec3 motion_g = Vec3::UnitZ();
     // The link's contact face in G: a rectangle through the contact, spanning
-    // along = a_lo..a_hi in direction u_g and y = y_lo..y_hi (palm: its front
-    // face, along = x; a finger link: its segment, along from its joint).
+    // along = a_lo..a_hi in direction u_g and y = -y_hi..y_hi (palm: its front
+    // face, along = x, or the knuckle top the contact is on; a finger link:
+    // its segment, along from its joint).
     Vec3 u_g = Vec3::UnitX();
     Real a_lo = -front.W2, a_hi = front.W2, y_hi = front.pd2;
     if (l != 0) {
@@ -1318,10 +1319,20 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     // there in an edge or corner, which presses on the link's face, so the
     // contact normal is the face's (the link pushes along its own normal).
     auto plane_cut = [&](const Vec3& n, Real al, Real yc) {
+      Real lo = a_lo, hi = a_hi, yh = y_hi;
+      Real zf;
+      bool palm_part;
+      if (l == 0 && front.at(al, yc, &zf, &palm_part) && zf > Real(0)) {
+        // a knuckle top (the palm's link holds them): its own rectangle
+        const Real xc = al < Real(0) ? -front.s2 : front.s2;
+        lo = xc - front.kw2;
+        hi = xc + front.kw2;
+        yh = front.lw2;
+      }
       const Vec3 ng = R.transpose() * unit_direction(n);
       const Real nu = ng.dot(u_g), nv = ng.y();
-      const Real da = nu < Real(0) ? (a_hi - al) * -nu : (al - a_lo) * nu;
-      const Real dy = nv < Real(0) ? (y_hi - yc) * -nv : (yc + y_hi) * nv;
+      const Real da = nu < Real(0) ? (hi - al) * -nu : (al - lo) * nu;
+      const Real dy = nv < Real(0) ? (yh - yc) * -nv : (yc + yh) * nv;
       return std::max(da, Real(0)) + std::max(dy, Real(0));
     };
     std::size_t kept = 0;

@@ -93,14 +93,14 @@ struct RefineParams {
   std::uint32_t normal_k = 12;
   /// libccd's MPR iteration cap (a bound on the work of one test).
   std::uint32_t max_ccd_iterations = 200;
-  /// rad, 0..pi/2: contacts where an edge or a corner of the object presses
-  /// on a face of a solid, as SliceParams::edge_angle. Below pi/2, a contact
-  /// whose object normal (a triangle's or a point's) departs from the
-  /// solid's contact axis by more than this angle, and whose tangent plane
-  /// cuts the solid deeper than the contact does plus contact_tolerance,
-  /// takes the axis (the solid's face normal). Always, a triangle within 78
-  /// degrees of perpendicular to the axis takes the axis. pi/2 (the
-  /// default) keeps every other object normal.
+  /// rad, 0..pi/2: contacts where an edge or a corner of a mesh presses on
+  /// a face of a solid, as SliceParams::edge_angle. Below pi/2, a triangle
+  /// contact whose normal departs from the solid's contact axis by more than
+  /// this angle, and whose plane cuts the solid deeper than the contact does
+  /// plus contact_tolerance, takes the axis (the solid's face normal).
+  /// Always, a triangle whose normal lies more than 78 degrees from the axis
+  /// takes the axis. A point cloud's contacts keep their normals whatever
+  /// the angle. pi/2 (the default) keeps every other triangle's normal.
   Real edge_angle = kMaxEdgeAngle;
 };
 
