@@ -1155,8 +1155,8 @@ int main(int argc, char** argv) {
   plan->add_option("--edge-angle", pa.edge_angle_deg,
                    "Contacts on edges: where the object's normal departs from the link face's by more "
                    "than DEG and its tangent plane cuts the link, an edge or corner of the object "
-                   "presses on the face, and the contact takes the face's normal (slicing and "
-                   "refinement; docs/design.md), 0..90 (default 90: every contact keeps the object's "
+                   "presses on the face, and the contact takes the face's normal (the slicing, and the "
+                   "refinement on a mesh's triangles; docs/design.md), 0..90 (default 90: every contact keeps the object's "
                    "normal)")
       ->check(hostio::number_in(0.0, 90.0, false, "edge angle in degrees"))
       ->type_name("DEG");

@@ -276,6 +276,73 @@ TEST_CASE("slicing: with edge_angle, a link's end on a face keeps the face's nor
   }
 }
 
+TEST_CASE("slicing: with edge_angle, an edge across the palm's depth and a face on a knuckle top's edge") {
+  SliceParams on;
+  on.edge_angle = deg(25);
+  {
+    // A roof: two 30 x 10 mm faces meeting in an edge along x at y = 0,
+    // z = 50 mm, rising at 45 degrees to either side, with normals
+    // (0, -+0.707, -0.707), 45 degrees from the palm's. Their planes cut the
+    // palm's face across its depth (y), not along x: with the rule the
+    // palm's contacts on the edge take (0, 0, -1).
+    Cloud box;
+    const Real h = std::sqrt(Real(0.5));
+    for (const Real side : {Real(-1), Real(1)}) {
+      for (int i = 0; i <= 60; ++i) {
+        for (int j = 0; j <= 20; ++j) {
+          const Real x = Real(-0.015) + Real(0.0005) * static_cast<Real>(i), t = Real(0.0005) * static_cast<Real>(j);
+          box.add(Vec3(x, side * t * h, Real(0.05) + t * h), Vec3(0, side * h, -h));
+        }
+      }
+    }
+    for (const bool rule : {true, false}) {
+      CAPTURE(rule);
+      Run r;
+      run(r, box, Pose{}, false, 0.5, true, rule ? on : SliceParams{});
+      CHECK(std::abs(r.res.advance - 0.05) < sgtest::tol(1e-9, 0.1));
+      std::size_t palm = 0;
+      for (std::size_t k = 0; k < r.res.num_contacts; ++k) {
+        const Contact& ct = r.res.contacts[k];
+        if (ct.link != Link::kPalm) continue;
+        ++palm;
+        CAPTURE(ct.position.transpose());
+        const Vec3 given = r.tree->points().normal(ct.point);
+        CHECK(std::abs(std::abs(given.y()) - h) < sgtest::tol(1e-9));
+        CHECK((ct.normal - (rule ? Vec3(0, 0, -1) : given)).norm() == 0);
+      }
+      CHECK(palm >= 2);  // the edge's two ends
+    }
+  }
+  {
+    // An 8 mm slab turned 30 degrees about y: its bottom face, normal
+    // (-0.5, 0, -0.866), descends toward +x and rests on the inner edge
+    // (x = -27 mm) of finger 0's knuckle top (x in [-43, -27] mm, 20 mm
+    // above the palm), reached after a 50 mm advance. The face's plane cuts
+    // nothing of the knuckle top (the knuckle lies below it on the -x side),
+    // so the face's normal stands, 30 degrees from the palm's; measured
+    // against the palm's 100 mm face it would have cut 38 mm.
+    const Real hz = 0.004, s30 = std::sin(deg(30)), c30 = std::cos(deg(30));
+    Cloud slab = sgtest::box_grid(Vec3(0.008, 0.015, hz), 0.0005);
+    slab.transform(Mat3(Eigen::AngleAxis<Real>(deg(30), Vec3::UnitY()).toRotationMatrix()), Vec3(Real(-0.027) + hz * s30, 0, Real(0.07) + hz * c30));
+    Run r;
+    run(r, slab, Pose{}, false, 0.5, true, on);
+    CHECK(std::abs(r.res.advance - 0.05) < 1e-3);
+    std::size_t knuckle = 0;
+    for (std::size_t k = 0; k < r.res.num_contacts; ++k) {
+      const Contact& ct = r.res.contacts[k];
+      if (ct.link != Link::kPalm) continue;
+      ++knuckle;
+      CAPTURE(ct.position.transpose());
+      CHECK(std::abs(ct.along + 0.027) < 0.0006);                        // on the knuckle top's edge
+      CHECK(std::abs(ct.position.z() - r.res.advance - 0.020) < 0.0006);  // 20 mm above the palm
+      const Vec3 given = r.tree->points().normal(ct.point);
+      CHECK((given - Vec3(-s30, 0, -c30)).norm() < sgtest::tol(1e-9));
+      CHECK((ct.normal - given).norm() == 0);
+    }
+    CHECK(knuckle >= 2);  // across the knuckle's width
+  }
+}
+
 TEST_CASE("slicing: first-touch angles equal brute-force stepping on random points") {
   const GripperModel g = default_gripper();
   sgtest::Rng rng(sgtest::g_seed + 7);

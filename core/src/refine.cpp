@@ -597,15 +597,20 @@ void collect_contacts(Ctx& c, const Solids& s, GraspContacts* out) noexcept {
       // on, cuts no deeper than the contact. A cloud's point keeps its
       // normal: it has no contact axis, and the solid's face it lies beyond
       // is not one a sampled edge presses on where the solid's own edge
-      // crosses it (tests/test_refine.cpp, the box's cloud).
-      auto cut = [&](const Vec3& n) {  // how deep the plane through e.v[0], normal n (G), cuts b
-        return b.radius_along(n) - n.dot(b.c - e.v[0]);
-      };
+      // crosses it (docs/design.md, "Contacts on edges").
       Vec3 nrm;
       if (o.radius == Real(0)) {
         const Vec3 face = (e.v[1] - e.v[0]).cross(e.v[2] - e.v[0]).normalized();
         const Vec3 side = face.dot(axis) < Real(0) ? Vec3(-face) : face;
         const Real d = side.dot(axis);
+        // How deep the plane with normal n (G) through the triangle's vertex
+        // farthest along n cuts b: for the triangle's own plane, any vertex;
+        // along the axis, the contact's own depth, as contact_axis() measures
+        // the overlap (whatever the order of the vertices).
+        auto cut = [&](const Vec3& n) {
+          const Real top = std::max(n.dot(e.v[0]), std::max(n.dot(e.v[1]), n.dot(e.v[2])));
+          return b.radius_along(n) - (n.dot(b.c) - top);
+        };
         const bool edge = d < Real(0.2) || (edges && d < cos_edge && cut(side) > cut(axis) + tol);
         nrm = c.ref.R * (edge ? axis : side);
       } else if (pts.has_normals()) {

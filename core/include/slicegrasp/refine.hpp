@@ -97,9 +97,9 @@ struct RefineParams {
   /// a face of a solid, as SliceParams::edge_angle. Below pi/2, a triangle
   /// contact whose normal departs from the solid's contact axis by more than
   /// this angle, and whose plane cuts the solid deeper than the contact does
-  /// plus contact_tolerance, takes the axis (the solid's face normal).
-  /// Always, a triangle whose normal lies more than 78 degrees from the axis
-  /// takes the axis. A point cloud's contacts keep their normals whatever
+  /// plus contact_tolerance, takes the axis (the solid's face normal, or the
+  /// common normal of two crossing edges). Always, a triangle whose normal
+  /// lies more than 78.5 degrees (acos 0.2) from the axis takes the axis. A point cloud's contacts keep their normals whatever
   /// the angle. pi/2 (the default) keeps every other triangle's normal.
   Real edge_angle = kMaxEdgeAngle;
 };

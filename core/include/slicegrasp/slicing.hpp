@@ -105,11 +105,14 @@ const char* to_string(Outcome o) noexcept;
 
 struct Contact {
   Vec3 position = Vec3::Zero();  ///< the true 3-D point, object frame, m
-  /// Unit contact normal, object frame, pointing out of the object: its
-  /// surface normal at the point (the PointSet's, or estimated), except where
-  /// an edge or a corner of the object presses on the link's face and
+  /// Unit contact normal, object frame, pointing out of the object. From
+  /// find_contacts(): the surface normal at the point (the PointSet's, or
+  /// estimated; the link's reversed motion where no estimate exists), except
+  /// where an edge or a corner of the object presses on the link's face and
   /// SliceParams::edge_angle is below pi/2: there the link face's normal,
-  /// reversed, along which a flat link pushes on an edge.
+  /// reversed, along which a flat link pushes on an edge. From the
+  /// refinement (refine.hpp): a triangle's normal or the contact axis, or a
+  /// point's normal.
   Vec3 normal = Vec3::Zero();
   PointIndex point = 0;          ///< index in the PointSet
   Link link = Link::kPalm;
@@ -131,9 +134,9 @@ struct SliceParams {
   /// link's face deeper than contact_tolerance, takes the face's normal: a
   /// flat link pushes on an edge along its own normal (Contact::normal).
   /// pi/2 (kMaxEdgeAngle, the default) turns this off: every contact keeps
-  /// its object normal. 25 degrees (0.436) lies above the scatter of
-  /// estimated normals and of points that touch a curved surface within the
-  /// tolerances (a few degrees), and below the 45 degrees at a box's edge;
+  /// its object normal. 25 degrees (0.436) lies below the 45 degrees at a
+  /// box's edge and leaves the bundled bottle's plan as it is (at 20 degrees
+  /// and below its faceted mesh starts to count as edges);
   /// docs/design.md, "Contacts on edges", says what it changes and why it
   /// is not the default.
   Real edge_angle = kMaxEdgeAngle;
