@@ -1277,7 +1277,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
 
   const PointSet& pts = tree.points();
   const bool edges = prm.edge_angle < kMaxEdgeAngle;
-  const Real cos_edge = std::cos(prm.edge_angle);
+  const Real cos_edge = edges ? std::cos(prm.edge_angle) : Real(0);
   std::size_t nc = 0;
   bool finger_touch[2] = {false, false};
   bool envelop = false;
@@ -1296,29 +1296,29 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
     // The link's contact face in G: a rectangle through the contact, spanning
     // along = a_lo..a_hi in direction u_g and y = -y_hi..y_hi (palm: its front
     // face, along = x, or the knuckle top the contact is on; a finger link:
-    // its segment, along from its joint).
+    // its length from its joint, along the link, perpendicular to its motion).
     Vec3 u_g = Vec3::UnitX();
     Real a_lo = -front.W2, a_hi = front.W2, y_hi = front.pd2;
     if (l != 0) {
       const int f = static_cast<int>((l - 1) / 2);
       const Real phi = (l % 2 == 1) ? st[f].theta1 : st[f].theta1 + st[f].theta2;
       const Real sg = f == 0 ? Real(1) : Real(-1);
-      motion_g = Vec3(sg * std::cos(phi), 0, -std::sin(phi));
-      const Seg& s = seg[l - 1];
+      const Real c = std::cos(phi), s = std::sin(phi);
+      motion_g = Vec3(sg * c, 0, -s);
+      u_g = Vec3(sg * s, 0, c);
       a_lo = 0;
-      a_hi = s.len;
+      a_hi = l % 2 == 1 ? fm.proximal_length : fm.distal_length;
       y_hi = front.lw2;
-      if (s.len > Real(0)) u_g = Vec3((s.bx - s.ax) / s.len, 0, (s.bz - s.az) / s.len);
     }
     const Vec3 motion = R * motion_g;
-    // How deep the object's tangent plane at a contact (outward normal n,
-    // object frame) cuts the link's face: the deepest corner of the face
+    // How deep the object's tangent plane at a contact (outward unit normal
+    // n_unit, object frame) cuts the link's face: the deepest corner of the face
     // behind that plane. A plane the face lies on, or one the link's end or
     // side edge rests on, cuts nothing; one that cuts deeper than the contact
     // tolerance is not the object's surface across the link: the surface ends
     // there in an edge or corner, which presses on the link's face, so the
     // contact normal is the face's (the link pushes along its own normal).
-    auto plane_cut = [&](const Vec3& n, Real al, Real yc) {
+    auto plane_cut = [&](const Vec3& n_unit, Real al, Real yc) {
       Real lo = a_lo, hi = a_hi, yh = y_hi;
       Real zf;
       bool palm_part;
@@ -1329,7 +1329,7 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
         hi = xc + front.kw2;
         yh = front.lw2;
       }
-      const Vec3 ng = R.transpose() * unit_direction(n);
+      const Vec3 ng = R.transpose() * n_unit;
       const Real nu = ng.dot(u_g), nv = ng.y();
       const Real da = nu < Real(0) ? (hi - al) * -nu : (al - lo) * nu;
       const Real dy = nv < Real(0) ? (yh - yc) * -nv : (yc + yh) * nv;
@@ -1355,9 +1355,11 @@ Status find_contacts(const OctreeBase& tree, const GripperModel& g, const GraspC
         if (!ok(estimate_normal_at(tree, ct.position, prm.normal_k, &nrm))) nrm = -motion;
         ct.normal = nrm.dot(motion) > Real(0) ? Vec3(-nrm) : nrm;
       }
-      if (edges && unit_direction(ct.normal).dot(-motion) < cos_edge &&
-          plane_cut(ct.normal, ct.along, patch[l].y[e]) > tol) {
-        ct.normal = -motion;
+      if (edges) {
+        const Vec3 n_unit = unit_direction(ct.normal);
+        if (n_unit.dot(-motion) < cos_edge && plane_cut(n_unit, ct.along, patch[l].y[e]) > tol) {
+          ct.normal = -motion;
+        }
       }
       ++nc;
       ++kept;
