@@ -80,26 +80,134 @@ struct BitsHash {
   }
 };
 
-// Samples the triangles uniformly by area at `spacing`; gives every point
-// (the vertices too) a normal: face normals for the samples, area-weighted
-// means of the adjacent faces for the vertices. Returns the samples added.
-std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed) {
-  const std::vector<double>& tri = obj.triangles;
-  const std::size_t nt = tri.size() / 9;
-  // Winding: a closed mesh wound inward has a negative signed volume; flip it.
-  double volume6 = 0;
-  for (std::size_t t = 0; t < nt; ++t) {
-    volume6 += dot(corner(tri, t, 0), cross(corner(tri, t, 1), corner(tri, t, 2)));
-  }
-  const double flip = volume6 < 0 ? -1.0 : 1.0;
+// A mesh's triangles as indices of obj's points: 3 per triangle, or kNoFace
+// for each corner of a triangle whose corners are not three distinct points
+// (a corner not found, two coinciding) or whose area is zero or not finite.
+// The key of a point is its coordinates with -0 read as +0 (deduplicate()
+// keeps one of the two).
+constexpr std::size_t kNoFace = static_cast<std::size_t>(-1);
+std::vector<std::size_t> triangle_corners(const LoadedPoints& obj) {
+  const auto key = [](V3 p) {
+    for (double& d : p) d = d == 0.0 ? 0.0 : d;
+    return p;
+  };
   std::unordered_map<V3, std::size_t, BitsHash> index;
   index.reserve(obj.count * 2);
   for (std::size_t i = 0; i < obj.count; ++i) {
-    V3 p{obj.xyz[3 * i], obj.xyz[3 * i + 1], obj.xyz[3 * i + 2]};
-    for (double& d : p) d = d == 0.0 ? 0.0 : d;
-    index.emplace(p, i);
+    index.emplace(key({obj.xyz[3 * i], obj.xyz[3 * i + 1], obj.xyz[3 * i + 2]}), i);
   }
+  const std::size_t nt = obj.triangles.size() / 9;
+  std::vector<std::size_t> v(3 * nt, kNoFace);
+  for (std::size_t t = 0; t < nt; ++t) {
+    std::size_t c[3];
+    bool found = true;
+    for (int k = 0; k < 3 && found; ++k) {
+      const auto it = index.find(key(corner(obj.triangles, t, k)));
+      found = it != index.end();
+      if (found) c[k] = it->second;
+    }
+    if (!found || c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) continue;
+    const V3 a = corner(obj.triangles, t, 0);
+    const double area2 = norm(cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a)));
+    if (!(area2 > 0) || !std::isfinite(area2)) continue;
+    std::copy(c, c + 3, v.begin() + static_cast<std::ptrdiff_t>(3 * t));
+  }
+  return v;
+}
+
+// How a mesh's faces are wound. Two faces sharing an edge agree when they
+// traverse it in opposite directions; an edge traversed twice the same way
+// means one of them is flipped (or three faces share it). The faces point
+// outward when the signed volume they enclose about the points' centroid is
+// positive (exact for a closed mesh; for an open one the sign of the larger
+// part); `flip` is -1 when it is negative.
+struct Winding {
+  std::size_t faces = 0;           ///< triangles of nonzero area whose corners are points
+  std::size_t same_way_edges = 0;  ///< edges two faces traverse the same way
+  std::size_t open_edges = 0;      ///< edges of one face only
+  double flip = 1;
+  bool consistent() const { return faces > 0 && same_way_edges == 0; }
+};
+
+std::array<double, 3> centroid(const LoadedPoints& obj) {
+  std::array<double, 3> c{0, 0, 0};
+  for (std::size_t i = 0; i < obj.count; ++i) {
+    for (std::size_t k = 0; k < 3; ++k) c[k] += obj.xyz[3 * i + k] / static_cast<double>(obj.count);
+  }
+  return c;
+}
+
+Winding winding(const LoadedPoints& obj, const std::vector<std::size_t>& tc) {
+  Winding w;
+  const V3 c0 = centroid(obj);
+  // Each edge once per face as (smaller index, larger index, direction bit),
+  // sorted: a run of equal edges is one edge and the faces on it.
+  std::vector<std::uint64_t> edges;
+  edges.reserve(tc.size());
+  double volume6 = 0;
+  for (std::size_t t = 0; 3 * t < tc.size(); ++t) {
+    const std::size_t* v = &tc[3 * t];
+    if (v[0] == kNoFace) continue;
+    ++w.faces;
+    const V3 a = sub(corner(obj.triangles, t, 0), c0), b = sub(corner(obj.triangles, t, 1), c0),
+             c = sub(corner(obj.triangles, t, 2), c0);
+    volume6 += dot(a, cross(b, c));
+    for (int e = 0; e < 3; ++e) {
+      const std::uint64_t from = v[e], to = v[(e + 1) % 3];
+      edges.push_back((std::min(from, to) * obj.count + std::max(from, to)) << 1 | (from < to ? 0u : 1u));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t b = 0; b < edges.size();) {
+    std::size_t e = b, forward = 0;
+    while (e < edges.size() && edges[e] >> 1 == edges[b] >> 1) forward += (edges[e++] & 1u) == 0;
+    const std::size_t backward = e - b - forward;
+    if (forward > 1 || backward > 1) ++w.same_way_edges;
+    if (e - b == 1) ++w.open_edges;
+    b = e;
+  }
+  w.flip = volume6 < 0 ? -1.0 : 1.0;
+  return w;
+}
+
+// Unit normal of every point: the area-weighted mean of the normals of the
+// faces around it, times flip; a point on no face (or whose faces cancel)
+// points away from the centroid.
+std::vector<double> vertex_normals(const LoadedPoints& obj, const std::vector<std::size_t>& tc, double flip) {
   std::vector<double> vn(3 * obj.count, 0.0);
+  for (std::size_t t = 0; 3 * t < tc.size(); ++t) {
+    if (tc[3 * t] == kNoFace) continue;
+    const V3 a = corner(obj.triangles, t, 0);
+    const V3 nrm = cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a));  // |n| = 2 * area
+    for (std::size_t c = 0; c < 3; ++c) {
+      for (std::size_t k = 0; k < 3; ++k) vn[3 * tc[3 * t + c] + k] += flip * nrm[k];
+    }
+  }
+  const V3 cen = centroid(obj);
+  for (std::size_t i = 0; i < obj.count; ++i) {
+    double* n = &vn[3 * i];
+    double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(l > 0)) {
+      for (std::size_t k = 0; k < 3; ++k) n[k] = obj.xyz[3 * i + k] - cen[k];
+      l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (!(l > 0)) {
+        n[0] = n[1] = 0;
+        n[2] = l = 1;
+      }
+    }
+    for (int k = 0; k < 3; ++k) n[k] /= l;
+  }
+  return vn;
+}
+
+// Samples the triangles uniformly by area at `spacing`. With `normals`, every
+// point gets one: its face's for a sample, vertex_normals() for a vertex
+// (times w.flip); without, obj.normals is left empty (the core estimates them).
+// Returns the samples added.
+std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, const std::vector<std::size_t>& tc,
+                     const Winding& w, bool normals) {
+  const std::vector<double>& tri = obj.triangles;
+  const std::size_t nt = tri.size() / 9;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   std::vector<double> sx, sn;
@@ -109,14 +217,7 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed) {
     const V3 nrm = cross(sub(b, a), sub(c, a));  // |n| = 2 * area
     const double len = norm(nrm);
     if (!(len > 0) || !std::isfinite(len)) continue;
-    const V3 u{flip * nrm[0] / len, flip * nrm[1] / len, flip * nrm[2] / len};
-    for (const V3* v : {&a, &b, &c}) {
-      V3 key = *v;
-      for (double& d : key) d = d == 0.0 ? 0.0 : d;
-      const auto it = index.find(key);
-      if (it == index.end()) continue;
-      for (int k = 0; k < 3; ++k) vn[3 * it->second + static_cast<std::size_t>(k)] += flip * nrm[static_cast<std::size_t>(k)];
-    }
+    const V3 u{w.flip * nrm[0] / len, w.flip * nrm[1] / len, w.flip * nrm[2] / len};
     const double expected = 0.5 * len * per_area;
     const auto n = static_cast<std::size_t>(std::floor(expected + U(rng)));
     for (std::size_t s = 0; s < n; ++s) {
@@ -128,28 +229,14 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed) {
       }
     }
   }
-  // Vertex normals; a vertex on no face points away from the centroid.
-  double cen[3] = {0, 0, 0};
-  for (std::size_t i = 0; i < obj.count; ++i) {
-    for (int k = 0; k < 3; ++k) cen[k] += obj.xyz[3 * i + static_cast<std::size_t>(k)] / static_cast<double>(obj.count);
+  if (normals) {
+    obj.normals = vertex_normals(obj, tc, w.flip);
+    obj.normals.insert(obj.normals.end(), sn.begin(), sn.end());
+  } else {
+    obj.normals.clear();
   }
-  for (std::size_t i = 0; i < obj.count; ++i) {
-    double* n = &vn[3 * i];
-    double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(l > 0)) {
-      for (int k = 0; k < 3; ++k) n[k] = obj.xyz[3 * i + static_cast<std::size_t>(k)] - cen[k];
-      l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-      if (!(l > 0)) {
-        n[0] = n[1] = 0;
-        n[2] = l = 1;
-      }
-    }
-    for (int k = 0; k < 3; ++k) n[k] /= l;
-  }
-  obj.normals = std::move(vn);
   obj.xyz.insert(obj.xyz.end(), sx.begin(), sx.end());
-  obj.normals.insert(obj.normals.end(), sn.begin(), sn.end());
-  obj.count = deduplicate(obj.xyz, &obj.normals);
+  obj.count = deduplicate(obj.xyz, normals ? &obj.normals : nullptr);
   return sx.size() / 3;
 }
 
@@ -253,28 +340,67 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
                                        : "check the file's units (--units mm|cm|m)"));
   }
 
-  if (!obj.triangles.empty() && o.upsample != Upsample::kOff) {
-    rep.vertex_spacing_m = edge_spacing(obj.triangles);
-    if (o.upsample == Upsample::kOn || rep.vertex_spacing_m > o.finger_width) {
-      double spacing = o.spacing > 0 ? o.spacing : o.finger_width / 4;
-      double area = 0;
-      for (std::size_t t = 0; t < obj.triangles.size() / 9; ++t) {
-        const V3 a = corner(obj.triangles, t, 0);
-        area += 0.5 * norm(cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a)));
+  if (!obj.triangles.empty()) {
+    const bool file_normals = !obj.normals.empty();
+    const bool faces_mode = o.mesh_normals == MeshNormals::kFaces;
+    bool up = false;
+    if (o.upsample != Upsample::kOff) {
+      rep.vertex_spacing_m = edge_spacing(obj.triangles);
+      up = o.upsample == Upsample::kOn || rep.vertex_spacing_m > o.finger_width;
+    }
+    if (up || (faces_mode && !file_normals)) {
+      const std::vector<std::size_t> tc = triangle_corners(obj);
+      const Winding w = winding(obj, tc);
+      rep.wound_faces = w.faces;
+      rep.same_way_edges = w.same_way_edges;
+      rep.open_edges = w.open_edges;
+      rep.inward = w.flip < 0;
+      const bool use_faces = faces_mode && w.consistent();
+      std::ostringstream why;  // why a mesh's points carry no normals
+      if (!faces_mode) {
+        why << "--mesh-normals estimate";
+      } else if (w.faces == 0) {
+        why << "no face has three distinct corners";
+      } else {
+        why << "its faces are wound inconsistently: " << w.same_way_edges << " of its edges are "
+            << "traversed the same way by two faces (or shared by more than two)";
       }
-      // Keep within half the capacity (so the vertices fit beside), or within
-      // kMaxUpsampled when there is no capacity.
-      const double budget = o.capacity > 0 ? 0.5 * static_cast<double>(o.capacity)
-                                           : static_cast<double>(kMaxUpsampled);
-      if (area / (spacing * spacing) > budget) spacing = std::sqrt(area / budget);
-      rep.upsample_spacing_m = spacing;
-      rep.upsampled_added = upsample(obj, spacing, o.seed);
-      std::ostringstream s;
-      s << "sparse mesh (vertex spacing " << mm(rep.vertex_spacing_m) << ", 95th percentile of "
-        << "the edges; finger width " << mm(o.finger_width) << "): up-sampled with "
-        << rep.upsampled_added << " points on the triangles at " << mm(spacing)
-        << " spacing, with face normals (--upsample off to keep the vertices only)";
-      obj.notes.push_back(s.str());
+      if (up) {
+        double spacing = o.spacing > 0 ? o.spacing : o.finger_width / 4;
+        double area = 0;
+        for (std::size_t t = 0; t < obj.triangles.size() / 9; ++t) {
+          const V3 a = corner(obj.triangles, t, 0);
+          area += 0.5 * norm(cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a)));
+        }
+        // Keep within half the capacity (so the vertices fit beside), or within
+        // kMaxUpsampled when there is no capacity.
+        const double budget = o.capacity > 0 ? 0.5 * static_cast<double>(o.capacity)
+                                             : static_cast<double>(kMaxUpsampled);
+        if (area / (spacing * spacing) > budget) spacing = std::sqrt(area / budget);
+        rep.upsample_spacing_m = spacing;
+        rep.upsampled_added = upsample(obj, spacing, o.seed, tc, w, use_faces);
+        rep.face_normals = use_faces;
+        std::ostringstream s;
+        s << "sparse mesh (vertex spacing " << mm(rep.vertex_spacing_m) << ", 95th percentile of "
+          << "the edges; finger width " << mm(o.finger_width) << "): up-sampled with "
+          << rep.upsampled_added << " points on the triangles at " << mm(spacing) << " spacing, "
+          << (use_faces ? "with face normals"
+                        : "without normals (" + why.str() + "; the planner estimates them from the points)")
+          << " (--upsample off to keep the vertices only)";
+        obj.notes.push_back(s.str());
+      } else if (use_faces) {
+        obj.normals = vertex_normals(obj, tc, w.flip);
+        rep.face_normals = true;
+        std::ostringstream s;
+        s << "normals from the mesh's faces (area-weighted at each of its " << obj.count << " vertices, "
+          << (w.flip < 0 ? "faces wound inward, turned out" : "faces wound outward");
+        if (w.open_edges > 0) s << "; " << w.open_edges << " edges on a boundary (an open mesh)";
+        s << "; --mesh-normals estimate to estimate them from the points)";
+        obj.notes.push_back(s.str());
+      } else {
+        obj.notes.push_back("the mesh's points carry no normals (" + why.str() +
+                            "): the planner estimates one at each contact from the nearest points");
+      }
     }
   }
 

@@ -23,6 +23,18 @@ namespace hostio {
 
 enum class Upsample { kAuto, kOn, kOff };
 
+/// Where a mesh's points get their normals when the file gives none.
+/// kFaces: from the faces (an up-sampled point its triangle's normal, a
+/// vertex the area-weighted mean of its faces'), turned outward by the sign
+/// of the volume the faces enclose; only when the faces are wound
+/// consistently (no edge traversed the same way by two faces), else as
+/// kEstimate. kEstimate: the points carry none and the core estimates a
+/// normal at each contact (PCA of the nearest points, slicing.hpp). PCA of
+/// a mesh's vertices fails where the vertices are spaced unevenly: on rings
+/// 5 mm apart with 0.5 mm between their vertices, the nearest 12 lie on one
+/// ring, nearly on a line, and their normal can point along the axis.
+enum class MeshNormals { kFaces, kEstimate };
+
 struct PrepareOptions {
   /// Most points the planner takes (kMaxPoints); more are down-sampled with a
   /// voxel grid until they fit. 0 = no limit.
@@ -40,6 +52,10 @@ struct PrepareOptions {
   /// The user named the units (--units / --scale): the size check then only
   /// warns about objects that are implausible in those units.
   bool units_given = false;
+  /// Normals of a mesh without normals of its own (up-sampled or not); a
+  /// file's own normals are kept unless the mesh is up-sampled (then kFaces
+  /// replaces them with the faces', kEstimate drops them).
+  MeshNormals mesh_normals = MeshNormals::kFaces;
   std::uint64_t seed = 20261213;
 };
 
@@ -52,6 +68,14 @@ struct PrepareReport {
   std::size_t downsampled_from = 0;  ///< points before the voxel grid, 0 = not down-sampled
   double voxel_m = 0;
   bool unit_warning = false;
+  /// Winding of a mesh's faces, when prepare() looked (an up-sampled mesh,
+  /// or one without normals under MeshNormals::kFaces): faces of nonzero
+  /// area, edges two faces traverse the same way, edges of one face only, and
+  /// whether the faces enclose a negative volume (wound inward).
+  std::size_t wound_faces = 0, same_way_edges = 0, open_edges = 0;
+  bool inward = false;
+  /// The points' normals came from the mesh's faces.
+  bool face_normals = false;
 };
 
 /// Sizes of an object this tool treats as plausible in metres: a longest
@@ -74,7 +98,8 @@ constexpr double kPlausibleMax = 2.0;
 /// point at 1e160 m made plan() fail with a bare 'invalid argument').
 constexpr double kMaxExtent = 1e6;
 
-/// Up-samples (meshes), then down-samples, in place: obj.xyz, obj.normals,
+/// Up-samples (meshes), gives a mesh's points normals (MeshNormals), then
+/// down-samples, in place: obj.xyz, obj.normals,
 /// obj.count and obj.notes change. Precondition: obj.count > 0 and
 /// obj.xyz.size() == 3 * obj.count. Throws std::invalid_argument for bad options,
 /// LoadError for an object wider than kMaxExtent.

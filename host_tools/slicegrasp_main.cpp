@@ -8,6 +8,7 @@
 //                        [--edge-angle DEG]
 //                        [--viewpoint X,Y,Z] [--complete auto|off]
 //                        [--upsample auto|on|off] [--spacing M]
+//                        [--mesh-normals faces|estimate]
 //                        [--json OUT | --jsonl OUT] [--shard I/N] [--render DIR]
 //   slicegrasp report FILES... [--csv OUT] [--markdown OUT] [--jsonl OUT] [--shard I/N]
 //   slicegrasp gripper --print-default | --check FILE.json
@@ -36,7 +37,7 @@
 // Vectors are [x, y, z] in the object frame (the file's frame, scaled).
 //   schema      "slicegrasp.plan/1"
 //   version, file, scale (file units to metres)
-//   object      {points, class ("1-D" | "2-D" | "3-D large" | "3-D small"),
+//   object      {points, normals ("file" | "faces" | "estimated" | "contacts"), class ("1-D" | "2-D" | "3-D large" | "3-D small"),
 //                centroid, axes [e1, e2, e3] (each a vector), eigenvalues (m^2),
 //                box_aligned (ambiguous axes turned to the smallest box), extent_lo, extent_hi (along e1..e3 from the centroid), rho
 //                (max distance of a point to the centroid), radius_about_e1,
@@ -217,6 +218,7 @@ struct PlanArgs {
   bool exact_quality = false;
   std::string viewpoint;        // "x,y,z" in metres (object frame), or empty
   std::string upsample = "auto";
+  std::string mesh_normals = "faces";
   std::string complete = "auto"; // box completion of a single-view cloud (complete.hpp)
   double spacing = 0;
   bool no_refine = false;
@@ -263,6 +265,8 @@ struct Plan {
   sg::cli::RefineOutput refined;  // the best grasps refined on the mesh (issue #5)
   bool completion_tried = false;  // --viewpoint on a cloud, --complete auto
   hostio::BoxCompletion completion;  // complete.hpp
+  // Where the planned points' normals came from (JSON object.normals).
+  std::string normals_source;
 };
 
 std::string count_text(std::size_t n, const char* one, const char* many) {
@@ -413,7 +417,12 @@ void print_summary(std::ostream& o, const Plan& p) {
   const std::size_t distinct = L.loaded > 0 ? L.loaded : L.count;
   if (L.raw_vertices > distinct) o << " (" << (L.raw_vertices - distinct) << " duplicates removed)";
   if (distinct != L.count) o << ", " << distinct << " as loaded (see the notes above)";
-  o << "\n";
+  o << "\nnormals     "
+    << (p.normals_source == "faces"       ? "the mesh's faces' (area-weighted at the vertices)"
+        : p.normals_source == "file"      ? "the file's"
+        : p.normals_source == "estimated" ? "estimated at every point from its nearest points"
+                                          : "estimated at each contact from the nearest points")
+    << "\n";
   o << "class       " << sg::to_string(ob.cls)
     << (ob.box_aligned ? " (axes of near-equal eigenvalues turned to the smallest bounding box)" : "") << "\n";
   o << "extents     " << fixed(ext.x() * 1e3, 1) << " x " << fixed(ext.y() * 1e3, 1) << " x "
@@ -531,6 +540,7 @@ Json to_json(const Plan& p) {
   j["scale"] = p.scale;
   Json o;
   o["points"] = ob.num_points;
+  o["normals"] = p.normals_source;
   o["class"] = sg::to_string(ob.cls);
   o["centroid"] = vec(ob.centroid);
   o["axes"] = Json::array({vec(ob.axes.col(0)), vec(ob.axes.col(1)), vec(ob.axes.col(2))});
@@ -749,8 +759,10 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
                   : a.upsample == "off" ? hostio::Upsample::kOff
                                         : hostio::Upsample::kAuto;
   prep.spacing = a.spacing;
+  prep.mesh_normals = a.mesh_normals == "estimate" ? hostio::MeshNormals::kEstimate : hostio::MeshNormals::kFaces;
   prep.units_given = units_known;
-  hostio::prepare(plan.loaded, prep);
+  const hostio::PrepareReport prepared = hostio::prepare(plan.loaded, prep);
+  plan.normals_source = plan.loaded.normals.empty() ? "contacts" : prepared.face_normals ? "faces" : "file";
   double vp[3];
   const bool have_vp = parse_viewpoint(a.viewpoint, vp);
   if (have_vp) {
@@ -764,6 +776,7 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
     try {
       hostio::estimate_cloud_normals(plan.loaded, storage().octree, have_vp ? vp : nullptr,
                                      plan.params.slice.normal_k);
+      plan.normals_source = "estimated";
     } catch (const std::runtime_error& e) {
       throw hostio::LoadError(file, e.what());
     }
@@ -1174,8 +1187,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "off"}))
       ->type_name("MODE");
   plan->add_option("--upsample", pa.upsample,
-                   "Sample points on a mesh's triangles (face normals): 'auto' (default: when "
-                   "the vertex spacing exceeds the finger width), 'on' or 'off'")
+                   "Sample points on a mesh's triangles (with face normals, see --mesh-normals): 'auto' "
+                   "(default: when the vertex spacing exceeds the finger width), 'on' or 'off'")
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->type_name("MODE");
   plan->add_option("--spacing", pa.spacing,
@@ -1183,6 +1196,13 @@ int main(int argc, char** argv) {
       // no wider than the widest object prepare accepts: 1e308 squared was inf (0 points "at inf mm")
       ->check(hostio::number_in(0.0, hostio::kMaxExtent, true, "up-sampling spacing, metres, the widest object accepted"))
       ->type_name("M");
+  plan->add_option("--mesh-normals", pa.mesh_normals,
+                   "Normals of a mesh's points when the file gives none: 'faces' (default) takes them from "
+                   "the faces (a vertex: the area-weighted mean of its faces'), turned outward, when the "
+                   "faces are wound consistently; 'estimate' leaves the points without normals, and the "
+                   "planner estimates one at each contact from the 12 nearest points")
+      ->check(CLI::IsMember({"faces", "estimate"}))
+      ->type_name("MODE");
   plan->add_option("--json", pa.json_out,
                    std::string("Also write the plan as JSON (schema ") + kSchema +
                        ", SI units; see host_tools/JSON_SCHEMA.md) to OUT; "

@@ -1057,6 +1057,33 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
   fs::remove_all(dir);
 }
 
+namespace {
+
+// An open tube along x, radius r, length len, centred on the origin, as an
+// OBJ: nl + 1 rings of nu vertices, each quad split in two triangles wound
+// outward. With `cloud`, its vertices also go there as an XYZ file.
+void write_tube(const fs::path& obj, double r, double len, int nu, int nl, const fs::path* cloud = nullptr) {
+  std::ofstream o(obj, std::ios::binary), c;
+  if (cloud != nullptr) c.open(*cloud, std::ios::binary);
+  for (int k = 0; k <= nl; ++k) {
+    for (int j = 0; j < nu; ++j) {
+      const double a = 2 * 3.14159265358979323846 * j / nu;
+      std::ostringstream v;
+      v << -len / 2 + len * k / nl << " " << r * std::cos(a) << " " << r * std::sin(a) << "\n";
+      o << "v " << v.str();
+      if (cloud != nullptr) c << v.str();
+    }
+  }
+  for (int k = 0; k < nl; ++k) {
+    for (int j = 0; j < nu; ++j) {
+      const int a = 1 + k * nu + j, b = 1 + k * nu + (j + 1) % nu;
+      o << "f " << a << " " << b << " " << b + nu << "\nf " << a << " " << b + nu << " " << a + nu << "\n";
+    }
+  }
+}
+
+}  // namespace
+
 TEST_CASE("a narrow object is pinched: the pool's twins in the summary and the JSON") {
   // A 30 mm x 150 mm cylinder (1-D): narrower than palm_grasp_min_width() (57.6 mm), so
   // every candidate has its pinch twin; with the palm on it no closing finger reaches it.
@@ -1064,22 +1091,7 @@ TEST_CASE("a narrow object is pinched: the pool's twins in the summary and the J
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path obj = dir / "rod.obj";
-  {
-    std::ofstream o(obj, std::ios::binary);
-    const int nu = 32, nl = 150;
-    for (int k = 0; k <= nl; ++k) {
-      for (int j = 0; j < nu; ++j) {
-        const double a = 2 * 3.14159265358979323846 * j / nu;
-        o << "v " << -0.075 + 0.15 * k / nl << " " << 0.015 * std::cos(a) << " " << 0.015 * std::sin(a) << "\n";
-      }
-    }
-    for (int k = 0; k < nl; ++k) {
-      for (int j = 0; j < nu; ++j) {
-        const int a = 1 + k * nu + j, b = 1 + k * nu + (j + 1) % nu;
-        o << "f " << a << " " << b << " " << b + nu << "\nf " << a << " " << b + nu << " " << a + nu << "\n";
-      }
-    }
-  }
+  write_tube(obj, 0.015, 0.15, 32, 150);
   const Run t = run({"plan", obj.string(), "--no-refine"});
   INFO("stderr: " << t.err);
   REQUIRE(t.code == 0);
@@ -1094,6 +1106,40 @@ TEST_CASE("a narrow object is pinched: the pool's twins in the summary and the J
   for (const Json& g : j.at("grasps")) CHECK(g.at("pinch_twin").get<bool>());  // the palm grasps miss
   const Json b = parse_plan(run({"plan", kBottle, "--no-refine", "--json", "-"}));
   CHECK(b.at("pool").at("pinch_twins").get<std::size_t>() == 0);  // 70 mm across
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is grasped") {
+  // A 10 mm rod, 200 mm long, meshed with 5 mm x 0.5 mm triangles: PCA of a
+  // vertex's 12 nearest (all on its own ring) gives no usable normal, and the
+  // rod had no grasp; its faces give the radial normal.
+  const fs::path dir = fs::temp_directory_path() / ("slicegrasp_sliver_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path obj = dir / "rod.obj", cloud = dir / "rod.xyz";
+  write_tube(obj, 0.005, 0.2, 63, 40, &cloud);
+  const Run t = run({"plan", obj.string(), "--no-refine"});
+  INFO("stderr: " << t.err);
+  REQUIRE(t.code == 0);
+  CHECK(contains(t.out, "normals     the mesh's faces'"));
+  // open at both ends: the note counts the two rims' 2 * 63 edges
+  CHECK(contains(t.err, "normals from the mesh's faces (area-weighted at each of its 2583 vertices, faces wound outward; "
+                        "126 edges on a boundary (an open mesh)"));
+  const Json j = parse_plan(run({"plan", obj.string(), "--no-refine", "--json", "-"}));
+  CHECK(j.at("object").at("normals") == "faces");
+  CHECK(j.at("summary").at("force_closure").get<std::size_t>() > 0);
+  CHECK(j.at("summary").at("found").get<std::size_t>() > 0);
+  const Json e = parse_plan(run({"plan", obj.string(), "--no-refine", "--json", "-", "--mesh-normals", "estimate"}));
+  CHECK(e.at("object").at("normals") == "contacts");
+  const Run bad = run({"plan", obj.string(), "--mesh-normals", "vertex"});
+  CHECK(bad.code == 2);
+  CHECK(contains(bad.err, "--mesh-normals"));
+  // A point cloud's own normals, and normals estimated for a cloud without them.
+  const auto normals_of = [](const std::string& f) {
+    return parse_plan(run({"plan", f, "--no-refine", "--json", "-"})).at("object").at("normals").get<std::string>();
+  };
+  CHECK(normals_of(std::string(SLICEGRASP_SOURCE_DIR) + "/data/mug.ply") == "file");
+  CHECK(normals_of(cloud.string()) == "estimated");
   fs::remove_all(dir);
 }
 

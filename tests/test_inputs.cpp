@@ -155,7 +155,9 @@ std::string xyz_text(const std::vector<double>& p) {
 
 // The 8-vertex, 12-triangle cube of side `a` centred at the origin, as ASCII
 // STL; `inward` reverses the winding.
-std::string cube_stl(double a, bool inward) {
+// A cube of edge a centred on the origin, its 12 triangles wound outward (or
+// all inward); `flip`: the index of one triangle wound the other way.
+std::string cube_stl(double a, bool inward, int flip = -1) {
   const double h = a / 2;
   const int quads[6][4][3] = {{{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}},
                               {{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},
@@ -165,10 +167,11 @@ std::string cube_stl(double a, bool inward) {
                               {{1, -1, -1}, {1, 1, -1}, {1, 1, 1}, {1, -1, 1}}};
   std::ostringstream s;
   s << "solid cube\n";
+  int t = 0;
   for (const auto& q : quads) {
     for (const int tri : {0, 1}) {
       int idx[3] = {0, tri == 0 ? 1 : 2, tri == 0 ? 2 : 3};
-      if (inward) std::swap(idx[1], idx[2]);
+      if (inward != (t++ == flip)) std::swap(idx[1], idx[2]);
       s << " facet normal 0 0 0\n  outer loop\n";
       for (int v : idx) {
         s << "   vertex " << q[v][0] * h << " " << q[v][1] * h << " " << q[v][2] * h << "\n";
@@ -178,6 +181,70 @@ std::string cube_stl(double a, bool inward) {
   }
   s << "endsolid cube\n";
   return s.str();
+}
+
+// A rod along z, radius r, length len, as an OBJ: rings of n vertices every
+// dz, each side quad split in two triangles, and (with caps) a fan about a
+// centre vertex at each end. Wound outward, or all inward; `flip`: the index
+// of one side triangle wound the other way.
+std::string rod_obj(double r, double len, int n, double dz, bool caps, bool inward, int flip = -1) {
+  const int rings = static_cast<int>(std::lround(len / dz)) + 1;
+  std::ostringstream s;
+  s.precision(17);
+  for (int k = 0; k < rings; ++k) {
+    for (int j = 0; j < n; ++j) {
+      const double a = 2 * 3.14159265358979323846 * j / n;
+      s << "v " << r * std::cos(a) << " " << r * std::sin(a) << " " << -len / 2 + k * dz << "\n";
+    }
+  }
+  if (caps) s << "v 0 0 " << -len / 2 << "\nv 0 0 " << len / 2 << "\n";
+  const int c0 = rings * n + 1, c1 = c0 + 1;
+  const auto face = [&](int a, int b, int c, bool swap) {
+    if (inward != swap) std::swap(b, c);
+    s << "f " << a << " " << b << " " << c << "\n";
+  };
+  int t = 0;
+  for (int k = 0; k + 1 < rings; ++k) {
+    for (int j = 0; j < n; ++j) {
+      const int a = 1 + k * n + j, b = 1 + k * n + (j + 1) % n;
+      face(a, b, b + n, t++ == flip);
+      face(a, b + n, a + n, t++ == flip);
+    }
+  }
+  if (caps) {
+    for (int j = 0; j < n; ++j) {
+      const int a = 1 + j, b = 1 + (j + 1) % n;
+      face(c0, b, a, false);
+      face(c1, a + (rings - 1) * n, b + (rings - 1) * n, false);
+    }
+  }
+  return s.str();
+}
+
+// Largest angle, degrees, between a rod vertex's normal and the rod's true
+// normal there: radial on the side, +-z at a cap's centre. Vertices on a cap's
+// rim (a 90-degree edge) are skipped.
+double worst_rod_normal(const hio::LoadedPoints& L, double r, double len) {
+  REQUIRE(L.normals.size() == 3 * L.count);
+  double worst = 0;
+  for (std::size_t i = 0; i < L.count; ++i) {
+    const double* p = &L.xyz[3 * i];
+    const double* n = &L.normals[3 * i];
+    const double rho = std::hypot(p[0], p[1]);
+    double want[3] = {0, 0, 0};
+    if (rho < 1e-12) {
+      want[2] = p[2] > 0 ? 1 : -1;
+    } else if (std::abs(std::abs(p[2]) - len / 2) < 1e-6 && std::abs(rho - r) < 1e-6) {  // float files
+      continue;
+    } else {
+      want[0] = p[0] / rho;
+      want[1] = p[1] / rho;
+    }
+    const double c = n[0] * want[0] + n[1] * want[1] + n[2] * want[2];
+    const double deg = std::acos(std::min(1.0, c)) * 180 / 3.14159265358979323846;
+    worst = std::max(worst, deg);
+  }
+  return worst;
 }
 
 }  // namespace
@@ -581,6 +648,82 @@ TEST_CASE("sparse mesh: area-uniform samples on the faces with outward face norm
   CHECK(rb.upsampled_added == 0);
   CHECK(rb.vertex_spacing_m < 0.02);
   CHECK(B.count == n);
+}
+
+TEST_CASE("mesh normals: a vertex takes its faces' normal, turned outward, on fine and uneven meshes") {
+  // A 10 mm rod with 0.5 mm between a ring's vertices and 5 mm between rings:
+  // a vertex's 12 nearest lie on its own ring, nearly on a line, so their PCA
+  // normal is ill-defined; the faces give the radial normal exactly.
+  TempDir t;
+  const double r = 0.005, len = 0.2;
+  const int n = 63;
+  for (const bool inward : {false, true}) {
+    for (const bool caps : {true, false}) {
+      INFO("inward " << inward << ", caps " << caps);
+      const std::string p = t.write("rod.obj", rod_obj(r, len, n, 0.005, caps, inward));
+      hio::LoadedPoints L = hio::load_object(p);
+      const auto count = static_cast<std::size_t>(41 * n + (caps ? 2 : 0));
+      REQUIRE(L.count == count);
+      REQUIRE(L.normals.empty());
+      const hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});
+      CHECK(rep.upsampled_added == 0);  // 5 mm edges: finer than the 20 mm finger
+      CHECK(rep.face_normals);
+      CHECK(rep.inward == inward);
+      CHECK(rep.same_way_edges == 0);
+      CHECK(rep.wound_faces == static_cast<std::size_t>(2 * 40 * n + (caps ? 2 * n : 0)));
+      CHECK(rep.open_edges == (caps ? 0u : static_cast<std::size_t>(2 * n)));  // the two rims
+      CHECK(L.count == count);
+      // by symmetry the area-weighted mean on a side vertex is radial (to the
+      // rounding of the importer's float coordinates: ~1e-5 degrees)
+      CHECK(worst_rod_normal(L, r, len) < 0.01);
+      REQUIRE(!L.notes.empty());
+      CHECK(contains(L.notes.back(), "normals from the mesh's faces"));
+      CHECK(contains(L.notes.back(), inward ? "faces wound inward, turned out" : "faces wound outward"));
+      CHECK(contains(L.notes.back(), "edges on a boundary") == !caps);
+      // --mesh-normals estimate: none (the core estimates them at the contacts)
+      hio::LoadedPoints E = hio::load_object(p);
+      hio::PrepareOptions est;
+      est.mesh_normals = hio::MeshNormals::kEstimate;
+      const hio::PrepareReport re = hio::prepare(E, est);
+      CHECK(E.normals.empty());
+      CHECK_FALSE(re.face_normals);
+      CHECK(E.notes.empty());  // as asked: nothing to say
+    }
+  }
+}
+
+TEST_CASE("mesh normals: faces wound inconsistently are named, and the points keep no normals") {
+  TempDir t;
+  // One side triangle of the closed rod flipped: its three edges are each
+  // traversed the same way as by its neighbour.
+  hio::LoadedPoints L = hio::load_object(t.write("flip.obj", rod_obj(0.005, 0.2, 63, 0.005, true, false, 100)));
+  const hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});
+  CHECK(L.normals.empty());
+  CHECK_FALSE(rep.face_normals);
+  CHECK(rep.same_way_edges == 3);
+  CHECK(contains(L.notes.back(), "its faces are wound inconsistently: 3 of its edges are traversed the same way"));
+  CHECK(contains(L.notes.back(), "the planner estimates one at each contact"));
+  // Up-sampled (a 100 mm cube, one of its 12 triangles flipped): the samples get no normals either.
+  for (const int flip : {-1, 5}) {
+    INFO("flipped triangle " << flip);
+    hio::LoadedPoints C = hio::load_object(t.write("cube.stl", cube_stl(0.1, false, flip)));
+    const hio::PrepareReport rc = hio::prepare(C, hio::PrepareOptions{});
+    CHECK(rc.upsampled_added > 2300);
+    CHECK(rc.same_way_edges == (flip < 0 ? 0u : 3u));
+    CHECK(rc.face_normals == (flip < 0));
+    CHECK(C.normals.size() == (flip < 0 ? C.xyz.size() : 0u));
+    CHECK(contains(C.notes.back(), flip < 0 ? "with face normals"
+                                            : "without normals (its faces are wound inconsistently: 3 of"));
+  }
+  // Normals the points already have (as a cloud file's) are kept when the
+  // mesh is not up-sampled, even where the faces disagree.
+  hio::LoadedPoints F = hio::load_object(t.write("rod.obj", rod_obj(0.005, 0.2, 63, 0.005, true, false)));
+  F.normals.assign(3 * F.count, 0.0);
+  for (std::size_t i = 0; i < F.count; ++i) F.normals[3 * i + 2] = 1;
+  const hio::PrepareReport rf = hio::prepare(F, hio::PrepareOptions{});
+  REQUIRE(F.normals.size() == 3 * F.count);
+  CHECK_FALSE(rf.face_normals);
+  for (std::size_t i = 0; i < F.count; ++i) REQUIRE(F.normals[3 * i + 2] == doctest::Approx(1.0));
 }
 
 TEST_CASE("normals of a cloud: toward the viewpoint when given, else away from the centroid") {

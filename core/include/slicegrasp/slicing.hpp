@@ -135,8 +135,9 @@ struct SliceParams {
   /// flat link pushes on an edge along its own normal (Contact::normal).
   /// pi/2 (kMaxEdgeAngle, the default) turns this off: every contact keeps
   /// its object normal. 25 degrees (0.436) lies below the 45 degrees at a
-  /// box's edge and leaves the bundled bottle's plan as it is (at 20 degrees
-  /// and below its faceted mesh starts to count as edges);
+  /// box's edge and leaves the plan of the bundled bottle's vertices without
+  /// normals as it is (at 20 degrees and below, their normals estimated on
+  /// its faceted mesh start to count as edges);
   /// docs/design.md, "Contacts on edges", says what it changes and why it
   /// is not the default.
   Real edge_angle = kMaxEdgeAngle;
