@@ -115,18 +115,29 @@ std::vector<std::size_t> triangle_corners(const LoadedPoints& obj) {
   return v;
 }
 
-// How a mesh's faces are wound. Two faces sharing an edge agree when they
-// traverse it in opposite directions; an edge traversed twice the same way
-// means one of them is flipped (or three faces share it). The faces point
-// outward when the signed volume they enclose about the points' centroid is
-// positive (exact for a closed mesh; for an open one the sign of the larger
-// part); `flip` is -1 when it is negative.
-struct Winding {
-  std::size_t faces = 0;           ///< triangles of nonzero area whose corners are points
-  std::size_t same_way_edges = 0;  ///< edges two faces traverse the same way
-  std::size_t open_edges = 0;      ///< edges of one face only
-  double flip = 1;
-  bool consistent() const { return faces > 0 && same_way_edges == 0; }
+// How a mesh's faces are turned to point outward. Two faces that share an
+// edge no other face has are neighbours; they agree when they traverse that
+// edge in opposite directions. A walk over the neighbours gives each face the
+// sign (+1 as wound, -1 turned) that makes it agree with the first face of
+// its surface (a connected set of neighbours); a pair that cannot agree with
+// the signs already given is a conflict (a non-orientable surface, such as a
+// Moebius strip). A surface is then turned whole when the volume it encloses,
+// signed by its faces' orientation about the points' centroid, is negative:
+// exact for a closed surface, where that volume does not depend on the
+// centre. An edge of one face makes its surface open: an open surface has two
+// sides and nothing tells which is the object's outside. Edges of more than
+// two faces join none of them (a non-manifold edge, a duplicated triangle).
+struct Orientation {
+  std::vector<signed char> sign;  ///< per triangle: +1, -1, or 0 (not a face)
+  std::size_t faces = 0;          ///< triangles of nonzero area whose corners are distinct points
+  std::size_t surfaces = 0;       ///< connected sets of neighbouring faces
+  std::size_t open_edges = 0;     ///< edges of one face only
+  std::size_t conflicts = 0;      ///< neighbours that cannot agree
+  std::size_t against = 0;        ///< faces wound against their surface's neighbours, turned
+  std::size_t inward = 0;         ///< surfaces wound inward, turned out
+  std::size_t bare_points = 0;    ///< points on no face
+  std::size_t shared_edges = 0;   ///< edges of more than two faces
+  bool usable() const { return faces > 0 && conflicts == 0 && open_edges == 0 && bare_points == 0; }
 };
 
 std::array<double, 3> centroid(const LoadedPoints& obj) {
@@ -137,50 +148,105 @@ std::array<double, 3> centroid(const LoadedPoints& obj) {
   return c;
 }
 
-Winding winding(const LoadedPoints& obj, const std::vector<std::size_t>& tc) {
-  Winding w;
-  const V3 c0 = centroid(obj);
-  // Each edge once per face as (smaller index, larger index, direction bit),
-  // sorted: a run of equal edges is one edge and the faces on it.
-  std::vector<std::uint64_t> edges;
-  edges.reserve(tc.size());
-  double volume6 = 0;
-  for (std::size_t t = 0; 3 * t < tc.size(); ++t) {
+Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) {
+  Orientation o;
+  const std::size_t nt = tc.size() / 3;
+  o.sign.assign(nt, 0);
+  // Each edge once per face: (smaller point, larger point, direction bit) and
+  // the face, sorted, so that a run of equal edges is one edge and its faces.
+  struct EdgeUse {
+    std::uint64_t key;
+    std::size_t face;
+    bool operator<(const EdgeUse& b) const { return key != b.key ? key < b.key : face < b.face; }
+  };
+  std::vector<EdgeUse> uses;
+  uses.reserve(tc.size());
+  std::vector<bool> on_face(obj.count, false);
+  for (std::size_t t = 0; t < nt; ++t) {
     const std::size_t* v = &tc[3 * t];
     if (v[0] == kNoFace) continue;
-    ++w.faces;
-    const V3 a = sub(corner(obj.triangles, t, 0), c0), b = sub(corner(obj.triangles, t, 1), c0),
-             c = sub(corner(obj.triangles, t, 2), c0);
-    volume6 += dot(a, cross(b, c));
+    ++o.faces;
     for (int e = 0; e < 3; ++e) {
       const std::uint64_t from = v[e], to = v[(e + 1) % 3];
-      edges.push_back((std::min(from, to) * obj.count + std::max(from, to)) << 1 | (from < to ? 0u : 1u));
+      on_face[v[e]] = true;
+      uses.push_back({(std::min(from, to) * obj.count + std::max(from, to)) << 1 | (from < to ? 0u : 1u), t});
     }
   }
-  std::sort(edges.begin(), edges.end());
-  for (std::size_t b = 0; b < edges.size();) {
-    std::size_t e = b, forward = 0;
-    while (e < edges.size() && edges[e] >> 1 == edges[b] >> 1) forward += (edges[e++] & 1u) == 0;
-    const std::size_t backward = e - b - forward;
-    if (forward > 1 || backward > 1) ++w.same_way_edges;
-    if (e - b == 1) ++w.open_edges;
+  for (const bool b : on_face) {
+    if (!b) ++o.bare_points;
+  }
+  std::sort(uses.begin(), uses.end());
+  // neighbours: up to 3 per face, (face, whether it is wound alike)
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::vector<std::pair<std::size_t, bool>> nb(3 * nt, {kNone, false});
+  std::vector<unsigned char> degree(nt, 0);
+  for (std::size_t b = 0; b < uses.size();) {
+    std::size_t e = b;
+    while (e < uses.size() && uses[e].key >> 1 == uses[b].key >> 1) ++e;
+    if (e - b == 1) {
+      ++o.open_edges;
+    } else if (e - b > 2) {
+      ++o.shared_edges;
+    } else {
+      const std::size_t f = uses[b].face, g = uses[b + 1].face;
+      const bool alike = (uses[b].key & 1u) != (uses[b + 1].key & 1u);  // opposite directions
+      nb[3 * f + degree[f]++] = {g, alike};
+      nb[3 * g + degree[g]++] = {f, alike};
+    }
     b = e;
   }
-  w.flip = volume6 < 0 ? -1.0 : 1.0;
-  return w;
+  const V3 c0 = centroid(obj);
+  std::vector<std::size_t> stack, members;
+  for (std::size_t root = 0; root < nt; ++root) {
+    if (tc[3 * root] == kNoFace || o.sign[root] != 0) continue;
+    ++o.surfaces;
+    members.clear();
+    o.sign[root] = 1;
+    stack.assign(1, root);
+    double volume6 = 0;
+    while (!stack.empty()) {
+      const std::size_t f = stack.back();
+      stack.pop_back();
+      members.push_back(f);
+      const V3 a = sub(corner(obj.triangles, f, 0), c0), b = sub(corner(obj.triangles, f, 1), c0),
+               c = sub(corner(obj.triangles, f, 2), c0);
+      volume6 += o.sign[f] * dot(a, cross(b, c));
+      for (std::size_t k = 0; k < degree[f]; ++k) {
+        const auto [g, alike] = nb[3 * f + k];
+        const signed char want = static_cast<signed char>(alike ? o.sign[f] : -o.sign[f]);
+        if (o.sign[g] == 0) {
+          o.sign[g] = want;
+          stack.push_back(g);
+        } else if (o.sign[g] != want && f < g) {
+          ++o.conflicts;  // counted once per pair
+        }
+      }
+    }
+    const signed char turn = volume6 < 0 ? -1 : 1;
+    if (turn < 0) ++o.inward;
+    std::size_t turned = 0;
+    for (const std::size_t f : members) {
+      o.sign[f] = static_cast<signed char>(o.sign[f] * turn);
+      if (o.sign[f] < 0) ++turned;
+    }
+    // faces against the surface's majority were the flipped ones
+    o.against += std::min(turned, members.size() - turned);
+  }
+  return o;
 }
 
 // Unit normal of every point: the area-weighted mean of the normals of the
-// faces around it, times flip; a point on no face (or whose faces cancel)
+// faces around it, each turned by its sign; a point whose faces cancel
 // points away from the centroid.
-std::vector<double> vertex_normals(const LoadedPoints& obj, const std::vector<std::size_t>& tc, double flip) {
+std::vector<double> vertex_normals(const LoadedPoints& obj, const std::vector<std::size_t>& tc,
+                                   const Orientation& o) {
   std::vector<double> vn(3 * obj.count, 0.0);
   for (std::size_t t = 0; 3 * t < tc.size(); ++t) {
     if (tc[3 * t] == kNoFace) continue;
     const V3 a = corner(obj.triangles, t, 0);
     const V3 nrm = cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a));  // |n| = 2 * area
     for (std::size_t c = 0; c < 3; ++c) {
-      for (std::size_t k = 0; k < 3; ++k) vn[3 * tc[3 * t + c] + k] += flip * nrm[k];
+      for (std::size_t k = 0; k < 3; ++k) vn[3 * tc[3 * t + c] + k] += o.sign[t] * nrm[k];
     }
   }
   const V3 cen = centroid(obj);
@@ -200,12 +266,12 @@ std::vector<double> vertex_normals(const LoadedPoints& obj, const std::vector<st
   return vn;
 }
 
-// Samples the triangles uniformly by area at `spacing`. With `normals`, every
-// point gets one: its face's for a sample, vertex_normals() for a vertex
-// (times w.flip); without, obj.normals is left empty (the core estimates them).
-// Returns the samples added.
+// Samples the triangles uniformly by area at `spacing`. With `orientation`,
+// every point gets a normal: its face's (turned by the face's sign) for a
+// sample, vertex_normals() for a vertex; without, obj.normals is left empty
+// (the core estimates them). Returns the samples added.
 std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, const std::vector<std::size_t>& tc,
-                     const Winding& w, bool normals) {
+                     const Orientation* orientation) {
   const std::vector<double>& tri = obj.triangles;
   const std::size_t nt = tri.size() / 9;
   std::mt19937_64 rng(seed);
@@ -217,7 +283,9 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, cons
     const V3 nrm = cross(sub(b, a), sub(c, a));  // |n| = 2 * area
     const double len = norm(nrm);
     if (!(len > 0) || !std::isfinite(len)) continue;
-    const V3 u{w.flip * nrm[0] / len, w.flip * nrm[1] / len, w.flip * nrm[2] / len};
+    // a face whose corners were not all found keeps its winding (not seen in practice)
+    const double sg = orientation != nullptr && orientation->sign[t] != 0 ? orientation->sign[t] : 1.0;
+    const V3 u{sg * nrm[0] / len, sg * nrm[1] / len, sg * nrm[2] / len};
     const double expected = 0.5 * len * per_area;
     const auto n = static_cast<std::size_t>(std::floor(expected + U(rng)));
     for (std::size_t s = 0; s < n; ++s) {
@@ -229,14 +297,14 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, cons
       }
     }
   }
-  if (normals) {
-    obj.normals = vertex_normals(obj, tc, w.flip);
+  if (orientation != nullptr) {
+    obj.normals = vertex_normals(obj, tc, *orientation);
     obj.normals.insert(obj.normals.end(), sn.begin(), sn.end());
   } else {
     obj.normals.clear();
   }
   obj.xyz.insert(obj.xyz.end(), sx.begin(), sx.end());
-  obj.count = deduplicate(obj.xyz, normals ? &obj.normals : nullptr);
+  obj.count = deduplicate(obj.xyz, orientation != nullptr ? &obj.normals : nullptr);
   return sx.size() / 3;
 }
 
@@ -349,21 +417,42 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
       up = o.upsample == Upsample::kOn || rep.vertex_spacing_m > o.finger_width;
     }
     if (up || (faces_mode && !file_normals)) {
-      const std::vector<std::size_t> tc = triangle_corners(obj);
-      const Winding w = winding(obj, tc);
-      rep.wound_faces = w.faces;
-      rep.same_way_edges = w.same_way_edges;
-      rep.open_edges = w.open_edges;
-      rep.inward = w.flip < 0;
-      const bool use_faces = faces_mode && w.consistent();
+      std::vector<std::size_t> tc;
+      Orientation ori;
       std::ostringstream why;  // why a mesh's points carry no normals
-      if (!faces_mode) {
-        why << "--mesh-normals estimate";
-      } else if (w.faces == 0) {
-        why << "no face has three distinct corners";
+      if (faces_mode) {
+        tc = triangle_corners(obj);
+        ori = orient(obj, tc);
+        rep.faces = ori.faces;
+        rep.surfaces = ori.surfaces;
+        rep.open_edges = ori.open_edges;
+        rep.conflicts = ori.conflicts;
+        rep.faces_turned = ori.against;
+        rep.inward_surfaces = ori.inward;
+        rep.bare_points = ori.bare_points;
+        rep.shared_edges = ori.shared_edges;
+        if (ori.faces == 0) {
+          why << "no face has three distinct corners";
+        } else if (ori.bare_points > 0) {
+          why << ori.bare_points << " of its points are on no face";
+        } else if (ori.open_edges > 0) {
+          why << "the mesh is open (" << ori.open_edges << " edges of one face only): an open surface has "
+              << "two sides, and its faces do not tell which is outside";
+        } else if (ori.conflicts > 0) {
+          why << "its faces cannot all be wound alike (" << ori.conflicts
+              << " pairs of neighbours disagree whichever way they are turned: a non-orientable surface)";
+        }
       } else {
-        why << "its faces are wound inconsistently: " << w.same_way_edges << " of its edges are "
-            << "traversed the same way by two faces (or shared by more than two)";
+        why << "--mesh-normals estimate";
+      }
+      const bool use_faces = faces_mode && ori.usable();
+      const Orientation* with = use_faces ? &ori : nullptr;
+      std::ostringstream how;  // how the faces were turned
+      if (use_faces) {
+        how << ori.surfaces << (ori.surfaces == 1 ? " surface" : " surfaces");
+        if (ori.shared_edges > 0) how << " (" << ori.shared_edges << " edges of more than two faces join none)";
+        if (ori.inward > 0) how << ", " << ori.inward << " wound inward and turned out";
+        if (ori.against > 0) how << ", " << ori.against << " faces wound against their neighbours turned";
       }
       if (up) {
         double spacing = o.spacing > 0 ? o.spacing : o.finger_width / 4;
@@ -378,25 +467,21 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
                                              : static_cast<double>(kMaxUpsampled);
         if (area / (spacing * spacing) > budget) spacing = std::sqrt(area / budget);
         rep.upsample_spacing_m = spacing;
-        rep.upsampled_added = upsample(obj, spacing, o.seed, tc, w, use_faces);
+        rep.upsampled_added = upsample(obj, spacing, o.seed, tc, with);
         rep.face_normals = use_faces;
         std::ostringstream s;
         s << "sparse mesh (vertex spacing " << mm(rep.vertex_spacing_m) << ", 95th percentile of "
           << "the edges; finger width " << mm(o.finger_width) << "): up-sampled with "
           << rep.upsampled_added << " points on the triangles at " << mm(spacing) << " spacing, "
-          << (use_faces ? "with face normals"
+          << (use_faces ? "with face normals (" + how.str() + ")"
                         : "without normals (" + why.str() + "; the planner estimates them from the points)")
           << " (--upsample off to keep the vertices only)";
         obj.notes.push_back(s.str());
       } else if (use_faces) {
-        obj.normals = vertex_normals(obj, tc, w.flip);
+        obj.normals = vertex_normals(obj, tc, ori);
         rep.face_normals = true;
-        std::ostringstream s;
-        s << "normals from the mesh's faces (area-weighted at each of its " << obj.count << " vertices, "
-          << (w.flip < 0 ? "faces wound inward, turned out" : "faces wound outward");
-        if (w.open_edges > 0) s << "; " << w.open_edges << " edges on a boundary (an open mesh)";
-        s << "; --mesh-normals estimate to estimate them from the points)";
-        obj.notes.push_back(s.str());
+        obj.notes.push_back("normals from the mesh's faces (area-weighted at each of its " + std::to_string(obj.count) +
+                            " vertices; " + how.str() + "; --mesh-normals estimate to estimate them from the points)");
       } else {
         obj.notes.push_back("the mesh's points carry no normals (" + why.str() +
                             "): the planner estimates one at each contact from the nearest points");

@@ -23,16 +23,20 @@ namespace hostio {
 
 enum class Upsample { kAuto, kOn, kOff };
 
-/// Where a mesh's points get their normals when the file gives none.
-/// kFaces: from the faces (an up-sampled point its triangle's normal, a
-/// vertex the area-weighted mean of its faces'), turned outward by the sign
-/// of the volume the faces enclose; only when the faces are wound
-/// consistently (no edge traversed the same way by two faces), else as
-/// kEstimate. kEstimate: the points carry none and the core estimates a
-/// normal at each contact (PCA of the nearest points, slicing.hpp). PCA of
-/// a mesh's vertices fails where the vertices are spaced unevenly: on rings
-/// 5 mm apart with 0.5 mm between their vertices, the nearest 12 lie on one
-/// ring, nearly on a line, and their normal can point along the axis.
+/// Where a mesh's points get their normals (the loader reads no mesh file's
+/// own vertex normals). kFaces: from the faces (an up-sampled point its
+/// triangle's normal, a vertex the area-weighted mean of its faces'). Each
+/// surface (faces joined across edges of exactly two faces) is wound alike,
+/// turning faces that disagree with their neighbours, then turned whole when
+/// the volume it encloses is negative. Only for a mesh whose every surface
+/// is closed and orientable and whose every point is on a face; else as
+/// kEstimate, with a note that says why (an open surface has two sides, and
+/// its faces do not tell which is outside). kEstimate: the points carry
+/// none, and the core estimates a normal at each contact (PCA of the
+/// nearest points, turned toward the link; slicing.hpp). PCA of a mesh's
+/// vertices fails where they are spaced unevenly: on rings 5 mm apart with
+/// 0.5 mm between their vertices, the nearest 12 lie on one ring, nearly on
+/// a line, and their normal can point along the axis.
 enum class MeshNormals { kFaces, kEstimate };
 
 struct PrepareOptions {
@@ -52,9 +56,9 @@ struct PrepareOptions {
   /// The user named the units (--units / --scale): the size check then only
   /// warns about objects that are implausible in those units.
   bool units_given = false;
-  /// Normals of a mesh without normals of its own (up-sampled or not); a
-  /// file's own normals are kept unless the mesh is up-sampled (then kFaces
-  /// replaces them with the faces', kEstimate drops them).
+  /// Normals of a mesh's points (up-sampled or not). Normals the points
+  /// already carry are kept unless the mesh is up-sampled (then the faces'
+  /// replace them, or with kEstimate or unusable faces none remain).
   MeshNormals mesh_normals = MeshNormals::kFaces;
   std::uint64_t seed = 20261213;
 };
@@ -68,12 +72,17 @@ struct PrepareReport {
   std::size_t downsampled_from = 0;  ///< points before the voxel grid, 0 = not down-sampled
   double voxel_m = 0;
   bool unit_warning = false;
-  /// Winding of a mesh's faces, when prepare() looked (an up-sampled mesh,
-  /// or one without normals under MeshNormals::kFaces): faces of nonzero
-  /// area, edges two faces traverse the same way, edges of one face only, and
-  /// whether the faces enclose a negative volume (wound inward).
-  std::size_t wound_faces = 0, same_way_edges = 0, open_edges = 0;
-  bool inward = false;
+  /// How a mesh's faces were oriented, when prepare() looked (MeshNormals::kFaces,
+  /// and an up-sampled mesh or one whose points had no normals): triangles
+  /// of nonzero area whose corners are distinct points; surfaces (connected
+  /// sets of faces joined across edges of exactly two faces); edges of one
+  /// face only; pairs of neighbouring faces that cannot agree whichever way
+  /// they are turned; faces wound against their surface's neighbours (the
+  /// fewer of the two windings on each surface), turned; surfaces wound
+  /// inward, turned out; points on no face; edges of more than two faces
+  /// (a non-manifold edge, a duplicated triangle), which join none.
+  std::size_t faces = 0, surfaces = 0, open_edges = 0, conflicts = 0;
+  std::size_t faces_turned = 0, inward_surfaces = 0, bare_points = 0, shared_edges = 0;
   /// The points' normals came from the mesh's faces.
   bool face_normals = false;
 };

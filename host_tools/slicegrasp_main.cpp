@@ -418,7 +418,7 @@ void print_summary(std::ostream& o, const Plan& p) {
   if (L.raw_vertices > distinct) o << " (" << (L.raw_vertices - distinct) << " duplicates removed)";
   if (distinct != L.count) o << ", " << distinct << " as loaded (see the notes above)";
   o << "\nnormals     "
-    << (p.normals_source == "faces"       ? "the mesh's faces' (area-weighted at the vertices)"
+    << (p.normals_source == "faces"       ? "the mesh's faces' (a vertex: the area-weighted mean of its faces')"
         : p.normals_source == "file"      ? "the file's"
         : p.normals_source == "estimated" ? "estimated at every point from its nearest points"
                                           : "estimated at each contact from the nearest points")
@@ -1197,9 +1197,9 @@ int main(int argc, char** argv) {
       ->check(hostio::number_in(0.0, hostio::kMaxExtent, true, "up-sampling spacing, metres, the widest object accepted"))
       ->type_name("M");
   plan->add_option("--mesh-normals", pa.mesh_normals,
-                   "Normals of a mesh's points when the file gives none: 'faces' (default) takes them from "
-                   "the faces (a vertex: the area-weighted mean of its faces'), turned outward, when the "
-                   "faces are wound consistently; 'estimate' leaves the points without normals, and the "
+                   "Normals of a mesh's points: 'faces' (default) takes them from the faces (a vertex: the "
+                   "area-weighted mean of its faces'), each surface wound alike and turned outward, when every "
+                   "surface is closed and orientable; 'estimate' leaves the points without normals, and the "
                    "planner estimates one at each contact from the 12 nearest points")
       ->check(CLI::IsMember({"faces", "estimate"}))
       ->type_name("MODE");

@@ -1059,10 +1059,12 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
 
 namespace {
 
-// An open tube along x, radius r, length len, centred on the origin, as an
-// OBJ: nl + 1 rings of nu vertices, each quad split in two triangles wound
-// outward. With `cloud`, its vertices also go there as an XYZ file.
-void write_tube(const fs::path& obj, double r, double len, int nu, int nl, const fs::path* cloud = nullptr) {
+// A tube along x, radius r, length len, centred on the origin, as an OBJ:
+// nl + 1 rings of nu vertices, each quad split in two triangles wound
+// outward; open, or with `caps` closed by a fan about a centre vertex at each
+// end. With `cloud`, its ring vertices also go there as an XYZ file.
+void write_tube(const fs::path& obj, double r, double len, int nu, int nl, bool caps = false,
+                const fs::path* cloud = nullptr) {
   std::ofstream o(obj, std::ios::binary), c;
   if (cloud != nullptr) c.open(*cloud, std::ios::binary);
   for (int k = 0; k <= nl; ++k) {
@@ -1078,6 +1080,14 @@ void write_tube(const fs::path& obj, double r, double len, int nu, int nl, const
     for (int j = 0; j < nu; ++j) {
       const int a = 1 + k * nu + j, b = 1 + k * nu + (j + 1) % nu;
       o << "f " << a << " " << b << " " << b + nu << "\nf " << a << " " << b + nu << " " << a + nu << "\n";
+    }
+  }
+  if (caps) {
+    const int c0 = (nl + 1) * nu + 1, c1 = c0 + 1, last = nl * nu;
+    o << "v " << -len / 2 << " 0 0\nv " << len / 2 << " 0 0\n";
+    for (int j = 0; j < nu; ++j) {
+      const int a = 1 + j, b = 1 + (j + 1) % nu;
+      o << "f " << c0 << " " << b << " " << a << "\nf " << c1 << " " << a + last << " " << b + last << "\n";
     }
   }
 }
@@ -1117,20 +1127,24 @@ TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path obj = dir / "rod.obj", cloud = dir / "rod.xyz";
-  write_tube(obj, 0.005, 0.2, 63, 40, &cloud);
+  write_tube(obj, 0.005, 0.2, 63, 40, true, &cloud);
   const Run t = run({"plan", obj.string(), "--no-refine"});
   INFO("stderr: " << t.err);
   REQUIRE(t.code == 0);
   CHECK(contains(t.out, "normals     the mesh's faces'"));
-  // open at both ends: the note counts the two rims' 2 * 63 edges
-  CHECK(contains(t.err, "normals from the mesh's faces (area-weighted at each of its 2583 vertices, faces wound outward; "
-                        "126 edges on a boundary (an open mesh)"));
+  CHECK(contains(t.err, "normals from the mesh's faces (area-weighted at each of its 2585 vertices; 1 surface; "));
   const Json j = parse_plan(run({"plan", obj.string(), "--no-refine", "--json", "-"}));
   CHECK(j.at("object").at("normals") == "faces");
   CHECK(j.at("summary").at("force_closure").get<std::size_t>() > 0);
   CHECK(j.at("summary").at("found").get<std::size_t>() > 0);
   const Json e = parse_plan(run({"plan", obj.string(), "--no-refine", "--json", "-", "--mesh-normals", "estimate"}));
   CHECK(e.at("object").at("normals") == "contacts");
+  // Open (no caps), the faces do not tell which side is outside: no normals, as estimate.
+  const fs::path open_obj = dir / "open.obj";
+  write_tube(open_obj, 0.005, 0.2, 63, 40);
+  const Run o = run({"plan", open_obj.string(), "--no-refine", "--json", "-"});
+  CHECK(contains(o.err, "the mesh's points carry no normals (the mesh is open (126 edges of one face only)"));
+  CHECK(parse_plan(o).at("object").at("normals") == "contacts");
   const Run bad = run({"plan", obj.string(), "--mesh-normals", "vertex"});
   CHECK(bad.code == 2);
   CHECK(contains(bad.err, "--mesh-normals"));

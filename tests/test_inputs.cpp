@@ -222,15 +222,37 @@ std::string rod_obj(double r, double len, int n, double dz, bool caps, bool inwa
 }
 
 // Largest angle, degrees, between a rod vertex's normal and the rod's true
-// normal there: radial on the side, +-z at a cap's centre. Vertices on a cap's
-// rim (a 90-degree edge) are skipped.
-double worst_rod_normal(const hio::LoadedPoints& L, double r, double len) {
+// normal there: radial on the side, +-z at a cap's centre; for the rod whose
+// axis is at x = x0. Vertices on a cap's rim (a 90-degree edge) are skipped.
+
+// A Moebius strip of radius R and width w, n quads: an open, non-orientable
+// surface (its boundary is one loop of 2n edges).
+std::string moebius_obj(double R, double w, int n) {
+  std::ostringstream s;
+  s.precision(17);
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * 3.14159265358979323846 * i / n;
+    for (const double v : {-w / 2, w / 2}) {
+      const double rr = R + v * std::cos(t / 2);
+      s << "v " << rr * std::cos(t) << " " << rr * std::sin(t) << " " << v * std::sin(t / 2) << "\n";
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const int a = 1 + 2 * i, b = a + 1;
+    // one turn round the strip swaps its two edges
+    const int a1 = i + 1 < n ? a + 2 : 2, b1 = i + 1 < n ? b + 2 : 1;
+    s << "f " << a << " " << a1 << " " << b1 << "\nf " << a << " " << b1 << " " << b << "\n";
+  }
+  return s.str();
+}
+double worst_rod_normal(const hio::LoadedPoints& L, double r, double len, double x0 = 0) {
   REQUIRE(L.normals.size() == 3 * L.count);
   double worst = 0;
   for (std::size_t i = 0; i < L.count; ++i) {
-    const double* p = &L.xyz[3 * i];
+    const double p[3] = {L.xyz[3 * i] - x0, L.xyz[3 * i + 1], L.xyz[3 * i + 2]};
     const double* n = &L.normals[3 * i];
     const double rho = std::hypot(p[0], p[1]);
+    if (rho > 2 * r) continue;  // another rod's point
     double want[3] = {0, 0, 0};
     if (rho < 1e-12) {
       want[2] = p[2] > 0 ? 1 : -1;
@@ -667,19 +689,27 @@ TEST_CASE("mesh normals: a vertex takes its faces' normal, turned outward, on fi
       REQUIRE(L.normals.empty());
       const hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});
       CHECK(rep.upsampled_added == 0);  // 5 mm edges: finer than the 20 mm finger
-      CHECK(rep.face_normals);
-      CHECK(rep.inward == inward);
-      CHECK(rep.same_way_edges == 0);
-      CHECK(rep.wound_faces == static_cast<std::size_t>(2 * 40 * n + (caps ? 2 * n : 0)));
+      CHECK(rep.faces == static_cast<std::size_t>(2 * 40 * n + (caps ? 2 * n : 0)));
+      CHECK(rep.surfaces == 1);
+      CHECK(rep.faces_turned == 0);
+      CHECK(rep.conflicts == 0);
       CHECK(rep.open_edges == (caps ? 0u : static_cast<std::size_t>(2 * n)));  // the two rims
       CHECK(L.count == count);
-      // by symmetry the area-weighted mean on a side vertex is radial (to the
-      // rounding of the importer's float coordinates: ~1e-5 degrees)
-      CHECK(worst_rod_normal(L, r, len) < 0.01);
       REQUIRE(!L.notes.empty());
-      CHECK(contains(L.notes.back(), "normals from the mesh's faces"));
-      CHECK(contains(L.notes.back(), inward ? "faces wound inward, turned out" : "faces wound outward"));
-      CHECK(contains(L.notes.back(), "edges on a boundary") == !caps);
+      if (caps) {
+        CHECK(rep.face_normals);
+        CHECK(rep.inward_surfaces == (inward ? 1u : 0u));
+        // by symmetry the area-weighted mean on a side vertex is radial (to the
+        // rounding of the importer's float coordinates: ~1e-5 degrees)
+        CHECK(worst_rod_normal(L, r, len) < 0.01);
+        CHECK(contains(L.notes.back(), "normals from the mesh's faces (area-weighted at each of its 2585 vertices; 1 surface"));
+        CHECK(contains(L.notes.back(), "1 wound inward and turned out") == inward);
+      } else {
+        // open: which side is outside is unknown, so the core orients its own estimates
+        CHECK_FALSE(rep.face_normals);
+        CHECK(L.normals.empty());
+        CHECK(contains(L.notes.back(), "carry no normals (the mesh is open (126 edges of one face only)"));
+      }
       // --mesh-normals estimate: none (the core estimates them at the contacts)
       hio::LoadedPoints E = hio::load_object(p);
       hio::PrepareOptions est;
@@ -687,37 +717,93 @@ TEST_CASE("mesh normals: a vertex takes its faces' normal, turned outward, on fi
       const hio::PrepareReport re = hio::prepare(E, est);
       CHECK(E.normals.empty());
       CHECK_FALSE(re.face_normals);
+      CHECK(re.faces == 0);  // not even looked at
       CHECK(E.notes.empty());  // as asked: nothing to say
     }
   }
 }
 
-TEST_CASE("mesh normals: faces wound inconsistently are named, and the points keep no normals") {
+TEST_CASE("mesh normals: faces against their neighbours and shells wound inward are turned; the rest is named") {
   TempDir t;
-  // One side triangle of the closed rod flipped: its three edges are each
-  // traversed the same way as by its neighbour.
-  hio::LoadedPoints L = hio::load_object(t.write("flip.obj", rod_obj(0.005, 0.2, 63, 0.005, true, false, 100)));
-  const hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});
-  CHECK(L.normals.empty());
-  CHECK_FALSE(rep.face_normals);
-  CHECK(rep.same_way_edges == 3);
-  CHECK(contains(L.notes.back(), "its faces are wound inconsistently: 3 of its edges are traversed the same way"));
-  CHECK(contains(L.notes.back(), "the planner estimates one at each contact"));
-  // Up-sampled (a 100 mm cube, one of its 12 triangles flipped): the samples get no normals either.
+  const double r = 0.005, len = 0.2;
+  // One side triangle of the closed rod flipped: turned back, every normal radial.
+  hio::LoadedPoints L = hio::load_object(t.write("flip.obj", rod_obj(r, len, 63, 0.005, true, false, 100)));
+  hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});
+  CHECK(rep.face_normals);
+  CHECK(rep.faces_turned == 1);
+  CHECK(worst_rod_normal(L, r, len) < 0.01);
+  CHECK(contains(L.notes.back(), "1 surface, 1 faces wound against their neighbours turned"));
+  // Up-sampled (a 100 mm cube, one of its 12 triangles flipped): every point's normal outward.
   for (const int flip : {-1, 5}) {
     INFO("flipped triangle " << flip);
     hio::LoadedPoints C = hio::load_object(t.write("cube.stl", cube_stl(0.1, false, flip)));
     const hio::PrepareReport rc = hio::prepare(C, hio::PrepareOptions{});
     CHECK(rc.upsampled_added > 2300);
-    CHECK(rc.same_way_edges == (flip < 0 ? 0u : 3u));
-    CHECK(rc.face_normals == (flip < 0));
-    CHECK(C.normals.size() == (flip < 0 ? C.xyz.size() : 0u));
-    CHECK(contains(C.notes.back(), flip < 0 ? "with face normals"
-                                            : "without normals (its faces are wound inconsistently: 3 of"));
+    CHECK(rc.faces_turned == (flip < 0 ? 0u : 1u));
+    REQUIRE(rc.face_normals);
+    REQUIRE(C.normals.size() == C.xyz.size());
+    std::size_t outward = 0;
+    for (std::size_t i = 0; i < C.count; ++i) {
+      const double* q = &C.xyz[3 * i];
+      const double* nn = &C.normals[3 * i];
+      if (nn[0] * q[0] + nn[1] * q[1] + nn[2] * q[2] > 0) ++outward;
+    }
+    CHECK(outward == C.count);
   }
+  // Two closed rods in one mesh, 50 mm apart, the second wound inward: each
+  // surface is turned on its own.
+  {
+    hio::LoadedPoints A = hio::load_object(t.write("a.obj", rod_obj(r, len, 63, 0.005, true, false)));
+    const hio::LoadedPoints B = hio::load_object(t.write("b.obj", rod_obj(r, len, 63, 0.005, true, true)));
+    for (std::size_t i = 0; i < B.count; ++i) {
+      A.xyz.insert(A.xyz.end(), {B.xyz[3 * i] + 0.05, B.xyz[3 * i + 1], B.xyz[3 * i + 2]});
+    }
+    for (std::size_t i = 0; i < B.triangles.size(); ++i) {
+      A.triangles.push_back(B.triangles[i] + (i % 3 == 0 ? 0.05 : 0.0));
+    }
+    A.count += B.count;
+    const hio::PrepareReport ra = hio::prepare(A, hio::PrepareOptions{});
+    CHECK(ra.surfaces == 2);
+    CHECK(ra.inward_surfaces == 1);
+    REQUIRE(ra.face_normals);
+    CHECK(worst_rod_normal(A, r, len, 0.0) < 0.01);
+    CHECK(worst_rod_normal(A, r, len, 0.05) < 0.01);
+  }
+  // A duplicated triangle: its three edges have three faces and join none;
+  // the two copies are surfaces of their own, still turned outward.
+  {
+    std::string text = rod_obj(r, len, 63, 0.005, true, false);
+    const std::size_t f = text.find("\nf ") + 1;
+    text += text.substr(f, text.find('\n', f) + 1 - f);
+    hio::LoadedPoints D = hio::load_object(t.write("dup.obj", text));
+    const hio::PrepareReport rd = hio::prepare(D, hio::PrepareOptions{});
+    CHECK(rd.shared_edges == 3);
+    CHECK(rd.surfaces == 3);
+    REQUIRE(rd.face_normals);
+    // outward; the copy doubles that face's weight at its three corners (0.4 degrees off radial)
+    CHECK(worst_rod_normal(D, r, len) < 1.0);
+    CHECK(contains(D.notes.back(), "3 surfaces (3 edges of more than two faces join none)"));
+  }
+  // A Moebius strip: open, and its faces cannot all agree (one pair closes the twist).
+  hio::LoadedPoints M = hio::load_object(t.write("moebius.obj", moebius_obj(0.05, 0.02, 40)));
+  rep = hio::prepare(M, hio::PrepareOptions{});
+  CHECK(rep.conflicts == 1);
+  CHECK(rep.open_edges == 80);
+  CHECK(rep.surfaces == 1);
+  CHECK_FALSE(rep.face_normals);
+  CHECK(M.normals.empty());
+  CHECK(contains(M.notes.back(), "the mesh is open (80 edges of one face only)"));
+  // A point on no face (a cloud's point beside the mesh): no face normal for it, so none at all.
+  hio::LoadedPoints P = hio::load_object(t.write("rod.obj", rod_obj(r, len, 63, 0.005, true, false)));
+  P.xyz.insert(P.xyz.end(), {0.03, 0.0, 0.0});
+  ++P.count;
+  rep = hio::prepare(P, hio::PrepareOptions{});
+  CHECK(rep.bare_points == 1);
+  CHECK_FALSE(rep.face_normals);
+  CHECK(contains(P.notes.back(), "carry no normals (1 of its points are on no face)"));
   // Normals the points already have (as a cloud file's) are kept when the
   // mesh is not up-sampled, even where the faces disagree.
-  hio::LoadedPoints F = hio::load_object(t.write("rod.obj", rod_obj(0.005, 0.2, 63, 0.005, true, false)));
+  hio::LoadedPoints F = hio::load_object(t.write("rod.obj", rod_obj(r, len, 63, 0.005, true, false)));
   F.normals.assign(3 * F.count, 0.0);
   for (std::size_t i = 0; i < F.count; ++i) F.normals[3 * i + 2] = 1;
   const hio::PrepareReport rf = hio::prepare(F, hio::PrepareOptions{});
