@@ -25,6 +25,11 @@ std::string mm(double m) {
   return s.str();
 }
 
+// "1 edge", "2 edges".
+std::string count(std::size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
 void bounds(const std::vector<double>& xyz, double lo[3], double hi[3]) {
   for (int k = 0; k < 3; ++k) {
     lo[k] = HUGE_VAL;
@@ -133,11 +138,16 @@ struct Orientation {
   std::size_t surfaces = 0;       ///< connected sets of neighbouring faces
   std::size_t open_edges = 0;     ///< edges of one face only
   std::size_t conflicts = 0;      ///< neighbours that cannot agree
-  std::size_t against = 0;        ///< faces wound against their surface's neighbours, turned
-  std::size_t inward = 0;         ///< surfaces wound inward, turned out
+  std::size_t turned = 0;         ///< faces whose winding was turned
+  std::size_t inward = 0;         ///< surfaces most of whose faces were turned
   std::size_t bare_points = 0;    ///< points on no face
   std::size_t shared_edges = 0;   ///< edges of more than two faces
-  bool usable() const { return faces > 0 && conflicts == 0 && open_edges == 0 && bare_points == 0; }
+  std::size_t copies = 0;         ///< faces on the same three points as an earlier face, left out
+  std::size_t unmatched = 0;      ///< triangles of nonzero area whose corners are not all points
+  std::size_t unclosed_edges = 0; ///< edges the oriented faces do not traverse equally both ways
+  bool usable() const {
+    return faces > 0 && conflicts == 0 && unclosed_edges == 0 && bare_points == 0 && unmatched == 0;
+  }
 };
 
 std::array<double, 3> centroid(const LoadedPoints& obj) {
@@ -152,6 +162,32 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
   Orientation o;
   const std::size_t nt = tc.size() / 3;
   o.sign.assign(nt, 0);
+  // A face on the same three points as an earlier one (either winding) is a
+  // copy: left out, or a sheet stored twice would pass for a closed surface.
+  std::vector<bool> skip(nt, true);
+  {
+    std::vector<std::pair<std::array<std::size_t, 3>, std::size_t>> tri;
+    tri.reserve(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (tc[3 * t] == kNoFace) {
+        const V3 a = corner(obj.triangles, t, 0);
+        const double area2 = norm(cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a)));
+        if (area2 > 0 && std::isfinite(area2)) ++o.unmatched;
+        continue;
+      }
+      std::array<std::size_t, 3> k{tc[3 * t], tc[3 * t + 1], tc[3 * t + 2]};
+      std::sort(k.begin(), k.end());
+      tri.push_back({k, t});
+    }
+    std::sort(tri.begin(), tri.end());
+    for (std::size_t i = 0; i < tri.size(); ++i) {
+      if (i > 0 && tri[i].first == tri[i - 1].first) {
+        ++o.copies;
+      } else {
+        skip[tri[i].second] = false;
+      }
+    }
+  }
   // Each edge once per face: (smaller point, larger point, direction bit) and
   // the face, sorted, so that a run of equal edges is one edge and its faces.
   struct EdgeUse {
@@ -163,8 +199,8 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
   uses.reserve(tc.size());
   std::vector<bool> on_face(obj.count, false);
   for (std::size_t t = 0; t < nt; ++t) {
+    if (skip[t]) continue;
     const std::size_t* v = &tc[3 * t];
-    if (v[0] == kNoFace) continue;
     ++o.faces;
     for (int e = 0; e < 3; ++e) {
       const std::uint64_t from = v[e], to = v[(e + 1) % 3];
@@ -176,9 +212,9 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
     if (!b) ++o.bare_points;
   }
   std::sort(uses.begin(), uses.end());
-  // neighbours: up to 3 per face, (face, whether it is wound alike)
-  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
-  std::vector<std::pair<std::size_t, bool>> nb(3 * nt, {kNone, false});
+  // neighbours: up to 3 per face, (face << 1 | wound alike)
+  constexpr std::uint64_t kNone = ~std::uint64_t{0};
+  std::vector<std::uint64_t> nb(3 * nt, kNone);
   std::vector<unsigned char> degree(nt, 0);
   for (std::size_t b = 0; b < uses.size();) {
     std::size_t e = b;
@@ -189,16 +225,16 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
       ++o.shared_edges;
     } else {
       const std::size_t f = uses[b].face, g = uses[b + 1].face;
-      const bool alike = (uses[b].key & 1u) != (uses[b + 1].key & 1u);  // opposite directions
-      nb[3 * f + degree[f]++] = {g, alike};
-      nb[3 * g + degree[g]++] = {f, alike};
+      const std::uint64_t alike = (uses[b].key & 1u) != (uses[b + 1].key & 1u) ? 1u : 0u;  // opposite directions
+      nb[3 * f + degree[f]++] = static_cast<std::uint64_t>(g) << 1 | alike;
+      nb[3 * g + degree[g]++] = static_cast<std::uint64_t>(f) << 1 | alike;
     }
     b = e;
   }
   const V3 c0 = centroid(obj);
   std::vector<std::size_t> stack, members;
   for (std::size_t root = 0; root < nt; ++root) {
-    if (tc[3 * root] == kNoFace || o.sign[root] != 0) continue;
+    if (skip[root] || o.sign[root] != 0) continue;
     ++o.surfaces;
     members.clear();
     o.sign[root] = 1;
@@ -212,7 +248,8 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
                c = sub(corner(obj.triangles, f, 2), c0);
       volume6 += o.sign[f] * dot(a, cross(b, c));
       for (std::size_t k = 0; k < degree[f]; ++k) {
-        const auto [g, alike] = nb[3 * f + k];
+        const auto g = static_cast<std::size_t>(nb[3 * f + k] >> 1);
+        const bool alike = (nb[3 * f + k] & 1u) != 0;
         const signed char want = static_cast<signed char>(alike ? o.sign[f] : -o.sign[f]);
         if (o.sign[g] == 0) {
           o.sign[g] = want;
@@ -223,14 +260,25 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
       }
     }
     const signed char turn = volume6 < 0 ? -1 : 1;
-    if (turn < 0) ++o.inward;
     std::size_t turned = 0;
     for (const std::size_t f : members) {
       o.sign[f] = static_cast<signed char>(o.sign[f] * turn);
       if (o.sign[f] < 0) ++turned;
     }
-    // faces against the surface's majority were the flipped ones
-    o.against += std::min(turned, members.size() - turned);
+    o.turned += turned;
+    if (2 * turned > members.size()) ++o.inward;  // most of it was wound inward
+  }
+  // Closed: with the signs given, every edge is traversed as often one way as
+  // the other (an edge of one face never is; one of three faces cannot be).
+  // Only then is each surface's enclosed volume exact, and its sign the outside.
+  for (std::size_t b = 0; b < uses.size();) {
+    std::size_t e = b;
+    long balance = 0;
+    for (; e < uses.size() && uses[e].key >> 1 == uses[b].key >> 1; ++e) {
+      balance += ((uses[e].key & 1u) == 0 ? 1 : -1) * o.sign[uses[e].face];
+    }
+    if (balance != 0) ++o.unclosed_edges;
+    b = e;
   }
   return o;
 }
@@ -283,8 +331,9 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, cons
     const V3 nrm = cross(sub(b, a), sub(c, a));  // |n| = 2 * area
     const double len = norm(nrm);
     if (!(len > 0) || !std::isfinite(len)) continue;
-    // a face whose corners were not all found keeps its winding (not seen in practice)
-    const double sg = orientation != nullptr && orientation->sign[t] != 0 ? orientation->sign[t] : 1.0;
+    // a copy of an earlier face is not sampled again (a usable orientation has no other faces of sign 0)
+    if (orientation != nullptr && orientation->sign[t] == 0) continue;
+    const double sg = orientation != nullptr ? orientation->sign[t] : 1.0;
     const V3 u{sg * nrm[0] / len, sg * nrm[1] / len, sg * nrm[2] / len};
     const double expected = 0.5 * len * per_area;
     const auto n = static_cast<std::size_t>(std::floor(expected + U(rng)));
@@ -427,20 +476,27 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
         rep.surfaces = ori.surfaces;
         rep.open_edges = ori.open_edges;
         rep.conflicts = ori.conflicts;
-        rep.faces_turned = ori.against;
+        rep.faces_turned = ori.turned;
         rep.inward_surfaces = ori.inward;
         rep.bare_points = ori.bare_points;
         rep.shared_edges = ori.shared_edges;
+        rep.copies = ori.copies;
+        rep.unclosed_edges = ori.unclosed_edges;
         if (ori.faces == 0) {
           why << "no face has three distinct corners";
+        } else if (ori.unmatched > 0) {
+          why << count(ori.unmatched, "triangle has", "triangles have") << " corners that are not among its points";
         } else if (ori.bare_points > 0) {
-          why << ori.bare_points << " of its points are on no face";
+          why << count(ori.bare_points, "of its points is", "of its points are") << " on no face";
         } else if (ori.open_edges > 0) {
-          why << "the mesh is open (" << ori.open_edges << " edges of one face only): an open surface has "
-              << "two sides, and its faces do not tell which is outside";
+          why << "the mesh is open (" << count(ori.open_edges, "edge", "edges") << " of one face only): an open "
+              << "surface has two sides, and its faces do not tell which is outside";
         } else if (ori.conflicts > 0) {
-          why << "its faces cannot all be wound alike (" << ori.conflicts
-              << " pairs of neighbours disagree whichever way they are turned: a non-orientable surface)";
+          why << "its faces cannot all be wound alike (" << count(ori.conflicts, "pair", "pairs")
+              << " of neighbours disagree whichever way they are turned: a non-orientable surface)";
+        } else {
+          why << "its faces do not close it (" << count(ori.unclosed_edges, "edge", "edges")
+              << " of three or more faces not traversed equally both ways), so which side is outside is unknown";
         }
       } else {
         why << "--mesh-normals estimate";
@@ -449,10 +505,11 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
       const Orientation* with = use_faces ? &ori : nullptr;
       std::ostringstream how;  // how the faces were turned
       if (use_faces) {
-        how << ori.surfaces << (ori.surfaces == 1 ? " surface" : " surfaces");
-        if (ori.shared_edges > 0) how << " (" << ori.shared_edges << " edges of more than two faces join none)";
-        if (ori.inward > 0) how << ", " << ori.inward << " wound inward and turned out";
-        if (ori.against > 0) how << ", " << ori.against << " faces wound against their neighbours turned";
+        how << count(ori.surfaces, "closed surface", "closed surfaces");
+        if (ori.shared_edges > 0) how << " (" << count(ori.shared_edges, "edge", "edges") << " of more than two faces)";
+        how << ", " << ori.turned << " of " << ori.faces << " faces turned";
+        if (ori.inward > 0) how << " (" << count(ori.inward, "surface", "surfaces") << " wound inward)";
+        if (ori.copies > 0) how << ", " << count(ori.copies, "copy of a face", "copies of faces") << " left out";
       }
       if (up) {
         double spacing = o.spacing > 0 ? o.spacing : o.finger_width / 4;

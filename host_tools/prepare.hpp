@@ -28,8 +28,10 @@ enum class Upsample { kAuto, kOn, kOff };
 /// triangle's normal, a vertex the area-weighted mean of its faces'). Each
 /// surface (faces joined across edges of exactly two faces) is wound alike,
 /// turning faces that disagree with their neighbours, then turned whole when
-/// the volume it encloses is negative. Only for a mesh whose every surface
-/// is closed and orientable and whose every point is on a face; else as
+/// the volume it encloses is negative. A face on the same three points as an
+/// earlier one is left out. Only when the oriented faces close every surface
+/// (each edge traversed as often one way as the other), no two neighbours
+/// disagree, and every point is on a face; else as
 /// kEstimate, with a note that says why (an open surface has two sides, and
 /// its faces do not tell which is outside). kEstimate: the points carry
 /// none, and the core estimates a normal at each contact (PCA of the
@@ -74,15 +76,16 @@ struct PrepareReport {
   bool unit_warning = false;
   /// How a mesh's faces were oriented, when prepare() looked (MeshNormals::kFaces,
   /// and an up-sampled mesh or one whose points had no normals): triangles
-  /// of nonzero area whose corners are distinct points; surfaces (connected
-  /// sets of faces joined across edges of exactly two faces); edges of one
-  /// face only; pairs of neighbouring faces that cannot agree whichever way
-  /// they are turned; faces wound against their surface's neighbours (the
-  /// fewer of the two windings on each surface), turned; surfaces wound
-  /// inward, turned out; points on no face; edges of more than two faces
-  /// (a non-manifold edge, a duplicated triangle), which join none.
-  std::size_t faces = 0, surfaces = 0, open_edges = 0, conflicts = 0;
-  std::size_t faces_turned = 0, inward_surfaces = 0, bare_points = 0, shared_edges = 0;
+  /// of nonzero area whose corners are distinct points, copies of an earlier
+  /// face left out; surfaces (connected sets of faces joined across edges of
+  /// exactly two faces); edges of one face only; pairs of neighbouring faces
+  /// that cannot agree whichever way they are turned; faces turned against
+  /// their file's winding, and surfaces most of whose faces were; points on
+  /// no face; edges of more than two faces (which join none); edges the
+  /// oriented faces do not traverse equally both ways (the surface is not
+  /// closed, and which side is outside is unknown).
+  std::size_t faces = 0, surfaces = 0, open_edges = 0, conflicts = 0, copies = 0;
+  std::size_t faces_turned = 0, inward_surfaces = 0, bare_points = 0, shared_edges = 0, unclosed_edges = 0;
   /// The points' normals came from the mesh's faces.
   bool face_normals = false;
 };

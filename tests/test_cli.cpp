@@ -1132,7 +1132,8 @@ TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is
   INFO("stderr: " << t.err);
   REQUIRE(t.code == 0);
   CHECK(contains(t.out, "normals     the mesh's faces'"));
-  CHECK(contains(t.err, "normals from the mesh's faces (area-weighted at each of its 2585 vertices; 1 surface; "));
+  CHECK(contains(t.err, "normals from the mesh's faces (area-weighted at each of its 2585 vertices; 1 closed surface, "
+                        "0 of 5166 faces turned; "));
   const Json j = parse_plan(run({"plan", obj.string(), "--no-refine", "--json", "-"}));
   CHECK(j.at("object").at("normals") == "faces");
   CHECK(j.at("summary").at("force_closure").get<std::size_t>() > 0);

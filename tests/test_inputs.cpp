@@ -221,10 +221,6 @@ std::string rod_obj(double r, double len, int n, double dz, bool caps, bool inwa
   return s.str();
 }
 
-// Largest angle, degrees, between a rod vertex's normal and the rod's true
-// normal there: radial on the side, +-z at a cap's centre; for the rod whose
-// axis is at x = x0. Vertices on a cap's rim (a 90-degree edge) are skipped.
-
 // A Moebius strip of radius R and width w, n quads: an open, non-orientable
 // surface (its boundary is one loop of 2n edges).
 std::string moebius_obj(double R, double w, int n) {
@@ -245,6 +241,9 @@ std::string moebius_obj(double R, double w, int n) {
   }
   return s.str();
 }
+// Largest angle, degrees, between a rod vertex's normal and the rod's true
+// normal there: radial on the side, +-z at a cap's centre; for the rod whose
+// axis is at x = x0. Vertices on a cap's rim (a 90-degree edge) are skipped.
 double worst_rod_normal(const hio::LoadedPoints& L, double r, double len, double x0 = 0) {
   REQUIRE(L.normals.size() == 3 * L.count);
   double worst = 0;
@@ -691,8 +690,9 @@ TEST_CASE("mesh normals: a vertex takes its faces' normal, turned outward, on fi
       CHECK(rep.upsampled_added == 0);  // 5 mm edges: finer than the 20 mm finger
       CHECK(rep.faces == static_cast<std::size_t>(2 * 40 * n + (caps ? 2 * n : 0)));
       CHECK(rep.surfaces == 1);
-      CHECK(rep.faces_turned == 0);
+      CHECK(rep.faces_turned == (inward ? rep.faces : 0u));
       CHECK(rep.conflicts == 0);
+      CHECK(rep.copies == 0);
       CHECK(rep.open_edges == (caps ? 0u : static_cast<std::size_t>(2 * n)));  // the two rims
       CHECK(L.count == count);
       REQUIRE(!L.notes.empty());
@@ -702,8 +702,11 @@ TEST_CASE("mesh normals: a vertex takes its faces' normal, turned outward, on fi
         // by symmetry the area-weighted mean on a side vertex is radial (to the
         // rounding of the importer's float coordinates: ~1e-5 degrees)
         CHECK(worst_rod_normal(L, r, len) < 0.01);
-        CHECK(contains(L.notes.back(), "normals from the mesh's faces (area-weighted at each of its 2585 vertices; 1 surface"));
-        CHECK(contains(L.notes.back(), "1 wound inward and turned out") == inward);
+        CHECK(rep.unclosed_edges == 0);
+        CHECK(contains(L.notes.back(), std::string("normals from the mesh's faces (area-weighted at each of its 2585 "
+                                                   "vertices; 1 closed surface, ") +
+                                           (inward ? "5166" : "0") + " of 5166 faces turned"));
+        CHECK(contains(L.notes.back(), "(1 surface wound inward)") == inward);
       } else {
         // open: which side is outside is unknown, so the core orients its own estimates
         CHECK_FALSE(rep.face_normals);
@@ -731,8 +734,9 @@ TEST_CASE("mesh normals: faces against their neighbours and shells wound inward 
   hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});
   CHECK(rep.face_normals);
   CHECK(rep.faces_turned == 1);
+  CHECK(rep.inward_surfaces == 0);
   CHECK(worst_rod_normal(L, r, len) < 0.01);
-  CHECK(contains(L.notes.back(), "1 surface, 1 faces wound against their neighbours turned"));
+  CHECK(contains(L.notes.back(), "1 closed surface, 1 of 5166 faces turned;"));
   // Up-sampled (a 100 mm cube, one of its 12 triangles flipped): every point's normal outward.
   for (const int flip : {-1, 5}) {
     INFO("flipped triangle " << flip);
@@ -765,24 +769,85 @@ TEST_CASE("mesh normals: faces against their neighbours and shells wound inward 
     const hio::PrepareReport ra = hio::prepare(A, hio::PrepareOptions{});
     CHECK(ra.surfaces == 2);
     CHECK(ra.inward_surfaces == 1);
+    CHECK(ra.faces_turned == 5166);  // every face of the second
     REQUIRE(ra.face_normals);
     CHECK(worst_rod_normal(A, r, len, 0.0) < 0.01);
     CHECK(worst_rod_normal(A, r, len, 0.05) < 0.01);
   }
-  // A duplicated triangle: its three edges have three faces and join none;
-  // the two copies are surfaces of their own, still turned outward.
+  // A duplicated triangle: the copy is left out (else its three edges would
+  // have three faces), and the rod is one closed surface again.
   {
     std::string text = rod_obj(r, len, 63, 0.005, true, false);
     const std::size_t f = text.find("\nf ") + 1;
     text += text.substr(f, text.find('\n', f) + 1 - f);
     hio::LoadedPoints D = hio::load_object(t.write("dup.obj", text));
     const hio::PrepareReport rd = hio::prepare(D, hio::PrepareOptions{});
-    CHECK(rd.shared_edges == 3);
-    CHECK(rd.surfaces == 3);
+    CHECK(rd.copies == 1);
+    CHECK(rd.shared_edges == 0);
+    CHECK(rd.surfaces == 1);
     REQUIRE(rd.face_normals);
-    // outward; the copy doubles that face's weight at its three corners (0.4 degrees off radial)
-    CHECK(worst_rod_normal(D, r, len) < 1.0);
-    CHECK(contains(D.notes.back(), "3 surfaces (3 edges of more than two faces join none)"));
+    CHECK(worst_rod_normal(D, r, len) < 0.01);
+    CHECK(contains(D.notes.back(), "1 closed surface, 0 of 5166 faces turned, 1 copy of a face left out"));
+  }
+  // An open tube stored twice, the copy wound the other way: with the copies
+  // left out it is open again, not a closed two-sided sheet.
+  {
+    std::string one = rod_obj(r, len, 63, 0.005, false, false), two = one;
+    for (std::size_t f = two.find("\nf "); f != std::string::npos; f = two.find("\nf ", f + 1)) {
+      // "f a b c" -> "f a c b"
+      const std::size_t e = two.find('\n', f + 1);
+      std::istringstream in(two.substr(f + 3, e - f - 3));
+      int a = 0, b = 0, c = 0;
+      in >> a >> b >> c;
+      one += "f " + std::to_string(a) + " " + std::to_string(c) + " " + std::to_string(b) + "\n";
+    }
+    hio::LoadedPoints S = hio::load_object(t.write("sheet2.obj", one));
+    const hio::PrepareReport rs = hio::prepare(S, hio::PrepareOptions{});
+    CHECK(rs.copies == static_cast<std::size_t>(2 * 40 * 63));
+    CHECK(rs.open_edges == 126);
+    CHECK_FALSE(rs.face_normals);
+    CHECK(contains(S.notes.back(), "the mesh is open (126 edges of one face only)"));
+  }
+  // A fin: one triangle on an edge of the closed rod, out to a point of its
+  // own. That edge has three faces, which the oriented faces cannot traverse
+  // equally both ways, and the fin's two other edges are open.
+  {
+    std::string text = rod_obj(r, len, 63, 0.005, true, false);
+    const std::size_t nv = 41 * 63 + 2;
+    text = "v 0.02 0 0\n" + text;  // vertex 1; every other index moves up by one
+    std::string shifted;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("f ", 0) == 0) {
+        std::istringstream f(line.substr(2));
+        int a = 0, b = 0, c = 0;
+        f >> a >> b >> c;
+        line = "f " + std::to_string(a + 1) + " " + std::to_string(b + 1) + " " + std::to_string(c + 1);
+      }
+      shifted += line + "\n";
+    }
+    shifted += "f 1 2 3\n";  // the rod's first two vertices, (r, 0, -len/2) and its ring neighbour
+    hio::LoadedPoints X = hio::load_object(t.write("fin.obj", shifted));
+    REQUIRE(X.count == nv + 1);
+    const hio::PrepareReport rx = hio::prepare(X, hio::PrepareOptions{});
+    CHECK(rx.shared_edges == 1);
+    CHECK(rx.open_edges == 2);
+    CHECK(rx.unclosed_edges == 3);
+    CHECK_FALSE(rx.face_normals);
+  }
+  // Up-sampled but open (a cube without its first face): the samples carry no normals.
+  {
+    std::string cube = cube_stl(0.1, false);
+    for (int k = 0; k < 2; ++k) {
+      const std::size_t f = cube.find(" facet"), e = cube.find("endfacet\n", f) + 9;
+      cube.erase(f, e - f);
+    }
+    hio::LoadedPoints C = hio::load_object(t.write("open_cube.stl", cube));
+    const hio::PrepareReport rc = hio::prepare(C, hio::PrepareOptions{});
+    CHECK(rc.upsampled_added > 1900);
+    CHECK_FALSE(rc.face_normals);
+    CHECK(C.normals.empty());
+    CHECK(contains(C.notes.back(), "without normals (the mesh is open (4 edges of one face only)"));
   }
   // A Moebius strip: open, and its faces cannot all agree (one pair closes the twist).
   hio::LoadedPoints M = hio::load_object(t.write("moebius.obj", moebius_obj(0.05, 0.02, 40)));
@@ -800,7 +865,7 @@ TEST_CASE("mesh normals: faces against their neighbours and shells wound inward 
   rep = hio::prepare(P, hio::PrepareOptions{});
   CHECK(rep.bare_points == 1);
   CHECK_FALSE(rep.face_normals);
-  CHECK(contains(P.notes.back(), "carry no normals (1 of its points are on no face)"));
+  CHECK(contains(P.notes.back(), "carry no normals (1 of its points is on no face)"));
   // Normals the points already have (as a cloud file's) are kept when the
   // mesh is not up-sampled, even where the faces disagree.
   hio::LoadedPoints F = hio::load_object(t.write("rod.obj", rod_obj(r, len, 63, 0.005, true, false)));
