@@ -15,7 +15,7 @@ slicegrasp_strict(slicegrasp_hostfiles)
 
 # slicegrasp_hostio: mesh / point-cloud loading through assimp, so the tests can
 # link the same loader as the command line.
-add_library(slicegrasp_hostio STATIC mesh_io.cpp mesh_io.hpp io/pointcloud.cpp io/pointcloud.hpp xml_text.hpp
+add_library(slicegrasp_hostio STATIC mesh_io.cpp mesh_io.hpp io/pointcloud.cpp io/pointcloud.hpp io/plural.hpp xml_text.hpp
                                      prepare.cpp prepare.hpp gripper_io.cpp gripper_io.hpp
                                      report.cpp report.hpp render/render.cpp render/render.hpp
                                      scan.cpp scan.hpp complete.cpp complete.hpp)

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/plural.hpp"
 #include "slicegrasp/normals.hpp"
 
 namespace slicegrasp {
@@ -23,11 +24,6 @@ std::string mm(double m) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(m < 0.01 ? 2 : 1) << m * 1e3 << " mm";
   return s.str();
-}
-
-// "1 edge", "2 edges".
-std::string count(std::size_t n, const char* one, const char* many) {
-  return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
 void bounds(const std::vector<double>& xyz, double lo[3], double hi[3]) {
@@ -54,6 +50,12 @@ V3 cross(const V3& a, const V3& b) {
 }
 double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 double norm(const V3& a) { return std::sqrt(dot(a, a)); }
+// (b - a) x (c - a) of triangle t's corners a, b, c: its normal by its
+// winding, of length twice its area.
+V3 triangle_normal2(const std::vector<double>& tri, std::size_t t) {
+  const V3 a = corner(tri, t, 0);
+  return cross(sub(corner(tri, t, 1), a), sub(corner(tri, t, 2), a));
+}
 
 // 95th percentile of the triangles' edge lengths.
 double edge_spacing(const std::vector<double>& tri) {
@@ -85,41 +87,6 @@ struct BitsHash {
   }
 };
 
-// A mesh's triangles as indices of obj's points: 3 per triangle, or kNoFace
-// for each corner of a triangle whose corners are not three distinct points
-// (a corner not found, two coinciding) or whose area is zero or not finite.
-// The key of a point is its coordinates with -0 read as +0 (deduplicate()
-// keeps one of the two).
-constexpr std::size_t kNoFace = static_cast<std::size_t>(-1);
-std::vector<std::size_t> triangle_corners(const LoadedPoints& obj) {
-  const auto key = [](V3 p) {
-    for (double& d : p) d = d == 0.0 ? 0.0 : d;
-    return p;
-  };
-  std::unordered_map<V3, std::size_t, BitsHash> index;
-  index.reserve(obj.count * 2);
-  for (std::size_t i = 0; i < obj.count; ++i) {
-    index.emplace(key({obj.xyz[3 * i], obj.xyz[3 * i + 1], obj.xyz[3 * i + 2]}), i);
-  }
-  const std::size_t nt = obj.triangles.size() / 9;
-  std::vector<std::size_t> v(3 * nt, kNoFace);
-  for (std::size_t t = 0; t < nt; ++t) {
-    std::size_t c[3];
-    bool found = true;
-    for (int k = 0; k < 3 && found; ++k) {
-      const auto it = index.find(key(corner(obj.triangles, t, k)));
-      found = it != index.end();
-      if (found) c[k] = it->second;
-    }
-    if (!found || c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) continue;
-    const V3 a = corner(obj.triangles, t, 0);
-    const double area2 = norm(cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a)));
-    if (!(area2 > 0) || !std::isfinite(area2)) continue;
-    std::copy(c, c + 3, v.begin() + static_cast<std::ptrdiff_t>(3 * t));
-  }
-  return v;
-}
-
 // How a mesh's faces are turned to point outward. Two faces that share an
 // edge no other face has are neighbours; they agree when they traverse that
 // edge in opposite directions. A walk over the neighbours gives each face the
@@ -132,7 +99,10 @@ std::vector<std::size_t> triangle_corners(const LoadedPoints& obj) {
 // centre. An edge of one face makes its surface open: an open surface has two
 // sides and nothing tells which is the object's outside. Edges of more than
 // two faces join none of them (a non-manifold edge, a duplicated triangle).
+constexpr std::size_t kNoFace = static_cast<std::size_t>(-1);
 struct Orientation {
+  std::vector<std::size_t> corners;  ///< 3 per triangle: indices of the points, or kNoFace (not a face)
+  V3 centroid{0, 0, 0};           ///< of the points (the centre of the signed volumes)
   std::vector<signed char> sign;  ///< per triangle: +1, -1, or 0 (not a face)
   std::size_t faces = 0;          ///< triangles of nonzero area whose corners are distinct points
   std::size_t surfaces = 0;       ///< connected sets of neighbouring faces
@@ -158,8 +128,46 @@ std::array<double, 3> centroid(const LoadedPoints& obj) {
   return c;
 }
 
-Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) {
+// Fills o.corners: a mesh's triangles as indices of obj's points, 3 per
+// triangle, or kNoFace for each corner of a triangle whose area is zero or
+// not finite, or whose corners are not three distinct points (counted in
+// o.unmatched). The key of a point is its coordinates with -0 read as +0
+// (deduplicate() keeps one of the two).
+void match_corners(const LoadedPoints& obj, Orientation& o) {
+  const auto key = [](V3 p) {
+    for (double& d : p) d = d == 0.0 ? 0.0 : d;
+    return p;
+  };
+  std::unordered_map<V3, std::size_t, BitsHash> index;
+  index.reserve(obj.count * 2);
+  for (std::size_t i = 0; i < obj.count; ++i) {
+    index.emplace(key({obj.xyz[3 * i], obj.xyz[3 * i + 1], obj.xyz[3 * i + 2]}), i);
+  }
+  const std::size_t nt = obj.triangles.size() / 9;
+  o.corners.assign(3 * nt, kNoFace);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const double area2 = norm(triangle_normal2(obj.triangles, t));
+    if (!(area2 > 0) || !std::isfinite(area2)) continue;
+    std::size_t c[3];
+    bool found = true;
+    for (int k = 0; k < 3 && found; ++k) {
+      const auto it = index.find(key(corner(obj.triangles, t, k)));
+      found = it != index.end();
+      if (found) c[k] = it->second;
+    }
+    if (!found || c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) {
+      ++o.unmatched;
+      continue;
+    }
+    std::copy(c, c + 3, o.corners.begin() + static_cast<std::ptrdiff_t>(3 * t));
+  }
+}
+
+Orientation orient(const LoadedPoints& obj) {
   Orientation o;
+  match_corners(obj, o);
+  o.centroid = centroid(obj);
+  const std::vector<std::size_t>& tc = o.corners;
   const std::size_t nt = tc.size() / 3;
   o.sign.assign(nt, 0);
   // A face on the same three points as an earlier one (either winding) is a
@@ -169,12 +177,7 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
     std::vector<std::pair<std::array<std::size_t, 3>, std::size_t>> tri;
     tri.reserve(nt);
     for (std::size_t t = 0; t < nt; ++t) {
-      if (tc[3 * t] == kNoFace) {
-        const V3 a = corner(obj.triangles, t, 0);
-        const double area2 = norm(cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a)));
-        if (area2 > 0 && std::isfinite(area2)) ++o.unmatched;
-        continue;
-      }
+      if (tc[3 * t] == kNoFace) continue;
       std::array<std::size_t, 3> k{tc[3 * t], tc[3 * t + 1], tc[3 * t + 2]};
       std::sort(k.begin(), k.end());
       tri.push_back({k, t});
@@ -231,7 +234,7 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
     }
     b = e;
   }
-  const V3 c0 = centroid(obj);
+  const V3& c0 = o.centroid;
   std::vector<std::size_t> stack, members;
   for (std::size_t root = 0; root < nt; ++root) {
     if (skip[root] || o.sign[root] != 0) continue;
@@ -286,18 +289,17 @@ Orientation orient(const LoadedPoints& obj, const std::vector<std::size_t>& tc) 
 // Unit normal of every point: the area-weighted mean of the normals of the
 // faces around it, each turned by its sign; a point whose faces cancel
 // points away from the centroid.
-std::vector<double> vertex_normals(const LoadedPoints& obj, const std::vector<std::size_t>& tc,
-                                   const Orientation& o) {
+std::vector<double> vertex_normals(const LoadedPoints& obj, const Orientation& o) {
+  const std::vector<std::size_t>& tc = o.corners;
   std::vector<double> vn(3 * obj.count, 0.0);
   for (std::size_t t = 0; 3 * t < tc.size(); ++t) {
     if (tc[3 * t] == kNoFace) continue;
-    const V3 a = corner(obj.triangles, t, 0);
-    const V3 nrm = cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a));  // |n| = 2 * area
+    const V3 nrm = triangle_normal2(obj.triangles, t);  // |n| = 2 * area
     for (std::size_t c = 0; c < 3; ++c) {
       for (std::size_t k = 0; k < 3; ++k) vn[3 * tc[3 * t + c] + k] += o.sign[t] * nrm[k];
     }
   }
-  const V3 cen = centroid(obj);
+  const V3& cen = o.centroid;
   for (std::size_t i = 0; i < obj.count; ++i) {
     double* n = &vn[3 * i];
     double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
@@ -318,8 +320,7 @@ std::vector<double> vertex_normals(const LoadedPoints& obj, const std::vector<st
 // every point gets a normal: its face's (turned by the face's sign) for a
 // sample, vertex_normals() for a vertex; without, obj.normals is left empty
 // (the core estimates them). Returns the samples added.
-std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, const std::vector<std::size_t>& tc,
-                     const Orientation* orientation) {
+std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, const Orientation* orientation) {
   const std::vector<double>& tri = obj.triangles;
   const std::size_t nt = tri.size() / 9;
   std::mt19937_64 rng(seed);
@@ -328,7 +329,7 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, cons
   const double per_area = 1.0 / (spacing * spacing);
   for (std::size_t t = 0; t < nt; ++t) {
     const V3 a = corner(tri, t, 0), b = corner(tri, t, 1), c = corner(tri, t, 2);
-    const V3 nrm = cross(sub(b, a), sub(c, a));  // |n| = 2 * area
+    const V3 nrm = triangle_normal2(tri, t);  // |n| = 2 * area
     const double len = norm(nrm);
     if (!(len > 0) || !std::isfinite(len)) continue;
     // a copy of an earlier face is not sampled again (a usable orientation has no other faces of sign 0)
@@ -347,7 +348,7 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, cons
     }
   }
   if (orientation != nullptr) {
-    obj.normals = vertex_normals(obj, tc, *orientation);
+    obj.normals = vertex_normals(obj, *orientation);
     obj.normals.insert(obj.normals.end(), sn.begin(), sn.end());
   } else {
     obj.normals.clear();
@@ -466,12 +467,10 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
       up = o.upsample == Upsample::kOn || rep.vertex_spacing_m > o.finger_width;
     }
     if (up || (faces_mode && !file_normals)) {
-      std::vector<std::size_t> tc;
       Orientation ori;
       std::ostringstream why;  // why a mesh's points carry no normals
       if (faces_mode) {
-        tc = triangle_corners(obj);
-        ori = orient(obj, tc);
+        ori = orient(obj);
         rep.faces = ori.faces;
         rep.surfaces = ori.surfaces;
         rep.open_edges = ori.open_edges;
@@ -485,17 +484,17 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
         if (ori.faces == 0) {
           why << "no face has three distinct corners";
         } else if (ori.unmatched > 0) {
-          why << count(ori.unmatched, "triangle has", "triangles have") << " corners that are not among its points";
+          why << count_text(ori.unmatched, "triangle has", "triangles have") << " corners that are not among its points";
         } else if (ori.bare_points > 0) {
-          why << count(ori.bare_points, "of its points is", "of its points are") << " on no face";
+          why << count_text(ori.bare_points, "of its points is", "of its points are") << " on no face";
         } else if (ori.open_edges > 0) {
-          why << "the mesh is open (" << count(ori.open_edges, "edge", "edges") << " of one face only): an open "
+          why << "the mesh is open (" << count_text(ori.open_edges, "edge", "edges") << " of one face only): an open "
               << "surface has two sides, and its faces do not tell which is outside";
         } else if (ori.conflicts > 0) {
-          why << "its faces cannot all be wound alike (" << count(ori.conflicts, "pair", "pairs")
+          why << "its faces cannot all be wound alike (" << count_text(ori.conflicts, "pair", "pairs")
               << " of neighbours disagree whichever way they are turned: a non-orientable surface)";
         } else {
-          why << "its faces do not close it (" << count(ori.unclosed_edges, "edge", "edges")
+          why << "its faces do not close it (" << count_text(ori.unclosed_edges, "edge", "edges")
               << " of three or more faces not traversed equally both ways), so which side is outside is unknown";
         }
       } else {
@@ -505,18 +504,17 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
       const Orientation* with = use_faces ? &ori : nullptr;
       std::ostringstream how;  // how the faces were turned
       if (use_faces) {
-        how << count(ori.surfaces, "closed surface", "closed surfaces");
-        if (ori.shared_edges > 0) how << " (" << count(ori.shared_edges, "edge", "edges") << " of more than two faces)";
+        how << count_text(ori.surfaces, "closed surface", "closed surfaces");
+        if (ori.shared_edges > 0) how << " (" << count_text(ori.shared_edges, "edge", "edges") << " of more than two faces)";
         how << ", " << ori.turned << " of " << ori.faces << " faces turned";
-        if (ori.inward > 0) how << " (" << count(ori.inward, "surface", "surfaces") << " wound inward)";
-        if (ori.copies > 0) how << ", " << count(ori.copies, "copy of a face", "copies of faces") << " left out";
+        if (ori.inward > 0) how << " (" << count_text(ori.inward, "surface", "surfaces") << " wound inward)";
+        if (ori.copies > 0) how << ", " << count_text(ori.copies, "copy of a face", "copies of faces") << " left out";
       }
       if (up) {
         double spacing = o.spacing > 0 ? o.spacing : o.finger_width / 4;
         double area = 0;
         for (std::size_t t = 0; t < obj.triangles.size() / 9; ++t) {
-          const V3 a = corner(obj.triangles, t, 0);
-          area += 0.5 * norm(cross(sub(corner(obj.triangles, t, 1), a), sub(corner(obj.triangles, t, 2), a)));
+          area += 0.5 * norm(triangle_normal2(obj.triangles, t));
         }
         // Keep within half the capacity (so the vertices fit beside), or within
         // kMaxUpsampled when there is no capacity.
@@ -524,7 +522,7 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
                                              : static_cast<double>(kMaxUpsampled);
         if (area / (spacing * spacing) > budget) spacing = std::sqrt(area / budget);
         rep.upsample_spacing_m = spacing;
-        rep.upsampled_added = upsample(obj, spacing, o.seed, tc, with);
+        rep.upsampled_added = upsample(obj, spacing, o.seed, with);
         rep.face_normals = use_faces;
         std::ostringstream s;
         s << "sparse mesh (vertex spacing " << mm(rep.vertex_spacing_m) << ", 95th percentile of "
@@ -535,7 +533,7 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
           << " (--upsample off to keep the vertices only)";
         obj.notes.push_back(s.str());
       } else if (use_faces) {
-        obj.normals = vertex_normals(obj, tc, ori);
+        obj.normals = vertex_normals(obj, ori);
         rep.face_normals = true;
         obj.notes.push_back("normals from the mesh's faces (area-weighted at each of its " + std::to_string(obj.count) +
                             " vertices; " + how.str() + "; --mesh-normals estimate to estimate them from the points)");

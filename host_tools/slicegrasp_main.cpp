@@ -129,6 +129,7 @@
 #include "gripper_io.hpp"
 #include "io/options.hpp"
 #include "io/output_file.hpp"
+#include "io/plural.hpp"
 #include "io/pointcloud.hpp"
 #include "io/same_file.hpp"
 #include "io/shown.hpp"
@@ -249,6 +250,36 @@ CLI::Validator xyz_validator() {
 
 std::string fixed(double v, int prec);
 
+// Where the planned points' normals came from.
+enum class NormalsSource {
+  kContacts,   ///< none: the core estimates one at each contact
+  kFaces,      ///< the mesh's oriented faces (prepare.hpp)
+  kFile,       ///< the file's own
+  kEstimated,  ///< estimated at every point of a cloud before planning
+};
+
+// JSON object.normals.
+const char* to_string(NormalsSource n) {
+  switch (n) {
+    case NormalsSource::kFaces: return "faces";
+    case NormalsSource::kFile: return "file";
+    case NormalsSource::kEstimated: return "estimated";
+    case NormalsSource::kContacts: break;
+  }
+  return "contacts";
+}
+
+// The summary's normals line.
+const char* describe(NormalsSource n) {
+  switch (n) {
+    case NormalsSource::kFaces: return "the mesh's faces' (a vertex: the area-weighted mean of its faces')";
+    case NormalsSource::kFile: return "the file's";
+    case NormalsSource::kEstimated: return "estimated at every point from its nearest points";
+    case NormalsSource::kContacts: break;
+  }
+  return "estimated at each contact from the nearest points";
+}
+
 struct Plan {
   hostio::LoadedPoints loaded;
   double scale = 1.0;
@@ -265,13 +296,8 @@ struct Plan {
   sg::cli::RefineOutput refined;  // the best grasps refined on the mesh (issue #5)
   bool completion_tried = false;  // --viewpoint on a cloud, --complete auto
   hostio::BoxCompletion completion;  // complete.hpp
-  // Where the planned points' normals came from (JSON object.normals).
-  std::string normals_source;
+  NormalsSource normals_source = NormalsSource::kContacts;
 };
-
-std::string count_text(std::size_t n, const char* one, const char* many) {
-  return std::to_string(n) + " " + (n == 1 ? one : many);
-}
 
 // A pool grows with the object's size (1-D: one ring of candidates every 20 mm
 // of length); an object metres long is most often a file in millimetres.
@@ -307,7 +333,7 @@ std::string plan_failure(sg::Status s, const Plan& p, sg::PlannerScratch& st,
     }
     if (s == sg::Status::kDegenerate) {
       return "classification: degenerate object (its " +
-             count_text(n, "point has", "points have") + " no extent)";
+             hostio::count_text(n, "point has", "points have") + " no extent)";
     }
     return "planning failed before the contact search: " + status;
   }
@@ -417,12 +443,7 @@ void print_summary(std::ostream& o, const Plan& p) {
   const std::size_t distinct = L.loaded > 0 ? L.loaded : L.count;
   if (L.raw_vertices > distinct) o << " (" << (L.raw_vertices - distinct) << " duplicates removed)";
   if (distinct != L.count) o << ", " << distinct << " as loaded (see the notes above)";
-  o << "\nnormals     "
-    << (p.normals_source == "faces"       ? "the mesh's faces' (a vertex: the area-weighted mean of its faces')"
-        : p.normals_source == "file"      ? "the file's"
-        : p.normals_source == "estimated" ? "estimated at every point from its nearest points"
-                                          : "estimated at each contact from the nearest points")
-    << "\n";
+  o << "\nnormals     " << describe(p.normals_source) << "\n";
   o << "class       " << sg::to_string(ob.cls)
     << (ob.box_aligned ? " (axes of near-equal eigenvalues turned to the smallest bounding box)" : "") << "\n";
   o << "extents     " << fixed(ext.x() * 1e3, 1) << " x " << fixed(ext.y() * 1e3, 1) << " x "
@@ -540,7 +561,7 @@ Json to_json(const Plan& p) {
   j["scale"] = p.scale;
   Json o;
   o["points"] = ob.num_points;
-  o["normals"] = p.normals_source;
+  o["normals"] = to_string(p.normals_source);
   o["class"] = sg::to_string(ob.cls);
   o["centroid"] = vec(ob.centroid);
   o["axes"] = Json::array({vec(ob.axes.col(0)), vec(ob.axes.col(1)), vec(ob.axes.col(2))});
@@ -762,7 +783,9 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
   prep.mesh_normals = a.mesh_normals == "estimate" ? hostio::MeshNormals::kEstimate : hostio::MeshNormals::kFaces;
   prep.units_given = units_known;
   const hostio::PrepareReport prepared = hostio::prepare(plan.loaded, prep);
-  plan.normals_source = plan.loaded.normals.empty() ? "contacts" : prepared.face_normals ? "faces" : "file";
+  plan.normals_source = plan.loaded.normals.empty() ? NormalsSource::kContacts
+                        : prepared.face_normals     ? NormalsSource::kFaces
+                                                    : NormalsSource::kFile;
   double vp[3];
   const bool have_vp = parse_viewpoint(a.viewpoint, vp);
   if (have_vp) {
@@ -776,7 +799,7 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
     try {
       hostio::estimate_cloud_normals(plan.loaded, storage().octree, have_vp ? vp : nullptr,
                                      plan.params.slice.normal_k);
-      plan.normals_source = "estimated";
+      plan.normals_source = NormalsSource::kEstimated;
     } catch (const std::runtime_error& e) {
       throw hostio::LoadError(file, e.what());
     }
