@@ -37,6 +37,7 @@
 
 #include "slicegrasp/hull6.hpp"
 #include "support/cli_run.hpp"
+#include "support/obj_text.hpp"
 #include "slicegrasp/quality.hpp"
 #include "slicegrasp/wrench.hpp"
 
@@ -1059,39 +1060,6 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
 
 namespace {
 
-// A tube along x, radius r, length len, centred on the origin, as an OBJ:
-// nl + 1 rings of nu vertices, each quad split in two triangles wound
-// outward; open, or with `caps` closed by a fan about a centre vertex at each
-// end. With `cloud`, its ring vertices also go there as an XYZ file.
-void write_tube(const fs::path& obj, double r, double len, int nu, int nl, bool caps = false,
-                const fs::path* cloud = nullptr) {
-  std::ofstream o(obj, std::ios::binary), c;
-  if (cloud != nullptr) c.open(*cloud, std::ios::binary);
-  for (int k = 0; k <= nl; ++k) {
-    for (int j = 0; j < nu; ++j) {
-      const double a = 2 * 3.14159265358979323846 * j / nu;
-      std::ostringstream v;
-      v << -len / 2 + len * k / nl << " " << r * std::cos(a) << " " << r * std::sin(a) << "\n";
-      o << "v " << v.str();
-      if (cloud != nullptr) c << v.str();
-    }
-  }
-  for (int k = 0; k < nl; ++k) {
-    for (int j = 0; j < nu; ++j) {
-      const int a = 1 + k * nu + j, b = 1 + k * nu + (j + 1) % nu;
-      o << "f " << a << " " << b << " " << b + nu << "\nf " << a << " " << b + nu << " " << a + nu << "\n";
-    }
-  }
-  if (caps) {
-    const int c0 = (nl + 1) * nu + 1, c1 = c0 + 1, last = nl * nu;
-    o << "v " << -len / 2 << " 0 0\nv " << len / 2 << " 0 0\n";
-    for (int j = 0; j < nu; ++j) {
-      const int a = 1 + j, b = 1 + (j + 1) % nu;
-      o << "f " << c0 << " " << b << " " << a << "\nf " << c1 << " " << a + last << " " << b + last << "\n";
-    }
-  }
-}
-
 }  // namespace
 
 TEST_CASE("a narrow object is pinched: the pool's twins in the summary and the JSON") {
@@ -1101,7 +1069,7 @@ TEST_CASE("a narrow object is pinched: the pool's twins in the summary and the J
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path obj = dir / "rod.obj";
-  write_tube(obj, 0.015, 0.15, 32, 150);
+  std::ofstream(obj, std::ios::binary) << sgtest::rod_obj(0.015, 0.15, 32, 0.001, false, false);
   const Run t = run({"plan", obj.string(), "--no-refine"});
   INFO("stderr: " << t.err);
   REQUIRE(t.code == 0);
@@ -1127,7 +1095,9 @@ TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path obj = dir / "rod.obj", cloud = dir / "rod.xyz";
-  write_tube(obj, 0.005, 0.2, 63, 40, true, &cloud);
+  const std::string rod = sgtest::rod_obj(0.005, 0.2, 63, 0.005, true, false);
+  std::ofstream(obj, std::ios::binary) << rod;
+  std::ofstream(cloud, std::ios::binary) << sgtest::obj_vertices(rod);
   const Run t = run({"plan", obj.string(), "--no-refine"});
   INFO("stderr: " << t.err);
   REQUIRE(t.code == 0);
@@ -1142,7 +1112,7 @@ TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is
   CHECK(e.at("object").at("normals") == "contacts");
   // Open (no caps), the faces do not tell which side is outside: no normals, as estimate.
   const fs::path open_obj = dir / "open.obj";
-  write_tube(open_obj, 0.005, 0.2, 63, 40);
+  std::ofstream(open_obj, std::ios::binary) << sgtest::rod_obj(0.005, 0.2, 63, 0.005, false, false);
   const Run o = run({"plan", open_obj.string(), "--no-refine", "--json", "-"});
   CHECK(contains(o.err, "the mesh's points carry no normals (the mesh is open (126 edges of one face only)"));
   CHECK(parse_plan(o).at("object").at("normals") == "contacts");
