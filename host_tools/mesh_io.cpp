@@ -23,6 +23,7 @@
 
 #include "io/ascii_case.hpp"
 #include "io/decimal.hpp"
+#include "io/plural.hpp"
 #include "io/same_file.hpp"
 #include "io/shown.hpp"
 
@@ -851,7 +852,7 @@ std::vector<Instance> instances(const aiScene& scene) {
 
 }  // namespace
 
-std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals) {
+std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals, bool mean_normals) {
   const std::size_t n = xyz.size() / 3;
   const bool with_normals = normals != nullptr && normals->size() == xyz.size();
   for (double& v : xyz) {
@@ -876,6 +877,23 @@ std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals) 
   std::vector<bool> keep(n, true);
   for (std::size_t k = 1; k < n; ++k) {
     if (same(recs[k], recs[k - 1])) keep[recs[k].i] = false;
+  }
+  if (with_normals && mean_normals) {
+    for (std::size_t b = 0; b < n;) {
+      std::size_t e = b + 1;
+      while (e < n && same(recs[e], recs[b])) ++e;
+      if (e - b > 1) {
+        double m[3] = {0, 0, 0};
+        for (std::size_t k = b; k < e; ++k) {
+          for (std::size_t c = 0; c < 3; ++c) m[c] += (*normals)[3 * recs[k].i + c];
+        }
+        const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+        if (len > 1e-9) {  // else they cancel: the first one's is kept
+          for (std::size_t c = 0; c < 3; ++c) (*normals)[3 * recs[b].i + c] = m[c] / len;
+        }
+      }
+      b = e;
+    }
   }
   std::size_t w = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -1303,6 +1321,9 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
     throw LoadError(path, std::string("assimp failed: ") + e.what());
   }
 
+  bool file_normals = false;     // the file's vertex normals are read into nrm
+  std::vector<double> nrm;
+  std::size_t bad_normals = 0;  // of them, zero or not finite after the transform
   if (scene == nullptr) {
     std::string err = importer.GetErrorString();
     if (err.empty()) err = "unknown error";
@@ -1339,9 +1360,38 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
                                                    : "no vertices (every mesh is empty)");
     }
     xyz.reserve(3 * total);
+    // The file's vertex normals, from the formats where they are the author's
+    // (OBJ vn, PLY nx ny nz, glTF NORMAL), when every mesh has them. STL's
+    // facet normals are left out: they repeat the winding, and exporters often
+    // write zeros there.
+    const std::string ext = lower_extension(path);
+    std::size_t without = 0;  // meshes (instances) without normals
+    for (const Instance& in : inst) {
+      const aiMesh* mesh = scene->mMeshes[in.mesh];
+      if (mesh != nullptr && mesh->mVertices != nullptr && !mesh->HasNormals()) ++without;
+    }
+    file_normals = (ext == ".obj" || ext == ".ply" || ext == ".gltf" || ext == ".glb") && without < inst.size();
+    if (file_normals && without > 0) {
+      out.notes.push_back(count_text(without, "mesh of the file has", "meshes of the file have") +
+                          " no normals: the file's normals are not used");
+      file_normals = false;
+    }
+    if (file_normals) nrm.reserve(3 * total);
     for (const Instance& in : inst) {
       const aiMesh* mesh = scene->mMeshes[in.mesh];
       if (mesh == nullptr || mesh->mVertices == nullptr) continue;
+      // Normals transform by the inverse transpose (a mirror or an uneven
+      // scale keeps them perpendicular to the faces).
+      aiMatrix3x3 to_world(in.transform);
+      to_world.Inverse().Transpose();
+      for (unsigned v = 0; file_normals && v < mesh->mNumVertices; ++v) {
+        const aiVector3D q = to_world * mesh->mNormals[v];
+        const double n[3] = {static_cast<double>(q.x), static_cast<double>(q.y), static_cast<double>(q.z)};
+        const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        const bool good = std::isfinite(len) && len > 1e-12;
+        if (!good) ++bad_normals;
+        for (const double c : n) nrm.push_back(good ? c / len : 0.0);
+      }
       for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
         const aiVector3D& p = mesh->mVertices[v];
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
@@ -1359,7 +1409,18 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
   }
 
   if (xyz.empty()) throw LoadError(path, "no vertices");
-  out.count = deduplicate(xyz);
+  if (file_normals && bad_normals > 0) {
+    out.notes.push_back(count_text(bad_normals, "vertex has", "vertices have") +
+                        " a zero or non-finite normal in the file: the file's normals are not used");
+    file_normals = false;
+  }
+  if (file_normals) {
+    // Vertices at one position (a flat-shaded corner, a seam) take the mean of their normals.
+    out.count = deduplicate(xyz, &nrm, true);
+    out.normals = std::move(nrm);
+  } else {
+    out.count = deduplicate(xyz);
+  }
   out.xyz = std::move(xyz);
   if (options.max_points != 0 && out.count > options.max_points) {
     throw LoadError(path, with_thousands(out.count) +

@@ -83,9 +83,11 @@ struct LoadedPoints {
   /// With LoadOptions::triangles: 9 coordinates per triangle (three corners,
   /// metres, after the node transforms and the scale, in the file's winding).
   std::vector<double> triangles;
-  /// Outward unit normals, 3 * count, when the file gives them (PLY nx ny nz,
-  /// PCD normal_x..z, XYZ columns 4-6) or the preparation step computed them;
-  /// empty otherwise (the core then estimates a normal at each contact).
+  /// Outward unit normals, 3 * count, when the file gives them (a cloud's PLY
+  /// nx ny nz, PCD normal_x..z, XYZ columns 4-6; a mesh's OBJ vn, PLY nx ny nz
+  /// or glTF NORMAL, for every vertex, turned by the node transforms: see
+  /// load_points()) or the preparation step computed them; empty otherwise
+  /// (the core then estimates a normal at each contact).
   std::vector<double> normals;
   /// What was repaired or changed on the way (dropped invalid points,
   /// down-sampling, up-sampling, unit warnings), one sentence each.
@@ -131,10 +133,14 @@ struct ImporterOpen {
 const ImporterOpen* importer_opened(const std::string& path);
 
 /// Keeps the first of every set of exactly-equal points (-0 == +0), in file
-/// order; `normals` (3 per point, or null / empty) follows the points.
-/// Precondition: every coordinate finite (the loaders refuse others first). Returns
-/// the number of points kept; xyz (and normals) are resized to it.
-std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals = nullptr);
+/// order; `normals` (3 per point, or null / empty) follows the points. The
+/// kept point has the first one's normal, or with `mean_normals` (unit
+/// normals: a mesh's vertices at one position, such as a flat-shaded cube's
+/// corner) the normalised mean of the set's, the first one's where they
+/// cancel. Precondition: every coordinate finite (the loaders refuse others
+/// first). Returns the number of points kept; xyz (and normals) are resized to it.
+std::size_t deduplicate(std::vector<double>& xyz, std::vector<double>* normals = nullptr,
+                        bool mean_normals = false);
 
 /// Throws LoadError unless `path` is an existing, readable, non-empty regular
 /// file whose header (OFF, PLY) declares no more elements than its size holds.

@@ -316,11 +316,37 @@ std::vector<double> vertex_normals(const LoadedPoints& obj, const Orientation& o
   return vn;
 }
 
-// Samples the triangles uniformly by area at `spacing`. With `orientation`,
-// every point gets a normal: its face's (turned by the face's sign) for a
-// sample, vertex_normals() for a vertex; without, obj.normals is left empty
-// (the core estimates them). Returns the samples added.
-std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, const Orientation* orientation) {
+// Per triangle, the sign that turns its winding's normal to the side its
+// corners' file normals (obj.normals) point to, by their sum; 0 for a
+// triangle whose corners are not all points, or whose normals' sum is
+// perpendicular to it (counted in `unsigned_triangles`, with those of zero
+// area left out).
+std::vector<signed char> file_signs(const LoadedPoints& obj, std::size_t& unsigned_triangles) {
+  Orientation o;
+  match_corners(obj, o);
+  const std::size_t nt = obj.triangles.size() / 9;
+  std::vector<signed char> sign(nt, 0);
+  unsigned_triangles = o.unmatched;
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (o.corners[3 * t] == kNoFace) continue;
+    V3 sum{0, 0, 0};
+    for (std::size_t c = 0; c < 3; ++c) {
+      for (std::size_t k = 0; k < 3; ++k) sum[k] += obj.normals[3 * o.corners[3 * t + c] + k];
+    }
+    const double d = dot(triangle_normal2(obj.triangles, t), sum);
+    sign[t] = static_cast<signed char>(d > 0 ? 1 : d < 0 ? -1 : 0);
+    if (sign[t] == 0) ++unsigned_triangles;
+  }
+  return sign;
+}
+
+// Samples the triangles uniformly by area at `spacing`. With `sign` (per
+// triangle: +1 as wound, -1 turned, 0 not sampled), every point gets a
+// normal: its triangle's, turned by its sign, for a sample, and
+// `vertex_nrm` (3 per point) for a vertex; without, obj.normals is left
+// empty (the core estimates them). Returns the samples added.
+std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, const std::vector<signed char>* sign,
+                     std::vector<double> vertex_nrm) {
   const std::vector<double>& tri = obj.triangles;
   const std::size_t nt = tri.size() / 9;
   std::mt19937_64 rng(seed);
@@ -332,9 +358,10 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, cons
     const V3 nrm = triangle_normal2(tri, t);  // |n| = 2 * area
     const double len = norm(nrm);
     if (!(len > 0) || !std::isfinite(len)) continue;
-    // a copy of an earlier face is not sampled again (a usable orientation has no other faces of sign 0)
-    if (orientation != nullptr && orientation->sign[t] == 0) continue;
-    const double sg = orientation != nullptr ? orientation->sign[t] : 1.0;
+    // a copy of an earlier face is not sampled again (a usable orientation has
+    // no other faces of sign 0), nor a face that file normals do not orient
+    if (sign != nullptr && (*sign)[t] == 0) continue;
+    const double sg = sign != nullptr ? (*sign)[t] : 1.0;
     const V3 u{sg * nrm[0] / len, sg * nrm[1] / len, sg * nrm[2] / len};
     const double expected = 0.5 * len * per_area;
     const auto n = static_cast<std::size_t>(std::floor(expected + U(rng)));
@@ -347,14 +374,14 @@ std::size_t upsample(LoadedPoints& obj, double spacing, std::uint64_t seed, cons
       }
     }
   }
-  if (orientation != nullptr) {
-    obj.normals = vertex_normals(obj, *orientation);
+  if (sign != nullptr) {
+    obj.normals = std::move(vertex_nrm);
     obj.normals.insert(obj.normals.end(), sn.begin(), sn.end());
   } else {
     obj.normals.clear();
   }
   obj.xyz.insert(obj.xyz.end(), sx.begin(), sx.end());
-  obj.count = deduplicate(obj.xyz, orientation != nullptr ? &obj.normals : nullptr);
+  obj.count = deduplicate(obj.xyz, sign != nullptr ? &obj.normals : nullptr);
   return sx.size() / 3;
 }
 
@@ -459,17 +486,34 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
   }
 
   if (!obj.triangles.empty()) {
-    const bool file_normals = !obj.normals.empty();
-    const bool faces_mode = o.mesh_normals == MeshNormals::kFaces;
+    const bool have_file = !obj.normals.empty();  // the mesh file's own (load_points())
+    const MeshNormals mode = o.mesh_normals != MeshNormals::kAuto ? o.mesh_normals
+                             : have_file                          ? MeshNormals::kFile
+                                                                  : MeshNormals::kFaces;
+    const bool use_file = mode == MeshNormals::kFile && have_file;
+    const bool faces_mode = mode == MeshNormals::kFaces;
+    if (have_file && !use_file) {
+      obj.normals.clear();
+      obj.notes.push_back(std::string("the file's vertex normals are not used (--mesh-normals ") +
+                          (faces_mode ? "faces" : "estimate") + ")");
+    }
     bool up = false;
     if (o.upsample != Upsample::kOff) {
       rep.vertex_spacing_m = edge_spacing(obj.triangles);
       up = o.upsample == Upsample::kOn || rep.vertex_spacing_m > o.finger_width;
     }
-    if (up || (faces_mode && !file_normals)) {
+    if (use_file && !up) {
+      rep.file_normals = true;
+      obj.notes.push_back("normals from the file (at each of its " + std::to_string(obj.count) +
+                          " vertices; --mesh-normals faces to take them from the faces)");
+    } else if (up || faces_mode || mode == MeshNormals::kFile) {
       Orientation ori;
       std::ostringstream why;  // why a mesh's points carry no normals
-      if (faces_mode) {
+      if (use_file) {
+        // the file's normals orient the samples
+      } else if (mode == MeshNormals::kFile) {
+        why << "--mesh-normals file, and the file gives none";
+      } else if (faces_mode) {
         ori = orient(obj);
         rep.faces = ori.faces;
         rep.surfaces = ori.surfaces;
@@ -501,7 +545,6 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
         why << "--mesh-normals estimate";
       }
       const bool use_faces = faces_mode && ori.usable();
-      const Orientation* with = use_faces ? &ori : nullptr;
       std::ostringstream how;  // how the faces were turned
       if (use_faces) {
         how << count_text(ori.surfaces, "closed surface", "closed surfaces");
@@ -522,15 +565,33 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
                                              : static_cast<double>(kMaxUpsampled);
         if (area / (spacing * spacing) > budget) spacing = std::sqrt(area / budget);
         rep.upsample_spacing_m = spacing;
-        rep.upsampled_added = upsample(obj, spacing, o.seed, with);
+        std::vector<signed char> file_sign;
+        if (use_file) file_sign = file_signs(obj, rep.unsampled_triangles);
+        const std::vector<signed char>* sign = use_faces ? &ori.sign : use_file ? &file_sign : nullptr;
+        std::vector<double> vertex_nrm;
+        if (use_faces) vertex_nrm = vertex_normals(obj, ori);
+        if (use_file) vertex_nrm = obj.normals;
+        rep.upsampled_added = upsample(obj, spacing, o.seed, sign, std::move(vertex_nrm));
         rep.face_normals = use_faces;
+        rep.file_normals = use_file;
         std::ostringstream s;
         s << "sparse mesh (vertex spacing " << mm(rep.vertex_spacing_m) << ", 95th percentile of "
           << "the edges; finger width " << mm(o.finger_width) << "): up-sampled with "
-          << rep.upsampled_added << " points on the triangles at " << mm(spacing) << " spacing, "
-          << (use_faces ? "with face normals (" + how.str() + ")"
-                        : "without normals (" + why.str() + "; the planner estimates them from the points)")
-          << " (--upsample off to keep the vertices only)";
+          << rep.upsampled_added << " points on the triangles at " << mm(spacing) << " spacing, ";
+        if (use_file) {
+          s << "with the file's normals (a vertex its own, a sample its triangle's, turned to the side its "
+               "corners' normals point to";
+          if (rep.unsampled_triangles > 0) {
+            s << "; " << count_text(rep.unsampled_triangles, "triangle", "triangles")
+              << " not sampled: corners not among the points, or normals that do not tell a side";
+          }
+          s << ")";
+        } else if (use_faces) {
+          s << "with face normals (" + how.str() + ")";
+        } else {
+          s << "without normals (" + why.str() + "; the planner estimates them from the points)";
+        }
+        s << " (--upsample off to keep the vertices only)";
         obj.notes.push_back(s.str());
       } else if (use_faces) {
         obj.normals = vertex_normals(obj, ori);

@@ -23,23 +23,34 @@ namespace hostio {
 
 enum class Upsample { kAuto, kOn, kOff };
 
-/// Where a mesh's points get their normals (the loader reads no mesh file's
-/// own vertex normals). kFaces: from the faces (an up-sampled point its
-/// triangle's normal, a vertex the area-weighted mean of its faces'). Each
-/// surface (faces joined across edges of exactly two faces) is wound alike,
-/// turning faces that disagree with their neighbours, then turned whole when
-/// the volume it encloses is negative. A face on the same three points as an
-/// earlier one is left out. Only when the oriented faces close every surface
-/// (each edge traversed as often one way as the other), no two neighbours
-/// disagree, and every point is on a face; else as
-/// kEstimate, with a note that says why (an open surface has two sides, and
-/// its faces do not tell which is outside). kEstimate: the points carry
-/// none, and the core estimates a normal at each contact (PCA of the
-/// nearest points, turned toward the link; slicing.hpp). PCA of a mesh's
-/// vertices fails where they are spaced unevenly: on rings 5 mm apart with
-/// 0.5 mm between their vertices, the nearest 12 lie on one ring, nearly on
-/// a line, and their normal can point along the axis.
-enum class MeshNormals { kFaces, kEstimate };
+/// Where a mesh's points get their normals.
+///
+/// kFile: the file's own vertex normals (load_points() reads them from OBJ
+/// vn, PLY nx ny nz and glTF NORMAL when every vertex has one; they are
+/// trusted as given, as a cloud's are). An up-sampled point takes its
+/// triangle's normal, turned to the side its corners' file normals point
+/// to. Without file normals, as kEstimate.
+///
+/// kFaces: from the faces (an up-sampled point its triangle's normal, a
+/// vertex the area-weighted mean of its faces'); the file's normals, if any,
+/// are dropped. Each surface (faces joined across edges of exactly two
+/// faces) is wound alike, turning faces that disagree with their
+/// neighbours, then turned whole when the volume it encloses is negative. A
+/// face on the same three points as an earlier one is left out. Only when
+/// the oriented faces close every surface (each edge traversed as often one
+/// way as the other), no two neighbours disagree, and every point is on a
+/// face; else as kEstimate, with a note that says why (an open surface has
+/// two sides, and its faces do not tell which is outside).
+///
+/// kAuto (the default): kFile when the file gives normals, else kFaces.
+///
+/// kEstimate: the points carry none (the file's are dropped), and the core
+/// estimates a normal at each contact (PCA of the nearest points, turned
+/// toward the link; slicing.hpp). PCA of a mesh's vertices fails where they
+/// are spaced unevenly: on rings 5 mm apart with 0.5 mm between their
+/// vertices, the nearest 12 lie on one ring, nearly on a line, and their
+/// normal can point along the axis.
+enum class MeshNormals { kAuto, kFile, kFaces, kEstimate };
 
 struct PrepareOptions {
   /// Most points the planner takes (kMaxPoints); more are down-sampled with a
@@ -58,10 +69,8 @@ struct PrepareOptions {
   /// The user named the units (--units / --scale): the size check then only
   /// warns about objects that are implausible in those units.
   bool units_given = false;
-  /// Normals of a mesh's points (up-sampled or not). Normals the points
-  /// already carry are kept unless the mesh is up-sampled (then the faces'
-  /// replace them, or with kEstimate or unusable faces none remain).
-  MeshNormals mesh_normals = MeshNormals::kFaces;
+  /// Normals of a mesh's points (up-sampled or not); see MeshNormals.
+  MeshNormals mesh_normals = MeshNormals::kAuto;
   std::uint64_t seed = 20261213;
 };
 
@@ -75,7 +84,7 @@ struct PrepareReport {
   double voxel_m = 0;
   bool unit_warning = false;
   /// How a mesh's faces were oriented, when prepare() looked (MeshNormals::kFaces,
-  /// and an up-sampled mesh or one whose points had no normals): triangles
+  /// or kAuto without file normals): triangles
   /// of nonzero area whose corners are distinct points, copies of an earlier
   /// face left out; surfaces (connected sets of faces joined across edges of
   /// exactly two faces); edges of one face only; pairs of neighbouring faces
@@ -88,6 +97,11 @@ struct PrepareReport {
   std::size_t faces_turned = 0, inward_surfaces = 0, bare_points = 0, shared_edges = 0, unclosed_edges = 0;
   /// The points' normals came from the mesh's faces.
   bool face_normals = false;
+  /// The points' normals are the mesh file's (kFile, or kAuto with file
+  /// normals); up-sampled triangles whose corners are not all points (and
+  /// so have no file normals to follow) are not sampled, and counted here.
+  bool file_normals = false;
+  std::size_t unsampled_triangles = 0;
 };
 
 /// Sizes of an object this tool treats as plausible in metres: a longest

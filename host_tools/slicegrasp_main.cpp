@@ -8,7 +8,7 @@
 //                        [--edge-angle DEG]
 //                        [--viewpoint X,Y,Z] [--complete auto|off]
 //                        [--upsample auto|on|off] [--spacing M]
-//                        [--mesh-normals faces|estimate]
+//                        [--mesh-normals auto|file|faces|estimate]
 //                        [--json OUT | --jsonl OUT] [--shard I/N] [--render DIR]
 //   slicegrasp report FILES... [--csv OUT] [--markdown OUT] [--jsonl OUT] [--shard I/N]
 //   slicegrasp gripper --print-default | --check FILE.json
@@ -219,7 +219,7 @@ struct PlanArgs {
   bool exact_quality = false;
   std::string viewpoint;        // "x,y,z" in metres (object frame), or empty
   std::string upsample = "auto";
-  std::string mesh_normals = "faces";
+  std::string mesh_normals = "auto";
   std::string complete = "auto"; // box completion of a single-view cloud (complete.hpp)
   double spacing = 0;
   bool no_refine = false;
@@ -780,7 +780,10 @@ void plan_file(const PlanArgs& a, const std::string& file, bool units_known, Pla
                   : a.upsample == "off" ? hostio::Upsample::kOff
                                         : hostio::Upsample::kAuto;
   prep.spacing = a.spacing;
-  prep.mesh_normals = a.mesh_normals == "estimate" ? hostio::MeshNormals::kEstimate : hostio::MeshNormals::kFaces;
+  prep.mesh_normals = a.mesh_normals == "file"       ? hostio::MeshNormals::kFile
+                       : a.mesh_normals == "faces"    ? hostio::MeshNormals::kFaces
+                       : a.mesh_normals == "estimate" ? hostio::MeshNormals::kEstimate
+                                                      : hostio::MeshNormals::kAuto;
   prep.units_given = units_known;
   const hostio::PrepareReport prepared = hostio::prepare(plan.loaded, prep);
   plan.normals_source = plan.loaded.normals.empty() ? NormalsSource::kContacts
@@ -1210,7 +1213,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "off"}))
       ->type_name("MODE");
   plan->add_option("--upsample", pa.upsample,
-                   "Sample points on a mesh's triangles (with face normals, see --mesh-normals): 'auto' "
+                   "Sample points on a mesh's triangles (with normals, see --mesh-normals): 'auto' "
                    "(default: when the vertex spacing exceeds the finger width), 'on' or 'off'")
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->type_name("MODE");
@@ -1220,11 +1223,13 @@ int main(int argc, char** argv) {
       ->check(hostio::number_in(0.0, hostio::kMaxExtent, true, "up-sampling spacing, metres, the widest object accepted"))
       ->type_name("M");
   plan->add_option("--mesh-normals", pa.mesh_normals,
-                   "Normals of a mesh's points: 'faces' (default) takes them from the faces (a vertex: the "
-                   "area-weighted mean of its faces'), each surface wound alike and turned outward, when every "
-                   "surface is closed and orientable; 'estimate' leaves the points without normals, and the "
-                   "planner estimates one at each contact from the 12 nearest points")
-      ->check(CLI::IsMember({"faces", "estimate"}))
+                   "Normals of a mesh's points: 'file' takes the file's own vertex normals (OBJ vn, PLY "
+                   "nx ny nz, glTF NORMAL; not STL's facet normals) as given; 'faces' takes them from the faces "
+                   "(a vertex: the area-weighted mean of its faces'), each surface wound alike and turned "
+                   "outward, when every surface is closed and orientable; 'auto' (default) is 'file' when the "
+                   "file gives normals for every vertex, else 'faces'; 'estimate' leaves the points without "
+                   "normals, and the planner estimates one at each contact from the 12 nearest points")
+      ->check(CLI::IsMember({"auto", "file", "faces", "estimate"}))
       ->type_name("MODE");
   plan->add_option("--json", pa.json_out,
                    std::string("Also write the plan as JSON (schema ") + kSchema +

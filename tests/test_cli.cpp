@@ -18,6 +18,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -1116,6 +1117,23 @@ TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is
   const Run o = run({"plan", open_obj.string(), "--no-refine", "--json", "-"});
   CHECK(contains(o.err, "the mesh's points carry no normals (the mesh is open (126 edges of one face only)"));
   CHECK(parse_plan(o).at("object").at("normals") == "contacts");
+  // The same open rod with radial vertex normals in the file: they tell the
+  // outside, and it is grasped (with the per-contact estimates it was not:
+  // 0 found, 10 force closure of 240, measured).
+  const fs::path vn_obj = dir / "open_vn.obj";
+  std::ofstream(vn_obj, std::ios::binary) << sgtest::with_vertex_normals(
+      sgtest::rod_obj(0.005, 0.2, 63, 0.005, false, false), [](double x, double y, double) {
+        const double h = std::hypot(x, y);
+        return std::array<double, 3>{x / h, y / h, 0.0};
+      });
+  const Json fj = parse_plan(run({"plan", vn_obj.string(), "--no-refine", "--json", "-"}));
+  CHECK(fj.at("object").at("normals") == "file");
+  CHECK(fj.at("summary").at("found").get<std::size_t>() > 0);
+  CHECK(parse_plan(run({"plan", vn_obj.string(), "--no-refine", "--json", "-", "--mesh-normals", "file"}))
+            .at("object").at("normals") == "file");
+  const Run faces = run({"plan", vn_obj.string(), "--no-refine", "--json", "-", "--mesh-normals", "faces"});
+  CHECK(contains(faces.err, "the file's vertex normals are not used (--mesh-normals faces)"));
+  CHECK(parse_plan(faces).at("object").at("normals") == "contacts");  // open: the faces cannot tell
   const Run bad = run({"plan", obj.string(), "--mesh-normals", "vertex"});
   CHECK(bad.code == 2);
   CHECK(contains(bad.err, "--mesh-normals"));

@@ -868,6 +868,218 @@ TEST_CASE("normals of a cloud: toward the viewpoint when given, else away from t
   }
 }
 
+TEST_CASE("mesh normals: a mesh file's own vertex normals are read and used as given; --mesh-normals chooses") {
+  TempDir t;
+  const double r = 0.005, len = 0.2;
+  const auto radial = [](double x, double y, double z) {  // +-z at a cap's centre
+    const double h = std::hypot(x, y);
+    return h > 0 ? std::array<double, 3>{x / h, y / h, 0.0} : std::array<double, 3>{0.0, 0.0, z > 0 ? 1.0 : -1.0};
+  };
+  const auto inward = [&](double x, double y, double z) {
+    std::array<double, 3> n = radial(x, y, z);
+    for (double& c : n) c = -c;
+    return n;
+  };
+  // An open rod, whose faces cannot tell its outside: the file's radial normals do.
+  const std::string open = t.write("open.obj", sgtest::with_vertex_normals(rod_obj(r, len, 63, 0.005, false, false), radial));
+  hio::LoadedPoints L = hio::load_object(open);
+  REQUIRE(L.count == 41 * 63u);
+  CHECK(worst_rod_normal(L, r, len) < 1e-4);  // the file's, to float rounding
+  hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});  // auto: the file's
+  CHECK(rep.file_normals);
+  CHECK_FALSE(rep.face_normals);
+  CHECK(rep.faces == 0);  // the faces are not looked at
+  CHECK(worst_rod_normal(L, r, len) < 1e-4);
+  CHECK(contains(L.notes.back(), "normals from the file (at each of its 2583 vertices"));
+  for (const auto mode : {hio::MeshNormals::kFaces, hio::MeshNormals::kEstimate}) {
+    hio::LoadedPoints M = hio::load_object(open);
+    hio::PrepareOptions po;
+    po.mesh_normals = mode;
+    const hio::PrepareReport rm = hio::prepare(M, po);
+    CHECK_FALSE(rm.file_normals);
+    CHECK(M.normals.empty());  // faces: open, so none; estimate: none
+    const bool faces = mode == hio::MeshNormals::kFaces;
+    CHECK(contains(M.notes.front(), std::string("the file's vertex normals are not used (--mesh-normals ") +
+                                        (faces ? "faces)" : "estimate)")));
+    CHECK(M.notes.size() == (faces ? 2u : 1u));
+    if (faces) CHECK(contains(M.notes.back(), "the mesh is open (126 edges of one face only)"));
+  }
+  // A closed rod whose file normals point inward: kept as given (auto, file);
+  // the faces turn it outward.
+  const std::string in = t.write("in.obj", sgtest::with_vertex_normals(rod_obj(r, len, 63, 0.005, true, false), inward));
+  for (const auto mode : {hio::MeshNormals::kAuto, hio::MeshNormals::kFile, hio::MeshNormals::kFaces}) {
+    hio::LoadedPoints M = hio::load_object(in);
+    hio::PrepareOptions po;
+    po.mesh_normals = mode;
+    const hio::PrepareReport rm = hio::prepare(M, po);
+    const bool faces = mode == hio::MeshNormals::kFaces;
+    CHECK(rm.face_normals == faces);
+    CHECK(rm.file_normals == !faces);
+    if (!faces) {
+      for (double& c : M.normals) c = -c;
+    }
+    CHECK(worst_rod_normal(M, r, len) < 0.01);
+  }
+  // --mesh-normals file on a mesh without normals: none, and the note says so.
+  hio::LoadedPoints N = hio::load_object(t.write("plain.obj", rod_obj(r, len, 63, 0.005, true, false)));
+  REQUIRE(N.normals.empty());
+  hio::PrepareOptions po;
+  po.mesh_normals = hio::MeshNormals::kFile;
+  CHECK_FALSE(hio::prepare(N, po).file_normals);
+  CHECK(N.normals.empty());
+  CHECK(contains(N.notes.back(), "carry no normals (--mesh-normals file, and the file gives none)"));
+}
+
+TEST_CASE("mesh normals: a flat-shaded cube's corners take the mean of their faces'; samples follow the file's side") {
+  // A 100 mm cube, every triangle wound inward, with one outward normal per
+  // face (OBJ "f a//n"): at a corner three vertices of three normals merge.
+  const double h = 0.05;
+  std::ostringstream s;
+  for (int i = 0; i < 8; ++i) s << "v " << (i & 1 ? h : -h) << " " << (i & 2 ? h : -h) << " " << (i & 4 ? h : -h) << "\n";
+  s << "vn -1 0 0\nvn 1 0 0\nvn 0 -1 0\nvn 0 1 0\nvn 0 0 -1\nvn 0 0 1\n";
+  // each face: its 4 corners (1-based) in outward order, and its normal
+  const int quads[6][5] = {{1, 5, 7, 3, 1}, {2, 4, 8, 6, 2}, {1, 2, 6, 5, 3},
+                           {3, 7, 8, 4, 4}, {1, 3, 4, 2, 5}, {5, 6, 8, 7, 6}};
+  std::string text = s.str();
+  const auto faces = [&] {
+    std::ostringstream f;
+    for (const auto& q : quads) {  // inward: the outward order reversed
+      f << "f " << q[2] << "//" << q[4] << " " << q[1] << "//" << q[4] << " " << q[0] << "//" << q[4] << "\n";
+      f << "f " << q[3] << "//" << q[4] << " " << q[2] << "//" << q[4] << " " << q[0] << "//" << q[4] << "\n";
+    }
+    return f.str();
+  };
+  TempDir t;
+  const std::string path = t.write("cube.obj", text + faces());
+  hio::LoadedPoints L = hio::load_object(path);
+  REQUIRE(L.count == 8);
+  REQUIRE(L.normals.size() == 24);
+  for (std::size_t i = 0; i < 8; ++i) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      CHECK(L.normals[3 * i + k] == doctest::Approx((L.xyz[3 * i + k] > 0 ? 1 : -1) / std::sqrt(3.0)).epsilon(1e-12));
+    }
+  }
+  // 100 mm edges: up-sampled; each sample takes its triangle's normal, turned
+  // to where its corners' normals point (outward, against the winding).
+  const hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});
+  CHECK(rep.file_normals);
+  CHECK(rep.unsampled_triangles == 0);
+  REQUIRE(rep.upsampled_added > 1000);
+  REQUIRE(L.normals.size() == 3 * L.count);
+  CHECK(contains(L.notes.back(), "with the file's normals"));
+  std::size_t on_face = 0;
+  for (std::size_t i = 0; i < L.count; ++i) {
+    const double* p = &L.xyz[3 * i];
+    const double* n = &L.normals[3 * i];
+    int axis = -1, at = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(std::abs(p[k]) - h) < 1e-7) {
+        axis = k;
+        ++at;
+      }
+    }
+    REQUIRE(at >= 1);
+    if (at > 1) continue;  // a vertex or a point on an edge
+    ++on_face;
+    for (int k = 0; k < 3; ++k) {
+      const double want = k == axis ? (p[k] > 0 ? 1.0 : -1.0) : 0.0;
+      REQUIRE(n[k] == doctest::Approx(want).epsilon(1e-12));
+    }
+  }
+  CHECK(on_face == rep.upsampled_added);
+  // A zero normal no face refers to is no vertex's; one that the +z face's
+  // 4 corners refer to means the file's are not used, and the faces give them.
+  hio::LoadedPoints Z = hio::load_object(t.write("zero.obj", text + "vn 0 0 0\n" + faces()));
+  CHECK(Z.normals.size() == 24);
+  std::string bad = text + faces();
+  bad.replace(bad.find("vn 0 0 1"), 8, "vn 0 0 0");
+  hio::LoadedPoints B = hio::load_object(t.write("bad.obj", bad));
+  CHECK(B.normals.empty());
+  CHECK(contains(B.notes.back(), "4 vertices have a zero or non-finite normal in the file: the file's normals are not used"));
+  CHECK(hio::prepare(B, hio::PrepareOptions{}).face_normals);
+  // STL's facet normals are not read: here all inward, against the outward winding.
+  std::ostringstream stl;
+  stl << "solid c\n";
+  for (const auto& q : quads) {
+    const int axis = (q[4] - 1) / 2, out = (q[4] - 1) % 2 == 1 ? 1 : -1;
+    for (const int tri : {0, 1}) {
+      const int v[3] = {q[0], q[1 + tri], q[2 + tri]};  // outward winding
+      stl << "facet normal";
+      for (int k = 0; k < 3; ++k) stl << " " << (k == axis ? -out : 0);
+      stl << "\nouter loop\n";
+      for (const int c : v) {
+        const int i = c - 1;
+        stl << "vertex " << (i & 1 ? h : -h) << " " << (i & 2 ? h : -h) << " " << (i & 4 ? h : -h) << "\n";
+      }
+      stl << "endloop\nendfacet\n";
+    }
+  }
+  stl << "endsolid c\n";
+  hio::LoadedPoints S = hio::load_object(t.write("cube.stl", stl.str()));
+  CHECK(S.count == 8);
+  CHECK(S.normals.empty());
+  const hio::PrepareReport rs = hio::prepare(S, hio::PrepareOptions{});
+  CHECK(rs.face_normals);
+  CHECK(rs.faces_turned == 0);
+}
+
+TEST_CASE("mesh normals: a glTF's normals follow its node transforms by the inverse transpose") {
+  // One triangle, (0,0,0) (0.1,-0.1,0) (0,0,0.1), with the file normal
+  // (1,1,0)/sqrt2 at each corner, placed twice: scaled by (2,1,1), where its
+  // normal becomes (1,2,0)/sqrt5 (the scaled triangle's own; scaling the
+  // normal itself would give (2,1,0)/sqrt5), and mirrored in x and moved 1 m,
+  // where it becomes (-1,1,0)/sqrt2.
+  const float data[18] = {0, 0, 0, 0.1f, -0.1f, 0, 0, 0, 0.1f, 0.70710678f, 0.70710678f, 0,
+                          0.70710678f, 0.70710678f, 0, 0.70710678f, 0.70710678f, 0};
+  unsigned char bytes[sizeof data];
+  std::memcpy(bytes, data, sizeof data);
+  static const char* const kB64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string b64;
+  for (std::size_t i = 0; i < sizeof bytes; i += 3) {  // 72 bytes: no padding
+    const unsigned v = static_cast<unsigned>(bytes[i]) << 16 | static_cast<unsigned>(bytes[i + 1]) << 8 | bytes[i + 2];
+    for (int k = 3; k >= 0; --k) b64 += kB64[(v >> (6 * k)) & 63u];
+  }
+  const std::string gltf =
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],)"
+      R"("nodes":[{"mesh":0,"matrix":[2,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1]},)"
+      R"({"mesh":0,"matrix":[-1,0,0,0,0,1,0,0,0,0,1,0,1,0,0,1]}],)"
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1}}]}],)"
+      R"("buffers":[{"byteLength":72,"uri":"data:application/octet-stream;base64,)" + b64 + R"("}],)"
+      R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":36}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,-0.1,0],"max":[0.1,0,0.1]},)"
+      R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3"}]})";
+  TempDir t;
+  const hio::LoadedPoints L = hio::load_object(t.write("two.gltf", gltf));
+  REQUIRE(L.count == 6);
+  REQUIRE(L.normals.size() == 18);
+  std::size_t scaled = 0, mirrored = 0;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double* n = &L.normals[3 * i];
+    const bool mirror = L.xyz[3 * i] > 0.5;  // the mirrored copy is moved 1 m along x
+    const double want[3] = {mirror ? -1 / std::sqrt(2.0) : 1 / std::sqrt(5.0),
+                            mirror ? 1 / std::sqrt(2.0) : 2 / std::sqrt(5.0), 0};
+    for (int k = 0; k < 3; ++k) CHECK(n[k] == doctest::Approx(want[k]).epsilon(1e-6));
+    ++(mirror ? mirrored : scaled);
+  }
+  CHECK(scaled == 3);
+  CHECK(mirrored == 3);
+  // and each stays perpendicular to its transformed triangle
+  REQUIRE(L.triangles.size() == 18);
+  for (std::size_t tri = 0; tri < 2; ++tri) {
+    const double* a = &L.triangles[9 * tri];
+    const double u[3] = {a[3] - a[0], a[4] - a[1], a[5] - a[2]}, v[3] = {a[6] - a[0], a[7] - a[1], a[8] - a[2]};
+    const double c[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    const bool mirror = a[0] > 0.5;
+    const double* n = nullptr;
+    for (std::size_t i = 0; i < 6; ++i) {
+      if ((L.xyz[3 * i] > 0.5) == mirror) n = &L.normals[3 * i];
+    }
+    REQUIRE(n != nullptr);
+    CHECK(std::abs(c[0] * n[0] + c[1] * n[1] + c[2] * n[2]) / len == doctest::Approx(1.0).epsilon(1e-6));
+  }
+}
+
 TEST_CASE("units: an object metres long or sub-millimetre gets a warning naming --units") {
   hio::LoadedPoints big = hio::load_object(kSource + "/data/bottle.obj", hio::LoadOptions{1000.0});
   const hio::PrepareReport r = hio::prepare(big, hio::PrepareOptions{});

@@ -2,6 +2,7 @@
 // tests that plan or load files.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -45,6 +46,35 @@ inline std::string rod_obj(double r, double len, int n, double dz, bool caps, bo
     }
   }
   return s.str();
+}
+
+/// OBJ text with a vertex normal for every vertex: a "vn" line of
+/// normal(x, y, z) after each "v x y z" line, and each face's vertex
+/// references "a" as "a//a".
+template <class Normal>
+std::string with_vertex_normals(const std::string& obj, Normal normal) {
+  std::istringstream in(obj);
+  std::ostringstream out;
+  out.precision(17);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream w(line);
+    std::string word;
+    w >> word;
+    if (word == "v") {
+      double x = 0, y = 0, z = 0;
+      w >> x >> y >> z;
+      const auto n = normal(x, y, z);
+      out << line << "\nvn " << n[0] << " " << n[1] << " " << n[2] << "\n";
+    } else if (word == "f") {
+      out << "f";
+      while (w >> word) out << " " << word << "//" << word;
+      out << "\n";
+    } else {
+      out << line << "\n";
+    }
+  }
+  return out.str();
 }
 
 /// The vertices of OBJ text (its "v x y z" lines) as an XYZ point cloud.
