@@ -1365,15 +1365,27 @@ LoadedPoints load_points(const std::string& path, const LoadOptions& options) {
     // facet normals are left out: they repeat the winding, and exporters often
     // write zeros there.
     const std::string ext = lower_extension(path);
-    std::size_t without = 0;  // meshes (instances) without normals
+    std::vector<bool> seen(scene->mNumMeshes, false);
+    std::size_t with = 0, without = 0;  // distinct meshes with and without normals
+    std::size_t singular = 0;           // instances whose node transform has no inverse
     for (const Instance& in : inst) {
       const aiMesh* mesh = scene->mMeshes[in.mesh];
-      if (mesh != nullptr && mesh->mVertices != nullptr && !mesh->HasNormals()) ++without;
+      if (mesh == nullptr || mesh->mVertices == nullptr) continue;
+      const double det = static_cast<double>(aiMatrix3x3(in.transform).Determinant());
+      if (!(std::abs(det) > 0) || !std::isfinite(det)) ++singular;
+      if (seen[in.mesh]) continue;
+      seen[in.mesh] = true;
+      ++(mesh->HasNormals() ? with : without);
     }
-    file_normals = (ext == ".obj" || ext == ".ply" || ext == ".gltf" || ext == ".glb") && without < inst.size();
+    file_normals = (ext == ".obj" || ext == ".ply" || ext == ".gltf" || ext == ".glb") && with > 0;
     if (file_normals && without > 0) {
       out.notes.push_back(count_text(without, "mesh of the file has", "meshes of the file have") +
                           " no normals: the file's normals are not used");
+      file_normals = false;
+    } else if (file_normals && singular > 0) {
+      out.notes.push_back(count_text(singular, "instance of a mesh is", "instances of meshes are") +
+                          " placed by a singular node transform (a scale of 0), which normals cannot follow: "
+                          "the file's normals are not used");
       file_normals = false;
     }
     if (file_normals) nrm.reserve(3 * total);

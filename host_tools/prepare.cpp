@@ -512,7 +512,7 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
       if (use_file) {
         // the file's normals orient the samples
       } else if (mode == MeshNormals::kFile) {
-        why << "--mesh-normals file, and the file gives none";
+        why << "--mesh-normals file, and no usable vertex normals were read from the file";
       } else if (faces_mode) {
         ori = orient(obj);
         rep.faces = ori.faces;
@@ -535,8 +535,8 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
           why << "the mesh is open (" << count_text(ori.open_edges, "edge", "edges") << " of one face only): an open "
               << "surface has two sides, and its faces do not tell which is outside";
         } else if (ori.conflicts > 0) {
-          why << "its faces cannot all be wound alike (" << count_text(ori.conflicts, "pair", "pairs")
-              << " of neighbours disagree whichever way they are turned: a non-orientable surface)";
+          why << "its faces cannot all be wound alike (a non-orientable surface: wound from one face, "
+              << count_text(ori.conflicts, "pair", "pairs") << " of neighbours disagree)";
         } else {
           why << "its faces do not close it (" << count_text(ori.unclosed_edges, "edge", "edges")
               << " of three or more faces not traversed equally both ways), so which side is outside is unknown";

@@ -23,7 +23,9 @@ namespace hostio {
 
 enum class Upsample { kAuto, kOn, kOff };
 
-/// Where a mesh's points get their normals.
+/// Where a mesh's points get their normals. Only meshes (files with
+/// triangles): a point cloud's own normals are always kept, also one read
+/// through assimp (an OBJ of points with vn).
 ///
 /// kFile: the file's own vertex normals (load_points() reads them from OBJ
 /// vn, PLY nx ny nz and glTF NORMAL when every vertex has one; they are
@@ -88,7 +90,9 @@ struct PrepareReport {
   /// of nonzero area whose corners are distinct points, copies of an earlier
   /// face left out; surfaces (connected sets of faces joined across edges of
   /// exactly two faces); edges of one face only; pairs of neighbouring faces
-  /// that cannot agree whichever way they are turned; faces turned against
+  /// that disagree once the faces are wound from the first face of their
+  /// surface (none on an orientable surface; how many on a non-orientable one
+  /// depends on the walk); faces turned against
   /// their file's winding, and surfaces most of whose faces were; points on
   /// no face; edges of more than two faces (which join none); edges the
   /// oriented faces do not traverse equally both ways (the surface is not
@@ -98,8 +102,10 @@ struct PrepareReport {
   /// The points' normals came from the mesh's faces.
   bool face_normals = false;
   /// The points' normals are the mesh file's (kFile, or kAuto with file
-  /// normals); up-sampled triangles whose corners are not all points (and
-  /// so have no file normals to follow) are not sampled, and counted here.
+  /// normals). Up-sampled triangles whose corners are not all points (and so
+  /// have no file normals to follow), or whose corners' normals sum to a
+  /// vector in their plane (no side to follow), are not sampled, and are
+  /// counted here.
   bool file_normals = false;
   std::size_t unsampled_triangles = 0;
 };

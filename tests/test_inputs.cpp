@@ -205,6 +205,36 @@ std::string moebius_obj(double R, double w, int n) {
   }
   return s.str();
 }
+// A Klein bottle, in the figure-8 immersion of radius R and tube size a, as nu x nv quads
+// (two triangles each): closed (every edge has two faces) and non-orientable.
+// Going once round u turns v into -v, so the last column of quads joins the
+// first one reversed. nv odd keeps the grid off v = pi, where the figure 8
+// crosses itself at v = 0's points (two vertices would coincide).
+std::string klein_obj(double R, double a, int nu, int nv) {
+  std::ostringstream s;
+  s.precision(17);
+  for (int i = 0; i < nu; ++i) {
+    const double u = 2 * 3.14159265358979323846 * i / nu;
+    for (int j = 0; j < nv; ++j) {
+      const double v = 2 * 3.14159265358979323846 * j / nv;
+      const double w = R + a * (std::cos(u / 2) * std::sin(v) - std::sin(u / 2) * std::sin(2 * v));
+      s << "v " << w * std::cos(u) << " " << w * std::sin(u) << " "
+        << a * (std::sin(u / 2) * std::sin(v) + std::cos(u / 2) * std::sin(2 * v)) << "\n";
+    }
+  }
+  const auto id = [&](int i, int j) {
+    if (i == nu) return 1 + ((nv - j) % nv);  // across the seam: v -> -v
+    return 1 + i * nv + j % nv;
+  };
+  for (int i = 0; i < nu; ++i) {
+    for (int j = 0; j < nv; ++j) {
+      const int p = id(i, j), q = id(i + 1, j), r = id(i + 1, j + 1), o = id(i, j + 1);
+      s << "f " << p << " " << q << " " << r << "\nf " << p << " " << r << " " << o << "\n";
+    }
+  }
+  return s.str();
+}
+
 // Largest angle, degrees, between a rod vertex's normal and the rod's true
 // normal there: radial on the side, +-z at a cap's centre; for the rod whose
 // axis is at x = x0. Vertices on a cap's rim (a 90-degree edge) are skipped.
@@ -822,6 +852,20 @@ TEST_CASE("mesh normals: faces against their neighbours and shells wound inward 
   CHECK_FALSE(rep.face_normals);
   CHECK(M.normals.empty());
   CHECK(contains(M.notes.back(), "the mesh is open (80 edges of one face only)"));
+  // A Klein bottle: closed, but its faces cannot all agree.
+  hio::LoadedPoints K = hio::load_object(t.write("klein.obj", klein_obj(0.05, 0.015, 40, 21)));
+  REQUIRE(K.count == 40 * 21u);
+  rep = hio::prepare(K, hio::PrepareOptions{});
+  CHECK(rep.faces == 2 * 40 * 21u);
+  CHECK(rep.open_edges == 0);
+  CHECK(rep.shared_edges == 0);
+  CHECK(rep.surfaces == 1);
+  CHECK(rep.conflicts >= 1);
+  CHECK_FALSE(rep.face_normals);
+  CHECK(K.normals.empty());
+  INFO(K.notes.back());
+  CHECK(contains(K.notes.back(), "carry no normals (its faces cannot all be wound alike ("));
+  CHECK(contains(K.notes.back(), "(a non-orientable surface: wound from one face, "));
   // A point on no face (a cloud's point beside the mesh): no face normal for it, so none at all.
   hio::LoadedPoints P = hio::load_object(t.write("rod.obj", rod_obj(r, len, 63, 0.005, true, false)));
   P.xyz.insert(P.xyz.end(), {0.03, 0.0, 0.0});
@@ -927,7 +971,7 @@ TEST_CASE("mesh normals: a mesh file's own vertex normals are read and used as g
   po.mesh_normals = hio::MeshNormals::kFile;
   CHECK_FALSE(hio::prepare(N, po).file_normals);
   CHECK(N.normals.empty());
-  CHECK(contains(N.notes.back(), "carry no normals (--mesh-normals file, and the file gives none)"));
+  CHECK(contains(N.notes.back(), "carry no normals (--mesh-normals file, and no usable vertex normals were read from the file)"));
 }
 
 TEST_CASE("mesh normals: a flat-shaded cube's corners take the mean of their faces'; samples follow the file's side") {
@@ -1025,10 +1069,13 @@ TEST_CASE("mesh normals: a flat-shaded cube's corners take the mean of their fac
 
 TEST_CASE("mesh normals: a glTF's normals follow its node transforms by the inverse transpose") {
   // One triangle, (0,0,0) (0.1,-0.1,0) (0,0,0.1), with the file normal
-  // (1,1,0)/sqrt2 at each corner, placed twice: scaled by (2,1,1), where its
-  // normal becomes (1,2,0)/sqrt5 (the scaled triangle's own; scaling the
-  // normal itself would give (2,1,0)/sqrt5), and mirrored in x and moved 1 m,
-  // where it becomes (-1,1,0)/sqrt2.
+  // (1,1,0)/sqrt2 at each corner, placed three times: scaled by (2,1,1), where
+  // its normal becomes (1,2,0)/sqrt5 (the scaled triangle's own; scaling the
+  // normal itself would give (2,1,0)/sqrt5); mirrored in x and moved 1 m along
+  // x, where it becomes (-1,1,0)/sqrt2; and scaled by (3,1,1), turned 30
+  // degrees about z and moved 2 m along y, where it becomes R(30) (1/3,1,0),
+  // normalised (the inverse of R S, transposed, is R S^-1; without the
+  // transpose it would be 120 degrees off).
   const float data[18] = {0, 0, 0, 0.1f, -0.1f, 0, 0, 0, 0.1f, 0.70710678f, 0.70710678f, 0,
                           0.70710678f, 0.70710678f, 0, 0.70710678f, 0.70710678f, 0};
   unsigned char bytes[sizeof data];
@@ -1039,44 +1086,79 @@ TEST_CASE("mesh normals: a glTF's normals follow its node transforms by the inve
     const unsigned v = static_cast<unsigned>(bytes[i]) << 16 | static_cast<unsigned>(bytes[i + 1]) << 8 | bytes[i + 2];
     for (int k = 3; k >= 0; --k) b64 += kB64[(v >> (6 * k)) & 63u];
   }
-  const std::string gltf =
-      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],)"
+  const double c30 = std::sqrt(3.0) / 2, s30 = 0.5;
+  std::ostringstream turned;  // glTF matrices are column-major
+  turned.precision(17);
+  turned << 3 * c30 << "," << 3 * s30 << ",0,0," << -s30 << "," << c30 << ",0,0,0,0,1,0,0,2,0,1";
+  const auto gltf = [&](const std::string& third) {
+    return
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1,2]}],)"
       R"("nodes":[{"mesh":0,"matrix":[2,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1]},)"
-      R"({"mesh":0,"matrix":[-1,0,0,0,0,1,0,0,0,0,1,0,1,0,0,1]}],)"
+      R"({"mesh":0,"matrix":[-1,0,0,0,0,1,0,0,0,0,1,0,1,0,0,1]},)"
+      R"({"mesh":0,"matrix":[)" + third + R"(]}],)"
       R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1}}]}],)"
       R"("buffers":[{"byteLength":72,"uri":"data:application/octet-stream;base64,)" + b64 + R"("}],)"
       R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":36}],)"
       R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,-0.1,0],"max":[0.1,0,0.1]},)"
       R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3"}]})";
+  };
+  // which instance a point or a triangle's first corner is on
+  const auto instance = [](const double* p) { return p[1] > 1 ? 2 : p[0] > 0.5 ? 1 : 0; };
+  const double t3 = std::hypot(c30 / 3 - s30, s30 / 3 + c30);
+  const double want[3][3] = {{1 / std::sqrt(5.0), 2 / std::sqrt(5.0), 0},
+                             {-1 / std::sqrt(2.0), 1 / std::sqrt(2.0), 0},
+                             {(c30 / 3 - s30) / t3, (s30 / 3 + c30) / t3, 0}};
   TempDir t;
-  const hio::LoadedPoints L = hio::load_object(t.write("two.gltf", gltf));
-  REQUIRE(L.count == 6);
-  REQUIRE(L.normals.size() == 18);
-  std::size_t scaled = 0, mirrored = 0;
-  for (std::size_t i = 0; i < 6; ++i) {
+  const hio::LoadedPoints L = hio::load_object(t.write("three.gltf", gltf(turned.str())));
+  REQUIRE(L.count == 9);
+  REQUIRE(L.normals.size() == 27);
+  std::size_t on[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < 9; ++i) {
     const double* n = &L.normals[3 * i];
-    const bool mirror = L.xyz[3 * i] > 0.5;  // the mirrored copy is moved 1 m along x
-    const double want[3] = {mirror ? -1 / std::sqrt(2.0) : 1 / std::sqrt(5.0),
-                            mirror ? 1 / std::sqrt(2.0) : 2 / std::sqrt(5.0), 0};
-    for (int k = 0; k < 3; ++k) CHECK(n[k] == doctest::Approx(want[k]).epsilon(1e-6));
-    ++(mirror ? mirrored : scaled);
+    const int k = instance(&L.xyz[3 * i]);
+    for (int c = 0; c < 3; ++c) CHECK(n[c] == doctest::Approx(want[k][c]).epsilon(1e-6));
+    ++on[k];
   }
-  CHECK(scaled == 3);
-  CHECK(mirrored == 3);
+  CHECK(on[0] == 3);
+  CHECK(on[1] == 3);
+  CHECK(on[2] == 3);
   // and each stays perpendicular to its transformed triangle
-  REQUIRE(L.triangles.size() == 18);
-  for (std::size_t tri = 0; tri < 2; ++tri) {
+  REQUIRE(L.triangles.size() == 27);
+  for (std::size_t tri = 0; tri < 3; ++tri) {
     const double* a = &L.triangles[9 * tri];
     const double u[3] = {a[3] - a[0], a[4] - a[1], a[5] - a[2]}, v[3] = {a[6] - a[0], a[7] - a[1], a[8] - a[2]};
     const double c[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
     const double len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    const bool mirror = a[0] > 0.5;
-    const double* n = nullptr;
-    for (std::size_t i = 0; i < 6; ++i) {
-      if ((L.xyz[3 * i] > 0.5) == mirror) n = &L.normals[3 * i];
-    }
-    REQUIRE(n != nullptr);
+    const double* n = want[instance(a)];
     CHECK(std::abs(c[0] * n[0] + c[1] * n[1] + c[2] * n[2]) / len == doctest::Approx(1.0).epsilon(1e-6));
+  }
+  // A node that scales z by 0 has no inverse: the normals cannot follow it, and none are used.
+  const hio::LoadedPoints Z = hio::load_object(t.write("flat.gltf", gltf("1,0,0,0,0,1,0,0,0,0,0,0,0,2,0,1")));
+  CHECK(Z.normals.empty());
+  REQUIRE_FALSE(Z.notes.empty());
+  CHECK(contains(Z.notes.back(), "1 instance of a mesh is placed by a singular node transform (a scale of 0)"));
+}
+
+TEST_CASE("mesh normals: a mesh without normals beside one with them, and normals that cancel at a point") {
+  TempDir t;
+  // two objects, the second without vn: the file's normals are not used
+  const hio::LoadedPoints M = hio::load_object(t.write(
+      "mixed.obj", "o a\nv 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n"
+                   "o b\nv 0 0 0.1\nv 0.1 0 0.1\nv 0 0.1 0.1\nf 4 5 6\n"));
+  CHECK(M.count == 6);
+  CHECK(M.normals.empty());
+  REQUIRE_FALSE(M.notes.empty());
+  CHECK(contains(M.notes.back(), "1 mesh of the file has no normals: the file's normals are not used"));
+  // one triangle stored twice with opposite normals: at each corner they
+  // cancel, and the first one's is kept
+  const hio::LoadedPoints D = hio::load_object(t.write(
+      "sheet.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nvn 0 0 1\nvn 0 0 -1\nf 1//1 2//1 3//1\nf 1//2 3//2 2//2\n"));
+  REQUIRE(D.count == 3);
+  REQUIRE(D.normals.size() == 9);
+  for (std::size_t i = 0; i < 3; ++i) {
+    CHECK(D.normals[3 * i] == 0);
+    CHECK(D.normals[3 * i + 1] == 0);
+    CHECK(D.normals[3 * i + 2] == 1);
   }
 }
 
