@@ -509,11 +509,7 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
     } else if (up || faces_mode || mode == MeshNormals::kFile) {
       Orientation ori;
       std::ostringstream why;  // why a mesh's points carry no normals
-      if (use_file) {
-        // the file's normals orient the samples
-      } else if (mode == MeshNormals::kFile) {
-        why << "--mesh-normals file, and no usable vertex normals were read from the file";
-      } else if (faces_mode) {
+      if (faces_mode) {
         ori = orient(obj);
         rep.faces = ori.faces;
         rep.surfaces = ori.surfaces;
@@ -541,8 +537,9 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
           why << "its faces do not close it (" << count_text(ori.unclosed_edges, "edge", "edges")
               << " of three or more faces not traversed equally both ways), so which side is outside is unknown";
         }
-      } else {
-        why << "--mesh-normals estimate";
+      } else if (!use_file) {  // (with the file's, the samples follow them)
+        why << (mode == MeshNormals::kFile ? "--mesh-normals file, and no usable vertex normals were read from the file"
+                                           : "--mesh-normals estimate");
       }
       const bool use_faces = faces_mode && ori.usable();
       std::ostringstream how;  // how the faces were turned

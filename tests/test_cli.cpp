@@ -18,7 +18,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -1059,10 +1058,6 @@ TEST_CASE("no output overwrites an input or another output; pictures of one stem
   fs::remove_all(dir);
 }
 
-namespace {
-
-}  // namespace
-
 TEST_CASE("a narrow object is pinched: the pool's twins in the summary and the JSON") {
   // A 30 mm x 150 mm cylinder (1-D): narrower than palm_grasp_min_width() (57.6 mm), so
   // every candidate has its pinch twin; with the palm on it no closing finger reaches it.
@@ -1121,11 +1116,8 @@ TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is
   // outside, and it is grasped (with the per-contact estimates it was not:
   // 0 found, 10 force closure of 240, measured).
   const fs::path vn_obj = dir / "open_vn.obj";
-  std::ofstream(vn_obj, std::ios::binary) << sgtest::with_vertex_normals(
-      sgtest::rod_obj(0.005, 0.2, 63, 0.005, false, false), [](double x, double y, double) {
-        const double h = std::hypot(x, y);
-        return std::array<double, 3>{x / h, y / h, 0.0};
-      });
+  std::ofstream(vn_obj, std::ios::binary)
+      << sgtest::with_vertex_normals(sgtest::rod_obj(0.005, 0.2, 63, 0.005, false, false), sgtest::rod_normal);
   const Json fj = parse_plan(run({"plan", vn_obj.string(), "--no-refine", "--json", "-"}));
   CHECK(fj.at("object").at("normals") == "file");
   CHECK(fj.at("summary").at("found").get<std::size_t>() > 0);

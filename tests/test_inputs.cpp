@@ -915,17 +915,13 @@ TEST_CASE("normals of a cloud: toward the viewpoint when given, else away from t
 TEST_CASE("mesh normals: a mesh file's own vertex normals are read and used as given; --mesh-normals chooses") {
   TempDir t;
   const double r = 0.005, len = 0.2;
-  const auto radial = [](double x, double y, double z) {  // +-z at a cap's centre
-    const double h = std::hypot(x, y);
-    return h > 0 ? std::array<double, 3>{x / h, y / h, 0.0} : std::array<double, 3>{0.0, 0.0, z > 0 ? 1.0 : -1.0};
-  };
-  const auto inward = [&](double x, double y, double z) {
-    std::array<double, 3> n = radial(x, y, z);
+  const auto inward = [](double x, double y, double z) {
+    std::array<double, 3> n = sgtest::rod_normal(x, y, z);
     for (double& c : n) c = -c;
     return n;
   };
   // An open rod, whose faces cannot tell its outside: the file's radial normals do.
-  const std::string open = t.write("open.obj", sgtest::with_vertex_normals(rod_obj(r, len, 63, 0.005, false, false), radial));
+  const std::string open = t.write("open.obj", sgtest::with_vertex_normals(rod_obj(r, len, 63, 0.005, false, false), sgtest::rod_normal));
   hio::LoadedPoints L = hio::load_object(open);
   REQUIRE(L.count == 41 * 63u);
   CHECK(worst_rod_normal(L, r, len) < 1e-4);  // the file's, to float rounding

@@ -48,6 +48,13 @@ inline std::string rod_obj(double r, double len, int n, double dz, bool caps, bo
   return s.str();
 }
 
+/// The outward normal of rod_obj()'s rod at a vertex (x, y, z): radial on
+/// the side, +-z at a cap's centre (on the axis).
+inline std::array<double, 3> rod_normal(double x, double y, double z) {
+  const double h = std::hypot(x, y);
+  return h > 0 ? std::array<double, 3>{x / h, y / h, 0.0} : std::array<double, 3>{0.0, 0.0, z > 0 ? 1.0 : -1.0};
+}
+
 /// OBJ text with a vertex normal for every vertex: a "vn" line of
 /// normal(x, y, z) after each "v x y z" line, and each face's vertex
 /// references "a" as "a//a".
