@@ -115,6 +115,9 @@ struct Orientation {
   std::size_t copies = 0;         ///< faces on the same three points as an earlier face, left out
   std::size_t unmatched = 0;      ///< triangles of nonzero area whose corners are not all points
   std::size_t unclosed_edges = 0; ///< edges the oriented faces do not traverse equally both ways
+  std::vector<std::size_t> surface;  ///< per triangle: its surface (0, 1, ...), or kNoFace (not a face)
+  std::vector<double> volume;        ///< per surface: 6 x the volume it encloses (>= 0 once turned)
+  std::vector<char> closed;          ///< per surface: its edges balanced and its faces wound alike
   bool usable() const {
     return faces > 0 && conflicts == 0 && unclosed_edges == 0 && bare_points == 0 && unmatched == 0;
   }
@@ -236,12 +239,14 @@ Orientation orient(const LoadedPoints& obj) {
   }
   const V3& c0 = o.centroid;
   std::vector<std::size_t> stack, members;
+  o.surface.assign(nt, kNoFace);
   for (std::size_t root = 0; root < nt; ++root) {
     if (skip[root] || o.sign[root] != 0) continue;
     ++o.surfaces;
     members.clear();
     o.sign[root] = 1;
     stack.assign(1, root);
+    bool conflicted = false;
     double volume6 = 0;
     while (!stack.empty()) {
       const std::size_t f = stack.back();
@@ -259,6 +264,7 @@ Orientation orient(const LoadedPoints& obj) {
           stack.push_back(g);
         } else if (o.sign[g] != want && f < g) {
           ++o.conflicts;  // counted once per pair
+          conflicted = true;
         }
       }
     }
@@ -270,6 +276,9 @@ Orientation orient(const LoadedPoints& obj) {
     }
     o.turned += turned;
     if (2 * turned > members.size()) ++o.inward;  // most of it was wound inward
+    for (const std::size_t f : members) o.surface[f] = o.volume.size();
+    o.volume.push_back(std::abs(volume6));
+    o.closed.push_back(conflicted ? 0 : 1);
   }
   // Closed: with the signs given, every edge is traversed as often one way as
   // the other (an edge of one face never is; one of three faces cannot be).
@@ -280,7 +289,10 @@ Orientation orient(const LoadedPoints& obj) {
     for (; e < uses.size() && uses[e].key >> 1 == uses[b].key >> 1; ++e) {
       balance += ((uses[e].key & 1u) == 0 ? 1 : -1) * o.sign[uses[e].face];
     }
-    if (balance != 0) ++o.unclosed_edges;
+    if (balance != 0) {
+      ++o.unclosed_edges;
+      for (std::size_t u = b; u < e; ++u) o.closed[o.surface[uses[u].face]] = 0;
+    }
     b = e;
   }
   return o;
@@ -316,14 +328,53 @@ std::vector<double> vertex_normals(const LoadedPoints& obj, const Orientation& o
   return vn;
 }
 
+// The points whose file normal (obj.normals) points into the closed
+// surface their faces make: behind every face around the point (a negative
+// dot product, by a margin of 1e-9, with each oriented unit face normal; a
+// normal anywhere in the cone of its faces' normals, as at a knife edge, is
+// outward). Only closed surfaces (o.closed) tell their outside; an open one's
+// points are not counted. One surface inside another (a cavity's wall) is
+// wound by orient() as a solid, so where all of a surface's points are
+// behind it that surface may be a cavity, and is not counted either; unless
+// it encloses the most volume of the closed surfaces (nothing is around it).
+std::size_t count_inward(const LoadedPoints& obj, const Orientation& o) {
+  std::vector<double> front(obj.count, -HUGE_VAL);  // the largest dot product with a face around the point
+  std::vector<std::size_t> surface_of(obj.count, kNoFace);
+  for (std::size_t t = 0; 3 * t < o.corners.size(); ++t) {
+    if (o.surface[t] == kNoFace) continue;  // not a face, or a copy
+    const V3 n2 = triangle_normal2(obj.triangles, t);
+    const double l = norm(n2);
+    for (std::size_t c = 0; c < 3; ++c) {
+      const std::size_t i = o.corners[3 * t + c];
+      const V3 n{obj.normals[3 * i], obj.normals[3 * i + 1], obj.normals[3 * i + 2]};
+      front[i] = std::max(front[i], o.sign[t] * dot(n2, n) / (l * norm(n)));
+      surface_of[i] = o.surface[t];
+    }
+  }
+  const std::size_t ns = o.volume.size();
+  std::vector<std::size_t> behind(ns, 0), points(ns, 0);
+  for (std::size_t i = 0; i < obj.count; ++i) {
+    if (surface_of[i] == kNoFace) continue;
+    ++points[surface_of[i]];
+    if (front[i] < -1e-9) ++behind[surface_of[i]];
+  }
+  std::size_t largest = kNoFace;  // the closed surface enclosing the most volume
+  for (std::size_t k = 0; k < ns; ++k) {
+    if (o.closed[k] && (largest == kNoFace || o.volume[k] > o.volume[largest])) largest = k;
+  }
+  std::size_t inward = 0;
+  for (std::size_t k = 0; k < ns; ++k) {
+    if (o.closed[k] && (behind[k] < points[k] || k == largest)) inward += behind[k];
+  }
+  return inward;
+}
+
 // Per triangle, the sign that turns its winding's normal to the side its
 // corners' file normals (obj.normals) point to, by their sum; 0 for a
 // triangle whose corners are not all points, or whose normals' sum is
 // perpendicular to it (counted in `unsigned_triangles`, with those of zero
 // area left out).
-std::vector<signed char> file_signs(const LoadedPoints& obj, std::size_t& unsigned_triangles) {
-  Orientation o;
-  match_corners(obj, o);
+std::vector<signed char> file_signs(const LoadedPoints& obj, const Orientation& o, std::size_t& unsigned_triangles) {
   const std::size_t nt = obj.triangles.size() / 9;
   std::vector<signed char> sign(nt, 0);
   unsigned_triangles = o.unmatched;
@@ -487,15 +538,40 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
 
   if (!obj.triangles.empty()) {
     const bool have_file = !obj.normals.empty();  // the mesh file's own (load_points())
-    const MeshNormals mode = o.mesh_normals != MeshNormals::kAuto ? o.mesh_normals
-                             : have_file                          ? MeshNormals::kFile
-                                                                  : MeshNormals::kFaces;
+    MeshNormals mode = o.mesh_normals != MeshNormals::kAuto ? o.mesh_normals
+                       : have_file                          ? MeshNormals::kFile
+                                                            : MeshNormals::kFaces;
+    Orientation ori;
+    bool oriented = false;
+    if (mode == MeshNormals::kFile && have_file) {
+      // A closed surface's faces tell its outside: the file's normals are
+      // checked against them (an open one's cannot: there they are taken as given).
+      ori = orient(obj);
+      oriented = true;
+      rep.file_normals_inward = count_inward(obj, ori);
+      if (rep.file_normals_inward > 0) {
+        std::ostringstream s;
+        if (o.mesh_normals == MeshNormals::kFile) s << "warning: ";
+        s << "the file's vertex normals point into the closed surface at " << rep.file_normals_inward << " of its "
+          << obj.count << " vertices (behind every face around them)";
+        if (o.mesh_normals == MeshNormals::kAuto) {
+          s << (ori.usable() ? ": normals from the faces instead" : ": the file's are not used")
+            << " (--mesh-normals file to keep the file's)";
+          mode = MeshNormals::kFaces;
+        } else {
+          s << "; kept, as --mesh-normals file asks (--mesh-normals faces to take them from the faces)";
+        }
+        obj.notes.push_back(s.str());
+      }
+    }
     const bool use_file = mode == MeshNormals::kFile && have_file;
     const bool faces_mode = mode == MeshNormals::kFaces;
     if (have_file && !use_file) {
       obj.normals.clear();
-      obj.notes.push_back(std::string("the file's vertex normals are not used (--mesh-normals ") +
-                          (faces_mode ? "faces" : "estimate") + ")");
+      if (rep.file_normals_inward == 0) {  // (else the note above says why)
+        obj.notes.push_back(std::string("the file's vertex normals are not used (--mesh-normals ") +
+                            (faces_mode ? "faces" : "estimate") + ")");
+      }
     }
     bool up = false;
     if (o.upsample != Upsample::kOff) {
@@ -507,10 +583,9 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
       obj.notes.push_back("normals from the file (at each of its " + std::to_string(obj.count) +
                           " vertices; --mesh-normals faces to take them from the faces)");
     } else if (up || faces_mode || mode == MeshNormals::kFile) {
-      Orientation ori;
       std::ostringstream why;  // why a mesh's points carry no normals
       if (faces_mode) {
-        ori = orient(obj);
+        if (!oriented) ori = orient(obj);
         rep.faces = ori.faces;
         rep.surfaces = ori.surfaces;
         rep.open_edges = ori.open_edges;
@@ -563,7 +638,7 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
         if (area / (spacing * spacing) > budget) spacing = std::sqrt(area / budget);
         rep.upsample_spacing_m = spacing;
         std::vector<signed char> file_sign;
-        if (use_file) file_sign = file_signs(obj, rep.unsampled_triangles);
+        if (use_file) file_sign = file_signs(obj, ori, rep.unsampled_triangles);
         const std::vector<signed char>* sign = use_faces ? &ori.sign : use_file ? &file_sign : nullptr;
         std::vector<double> vertex_nrm;
         if (use_faces) vertex_nrm = vertex_normals(obj, ori);

@@ -28,23 +28,36 @@ enum class Upsample { kAuto, kOn, kOff };
 /// through assimp (an OBJ of points with vn).
 ///
 /// kFile: the file's own vertex normals (load_points() reads them from OBJ
-/// vn, PLY nx ny nz and glTF NORMAL when every vertex has one; they are
-/// trusted as given, as a cloud's are). An up-sampled point takes its
-/// triangle's normal, turned to the side its corners' file normals point
-/// to. Without file normals, as kEstimate.
+/// vn, PLY nx ny nz and glTF NORMAL when every vertex has one). An
+/// up-sampled point takes its triangle's normal, turned to the side its
+/// corners' file normals point to. Without file normals, as kEstimate.
+/// Where the faces close a surface (its edges traversed as often one way as
+/// the other, its faces wound alike), they tell its outside, and the file's
+/// normals there are checked against them: a vertex normal behind every face
+/// around it (oriented as kFaces does) points inward, except on a surface
+/// behind all of whose vertices the normals are while another closed surface
+/// encloses more volume (it may be a cavity's wall, which kFaces turns as a
+/// solid). kFile keeps such normals with a warning note. On an open surface
+/// they are trusted as given, as a cloud's are.
 ///
 /// kFaces: from the faces (an up-sampled point its triangle's normal, a
 /// vertex the area-weighted mean of its faces'); the file's normals, if any,
 /// are dropped. Each surface (faces joined across edges of exactly two
 /// faces) is wound alike, turning faces that disagree with their
-/// neighbours, then turned whole when the volume it encloses is negative. A
-/// face on the same three points as an earlier one is left out. Only when
+/// neighbours, then turned whole when the volume it encloses is negative
+/// (so a cavity's wall, a surface inside another, is turned as a solid, its
+/// normals into the material). A face on the same three points as an earlier one is left out. Only when
 /// the oriented faces close every surface (each edge traversed as often one
 /// way as the other), no two neighbours disagree, and every point is on a
 /// face; else as kEstimate, with a note that says why (an open surface has
 /// two sides, and its faces do not tell which is outside).
 ///
-/// kAuto (the default): kFile when the file gives normals, else kFaces.
+/// kAuto (the default): kFile when the file gives normals, else kFaces; and
+/// kFaces, with a note, when any of the file's normals points inward (the
+/// check of kFile; where the faces do not close the whole mesh, kFaces then
+/// gives no normals, and the core estimates them). Costs the orientation
+/// (two sorts, of the faces and of the edges) also for a mesh with file
+/// normals: about 1 s on a 1,000,000-vertex mesh.
 ///
 /// kEstimate: the points carry none (the file's are dropped), and the core
 /// estimates a normal at each contact (PCA of the nearest points, turned
@@ -85,8 +98,9 @@ struct PrepareReport {
   std::size_t downsampled_from = 0;  ///< points before the voxel grid, 0 = not down-sampled
   double voxel_m = 0;
   bool unit_warning = false;
-  /// How a mesh's faces were oriented, when prepare() looked (MeshNormals::kFaces,
-  /// or kAuto without file normals): triangles
+  /// How a mesh's faces were oriented, when their normals were used or
+  /// asked for (MeshNormals::kFaces, or kAuto without file normals or with
+  /// inward ones): triangles
   /// of nonzero area whose corners are distinct points, copies of an earlier
   /// face left out; surfaces (connected sets of faces joined across edges of
   /// exactly two faces); edges of one face only; pairs of neighbouring faces
@@ -108,6 +122,11 @@ struct PrepareReport {
   /// counted here.
   bool file_normals = false;
   std::size_t unsampled_triangles = 0;
+  /// Vertices whose file normal points into the closed surface its faces
+  /// make (see MeshNormals::kFile); 0 when the file gives no normals, when
+  /// they were not asked for (kFaces, kEstimate) or when the faces do not
+  /// tell the outside (the mesh is not closed).
+  std::size_t file_normals_inward = 0;
 };
 
 /// Sizes of an object this tool treats as plausible in metres: a longest

@@ -1224,10 +1224,13 @@ int main(int argc, char** argv) {
       ->type_name("M");
   plan->add_option("--mesh-normals", pa.mesh_normals,
                    "Normals of a mesh's points: 'file' takes the file's own vertex normals (OBJ vn, PLY "
-                   "nx ny nz, glTF NORMAL; not STL's facet normals) as given; 'faces' takes them from the faces "
+                   "nx ny nz, glTF NORMAL; not STL's facet normals), with a warning where one points into a closed "
+                   "surface; "
+                   "'faces' takes them from the faces "
                    "(a vertex: the area-weighted mean of its faces'), each surface wound alike and turned "
                    "outward, when every surface is closed and orientable; 'auto' (default) is 'file' when the "
-                   "file gives normals for every vertex, else 'faces'; 'estimate' leaves the points without "
+                   "file gives normals for every vertex and none points into a closed surface, else 'faces'; "
+                   "'estimate' leaves the points without "
                    "normals, and the planner estimates one at each contact from the 12 nearest points")
       ->check(CLI::IsMember({"auto", "file", "faces", "estimate"}))
       ->type_name("MODE");

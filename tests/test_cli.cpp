@@ -1126,6 +1126,25 @@ TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is
   const Run faces = run({"plan", vn_obj.string(), "--no-refine", "--json", "-", "--mesh-normals", "faces"});
   CHECK(contains(faces.err, "the file's vertex normals are not used (--mesh-normals faces)"));
   CHECK(parse_plan(faces).at("object").at("normals") == "contacts");  // open: the faces cannot tell
+  // The closed rod with inward vertex normals: its faces tell the outside, so
+  // the default takes theirs and grasps it; --mesh-normals file keeps the
+  // file's, with a warning.
+  const fs::path in_obj = dir / "in_vn.obj";
+  std::ofstream(in_obj, std::ios::binary) << sgtest::with_vertex_normals(
+      sgtest::rod_obj(0.005, 0.2, 63, 0.005, true, false), [](double x, double y, double z) {
+        std::array<double, 3> n = sgtest::rod_normal(x, y, z);
+        for (double& c : n) c = -c;
+        return n;
+      });
+  const Run in_auto = run({"plan", in_obj.string(), "--no-refine", "--json", "-"});
+  CHECK(contains(in_auto.err, "the file's vertex normals point into the closed surface at 2459 of its 2585 vertices"));
+  CHECK(contains(in_auto.err, "normals from the faces instead (--mesh-normals file to keep the file's)"));
+  CHECK(parse_plan(in_auto).at("object").at("normals") == "faces");
+  CHECK(parse_plan(in_auto).at("summary").at("found").get<std::size_t>() > 0);
+  const Run in_file = run({"plan", in_obj.string(), "--no-refine", "--json", "-", "--mesh-normals", "file"});
+  CHECK(in_file.code == 0);
+  CHECK(contains(in_file.err, "warning: the file's vertex normals point into the closed surface at 2459 of its"));
+  CHECK(parse_plan(in_file).at("object").at("normals") == "file");
   const Run bad = run({"plan", obj.string(), "--mesh-normals", "vertex"});
   CHECK(bad.code == 2);
   CHECK(contains(bad.err, "--mesh-normals"));

@@ -874,15 +874,27 @@ TEST_CASE("mesh normals: faces against their neighbours and shells wound inward 
   CHECK(rep.bare_points == 1);
   CHECK_FALSE(rep.face_normals);
   CHECK(contains(P.notes.back(), "carry no normals (1 of its points is on no face)"));
-  // Normals the points already have (as a cloud file's) are kept when the
-  // mesh is not up-sampled, even where the faces disagree.
-  hio::LoadedPoints F = hio::load_object(t.write("rod.obj", rod_obj(r, len, 63, 0.005, true, false)));
-  F.normals.assign(3 * F.count, 0.0);
-  for (std::size_t i = 0; i < F.count; ++i) F.normals[3 * i + 2] = 1;
-  const hio::PrepareReport rf = hio::prepare(F, hio::PrepareOptions{});
-  REQUIRE(F.normals.size() == 3 * F.count);
-  CHECK_FALSE(rf.face_normals);
-  for (std::size_t i = 0; i < F.count; ++i) REQUIRE(F.normals[3 * i + 2] == doctest::Approx(1.0));
+  // Normals the points already have (as a file's), all +z on the closed rod:
+  // at the bottom cap's centre, behind every face around it, they point into
+  // the surface; at the bottom rim they are tangent to the side's faces, so
+  // not behind all of them. auto takes the faces' instead; file keeps them.
+  for (const auto mode : {hio::MeshNormals::kAuto, hio::MeshNormals::kFile}) {
+    hio::LoadedPoints F = hio::load_object(t.write("rod.obj", rod_obj(r, len, 63, 0.005, true, false)));
+    F.normals.assign(3 * F.count, 0.0);
+    for (std::size_t i = 0; i < F.count; ++i) F.normals[3 * i + 2] = 1;
+    hio::PrepareOptions po;
+    po.mesh_normals = mode;
+    const hio::PrepareReport rf = hio::prepare(F, po);
+    REQUIRE(F.normals.size() == 3 * F.count);
+    CHECK(rf.file_normals_inward == 1);
+    const bool kept = mode == hio::MeshNormals::kFile;
+    CHECK(rf.face_normals == !kept);
+    if (kept) {
+      for (std::size_t i = 0; i < F.count; ++i) REQUIRE(F.normals[3 * i + 2] == 1.0);
+    } else {
+      CHECK(worst_rod_normal(F, r, len) < 0.01);
+    }
+  }
 }
 
 TEST_CASE("normals of a cloud: toward the viewpoint when given, else away from the centroid") {
@@ -912,6 +924,208 @@ TEST_CASE("normals of a cloud: toward the viewpoint when given, else away from t
   }
 }
 
+namespace {
+
+// Coaxial closed rods (rod_obj(), caps on) in one mesh, each given its
+// radius, length, winding and the side its normals must face: +1 away from
+// the axis, -1 toward it.
+struct CoaxialRod {
+  double r, len;
+  bool inward;
+  int faces_out;
+};
+
+hio::LoadedPoints coaxial_rods(TempDir& t, const std::vector<CoaxialRod>& rods) {
+  hio::LoadedPoints A;
+  for (const CoaxialRod& c : rods) {
+    const hio::LoadedPoints B = hio::load_object(t.write("part.obj", rod_obj(c.r, c.len, 63, 0.005, true, c.inward)));
+    A.xyz.insert(A.xyz.end(), B.xyz.begin(), B.xyz.end());
+    A.triangles.insert(A.triangles.end(), B.triangles.begin(), B.triangles.end());
+    A.count += B.count;
+  }
+  return A;
+}
+
+// The worst angle, degrees, between a point's normal and its rod's closed
+// form (radial on the side, axial at a cap's centre; the rims are skipped),
+// turned by the rod's faces_out.
+double worst_coaxial_normal(const hio::LoadedPoints& L, const std::vector<CoaxialRod>& rods) {
+  REQUIRE(L.normals.size() == 3 * L.count);
+  double worst = 0;
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < L.count; ++i) {
+    const double* p = &L.xyz[3 * i];
+    const double* n = &L.normals[3 * i];
+    const double rho = std::hypot(p[0], p[1]);
+    for (const CoaxialRod& c : rods) {
+      double want[3] = {0, 0, 0};
+      if (rho < 1e-12 && std::abs(std::abs(p[2]) - c.len / 2) < 1e-6) {
+        want[2] = p[2] > 0 ? 1 : -1;
+      } else if (std::abs(rho - c.r) < 1e-6 && std::abs(p[2]) < c.len / 2 - 1e-6) {
+        want[0] = p[0] / rho;
+        want[1] = p[1] / rho;
+      } else {
+        continue;
+      }
+      const double cs = c.faces_out * (n[0] * want[0] + n[1] * want[1] + n[2] * want[2]);
+      worst = std::max(worst, std::acos(std::min(1.0, cs)) * 180 / 3.14159265358979323846);
+      ++checked;
+    }
+  }
+  CHECK(checked > L.count / 2);
+  return worst;
+}
+
+}  // namespace
+
+// The closed-form normals of coaxial_rods()'s points, as a file would give
+// them: radial on a side, axial at a cap's centre, and between the two at a
+// rim; each turned by its rod's faces_out.
+void set_coaxial_normals(hio::LoadedPoints& L, const std::vector<CoaxialRod>& rods) {
+  L.normals.assign(3 * L.count, 0.0);
+  for (std::size_t i = 0; i < L.count; ++i) {
+    const double* p = &L.xyz[3 * i];
+    const double rho = std::hypot(p[0], p[1]);
+    for (const CoaxialRod& c : rods) {
+      const bool centre = rho < 1e-12 && std::abs(std::abs(p[2]) - c.len / 2) < 1e-6;
+      if (!centre && std::abs(rho - c.r) > 1e-6) continue;
+      double n[3] = {centre ? 0 : p[0] / rho, centre ? 0 : p[1] / rho, 0};
+      if (std::abs(std::abs(p[2]) - c.len / 2) < 1e-6) n[2] = p[2] > 0 ? 1 : -1;  // a cap's centre or rim
+      const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      for (int k = 0; k < 3; ++k) L.normals[3 * i + static_cast<std::size_t>(k)] = c.faces_out * n[k] / l;
+    }
+  }
+}
+
+TEST_CASE("mesh normals: the file's normals are checked against a closed mesh's faces, surface by surface") {
+  TempDir t;
+  // A tube with a sealed bore: the outer rod (20 mm across, 200 mm long) and
+  // the bore's wall (10 mm, 100 mm), whose outside faces the hollow. The
+  // faces wind every surface as a solid, so the bore's correct normals are
+  // behind all of its faces: it may be a cavity, and is not counted.
+  const std::vector<CoaxialRod> tube{{0.01, 0.2, false, +1}, {0.005, 0.1, true, -1}};
+  {
+    hio::LoadedPoints L = coaxial_rods(t, tube);
+    set_coaxial_normals(L, tube);
+    const hio::PrepareReport r = hio::prepare(L, hio::PrepareOptions{});
+    CHECK(r.file_normals);
+    CHECK(r.file_normals_inward == 0);
+    CHECK(worst_coaxial_normal(L, tube) < 1e-4);  // as given, to float rounding
+  }
+  // All of them turned: the outer rod encloses the most volume, so nothing is
+  // around it, and its 2585 vertices all point in; auto takes the faces'.
+  {
+    hio::LoadedPoints L = coaxial_rods(t, tube);
+    set_coaxial_normals(L, tube);
+    for (double& c : L.normals) c = -c;
+    const hio::PrepareReport r = hio::prepare(L, hio::PrepareOptions{});
+    CHECK(r.file_normals_inward == 2585);
+    CHECK(r.face_normals);
+    CHECK(contains(L.notes.front(), "at 2585 of its 3910 vertices"));
+  }
+  // Two rods side by side, the smaller one's normals all turned: it might be
+  // a cavity for all the check knows (it looks at no other surface), so only
+  // a surface turned in part, or the largest, is caught.
+  {
+    hio::LoadedPoints L = coaxial_rods(t, {{0.01, 0.2, false, +1}});
+    const std::vector<CoaxialRod> small{{0.005, 0.1, false, +1}};
+    hio::LoadedPoints S = coaxial_rods(t, small);
+    set_coaxial_normals(L, {{0.01, 0.2, false, +1}});
+    set_coaxial_normals(S, small);
+    for (std::size_t i = 0; i < S.count; ++i) {
+      L.xyz.insert(L.xyz.end(), {S.xyz[3 * i] + 0.05, S.xyz[3 * i + 1], S.xyz[3 * i + 2]});
+      L.normals.insert(L.normals.end(), {-S.normals[3 * i], -S.normals[3 * i + 1], -S.normals[3 * i + 2]});
+    }
+    for (std::size_t i = 0; i < S.triangles.size(); ++i) {
+      L.triangles.push_back(S.triangles[i] + (i % 3 == 0 ? 0.05 : 0.0));
+    }
+    L.count += S.count;
+    hio::LoadedPoints M = L;
+    CHECK(hio::prepare(L, hio::PrepareOptions{}).file_normals_inward == 0);
+    // the smaller rod's first vertex turned back out: now turned in part
+    M.normals[3 * 2585] = -M.normals[3 * 2585];
+    M.normals[3 * 2585 + 1] = -M.normals[3 * 2585 + 1];
+    M.normals[3 * 2585 + 2] = -M.normals[3 * 2585 + 2];
+    CHECK(hio::prepare(M, hio::PrepareOptions{}).file_normals_inward == 1324);  // 21 x 63 + 2 - 1
+  }
+  // The closed rod with inward normals beside an open triangle (whose side
+  // nothing tells): the rod is still checked. auto then drops the file's
+  // normals, and the faces, open in part, give none (the estimates at the
+  // contacts are right on either side); file keeps them, with the warning.
+  for (const auto mode : {hio::MeshNormals::kAuto, hio::MeshNormals::kFile}) {
+    hio::LoadedPoints L = coaxial_rods(t, {{0.01, 0.2, false, +1}});
+    set_coaxial_normals(L, {{0.01, 0.2, false, +1}});
+    for (double& c : L.normals) c = -c;
+    const double tri[9] = {0.05, 0, 0, 0.06, 0, 0, 0.05, 0.01, 0};
+    for (int k = 0; k < 9; ++k) {
+      L.xyz.push_back(tri[k]);
+      L.triangles.push_back(tri[k]);
+      L.normals.push_back(k % 3 == 2 ? 1.0 : 0.0);
+    }
+    L.count += 3;
+    hio::PrepareOptions po;
+    po.mesh_normals = mode;
+    const hio::PrepareReport r = hio::prepare(L, po);
+    CHECK(r.file_normals_inward == 2585);
+    CAPTURE(L.notes.front());
+    if (mode == hio::MeshNormals::kAuto) {
+      CHECK(L.normals.empty());
+      CHECK(contains(L.notes.front(), "at 2585 of its 2588 vertices (behind every face around them): the file's are "
+                                      "not used (--mesh-normals file to keep the file's)"));
+      CHECK(contains(L.notes.back(), "carry no normals (the mesh is open (3 edges of one face only)"));
+    } else {
+      CHECK(r.file_normals);
+      CHECK(contains(L.notes.front(), "warning: "));
+    }
+  }
+  // A 14-degree wedge (a prism 40 mm deep, 10 mm across its back, 50 mm
+  // tall), each vertex given the normal of one of its own faces, as an
+  // exporter may. At the knife edge's lower end (0, 0, 0) the upper side has
+  // two triangles and the lower side one, so the lower side's normal is
+  // more than 90 degrees from the area-weighted sum of the faces around it
+  // (1e-3 - 0.97 x 2e-3 < 0, in m^2), yet on one of them: outward.
+  {
+    const double L = 0.05;
+    const std::array<std::array<double, 3>, 6> v{{{0, 0, 0}, {-0.04, 0.005, 0}, {-0.04, -0.005, 0},
+                                                  {0, 0, L}, {-0.04, 0.005, L}, {-0.04, -0.005, L}}};
+    // A0 B0 C0 A1 B1 C1 = 0..5; the upper side split by A0-B1, the lower by C0-A1
+    const std::vector<std::array<std::size_t, 3>> f{{0, 2, 1}, {3, 4, 5}, {0, 1, 4}, {0, 4, 3},
+                                                    {0, 3, 2}, {2, 3, 5}, {1, 2, 5}, {1, 5, 4}};
+    const auto normal = [&](const std::array<std::size_t, 3>& tri) {
+      std::array<double, 3> a{}, b{}, n{};
+      for (std::size_t k = 0; k < 3; ++k) {
+        a[k] = v[tri[1]][k] - v[tri[0]][k];
+        b[k] = v[tri[2]][k] - v[tri[0]][k];
+      }
+      n = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+      const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      for (double& c : n) c /= l;
+      return n;
+    };
+    // each vertex's normal: its face in `pick` (wound outward above)
+    const std::array<std::size_t, 6> pick{4, 0, 0, 2, 1, 1};  // A0: lower side; A1: upper side; the rest a cap
+    std::ostringstream obj;
+    obj.precision(17);
+    for (std::size_t i = 0; i < 6; ++i) {
+      const std::array<double, 3> n = normal(f[pick[i]]);
+      obj << "v " << v[i][0] << " " << v[i][1] << " " << v[i][2] << "\nvn " << n[0] << " " << n[1] << " " << n[2]
+          << "\n";
+    }
+    for (const auto& tri : f) {
+      obj << "f";
+      for (const std::size_t k : tri) obj << " " << k + 1 << "//" << k + 1;
+      obj << "\n";
+    }
+    hio::LoadedPoints W = hio::load_object(t.write("wedge.obj", obj.str()));
+    REQUIRE(W.count == 6);
+    hio::PrepareOptions po;
+    po.upsample = hio::Upsample::kOff;
+    const hio::PrepareReport r = hio::prepare(W, po);
+    CHECK(r.file_normals);
+    CHECK(r.file_normals_inward == 0);
+  }
+}
+
 TEST_CASE("mesh normals: a mesh file's own vertex normals are read and used as given; --mesh-normals chooses") {
   TempDir t;
   const double r = 0.005, len = 0.2;
@@ -928,7 +1142,7 @@ TEST_CASE("mesh normals: a mesh file's own vertex normals are read and used as g
   hio::PrepareReport rep = hio::prepare(L, hio::PrepareOptions{});  // auto: the file's
   CHECK(rep.file_normals);
   CHECK_FALSE(rep.face_normals);
-  CHECK(rep.faces == 0);  // the faces are not looked at
+  CHECK(rep.faces == 0);  // the faces are looked at (open: no check), not reported
   CHECK(worst_rod_normal(L, r, len) < 1e-4);
   CHECK(contains(L.notes.back(), "normals from the file (at each of its 2583 vertices"));
   for (const auto mode : {hio::MeshNormals::kFaces, hio::MeshNormals::kEstimate}) {
@@ -944,21 +1158,72 @@ TEST_CASE("mesh normals: a mesh file's own vertex normals are read and used as g
     CHECK(M.notes.size() == (faces ? 2u : 1u));
     if (faces) CHECK(contains(M.notes.back(), "the mesh is open (126 edges of one face only)"));
   }
-  // A closed rod whose file normals point inward: kept as given (auto, file);
-  // the faces turn it outward.
+  // A closed rod whose file normals point inward: its faces tell the outside,
+  // so auto takes theirs, with a note; file keeps the file's, with a warning.
   const std::string in = t.write("in.obj", sgtest::with_vertex_normals(rod_obj(r, len, 63, 0.005, true, false), inward));
   for (const auto mode : {hio::MeshNormals::kAuto, hio::MeshNormals::kFile, hio::MeshNormals::kFaces}) {
+    CAPTURE(static_cast<int>(mode));
     hio::LoadedPoints M = hio::load_object(in);
+    REQUIRE(M.count == 2585);
     hio::PrepareOptions po;
     po.mesh_normals = mode;
     const hio::PrepareReport rm = hio::prepare(M, po);
-    const bool faces = mode == hio::MeshNormals::kFaces;
-    CHECK(rm.face_normals == faces);
-    CHECK(rm.file_normals == !faces);
-    if (!faces) {
+    const bool kept = mode == hio::MeshNormals::kFile;
+    CHECK(rm.face_normals == !kept);
+    CHECK(rm.file_normals == kept);
+    // all but the 2 x 63 rim vertices, whose inward radial normals lie in their caps' planes
+    CHECK(rm.file_normals_inward == (mode == hio::MeshNormals::kFaces ? 0u : 2459u));
+    if (kept) {
       for (double& c : M.normals) c = -c;
+      CHECK(contains(M.notes.front(), "warning: the file's vertex normals point into the closed surface at 2459 of "
+                                      "its 2585 vertices"));
+      CHECK(contains(M.notes.front(), "kept, as --mesh-normals file asks"));
+    } else if (mode == hio::MeshNormals::kAuto) {
+      CHECK(contains(M.notes.front(), "point into the closed surface at 2459 of its 2585 vertices (behind every face "
+                                      "around them): normals from the faces instead"));
+      CHECK(M.notes.size() == 2u);  // and how the faces were turned, not "not used (--mesh-normals ...)"
+      CHECK(contains(M.notes.back(), "normals from the mesh's faces"));
+      CHECK(rm.faces == 5166);
     }
     CHECK(worst_rod_normal(M, r, len) < 0.01);
+  }
+  // One vertex normal of the closed rod turned in, at (r, 0, 0): auto takes
+  // the faces' at every vertex; the outward file normals are used as given.
+  const auto one_in = [](double x, double y, double z) {
+    std::array<double, 3> n = sgtest::rod_normal(x, y, z);
+    if (x > 0 && y == 0 && std::abs(z) < 1e-9) n = {-1, 0, 0};
+    return n;
+  };
+  for (const bool turned : {false, true}) {
+    const std::string f = t.write("one.obj", sgtest::with_vertex_normals(rod_obj(r, len, 63, 0.005, true, turned),
+                                                                         one_in));
+    for (const auto mode : {hio::MeshNormals::kAuto, hio::MeshNormals::kFile}) {
+      hio::LoadedPoints M = hio::load_object(f);
+      hio::PrepareOptions po;
+      po.mesh_normals = mode;
+      const hio::PrepareReport rm = hio::prepare(M, po);
+      CHECK(rm.file_normals_inward == 1);  // whichever way the faces are wound
+      CHECK(rm.file_normals == (mode == hio::MeshNormals::kFile));
+      CHECK(contains(M.notes.front(), "at 1 of its 2585 vertices"));
+      if (mode == hio::MeshNormals::kAuto) CHECK(worst_rod_normal(M, r, len) < 0.01);
+    }
+  }
+  {
+    hio::LoadedPoints M = hio::load_object(t.write("out.obj", sgtest::with_vertex_normals(
+                                                                  rod_obj(r, len, 63, 0.005, true, true), sgtest::rod_normal)));
+    const hio::PrepareReport rm = hio::prepare(M, hio::PrepareOptions{});
+    CHECK(rm.file_normals);  // outward: the faces agree, wound inward or not
+    CHECK(rm.file_normals_inward == 0);
+    CHECK(worst_rod_normal(M, r, len) < 1e-4);
+  }
+  {  // open, inward: nothing tells the outside, and the file's are used as given
+    hio::LoadedPoints M = hio::load_object(t.write("open_in.obj", sgtest::with_vertex_normals(
+                                                                      rod_obj(r, len, 63, 0.005, false, false), inward)));
+    const hio::PrepareReport rm = hio::prepare(M, hio::PrepareOptions{});
+    CHECK(rm.file_normals);
+    CHECK(rm.file_normals_inward == 0);
+    for (double& c : M.normals) c = -c;
+    CHECK(worst_rod_normal(M, r, len) < 1e-4);
   }
   // --mesh-normals file on a mesh without normals: none, and the note says so.
   hio::LoadedPoints N = hio::load_object(t.write("plain.obj", rod_obj(r, len, 63, 0.005, true, false)));
