@@ -329,16 +329,22 @@ std::vector<double> vertex_normals(const LoadedPoints& obj, const Orientation& o
 }
 
 // The points whose file normal (obj.normals) points into the closed
-// surface their faces make: behind every face around the point (a negative
-// dot product, by a margin of 1e-9, with each oriented unit face normal; a
-// normal anywhere in the cone of its faces' normals, as at a knife edge, is
-// outward). Only closed surfaces (o.closed) tell their outside; an open one's
-// points are not counted. One surface inside another (a cavity's wall) is
-// wound by orient() as a solid, so where all of a surface's points are
-// behind it that surface may be a cavity, and is not counted either; unless
-// it encloses the most volume of the closed surfaces (nothing is around it).
-std::size_t count_inward(const LoadedPoints& obj, const Orientation& o) {
-  std::vector<double> front(obj.count, -HUGE_VAL);  // the largest dot product with a face around the point
+// surface their faces make, and how many points the closed surfaces have
+// (`judged`). A normal is behind a point's faces when its dot product with
+// each oriented unit face normal around it is below -1e-9, ahead of them
+// when above 1e-9 with each; anywhere in the cone of its faces' normals, as
+// at a knife edge, it is neither. Only closed surfaces (o.closed) tell their
+// outside; a point on an open one, on two surfaces, or with a zero or
+// non-finite normal is not judged. orient() winds every surface as a solid,
+// also a cavity's wall, whose outside faces the hollow: so a surface most of
+// whose points are behind is taken as the file winds it (an inverted part,
+// or a cavity), and its points ahead are the inward ones; otherwise its
+// points behind are. The closed surface enclosing the most volume, when
+// every surface is closed, has nothing around it: its points behind are
+// inward whatever the majority.
+std::size_t count_inward(const LoadedPoints& obj, const Orientation& o, std::size_t& judged) {
+  constexpr std::size_t kShared = kNoFace - 1;
+  std::vector<double> hi(obj.count, -HUGE_VAL), lo(obj.count, HUGE_VAL);  // over the faces around the point
   std::vector<std::size_t> surface_of(obj.count, kNoFace);
   for (std::size_t t = 0; 3 * t < o.corners.size(); ++t) {
     if (o.surface[t] == kNoFace) continue;  // not a face, or a copy
@@ -347,24 +353,33 @@ std::size_t count_inward(const LoadedPoints& obj, const Orientation& o) {
     for (std::size_t c = 0; c < 3; ++c) {
       const std::size_t i = o.corners[3 * t + c];
       const V3 n{obj.normals[3 * i], obj.normals[3 * i + 1], obj.normals[3 * i + 2]};
-      front[i] = std::max(front[i], o.sign[t] * dot(n2, n) / (l * norm(n)));
-      surface_of[i] = o.surface[t];
+      const double d = o.sign[t] * dot(n2, n) / (l * norm(n));
+      hi[i] = std::max(hi[i], d);
+      lo[i] = std::min(lo[i], d);
+      if (!std::isfinite(d)) surface_of[i] = kShared;  // (not judged either)
+      if (surface_of[i] == kNoFace) surface_of[i] = o.surface[t];
+      if (surface_of[i] != o.surface[t]) surface_of[i] = kShared;
     }
   }
   const std::size_t ns = o.volume.size();
-  std::vector<std::size_t> behind(ns, 0), points(ns, 0);
+  std::vector<std::size_t> behind(ns, 0), ahead(ns, 0), points(ns, 0);
   for (std::size_t i = 0; i < obj.count; ++i) {
-    if (surface_of[i] == kNoFace) continue;
-    ++points[surface_of[i]];
-    if (front[i] < -1e-9) ++behind[surface_of[i]];
+    const std::size_t k = surface_of[i];
+    if (k >= kShared || !o.closed[k]) continue;
+    ++points[k];
+    if (hi[i] < -1e-9) ++behind[k];
+    if (lo[i] > 1e-9) ++ahead[k];
   }
-  std::size_t largest = kNoFace;  // the closed surface enclosing the most volume
-  for (std::size_t k = 0; k < ns; ++k) {
-    if (o.closed[k] && (largest == kNoFace || o.volume[k] > o.volume[largest])) largest = k;
+  const bool all_closed = std::all_of(o.closed.begin(), o.closed.end(), [](char c) { return c != 0; });
+  std::size_t largest = kNoFace;
+  for (std::size_t k = 0; all_closed && k < ns; ++k) {
+    if (largest == kNoFace || o.volume[k] > o.volume[largest]) largest = k;
   }
   std::size_t inward = 0;
+  judged = 0;
   for (std::size_t k = 0; k < ns; ++k) {
-    if (o.closed[k] && (behind[k] < points[k] || k == largest)) inward += behind[k];
+    judged += points[k];
+    inward += k != largest && 2 * behind[k] > points[k] ? ahead[k] : behind[k];
   }
   return inward;
 }
@@ -548,16 +563,21 @@ PrepareReport prepare(LoadedPoints& obj, const PrepareOptions& o) {
       // checked against them (an open one's cannot: there they are taken as given).
       ori = orient(obj);
       oriented = true;
-      rep.file_normals_inward = count_inward(obj, ori);
+      std::size_t judged = 0;
+      rep.file_normals_inward = count_inward(obj, ori, judged);
       if (rep.file_normals_inward > 0) {
+        // auto takes the faces' instead only where they give normals: else
+        // the points would carry none (worse than a few inward).
+        const bool replace = o.mesh_normals == MeshNormals::kAuto && ori.usable();
         std::ostringstream s;
-        if (o.mesh_normals == MeshNormals::kFile) s << "warning: ";
-        s << "the file's vertex normals point into the closed surface at " << rep.file_normals_inward << " of its "
-          << obj.count << " vertices (behind every face around them)";
-        if (o.mesh_normals == MeshNormals::kAuto) {
-          s << (ori.usable() ? ": normals from the faces instead" : ": the file's are not used")
-            << " (--mesh-normals file to keep the file's)";
+        if (!replace) s << "warning: ";
+        s << "the file's vertex normals point inward at " << rep.file_normals_inward << " of the " << judged
+          << " vertices of its closed surfaces (behind every face around them)";
+        if (replace) {
+          s << ": normals from the faces instead (--mesh-normals file to keep the file's)";
           mode = MeshNormals::kFaces;
+        } else if (o.mesh_normals == MeshNormals::kAuto) {
+          s << "; kept, as the faces do not close the whole mesh and give none";
         } else {
           s << "; kept, as --mesh-normals file asks (--mesh-normals faces to take them from the faces)";
         }

@@ -34,11 +34,13 @@ enum class Upsample { kAuto, kOn, kOff };
 /// Where the faces close a surface (its edges traversed as often one way as
 /// the other, its faces wound alike), they tell its outside, and the file's
 /// normals there are checked against them: a vertex normal behind every face
-/// around it (oriented as kFaces does) points inward, except on a surface
-/// behind all of whose vertices the normals are while another closed surface
-/// encloses more volume (it may be a cavity's wall, which kFaces turns as a
-/// solid). kFile keeps such normals with a warning note. On an open surface
-/// they are trusted as given, as a cloud's are.
+/// around it (oriented as kFaces does) points inward; but on a surface most
+/// of whose vertices are behind (a cavity's wall, which kFaces turns as a
+/// solid, or a part turned in whole), the vertices ahead of every face are
+/// the inward ones, unless it is the closed surface enclosing the most volume
+/// and every surface is closed. A vertex on two surfaces or on an open one
+/// is not judged. kFile keeps inward normals with a warning note. On an open
+/// surface they are trusted as given, as a cloud's are.
 ///
 /// kFaces: from the faces (an up-sampled point its triangle's normal, a
 /// vertex the area-weighted mean of its faces'); the file's normals, if any,
@@ -54,8 +56,8 @@ enum class Upsample { kAuto, kOn, kOff };
 ///
 /// kAuto (the default): kFile when the file gives normals, else kFaces; and
 /// kFaces, with a note, when any of the file's normals points inward (the
-/// check of kFile; where the faces do not close the whole mesh, kFaces then
-/// gives no normals, and the core estimates them). Costs the orientation
+/// check of kFile) and the faces close the whole mesh (else kFaces would give
+/// no normals at all, and kAuto keeps the file's with a warning). Costs the orientation
 /// (two sorts, of the faces and of the edges) also for a mesh with file
 /// normals: about 1 s on a 1,000,000-vertex mesh.
 ///
@@ -125,7 +127,7 @@ struct PrepareReport {
   /// Vertices whose file normal points into the closed surface its faces
   /// make (see MeshNormals::kFile); 0 when the file gives no normals, when
   /// they were not asked for (kFaces, kEstimate) or when the faces do not
-  /// tell the outside (the mesh is not closed).
+  /// tell the outside (no surface is closed).
   std::size_t file_normals_inward = 0;
 };
 

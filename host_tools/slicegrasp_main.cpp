@@ -1229,7 +1229,8 @@ int main(int argc, char** argv) {
                    "'faces' takes them from the faces "
                    "(a vertex: the area-weighted mean of its faces'), each surface wound alike and turned "
                    "outward, when every surface is closed and orientable; 'auto' (default) is 'file' when the "
-                   "file gives normals for every vertex and none points into a closed surface, else 'faces'; "
+                   "file gives normals for every vertex, and none points into a closed surface or the faces do not "
+                   "close the mesh, else 'faces'; "
                    "'estimate' leaves the points without "
                    "normals, and the planner estimates one at each contact from the 12 nearest points")
       ->check(CLI::IsMember({"auto", "file", "faces", "estimate"}))

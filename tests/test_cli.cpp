@@ -1137,13 +1137,13 @@ TEST_CASE("a mesh's points take its faces' normals: a rod of sliver triangles is
         return n;
       });
   const Run in_auto = run({"plan", in_obj.string(), "--no-refine", "--json", "-"});
-  CHECK(contains(in_auto.err, "the file's vertex normals point into the closed surface at 2459 of its 2585 vertices"));
+  CHECK(contains(in_auto.err, "the file's vertex normals point inward at 2459 of the 2585 vertices of its closed surfaces"));
   CHECK(contains(in_auto.err, "normals from the faces instead (--mesh-normals file to keep the file's)"));
   CHECK(parse_plan(in_auto).at("object").at("normals") == "faces");
   CHECK(parse_plan(in_auto).at("summary").at("found").get<std::size_t>() > 0);
   const Run in_file = run({"plan", in_obj.string(), "--no-refine", "--json", "-", "--mesh-normals", "file"});
   CHECK(in_file.code == 0);
-  CHECK(contains(in_file.err, "warning: the file's vertex normals point into the closed surface at 2459 of its"));
+  CHECK(contains(in_file.err, "warning: the file's vertex normals point inward at 2459 of the 2585"));
   CHECK(parse_plan(in_file).at("object").at("normals") == "file");
   const Run bad = run({"plan", obj.string(), "--mesh-normals", "vertex"});
   CHECK(bad.code == 2);

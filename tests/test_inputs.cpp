@@ -1021,7 +1021,7 @@ TEST_CASE("mesh normals: the file's normals are checked against a closed mesh's 
     const hio::PrepareReport r = hio::prepare(L, hio::PrepareOptions{});
     CHECK(r.file_normals_inward == 2585);
     CHECK(r.face_normals);
-    CHECK(contains(L.notes.front(), "at 2585 of its 3910 vertices"));
+    CHECK(contains(L.notes.front(), "at 2585 of the 3910 vertices of its closed surfaces"));
   }
   // Two rods side by side, the smaller one's normals all turned: it might be
   // a cavity for all the check knows (it looks at no other surface), so only
@@ -1042,20 +1042,30 @@ TEST_CASE("mesh normals: the file's normals are checked against a closed mesh's 
     L.count += S.count;
     hio::LoadedPoints M = L;
     CHECK(hio::prepare(L, hio::PrepareOptions{}).file_normals_inward == 0);
-    // the smaller rod's first vertex turned back out: now turned in part
+    // the smaller rod's first vertex turned back out: it disagrees with the
+    // file's own winding of that rod (1,324 of its 1,325 vertices behind)
     M.normals[3 * 2585] = -M.normals[3 * 2585];
     M.normals[3 * 2585 + 1] = -M.normals[3 * 2585 + 1];
     M.normals[3 * 2585 + 2] = -M.normals[3 * 2585 + 2];
-    CHECK(hio::prepare(M, hio::PrepareOptions{}).file_normals_inward == 1324);  // 21 x 63 + 2 - 1
+    const hio::PrepareReport rm = hio::prepare(M, hio::PrepareOptions{});
+    CHECK(rm.file_normals_inward == 1);
+    CHECK(rm.face_normals);  // and auto takes the faces' for both rods
   }
-  // The closed rod with inward normals beside an open triangle (whose side
-  // nothing tells): the rod is still checked. auto then drops the file's
-  // normals, and the faces, open in part, give none (the estimates at the
-  // contacts are right on either side); file keeps them, with the warning.
+  // The closed rod with its normals turned in on its y < 0 half, beside an
+  // open triangle (whose side nothing tells): the rod is still checked, and
+  // warned about, but the faces, open in part, would give no normals at all,
+  // so auto keeps the file's, as file does. (With an open surface around, no
+  // surface is known to be outermost, so a rod turned in whole would pass.)
   for (const auto mode : {hio::MeshNormals::kAuto, hio::MeshNormals::kFile}) {
     hio::LoadedPoints L = coaxial_rods(t, {{0.01, 0.2, false, +1}});
     set_coaxial_normals(L, {{0.01, 0.2, false, +1}});
-    for (double& c : L.normals) c = -c;
+    std::size_t half = 0;
+    for (std::size_t i = 0; i < L.count; ++i) {
+      if (!(L.xyz[3 * i + 1] < 0)) continue;
+      ++half;
+      for (std::size_t k = 0; k < 3; ++k) L.normals[3 * i + k] = -L.normals[3 * i + k];
+    }
+    REQUIRE(half == 31 * 41);
     const double tri[9] = {0.05, 0, 0, 0.06, 0, 0, 0.05, 0.01, 0};
     for (int k = 0; k < 9; ++k) {
       L.xyz.push_back(tri[k]);
@@ -1066,16 +1076,13 @@ TEST_CASE("mesh normals: the file's normals are checked against a closed mesh's 
     hio::PrepareOptions po;
     po.mesh_normals = mode;
     const hio::PrepareReport r = hio::prepare(L, po);
-    CHECK(r.file_normals_inward == 2585);
+    CHECK(r.file_normals_inward == half);
     CAPTURE(L.notes.front());
+    CHECK(r.file_normals);
+    CHECK(contains(L.notes.front(), "warning: the file's vertex normals point inward at 1271 of the 2585 vertices of "
+                                    "its closed surfaces (behind every face around them); kept, as "));
     if (mode == hio::MeshNormals::kAuto) {
-      CHECK(L.normals.empty());
-      CHECK(contains(L.notes.front(), "at 2585 of its 2588 vertices (behind every face around them): the file's are "
-                                      "not used (--mesh-normals file to keep the file's)"));
-      CHECK(contains(L.notes.back(), "carry no normals (the mesh is open (3 edges of one face only)"));
-    } else {
-      CHECK(r.file_normals);
-      CHECK(contains(L.notes.front(), "warning: "));
+      CHECK(contains(L.notes.front(), "kept, as the faces do not close the whole mesh and give none"));
     }
   }
   // A 14-degree wedge (a prism 40 mm deep, 10 mm across its back, 50 mm
@@ -1175,12 +1182,12 @@ TEST_CASE("mesh normals: a mesh file's own vertex normals are read and used as g
     CHECK(rm.file_normals_inward == (mode == hio::MeshNormals::kFaces ? 0u : 2459u));
     if (kept) {
       for (double& c : M.normals) c = -c;
-      CHECK(contains(M.notes.front(), "warning: the file's vertex normals point into the closed surface at 2459 of "
-                                      "its 2585 vertices"));
+      CHECK(contains(M.notes.front(), "warning: the file's vertex normals point inward at 2459 of the 2585 "
+                                      "vertices of its closed surfaces"));
       CHECK(contains(M.notes.front(), "kept, as --mesh-normals file asks"));
     } else if (mode == hio::MeshNormals::kAuto) {
-      CHECK(contains(M.notes.front(), "point into the closed surface at 2459 of its 2585 vertices (behind every face "
-                                      "around them): normals from the faces instead"));
+      CHECK(contains(M.notes.front(), "point inward at 2459 of the 2585 vertices of its closed surfaces (behind "
+                                      "every face around them): normals from the faces instead"));
       CHECK(M.notes.size() == 2u);  // and how the faces were turned, not "not used (--mesh-normals ...)"
       CHECK(contains(M.notes.back(), "normals from the mesh's faces"));
       CHECK(rm.faces == 5166);
@@ -1204,7 +1211,7 @@ TEST_CASE("mesh normals: a mesh file's own vertex normals are read and used as g
       const hio::PrepareReport rm = hio::prepare(M, po);
       CHECK(rm.file_normals_inward == 1);  // whichever way the faces are wound
       CHECK(rm.file_normals == (mode == hio::MeshNormals::kFile));
-      CHECK(contains(M.notes.front(), "at 1 of its 2585 vertices"));
+      CHECK(contains(M.notes.front(), "at 1 of the 2585 vertices"));
       if (mode == hio::MeshNormals::kAuto) CHECK(worst_rod_normal(M, r, len) < 0.01);
     }
   }
